@@ -1,0 +1,40 @@
+//! The command line: one file per subcommand.
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+mod params;
+
+/// rov-oc: energy-optimal guidance for the DST-R-100-4 mini ROV.
+#[derive(Debug, Parser)]
+#[command(name = "rov-oc", version, about, long_about = None)]
+pub struct Cli {
+    /// The subcommand.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Print the active vehicle parameter set (TOML, or JSON with --json).
+    Params(params::Args),
+}
+
+/// Parse the command line and run; errors are printed to stderr and give exit code 1.
+pub fn run() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Params(a) => params::run(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// The error type of the command line: any module's error, as a message.
+pub type CliResult = Result<(), Box<dyn std::error::Error>>;

@@ -1,0 +1,33 @@
+//! # rov-oc: energy-optimal guidance for the DST-R-100-4 mini ROV
+//!
+//! A Rust implementation of the system in "Autopilot and guidance design for a mini ROV"
+//! (the thesis; equation, table and algorithm numbers in the docs are the thesis' own).
+//!
+//! The pipeline in five lines:
+//!
+//! 1. [`vehicle`]: parameters, the nonlinear 6-DOF model (Eq 2.11) and its LTI linearization
+//!    (Eq 2.45-2.51), thrusters (Eq 4.12) and the energy meter (Eq 5.9-5.10);
+//! 2. [`sim`]: fixed-step RK4 over the 12 states plus actuator states, producing time series;
+//! 3. [`control`] and [`guidance`]: PID autopilots (Sec 4.4), line-of-sight waypoint guidance
+//!    (Sec 5.2), optimal-control waypoint guidance (Algorithm 2) and obstacle avoidance
+//!    (Algorithm 3);
+//! 4. [`ocp`] and [`db`]: the energy-optimal control problem (Eq 5.11-5.14) solved by a genetic
+//!    algorithm and an interior-point stage, stored as a versioned binary database;
+//! 5. [`nav`]: EKF navigation (Chapter 6).
+//!
+//! Frames and units: NED earth frame, body frame x forward / y starboard / z down, SNAME
+//! notation `eta = [x y z phi theta psi]`, `nu = [u v w p q r]`, `tau = [X Y Z K M N]`; SI units
+//! and radians everywhere inside the library.
+
+pub mod atomic;
+pub mod cli;
+pub mod control;
+pub mod db;
+pub mod guidance;
+pub mod nav;
+pub mod ocp;
+pub mod report;
+pub mod scenario;
+pub mod sim;
+pub mod vehicle;
+pub mod world;
