@@ -9,6 +9,18 @@
 //! `C(nu) = [0, -S(M11 nu1 + M12 nu2); -S(M11 nu1 + M12 nu2), -S(M21 nu1 + M22 nu2)]`.
 //! Skew symmetry means the Coriolis forces do no work (`nu' C(nu) nu = 0`), which a test checks.
 //!
+//! ## Munk moments (a decision)
+//!
+//! With the printed added masses (`X_udot = -43.2`, `Y_vdot = -15.8`, Table 3.5) the full
+//! `C_A` carries a yaw Munk moment `(X_udot - Y_vdot) u v` that, at 0.7 m/s in a turn, exceeds the
+//! 4.2 N m that the forward thrusters can produce: the model vehicle could not turn at cruise
+//! speed, against the manoeuvres of Sec 5.2-5.3 and the pool tests of Sec 7.2. As Fossen's
+//! PythonVehicleSimulator does for the REMUS 100 ("CA-terms in roll, pitch and yaw can
+//! destabilize the model if quadratic rotational damping is missing. These terms are assumed to
+//! be zero"), the default cancels the entries (5,0), (5,1), (4,0), (4,2) of `C_A` and their
+//! skew partners (0,5), (1,5), (0,4), (2,4), which keeps `C_A` skew-symmetric.
+//! `added_mass.munk_moments = true` restores the full potential-flow form.
+//!
 //! With an earth-fixed current `v_c` (constant or slowly varying), the relative velocity is
 //! `nu_r = nu - nu_c`, `nu_c = [R^T v_c; 0]`, and Fossen's split is used:
 //! `M_RB nu_dot + C_RB(nu) nu + M_A nu_r_dot + C_A(nu_r) nu_r + D(nu_r) nu_r + g(eta) = tau`,
@@ -48,6 +60,34 @@ pub fn added_mass(p: &VehicleParams) -> Matrix6<f64> {
 /// Total mass matrix `M = M_RB + M_A` (Eq 2.20, 2.39).
 pub fn mass_matrix(p: &VehicleParams) -> Matrix6<f64> {
     rigid_body_mass(p) + added_mass(p)
+}
+
+/// The entries of `C_A` cancelled when Munk moments are off (each with its skew partner).
+const MUNK_ENTRIES: [(usize, usize); 8] = [
+    (5, 0),
+    (0, 5),
+    (5, 1),
+    (1, 5),
+    (4, 0),
+    (0, 4),
+    (4, 2),
+    (2, 4),
+];
+
+/// Added-mass Coriolis matrix `C_A(nu)` (Eq 2.22-2.23), with the Munk entries cancelled unless
+/// `p.added_mass.munk_moments` (see the module docs).
+pub fn added_mass_coriolis(
+    p: &VehicleParams,
+    m_a: &Matrix6<f64>,
+    nu: &Vector6<f64>,
+) -> Matrix6<f64> {
+    let mut c = coriolis(m_a, nu);
+    if !p.added_mass.munk_moments {
+        for (i, j) in MUNK_ENTRIES {
+            c[(i, j)] = 0.0;
+        }
+    }
+    c
 }
 
 /// Skew-symmetric Coriolis-centripetal matrix of a symmetric mass matrix (Eq 2.15, 2.22-2.23).
@@ -173,8 +213,8 @@ impl NonlinearModel {
         let vc = Vector3::new(nu_c[0], nu_c[1], nu_c[2]);
         let vc_dot = -w.cross(&vc);
         let nu_c_dot = Vector6::new(vc_dot[0], vc_dot[1], vc_dot[2], 0.0, 0.0, 0.0);
-        let mut rhs = tau - coriolis_force(&self.m_rb, nu) - coriolis_force(&self.m_a, &nu_r)
-            + self.m_a * nu_c_dot;
+        let c_a = added_mass_coriolis(&self.params, &self.m_a, &nu_r);
+        let mut rhs = tau - coriolis_force(&self.m_rb, nu) - c_a * nu_r + self.m_a * nu_c_dot;
         if !self.no_damping {
             rhs -= damping_force(&self.params, &nu_r);
         }
@@ -198,12 +238,17 @@ mod tests {
     fn coriolis_matrices_are_skew_symmetric() {
         let p = VehicleParams::dst_r100_4();
         let nu = Vector6::new(0.7, -0.2, 0.1, 0.05, -0.03, 0.2);
-        for m in [rigid_body_mass(&p), added_mass(&p)] {
-            let c = coriolis(&m, &nu);
+        let c_a = added_mass_coriolis(&p, &added_mass(&p), &nu);
+        for (m, c) in [
+            (rigid_body_mass(&p), coriolis(&rigid_body_mass(&p), &nu)),
+            (added_mass(&p), coriolis(&added_mass(&p), &nu)),
+        ] {
             assert!((c + c.transpose()).abs().max() < 1e-12);
             assert!((c * nu - coriolis_force(&m, &nu)).abs().max() < 1e-12);
             assert!(nu.dot(&(c * nu)).abs() < 1e-12);
         }
+        assert!((c_a + c_a.transpose()).abs().max() < 1e-12);
+        assert!(nu.dot(&(c_a * nu)).abs() < 1e-12);
     }
 
     #[test]

@@ -28,17 +28,7 @@ pub fn euler_rate_matrix(phi: f64, theta: f64) -> Matrix3<f64> {
     let (sf, cf) = phi.sin_cos();
     let (st, ct) = theta.sin_cos();
     let tt = st / ct;
-    Matrix3::new(
-        1.0,
-        sf * tt,
-        cf * tt,
-        0.0,
-        cf,
-        -sf,
-        0.0,
-        sf / ct,
-        cf / ct,
-    )
+    Matrix3::new(1.0, sf * tt, cf * tt, 0.0, cf, -sf, 0.0, sf / ct, cf / ct)
 }
 
 /// `eta_dot = T_BE(eta) nu` (Eq 2.9-2.10).

@@ -22,11 +22,19 @@
 //! linear *velocity* dynamics above, while the simulator integrates the exact kinematics
 //! (Eq 2.9). This is what a Simulink model of the LTI block feeding a kinematics block does.
 
-use super::dynamics::{coriolis_force, damping_force, mass_matrix, restoring};
-use super::kinematics::{body_current, eta_dot, skew};
+use super::dynamics::{
+    added_mass, added_mass_coriolis, coriolis, damping_force, mass_matrix, restoring,
+    rigid_body_mass,
+};
+use super::kinematics::{body_current, eta_dot};
 use super::params::VehicleParams;
 use super::Plant;
 use nalgebra::{Matrix3, Matrix6, SMatrix, Vector3, Vector6};
+
+/// `C(nu) = C_RB(nu) + C_A(nu)` as the nonlinear model builds it.
+fn total_coriolis(p: &VehicleParams, nu: &Vector6<f64>) -> Matrix6<f64> {
+    coriolis(&rigid_body_mass(p), nu) + added_mass_coriolis(p, &added_mass(p), nu)
+}
 
 /// 12x12 state matrix of Eq 2.46.
 pub type Matrix12 = SMatrix<f64, 12, 12>;
@@ -51,31 +59,18 @@ pub struct Trim {
     pub psi0: f64,
 }
 
-/// `d(C(nu) nu)/d(nu)` at `nu0` for a symmetric mass matrix (analytic, Eq 2.48).
-pub fn coriolis_jacobian(mass: &Matrix6<f64>, nu0: &Vector6<f64>) -> Matrix6<f64> {
-    // C(nu) nu = [nu2 x a1; nu1 x a1 + nu2 x a2], a = M nu; d(p x q) = -S(q) dp + S(p) dq.
-    let a = mass * nu0;
-    let a1 = Vector3::new(a[0], a[1], a[2]);
-    let a2 = Vector3::new(a[3], a[4], a[5]);
-    let nu1 = Vector3::new(nu0[0], nu0[1], nu0[2]);
-    let nu2 = Vector3::new(nu0[3], nu0[4], nu0[5]);
-    let m_top = mass.fixed_view::<3, 6>(0, 0).into_owned();
-    let m_bot = mass.fixed_view::<3, 6>(3, 0).into_owned();
-    let mut j = Matrix6::zeros();
-    let top = skew(&nu2) * m_top;
-    let bot = skew(&nu1) * m_top + skew(&nu2) * m_bot;
-    j.fixed_view_mut::<3, 6>(0, 0).copy_from(&top);
-    j.fixed_view_mut::<3, 6>(3, 0).copy_from(&bot);
-    let mut d_nu2_top = j.fixed_view::<3, 3>(0, 3).into_owned();
-    d_nu2_top -= skew(&a1);
-    j.fixed_view_mut::<3, 3>(0, 3).copy_from(&d_nu2_top);
-    let mut d_nu1_bot = j.fixed_view::<3, 3>(3, 0).into_owned();
-    d_nu1_bot -= skew(&a1);
-    j.fixed_view_mut::<3, 3>(3, 0).copy_from(&d_nu1_bot);
-    let mut d_nu2_bot = j.fixed_view::<3, 3>(3, 3).into_owned();
-    d_nu2_bot -= skew(&a2);
-    j.fixed_view_mut::<3, 3>(3, 3).copy_from(&d_nu2_bot);
-    j
+/// `d(C(nu) nu)/d(nu)` at `nu0` (analytic, Eq 2.48). `C(nu) nu` is bilinear in the velocity
+/// that builds the matrix and the velocity it multiplies, so column `k` is
+/// `C(e_k) nu0 + C(nu0) e_k`; `c_of` is the Coriolis matrix function (rigid body plus added mass).
+pub fn coriolis_jacobian(
+    c_of: impl Fn(&Vector6<f64>) -> Matrix6<f64>,
+    nu0: &Vector6<f64>,
+) -> Matrix6<f64> {
+    let c0 = c_of(nu0);
+    Matrix6::from_fn(|i, k| {
+        let e = Vector6::from_fn(|j, _| if j == k { 1.0 } else { 0.0 });
+        (c_of(&e) * nu0)[i] + c0[(i, k)]
+    })
 }
 
 /// Linear damping matrix `D_lin` at the trim (Eq 2.49 for [`LtiDamping::Case2`]).
@@ -143,17 +138,15 @@ impl LinearModel {
         let mass = mass_matrix(&params);
         let m_inv = mass.try_inverse().expect("validated mass matrix");
         let nu0 = Vector6::new(trim.u0, 0.0, 0.0, 0.0, 0.0, 0.0);
-        let cd = coriolis_jacobian(&mass, &nu0) + damping_jacobian(&params, &nu0, damping);
+        let cd = coriolis_jacobian(|v| total_coriolis(&params, v), &nu0)
+            + damping_jacobian(&params, &nu0, damping);
+        let c_nu0 = total_coriolis(&params, &nu0) * nu0;
         let g = restoring_jacobian(&params);
         let tau0 = match damping {
             LtiDamping::Linearized => {
-                coriolis_force(&mass, &nu0)
-                    + damping_force(&params, &nu0)
-                    + restoring(&params, &Vector6::zeros())
+                c_nu0 + damping_force(&params, &nu0) + restoring(&params, &Vector6::zeros())
             }
-            LtiDamping::Case2 => {
-                coriolis_force(&mass, &nu0) + damping_jacobian(&params, &nu0, damping) * nu0
-            }
+            LtiDamping::Case2 => c_nu0 + damping_jacobian(&params, &nu0, damping) * nu0,
         };
         Self {
             a11: -(m_inv * cd),
@@ -184,7 +177,8 @@ impl LinearModel {
         let mut j = Matrix6::zeros();
         j.fixed_view_mut::<3, 3>(0, 0)
             .copy_from(&super::kinematics::rotation(0.0, 0.0, self.trim.psi0));
-        j.fixed_view_mut::<3, 3>(3, 3).copy_from(&Matrix3::identity());
+        j.fixed_view_mut::<3, 3>(3, 3)
+            .copy_from(&Matrix3::identity());
         a.fixed_view_mut::<6, 6>(6, 0).copy_from(&j);
         let h = 1e-7;
         for k in 3..6 {

@@ -67,6 +67,10 @@ pub struct AddedMass {
     pub y_rdot: f64,
     /// `Z_qdot`, heave-pitch coupling of Eq 2.39 (kg m/rad).
     pub z_qdot: f64,
+    /// Keep the added-mass Coriolis terms that couple surge/sway/heave into pitch and yaw (the
+    /// Munk moments). `false` cancels them as Fossen's PythonVehicleSimulator does for the
+    /// REMUS 100; see [`crate::vehicle::dynamics`] for why that is the default here.
+    pub munk_moments: bool,
 }
 
 /// Hydrodynamic damping, SNAME derivatives (non-positive numbers), Eq 2.40 and 2.49.
@@ -217,6 +221,7 @@ impl VehicleParams {
                 diagonal: added,
                 y_rdot: 0.0,
                 z_qdot: 0.0,
+                munk_moments: false,
             },
             damping: Damping {
                 linear: [-1.576, -1.046, -0.03852, k_p, m_q, n_r],
@@ -303,7 +308,10 @@ impl VehicleParams {
             ("thrusters.d".into(), self.thrusters.d),
             ("thrusters.h".into(), self.thrusters.h),
             ("thrusters.t_max".into(), self.thrusters.t_max),
-            ("thrusters.time_constant".into(), self.thrusters.time_constant),
+            (
+                "thrusters.time_constant".into(),
+                self.thrusters.time_constant,
+            ),
             ("thrusters.xi".into(), self.thrusters.xi),
         ];
         let arrays: [(&str, &[f64]); 7] = [
@@ -361,7 +369,10 @@ impl VehicleParams {
         }
         let inertia = nalgebra::Matrix3::from_fn(|i, j| self.inertia[i][j]);
         if (inertia - inertia.transpose()).abs().max() > 1e-12 {
-            return Err(bad("inertia".into(), "the inertia tensor must be symmetric"));
+            return Err(bad(
+                "inertia".into(),
+                "the inertia tensor must be symmetric",
+            ));
         }
         if nalgebra::Cholesky::new(inertia).is_none() {
             return Err(bad(
