@@ -92,9 +92,10 @@ impl<P: Plant> Simulator<P> {
         let tp = &self.plant.params().thrusters;
         let t = self.actual_thrust(thrust, cmd);
         let tau = allocation(tp, &t);
+        let (eta_dot, nu_dot) = self.plant.derivatives(eta, nu, &tau, &self.current);
         Deriv {
-            eta: eta_dot(eta, nu),
-            nu: self.plant.nu_dot(eta, nu, &tau, &self.current),
+            eta: eta_dot,
+            nu: nu_dot,
             thrust: thrust_rate(tp, thrust, cmd),
             energy: power(tp, &t),
         }

@@ -27,7 +27,7 @@
 //! where `nu_r_dot = nu_dot - nu_c_dot` and `nu_c_dot = [-S(nu2) nu_c1; 0]` (a constant NED
 //! current seen from the rotating body).
 
-use super::kinematics::{body_current, skew};
+use super::kinematics::{body_current_trig, skew, Trig};
 use super::params::VehicleParams;
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 
@@ -146,12 +146,16 @@ pub fn damping_force(p: &VehicleParams, nu: &Vector6<f64>) -> Vector6<f64> {
 
 /// Restoring forces and moments `g(eta)` (Eq 2.31-2.32; Fossen 2011 Eq 4.6, correcting Eq 2.33).
 pub fn restoring(p: &VehicleParams, eta: &Vector6<f64>) -> Vector6<f64> {
+    restoring_trig(p, &Trig::of(eta))
+}
+
+/// [`restoring`] with precomputed trigonometry.
+pub fn restoring_trig(p: &VehicleParams, trig: &Trig) -> Vector6<f64> {
     let w = p.weight();
     let b = p.buoyancy();
     let [xg, yg, zg] = p.r_g;
     let [xb, yb, zb] = p.r_b;
-    let (sf, cf) = eta[3].sin_cos();
-    let (st, ct) = eta[4].sin_cos();
+    let Trig { sf, cf, st, ct, .. } = *trig;
     Vector6::new(
         (w - b) * st,
         -(w - b) * ct * sf,
@@ -206,20 +210,35 @@ impl NonlinearModel {
         tau: &Vector6<f64>,
         current_ned: &Vector3<f64>,
     ) -> Vector6<f64> {
-        let nu_c = body_current(eta, current_ned);
+        self.nu_dot_trig(&Trig::of(eta), nu, tau, current_ned)
+    }
+
+    /// [`Self::nu_dot`] with precomputed trigonometry.
+    pub fn nu_dot_trig(
+        &self,
+        trig: &Trig,
+        nu: &Vector6<f64>,
+        tau: &Vector6<f64>,
+        current_ned: &Vector3<f64>,
+    ) -> Vector6<f64> {
+        let nu_c = body_current_trig(trig, current_ned);
         let nu_r = nu - nu_c;
         // d/dt of a constant NED current seen in the rotating body frame: -omega x v_c.
         let w = Vector3::new(nu[3], nu[4], nu[5]);
         let vc = Vector3::new(nu_c[0], nu_c[1], nu_c[2]);
         let vc_dot = -w.cross(&vc);
         let nu_c_dot = Vector6::new(vc_dot[0], vc_dot[1], vc_dot[2], 0.0, 0.0, 0.0);
-        let c_a = added_mass_coriolis(&self.params, &self.m_a, &nu_r);
-        let mut rhs = tau - coriolis_force(&self.m_rb, nu) - c_a * nu_r + self.m_a * nu_c_dot;
+        let c_a_nu = if self.params.added_mass.munk_moments {
+            coriolis_force(&self.m_a, &nu_r)
+        } else {
+            added_mass_coriolis(&self.params, &self.m_a, &nu_r) * nu_r
+        };
+        let mut rhs = tau - coriolis_force(&self.m_rb, nu) - c_a_nu + self.m_a * nu_c_dot;
         if !self.no_damping {
             rhs -= damping_force(&self.params, &nu_r);
         }
         if !self.no_restoring {
-            rhs -= restoring(&self.params, eta);
+            rhs -= restoring_trig(&self.params, trig);
         }
         self.m_inv * rhs
     }

@@ -27,6 +27,7 @@ use super::dynamics::{
     rigid_body_mass,
 };
 use super::kinematics::{body_current, eta_dot};
+
 use super::params::VehicleParams;
 use super::Plant;
 use nalgebra::{Matrix3, Matrix6, SMatrix, Vector3, Vector6};
@@ -171,26 +172,21 @@ impl LinearModel {
         let mut a = Matrix12::zeros();
         a.fixed_view_mut::<6, 6>(0, 0).copy_from(&self.a11);
         a.fixed_view_mut::<6, 6>(0, 6).copy_from(&self.a12);
-        let eta0 = Vector6::new(0.0, 0.0, 0.0, 0.0, 0.0, self.trim.psi0);
-        let nu0 = Vector6::new(self.trim.u0, 0.0, 0.0, 0.0, 0.0, 0.0);
-        // Kinematics: d(eta_dot) = J(eta0) d(nu) + d(J(eta) nu0)/d(eta) d(eta) (Eq 2.44).
+        // Kinematics (Eq 2.44): d(eta_dot) = J(eta0) d(nu) + d(J(eta) nu0)/d(eta) d(eta). With
+        // nu0 = [u0 0 0 0 0 0] and phi0 = theta0 = 0 only the first column of R depends on eta:
+        // u0 [c_psi c_theta, s_psi c_theta, -s_theta], whose derivatives are u0 [0, 0, -1] in
+        // theta and u0 [-s_psi, c_psi, 0] in psi.
+        let (sp, cp) = self.trim.psi0.sin_cos();
+        let u0 = self.trim.u0;
         let mut j = Matrix6::zeros();
         j.fixed_view_mut::<3, 3>(0, 0)
             .copy_from(&super::kinematics::rotation(0.0, 0.0, self.trim.psi0));
         j.fixed_view_mut::<3, 3>(3, 3)
             .copy_from(&Matrix3::identity());
         a.fixed_view_mut::<6, 6>(6, 0).copy_from(&j);
-        let h = 1e-7;
-        for k in 3..6 {
-            let mut ep = eta0;
-            ep[k] += h;
-            let mut em = eta0;
-            em[k] -= h;
-            let col = (eta_dot(&ep, &nu0) - eta_dot(&em, &nu0)) / (2.0 * h);
-            for i in 0..6 {
-                a[(6 + i, 6 + k)] = col[i];
-            }
-        }
+        a[(8, 10)] = -u0;
+        a[(6, 11)] = -u0 * sp;
+        a[(7, 11)] = u0 * cp;
         let mut b = Matrix12x6::zeros();
         b.fixed_view_mut::<6, 6>(0, 0).copy_from(&self.m_inv);
         (a, b)
@@ -237,7 +233,7 @@ pub fn numerical_state_space(
         let ed = eta_dot(&eta, &nu);
         SMatrix::<f64, 12, 1>::from_fn(|i, _| if i < 6 { nd[i] } else { ed[i - 6] })
     };
-    let h = 1e-6;
+    let h = 1e-7;
     let mut a = Matrix12::zeros();
     for k in 0..12 {
         let mut xp = x0;
@@ -254,6 +250,5 @@ pub fn numerical_state_space(
         tm[k] -= h;
         b.set_column(k, &((f(&x0, &tp) - f(&x0, &tm)) / (2.0 * h)));
     }
-    // Reorder the state to [nu; eta] is already the layout used; nothing else to do.
     (a, b)
 }

@@ -30,6 +30,20 @@ pub trait Plant: Sync {
         tau: &Vector6<f64>,
         current_ned: &Vector3<f64>,
     ) -> Vector6<f64>;
+
+    /// `(eta_dot, nu_dot)` together; models override it to share work such as trigonometry.
+    fn derivatives(
+        &self,
+        eta: &Vector6<f64>,
+        nu: &Vector6<f64>,
+        tau: &Vector6<f64>,
+        current_ned: &Vector3<f64>,
+    ) -> (Vector6<f64>, Vector6<f64>) {
+        (
+            kinematics::eta_dot(eta, nu),
+            self.nu_dot(eta, nu, tau, current_ned),
+        )
+    }
 }
 
 impl Plant for NonlinearModel {
@@ -45,5 +59,19 @@ impl Plant for NonlinearModel {
         current_ned: &Vector3<f64>,
     ) -> Vector6<f64> {
         NonlinearModel::nu_dot(self, eta, nu, tau, current_ned)
+    }
+
+    fn derivatives(
+        &self,
+        eta: &Vector6<f64>,
+        nu: &Vector6<f64>,
+        tau: &Vector6<f64>,
+        current_ned: &Vector3<f64>,
+    ) -> (Vector6<f64>, Vector6<f64>) {
+        let trig = kinematics::Trig::of(eta);
+        (
+            trig.eta_dot(nu),
+            self.nu_dot_trig(&trig, nu, tau, current_ned),
+        )
     }
 }
