@@ -20,6 +20,7 @@ fn both(t: [f64; 4], duration: f64) -> [TimeSeries; 2] {
 }
 
 fn assert_within(name: &str, got: f64, want: f64, rel: f64) {
+    println!("{name}: {got:.4} (thesis {want})");
     assert!(
         (got - want).abs() <= rel * want,
         "{name}: got {got:.4}, want {want} within {:.0}%",
