@@ -1,1 +1,3 @@
-//! Placeholder: filled in by its issue.
+//! The trajectory database: grid, file format, build and look-up.
+
+pub mod grid;
