@@ -1,1 +1,3 @@
-//! Placeholder: filled in by its issue.
+//! The energy-optimal control problem (Sec 5.3).
+
+pub mod plant;
