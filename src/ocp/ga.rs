@@ -50,12 +50,11 @@ pub struct GaSettings {
     /// Default 0.7 (Sec 5.3.1.2).
     pub mutation_rate: f64,
     /// Standard deviation of a mutation step at generation 0, as a fraction of the box width,
-    /// > 0. Default 0.1: not in the thesis (MATLAB's default is 1 over the initial range).
+    /// positive. Default 0.1: not in the thesis (MATLAB's default is 1 over the initial range).
     /// Chosen with `crossover` on a shifted 4-D Rastrigin and a shifted 20-D sphere, 4 seeds
-    /// each, default settings otherwise: scale 1, 0.5 and 0.25 stalled far from the minimum in
-    /// some runs (20-D sphere best cost up to 2-10); 0.1 with intermediate crossover reached
-    /// at most 0.002 (Rastrigin) and 0.006 (sphere) in all eight runs; 0.05 fell into a
-    /// Rastrigin local minimum in two of four.
+    /// each, other settings at their defaults. Worst best-cost of the four runs (Rastrigin /
+    /// 20-D sphere), intermediate crossover: scale 1: 1.1 / 8.3; 0.5: 1.0 / 5.7; 0.25:
+    /// 0.028 / 0.040; 0.1: 0.0016 / 0.0056; 0.05: 2.0 (a local minimum) / 0.0016.
     pub mutation_scale: f64,
     /// How much of the mutation step is gone by `max_generations`, in [0, 1] (1: the step
     /// shrinks linearly to zero, MATLAB's default). Default 1.
@@ -78,12 +77,13 @@ pub struct GaSettings {
     /// Stop as soon as the best cost is at or below this value (Sec 5.3.1.2: "value of the
     /// function"). Default none.
     pub fitness_limit: Option<f64>,
-    /// Seed of the ChaCha8 generator. Default 0x5EED_0C.
+    /// Seed of the ChaCha8 generator. Default 0x005E_ED0C.
     pub seed: u64,
     /// How crossover children combine their two parents. Default
-    /// `Intermediate { ratio: 1.0 }` (not MATLAB's default `Scattered`, which only recombines
-    /// existing gene values and left the 20-D sphere at costs 0.03-3.6 in the runs described at
-    /// `mutation_scale`; the thesis does not say which operator it used).
+    /// `Intermediate { ratio: 1.0 }`, not MATLAB's default `Scattered`: scattered crossover
+    /// only recombines existing gene values, and in the runs described at `mutation_scale`
+    /// (scale 0.1) it left one 20-D sphere run stalled at 0.61 where intermediate crossover
+    /// reached at most 0.0056. The thesis does not say which operator it used.
     pub crossover: Crossover,
 }
 
@@ -115,7 +115,7 @@ impl Default for GaSettings {
             stall_generations: 50,
             function_tolerance: 1e-6,
             fitness_limit: None,
-            seed: 0x5EED_0C,
+            seed: 0x005E_ED0C,
             crossover: Crossover::Intermediate { ratio: 1.0 },
         }
     }
