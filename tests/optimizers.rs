@@ -247,6 +247,34 @@ fn sqp_converges_on_rosenbrock_from_a_bad_start() {
 }
 
 #[test]
+fn sqp_converges_on_20d_rosenbrock() {
+    // Extended Rosenbrock: r_2i = 10 (x_2i+1 - x_2i^2), r_2i+1 = 1 - x_2i (20 residuals, the
+    // heap path of Evaluation), from [-1.2, 1, -1.2, 1, ...].
+    let obj = boxed(20, -5.0, 5.0, vec![2.0; 20], |x: &[f64]| {
+        let r: Vec<f64> = (0..10)
+            .flat_map(|i| [10.0 * (x[2 * i + 1] - x[2 * i] * x[2 * i]), 1.0 - x[2 * i]])
+            .collect();
+        Evaluation::new(&r, 0.0)
+    });
+    let x0: Vec<f64> = (0..20)
+        .map(|i| if i % 2 == 0 { -1.2 } else { 1.0 })
+        .collect();
+    let r = interior::minimize(&obj, &x0, &InteriorSettings::default()).unwrap();
+    eprintln!(
+        "rosenbrock 20-D: {} after {} iterations ({} accepted), {} evaluations, f {:.2e}, \
+         |x - 1| {:.2e}",
+        r.status,
+        r.iterations,
+        r.accepted,
+        r.evaluations,
+        r.f,
+        dist(&r.x, &[1.0; 20])
+    );
+    assert!(r.status.is_converged(), "{}", r.status);
+    assert!(dist(&r.x, &[1.0; 20]) < 1e-6);
+}
+
+#[test]
 fn sqp_stops_on_active_bounds_with_kkt_signs() {
     // 0.5 |x - c|^2 with c = [2, -3, 0.5] outside the box [-1, 1]^3: the solution is
     // [1, -1, 0.5], with gradient x - c = [-1, 2, 0].
