@@ -203,10 +203,13 @@ fn ga_uses_seed_rows_and_stops_on_stall() {
 
 #[test]
 fn ga_fitness_limit_and_nan_costs() {
-    // NaN where x0 > 0: those individuals rank last, the run still finds the minimum at x0 = -1.
+    // NaN where x0 > 1, -inf where 0 < x0 <= 1: those individuals rank last (as +inf), the
+    // run still finds the minimum at x0 = -1.
     let obj = boxed(2, -2.0, 2.0, vec![], |x: &[f64]| {
-        if x[0] > 0.0 {
+        if x[0] > 1.0 {
             Evaluation::scalar(f64::NAN)
+        } else if x[0] > 0.0 {
+            Evaluation::scalar(f64::NEG_INFINITY)
         } else {
             Evaluation::scalar((x[0] + 1.0).powi(2) + x[1] * x[1])
         }
@@ -217,7 +220,7 @@ fn ga_fitness_limit_and_nan_costs() {
     };
     let r = ga::minimize(&obj, &settings, &[]).unwrap();
     assert_eq!(r.stop, GaStop::FitnessLimit);
-    assert!(r.f <= 1e-4 && r.x[0] <= 0.0);
+    assert!(r.f >= 0.0 && r.f <= 1e-4 && r.x[0] <= 0.0, "{r:?}");
 }
 
 // ---------------------------------------------------------------- interior-point stage

@@ -386,7 +386,7 @@ fn evaluate_rows<O: Objective + ?Sized>(
             let ev: Evaluation = obj.evaluate(x);
             let c = ev.cost(w);
             (
-                if c.is_nan() { f64::INFINITY } else { c },
+                if c.is_finite() { c } else { f64::INFINITY },
                 ev.residuals().len(),
             )
         })
