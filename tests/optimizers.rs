@@ -277,6 +277,40 @@ fn sqp_converges_on_20d_rosenbrock() {
     assert!(dist(&r.x, &[1.0; 20]) < 1e-6);
 }
 
+/// The vehicle OCP's shape: N = 40 variables, 4 residuals (rank-4 Gauss-Newton term), a smooth
+/// convex energy `lambda * sum (x_i^2 + 0.01)^0.75` that carries the rest of the curvature.
+fn vehicle_like() -> Fun<impl Fn(&[f64]) -> Evaluation + Sync> {
+    boxed(40, -1.0, 1.5, vec![10.0, 10.0, 1.0, 1.0], |x: &[f64]| {
+        let mut r = [-3.0, 2.0, -1.0, 0.5];
+        for (i, v) in x.iter().enumerate() {
+            let t = i as f64;
+            r[0] += 0.2 * v;
+            r[1] += 0.1 * (0.3 * t).sin() * v;
+            r[2] += 0.05 * (t / 40.0) * v;
+            r[3] += if i % 2 == 0 { 0.1 } else { -0.1 } * v;
+        }
+        let e: f64 = 0.05 * x.iter().map(|v| (v * v + 0.01).powf(0.75)).sum::<f64>();
+        Evaluation::new(&r, e)
+    })
+}
+
+#[test]
+fn sqp_converges_on_low_rank_residuals_plus_energy() {
+    // Convex: the minimum is unique, so two different starts must meet.
+    let obj = vehicle_like();
+    let a = interior::minimize(&obj, &[0.0; 40], &InteriorSettings::default()).unwrap();
+    let b = interior::minimize(&obj, &[1.2; 40], &InteriorSettings::default()).unwrap();
+    for r in [&a, &b] {
+        eprintln!(
+            "vehicle-like N=40: {:.8} -> {:.10} ({}, {} iterations, {} accepted, {} evaluations)",
+            r.start_cost, r.f, r.status, r.iterations, r.accepted, r.evaluations
+        );
+        assert!(r.status.is_converged(), "{}", r.status);
+    }
+    assert!((a.f - b.f).abs() < 1e-9 * a.f, "{} vs {}", a.f, b.f);
+    assert!(dist(&a.x, &b.x) < 1e-4, "{}", dist(&a.x, &b.x));
+}
+
 #[test]
 fn sqp_stops_on_active_bounds_with_kkt_signs() {
     // 0.5 |x - c|^2 with c = [2, -3, 0.5] outside the box [-1, 1]^3: the solution is
