@@ -1,0 +1,363 @@
+//! The autopilots of Sec 4.4: surge, sway and heave speed, yaw rate (Sec 4.4.1), the single-loop
+//! heading controller (Sec 4.4.2) and the cascaded depth controller (Sec 4.4.3), feeding the force
+//! distribution law ([`super::distribution`]).
+//!
+//! Loop structure (one [`Pid`] each, Eq 4.16):
+//!
+//! | loop | reference | measurement | output |
+//! |------|-----------|-------------|--------|
+//! | surge speed | `u_ref` | `u` | surge force `X` |
+//! | sway speed | `v_ref` | `v` | sway force `Y` (T3) |
+//! | heave speed | `w_ref` | `w` | heave force `Z` (T4) |
+//! | yaw rate | `r_ref` | `r` | yaw moment `N` |
+//! | heading (single loop, Fig 4.19) | `psi_ref` | `psi` (error wrapped to `(-pi, pi]`) | yaw moment `N` |
+//! | depth (outer, Fig 4.21) | `z_ref` | `z` | `w_ref`, limited to `+-w_max` |
+//!
+//! The thesis chose the single-loop heading controller because the cascade over the yaw-rate loop
+//! left a steady-state error and overshot for large steps (Sec 4.4.2); the same choice is made here.
+//!
+//! ## Order of evaluation and anti-windup
+//!
+//! Each sample runs sway (T3), heave/depth (T4), then yaw, then surge. The yaw loop's limits are
+//! the yaw authority left by the thruster weight (`d Gamma T_max`, Eq 4.17-4.18) shifted by the
+//! lateral thruster's yaw moment `h T3`, which the forward pair cancels; the surge loop's limits are
+//! what the forward pair has left after the yaw differential (`2 (T_max - |delta|)`). Each loop
+//! therefore knows its true output limit, and conditional integration prevents windup when a
+//! higher-priority loop uses the thrust (yaw before surge, see [`super::distribution`]).
+//!
+//! ## Mode switches
+//!
+//! [`YawRef`] selects heading or yaw-rate control and [`VerticalRef`] depth or heave-speed
+//! control at every sample. Switching is bumpless: the loop taking over is initialized so that its
+//! first output equals the last output of the loop it replaces ([`Pid::initialize`]).
+//!
+//! ## Cost
+//!
+//! [`Autopilot::update`] allocates nothing; the autopilot is `Copy` (hence `Clone + Send + Sync`)
+//! and [`Autopilot::reset`] only clears a few numbers, so an optimal-control solver can simulate it
+//! in closed loop thousands of times.
+
+use super::distribution::{distribute, valid_gamma, Forces, Geometry, GAMMA_UNRESTRICTED};
+use super::pid::{Pid, PidGains};
+use crate::vehicle::VehicleParams;
+use nalgebra::Vector6;
+use serde::{Deserialize, Serialize};
+
+/// Gains of every autopilot loop, serde-serializable with tuned defaults.
+///
+/// The defaults come from the reproducible tuning procedure of [`super::tuning`] on the LTI model
+/// (docs/autopilots.md gives the procedure and the measured step responses on both models).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct AutopilotGains {
+    /// Surge speed loop: `u` (m/s) -> `X` (N).
+    pub surge: PidGains,
+    /// Sway speed loop: `v` (m/s) -> `Y` (N).
+    pub sway: PidGains,
+    /// Heave speed loop: `w` (m/s) -> `Z` (N).
+    pub heave: PidGains,
+    /// Yaw rate loop: `r` (rad/s) -> `N` (N m).
+    pub yaw_rate: PidGains,
+    /// Single-loop heading controller: `psi` (rad) -> `N` (N m).
+    pub heading: PidGains,
+    /// Outer depth loop of the cascade: `z` (m) -> `w_ref` (m/s).
+    pub depth: PidGains,
+    /// Limit of the depth loop's heave-speed reference (m/s), below `w_max = 0.5` (Eq 4.15) so the
+    /// heave loop keeps some authority.
+    pub depth_w_max: f64,
+}
+
+impl Default for AutopilotGains {
+    fn default() -> Self {
+        Self {
+            surge: PidGains::pi(120.0, 80.0),
+            sway: PidGains::pi(80.0, 60.0),
+            heave: PidGains::pi(120.0, 90.0),
+            yaw_rate: PidGains::pi(20.0, 60.0),
+            heading: PidGains::pid(8.0, 1.0, 4.0, 0.05),
+            depth: PidGains::pi(0.3, 0.0),
+            depth_w_max: 0.4,
+        }
+    }
+}
+
+impl AutopilotGains {
+    /// `Some(field)` naming the first invalid gain (negative or not finite), else `None`.
+    pub fn invalid_field(&self) -> Option<String> {
+        for (name, g) in [
+            ("surge", &self.surge),
+            ("sway", &self.sway),
+            ("heave", &self.heave),
+            ("yaw_rate", &self.yaw_rate),
+            ("heading", &self.heading),
+            ("depth", &self.depth),
+        ] {
+            if let Some(f) = g.invalid_field() {
+                return Some(format!("{name}.{f}"));
+            }
+        }
+        if !(self.depth_w_max.is_finite() && self.depth_w_max > 0.0) {
+            return Some("depth_w_max".into());
+        }
+        None
+    }
+}
+
+/// Yaw reference: a heading (single-loop heading controller) or a yaw rate.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum YawRef {
+    /// Heading `psi_ref` (rad, NED; any value, the error is wrapped).
+    Heading(f64),
+    /// Yaw rate `r_ref` (rad/s).
+    Rate(f64),
+}
+
+/// Vertical reference: a depth (cascaded depth controller) or a heave speed.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum VerticalRef {
+    /// Depth `z_ref` (m, NED, positive down).
+    Depth(f64),
+    /// Heave speed `w_ref` (m/s, body, positive down).
+    Heave(f64),
+}
+
+/// References for one control step.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct References {
+    /// Surge speed `u_ref` (m/s).
+    pub surge: f64,
+    /// Sway speed `v_ref` (m/s).
+    pub sway: f64,
+    /// Heading or yaw rate.
+    pub yaw: YawRef,
+    /// Depth or heave speed.
+    pub vertical: VerticalRef,
+}
+
+impl Default for References {
+    /// At rest: zero speeds, zero yaw rate, zero heave speed.
+    fn default() -> Self {
+        Self {
+            surge: 0.0,
+            sway: 0.0,
+            yaw: YawRef::Rate(0.0),
+            vertical: VerticalRef::Heave(0.0),
+        }
+    }
+}
+
+/// What the autopilot measures: `eta = [x y z phi theta psi]` and `nu = [u v w p q r]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Measurement {
+    /// Position and attitude (NED, rad).
+    pub eta: Vector6<f64>,
+    /// Body velocities.
+    pub nu: Vector6<f64>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum YawMode {
+    Heading,
+    Rate,
+}
+
+/// The autopilots of Sec 4.4 with the force distribution law.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Autopilot {
+    gains: AutopilotGains,
+    geo: Geometry,
+    gamma: f64,
+    surge: Pid,
+    sway: Pid,
+    heave: Pid,
+    yaw_rate: Pid,
+    heading: Pid,
+    depth: Pid,
+    yaw_mode: Option<YawMode>,
+    depth_active: bool,
+    forces: Forces,
+    w_ref: f64,
+}
+
+impl Autopilot {
+    /// Autopilots for the vehicle `p` (thruster geometry and limits) with `gains`, thruster
+    /// weight `Gamma = 2` (unrestricted, Eq 4.18).
+    pub fn new(p: &VehicleParams, gains: AutopilotGains) -> Self {
+        let geo = Geometry::from(&p.thrusters);
+        let t = geo.t_max;
+        let n_max = geo.yaw_authority(GAMMA_UNRESTRICTED);
+        Self {
+            gains,
+            geo,
+            gamma: GAMMA_UNRESTRICTED,
+            surge: Pid::new(gains.surge, -2.0 * t, 2.0 * t),
+            sway: Pid::new(gains.sway, -t, t),
+            heave: Pid::new(gains.heave, -t, t),
+            yaw_rate: Pid::new(gains.yaw_rate, -n_max, n_max),
+            heading: Pid::new(gains.heading, -n_max, n_max).angular(),
+            depth: Pid::new(gains.depth, -gains.depth_w_max, gains.depth_w_max),
+            yaw_mode: None,
+            depth_active: false,
+            forces: Forces::default(),
+            w_ref: 0.0,
+        }
+    }
+
+    /// The same autopilot with thruster weight `gamma` (Eq 4.17-4.18); invalid values
+    /// (outside `0 < Gamma <= 2`) are rejected with `None`.
+    pub fn with_thruster_weight(mut self, gamma: f64) -> Option<Self> {
+        if !valid_gamma(gamma) {
+            return None;
+        }
+        self.gamma = gamma;
+        Some(self)
+    }
+
+    /// The thruster weight `Gamma`.
+    pub fn thruster_weight(&self) -> f64 {
+        self.gamma
+    }
+
+    /// The gains.
+    pub fn gains(&self) -> &AutopilotGains {
+        &self.gains
+    }
+
+    /// The forces commanded at the last update (after the distribution limits).
+    pub fn forces(&self) -> Forces {
+        self.forces
+    }
+
+    /// The heave-speed reference used at the last update (from the depth loop in depth mode).
+    pub fn heave_reference(&self) -> f64 {
+        self.w_ref
+    }
+
+    /// Clear every loop's state (integrals, filters, modes).
+    pub fn reset(&mut self) {
+        for c in [
+            &mut self.surge,
+            &mut self.sway,
+            &mut self.heave,
+            &mut self.yaw_rate,
+            &mut self.heading,
+            &mut self.depth,
+        ] {
+            c.reset();
+        }
+        self.yaw_mode = None;
+        self.depth_active = false;
+        self.forces = Forces::default();
+        self.w_ref = 0.0;
+    }
+
+    /// One control step of length `dt` (s): references and measurement to thrust commands
+    /// `[T1, T2, T3, T4]` (N), each within the thrust limit.
+    pub fn update(&mut self, r: &References, m: &Measurement, dt: f64) -> [f64; 4] {
+        let (eta, nu) = (&m.eta, &m.nu);
+        let g = self.geo;
+        // Sway: lateral thruster only.
+        let y = self.sway.update(r.sway, nu[1], dt);
+        // Vertical: heave speed, or depth cascade -> heave speed.
+        let w_ref = match r.vertical {
+            VerticalRef::Heave(w) => {
+                self.depth_active = false;
+                w
+            }
+            VerticalRef::Depth(z) => {
+                if !self.depth_active {
+                    self.depth.initialize(z, eta[2], nu[2]);
+                    self.depth_active = true;
+                }
+                self.depth.update(z, eta[2], dt)
+            }
+        };
+        self.w_ref = w_ref;
+        let z = self.heave.update(w_ref, nu[2], dt);
+        // Yaw: authority of the forward pair, shifted by the lateral thruster's moment.
+        let auth = g.yaw_authority(self.gamma);
+        let n_t3 = g.h * y;
+        let (mode, pid, sp, meas) = match r.yaw {
+            YawRef::Heading(psi) => (YawMode::Heading, &mut self.heading, psi, eta[5]),
+            YawRef::Rate(rr) => (YawMode::Rate, &mut self.yaw_rate, rr, nu[5]),
+        };
+        pid.set_limits(n_t3 - auth, n_t3 + auth);
+        if self.yaw_mode != Some(mode) {
+            if self.yaw_mode.is_some() {
+                pid.initialize(sp, meas, self.forces.n);
+            } else {
+                pid.reset();
+            }
+            self.yaw_mode = Some(mode);
+        }
+        let n = pid.update(sp, meas, dt);
+        // Surge: what the forward pair has left after the yaw differential.
+        let delta = (n - n_t3) / (2.0 * g.d);
+        let s_max = (g.t_max - delta.abs()).max(0.0);
+        self.surge.set_limits(-2.0 * s_max, 2.0 * s_max);
+        let x = self.surge.update(r.surge, nu[0], dt);
+        self.forces = Forces { x, y, z, n };
+        distribute(&g, self.gamma, &self.forces)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn assert_send_sync_clone<T: Send + Sync + Clone>() {}
+
+    #[test]
+    fn autopilot_is_send_sync_clone() {
+        assert_send_sync_clone::<Autopilot>();
+    }
+
+    #[test]
+    fn at_rest_with_zero_references_commands_nothing() {
+        let p = VehicleParams::dst_r100_4();
+        let mut a = Autopilot::new(&p, AutopilotGains::default());
+        let m = Measurement {
+            eta: Vector6::zeros(),
+            nu: Vector6::zeros(),
+        };
+        assert_eq!(a.update(&References::default(), &m, 0.01), [0.0; 4]);
+    }
+
+    #[test]
+    fn commands_stay_within_thrust_limits() {
+        let p = VehicleParams::dst_r100_4();
+        let mut a = Autopilot::new(&p, AutopilotGains::default());
+        let m = Measurement {
+            eta: Vector6::zeros(),
+            nu: Vector6::zeros(),
+        };
+        let r = References {
+            surge: 5.0,
+            sway: -3.0,
+            yaw: YawRef::Heading(3.0),
+            vertical: VerticalRef::Depth(50.0),
+        };
+        for _ in 0..100 {
+            let t = a.update(&r, &m, 0.01);
+            assert!(t.iter().all(|v| v.abs() <= 22.0 + 1e-9), "{t:?}");
+        }
+    }
+
+    #[test]
+    fn gains_round_trip_through_toml() {
+        let g = AutopilotGains::default();
+        let s = toml::to_string(&g).unwrap();
+        let back: AutopilotGains = toml::from_str(&s).unwrap();
+        assert_eq!(g, back);
+    }
+
+    #[test]
+    fn gamma_outside_range_is_rejected() {
+        let p = VehicleParams::dst_r100_4();
+        let a = Autopilot::new(&p, AutopilotGains::default());
+        assert!(a.with_thruster_weight(0.0).is_none());
+        assert!(a.with_thruster_weight(2.5).is_none());
+        assert!(a.with_thruster_weight(f64::NAN).is_none());
+        assert!(a.with_thruster_weight(1.0).is_some());
+    }
+}
