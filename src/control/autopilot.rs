@@ -68,14 +68,16 @@ pub struct AutopilotGains {
 }
 
 impl Default for AutopilotGains {
+    /// The tuned gains (procedure: [`super::tuning`]; figures: docs/autopilots.md), rounded to
+    /// four significant digits.
     fn default() -> Self {
         Self {
-            surge: PidGains::pi(120.0, 80.0),
-            sway: PidGains::pi(80.0, 60.0),
-            heave: PidGains::pi(120.0, 90.0),
-            yaw_rate: PidGains::pi(20.0, 60.0),
-            heading: PidGains::pid(8.0, 1.0, 4.0, 0.05),
-            depth: PidGains::pi(0.3, 0.0),
+            surge: PidGains::pi(86.72, 97.05),
+            sway: PidGains::pi(85.29, 191.4),
+            heave: PidGains::pi(145.4, 161.1),
+            yaw_rate: PidGains::pid(33.61, 221.6, 1.115, 0.02).with_setpoint_weight(0.0),
+            heading: PidGains::pid(15.76, 0.01255, 3.618, 0.05),
+            depth: PidGains::pi(1.217, 0.0),
             depth_w_max: 0.4,
         }
     }

@@ -8,6 +8,7 @@
 pub mod autopilot;
 pub mod distribution;
 pub mod pid;
+pub mod tuning;
 
 pub use autopilot::{Autopilot, AutopilotGains, Measurement, References, VerticalRef, YawRef};
 pub use distribution::{distribute, Forces};

@@ -41,6 +41,15 @@ pub struct PidGains {
     pub kd: f64,
     /// Time constant `T_f` of the derivative's measurement filter (s); 0 means no filter.
     pub tf: f64,
+    /// Setpoint weight `b` of the proportional term, `Kp (b r - y)` (ISA two-degree-of-freedom
+    /// form; the integral always acts on the full error `r - y`). `b = 1` is Eq 4.16; `b < 1`
+    /// softens the response to reference steps without changing disturbance rejection.
+    #[serde(default = "one")]
+    pub b: f64,
+}
+
+fn one() -> f64 {
+    1.0
 }
 
 impl PidGains {
@@ -51,12 +60,25 @@ impl PidGains {
             ki,
             kd: 0.0,
             tf: 0.0,
+            b: 1.0,
         }
     }
 
     /// A PID controller with derivative filter `tf`.
     pub const fn pid(kp: f64, ki: f64, kd: f64, tf: f64) -> Self {
-        Self { kp, ki, kd, tf }
+        Self {
+            kp,
+            ki,
+            kd,
+            tf,
+            b: 1.0,
+        }
+    }
+
+    /// The same gains with setpoint weight `b` on the proportional term.
+    pub const fn with_setpoint_weight(mut self, b: f64) -> Self {
+        self.b = b;
+        self
     }
 
     /// `Some(name)` of the first gain that is not finite or negative.
@@ -66,6 +88,7 @@ impl PidGains {
             ("ki", self.ki),
             ("kd", self.kd),
             ("tf", self.tf),
+            ("b", self.b),
         ]
         .into_iter()
         .find(|(_, v)| !v.is_finite() || *v < 0.0)
@@ -151,18 +174,28 @@ impl Pid {
         }
     }
 
+    /// The error seen by the proportional term, `b r - y`; angular loops use the wrapped error
+    /// and ignore `b` (a weighted angle has no meaning across the +-pi seam).
+    fn p_error(&self, setpoint: f64, measurement: f64) -> f64 {
+        if self.angular {
+            self.diff(setpoint, measurement)
+        } else {
+            self.gains.b * setpoint - measurement
+        }
+    }
+
     /// Bumpless transfer: prime the filter with `measurement` and set the integral so that the
     /// output for `(setpoint, measurement)` equals `output` (clamped to the limits).
     pub fn initialize(&mut self, setpoint: f64, measurement: f64, output: f64) {
         if !(setpoint.is_finite() && measurement.is_finite() && output.is_finite()) {
             return;
         }
-        let e = self.diff(setpoint, measurement);
+        let ep = self.p_error(setpoint, measurement);
         let out = output.clamp(self.lo, self.hi);
         self.y_f = measurement;
         self.primed = true;
         self.integral = if self.gains.ki > 0.0 {
-            out - self.gains.kp * e
+            out - self.gains.kp * ep
         } else {
             0.0
         };
@@ -188,7 +221,7 @@ impl Pid {
             self.y_f = wrap_pi(self.y_f);
         }
         let d = -g.kd * self.diff(self.y_f, y_old) / dt;
-        let p = g.kp * e;
+        let p = g.kp * self.p_error(setpoint, measurement);
         // Conditional integration: integrate unless that pushes a saturated output further out.
         let i_new = self.integral + g.ki * e * dt;
         let u_new = p + i_new + d;
