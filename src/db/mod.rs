@@ -27,7 +27,9 @@
 //!
 //! The payload schema (header and entries) is defined in `format`.
 
+pub mod build;
 pub mod container;
+pub mod format;
 pub mod grid;
 
 pub use container::{DbError, Summary, FORMAT_VERSION};

@@ -36,6 +36,8 @@
 pub mod ga;
 pub mod interior;
 pub mod plant;
+pub mod problem;
+pub mod solve;
 
 use thiserror::Error;
 

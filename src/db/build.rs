@@ -1,0 +1,213 @@
+//! Building a database: every case of a grid (or of one shard of it) solved in parallel with
+//! rayon, retried when it misses its target, collected in index order.
+//!
+//! Determinism: each case's GA seed is [`case_seed`]`(base, index, attempt)`, the solvers are
+//! deterministic for any number of threads, and entries are sorted by index, so the same inputs
+//! give the same file bytes with any `--jobs`.
+
+use super::format::{case_seed, vehicle_hash, Database, Entry, EntryStatus, Header, RetryPolicy};
+use super::grid::Grid;
+use crate::control::AutopilotGains;
+use crate::ocp::ga::GaSettings;
+use crate::ocp::interior::InteriorSettings;
+use crate::ocp::problem::{Endpoint, OcpSettings, Problem, Space};
+use crate::ocp::solve::{solve, Outcome, Solution};
+use crate::ocp::OptError;
+use crate::vehicle::VehicleParams;
+use rayon::prelude::*;
+
+/// Everything a build needs.
+#[derive(Debug, Clone)]
+pub struct BuildConfig {
+    /// The grid.
+    pub grid: Grid,
+    /// `Some((k, n))` to build only shard `k` of `n`.
+    pub shard: Option<(usize, usize)>,
+    /// OCP settings.
+    pub ocp: OcpSettings,
+    /// GA settings (the seed is set per case).
+    pub ga: GaSettings,
+    /// Interior-point settings.
+    pub interior: InteriorSettings,
+    /// Base seed.
+    pub seed: u64,
+    /// Retries.
+    pub retry: RetryPolicy,
+    /// Autopilot gains.
+    pub gains: AutopilotGains,
+    /// Vehicle.
+    pub vehicle: VehicleParams,
+}
+
+impl BuildConfig {
+    /// The default build: the thesis grid, default settings, seed 2013.
+    pub fn thesis() -> Self {
+        Self {
+            grid: Grid::thesis(),
+            shard: None,
+            ocp: OcpSettings::default(),
+            ga: GaSettings::default(),
+            interior: InteriorSettings::default(),
+            seed: 2013,
+            retry: RetryPolicy::default(),
+            gains: AutopilotGains::default(),
+            vehicle: VehicleParams::dst_r100_4(),
+        }
+    }
+
+    /// The header a build with this configuration writes.
+    pub fn header(&self) -> Header {
+        Header {
+            crate_version: env!("CARGO_PKG_VERSION").to_string(),
+            grid: self.grid.clone(),
+            shard: self.shard,
+            ocp: self.ocp.clone(),
+            ga: self.ga.clone(),
+            interior: self.interior.clone(),
+            seed: self.seed,
+            retry: self.retry.clone(),
+            gains: self.gains.clone(),
+            vehicle: self.vehicle.clone(),
+            vehicle_hash: vehicle_hash(&self.vehicle),
+        }
+    }
+
+    /// The indices this build solves.
+    pub fn indices(&self) -> Vec<usize> {
+        match self.shard {
+            Some((k, n)) => self.grid.shard(k, n),
+            None => (0..self.grid.len()).collect(),
+        }
+    }
+
+    /// Pose the yaw-plane problem of grid case `index`.
+    pub fn problem(&self, index: usize) -> Result<Problem, crate::ocp::problem::OcpError> {
+        let c = self.grid.case(index);
+        let end = |b: super::grid::Boundary| Endpoint {
+            x: b.x,
+            y: b.y,
+            u: b.u,
+            psi: b.psi,
+            ..Endpoint::default()
+        };
+        Problem::new(
+            end(c.start),
+            end(c.target),
+            Space::YawPlane,
+            self.ocp.clone(),
+            &self.vehicle,
+            self.gains.clone(),
+        )
+    }
+}
+
+/// Errors of a build.
+#[derive(Debug, thiserror::Error)]
+pub enum BuildError {
+    /// A case could not be posed or solved at all.
+    #[error("case {index}: {message}")]
+    Case {
+        /// Grid index.
+        index: usize,
+        /// What went wrong.
+        message: String,
+    },
+    /// Cases still missing their target after all retries (without `--allow-partial`).
+    #[error("{} case(s) still fail after retries: {}", .0.len(), .0.join("; "))]
+    Failed(Vec<String>),
+}
+
+impl From<OptError> for BuildError {
+    fn from(e: OptError) -> Self {
+        BuildError::Case {
+            index: usize::MAX,
+            message: e.to_string(),
+        }
+    }
+}
+
+/// Solve one case with retries: attempt `a` uses seed `case_seed(base, index, a)` and a GA
+/// budget grown by `budget_growth^a`.
+pub fn solve_case(cfg: &BuildConfig, index: usize) -> Result<Entry, BuildError> {
+    let problem = cfg.problem(index).map_err(|e| BuildError::Case {
+        index,
+        message: e.to_string(),
+    })?;
+    let mut last: Option<(Solution, u64)> = None;
+    for attempt in 0..cfg.retry.attempts.max(1) {
+        let mut ga = cfg.ga.clone();
+        ga.seed = case_seed(cfg.seed, index, attempt);
+        let growth = cfg.retry.budget_growth.max(1).pow(attempt);
+        ga.max_generations *= growth;
+        ga.stall_generations *= growth;
+        let mut sol = solve(&problem, &ga, &cfg.interior).map_err(|e| BuildError::Case {
+            index,
+            message: e.to_string(),
+        })?;
+        sol.solve_seconds = 0.0;
+        let reached = sol.outcome == Outcome::Reached;
+        last = Some((sol, ga.seed));
+        if reached {
+            let (solution, seed) = last.expect("just set");
+            return Ok(Entry {
+                index,
+                key: cfg.grid.key_of(index),
+                status: EntryStatus::Good,
+                attempts: attempt + 1,
+                seed,
+                solution,
+            });
+        }
+    }
+    let (solution, seed) = last.expect("at least one attempt");
+    let e = &solution.error;
+    Ok(Entry {
+        index,
+        key: cfg.grid.key_of(index),
+        status: EntryStatus::Failed {
+            reason: format!(
+                "missed its target: position error {:.3} m, heading {:.2} deg, speed {:.3} m/s",
+                e.position, e.heading_deg, e.surge
+            ),
+        },
+        attempts: cfg.retry.attempts.max(1),
+        seed,
+        solution,
+    })
+}
+
+/// Build the database: all cases of the configuration in parallel; `on_case` is called once
+/// per finished case (for a progress bar). Fails when a case still misses its target after
+/// retries, unless `allow_partial`, which stores such cases marked failed.
+pub fn build(
+    cfg: &BuildConfig,
+    allow_partial: bool,
+    on_case: impl Fn(&Entry) + Sync,
+) -> Result<Database, BuildError> {
+    let mut entries = cfg
+        .indices()
+        .par_iter()
+        .map(|&i| {
+            let e = solve_case(cfg, i)?;
+            on_case(&e);
+            Ok(e)
+        })
+        .collect::<Result<Vec<Entry>, BuildError>>()?;
+    entries.sort_by_key(|e| e.index);
+    let failed: Vec<String> = entries
+        .iter()
+        .filter_map(|e| match &e.status {
+            EntryStatus::Failed { reason } => {
+                Some(format!("{} ({})", cfg.grid.key_text(&e.key), reason))
+            }
+            EntryStatus::Good => None,
+        })
+        .collect();
+    if !failed.is_empty() && !allow_partial {
+        return Err(BuildError::Failed(failed));
+    }
+    Ok(Database {
+        header: cfg.header(),
+        entries,
+    })
+}

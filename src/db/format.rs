@@ -1,0 +1,208 @@
+//! The database payload: a header that says how every entry was made, and the entries.
+//!
+//! The framing (magic, version, length, checksum) and the codec live in [`super::container`];
+//! this module defines what is inside. Everything needed to pose the same problem in another
+//! tool is in the header: the grid, the OCP settings (`n`, `S`, `lambda`, `dt`, the `t_f` rule),
+//! the GA and interior-point settings, the base seed, the autopilot gains and the vehicle
+//! parameters with a SHA-256 of them. Wall-clock times are not stored, so that the same inputs
+//! give the same bytes on any machine and any number of threads.
+//!
+//! Changing any type here changes the payload schema: bump
+//! [`super::container::FORMAT_VERSION`].
+
+use super::container::{self, DbError};
+use super::grid::{CaseKey, Grid};
+use crate::control::AutopilotGains;
+use crate::ocp::ga::GaSettings;
+use crate::ocp::interior::InteriorSettings;
+use crate::ocp::problem::OcpSettings;
+use crate::ocp::solve::Solution;
+use crate::vehicle::VehicleParams;
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+use std::path::Path;
+
+/// How failing cases are retried during a build.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RetryPolicy {
+    /// Attempts per case, including the first.
+    pub attempts: u32,
+    /// Factor on the GA's generations and stall window per retry.
+    pub budget_growth: usize,
+}
+
+impl Default for RetryPolicy {
+    fn default() -> Self {
+        Self {
+            attempts: 3,
+            budget_growth: 2,
+        }
+    }
+}
+
+/// How every entry of the database was made.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Header {
+    /// `rov-oc` version that built the file.
+    pub crate_version: String,
+    /// The grid.
+    pub grid: Grid,
+    /// `Some((k, n))` for shard `k` of `n`; `None` for a whole grid.
+    pub shard: Option<(usize, usize)>,
+    /// OCP settings.
+    pub ocp: OcpSettings,
+    /// GA settings of the first attempt (its seed is replaced per case, see [`case_seed`]).
+    pub ga: GaSettings,
+    /// Interior-point settings.
+    pub interior: InteriorSettings,
+    /// Base seed.
+    pub seed: u64,
+    /// Retry policy.
+    pub retry: RetryPolicy,
+    /// Autopilot gains used in the closed loop.
+    pub gains: AutopilotGains,
+    /// Vehicle parameters.
+    pub vehicle: VehicleParams,
+    /// SHA-256 (hex) of the vehicle parameters, see [`vehicle_hash`].
+    pub vehicle_hash: String,
+}
+
+/// Whether an entry may be used for guidance.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub enum EntryStatus {
+    /// Reached its target within tolerance.
+    Good,
+    /// Stored only with `--allow-partial`: never used by look-ups.
+    Failed {
+        /// Why.
+        reason: String,
+    },
+}
+
+/// One solved case.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Entry {
+    /// Flat index in the grid.
+    pub index: usize,
+    /// Key in the grid.
+    pub key: CaseKey,
+    /// Good or failed.
+    pub status: EntryStatus,
+    /// Attempts it took (1 = first try).
+    pub attempts: u32,
+    /// GA seed of the stored attempt.
+    pub seed: u64,
+    /// The solution (its `solve_seconds` is zeroed).
+    pub solution: Solution,
+}
+
+/// A whole database file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Database {
+    /// How it was made.
+    pub header: Header,
+    /// Entries, sorted by index.
+    pub entries: Vec<Entry>,
+}
+
+/// SHA-256 (hex) of the canonical JSON of a parameter set.
+pub fn vehicle_hash(p: &VehicleParams) -> String {
+    let json = serde_json::to_vec(p).expect("parameters serialize to JSON");
+    hex(&Sha256::digest(json))
+}
+
+/// The GA seed of case `index`, attempt `attempt`: a SplitMix64 mix of the base seed, so that
+/// each case has its own stream whatever order cases are solved in.
+pub fn case_seed(base: u64, index: usize, attempt: u32) -> u64 {
+    let mut z = base
+        ^ (index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
+        ^ u64::from(attempt).wrapping_mul(0xD1B5_4A32_D192_ED03);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+fn hex(bytes: &[u8]) -> String {
+    bytes.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+impl Database {
+    /// Encode to the file format (framing, checksum).
+    pub fn to_bytes(&self) -> Result<Vec<u8>, DbError> {
+        container::encode(&bincode::serde::Compat(self))
+    }
+
+    /// Decode and check a file's bytes; `source` names it in errors.
+    pub fn from_bytes(bytes: &[u8], source: &str) -> Result<Self, DbError> {
+        let db: bincode::serde::Compat<Database> = container::decode(bytes, source)?;
+        let db = db.0;
+        db.check(source)?;
+        Ok(db)
+    }
+
+    /// Read a database file.
+    pub fn read(path: &Path) -> Result<Self, DbError> {
+        let source = path.display().to_string();
+        let bytes = std::fs::read(path).map_err(|e| DbError::Io {
+            file: source.clone(),
+            source: e,
+        })?;
+        Self::from_bytes(&bytes, &source)
+    }
+
+    /// Write atomically (a failure leaves any previous file intact).
+    pub fn write(&self, path: &Path) -> Result<(), DbError> {
+        let bytes = self.to_bytes()?;
+        crate::atomic::write_atomic(path, &bytes).map_err(|e| DbError::Io {
+            file: path.display().to_string(),
+            source: e,
+        })
+    }
+
+    /// Consistency checks beyond the framing: the stored hash matches the stored parameters,
+    /// entries are sorted, unique, inside the grid, and their keys match their indices.
+    pub fn check(&self, source: &str) -> Result<(), DbError> {
+        let bad = |message: String| DbError::Decode {
+            file: source.to_string(),
+            message,
+        };
+        if vehicle_hash(&self.header.vehicle) != self.header.vehicle_hash {
+            return Err(bad(
+                "the vehicle-parameter hash does not match the stored parameters".into(),
+            ));
+        }
+        let g = &self.header.grid;
+        for (k, e) in self.entries.iter().enumerate() {
+            if e.index >= g.len() || g.key_of(e.index) != e.key {
+                return Err(bad(format!(
+                    "entry {k}: index {} does not match its key",
+                    e.index
+                )));
+            }
+            if k > 0 && self.entries[k - 1].index >= e.index {
+                return Err(bad(format!("entry {k}: entries are not sorted and unique")));
+            }
+            if e.solution.schedule.len() < 2 * e.solution.intervals || e.solution.intervals == 0 {
+                return Err(bad(format!("entry {k}: schedule length does not match n")));
+            }
+        }
+        Ok(())
+    }
+
+    /// Entry of a grid index, if stored.
+    pub fn entry(&self, index: usize) -> Option<&Entry> {
+        self.entries
+            .binary_search_by_key(&index, |e| e.index)
+            .ok()
+            .map(|i| &self.entries[i])
+    }
+
+    /// Number of entries marked good.
+    pub fn good_count(&self) -> usize {
+        self.entries
+            .iter()
+            .filter(|e| e.status == EntryStatus::Good)
+            .count()
+    }
+}

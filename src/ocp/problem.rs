@@ -1,0 +1,527 @@
+//! The energy-optimal control problem as the thesis poses it (Eq 5.11-5.14 in the yaw plane,
+//! Eq 5.22-5.25 in 3D), evaluated by closed-loop simulation.
+//!
+//! The travel time `t_f` is split into `n` equal intervals; the decision variables are the
+//! reference surge speed and heading of each interval (the chromosome of Fig 5.12:
+//! `[k_u,1 .. k_u,n, k_psi,1 .. k_psi,n]`), plus the reference heave speed in 3D (`3n`
+//! variables). A candidate is evaluated by simulating the thesis' LTI model
+//! ([`super::plant::PlanarLti`]) in closed loop with the autopilots
+//! ([`crate::control::Autopilot`]), which produce the thrusts; the cost is
+//!
+//! `J = 0.5 dx(t_f)' S dx(t_f) + lambda * int_0^t_f sum_i |T_i|^1.5 dt` (Eq 5.11),
+//!
+//! with `dx = [x - x_d, y - y_d, (z - z_d), u - u_f, wrap(psi - psi_f), (w - w_f)]` and the bounds
+//! `0 <= u <= 1.3 m/s`, `-pi <= psi <= pi`, `0 <= w <= 0.5 m/s` (Eq 5.13, 5.25).
+//!
+//! ## Settings the thesis does not give (DESIGN.md item 5)
+//!
+//! * `n = 10` intervals: 20 (yaw plane) or 30 (3D) variables, enough to turn, cruise and settle
+//!   the final speed and heading; the GA's cost grows with the number of variables.
+//! * `S = diag(100 /m^2, 100 /m^2, (100 /m^2), 400 s^2/m^2, 1000 /rad^2, (400 s^2/m^2))`,
+//!   `lambda = 0.02 /(N^1.5 s)`. The penalty trades terminal error against energy: at the optimum
+//!   the marginal energy of one more metre (about `lambda * E / d`, 0.02 x 120 for a 40 m case at
+//!   0.65 m/s) balances `S_pos * error`, so position errors settle near 0.02-0.05 m, far inside
+//!   the 0.5 m tolerance. Heading and speed weights are set so that 1 deg and 0.05 m/s cost
+//!   about as much as 0.1 m.
+//! * `t_f` from the boundary conditions: a cruise speed `u_c = clamp((u_i + u_f) / 2, 0.4, 1.0)`
+//!   m/s (between the two boundary speeds, never slower than a useful 0.4 m/s nor faster than
+//!   77 % of u_max so that the target stays reachable), a path allowance for the heading change,
+//!   and an acceleration allowance: `t_f = accel_time + d (1 + turn_allowance |dpsi| / pi) / u_c`
+//!   with `accel_time = 4 s` (the surge settling time, Sec 4.4.1) and `turn_allowance = 0.5`.
+//! * The closed loop runs at `dt = 0.05 s` (20 Hz autopilots and RK4 step).
+//!
+//! All of them are stored in the database header and reported by `rov-oc db info`.
+
+use super::plant::{PlanarLti, PlanarState};
+use super::{Evaluation, Objective};
+use crate::control::{Autopilot, AutopilotGains, Measurement, References, VerticalRef, YawRef};
+use crate::vehicle::kinematics::wrap_pi;
+use crate::vehicle::params::U_MAX;
+use crate::vehicle::VehicleParams;
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// Largest heave speed reference, Eq 5.25 (m/s).
+pub const W_MAX: f64 = 0.5;
+
+/// Errors of posing a problem.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum OcpError {
+    /// A setting is out of range.
+    #[error("OCP setting `{field}`: {reason}")]
+    Setting {
+        /// The field.
+        field: &'static str,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A boundary condition is not finite or out of the vehicle's range.
+    #[error("boundary condition `{field}`: {reason}")]
+    Boundary {
+        /// The field, e.g. `to.u`.
+        field: String,
+        /// What is wrong.
+        reason: String,
+    },
+}
+
+/// Terminal weights, the diagonal of `S` in Eq 5.11.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Weights {
+    /// On each position error (1/m^2).
+    pub position: f64,
+    /// On the surge and heave speed errors (s^2/m^2).
+    pub speed: f64,
+    /// On the heading error (1/rad^2).
+    pub heading: f64,
+}
+
+/// The rule that sets `t_f` from the boundary conditions (module docs).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimeRule {
+    /// Slowest cruise speed (m/s).
+    pub cruise_min: f64,
+    /// Fastest cruise speed (m/s).
+    pub cruise_max: f64,
+    /// Extra path per pi of heading change, as a fraction of the distance.
+    pub turn_allowance: f64,
+    /// Time added for accelerating and settling (s).
+    pub accel_time: f64,
+}
+
+/// When a solution counts as reaching its target (issue 4: 0.5 m, 1 deg, 0.05 m/s).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Tolerance {
+    /// Terminal position error (m).
+    pub position: f64,
+    /// Terminal heading error (deg).
+    pub heading_deg: f64,
+    /// Terminal surge and heave speed errors (m/s).
+    pub speed: f64,
+}
+
+/// The OCP settings (module docs for the defaults and their reasons).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OcpSettings {
+    /// Number of intervals `n`.
+    pub intervals: usize,
+    /// Closed-loop time step (s).
+    pub dt: f64,
+    /// Energy weight `lambda` (1/(N^1.5 s)).
+    pub lambda: f64,
+    /// Terminal weights `S`.
+    pub weights: Weights,
+    /// How `t_f` is chosen.
+    pub time: TimeRule,
+    /// When a solution reaches its target.
+    pub tolerance: Tolerance,
+    /// Trajectory sampling interval stored with a solution (s).
+    pub sample_interval: f64,
+}
+
+impl Default for OcpSettings {
+    fn default() -> Self {
+        Self {
+            intervals: 10,
+            dt: 0.05,
+            lambda: 0.02,
+            weights: Weights {
+                position: 100.0,
+                speed: 4000.0,
+                heading: 5000.0,
+            },
+            time: TimeRule {
+                cruise_min: 0.4,
+                cruise_max: 1.0,
+                turn_allowance: 0.5,
+                accel_time: 4.0,
+            },
+            tolerance: Tolerance {
+                position: 0.5,
+                heading_deg: 1.0,
+                speed: 0.05,
+            },
+            sample_interval: 0.5,
+        }
+    }
+}
+
+impl OcpSettings {
+    /// Check every field; the error names it.
+    pub fn validate(&self) -> Result<(), OcpError> {
+        let bad = |field: &'static str, reason: &str| OcpError::Setting {
+            field,
+            reason: reason.into(),
+        };
+        if !(1..=200).contains(&self.intervals) {
+            return Err(bad("intervals", "must be between 1 and 200"));
+        }
+        let positive: [(&'static str, f64); 10] = [
+            ("dt", self.dt),
+            ("lambda", self.lambda),
+            ("weights.position", self.weights.position),
+            ("weights.speed", self.weights.speed),
+            ("weights.heading", self.weights.heading),
+            ("time.cruise_min", self.time.cruise_min),
+            ("time.cruise_max", self.time.cruise_max),
+            ("tolerance.position", self.tolerance.position),
+            ("tolerance.heading_deg", self.tolerance.heading_deg),
+            ("sample_interval", self.sample_interval),
+        ];
+        for (field, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(bad(field, "must be a positive finite number"));
+            }
+        }
+        for (field, v) in [
+            ("time.turn_allowance", self.time.turn_allowance),
+            ("time.accel_time", self.time.accel_time),
+            ("tolerance.speed", self.tolerance.speed),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(bad(field, "must be a finite number >= 0"));
+            }
+        }
+        if self.dt > 1.0 {
+            return Err(bad("dt", "must not exceed 1 s"));
+        }
+        if self.time.cruise_min > self.time.cruise_max || self.time.cruise_max > U_MAX {
+            return Err(bad(
+                "time.cruise_max",
+                "need cruise_min <= cruise_max <= u_max (1.3 m/s)",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// A boundary state (Eq 5.14 and 5.23): position, surge speed, heading, heave speed.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Endpoint {
+    /// North (m).
+    pub x: f64,
+    /// East (m).
+    pub y: f64,
+    /// Down (m); ignored in the yaw plane.
+    pub z: f64,
+    /// Surge speed (m/s).
+    pub u: f64,
+    /// Heading (rad).
+    pub psi: f64,
+    /// Heave speed (m/s); ignored in the yaw plane.
+    pub w: f64,
+}
+
+/// Yaw plane (2n variables) or 3D (3n variables).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Space {
+    /// Eq 5.11-5.14: `x, y, u, psi`.
+    YawPlane,
+    /// Eq 5.22-5.25: `x, y, z, u, psi, w`.
+    ThreeD,
+}
+
+/// One sample of a simulated trajectory.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct TrajectorySample {
+    /// Time (s).
+    pub t: f64,
+    /// `[x, y, z, psi]` (m, rad).
+    pub pose: [f64; 4],
+    /// `[u, v, w, r]`.
+    pub vel: [f64; 4],
+    /// Thrusts `T1..T4` (N).
+    pub thrust: [f64; 4],
+}
+
+/// A posed problem: boundary conditions, settings, vehicle and autopilots.
+#[derive(Debug, Clone)]
+pub struct Problem {
+    /// Start state.
+    pub from: Endpoint,
+    /// Target state.
+    pub to: Endpoint,
+    /// Yaw plane or 3D.
+    pub space: Space,
+    /// Settings.
+    pub settings: OcpSettings,
+    /// Final time `t_f` (s), from [`TimeRule`].
+    pub t_f: f64,
+    plant: PlanarLti,
+    autopilot: Autopilot,
+    lb: Vec<f64>,
+    ub: Vec<f64>,
+    weights: Vec<f64>,
+    steps: usize,
+    trim_thrust: f64,
+    xi: f64,
+}
+
+impl Problem {
+    /// Pose a problem; checks settings and boundary conditions.
+    pub fn new(
+        from: Endpoint,
+        to: Endpoint,
+        space: Space,
+        settings: OcpSettings,
+        params: &VehicleParams,
+        gains: AutopilotGains,
+    ) -> Result<Self, OcpError> {
+        settings.validate()?;
+        for (side, e) in [("from", &from), ("to", &to)] {
+            for (name, v) in [
+                ("x", e.x),
+                ("y", e.y),
+                ("z", e.z),
+                ("u", e.u),
+                ("psi", e.psi),
+                ("w", e.w),
+            ] {
+                if !v.is_finite() {
+                    return Err(OcpError::Boundary {
+                        field: format!("{side}.{name}"),
+                        reason: "must be a finite number".into(),
+                    });
+                }
+            }
+            if !(0.0..=U_MAX).contains(&e.u) {
+                return Err(OcpError::Boundary {
+                    field: format!("{side}.u"),
+                    reason: format!("{} m/s is outside [0, {U_MAX}] (Eq 5.13)", e.u),
+                });
+            }
+            if space == Space::ThreeD && !(0.0..=W_MAX).contains(&e.w) {
+                return Err(OcpError::Boundary {
+                    field: format!("{side}.w"),
+                    reason: format!("{} m/s is outside [0, {W_MAX}] (Eq 5.25)", e.w),
+                });
+            }
+        }
+        let n = settings.intervals;
+        let vars = match space {
+            Space::YawPlane => 2,
+            Space::ThreeD => 3,
+        };
+        let mut lb = vec![0.0; vars * n];
+        let mut ub = vec![U_MAX; vars * n];
+        for k in 0..n {
+            lb[n + k] = -PI;
+            ub[n + k] = PI;
+            if vars == 3 {
+                ub[2 * n + k] = W_MAX;
+            }
+        }
+        let s = &settings.weights;
+        let weights = match space {
+            Space::YawPlane => vec![s.position, s.position, s.speed, s.heading],
+            Space::ThreeD => vec![
+                s.position, s.position, s.position, s.speed, s.heading, s.speed,
+            ],
+        };
+        let t_f = final_time(&settings.time, &from, &to, space);
+        let steps = (t_f / settings.dt).round().max(1.0) as usize;
+        let t_f = steps as f64 * settings.dt;
+        // Steady surge thrust of each forward thruster at the start speed (LTI drag, Eq 2.49).
+        let trim_thrust = -params.damping.lti[0] * from.u / 2.0;
+        Ok(Self {
+            from,
+            to,
+            space,
+            plant: PlanarLti::new(params, settings.dt),
+            autopilot: Autopilot::new(params, gains),
+            settings,
+            t_f,
+            lb,
+            ub,
+            weights,
+            steps,
+            trim_thrust,
+            xi: params.thrusters.xi,
+        })
+    }
+
+    /// The power coefficient `xi` of the energy meter (W/N^1.5).
+    pub fn xi(&self) -> f64 {
+        self.xi
+    }
+
+    /// Number of intervals `n`.
+    pub fn intervals(&self) -> usize {
+        self.settings.intervals
+    }
+
+    /// The references of interval `k` of schedule `x`.
+    fn references(&self, x: &[f64], k: usize) -> References {
+        let n = self.settings.intervals;
+        References {
+            surge: x[k],
+            sway: 0.0,
+            yaw: YawRef::Heading(x[n + k]),
+            vertical: match self.space {
+                Space::YawPlane => VerticalRef::Heave(0.0),
+                Space::ThreeD => VerticalRef::Heave(x[2 * n + k]),
+            },
+        }
+    }
+
+    /// The start state of the closed loop: moving at `u_i` (and `w_i`) in steady state.
+    fn initial_state(&self) -> PlanarState {
+        PlanarState {
+            x: self.from.x,
+            y: self.from.y,
+            z: self.from.z,
+            psi: self.from.psi,
+            vel: [
+                self.from.u,
+                0.0,
+                if self.space == Space::ThreeD {
+                    self.from.w
+                } else {
+                    0.0
+                },
+                0.0,
+            ],
+            thrust: [self.trim_thrust, self.trim_thrust, 0.0, 0.0],
+            ..PlanarState::default()
+        }
+    }
+
+    /// Simulate schedule `x` in closed loop; call `record` every `sample_interval`.
+    pub fn simulate(&self, x: &[f64], mut record: impl FnMut(&PlanarState)) -> PlanarState {
+        let mut ap = self.autopilot;
+        ap.reset();
+        let mut s = self.initial_state();
+        let n = self.settings.intervals;
+        let per_sample = (self.settings.sample_interval / self.settings.dt)
+            .round()
+            .max(1.0) as usize;
+        record(&s);
+        for step in 0..self.steps {
+            let k = (step * n / self.steps).min(n - 1);
+            let refs = self.references(x, k);
+            let m = Measurement {
+                eta: s.eta(),
+                nu: s.nu(),
+            };
+            let cmd = ap.update(&refs, &m, self.settings.dt);
+            self.plant.step(&mut s, &cmd);
+            if (step + 1) % per_sample == 0 || step + 1 == self.steps {
+                record(&s);
+            }
+        }
+        s
+    }
+
+    /// The terminal residuals `dx(t_f)` of a final state.
+    pub fn residuals(&self, s: &PlanarState) -> ([f64; 6], usize) {
+        let t = &self.to;
+        match self.space {
+            Space::YawPlane => (
+                [
+                    s.x - t.x,
+                    s.y - t.y,
+                    s.vel[0] - t.u,
+                    wrap_pi(s.psi - t.psi),
+                    0.0,
+                    0.0,
+                ],
+                4,
+            ),
+            Space::ThreeD => (
+                [
+                    s.x - t.x,
+                    s.y - t.y,
+                    s.z - t.z,
+                    s.vel[0] - t.u,
+                    wrap_pi(s.psi - t.psi),
+                    s.vel[2] - t.w,
+                ],
+                6,
+            ),
+        }
+    }
+
+    /// A straight-line guess for the GA's initial population: head for the target at the
+    /// cruise speed, turn to the final heading and speed over the last two intervals.
+    pub fn heuristic_guesses(&self) -> Vec<Vec<f64>> {
+        let n = self.settings.intervals;
+        let bearing = (self.to.y - self.from.y).atan2(self.to.x - self.from.x);
+        let tr = &self.settings.time;
+        let cruise = ((self.from.u + self.to.u) / 2.0).clamp(tr.cruise_min, tr.cruise_max);
+        let depth_rate = if self.space == Space::ThreeD {
+            ((self.to.z - self.from.z) / self.t_f * 1.2).clamp(0.0, W_MAX)
+        } else {
+            0.0
+        };
+        let mut out = Vec::new();
+        for (scale, last) in [(1.0, 2), (0.9, 3), (1.1, 1)] {
+            let mut x = Vec::with_capacity(self.lb.len());
+            for k in 0..n {
+                x.push(if k + last >= n {
+                    self.to.u
+                } else {
+                    cruise * scale
+                });
+            }
+            for k in 0..n {
+                x.push(if k + last >= n { self.to.psi } else { bearing });
+            }
+            if self.space == Space::ThreeD {
+                for k in 0..n {
+                    x.push(if k + 1 >= n { self.to.w } else { depth_rate });
+                }
+            }
+            for (v, (lo, hi)) in x.iter_mut().zip(self.lb.iter().zip(&self.ub)) {
+                *v = wrap_into(*v, *lo, *hi);
+            }
+            out.push(x);
+        }
+        out
+    }
+}
+
+fn wrap_into(v: f64, lo: f64, hi: f64) -> f64 {
+    if lo == -PI && hi == PI {
+        wrap_pi(v).clamp(lo, hi)
+    } else {
+        v.clamp(lo, hi)
+    }
+}
+
+/// `t_f` from the boundary conditions (module docs).
+pub fn final_time(rule: &TimeRule, from: &Endpoint, to: &Endpoint, space: Space) -> f64 {
+    let dz = if space == Space::ThreeD {
+        to.z - from.z
+    } else {
+        0.0
+    };
+    let d = ((to.x - from.x).powi(2) + (to.y - from.y).powi(2) + dz * dz).sqrt();
+    let bearing = (to.y - from.y).atan2(to.x - from.x);
+    let turn = wrap_pi(bearing - from.psi).abs() + wrap_pi(to.psi - bearing).abs();
+    let cruise = ((from.u + to.u) / 2.0).clamp(rule.cruise_min, rule.cruise_max);
+    rule.accel_time + d * (1.0 + rule.turn_allowance * turn / PI) / cruise
+}
+
+impl Objective for Problem {
+    fn dim(&self) -> usize {
+        self.lb.len()
+    }
+
+    fn bounds(&self) -> (&[f64], &[f64]) {
+        (&self.lb, &self.ub)
+    }
+
+    fn weights(&self) -> &[f64] {
+        &self.weights
+    }
+
+    fn evaluate(&self, x: &[f64]) -> Evaluation {
+        let s = self.simulate(x, |_| {});
+        let (r, m) = self.residuals(&s);
+        Evaluation::new(&r[..m], self.settings.lambda * s.effort)
+    }
+}
