@@ -14,6 +14,7 @@
 //! adaptive = { enabled = true, window_s = 10.0 }
 //! ```
 
+use super::model::{NavModel, N_INPUTS};
 use super::NavError;
 use serde::{Deserialize, Serialize};
 
@@ -43,27 +44,27 @@ pub struct HeadingSensor {
 pub struct Dvl {
     /// Standard deviation of each body speed `u`, `v`, `w` (m/s), per prediction step.
     pub std_mps: f64,
-    /// Use the DVL's sway speed `v` in the model (true) or Eq 6.1 as printed, `v = 0` (false).
-    pub sway: bool,
 }
 
-/// The compass/IMU inputs of the prediction (Eq 6.5): yaw rate and pitch.
+/// The compass/IMU inputs of the prediction (Eq 6.5): body rates and attitude.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Imu {
-    /// Standard deviation of the yaw rate `r` (deg/s), per prediction step.
-    pub yaw_rate_std_deg_s: f64,
-    /// Standard deviation of the pitch `theta` (deg), per prediction step.
-    pub pitch_std_deg: f64,
+    /// Standard deviation of each body rate `q`, `r` (deg/s), per prediction step.
+    pub rate_std_deg_s: f64,
+    /// Standard deviation of each attitude angle `phi`, `theta` (deg), per prediction step.
+    pub attitude_std_deg: f64,
 }
 
 /// Model (process) noise beyond the input noise: random walks of the position and heading.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Process {
-    /// Position random-walk intensity `q_p` (m/sqrt(s)); adds `q_p^2 dt` to each position
-    /// variance per step.
-    pub position_m_per_sqrt_s: f64,
+    /// Horizontal position random-walk intensity `q_h` (m/sqrt(s)); adds `q_h^2 dt` to the
+    /// variances of `x` and `y` per step.
+    pub horizontal_m_per_sqrt_s: f64,
+    /// Depth random-walk intensity `q_z` (m/sqrt(s)); adds `q_z^2 dt` to the variance of `z`.
+    pub vertical_m_per_sqrt_s: f64,
     /// Heading random-walk intensity `q_psi` (deg/sqrt(s)); adds `q_psi^2 dt`.
     pub heading_deg_per_sqrt_s: f64,
 }
@@ -96,6 +97,8 @@ pub struct Adaptive {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct NavConfig {
+    /// The prediction model: `"full"` (default) or `"eq61"` (Eq 6.1 as printed).
+    pub model: NavModel,
     /// Horizontal position `(x, y)` from the surface vessel's GPS and sonar.
     pub position: LinearSensor,
     /// Depth `z` from the pressure sensor.
@@ -104,7 +107,7 @@ pub struct NavConfig {
     pub heading: HeadingSensor,
     /// DVL inputs `u`, `v`, `w`.
     pub dvl: Dvl,
-    /// Compass/IMU inputs `r`, `theta`.
+    /// Compass/IMU inputs `q`, `r`, `phi`, `theta`.
     pub imu: Imu,
     /// Model noise.
     pub process: Process,
@@ -116,37 +119,35 @@ pub struct NavConfig {
 
 impl Default for Dvl {
     /// 0.02 m/s: a small-ROV DVL (e.g. Water Linked A50 class, specified to about 1% of the
-    /// speed plus a few mm/s) at the vehicle's 0.5-1.3 m/s, rounded up. Sway on, because the
-    /// plant side-slips (see [`crate::nav::model`]).
+    /// speed plus a few mm/s) at the vehicle's 0.5-1.3 m/s, rounded up.
     fn default() -> Self {
-        Self {
-            std_mps: 0.02,
-            sway: true,
-        }
+        Self { std_mps: 0.02 }
     }
 }
 
 impl Default for Imu {
     /// 0.5 deg/s and 0.5 deg: a MEMS AHRS of the class a mini ROV carries (its gyro noise
     /// density is far lower; 0.5 deg/s per 10 Hz sample is a conservative round figure, and
-    /// 0.5 deg is the usual static pitch accuracy).
+    /// 0.5 deg is the usual roll/pitch accuracy).
     fn default() -> Self {
         Self {
-            yaw_rate_std_deg_s: 0.5,
-            pitch_std_deg: 0.5,
+            rate_std_deg_s: 0.5,
+            attitude_std_deg: 0.5,
         }
     }
 }
 
 impl Default for Process {
-    /// 0.05 m/sqrt(s) and 0.1 deg/sqrt(s): what is left of the model error once sway is an
-    /// input (forward-Euler discretization, the neglected roll and pitch rates, the thruster
-    /// lag between input samples); chosen so that the NEES Monte Carlo of the thesis'
-    /// simulations is consistent (`docs/navigation.md`). With `dvl.sway = false` the neglected
-    /// side-slip (up to 0.19 m/s) needs a much larger value.
+    /// 0.01 m/sqrt(s) horizontal, 0.002 m/sqrt(s) vertical and 0.1 deg/sqrt(s): what is left
+    /// of the model error with the full kinematics (forward-Euler discretization, inputs held
+    /// over a 0.1 s step while the thrusters change the speeds). Chosen from a sweep of the
+    /// 50-run NEES Monte Carlo of both thesis simulations (`docs/navigation.md`): with zero
+    /// process noise the `x` error is 15% over its variance, with 0.03 m/sqrt(s) the filter is
+    /// 10-30% conservative. With the Eq 6.1 model (no sway) no value makes it consistent.
     fn default() -> Self {
         Self {
-            position_m_per_sqrt_s: 0.05,
+            horizontal_m_per_sqrt_s: 0.01,
+            vertical_m_per_sqrt_s: 0.002,
             heading_deg_per_sqrt_s: 0.1,
         }
     }
@@ -197,6 +198,7 @@ impl Default for NavConfig {
                 std_deg: 2.0,
                 rate_hz: 10.0,
             },
+            model: NavModel::Full,
             dvl: Dvl::default(),
             imu: Imu::default(),
             process: Process::default(),
@@ -218,14 +220,16 @@ impl NavConfig {
         self.heading.std_deg.to_radians()
     }
 
-    /// Input noise covariance `Sigma_u = diag(s_u^2, s_v^2, s_w^2, s_r^2, s_theta^2)` (SI,
-    /// rad); `s_v = 0` when sway is off.
-    pub fn input_variances(&self) -> [f64; 5] {
-        let s = self.dvl.std_mps;
-        let sv = if self.dvl.sway { s } else { 0.0 };
-        let r = self.imu.yaw_rate_std_deg_s.to_radians();
-        let th = self.imu.pitch_std_deg.to_radians();
-        [s * s, sv * sv, s * s, r * r, th * th]
+    /// Input noise covariance diagonal `Sigma_u` for `[u, v, w, q, r, phi, theta]` (SI, rad);
+    /// zero for `v`, `q`, `phi` with the Eq 6.1 model, which does not use them.
+    pub fn input_variances(&self) -> [f64; N_INPUTS] {
+        let s = self.dvl.std_mps.powi(2);
+        let r = self.imu.rate_std_deg_s.to_radians().powi(2);
+        let a = self.imu.attitude_std_deg.to_radians().powi(2);
+        match self.model {
+            NavModel::Full => [s, s, s, r, r, a, a],
+            NavModel::Eq61 => [s, 0.0, s, 0.0, r, 0.0, a],
+        }
     }
 
     /// Initial covariance diagonal `[s_p^2, s_p^2, s_p^2, s_psi^2]` (SI, rad).
@@ -263,13 +267,17 @@ impl NavConfig {
             ("initial.position_std_m", self.initial.position_std_m),
             ("initial.heading_std_deg", self.initial.heading_std_deg),
         ];
-        let non_negative: [(&str, f64); 5] = [
+        let non_negative: [(&str, f64); 6] = [
             ("dvl.std_mps", self.dvl.std_mps),
-            ("imu.yaw_rate_std_deg_s", self.imu.yaw_rate_std_deg_s),
-            ("imu.pitch_std_deg", self.imu.pitch_std_deg),
+            ("imu.rate_std_deg_s", self.imu.rate_std_deg_s),
+            ("imu.attitude_std_deg", self.imu.attitude_std_deg),
             (
-                "process.position_m_per_sqrt_s",
-                self.process.position_m_per_sqrt_s,
+                "process.horizontal_m_per_sqrt_s",
+                self.process.horizontal_m_per_sqrt_s,
+            ),
+            (
+                "process.vertical_m_per_sqrt_s",
+                self.process.vertical_m_per_sqrt_s,
             ),
             (
                 "process.heading_deg_per_sqrt_s",

@@ -10,8 +10,9 @@
 //! Quantiles are computed here, without a statistics crate: the standard normal quantile by
 //! Acklam's rational approximation (relative error below 1.2e-9) and the chi-square quantile
 //! by the Wilson-Hilferty cube-root transformation
-//! `chi2_p(k) ~ k (1 - 2/(9k) + z_p sqrt(2/(9k)))^3`, accurate to about 0.1% for `k >= 10` and
-//! to a few per cent at `k = 1..4` in the tails (tested against tabulated values).
+//! `chi2_p(k) ~ k (1 - 2/(9k) + z_p sqrt(2/(9k)))^3`, accurate to 0.1% at the `k = 200` used
+//! by the 50-run band, but 7% low for the 2.5% quantile at `k = 4` and 2.5% low for the 95% one at `k = 1` (tested against tabulated
+//! values); use it for bands with many degrees of freedom.
 
 use super::model::StateVector;
 use crate::vehicle::kinematics::wrap_pi;

@@ -5,9 +5,10 @@
 //! `x_k|k-1 = f(x_k-1|k-1, u_k-1)` (Eq 6.5 with `dt`, [`model::predict`]) and
 //! `P_k|k-1 = F P F' + G Sigma_u G' + Q_m dt` (Eq 6.3), with `F = df/dx` and `G = df/du` the
 //! analytic Jacobians of [`model`] evaluated at the previous estimate (Eq 6.4). The inputs
-//! `u = [u, v, w, r, theta]` are sensor readings, not controls, so their noise
-//! `Sigma_u = diag(s_u^2, s_v^2, s_w^2, s_r^2, s_theta^2)` is propagated through `G`: this is
-//! the part of `Q_k` of Eq 6.2 the sensors explain. `Q_m = diag(q_p^2, q_p^2, q_p^2,
+//! `u = [u, v, w, q, r, phi, theta]` are sensor readings, not controls, so their noise
+//! `Sigma_u = diag(s_u^2, s_v^2, s_w^2, s_q^2, s_r^2, s_phi^2, s_theta^2)` (white, one draw per
+//! prediction step) is propagated through `G`: this is
+//! the part of `Q_k` of Eq 6.2 the sensors explain. `Q_m = diag(q_h^2, q_h^2, q_z^2,
 //! q_psi^2)` is the remaining model error as random walks (see [`NavConfig`]'s `process`).
 //!
 //! ## Update
@@ -48,7 +49,7 @@
 //! points per step for no measurable gain.
 
 use super::config::window_len;
-use super::model::{self, Inputs, StateVector};
+use super::model::{self, Inputs, NavModel, StateVector, N_INPUTS};
 use super::{NavConfig, NavError};
 use crate::vehicle::kinematics::wrap_pi;
 use nalgebra::{Cholesky, DMatrix, DVector, Matrix4, SMatrix, SVector, Vector4};
@@ -294,8 +295,8 @@ fn floor_eigenvalues<const M: usize>(a: &SMatrix<f64, M, M>, floor: f64) -> SMat
 pub struct Ekf {
     x: StateVector,
     p: Matrix4<f64>,
-    sigma_u: SMatrix<f64, 5, 5>,
-    sway: bool,
+    sigma_u: SMatrix<f64, N_INPUTS, N_INPUTS>,
+    model: NavModel,
     q_rate: Vector4<f64>,
     position: Channel<2>,
     depth: Channel<1>,
@@ -331,7 +332,8 @@ impl Ekf {
                 reason: "must be finite, symmetric and positive definite".into(),
             });
         }
-        let qp = cfg.process.position_m_per_sqrt_s.powi(2);
+        let qp = cfg.process.horizontal_m_per_sqrt_s.powi(2);
+        let qz = cfg.process.vertical_m_per_sqrt_s.powi(2);
         let qh = cfg.process.heading_deg_per_sqrt_s.to_radians().powi(2);
         let mut x = x0;
         x[3] = wrap_pi(x[3]);
@@ -339,8 +341,8 @@ impl Ekf {
             x,
             p: p0,
             sigma_u: SMatrix::from_diagonal(&SVector::from(cfg.input_variances())),
-            sway: cfg.dvl.sway,
-            q_rate: Vector4::new(qp, qp, qp, qh),
+            model: cfg.model,
+            q_rate: Vector4::new(qp, qp, qz, qh),
             position: Channel::new(
                 Sensor::Position,
                 cfg.position.std_m,
@@ -348,18 +350,13 @@ impl Ekf {
                 cfg.position.rate_hz,
             ),
             depth: Channel::new(Sensor::Depth, cfg.depth.std_m, cfg, cfg.depth.rate_hz),
-            heading: Channel::new(
-                Sensor::Heading,
-                cfg.heading_std(),
-                cfg,
-                cfg.heading.rate_hz,
-            ),
+            heading: Channel::new(Sensor::Heading, cfg.heading_std(), cfg, cfg.heading.rate_hz),
         })
     }
 
     /// Prediction over `dt` seconds with the inputs measured at the start of the step:
     /// `x = f(x, u)` (Eq 6.5) and `P = F P F' + G Sigma_u G' + Q_m dt` (Eq 6.3-6.4).
-    /// With sway off the DVL's `v` is ignored (Eq 6.1 as printed).
+    /// With the Eq 6.1 model, `v`, `q` and `phi` are ignored.
     pub fn predict(&mut self, inputs: &Inputs, dt: f64) -> Result<(), NavError> {
         if !dt.is_finite() || dt <= 0.0 {
             return Err(NavError::TimeStep { dt });
@@ -367,10 +364,10 @@ impl Ekf {
         if !inputs.is_finite() {
             return Err(NavError::NonFinite { what: "inputs" });
         }
-        let mut i = *inputs;
-        if !self.sway {
-            i.v = 0.0;
-        }
+        let i = match self.model {
+            NavModel::Full => *inputs,
+            NavModel::Eq61 => inputs.eq61(),
+        };
         let f = model::state_jacobian(&self.x, &i, dt);
         let g = model::input_jacobian(&self.x, &i, dt);
         self.x = model::predict(&self.x, &i, dt);
@@ -462,7 +459,10 @@ mod tests {
         let e = f.symmetric_eigen();
         let mut ev: Vec<f64> = e.eigenvalues.iter().copied().collect();
         ev.sort_by(f64::total_cmp);
-        assert!((ev[0] - 0.5).abs() < 1e-12 && (ev[1] - 3.0).abs() < 1e-12, "{ev:?}");
+        assert!(
+            (ev[0] - 0.5).abs() < 1e-12 && (ev[1] - 3.0).abs() < 1e-12,
+            "{ev:?}"
+        );
         let v = Vector2::new(1.0, 1.0) / 2f64.sqrt();
         assert!((f * v - v * 3.0).norm() < 1e-12);
         // Already above the floor: unchanged.

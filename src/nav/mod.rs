@@ -30,7 +30,7 @@ pub mod sensors;
 
 pub use config::NavConfig;
 pub use ekf::{Ekf, Measurement, Sensor, UpdateReport};
-pub use model::Inputs;
+pub use model::{Inputs, NavModel};
 
 /// Errors of the navigation module: invalid configuration or invalid filter input.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

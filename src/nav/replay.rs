@@ -109,7 +109,10 @@ impl Truth {
 /// and record the truth every `dt` seconds.
 pub fn truth(sim: Simulation, dt: f64) -> Truth {
     let sub = (dt / 0.01).ceil().max(1.0) as usize;
-    let plant = Simulator::new(NonlinearModel::new(VehicleParams::dst_r100_4()), dt / sub as f64);
+    let plant = Simulator::new(
+        NonlinearModel::new(VehicleParams::dst_r100_4()),
+        dt / sub as f64,
+    );
     let ticks = (sim.duration() / dt).round() as usize;
     let mut s = State::at_rest(Vector6::zeros());
     let mut out = Truth {
@@ -180,7 +183,11 @@ pub fn replay(
                 sensors.set_measurement_noise_scale(j.scale);
             }
         }
-        for m in sensors.measurements(truth.t[k], &truth.eta[k]).iter().flatten() {
+        for m in sensors
+            .measurements(truth.t[k], &truth.eta[k])
+            .iter()
+            .flatten()
+        {
             ekf.update(m)?;
         }
         let e = state_error(&truth.state(k), ekf.estimate());

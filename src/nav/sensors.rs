@@ -1,6 +1,6 @@
 //! Simulated sensors: the truth plus seeded, white Gaussian noise, at each sensor's rate.
 //!
-//! Inputs (DVL `u`, `v`, `w`; compass/IMU `r`, `theta`) are read at every prediction step with
+//! Inputs (DVL `u`, `v`, `w`; compass/IMU `q`, `r`, `phi`, `theta`) are read at every prediction step with
 //! the configured standard deviations. Measurements (position, depth, heading) are produced
 //! when due: sensor `s` samples at `n / rate_hz`, `n = 0, 1, ...`, and a sample falling between
 //! two calls is delivered (with the truth of the later call) at the next call. A noise scale
@@ -52,15 +52,17 @@ impl SensorSuite {
     /// Noisy inputs from the true `eta = [x y z phi theta psi]` and `nu = [u v w p q r]`.
     pub fn inputs(&mut self, eta: &Vector6<f64>, nu: &Vector6<f64>) -> Inputs {
         let s = self.cfg.dvl.std_mps;
-        let sr = self.cfg.imu.yaw_rate_std_deg_s.to_radians();
-        let st = self.cfg.imu.pitch_std_deg.to_radians();
+        let sr = self.cfg.imu.rate_std_deg_s.to_radians();
+        let sa = self.cfg.imu.attitude_std_deg.to_radians();
         let rng = &mut self.rng;
         Inputs {
             u: nu[0] + s * standard_normal(rng),
             v: nu[1] + s * standard_normal(rng),
             w: nu[2] + s * standard_normal(rng),
+            q: nu[4] + sr * standard_normal(rng),
             r: nu[5] + sr * standard_normal(rng),
-            theta: eta[4] + st * standard_normal(rng),
+            phi: eta[3] + sa * standard_normal(rng),
+            theta: eta[4] + sa * standard_normal(rng),
         }
     }
 
