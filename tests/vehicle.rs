@@ -248,3 +248,15 @@ fn bad_parameter_files_are_rejected_naming_file_and_field() {
     .to_string();
     assert!(e.contains("surprise"), "{e}");
 }
+
+#[test]
+fn diving_in_a_turn_keeps_roll_small() {
+    // Passive roll stability (Sec 2.2.2, Sec 6.2) with the roll Munk terms cancelled; with only
+    // the pitch and yaw ones cancelled this manoeuvre rolled the model 51 deg.
+    let sim = Simulator::new(NonlinearModel::new(VehicleParams::dst_r100_4()), 0.01);
+    let s = run(&sim, State::at_rest(Vector6::zeros()), 60.0, 10, |_| {
+        [18.0, 10.0, 0.0, 22.0]
+    });
+    let roll = s.max_of(|x| x.eta[3].abs()).to_degrees();
+    assert!(roll < 5.0, "max roll {roll:.1} deg");
+}

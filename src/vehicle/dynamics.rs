@@ -18,7 +18,12 @@
 //! PythonVehicleSimulator does for the REMUS 100 ("CA-terms in roll, pitch and yaw can
 //! destabilize the model if quadratic rotational damping is missing. These terms are assumed to
 //! be zero"), the default cancels the entries (5,0), (5,1), (4,0), (4,2) of `C_A` and their
-//! skew partners (0,5), (1,5), (0,4), (2,4), which keeps `C_A` skew-symmetric.
+//! skew partners (0,5), (1,5), (0,4), (2,4), which keeps `C_A` skew-symmetric. We cancel the roll
+//! row's (3,1), (3,2) (and (1,3), (2,3)) too: with `Z_wdot - Y_vdot = -27.4 kg` the roll Munk
+//! moment `(Y_vdot - Z_wdot) v w` rolled the model 51 deg while diving in a turn (T1 = 18 N,
+//! T2 = 10 N, T4 = 22 N), against the passive roll stability of Sec 2.2.2 and Sec 6.2 (the
+//! restoring moment is only `W BG = 2.3 N m/rad`); the vehicle's own test
+//! `diving_in_a_turn_keeps_roll_small` (tests/vehicle.rs) shows the bound.
 //! `added_mass.munk_moments = true` restores the full potential-flow form.
 //!
 //! With an earth-fixed current `v_c` (constant or slowly varying), the relative velocity is
@@ -63,7 +68,7 @@ pub fn mass_matrix(p: &VehicleParams) -> Matrix6<f64> {
 }
 
 /// The entries of `C_A` cancelled when Munk moments are off (each with its skew partner).
-const MUNK_ENTRIES: [(usize, usize); 8] = [
+const MUNK_ENTRIES: [(usize, usize); 12] = [
     (5, 0),
     (0, 5),
     (5, 1),
@@ -72,6 +77,10 @@ const MUNK_ENTRIES: [(usize, usize); 8] = [
     (0, 4),
     (4, 2),
     (2, 4),
+    (3, 1),
+    (1, 3),
+    (3, 2),
+    (2, 3),
 ];
 
 /// Added-mass Coriolis matrix `C_A(nu)` (Eq 2.22-2.23), with the Munk entries cancelled unless
