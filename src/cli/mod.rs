@@ -3,6 +3,7 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+mod guide;
 mod params;
 
 /// rov-oc: energy-optimal guidance for the DST-R-100-4 mini ROV.
@@ -19,6 +20,8 @@ pub struct Cli {
 pub enum Command {
     /// Print the active vehicle parameter set (TOML, or JSON with --json).
     Params(params::Args),
+    /// Fly a scenario with a guidance method and report the run (summary, CSV, SVG).
+    Guide(guide::Args),
 }
 
 /// Parse the command line and run; errors are printed to stderr and give exit code 1.
@@ -26,6 +29,7 @@ pub fn run() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Params(a) => params::run(a),
+        Command::Guide(a) => guide::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,1 +1,217 @@
-//! Placeholder: filled in by its issue.
+//! Guidance: the layer that turns a route into autopilot [`References`] at every control step.
+//!
+//! * [`Guidance`] is the small trait every guidance law implements: line of sight ([`los`],
+//!   Sec 5.2), and later the optimal-control guidance (Algorithm 2) and an obstacle-avoidance
+//!   layer that wraps another guidance (Algorithm 3).
+//! * [`WaypointTracker`] is the shared waypoint bookkeeping: circle/sphere of acceptance
+//!   (Eq 5.3, 5.7, 5.8) and missed-waypoint detection (Eq 5.4); a guidance law owns one.
+//! * [`mission::run_mission`] flies any [`Guidance`] with the autopilots on a simulated plant and
+//!   always ends: all waypoints done, or a stated [`mission::StopReason`].
+
+pub mod los;
+pub mod mission;
+
+use crate::control::Measurement;
+pub use crate::control::References;
+use crate::scenario::Plane;
+use serde::Serialize;
+
+/// What a guidance law returns at each control step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GuidanceStep {
+    /// References for the autopilots.
+    pub refs: References,
+    /// Index of the active waypoint, `None` once every waypoint is done.
+    pub active: Option<usize>,
+    /// Distance to the active waypoint in the guidance plane's metric (m); 0 when done.
+    pub distance: f64,
+}
+
+impl GuidanceStep {
+    /// `true` once every waypoint has been reached or missed.
+    pub fn done(&self) -> bool {
+        self.active.is_none()
+    }
+}
+
+/// A guidance law: references for the autopilots from the navigation measurement.
+pub trait Guidance {
+    /// One control step at time `t` (s): update the waypoint bookkeeping and return the
+    /// references. Must not panic on any finite measurement.
+    fn update(&mut self, t: f64, m: &Measurement) -> GuidanceStep;
+
+    /// The outcome of every waypoint so far, in route order.
+    fn outcomes(&self) -> &[WaypointOutcome];
+}
+
+/// What happened to a waypoint.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "status", rename_all = "lowercase")]
+pub enum WaypointOutcome {
+    /// Not yet done.
+    Pending,
+    /// Entered the circle/sphere of acceptance at time `t` (Eq 5.3).
+    Reached {
+        /// Time (s).
+        t: f64,
+        /// Distance when accepted (m).
+        distance: f64,
+    },
+    /// Missed per Eq 5.4 at time `t`, after a closest approach `d_min < rho_max`.
+    Missed {
+        /// Time (s).
+        t: f64,
+        /// Closest approach (m).
+        d_min: f64,
+    },
+}
+
+/// Hysteresis of the missed-waypoint test (m): Eq 5.4's `d_k > d_min` is read as
+/// `d_k > d_min + 0.01 m`, so numerical jitter at the closest approach is not a miss.
+pub const MISS_HYSTERESIS: f64 = 0.01;
+
+/// Waypoint bookkeeping shared by guidance laws: acceptance (Eq 5.3/5.7/5.8) and missed-waypoint
+/// detection (Eq 5.4). Distances are measured in the plane's metric: `x-y` (yaw plane, Eq 5.3),
+/// along-heading `x-z` (pitch plane, Eq 5.7), or 3D (Eq 5.8).
+#[derive(Debug, Clone, PartialEq)]
+pub struct WaypointTracker {
+    waypoints: Vec<[f64; 3]>,
+    plane: Plane,
+    rho: f64,
+    rho_max: f64,
+    k: usize,
+    d_min: f64,
+    outcomes: Vec<WaypointOutcome>,
+}
+
+impl WaypointTracker {
+    /// A tracker over `waypoints` (NED) with acceptance radius `rho` and maximum miss distance
+    /// `rho_max > rho`.
+    pub fn new(waypoints: Vec<[f64; 3]>, plane: Plane, rho: f64, rho_max: f64) -> Self {
+        let n = waypoints.len();
+        Self {
+            waypoints,
+            plane,
+            rho,
+            rho_max,
+            k: 0,
+            d_min: f64::INFINITY,
+            outcomes: vec![WaypointOutcome::Pending; n],
+        }
+    }
+
+    /// The waypoints.
+    pub fn waypoints(&self) -> &[[f64; 3]] {
+        &self.waypoints
+    }
+
+    /// The active waypoint's index, `None` when done.
+    pub fn active(&self) -> Option<usize> {
+        (self.k < self.waypoints.len()).then_some(self.k)
+    }
+
+    /// `true` if the active waypoint is the last one.
+    pub fn on_last(&self) -> bool {
+        self.k + 1 == self.waypoints.len()
+    }
+
+    /// The outcomes.
+    pub fn outcomes(&self) -> &[WaypointOutcome] {
+        &self.outcomes
+    }
+
+    /// Distance from `pos` to waypoint `wp` in the plane's metric.
+    pub fn distance(&self, pos: &[f64; 3], wp: &[f64; 3]) -> f64 {
+        let (dx, dy, dz) = (wp[0] - pos[0], wp[1] - pos[1], wp[2] - pos[2]);
+        match self.plane {
+            Plane::Yaw => dx.hypot(dy),
+            // The pitch plane contains the route, so the horizontal offset is the along-track one.
+            Plane::Pitch => dx.hypot(dy).hypot(dz),
+            Plane::ThreeD => dx.hypot(dy).hypot(dz),
+        }
+    }
+
+    /// Advance the bookkeeping for position `pos` at time `t`: accept (Eq 5.3/5.7/5.8) or detect a
+    /// miss (Eq 5.4), possibly several waypoints in one call if they overlap. Returns the
+    /// distance to the (new) active waypoint, 0 if done.
+    pub fn update(&mut self, t: f64, pos: &[f64; 3]) -> f64 {
+        while let Some(k) = self.active() {
+            let d = self.distance(pos, &self.waypoints[k]);
+            if !d.is_finite() {
+                return f64::INFINITY;
+            }
+            if d <= self.rho {
+                self.outcomes[k] = WaypointOutcome::Reached { t, distance: d };
+            } else if d < self.rho_max && d > self.d_min + MISS_HYSTERESIS {
+                self.outcomes[k] = WaypointOutcome::Missed {
+                    t,
+                    d_min: self.d_min,
+                };
+            } else {
+                self.d_min = self.d_min.min(d);
+                return d;
+            }
+            self.k += 1;
+            self.d_min = f64::INFINITY;
+        }
+        0.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn accepts_inside_rho() {
+        let mut t = WaypointTracker::new(
+            vec![[10.0, 0.0, 0.0], [20.0, 0.0, 0.0]],
+            Plane::Yaw,
+            1.0,
+            2.0,
+        );
+        assert!((t.update(0.0, &[0.0, 0.0, 0.0]) - 10.0).abs() < 1e-12);
+        t.update(1.0, &[9.5, 0.0, 0.0]);
+        assert_eq!(t.active(), Some(1));
+        assert!(matches!(t.outcomes()[0], WaypointOutcome::Reached { .. }));
+    }
+
+    #[test]
+    fn eq_5_4_detects_a_miss_after_the_closest_approach() {
+        let mut t = WaypointTracker::new(
+            vec![[10.0, 0.0, 0.0], [20.0, 0.0, 0.0]],
+            Plane::Yaw,
+            1.0,
+            3.0,
+        );
+        // Pass at 1.5 m abeam: never within rho, closest approach within rho_max.
+        for k in 0..=200 {
+            let x = k as f64 * 0.1;
+            t.update(k as f64, &[x, 1.5, 0.0]);
+            if t.active() == Some(1) {
+                break;
+            }
+        }
+        match t.outcomes()[0] {
+            WaypointOutcome::Missed { d_min, .. } => assert!((d_min - 1.5).abs() < 0.02),
+            o => panic!("{o:?}"),
+        }
+    }
+
+    #[test]
+    fn a_pass_outside_rho_max_is_neither_reached_nor_missed() {
+        let mut t = WaypointTracker::new(vec![[10.0, 0.0, 0.0]], Plane::Yaw, 1.0, 3.0);
+        for k in 0..=200 {
+            t.update(k as f64, &[k as f64 * 0.1, 5.0, 0.0]);
+        }
+        assert_eq!(t.outcomes()[0], WaypointOutcome::Pending);
+    }
+
+    #[test]
+    fn sphere_of_acceptance_uses_depth() {
+        let mut t = WaypointTracker::new(vec![[0.0, 0.0, 5.0]], Plane::ThreeD, 1.0, 2.0);
+        assert!((t.update(0.0, &[0.0, 0.0, 0.0]) - 5.0).abs() < 1e-12);
+        let mut y = WaypointTracker::new(vec![[0.0, 0.0, 5.0]], Plane::Yaw, 1.0, 2.0);
+        assert_eq!(y.update(0.0, &[0.0, 0.0, 0.0]), 0.0);
+    }
+}
