@@ -128,8 +128,13 @@ pub enum VerticalRef {
 pub struct References {
     /// Surge speed `u_ref` (m/s).
     pub surge: f64,
-    /// Sway speed `v_ref` (m/s).
-    pub sway: f64,
+    /// Sway speed `v_ref` (m/s), or `None` to leave the lateral thruster idle (T3 = 0).
+    ///
+    /// The thesis' guidance uses only the forward thrusters and the vertical one: the lateral
+    /// thruster is "combined with forward thrusters only for producing sway speed" (Sec 4.4.1).
+    /// Holding `v_ref = 0` instead would cancel every sideslip, including the drift of an ocean
+    /// current that Figs 5.24-5.28 show, and spend energy doing so.
+    pub sway: Option<f64>,
     /// Heading or yaw rate.
     pub yaw: YawRef,
     /// Depth or heave speed.
@@ -137,11 +142,11 @@ pub struct References {
 }
 
 impl Default for References {
-    /// At rest: zero speeds, zero yaw rate, zero heave speed.
+    /// At rest: zero surge speed, lateral thruster idle, zero yaw rate, zero heave speed.
     fn default() -> Self {
         Self {
             surge: 0.0,
-            sway: 0.0,
+            sway: None,
             yaw: YawRef::Rate(0.0),
             vertical: VerticalRef::Heave(0.0),
         }
@@ -258,8 +263,14 @@ impl Autopilot {
     pub fn update(&mut self, r: &References, m: &Measurement, dt: f64) -> [f64; 4] {
         let (eta, nu) = (&m.eta, &m.nu);
         let g = self.geo;
-        // Sway: lateral thruster only.
-        let y = self.sway.update(r.sway, nu[1], dt);
+        // Sway: lateral thruster only, or idle.
+        let y = match r.sway {
+            Some(v) => self.sway.update(v, nu[1], dt),
+            None => {
+                self.sway.reset();
+                0.0
+            }
+        };
         // Vertical: heave speed, or depth cascade -> heave speed.
         let w_ref = match r.vertical {
             VerticalRef::Heave(w) => {
@@ -335,7 +346,7 @@ mod tests {
         };
         let r = References {
             surge: 5.0,
-            sway: -3.0,
+            sway: Some(-3.0),
             yaw: YawRef::Heading(3.0),
             vertical: VerticalRef::Depth(50.0),
         };

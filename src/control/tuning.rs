@@ -82,7 +82,7 @@ impl Loop {
         };
         match self {
             Loop::Surge => r.surge = target,
-            Loop::Sway => r.sway = target,
+            Loop::Sway => r.sway = Some(target),
             Loop::Heave => r.vertical = VerticalRef::Heave(target),
             Loop::YawRate => r.yaw = YawRef::Rate(target),
             Loop::Heading => r.yaw = YawRef::Heading(target),

@@ -1,5 +1,8 @@
 //! Waypoint guidance by line of sight (Sec 5.2).
 //!
+//! The lateral thruster stays idle (`References::sway = None`): the thesis' LOS steers with the
+//! forward pair only, and ocean currents make the vehicle drift (Figs 5.24-5.28).
+//!
 //! * **Yaw plane** (Sec 5.2.1): heading reference = LOS angle `alpha = atan2(dy, dx)` (Eq 5.1-5.2,
 //!   four-quadrant), surge reference = cruise speed, depth held at the start depth by the depth
 //!   autopilot; next waypoint when `d_k <= rho` (Eq 5.3) or when missed (Eq 5.4).
@@ -129,7 +132,7 @@ impl Guidance for LosGuidance {
             return GuidanceStep {
                 refs: References {
                     surge: 0.0,
-                    sway: 0.0,
+                    sway: None,
                     yaw: YawRef::Heading(m.eta[5]),
                     vertical: VerticalRef::Depth(m.eta[2]),
                 },
@@ -145,7 +148,7 @@ impl Guidance for LosGuidance {
         let mut refs = match c.plane {
             Plane::Yaw => References {
                 surge: c.cruise_speed,
-                sway: 0.0,
+                sway: None,
                 yaw: YawRef::Heading(dy.atan2(dx)),
                 vertical: VerticalRef::Depth(self.hold_depth),
             },
@@ -155,7 +158,7 @@ impl Guidance for LosGuidance {
                 let (u, w) = algorithm1(along, dz, c.cruise_speed, c.heave_speed);
                 References {
                     surge: u,
-                    sway: 0.0,
+                    sway: None,
                     yaw: YawRef::Heading(self.hold_heading),
                     vertical: VerticalRef::Heave(w),
                 }
@@ -164,7 +167,7 @@ impl Guidance for LosGuidance {
                 let (u, w) = algorithm1(dx.hypot(dy), dz, c.cruise_speed, c.heave_speed);
                 References {
                     surge: u,
-                    sway: 0.0,
+                    sway: None,
                     yaw: YawRef::Heading(dy.atan2(dx)),
                     vertical: VerticalRef::Heave(w),
                 }
