@@ -359,7 +359,7 @@ impl Problem {
         let n = self.settings.intervals;
         References {
             surge: x[k],
-            sway: 0.0,
+            sway: None,
             yaw: YawRef::Heading(x[n + k]),
             vertical: match self.space {
                 Space::YawPlane => VerticalRef::Heave(0.0),
