@@ -10,6 +10,7 @@
 
 pub mod los;
 pub mod mission;
+pub mod oc;
 
 use crate::control::Measurement;
 pub use crate::control::References;

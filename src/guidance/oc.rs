@@ -1,0 +1,304 @@
+//! Waypoint guidance based on optimal control, WPG-OC (Sec 5.3.3-5.3.5): the database entries
+//! that Algorithm 2 selects drive the autopilots, entry after entry, waypoint after waypoint.
+//!
+//! Each control step:
+//!
+//! 1. the waypoint bookkeeping ([`WaypointTracker`]: circle of acceptance, `rho = 3 m` by default
+//!    as in Sec 5.3.4, and missed-waypoint detection, Eq 5.4) advances;
+//! 2. while an entry is active (for its `t_f`), its reference schedule is played: in interval
+//!    `k` the surge reference is `u_k` and the heading reference is the entry's `psi_k`
+//!    transformed to the world ([`Frame::heading`]);
+//! 3. when it ends, or the waypoint changes, Algorithm 2 selects again ([`Lookup::select`]); a
+//!    straight run (`psi_com = 0`) or a missing entry flies the line of sight at the cruise speed;
+//! 4. near the last waypoint the final values `u_f`, `psi_f` replace the references, as in LOS
+//!    guidance (Sec 5.2.1, "u_f and psi_f can be also inserted", Sec 5.3.4).
+//!
+//! In 3D (Sec 5.3.5) the yaw-plane database steers and Algorithm 1 sets the heave speed from the
+//! horizontal and vertical distances. In the pitch plane there is nothing for a yaw-plane
+//! database to do, and the guidance is LOS.
+//!
+//! ## Termination (DESIGN.md item 8)
+//!
+//! A run always ends. Per waypoint, at most `max_entries` entries are flown, and if the distance
+//! at three successive selections has not dropped by `stall_progress`, the guidance stops using
+//! the database for that waypoint and flies LOS to it, and says so in [`OcGuidance::fallbacks`].
+//! The mission runner's time limit and stuck detection stay in force on top.
+
+use super::los::{algorithm1, FinalValues};
+use super::{Guidance, GuidanceStep, WaypointOutcome, WaypointTracker};
+use crate::control::{Measurement, References, VerticalRef, YawRef};
+use crate::db::lookup::{Frame, Lookup, Query, Selection};
+use crate::scenario::Plane;
+use serde::Serialize;
+
+/// Settings of the OC guidance.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OcConfig {
+    /// Guidance plane.
+    pub plane: Plane,
+    /// Distance constant `kappa > 1` of Algorithm 2 (2.2 in Sec 5.3.4).
+    pub kappa: f64,
+    /// Circle of acceptance `rho` (m), 3 m in Sec 5.3.4.
+    pub rho: f64,
+    /// Maximum miss distance `rho_max` (m), Eq 5.4.
+    pub rho_max: f64,
+    /// Distance to the last waypoint below which the final values apply (m).
+    pub final_radius: f64,
+    /// Cruise speed: the final-speed bin of intermediate entries and the LOS speed (m/s).
+    pub cruise_speed: f64,
+    /// Algorithm 1's `w_max` in 3D (m/s).
+    pub heave_speed: f64,
+    /// Final values at the last waypoint.
+    pub final_values: FinalValues,
+    /// Entries flown per waypoint before falling back to LOS.
+    pub max_entries: usize,
+    /// Progress (m) three successive selections must make before falling back to LOS.
+    pub stall_progress: f64,
+}
+
+/// One use of a database entry.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct EntryUse {
+    /// Start time (s).
+    pub t: f64,
+    /// Grid index.
+    pub index: usize,
+    /// Key text (`d=40,psi=45,ui=0.65,uf=0.65`).
+    pub key: String,
+    /// Mirrored (waypoint to port).
+    pub mirrored: bool,
+    /// Active waypoint.
+    pub waypoint: usize,
+    /// Distance to it at selection (m).
+    pub distance: f64,
+    /// Heading error at selection (deg).
+    pub heading_error_deg: f64,
+}
+
+struct Active {
+    index: usize,
+    frame: Frame,
+    t_start: f64,
+    t_f: f64,
+}
+
+/// WPG-OC (see the module docs).
+pub struct OcGuidance<'a> {
+    cfg: OcConfig,
+    lookup: Lookup<'a>,
+    tracker: WaypointTracker,
+    hold_depth: f64,
+    active: Option<Active>,
+    waypoint: Option<usize>,
+    selections: Vec<f64>,
+    los_only: bool,
+    uses: Vec<EntryUse>,
+    fallbacks: Vec<String>,
+}
+
+impl<'a> OcGuidance<'a> {
+    /// OC guidance over `waypoints` (NED) with the look-up `lookup`, holding depth `z0` in the
+    /// yaw plane.
+    pub fn new(cfg: OcConfig, lookup: Lookup<'a>, waypoints: Vec<[f64; 3]>, z0: f64) -> Self {
+        let tracker = WaypointTracker::new(waypoints, cfg.plane, cfg.rho, cfg.rho_max);
+        Self {
+            cfg,
+            lookup,
+            tracker,
+            hold_depth: z0,
+            active: None,
+            waypoint: None,
+            selections: Vec::new(),
+            los_only: false,
+            uses: Vec::new(),
+            fallbacks: Vec::new(),
+        }
+    }
+
+    /// Every entry flown, in order.
+    pub fn uses(&self) -> &[EntryUse] {
+        &self.uses
+    }
+
+    /// Why and where the guidance fell back to LOS.
+    pub fn fallbacks(&self) -> &[String] {
+        &self.fallbacks
+    }
+
+    /// The waypoint tracker.
+    pub fn tracker(&self) -> &WaypointTracker {
+        &self.tracker
+    }
+
+    fn new_waypoint(&mut self, k: Option<usize>) {
+        if self.waypoint != k {
+            self.waypoint = k;
+            self.active = None;
+            self.selections.clear();
+            self.los_only = self.cfg.plane == Plane::Pitch;
+        }
+    }
+
+    /// Entry schedule references at time `t`, or `None` when the entry is over.
+    fn play(&self, t: f64) -> Option<(f64, f64)> {
+        let a = self.active.as_ref()?;
+        let elapsed = t - a.t_start;
+        if elapsed >= a.t_f {
+            return None;
+        }
+        let sol = &self.lookup.entry(a.index)?.solution;
+        let n = sol.intervals;
+        let k = ((elapsed / a.t_f * n as f64) as usize).min(n - 1);
+        Some((sol.schedule[k], a.frame.heading(sol.schedule[n + k])))
+    }
+
+    fn select(&mut self, t: f64, m: &Measurement, k: usize, wp: &[f64; 3], distance: f64) {
+        let d_min = self
+            .lookup
+            .grid()
+            .distances_m
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min);
+        let final_approach = self.tracker.on_last() && distance < self.cfg.kappa * d_min;
+        let final_speed = match (final_approach, self.cfg.final_values.u) {
+            (true, Some(u)) => u,
+            _ => self.cfg.cruise_speed,
+        };
+        let q = Query {
+            x: m.eta[0],
+            y: m.eta[1],
+            psi: m.eta[5],
+            u: m.nu[0],
+            waypoint: [wp[0], wp[1]],
+            final_speed,
+            kappa: self.cfg.kappa,
+            rho: self.cfg.rho,
+        };
+        let Ok(sel) = self.lookup.select(&q) else {
+            self.los_only = true;
+            self.fallbacks.push(format!(
+                "t = {t:.1} s, waypoint {k}: non-finite look-up query, flying LOS"
+            ));
+            return;
+        };
+        if let Selection::Entry(e) = sel {
+            self.selections.push(distance);
+            let n = self.selections.len();
+            if n > self.cfg.max_entries {
+                self.los_only = true;
+                self.fallbacks.push(format!(
+                    "t = {t:.1} s, waypoint {k}: {} entries flown without reaching it, flying LOS",
+                    self.cfg.max_entries
+                ));
+                return;
+            }
+            if n >= 4 && self.selections[n - 4] - distance < self.cfg.stall_progress {
+                self.los_only = true;
+                self.fallbacks.push(format!(
+                    "t = {t:.1} s, waypoint {k}: no progress over three entries, flying LOS"
+                ));
+                return;
+            }
+            let Some(entry) = self.lookup.entry(e.index) else {
+                return;
+            };
+            self.uses.push(EntryUse {
+                t,
+                index: e.index,
+                key: self.lookup.key_text(e.index),
+                mirrored: e.frame.mirrored,
+                waypoint: k,
+                distance,
+                heading_error_deg: e.heading_error.to_degrees(),
+            });
+            self.active = Some(Active {
+                index: e.index,
+                frame: e.frame,
+                t_start: t,
+                t_f: entry.solution.t_f,
+            });
+        } else if let Selection::NoEntry { .. } = sel {
+            if self.fallbacks.last().is_none_or(|f| !f.contains("no good entry")) {
+                self.fallbacks.push(format!(
+                    "t = {t:.1} s, waypoint {k}: no good entry for this query, flying LOS meanwhile"
+                ));
+            }
+        }
+    }
+}
+
+impl Guidance for OcGuidance<'_> {
+    fn update(&mut self, t: f64, m: &Measurement) -> GuidanceStep {
+        let pos = [m.eta[0], m.eta[1], m.eta[2]];
+        let distance = self.tracker.update(t, &pos);
+        let active = self.tracker.active();
+        self.new_waypoint(active);
+        let Some(k) = active else {
+            return GuidanceStep {
+                refs: References {
+                    surge: 0.0,
+                    sway: None,
+                    yaw: YawRef::Heading(m.eta[5]),
+                    vertical: VerticalRef::Depth(m.eta[2]),
+                },
+                active: None,
+                distance: 0.0,
+            };
+        };
+        let wp = self.tracker.waypoints()[k];
+        let (dx, dy, dz) = (wp[0] - pos[0], wp[1] - pos[1], wp[2] - pos[2]);
+        let c = self.cfg.clone();
+        let los = (c.cruise_speed, dy.atan2(dx));
+        let (mut surge, mut heading) = if self.los_only {
+            los
+        } else {
+            match self.play(t) {
+                Some(r) => r,
+                None => {
+                    self.active = None;
+                    self.select(t, m, k, &wp, distance);
+                    self.play(t).unwrap_or(los)
+                }
+            }
+        };
+        let vertical = match c.plane {
+            Plane::Yaw => VerticalRef::Depth(self.hold_depth),
+            Plane::Pitch | Plane::ThreeD => {
+                let (u, w) = algorithm1(dx.hypot(dy), dz, c.cruise_speed, c.heave_speed);
+                if c.plane == Plane::Pitch {
+                    surge = u;
+                }
+                VerticalRef::Heave(w)
+            }
+        };
+        let mut refs = References {
+            surge,
+            sway: None,
+            yaw: YawRef::Heading(heading),
+            vertical,
+        };
+        if self.tracker.on_last() && distance < c.final_radius {
+            let fv = c.final_values;
+            if let Some(u) = fv.u {
+                refs.surge = u;
+            }
+            if let Some(psi) = fv.psi {
+                heading = psi;
+                refs.yaw = YawRef::Heading(heading);
+            }
+            if let (Some(w), Plane::Pitch | Plane::ThreeD) = (fv.w, c.plane) {
+                refs.vertical = VerticalRef::Heave(w);
+            }
+        }
+        GuidanceStep {
+            refs,
+            active: Some(k),
+            distance,
+        }
+    }
+
+    fn outcomes(&self) -> &[WaypointOutcome] {
+        self.tracker.outcomes()
+    }
+}
