@@ -318,8 +318,9 @@ impl Scenario {
             let span = e.span().unwrap_or(0..0);
             let (line, column) = line_col(text, span.start);
             let mut field = field_at(text, span.start);
+            let whole_document = span.start == 0 && span.end >= text.trim_end().len();
             if let Some(f) = field_in_message(e.message()) {
-                field = if field.is_empty() || field == "<top level>" {
+                field = if field.is_empty() || field == "<top level>" || whole_document {
                     f
                 } else if field.ends_with(&f) {
                     field

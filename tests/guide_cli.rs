@@ -1,0 +1,151 @@
+//! `rov-oc guide` end to end: each shipped scenario exits 0 and writes a CSV whose last row
+//! matches the printed summary; a bad scenario exits non-zero naming the file and the field.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_rov-oc"))
+}
+
+fn scenarios() -> Vec<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    v.sort();
+    v
+}
+
+fn num(v: &serde_json::Value, path: &[&str]) -> f64 {
+    let mut x = v;
+    for k in path {
+        x = &x[*k];
+    }
+    x.as_f64().unwrap_or_else(|| panic!("{path:?} in {v}"))
+}
+
+#[test]
+fn every_shipped_scenario_runs_and_its_csv_matches_the_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    for sc in scenarios() {
+        let stem = sc.file_stem().unwrap().to_string_lossy().to_string();
+        let csv = dir.path().join(format!("{stem}.csv"));
+        let svg = dir.path().join(format!("{stem}.svg"));
+        let out = bin()
+            .arg("guide")
+            .arg(&sc)
+            .args(["--method", "los", "--json", "--out"])
+            .arg(&csv)
+            .arg("--plot")
+            .arg(&svg)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{stem}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(j["stop"]["reason"], "completed", "{stem}: {j}");
+        let text = std::fs::read_to_string(&csv).unwrap();
+        let mut lines = text.lines();
+        assert_eq!(lines.next().unwrap(), rov_oc::report::CSV_HEADER);
+        let last: Vec<&str> = text.lines().last().unwrap().split(',').collect();
+        let f = |i: usize| last[i].parse::<f64>().unwrap();
+        let close = |a: f64, b: f64, what: &str| {
+            assert!(
+                (a - b).abs() <= 1e-9 * (1.0 + b.abs()),
+                "{stem} {what}: csv {a} vs summary {b}"
+            )
+        };
+        close(f(0), num(&j, &["time"]), "time");
+        close(f(18), num(&j, &["energy"]), "energy");
+        close(f(1), j["position"][0].as_f64().unwrap(), "x");
+        close(f(7), num(&j, &["u", "reached"]), "u");
+        close(f(9), num(&j, &["w", "reached"]), "w");
+        let psi = rov_oc::vehicle::kinematics::wrap_pi(f(6)).to_degrees();
+        close(psi, num(&j, &["psi_deg", "reached"]), "psi");
+        assert_eq!(
+            last[19], "",
+            "{stem}: the last row is after the last waypoint"
+        );
+        let plot = std::fs::read_to_string(&svg).unwrap();
+        assert!(
+            plot.starts_with("<svg") && plot.contains("<polyline"),
+            "{stem}"
+        );
+        assert!(
+            plot.matches("<circle").count() >= 2,
+            "{stem}: acceptance circles"
+        );
+    }
+}
+
+#[test]
+fn text_summary_names_stop_reason_energy_and_final_values() {
+    let sc = scenarios()
+        .into_iter()
+        .find(|p| p.to_string_lossy().contains("fig5_4"))
+        .unwrap();
+    let out = bin().arg("guide").arg(&sc).output().unwrap();
+    assert!(out.status.success());
+    let s = String::from_utf8(out.stdout).unwrap();
+    for word in [
+        "stopped    completed",
+        "waypoints  4 reached, 0 missed",
+        "energy",
+        "final u",
+        "(requested 0.200)",
+        "(requested -160.000)",
+    ] {
+        assert!(s.contains(word), "missing {word:?} in\n{s}");
+    }
+}
+
+#[test]
+fn a_bad_scenario_exits_non_zero_naming_file_and_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("bad.toml");
+    std::fs::write(
+        &p,
+        "[route]\nwaypoints = [[10.0, 0.0]]\nacceptance_radius = -2.0\n",
+    )
+    .unwrap();
+    let out = bin().arg("guide").arg(&p).output().unwrap();
+    assert!(!out.status.success());
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        e.contains("bad.toml") && e.contains("route.acceptance_radius"),
+        "{e}"
+    );
+    std::fs::write(
+        &p,
+        "[route]\nwaypoints = [[10.0, 0.0]]\ncruise_speed = \"fast\"\n",
+    )
+    .unwrap();
+    let out = bin().arg("guide").arg(&p).output().unwrap();
+    assert!(!out.status.success());
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        e.contains("bad.toml:3:") && e.contains("route.cruise_speed"),
+        "{e}"
+    );
+    let out = bin().args(["guide", "/nonexistent.toml"]).output().unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("/nonexistent.toml"));
+}
+
+#[test]
+fn an_unknown_method_is_rejected() {
+    let sc = &scenarios()[0];
+    let out = bin()
+        .arg("guide")
+        .arg(sc)
+        .args(["--method", "magic"])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+}
