@@ -16,7 +16,7 @@ use std::path::Path;
 /// Length of the DST-R-100-4 (m): the front and aft cylinders of Sec 3.3 (Fig 3.5) are each
 /// `L = 0.3 m` long, so the hull is 0.6 m long.
 pub const VEHICLE_LENGTH: f64 = 0.6;
-/// Default radius of the circle (sphere) of acceptance: two vehicle lengths (Sec 5.2.1, [21]).
+/// Default radius of the circle (sphere) of acceptance: two vehicle lengths (Sec 5.2.1, after the thesis' reference 21).
 pub const DEFAULT_ACCEPTANCE_RADIUS: f64 = 2.0 * VEHICLE_LENGTH;
 /// Maximum heave speed `w_max` (m/s), Eq 4.15.
 pub const W_MAX: f64 = 0.5;
