@@ -16,7 +16,7 @@ use std::path::Path;
 /// Length of the DST-R-100-4 (m): the front and aft cylinders of Sec 3.3 (Fig 3.5) are each
 /// `L = 0.3 m` long, so the hull is 0.6 m long.
 pub const VEHICLE_LENGTH: f64 = 0.6;
-/// Default radius of the circle (sphere) of acceptance: two vehicle lengths (Sec 5.2.1, [21]).
+/// Default radius of the circle (sphere) of acceptance: two vehicle lengths (Sec 5.2.1, after the thesis' reference 21).
 pub const DEFAULT_ACCEPTANCE_RADIUS: f64 = 2.0 * VEHICLE_LENGTH;
 /// Maximum heave speed `w_max` (m/s), Eq 4.15.
 pub const W_MAX: f64 = 0.5;
@@ -318,8 +318,9 @@ impl Scenario {
             let span = e.span().unwrap_or(0..0);
             let (line, column) = line_col(text, span.start);
             let mut field = field_at(text, span.start);
+            let whole_document = span.start == 0 && span.end >= text.trim_end().len();
             if let Some(f) = field_in_message(e.message()) {
-                field = if field.is_empty() || field == "<top level>" {
+                field = if field.is_empty() || field == "<top level>" || whole_document {
                     f
                 } else if field.ends_with(&f) {
                     field
