@@ -5,7 +5,7 @@ use rov_oc::control::AutopilotGains;
 use rov_oc::ocp::ga::GaSettings;
 use rov_oc::ocp::interior::InteriorSettings;
 use rov_oc::ocp::problem::{Endpoint, OcpSettings, Problem, Space, TimeRule};
-use rov_oc::ocp::solve::{evaluate_schedule, solve, Outcome, Solution};
+use rov_oc::ocp::solve::{default_ga_settings, evaluate_schedule, solve, Outcome, Solution};
 use rov_oc::ocp::Objective;
 use rov_oc::vehicle::VehicleParams;
 
@@ -34,7 +34,7 @@ fn yaw(x: f64, y: f64, u: f64, psi_deg: f64) -> Endpoint {
 fn ga_budget(generations: usize) -> GaSettings {
     GaSettings {
         max_generations: generations,
-        ..GaSettings::default()
+        ..default_ga_settings()
     }
 }
 
@@ -101,7 +101,7 @@ fn table_5_1_from_rest_to_20_40_at_0_8_and_60_deg() {
         Space::YawPlane,
         OcpSettings::default(),
     );
-    let s = solve(&p, &GaSettings::default(), &InteriorSettings::default()).unwrap();
+    let s = solve(&p, &default_ga_settings(), &InteriorSettings::default()).unwrap();
     check_case("Table 5.1", &p, &s);
 }
 
@@ -113,7 +113,7 @@ fn table_5_2_from_0_4_at_10_deg_to_30_10_at_0_6_and_40_deg() {
         Space::YawPlane,
         OcpSettings::default(),
     );
-    let s = solve(&p, &GaSettings::default(), &InteriorSettings::default()).unwrap();
+    let s = solve(&p, &default_ga_settings(), &InteriorSettings::default()).unwrap();
     check_case("Table 5.2", &p, &s);
 }
 
@@ -133,7 +133,7 @@ fn table_5_3_in_3d_to_30_20_10() {
         w: 0.2,
     };
     let p = pose(from, to, Space::ThreeD, OcpSettings::default());
-    let s = solve(&p, &GaSettings::default(), &InteriorSettings::default()).unwrap();
+    let s = solve(&p, &default_ga_settings(), &InteriorSettings::default()).unwrap();
     check_case("Table 5.3", &p, &s);
     assert!((s.terminal.z - 10.0).abs() < 0.5);
 }
@@ -209,6 +209,7 @@ fn an_out_of_reach_target_is_reported_as_missed() {
             cruise_max: 1.3,
             turn_allowance: 0.0,
             accel_time: 0.0,
+            turn_rate: 1.0,
         },
         ..OcpSettings::default()
     };

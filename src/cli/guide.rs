@@ -1,9 +1,13 @@
-//! `rov-oc guide SCENARIO --method los [--out FILE.csv] [--plot FILE.svg] [--json]`: fly a
-//! scenario with the nonlinear 6-DOF model as the plant and report the run.
+//! `rov-oc guide SCENARIO --method los|oc [--db FILE] [--kappa K] [--out FILE.csv]
+//! [--entries FILE.csv] [--plot FILE.svg] [--json]`: fly a scenario with the nonlinear 6-DOF model
+//! as the plant and report the run.
 
 use super::CliResult;
-use crate::guidance::los::LosGuidance;
-use crate::guidance::mission::run_scenario;
+use crate::db::format::Database;
+use crate::db::lookup::Lookup;
+use crate::guidance::los::{FinalValues, LosGuidance};
+use crate::guidance::mission::{run_scenario, MissionResult};
+use crate::guidance::oc::{EntryUse, OcConfig, OcGuidance};
 use crate::report::{mission_figure, write_csv, MissionSummary};
 use crate::scenario::Scenario;
 use std::path::PathBuf;
@@ -13,6 +17,8 @@ use std::path::PathBuf;
 pub enum Method {
     /// Line-of-sight waypoint guidance (Sec 5.2).
     Los,
+    /// Optimal-control waypoint guidance on database look-ups (Sec 5.3.3-5.3.5, Algorithm 2).
+    Oc,
 }
 
 impl Method {
@@ -20,6 +26,7 @@ impl Method {
     pub fn name(self) -> &'static str {
         match self {
             Method::Los => "los",
+            Method::Oc => "oc",
         }
     }
 }
@@ -41,15 +48,106 @@ pub struct Args {
     /// Print the summary as JSON.
     #[arg(long)]
     pub json: bool,
+    /// Database for `--method oc` (default: the embedded one).
+    #[arg(long)]
+    pub db: Option<PathBuf>,
+    /// Distance constant kappa of Algorithm 2 (> 1).
+    #[arg(long, default_value_t = DEFAULT_KAPPA)]
+    pub kappa: f64,
+    /// Write the database entries used by `--method oc` (start time, key) as CSV to this file.
+    #[arg(long)]
+    pub entries: Option<PathBuf>,
+}
+
+/// Sec 5.3.4's kappa.
+pub const DEFAULT_KAPPA: f64 = 2.2;
+
+/// Entries flown before OC guidance falls back to LOS for a waypoint.
+pub const MAX_ENTRIES_PER_WAYPOINT: usize = 50;
+
+/// Load `--db FILE` or the embedded database.
+pub fn load_database(
+    path: Option<&PathBuf>,
+) -> Result<std::borrow::Cow<'static, Database>, Box<dyn std::error::Error>> {
+    Ok(match path {
+        Some(p) => std::borrow::Cow::Owned(Database::read(p)?),
+        None => std::borrow::Cow::Borrowed(crate::db::embedded::default_database()?),
+    })
+}
+
+/// The OC guidance settings for a scenario.
+pub fn oc_config(s: &Scenario, kappa: f64) -> Result<OcConfig, Box<dyn std::error::Error>> {
+    if !(kappa.is_finite() && kappa > 1.0) {
+        return Err(
+            format!("--kappa {kappa}: must be a number greater than 1 (Algorithm 2)").into(),
+        );
+    }
+    Ok(OcConfig {
+        plane: s.plane(),
+        kappa,
+        rho: s.route.acceptance_radius,
+        rho_max: s.rho_max(),
+        final_radius: s.final_radius(),
+        cruise_speed: s.route.cruise_speed,
+        heave_speed: s.route.heave_speed,
+        final_values: FinalValues {
+            u: s.final_values.u,
+            w: s.final_values.w,
+            psi: s.final_values.psi_deg.map(f64::to_radians),
+        },
+        max_entries: MAX_ENTRIES_PER_WAYPOINT,
+        stall_progress: 1.0,
+    })
+}
+
+/// Fly `s` with OC guidance on `db`; returns the run, the entries used and the fallbacks.
+pub fn fly_oc(
+    s: &Scenario,
+    db: &Database,
+    kappa: f64,
+) -> Result<(MissionResult, Vec<EntryUse>, Vec<String>), Box<dyn std::error::Error>> {
+    let lookup = Lookup::new(db)?;
+    let mut g = OcGuidance::new(
+        oc_config(s, kappa)?,
+        lookup,
+        s.waypoints_ned(),
+        s.initial.position[2],
+    );
+    let r = run_scenario(s, &mut g);
+    Ok((r, g.uses().to_vec(), g.fallbacks().to_vec()))
+}
+
+/// The entries used, as CSV: `t,key,index,mirrored,waypoint,distance,heading_error_deg`.
+pub fn entries_csv(uses: &[EntryUse]) -> String {
+    let mut o = String::from("t,key,index,mirrored,waypoint,distance,heading_error_deg\n");
+    for u in uses {
+        o.push_str(&format!(
+            "{},\"{}\",{},{},{},{},{}\n",
+            u.t, u.key, u.index, u.mirrored, u.waypoint, u.distance, u.heading_error_deg
+        ));
+    }
+    o
 }
 
 /// Run `rov-oc guide`.
 pub fn run(a: Args) -> CliResult {
     let s = Scenario::from_file(&a.scenario)?;
-    let result = match a.method {
-        Method::Los => run_scenario(&s, &mut LosGuidance::from_scenario(&s)),
+    let (result, uses, fallbacks) = match a.method {
+        Method::Los => (
+            run_scenario(&s, &mut LosGuidance::from_scenario(&s)),
+            Vec::new(),
+            Vec::new(),
+        ),
+        Method::Oc => {
+            let db = load_database(a.db.as_ref())?;
+            fly_oc(&s, &db, a.kappa)?
+        }
     };
     let summary = MissionSummary::new(&s, a.method.name(), &result);
+    if let Some(p) = &a.entries {
+        crate::atomic::write_atomic(p, entries_csv(&uses).as_bytes())
+            .map_err(|e| format!("{}: cannot write CSV: {e}", p.display()))?;
+    }
     if let Some(p) = &a.out {
         crate::atomic::write_atomic(p, write_csv(&result.log).as_bytes())
             .map_err(|e| format!("{}: cannot write CSV: {e}", p.display()))?;
@@ -59,9 +157,20 @@ pub fn run(a: Args) -> CliResult {
             .map_err(|e| format!("{}: cannot write SVG: {e}", p.display()))?;
     }
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&summary)?);
+        let mut v = serde_json::to_value(&summary)?;
+        if a.method == Method::Oc {
+            v["entries_used"] = serde_json::to_value(&uses)?;
+            v["fallbacks"] = serde_json::to_value(&fallbacks)?;
+        }
+        println!("{}", serde_json::to_string_pretty(&v)?);
     } else {
         print!("{}", summary.to_text());
+        if a.method == Method::Oc {
+            println!("entries    {} flown from the database", uses.len());
+            for f in &fallbacks {
+                println!("fallback   {f}");
+            }
+        }
     }
     Ok(())
 }

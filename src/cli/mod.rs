@@ -3,8 +3,10 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+mod compare;
 mod guide;
 mod params;
+mod solve;
 
 /// rov-oc: energy-optimal guidance for the DST-R-100-4 mini ROV.
 #[derive(Debug, Parser)]
@@ -22,6 +24,10 @@ pub enum Command {
     Params(params::Args),
     /// Fly a scenario with a guidance method and report the run (summary, CSV, SVG).
     Guide(guide::Args),
+    /// Fly a scenario with LOS and with OC guidance and compare time, energy and final values.
+    Compare(compare::Args),
+    /// Solve one energy-optimal control problem (GA, then interior point) and print Table 5.1's form.
+    Solve(solve::Args),
 }
 
 /// Parse the command line and run; errors are printed to stderr and give exit code 1.
@@ -30,6 +36,8 @@ pub fn run() -> ExitCode {
     let result = match cli.command {
         Command::Params(a) => params::run(a),
         Command::Guide(a) => guide::run(a),
+        Command::Compare(a) => compare::run(a),
+        Command::Solve(a) => solve::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -240,6 +240,14 @@ impl Autopilot {
         self.w_ref
     }
 
+    /// Start as if already cruising at surge speed `u` with surge force `x_trim` (N): the surge
+    /// loop's integral is set so that its first output for `u_ref = u` is `x_trim` (bumpless,
+    /// [`Pid::initialize`]). Without it a fresh autopilot commands no thrust at the first step
+    /// and a vehicle that starts at speed decelerates.
+    pub fn start_cruising(&mut self, u: f64, x_trim: f64) {
+        self.surge.initialize(u, u, x_trim);
+    }
+
     /// Clear every loop's state (integrals, filters, modes).
     pub fn reset(&mut self) {
         for c in [

@@ -11,7 +11,7 @@ use crate::control::AutopilotGains;
 use crate::ocp::ga::GaSettings;
 use crate::ocp::interior::InteriorSettings;
 use crate::ocp::problem::{Endpoint, OcpSettings, Problem, Space};
-use crate::ocp::solve::{solve, Outcome, Solution};
+use crate::ocp::solve::{default_ga_settings, solve, Outcome, Solution};
 use crate::ocp::OptError;
 use crate::vehicle::VehicleParams;
 use rayon::prelude::*;
@@ -46,7 +46,7 @@ impl BuildConfig {
             grid: Grid::thesis(),
             shard: None,
             ocp: OcpSettings::default(),
-            ga: GaSettings::default(),
+            ga: default_ga_settings(),
             interior: InteriorSettings::default(),
             seed: 2013,
             retry: RetryPolicy::default(),

@@ -23,12 +23,26 @@
 //!   0.65 m/s) balances `S_pos * error`, so position errors settle near 0.02-0.05 m, far inside
 //!   the 0.5 m tolerance. Heading and speed weights are set so that 1 deg and 0.05 m/s cost
 //!   about as much as 0.1 m.
-//! * `t_f` from the boundary conditions: a cruise speed `u_c = clamp((u_i + u_f) / 2, 0.4, 1.0)`
+//! * `t_f` from the boundary conditions: a cruise speed `u_c = clamp((u_i + u_f) / 2, 0.4, 1.2)`
 //!   m/s (between the two boundary speeds, never slower than a useful 0.4 m/s nor faster than
-//!   77 % of u_max so that the target stays reachable), a path allowance for the heading change,
-//!   and an acceleration allowance: `t_f = accel_time + d (1 + turn_allowance |dpsi| / pi) / u_c`
-//!   with `accel_time = 4 s` (the surge settling time, Sec 4.4.1) and `turn_allowance = 0.5`.
+//!   what the LTI model sustains while steering, see below), a path allowance for the heading
+//!   change, a floor for turning on short distances, and a time allowance for the speed change:
+//!   `t_f = max(d (1 + turn_allowance |dpsi| / pi) / u_c, |dpsi| / turn_rate)
+//!          + accel_time |u_f - u_i| / u_max`,
+//!   with `|dpsi|` the heading change to the bearing of the target plus the one from it to
+//!   `psi_f`, `turn_allowance = 0.5`, `turn_rate = 10 deg/s` (half of r_max, Eq 4.15) and
+//!   `accel_time = 4 s` (the surge settling time of Sec 4.4.1 for a full-range change). The turn
+//!   floor only matters for the 3 m cases: a 90 deg manoeuvre into a point 3 m away needs about
+//!   9 s whatever the speed.
 //! * The closed loop runs at `dt = 0.05 s` (20 Hz autopilots and RK4 step).
+//! * Boundary speeds above what the LTI model can reach are clipped. Its top speed with Case 2
+//!   drag is `2 x 22 / 34.58 = 1.272 m/s`, below the grid's `u_max = 1.3 m/s` (Eq 4.15, measured
+//!   on the nonlinear model), so a `u_f = 1.3` target could never be met within 0.05 m/s and an
+//!   initial speed of 1.3 m/s would not be a steady state. The OCP aims at
+//!   `min(u, 0.98 x 1.272) = min(u, 1.247) m/s` ([`reachable_surge`]); the 2 % keep some thrust
+//!   for the heading loop. Likewise a final speed that full thrust could not reach over the
+//!   case's straight-line distance (from rest, 1.14 m/s after 3 m) is clipped to 90 % of that
+//!   speed ([`accelerate_over`]). The solution reports the clipped boundary conditions.
 //!
 //! All of them are stored in the database header and reported by `rov-oc db info`.
 
@@ -87,8 +101,10 @@ pub struct TimeRule {
     pub cruise_max: f64,
     /// Extra path per pi of heading change, as a fraction of the distance.
     pub turn_allowance: f64,
-    /// Time added for accelerating and settling (s).
+    /// Time added for a full-range (0 to u_max) speed change (s), pro rata for smaller ones.
     pub accel_time: f64,
+    /// Yaw rate that sets the floor `|dpsi| / turn_rate` of the travel time (rad/s).
+    pub turn_rate: f64,
 }
 
 /// When a solution counts as reaching its target (issue 4: 0.5 m, 1 deg, 0.05 m/s).
@@ -136,9 +152,10 @@ impl Default for OcpSettings {
             },
             time: TimeRule {
                 cruise_min: 0.4,
-                cruise_max: 1.0,
+                cruise_max: 1.2,
                 turn_allowance: 0.5,
                 accel_time: 4.0,
+                turn_rate: 10f64.to_radians(),
             },
             tolerance: Tolerance {
                 position: 0.5,
@@ -160,7 +177,7 @@ impl OcpSettings {
         if !(1..=200).contains(&self.intervals) {
             return Err(bad("intervals", "must be between 1 and 200"));
         }
-        let positive: [(&'static str, f64); 10] = [
+        let positive: [(&'static str, f64); 11] = [
             ("dt", self.dt),
             ("lambda", self.lambda),
             ("weights.position", self.weights.position),
@@ -168,6 +185,7 @@ impl OcpSettings {
             ("weights.heading", self.weights.heading),
             ("time.cruise_min", self.time.cruise_min),
             ("time.cruise_max", self.time.cruise_max),
+            ("time.turn_rate", self.time.turn_rate),
             ("tolerance.position", self.tolerance.position),
             ("tolerance.heading_deg", self.tolerance.heading_deg),
             ("sample_interval", self.sample_interval),
@@ -301,6 +319,21 @@ impl Problem {
                 });
             }
         }
+        // The LTI model's top speed is below u_max, and a short case may not leave room to
+        // accelerate (module docs): aim at what the vehicle can reach.
+        let u_top = reachable_surge(params);
+        let from = Endpoint {
+            u: from.u.min(u_top),
+            ..from
+        };
+        let d = (to.x - from.x).hypot(to.y - from.y);
+        let to = Endpoint {
+            u: to
+                .u
+                .min(u_top)
+                .min(REACHABLE_SHARE_SHORT * accelerate_over(params, from.u, d)),
+            ..to
+        };
         let n = settings.intervals;
         let vars = match space {
             Space::YawPlane => 2,
@@ -394,6 +427,7 @@ impl Problem {
     pub fn simulate(&self, x: &[f64], mut record: impl FnMut(&PlanarState)) -> PlanarState {
         let mut ap = self.autopilot;
         ap.reset();
+        ap.start_cruising(self.from.u, 2.0 * self.trim_thrust);
         let mut s = self.initial_state();
         let n = self.settings.intervals;
         let per_sample = (self.settings.sample_interval / self.settings.dt)
@@ -484,6 +518,39 @@ impl Problem {
     }
 }
 
+/// Share of the LTI model's top speed that boundary speeds are clipped to (module docs).
+pub const REACHABLE_SHARE: f64 = 0.98;
+
+/// Share of the full-thrust speed over the case's distance that the final speed is clipped to.
+pub const REACHABLE_SHARE_SHORT: f64 = 0.9;
+
+/// Surge speed after `d` metres of straight travel at full forward thrust from `u0`, on the LTI
+/// surge dynamics `(m - X_udot) u_dot = 2 T_max + X_u u` (Case 2), by RK4 in time steps of 10 ms.
+pub fn accelerate_over(params: &VehicleParams, u0: f64, d: f64) -> f64 {
+    let m = params.mass - params.added_mass.diagonal[0];
+    let (f, x_u) = (2.0 * params.thrusters.t_max, params.damping.lti[0]);
+    let acc = |u: f64| (f + x_u * u) / m;
+    let (mut u, mut x, h) = (u0, 0.0, 0.01);
+    for _ in 0..100_000 {
+        if x >= d {
+            break;
+        }
+        let k1 = acc(u);
+        let k2 = acc(u + 0.5 * h * k1);
+        let k3 = acc(u + 0.5 * h * k2);
+        let k4 = acc(u + h * k3);
+        x += h * u + h * h / 6.0 * (k1 + k2 + k3);
+        u += h / 6.0 * (k1 + 2.0 * (k2 + k3) + k4);
+    }
+    u
+}
+
+/// The highest surge speed the OCP aims at: 98 % of the LTI model's top speed
+/// `2 T_max / -X_u` (Case 2 drag), leaving the heading loop some thrust to steer with.
+pub fn reachable_surge(params: &VehicleParams) -> f64 {
+    REACHABLE_SHARE * 2.0 * params.thrusters.t_max / -params.damping.lti[0]
+}
+
 fn wrap_into(v: f64, lo: f64, hi: f64) -> f64 {
     if lo == -PI && hi == PI {
         wrap_pi(v).clamp(lo, hi)
@@ -503,7 +570,8 @@ pub fn final_time(rule: &TimeRule, from: &Endpoint, to: &Endpoint, space: Space)
     let bearing = (to.y - from.y).atan2(to.x - from.x);
     let turn = wrap_pi(bearing - from.psi).abs() + wrap_pi(to.psi - bearing).abs();
     let cruise = ((from.u + to.u) / 2.0).clamp(rule.cruise_min, rule.cruise_max);
-    rule.accel_time + d * (1.0 + rule.turn_allowance * turn / PI) / cruise
+    let path_time = d * (1.0 + rule.turn_allowance * turn / PI) / cruise;
+    path_time.max(turn / rule.turn_rate) + rule.accel_time * (to.u - from.u).abs() / U_MAX
 }
 
 impl Objective for Problem {

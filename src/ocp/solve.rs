@@ -96,6 +96,19 @@ pub struct Solution {
     pub solve_seconds: f64,
 }
 
+/// The GA settings the OCP uses by default: the thesis' operators (population 150, crossover
+/// fraction 0.65, mutation rate 0.7, tournament selection, 10 elites, Sec 5.3.1.2) with our
+/// generation budget of 40 (stall window 15). The thesis gives no budget; the interior-point
+/// stage does the polishing, and on the Table 5.1 case 200 generations (GA cost 169.7) and 60
+/// generations (226.6) ended at the same interior-point cost, 92.47, at a fifth of the time.
+pub fn default_ga_settings() -> GaSettings {
+    GaSettings {
+        max_generations: 40,
+        stall_generations: 15,
+        ..GaSettings::default()
+    }
+}
+
 /// Solve `problem` with the GA (seeded by `ga.seed`) then the interior-point stage.
 pub fn solve(
     problem: &Problem,

@@ -1,0 +1,183 @@
+//! `rov-oc compare SCENARIO [--db FILE] [--kappa K] [--json] [--plot FILE.svg]`: fly the same
+//! scenario with LOS and with OC guidance on the same plant and the same energy meter, and
+//! print one table side by side.
+
+use super::guide::{fly_oc, load_database, DEFAULT_KAPPA};
+use super::CliResult;
+use crate::guidance::los::LosGuidance;
+use crate::guidance::mission::{run_scenario, MissionResult};
+use crate::report::svg::{Figure, Panel, Series};
+use crate::report::{FinalValue, MissionSummary};
+use crate::scenario::Scenario;
+use serde::Serialize;
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+/// Arguments of `rov-oc compare`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The scenario file (TOML, see docs/scenario-format.md).
+    pub scenario: PathBuf,
+    /// Database for the OC run (default: the embedded one).
+    #[arg(long)]
+    pub db: Option<PathBuf>,
+    /// Distance constant kappa of Algorithm 2 (> 1).
+    #[arg(long, default_value_t = DEFAULT_KAPPA)]
+    pub kappa: f64,
+    /// Print the comparison as JSON.
+    #[arg(long)]
+    pub json: bool,
+    /// Write an SVG with both paths (top view) and both energies over time.
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+}
+
+/// The comparison of the two runs.
+#[derive(Debug, Clone, Serialize)]
+pub struct Comparison {
+    /// LOS run.
+    pub los: MissionSummary,
+    /// OC run.
+    pub oc: MissionSummary,
+    /// Database entries the OC run flew.
+    pub oc_entries: usize,
+    /// OC fallbacks to LOS.
+    pub oc_fallbacks: Vec<String>,
+    /// Energy saved by OC relative to LOS (%): `100 (E_los - E_oc) / E_los`.
+    pub energy_saving_percent: f64,
+    /// Mission time of OC relative to LOS (%): `100 (t_oc - t_los) / t_los`.
+    pub time_change_percent: f64,
+}
+
+fn err(v: &FinalValue) -> String {
+    v.requested
+        .map_or("-".into(), |r| format!("{:+.3}", v.reached - r))
+}
+
+fn heading_err(v: &FinalValue) -> String {
+    v.requested.map_or("-".into(), |r| {
+        format!(
+            "{:+.2}",
+            crate::vehicle::kinematics::wrap_pi((v.reached - r).to_radians()).to_degrees()
+        )
+    })
+}
+
+impl Comparison {
+    /// The table.
+    pub fn to_text(&self) -> String {
+        let mut o = String::new();
+        let (l, c) = (&self.los, &self.oc);
+        let _ = writeln!(o, "scenario {}", l.scenario);
+        let _ = writeln!(o, "{:<28}{:>14}{:>14}", "", "WPG-LOS", "WPG-OC");
+        let row = |o: &mut String, name: &str, a: String, b: String| {
+            let _ = writeln!(o, "{name:<28}{a:>14}{b:>14}");
+        };
+        row(&mut o, "stopped", short(&l.stop), short(&c.stop));
+        row(
+            &mut o,
+            "mission time (s)",
+            format!("{:.1}", l.time),
+            format!("{:.1}", c.time),
+        );
+        row(
+            &mut o,
+            "energy (J)",
+            format!("{:.0}", l.energy),
+            format!("{:.0}", c.energy),
+        );
+        row(
+            &mut o,
+            "waypoints reached / missed",
+            format!("{} / {}", l.reached, l.missed),
+            format!("{} / {}", c.reached, c.missed),
+        );
+        row(&mut o, "final u error (m/s)", err(&l.u), err(&c.u));
+        row(&mut o, "final w error (m/s)", err(&l.w), err(&c.w));
+        row(
+            &mut o,
+            "final psi error (deg)",
+            heading_err(&l.psi_deg),
+            heading_err(&c.psi_deg),
+        );
+        let _ = writeln!(
+            o,
+            "OC: {} database entries flown; energy {:+.2} % vs LOS (saving {:.2} %), time {:+.2} %",
+            self.oc_entries,
+            -self.energy_saving_percent,
+            self.energy_saving_percent,
+            self.time_change_percent
+        );
+        for f in &self.oc_fallbacks {
+            let _ = writeln!(o, "OC fallback: {f}");
+        }
+        o
+    }
+}
+
+fn short(s: &crate::guidance::mission::StopReason) -> String {
+    serde_json::to_value(s)
+        .ok()
+        .and_then(|v| v["reason"].as_str().map(String::from))
+        .unwrap_or_default()
+}
+
+/// Fly both methods on `s`.
+pub fn compare(
+    s: &Scenario,
+    db: &crate::db::format::Database,
+    kappa: f64,
+) -> Result<(Comparison, MissionResult, MissionResult), Box<dyn std::error::Error>> {
+    let los = run_scenario(s, &mut LosGuidance::from_scenario(s));
+    let (oc, uses, fallbacks) = fly_oc(s, db, kappa)?;
+    let (ls, cs) = (
+        MissionSummary::new(s, "los", &los),
+        MissionSummary::new(s, "oc", &oc),
+    );
+    let c = Comparison {
+        energy_saving_percent: 100.0 * (ls.energy - cs.energy) / ls.energy,
+        time_change_percent: 100.0 * (cs.time - ls.time) / ls.time,
+        los: ls,
+        oc: cs,
+        oc_entries: uses.len(),
+        oc_fallbacks: fallbacks,
+    };
+    Ok((c, los, oc))
+}
+
+fn figure(s: &Scenario, los: &MissionResult, oc: &MissionResult) -> String {
+    let mut top = Panel::new("Top view", "y east (m)", "x north (m)").equal_aspect();
+    let mut energy = Panel::new("Energy", "t (s)", "J");
+    for (name, r) in [("WPG-LOS", los), ("WPG-OC", oc)] {
+        let ys = r.log.iter().map(|x| x.sample.eta[1]).collect();
+        let xs = r.log.iter().map(|x| x.sample.eta[0]).collect();
+        top.add(Series::line(name, ys, xs));
+        let t = r.log.iter().map(|x| x.sample.t).collect();
+        let e = r.log.iter().map(|x| x.sample.energy).collect();
+        energy.add(Series::line(name, t, e));
+    }
+    for w in s.waypoints_ned() {
+        top.circle(w[1], w[0], s.route.acceptance_radius, 2);
+    }
+    let mut fig = Figure::new(&format!("{}: WPG-LOS vs WPG-OC", s.name), 2);
+    fig.add(top);
+    fig.add(energy);
+    fig.render()
+}
+
+/// Run `rov-oc compare`.
+pub fn run(a: Args) -> CliResult {
+    let s = Scenario::from_file(&a.scenario)?;
+    let db = load_database(a.db.as_ref())?;
+    let (c, los, oc) = compare(&s, &db, a.kappa)?;
+    if let Some(p) = &a.plot {
+        crate::atomic::write_atomic(p, figure(&s, &los, &oc).as_bytes())
+            .map_err(|e| format!("{}: cannot write SVG: {e}", p.display()))?;
+    }
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&c)?);
+    } else {
+        print!("{}", c.to_text());
+    }
+    Ok(())
+}

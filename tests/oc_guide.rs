@@ -1,0 +1,110 @@
+//! WPG-OC on the shipped scenarios (issue 6): every waypoint reached, final values reported,
+//! and on both maps less energy than WPG-LOS at a mission time within 10 % of LOS's.
+
+use rov_oc::db::embedded::default_database;
+use rov_oc::db::lookup::Lookup;
+use rov_oc::guidance::los::FinalValues;
+use rov_oc::guidance::los::LosGuidance;
+use rov_oc::guidance::mission::{run_scenario, MissionResult, StopReason};
+use rov_oc::guidance::oc::{OcConfig, OcGuidance};
+use rov_oc::guidance::WaypointOutcome;
+use rov_oc::scenario::Scenario;
+use std::path::Path;
+
+fn scenario(name: &str) -> Scenario {
+    Scenario::from_file(
+        &Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("scenarios")
+            .join(name),
+    )
+    .unwrap()
+}
+
+fn fly_oc(s: &Scenario) -> (MissionResult, usize, Vec<String>) {
+    let db = default_database().unwrap();
+    let cfg = OcConfig {
+        plane: s.plane(),
+        kappa: 2.2,
+        rho: s.route.acceptance_radius,
+        rho_max: s.rho_max(),
+        final_radius: s.final_radius(),
+        cruise_speed: s.route.cruise_speed,
+        heave_speed: s.route.heave_speed,
+        final_values: FinalValues {
+            u: s.final_values.u,
+            w: s.final_values.w,
+            psi: s.final_values.psi_deg.map(f64::to_radians),
+        },
+        max_entries: 50,
+        stall_progress: 1.0,
+    };
+    let mut g = OcGuidance::new(
+        cfg,
+        Lookup::new(db).unwrap(),
+        s.waypoints_ned(),
+        s.initial.position[2],
+    );
+    let r = run_scenario(s, &mut g);
+    (r, g.uses().len(), g.fallbacks().to_vec())
+}
+
+fn all_reached(name: &str, r: &MissionResult) {
+    assert_eq!(r.stop, StopReason::Completed, "{name}: {:?}", r.stop);
+    for (k, o) in r.outcomes.iter().enumerate() {
+        assert!(
+            matches!(o, WaypointOutcome::Reached { .. }),
+            "{name}: waypoint {k} {o:?}"
+        );
+    }
+}
+
+#[test]
+fn oc_uses_less_energy_than_los_on_both_maps_at_a_similar_mission_time() {
+    for name in ["fig5_20_map1.toml", "fig5_21_map2.toml"] {
+        let s = scenario(name);
+        let los = run_scenario(&s, &mut LosGuidance::from_scenario(&s));
+        let (oc, entries, fallbacks) = fly_oc(&s);
+        all_reached(name, &los);
+        all_reached(name, &oc);
+        let (el, eo) = (los.final_state.energy, oc.final_state.energy);
+        let (tl, to) = (los.final_state.t, oc.final_state.t);
+        let saving = 100.0 * (el - eo) / el;
+        println!(
+            "{name}: LOS {el:.0} J in {tl:.1} s, OC {eo:.0} J in {to:.1} s ({entries} entries, {} fallbacks): saving {saving:.2} %, time {:+.2} %",
+            fallbacks.len(),
+            100.0 * (to - tl) / tl
+        );
+        assert!(entries > 3, "{name}: OC flew only {entries} entries");
+        assert!(eo < el, "{name}: OC {eo} J is not below LOS {el} J");
+        assert!(
+            (to - tl).abs() <= 0.10 * tl,
+            "{name}: OC time {to} vs LOS {tl}"
+        );
+        // The thesis saved 0.45 %; require clearly more.
+        assert!(saving > 2.0, "{name}: saving only {saving:.2} %");
+    }
+}
+
+#[test]
+fn oc_reaches_every_waypoint_in_3d_and_under_currents() {
+    for name in [
+        "sec5_3_5_oc_3d.toml",
+        "fig5_29_31_oc_current_0p0_m0p2.toml",
+        "fig5_29_31_oc_current_m0p1_0p0.toml",
+        "fig5_29_31_oc_current_0p1_m0p2.toml",
+    ] {
+        let s = scenario(name);
+        let (r, entries, fallbacks) = fly_oc(&s);
+        let f = &r.final_state;
+        println!(
+            "{name}: {:.1} s, {:.0} J, {entries} entries, fallbacks {fallbacks:?}; final u {:.3} w {:.3} psi {:.2}",
+            f.t,
+            f.energy,
+            f.nu[0],
+            f.nu[2],
+            f.eta[5].to_degrees()
+        );
+        all_reached(name, &r);
+        assert!(entries > 0, "{name}: no database entry flown");
+    }
+}
