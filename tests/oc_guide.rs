@@ -3,7 +3,6 @@
 
 use rov_oc::db::embedded::default_database;
 use rov_oc::db::lookup::Lookup;
-use rov_oc::guidance::los::FinalValues;
 use rov_oc::guidance::los::LosGuidance;
 use rov_oc::guidance::mission::{run_scenario, MissionResult, StopReason};
 use rov_oc::guidance::oc::{OcConfig, OcGuidance};
@@ -22,22 +21,7 @@ fn scenario(name: &str) -> Scenario {
 
 fn fly_oc(s: &Scenario) -> (MissionResult, usize, Vec<String>) {
     let db = default_database().unwrap();
-    let cfg = OcConfig {
-        plane: s.plane(),
-        kappa: 2.2,
-        rho: s.route.acceptance_radius,
-        rho_max: s.rho_max(),
-        final_radius: s.final_radius(),
-        cruise_speed: s.route.cruise_speed,
-        heave_speed: s.route.heave_speed,
-        final_values: FinalValues {
-            u: s.final_values.u,
-            w: s.final_values.w,
-            psi: s.final_values.psi_deg.map(f64::to_radians),
-        },
-        max_entries: 50,
-        stall_progress: 1.0,
-    };
+    let cfg = OcConfig::from_scenario(s, 2.2);
     let mut g = OcGuidance::new(
         cfg,
         Lookup::new(db).unwrap(),

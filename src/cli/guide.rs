@@ -5,7 +5,7 @@
 use super::CliResult;
 use crate::db::format::Database;
 use crate::db::lookup::Lookup;
-use crate::guidance::los::{FinalValues, LosGuidance};
+use crate::guidance::los::LosGuidance;
 use crate::guidance::mission::{run_scenario, MissionResult};
 use crate::guidance::oc::{EntryUse, OcConfig, OcGuidance};
 use crate::report::{mission_figure, write_csv, MissionSummary};
@@ -62,9 +62,6 @@ pub struct Args {
 /// Sec 5.3.4's kappa.
 pub const DEFAULT_KAPPA: f64 = 2.2;
 
-/// Entries flown before OC guidance falls back to LOS for a waypoint.
-pub const MAX_ENTRIES_PER_WAYPOINT: usize = 50;
-
 /// Load `--db FILE` or the embedded database.
 pub fn load_database(
     path: Option<&PathBuf>,
@@ -75,29 +72,14 @@ pub fn load_database(
     })
 }
 
-/// The OC guidance settings for a scenario.
+/// The OC guidance settings for a scenario, with `--kappa` checked.
 pub fn oc_config(s: &Scenario, kappa: f64) -> Result<OcConfig, Box<dyn std::error::Error>> {
     if !(kappa.is_finite() && kappa > 1.0) {
         return Err(
             format!("--kappa {kappa}: must be a number greater than 1 (Algorithm 2)").into(),
         );
     }
-    Ok(OcConfig {
-        plane: s.plane(),
-        kappa,
-        rho: s.route.acceptance_radius,
-        rho_max: s.rho_max(),
-        final_radius: s.final_radius(),
-        cruise_speed: s.route.cruise_speed,
-        heave_speed: s.route.heave_speed,
-        final_values: FinalValues {
-            u: s.final_values.u,
-            w: s.final_values.w,
-            psi: s.final_values.psi_deg.map(f64::to_radians),
-        },
-        max_entries: MAX_ENTRIES_PER_WAYPOINT,
-        stall_progress: 1.0,
-    })
+    Ok(OcConfig::from_scenario(s, kappa))
 }
 
 /// Fly `s` with OC guidance on `db`; returns the run, the entries used and the fallbacks.

@@ -35,6 +35,31 @@ pub struct FinalValues {
     pub psi: Option<f64>,
 }
 
+impl FinalValues {
+    /// The scenario's `[final]` values in SI units.
+    pub fn from_scenario(s: &Scenario) -> Self {
+        Self {
+            u: s.final_values.u,
+            w: s.final_values.w,
+            psi: s.final_values.psi_deg.map(f64::to_radians),
+        }
+    }
+
+    /// Replace the references by the final values that apply in `plane` (Sec 5.2.1-5.2.3): `u_f`
+    /// always, `psi_f` in the yaw plane and 3D, `w_f` in the pitch plane and 3D.
+    pub fn apply(&self, refs: &mut References, plane: Plane) {
+        if let Some(u) = self.u {
+            refs.surge = u;
+        }
+        if let (Some(psi), Plane::Yaw | Plane::ThreeD) = (self.psi, plane) {
+            refs.yaw = YawRef::Heading(psi);
+        }
+        if let (Some(w), Plane::Pitch | Plane::ThreeD) = (self.w, plane) {
+            refs.vertical = VerticalRef::Heave(w);
+        }
+    }
+}
+
 /// Settings of the LOS guidance.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LosConfig {
@@ -98,11 +123,7 @@ impl LosGuidance {
             final_radius: s.final_radius(),
             cruise_speed: s.route.cruise_speed,
             heave_speed: s.route.heave_speed,
-            final_values: FinalValues {
-                u: s.final_values.u,
-                w: s.final_values.w,
-                psi: s.final_values.psi_deg.map(f64::to_radians),
-            },
+            final_values: FinalValues::from_scenario(s),
         };
         Self::new(
             cfg,
@@ -174,15 +195,7 @@ impl Guidance for LosGuidance {
             }
         };
         if fin {
-            if let Some(u) = fv.u {
-                refs.surge = u;
-            }
-            if let (Some(psi), Plane::Yaw | Plane::ThreeD) = (fv.psi, c.plane) {
-                refs.yaw = YawRef::Heading(psi);
-            }
-            if let (Some(w), Plane::Pitch | Plane::ThreeD) = (fv.w, c.plane) {
-                refs.vertical = VerticalRef::Heave(w);
-            }
+            fv.apply(&mut refs, c.plane);
         }
         GuidanceStep {
             refs,

@@ -28,7 +28,7 @@ use super::los::{algorithm1, FinalValues};
 use super::{Guidance, GuidanceStep, WaypointOutcome, WaypointTracker};
 use crate::control::{Measurement, References, VerticalRef, YawRef};
 use crate::db::lookup::{Frame, Lookup, Query, Selection};
-use crate::scenario::Plane;
+use crate::scenario::{Plane, Scenario};
 use serde::Serialize;
 
 /// Settings of the OC guidance.
@@ -94,6 +94,28 @@ pub struct OcGuidance<'a> {
     los_only: bool,
     uses: Vec<EntryUse>,
     fallbacks: Vec<String>,
+}
+
+/// Entries flown per waypoint before falling back to LOS, by default.
+pub const DEFAULT_MAX_ENTRIES: usize = 50;
+
+impl OcConfig {
+    /// The settings for a validated scenario with distance constant `kappa` (Sec 5.3.4: 2.2);
+    /// the circle of acceptance is the scenario's (`rho = 3 m` in the shipped OC scenarios).
+    pub fn from_scenario(s: &Scenario, kappa: f64) -> Self {
+        Self {
+            plane: s.plane(),
+            kappa,
+            rho: s.route.acceptance_radius,
+            rho_max: s.rho_max(),
+            final_radius: s.final_radius(),
+            cruise_speed: s.route.cruise_speed,
+            heave_speed: s.route.heave_speed,
+            final_values: FinalValues::from_scenario(s),
+            max_entries: DEFAULT_MAX_ENTRIES,
+            stall_progress: 1.0,
+        }
+    }
 }
 
 impl<'a> OcGuidance<'a> {
@@ -254,7 +276,7 @@ impl Guidance for OcGuidance<'_> {
         let (dx, dy, dz) = (wp[0] - pos[0], wp[1] - pos[1], wp[2] - pos[2]);
         let c = self.cfg.clone();
         let los = (c.cruise_speed, dy.atan2(dx));
-        let (mut surge, mut heading) = if self.los_only {
+        let (mut surge, heading) = if self.los_only {
             los
         } else {
             match self.play(t) {
@@ -283,17 +305,7 @@ impl Guidance for OcGuidance<'_> {
             vertical,
         };
         if self.tracker.on_last() && distance < c.final_radius {
-            let fv = c.final_values;
-            if let Some(u) = fv.u {
-                refs.surge = u;
-            }
-            if let Some(psi) = fv.psi {
-                heading = psi;
-                refs.yaw = YawRef::Heading(heading);
-            }
-            if let (Some(w), Plane::Pitch | Plane::ThreeD) = (fv.w, c.plane) {
-                refs.vertical = VerticalRef::Heave(w);
-            }
+            c.final_values.apply(&mut refs, c.plane);
         }
         GuidanceStep {
             refs,
