@@ -92,3 +92,56 @@ fn oc_reaches_every_waypoint_in_3d_and_under_currents() {
         assert!(entries > 0, "{name}: no database entry flown");
     }
 }
+
+#[test]
+fn compare_command_reports_both_runs_and_a_time_matched_los() {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_rov-oc"))
+        .args(["compare", "scenarios/fig5_20_map1.toml", "--json"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let (tl, to) = (
+        v["los"]["time"].as_f64().unwrap(),
+        v["oc"]["time"].as_f64().unwrap(),
+    );
+    let tm = v["los_time_matched"]["time"].as_f64().unwrap();
+    assert!(v["oc_entries"].as_u64().unwrap() > 3);
+    assert!(
+        (tm - to).abs() < 0.03 * to,
+        "time-matched LOS {tm} s vs OC {to} s (LOS {tl} s)"
+    );
+    let saving = v["energy_saving_percent"].as_f64().unwrap();
+    let e = |k: &str| v[k]["energy"].as_f64().unwrap();
+    assert!((saving - 100.0 * (e("los") - e("oc")) / e("los")).abs() < 1e-9);
+}
+
+#[test]
+fn guide_oc_with_a_bad_database_file_names_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.rovdb");
+    std::fs::write(&bad, b"not a database at all, just text").unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_rov-oc"))
+        .args([
+            "guide",
+            "scenarios/fig5_20_map1.toml",
+            "--method",
+            "oc",
+            "--db",
+        ])
+        .arg(&bad)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("bad.rovdb") && err.contains("not a rov-oc database"),
+        "{err}"
+    );
+}

@@ -47,6 +47,12 @@ pub struct Comparison {
     pub energy_saving_percent: f64,
     /// Mission time of OC relative to LOS (%): `100 (t_oc - t_los) / t_los`.
     pub time_change_percent: f64,
+    /// LOS flown again with its cruise speed scaled by `t_los / t_oc`, so that it takes about
+    /// as long as OC: separates what OC saves by its path and schedule from what it saves by
+    /// simply going slower.
+    pub los_time_matched: MissionSummary,
+    /// Energy saved by OC relative to the time-matched LOS run (%).
+    pub energy_saving_time_matched_percent: f64,
 }
 
 fn err(v: &FinalValue) -> String {
@@ -73,6 +79,7 @@ impl Comparison {
         let row = |o: &mut String, name: &str, a: String, b: String| {
             let _ = writeln!(o, "{name:<28}{a:>14}{b:>14}");
         };
+        let m = &self.los_time_matched;
         row(&mut o, "stopped", short(&l.stop), short(&c.stop));
         row(
             &mut o,
@@ -108,6 +115,11 @@ impl Comparison {
             self.energy_saving_percent,
             self.time_change_percent
         );
+        let _ = writeln!(
+            o,
+            "LOS at OC's mission time (cruise scaled): {:.1} s, {:.0} J; OC saves {:.2} % against it",
+            m.time, m.energy, self.energy_saving_time_matched_percent
+        );
         for f in &self.oc_fallbacks {
             let _ = writeln!(o, "OC fallback: {f}");
         }
@@ -134,7 +146,16 @@ pub fn compare(
         MissionSummary::new(s, "los", &los),
         MissionSummary::new(s, "oc", &oc),
     );
+    let mut slower = s.clone();
+    slower.route.cruise_speed = (s.route.cruise_speed * ls.time / cs.time).clamp(0.05, 1.3);
+    let matched = MissionSummary::new(
+        &slower,
+        "los (time-matched)",
+        &run_scenario(&slower, &mut LosGuidance::from_scenario(&slower)),
+    );
     let c = Comparison {
+        energy_saving_time_matched_percent: 100.0 * (matched.energy - cs.energy) / matched.energy,
+        los_time_matched: matched,
         energy_saving_percent: 100.0 * (ls.energy - cs.energy) / ls.energy,
         time_change_percent: 100.0 * (cs.time - ls.time) / ls.time,
         los: ls,
