@@ -15,6 +15,7 @@ use crate::ocp::solve::{solve, Outcome, Solution};
 use crate::ocp::OptError;
 use crate::vehicle::VehicleParams;
 use rayon::prelude::*;
+use std::time::{Duration, Instant};
 
 /// Everything a build needs.
 #[derive(Debug, Clone)]
@@ -72,6 +73,78 @@ impl BuildConfig {
         }
     }
 
+    /// The configuration that made a database: every setting from its header, the shard
+    /// dropped (so it poses and rebuilds any case of the grid).
+    pub fn from_header(h: &Header) -> Self {
+        Self {
+            grid: h.grid.clone(),
+            shard: None,
+            ocp: h.ocp.clone(),
+            ga: h.ga.clone(),
+            interior: h.interior.clone(),
+            seed: h.seed,
+            retry: h.retry.clone(),
+            gains: h.gains.clone(),
+            vehicle: h.vehicle.clone(),
+        }
+    }
+
+    /// Override settings from a TOML text (`build-db --settings FILE`): optional tables
+    /// `[ocp]`, `[ga]`, `[interior]` and `[retry]`, each naming only the fields to change,
+    /// e.g. `[ga]\nmax_generations = 5`. Unknown tables or fields and invalid values are
+    /// refused; errors name `file` and the field.
+    pub fn with_settings_toml(mut self, text: &str, file: &str) -> Result<Self, SettingsError> {
+        let bad = |field: &str, message: String| SettingsError {
+            file: file.to_string(),
+            field: field.to_string(),
+            message,
+        };
+        let overrides: toml::Table = toml::from_str(text).map_err(|e| bad("-", e.to_string()))?;
+        for (section, value) in &overrides {
+            let Some(table) = value.as_table() else {
+                return Err(bad(section, "must be a table, e.g. [ga]".into()));
+            };
+            match section.as_str() {
+                "ocp" => self.ocp = overlay(&self.ocp, table).map_err(|m| bad("ocp", m))?,
+                "ga" => self.ga = overlay(&self.ga, table).map_err(|m| bad("ga", m))?,
+                "interior" => {
+                    self.interior =
+                        overlay(&self.interior, table).map_err(|m| bad("interior", m))?
+                }
+                "retry" => self.retry = overlay(&self.retry, table).map_err(|m| bad("retry", m))?,
+                other => {
+                    return Err(bad(
+                        other,
+                        "unknown table (use ocp, ga, interior, retry)".into(),
+                    ))
+                }
+            }
+        }
+        self.validate().map_err(|e| bad("-", e))?;
+        Ok(self)
+    }
+
+    /// Check the settings (OCP, GA, interior point, retry policy); the message names the field.
+    pub fn validate(&self) -> Result<(), String> {
+        self.ocp.validate().map_err(|e| format!("ocp: {e}"))?;
+        self.ga.validate().map_err(|e| format!("ga: {e}"))?;
+        self.interior
+            .validate()
+            .map_err(|e| format!("interior: {e}"))?;
+        if self.retry.attempts == 0 {
+            return Err("retry.attempts: must be at least 1".into());
+        }
+        if self.retry.budget_growth == 0 {
+            return Err("retry.budget_growth: must be at least 1".into());
+        }
+        if let Some((k, n)) = self.shard {
+            if n == 0 || k >= n {
+                return Err(format!("shard {k}/{n}: need K < N and N >= 1"));
+            }
+        }
+        Ok(())
+    }
+
     /// The indices this build solves.
     pub fn indices(&self) -> Vec<usize> {
         match self.shard {
@@ -101,6 +174,42 @@ impl BuildConfig {
     }
 }
 
+/// A settings override file that cannot be applied ([`BuildConfig::with_settings_toml`]).
+#[derive(Debug, thiserror::Error)]
+#[error("{file}: {field}: {message}")]
+pub struct SettingsError {
+    /// The file.
+    pub file: String,
+    /// The table or field (`-` when the whole file is at fault).
+    pub field: String,
+    /// What is wrong.
+    pub message: String,
+}
+
+/// `base` with the fields of `table` replaced, through TOML: unknown fields are refused by the
+/// target type's `deny_unknown_fields`.
+fn overlay<T: serde::Serialize + serde::de::DeserializeOwned>(
+    base: &T,
+    table: &toml::Table,
+) -> Result<T, String> {
+    let mut merged = toml::Table::try_from(base).map_err(|e| e.to_string())?;
+    merge_tables(&mut merged, table);
+    merged
+        .try_into()
+        .map_err(|e: toml::de::Error| e.to_string())
+}
+
+fn merge_tables(into: &mut toml::Table, from: &toml::Table) {
+    for (k, v) in from {
+        match (into.get_mut(k), v) {
+            (Some(toml::Value::Table(a)), toml::Value::Table(b)) => merge_tables(a, b),
+            _ => {
+                into.insert(k.clone(), v.clone());
+            }
+        }
+    }
+}
+
 /// Errors of a build.
 #[derive(Debug, thiserror::Error)]
 pub enum BuildError {
@@ -112,6 +221,9 @@ pub enum BuildError {
         /// What went wrong.
         message: String,
     },
+    /// The configuration is invalid (the message names the field).
+    #[error("invalid build settings: {0}")]
+    Settings(String),
     /// Cases still missing their target after all retries (without `--allow-partial`).
     #[error("{} case(s) still fail after retries: {}", .0.len(), .0.join("; "))]
     Failed(Vec<String>),
@@ -176,20 +288,25 @@ pub fn solve_case(cfg: &BuildConfig, index: usize) -> Result<Entry, BuildError> 
     })
 }
 
-/// Build the database: all cases of the configuration in parallel; `on_case` is called once
-/// per finished case (for a progress bar). Fails when a case still misses its target after
-/// retries, unless `allow_partial`, which stores such cases marked failed.
+/// Build the database: all cases of the configuration in parallel (in the current rayon
+/// pool; run it inside `ThreadPool::install` to choose the thread count). `on_case` is called
+/// once per finished case with the entry and the wall-clock time its solve took, all attempts
+/// included (for a progress bar and the summary; the time is never stored). Fails when a case
+/// still misses its target after retries, unless `allow_partial`, which stores such cases
+/// marked failed.
 pub fn build(
     cfg: &BuildConfig,
     allow_partial: bool,
-    on_case: impl Fn(&Entry) + Sync,
+    on_case: impl Fn(&Entry, Duration) + Sync,
 ) -> Result<Database, BuildError> {
+    cfg.validate().map_err(BuildError::Settings)?;
     let mut entries = cfg
         .indices()
         .par_iter()
         .map(|&i| {
+            let t0 = Instant::now();
             let e = solve_case(cfg, i)?;
-            on_case(&e);
+            on_case(&e, t0.elapsed());
             Ok(e)
         })
         .collect::<Result<Vec<Entry>, BuildError>>()?;

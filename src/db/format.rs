@@ -144,10 +144,21 @@ impl Database {
     /// Read a database file.
     pub fn read(path: &Path) -> Result<Self, DbError> {
         let source = path.display().to_string();
-        let bytes = std::fs::read(path).map_err(|e| DbError::Io {
+        let io = |e| DbError::Io {
             file: source.clone(),
             source: e,
-        })?;
+        };
+        // Refuse an impossible size before reading the file into memory.
+        let size = std::fs::metadata(path).map_err(io)?.len();
+        let max = (container::MIN_FILE_LEN + container::PAYLOAD_LIMIT) as u64;
+        if size > max {
+            return Err(DbError::TooLarge {
+                file: source,
+                length: size,
+                limit: max,
+            });
+        }
+        let bytes = std::fs::read(path).map_err(io)?;
         Self::from_bytes(&bytes, &source)
     }
 
@@ -161,7 +172,9 @@ impl Database {
     }
 
     /// Consistency checks beyond the framing: the stored hash matches the stored parameters,
-    /// entries are sorted, unique, inside the grid, and their keys match their indices.
+    /// entries are sorted, unique, inside the grid (and inside the shard, for a shard file),
+    /// their keys match their indices, and every entry marked good reached its target within
+    /// the header's tolerance (a failed case is never accepted as good).
     pub fn check(&self, source: &str) -> Result<(), DbError> {
         let bad = |message: String| DbError::Decode {
             file: source.to_string(),
@@ -173,6 +186,12 @@ impl Database {
             ));
         }
         let g = &self.header.grid;
+        if let Some((k, n)) = self.header.shard {
+            if n == 0 || k >= n {
+                return Err(bad(format!("shard {k}/{n} is not a valid shard")));
+            }
+        }
+        let tol = &self.header.ocp.tolerance;
         for (k, e) in self.entries.iter().enumerate() {
             if e.index >= g.len() || g.key_of(e.index) != e.key {
                 return Err(bad(format!(
@@ -185,6 +204,26 @@ impl Database {
             }
             if e.solution.schedule.len() < 2 * e.solution.intervals || e.solution.intervals == 0 {
                 return Err(bad(format!("entry {k}: schedule length does not match n")));
+            }
+            if let Some((s, n)) = self.header.shard {
+                if e.index % n != s {
+                    return Err(bad(format!(
+                        "entry {k}: case {} is not in shard {s}/{n}",
+                        e.index
+                    )));
+                }
+            }
+            let err = &e.solution.error;
+            let within = e.solution.outcome == crate::ocp::solve::Outcome::Reached
+                && err.position <= tol.position
+                && err.heading_deg.abs() <= tol.heading_deg
+                && err.surge.abs() <= tol.speed
+                && err.heave.abs() <= tol.speed;
+            if e.status == EntryStatus::Good && !within {
+                return Err(bad(format!(
+                    "entry {k} ({}) is marked good but misses its target tolerance",
+                    g.key_text(&e.key)
+                )));
             }
         }
         Ok(())

@@ -31,5 +31,6 @@ pub mod build;
 pub mod container;
 pub mod format;
 pub mod grid;
+pub mod merge;
 
 pub use container::{DbError, Summary, FORMAT_VERSION};
