@@ -67,7 +67,7 @@ impl BuildConfig {
             interior: self.interior.clone(),
             seed: self.seed,
             retry: self.retry.clone(),
-            gains: self.gains.clone(),
+            gains: self.gains,
             vehicle: self.vehicle.clone(),
             vehicle_hash: vehicle_hash(&self.vehicle),
         }
@@ -84,7 +84,7 @@ impl BuildConfig {
             interior: h.interior.clone(),
             seed: h.seed,
             retry: h.retry.clone(),
-            gains: h.gains.clone(),
+            gains: h.gains,
             vehicle: h.vehicle.clone(),
         }
     }
@@ -169,7 +169,7 @@ impl BuildConfig {
             Space::YawPlane,
             self.ocp.clone(),
             &self.vehicle,
-            self.gains.clone(),
+            self.gains,
         )
     }
 }

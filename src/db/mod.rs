@@ -29,6 +29,7 @@
 
 pub mod build;
 pub mod container;
+pub mod embedded;
 pub mod format;
 pub mod grid;
 pub mod merge;
