@@ -3,6 +3,8 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+mod build_db;
+mod db;
 mod params;
 
 /// rov-oc: energy-optimal guidance for the DST-R-100-4 mini ROV.
@@ -19,6 +21,10 @@ pub struct Cli {
 pub enum Command {
     /// Print the active vehicle parameter set (TOML, or JSON with --json).
     Params(params::Args),
+    /// Solve every case of a grid and write the database (Sec 5.3.2).
+    BuildDb(build_db::Args),
+    /// Inspect, verify and merge database files.
+    Db(db::Args),
 }
 
 /// Parse the command line and run; errors are printed to stderr and give exit code 1.
@@ -26,6 +32,8 @@ pub fn run() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Params(a) => params::run(a),
+        Command::BuildDb(a) => build_db::run(a),
+        Command::Db(a) => db::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,245 @@
+//! `rov-oc build-db`: solve every case of a grid (or of one shard of it) in parallel and write
+//! the database atomically.
+
+use super::CliResult;
+use crate::db::build::{build, BuildConfig, BuildError};
+use crate::db::format::{Entry, EntryStatus};
+use crate::db::grid::Grid;
+use indicatif::{ProgressBar, ProgressStyle};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+
+/// Where `build-db` writes by default (relative to the working directory).
+pub const DEFAULT_OUT: &str = "database/default.rovdb";
+
+/// Arguments of `rov-oc build-db`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Grid file (TOML, see database/default-grid.toml); default: the thesis grid of Eq 5.30.
+    #[arg(long)]
+    pub grid: Option<PathBuf>,
+    /// Output file; an existing one is replaced atomically, and only if the build succeeds.
+    #[arg(long, default_value = DEFAULT_OUT)]
+    pub out: PathBuf,
+    /// Worker threads (default: all cores). The file does not depend on it.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
+    pub jobs: Option<u64>,
+    /// Base seed of the per-case GA seeds (default 2013).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Build only shard K of N (cases with index % N == K), e.g. 0/4; join with `db merge`.
+    #[arg(long, value_name = "K/N", value_parser = parse_shard)]
+    pub shard: Option<(usize, usize)>,
+    /// Settings overrides (TOML with optional tables [ocp], [ga], [interior], [retry] naming
+    /// only the fields to change); default: the built-in defaults.
+    #[arg(long)]
+    pub settings: Option<PathBuf>,
+    /// Store cases that still miss their target after retries, marked failed, instead of
+    /// failing the build.
+    #[arg(long)]
+    pub allow_partial: bool,
+    /// No progress bar (it is also off when stderr is not a terminal).
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// Parse `K/N` with `K < N`, `N >= 1`.
+pub fn parse_shard(s: &str) -> Result<(usize, usize), String> {
+    let (k, n) = s
+        .split_once('/')
+        .ok_or_else(|| format!("{s:?} is not K/N (e.g. 0/4)"))?;
+    let k: usize = k
+        .trim()
+        .parse()
+        .map_err(|_| format!("shard index {k:?} is not a non-negative integer"))?;
+    let n: usize = n
+        .trim()
+        .parse()
+        .map_err(|_| format!("shard count {n:?} is not a positive integer"))?;
+    if n == 0 {
+        return Err("the shard count N must be at least 1".into());
+    }
+    if k >= n {
+        return Err(format!(
+            "shard index K = {k} must be below N = {n} (shards are 0..{})",
+            n - 1
+        ));
+    }
+    Ok((k, n))
+}
+
+/// What the summary needs of one finished case.
+struct Done {
+    key: String,
+    good: bool,
+    attempts: u32,
+    position: f64,
+    heading_deg: f64,
+    surge: f64,
+    seconds: f64,
+}
+
+/// Run `rov-oc build-db`.
+pub fn run(a: Args) -> CliResult {
+    let mut cfg = BuildConfig::thesis();
+    if let Some(path) = &a.grid {
+        cfg.grid = Grid::from_toml_file(path)?;
+    }
+    if let Some(path) = &a.settings {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| format!("{}: cannot read settings file: {e}", path.display()))?;
+        cfg = cfg.with_settings_toml(&text, &path.display().to_string())?;
+    }
+    if let Some(seed) = a.seed {
+        cfg.seed = seed;
+    }
+    cfg.shard = a.shard;
+    let total = cfg.indices().len();
+    if total == 0 {
+        return Err(format!(
+            "shard {} holds no case of this {}-case grid",
+            shard_text(cfg.shard),
+            cfg.grid.len()
+        )
+        .into());
+    }
+    let jobs = match a.jobs {
+        Some(j) => j as usize,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .build()
+        .map_err(|e| format!("cannot start {jobs} worker threads: {e}"))?;
+
+    let bar = if a.quiet || !std::io::stderr().is_terminal() {
+        ProgressBar::hidden()
+    } else {
+        let b = ProgressBar::new(total as u64);
+        b.set_style(
+            ProgressStyle::with_template(
+                "{bar:30} {pos}/{len} cases  {per_sec}  ETA {eta}  last: {msg}",
+            )
+            .map_err(|e| format!("progress bar template: {e}"))?,
+        );
+        b
+    };
+    eprintln!(
+        "building {total} of {} cases{} with {jobs} thread(s) into {}",
+        cfg.grid.len(),
+        match cfg.shard {
+            Some(_) => format!(" (shard {})", shard_text(cfg.shard)),
+            None => String::new(),
+        },
+        a.out.display()
+    );
+
+    let done: Mutex<Vec<Done>> = Mutex::new(Vec::with_capacity(total));
+    let grid = cfg.grid.clone();
+    let on_case = |e: &Entry, t: Duration| {
+        let key = grid.key_text(&e.key);
+        bar.inc(1);
+        bar.set_message(key.clone());
+        let err = &e.solution.error;
+        let d = Done {
+            key,
+            good: e.status == EntryStatus::Good,
+            attempts: e.attempts,
+            position: err.position,
+            heading_deg: err.heading_deg.abs(),
+            surge: err.surge.abs().max(err.heave.abs()),
+            seconds: t.as_secs_f64(),
+        };
+        // A poisoned lock only means another worker panicked; keep collecting.
+        done.lock().unwrap_or_else(|p| p.into_inner()).push(d);
+    };
+    let t0 = Instant::now();
+    let result = pool.install(|| build(&cfg, a.allow_partial, on_case));
+    let wall = t0.elapsed().as_secs_f64();
+    bar.finish_and_clear();
+    let done = done.into_inner().unwrap_or_else(|p| p.into_inner());
+    print_summary(&done, total, wall);
+
+    match result {
+        Ok(db) => {
+            db.write(&a.out)?;
+            println!(
+                "wrote {} ({} entries, {} good)",
+                a.out.display(),
+                db.entries.len(),
+                db.good_count()
+            );
+            Ok(())
+        }
+        Err(BuildError::Failed(list)) => Err(format!(
+            "{} case(s) still miss their target after {} attempt(s); {} not written \
+             (use --allow-partial to store them marked failed):\n  {}",
+            list.len(),
+            cfg.retry.attempts,
+            a.out.display(),
+            list.join("\n  ")
+        )
+        .into()),
+        Err(e) => Err(format!("{e}; {} not written", a.out.display()).into()),
+    }
+}
+
+fn shard_text(s: Option<(usize, usize)>) -> String {
+    s.map_or_else(|| "none".into(), |(k, n)| format!("{k}/{n}"))
+}
+
+/// Cases by status, worst terminal errors of the good cases, wall and median solve time.
+fn print_summary(done: &[Done], total: usize, wall: f64) {
+    let good = done.iter().filter(|d| d.good).count();
+    let retried = done.iter().filter(|d| d.good && d.attempts > 1).count();
+    println!(
+        "cases: {} of {total} solved: {good} good ({retried} after a retry), {} failed",
+        done.len(),
+        done.len() - good
+    );
+    let worst = |f: fn(&Done) -> f64| {
+        done.iter()
+            .filter(|d| d.good)
+            .max_by(|a, b| f(a).total_cmp(&f(b)))
+            .map(|d| (f(d), d.key.as_str()))
+    };
+    if let (Some(p), Some(h), Some(s)) = (
+        worst(|d| d.position),
+        worst(|d| d.heading_deg),
+        worst(|d| d.surge),
+    ) {
+        println!(
+            "worst terminal error of the good cases: position {:.4} m ({}), heading {:.4} deg \
+             ({}), speed {:.4} m/s ({})",
+            p.0, p.1, h.0, h.1, s.0, s.1
+        );
+    }
+    let mut times: Vec<f64> = done.iter().map(|d| d.seconds).collect();
+    times.sort_by(f64::total_cmp);
+    let median = match times.len() {
+        0 => 0.0,
+        n if n % 2 == 1 => times[n / 2],
+        n => 0.5 * (times[n / 2 - 1] + times[n / 2]),
+    };
+    println!(
+        "time: {wall:.1} s wall, median {median:.2} s per case (all attempts; not stored in \
+         the file)"
+    );
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parse_shard;
+
+    #[test]
+    fn shards_parse_and_bad_ones_are_refused() {
+        assert_eq!(parse_shard("0/4"), Ok((0, 4)));
+        assert_eq!(parse_shard("3/4"), Ok((3, 4)));
+        assert_eq!(parse_shard("0/1"), Ok((0, 1)));
+        for bad in ["4/4", "1/0", "0/0", "a/2", "2", "-1/3", "1/-3"] {
+            assert!(parse_shard(bad).is_err(), "{bad}");
+        }
+    }
+}

@@ -1,0 +1,470 @@
+//! `rov-oc db info|show|verify|merge`: inspect, check and join database files. `FILE` defaults
+//! to the database embedded in the binary.
+
+use super::CliResult;
+use crate::db::container::{self, MIN_FILE_LEN, PAYLOAD_LIMIT};
+use crate::db::embedded::{DEFAULT_DB_BYTES, DEFAULT_DB_NAME};
+use crate::db::format::{Database, Entry, EntryStatus, Header};
+use crate::db::{merge, DbError};
+use serde_json::json;
+use std::borrow::Cow;
+use std::path::{Path, PathBuf};
+
+/// Arguments of `rov-oc db`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: DbCommand,
+}
+
+/// The `db` subcommands.
+#[derive(Debug, clap::Subcommand)]
+pub enum DbCommand {
+    /// Print the header (settings, grid, vehicle), the counts by status and the checksum.
+    Info(InfoArgs),
+    /// Print one entry: boundary conditions, schedule, costs, terminal state.
+    Show(ShowArgs),
+    /// Check framing, checksum, decoding and consistency; exit code 1 on failure.
+    Verify(VerifyArgs),
+    /// Join shard files (`build-db --shard K/N`) into one database.
+    Merge(MergeArgs),
+}
+
+/// Arguments of `rov-oc db info`.
+#[derive(Debug, clap::Args)]
+pub struct InfoArgs {
+    /// Database file (default: the embedded one).
+    pub file: Option<PathBuf>,
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Arguments of `rov-oc db show`.
+#[derive(Debug, clap::Args)]
+pub struct ShowArgs {
+    /// Database file (default: the embedded one).
+    pub file: Option<PathBuf>,
+    /// The case: `d=40,psi=45,ui=0.65,uf=0` or a flat index.
+    #[arg(long = "case", value_name = "KEY")]
+    pub case: String,
+    /// Print JSON with everything needed to pose the same problem in another tool.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Arguments of `rov-oc db verify`.
+#[derive(Debug, clap::Args)]
+pub struct VerifyArgs {
+    /// Database file (default: the embedded one).
+    pub file: Option<PathBuf>,
+}
+
+/// Arguments of `rov-oc db merge`.
+#[derive(Debug, clap::Args)]
+pub struct MergeArgs {
+    /// Output file (written atomically).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// The shard files.
+    #[arg(required = true, value_name = "SHARD")]
+    pub shards: Vec<PathBuf>,
+}
+
+/// Run `rov-oc db ...`.
+pub fn run(a: Args) -> CliResult {
+    match a.command {
+        DbCommand::Info(a) => info(a),
+        DbCommand::Show(a) => show(a),
+        DbCommand::Verify(a) => verify(a),
+        DbCommand::Merge(a) => merge_files(a),
+    }
+}
+
+/// A database's bytes and the name errors use.
+struct Source {
+    name: String,
+    bytes: Cow<'static, [u8]>,
+}
+
+fn source(file: Option<&Path>) -> Result<Source, DbError> {
+    let Some(path) = file else {
+        return Ok(Source {
+            name: DEFAULT_DB_NAME.into(),
+            bytes: Cow::Borrowed(DEFAULT_DB_BYTES),
+        });
+    };
+    let name = path.display().to_string();
+    let io = |e| DbError::Io {
+        file: name.clone(),
+        source: e,
+    };
+    // Refuse an impossible size before reading it into memory.
+    let size = std::fs::metadata(path).map_err(io)?.len();
+    let max = (MIN_FILE_LEN + PAYLOAD_LIMIT) as u64;
+    if size > max {
+        return Err(DbError::TooLarge {
+            file: name,
+            length: size,
+            limit: max,
+        });
+    }
+    let bytes = std::fs::read(path).map_err(io)?;
+    Ok(Source {
+        name,
+        bytes: Cow::Owned(bytes),
+    })
+}
+
+/// Entries by status: `(good, failed, missing)`.
+fn counts(db: &Database) -> (usize, usize, usize) {
+    let good = db.good_count();
+    let failed = db.entries.len() - good;
+    let expected = match db.header.shard {
+        Some((k, n)) => db.header.grid.shard(k, n).len(),
+        None => db.header.grid.len(),
+    };
+    (good, failed, expected.saturating_sub(db.entries.len()))
+}
+
+fn shard_text(s: Option<(usize, usize)>) -> String {
+    s.map_or_else(|| "none (whole grid)".into(), |(k, n)| format!("{k}/{n}"))
+}
+
+fn list(v: &[f64]) -> String {
+    let items: Vec<String> = v.iter().map(|x| x.to_string()).collect();
+    format!("[{}]", items.join(", "))
+}
+
+fn info(a: InfoArgs) -> CliResult {
+    let src = source(a.file.as_deref())?;
+    let summary = container::verify(&src.bytes, &src.name)?;
+    let db = Database::from_bytes(&src.bytes, &src.name)?;
+    let h = &db.header;
+    let (good, failed, missing) = counts(&db);
+    if a.json {
+        let v = json!({
+            "file": src.name,
+            "file_size": src.bytes.len(),
+            "format_version": summary.version,
+            "payload_len": summary.payload_len,
+            "checksum_sha256": summary.checksum,
+            "crate_version": h.crate_version,
+            "grid": h.grid,
+            "cases": h.grid.len(),
+            "shard": h.shard,
+            "ocp": h.ocp,
+            "ga": h.ga,
+            "interior": h.interior,
+            "seed": h.seed,
+            "retry": h.retry,
+            "gains": h.gains,
+            "vehicle_name": h.vehicle.name,
+            "vehicle_hash": h.vehicle_hash,
+            "vehicle": h.vehicle,
+            "counts": {
+                "entries": db.entries.len(),
+                "good": good,
+                "failed": failed,
+                "missing": missing,
+            },
+        });
+        println!("{}", serde_json::to_string_pretty(&v)?);
+        return Ok(());
+    }
+    let g = &h.grid;
+    let o = &h.ocp;
+    let t = &o.time;
+    let ga = &h.ga;
+    let ip = &h.interior;
+    println!("file:           {} ({} bytes)", src.name, src.bytes.len());
+    println!(
+        "format:         version {}, payload {} bytes, SHA-256 {}",
+        summary.version, summary.payload_len, summary.checksum
+    );
+    println!("built by:       rov-oc {}", h.crate_version);
+    println!(
+        "grid:           {} cases = distances {} m x headings {} deg x initial speeds {} m/s \
+         x final speeds {} m/s",
+        g.len(),
+        list(&g.distances_m),
+        list(&g.headings_deg),
+        list(&g.initial_speeds),
+        list(&g.final_speeds)
+    );
+    println!("shard:          {}", shard_text(h.shard));
+    println!(
+        "OCP:            n = {} intervals, dt = {} s, lambda = {}, S = diag(x {}, y {}, u {}, \
+         psi {}), trajectory samples every {} s",
+        o.intervals,
+        o.dt,
+        o.lambda,
+        o.weights.position,
+        o.weights.position,
+        o.weights.speed,
+        o.weights.heading,
+        o.sample_interval
+    );
+    println!(
+        "t_f rule:       {} s + d (1 + {} |turn| / pi) / clamp((u_i + u_f) / 2, {}, {}) m/s, \
+         rounded to dt",
+        t.accel_time, t.turn_allowance, t.cruise_min, t.cruise_max
+    );
+    println!(
+        "tolerance:      position {} m, heading {} deg, speed {} m/s",
+        o.tolerance.position, o.tolerance.heading_deg, o.tolerance.speed
+    );
+    println!(
+        "GA:             population {}, elites {}, crossover fraction {} ({:?}), mutation rate \
+         {} scale {} shrink {}, tournament {}, generations <= {}, stall {} at {:e}, fitness \
+         limit {:?}",
+        ga.population_size,
+        ga.elite_count,
+        ga.crossover_fraction,
+        ga.crossover,
+        ga.mutation_rate,
+        ga.mutation_scale,
+        ga.mutation_shrink,
+        ga.tournament_size,
+        ga.max_generations,
+        ga.stall_generations,
+        ga.function_tolerance,
+        ga.fitness_limit
+    );
+    println!(
+        "interior point: iterations <= {}, evaluations <= {}, trust radius {}..{}, x_tol {:e}, \
+         f_tol {:e} x{}, g_tol {:e}, fd step {:e}, accept ratio {:e}, QP iterations <= {}",
+        ip.max_iterations,
+        ip.max_evaluations,
+        ip.initial_radius,
+        ip.max_radius,
+        ip.x_tol,
+        ip.f_tol,
+        ip.f_tol_iterations,
+        ip.g_tol,
+        ip.fd_step,
+        ip.accept_ratio,
+        ip.qp_max_iterations
+    );
+    println!(
+        "seed:           {} (per case and attempt: SplitMix64 of seed, index, attempt)",
+        h.seed
+    );
+    println!(
+        "retry:          {} attempt(s), GA generations and stall window x{} per retry",
+        h.retry.attempts, h.retry.budget_growth
+    );
+    println!("gains:          {}", gains_summary(h));
+    println!(
+        "vehicle:        {} (SHA-256 {})",
+        h.vehicle.name, h.vehicle_hash
+    );
+    println!(
+        "entries:        {}: {good} good, {failed} failed, {missing} missing",
+        db.entries.len()
+    );
+    Ok(())
+}
+
+fn gains_summary(h: &Header) -> String {
+    let g = &h.gains;
+    let one = |name: &str, p: &crate::control::PidGains| {
+        format!("{name} kp {} ki {} kd {}", p.kp, p.ki, p.kd)
+    };
+    [
+        one("surge", &g.surge),
+        one("sway", &g.sway),
+        one("heave", &g.heave),
+        one("yaw rate", &g.yaw_rate),
+        one("heading", &g.heading),
+        one("depth", &g.depth),
+    ]
+    .join("; ")
+}
+
+/// The entry `text` names, or an error listing the valid keys.
+fn find_entry<'a>(db: &'a Database, text: &str, file: &str) -> Result<&'a Entry, String> {
+    let g = &db.header.grid;
+    let key = g.parse_key(text).map_err(|e| {
+        format!(
+            "{file}: {e}\nvalid keys: d in {}, psi in {}, ui in {}, uf in {} (as \
+             d=40,psi=45,ui=0.65,uf=0), or an index 0..={}",
+            list(&g.distances_m),
+            list(&g.headings_deg),
+            list(&g.initial_speeds),
+            list(&g.final_speeds),
+            g.len().saturating_sub(1)
+        )
+    })?;
+    db.entry(g.index_of(&key)).ok_or_else(|| {
+        format!(
+            "{file}: case {} is not stored in this file (shard {})",
+            g.key_text(&key),
+            shard_text(db.header.shard)
+        )
+    })
+}
+
+fn status_text(s: &EntryStatus) -> String {
+    match s {
+        EntryStatus::Good => "good".into(),
+        EntryStatus::Failed { reason } => format!("FAILED ({reason}); never used by look-ups"),
+    }
+}
+
+fn show(a: ShowArgs) -> CliResult {
+    let src = source(a.file.as_deref())?;
+    let db = Database::from_bytes(&src.bytes, &src.name)?;
+    let e = find_entry(&db, &a.case, &src.name)?;
+    let h = &db.header;
+    let g = &h.grid;
+    let s = &e.solution;
+    let key = g.key_text(&e.key);
+    if a.json {
+        let o = &h.ocp;
+        let v = json!({
+            "file": src.name,
+            "key": key,
+            "index": e.index,
+            "case": {
+                "distance_m": g.distances_m[e.key.distance],
+                "heading_deg": g.headings_deg[e.key.heading],
+                "initial_speed": g.initial_speeds[e.key.initial_speed],
+                "final_speed": g.final_speeds[e.key.final_speed],
+            },
+            "status": e.status,
+            "attempts": e.attempts,
+            "seed": e.seed,
+            "problem": {
+                "space": s.space,
+                "from": s.from,
+                "to": s.to,
+                "t_f": s.t_f,
+                "n": s.intervals,
+                "dt": o.dt,
+                "lambda": o.lambda,
+                "S_diag": [o.weights.position, o.weights.position, o.weights.speed, o.weights.heading],
+                "S_order": ["x", "y", "u", "psi"],
+                "weights": o.weights,
+                "time_rule": o.time,
+                "tolerance": o.tolerance,
+                "sample_interval": o.sample_interval,
+                "schedule_layout": "[u_1..u_n (m/s), psi_1..psi_n (rad)], interval k holds for t in [k t_f/n, (k+1) t_f/n)",
+                "bounds": {"u": [0.0, crate::vehicle::params::U_MAX], "psi": [-std::f64::consts::PI, std::f64::consts::PI]},
+                "cost": "0.5 dx' S dx + lambda * int sum |T_i|^1.5 dt, dx = [x - x_f, y - y_f, u - u_f, wrap(psi - psi_f)]",
+                "gains": h.gains,
+                "vehicle": h.vehicle,
+                "vehicle_hash": h.vehicle_hash,
+                "ga": h.ga,
+                "interior": h.interior,
+            },
+            "solution": s,
+        });
+        println!("{}", serde_json::to_string_pretty(&v)?);
+        return Ok(());
+    }
+    println!("case:       {key} (index {} of {})", e.index, g.len());
+    println!("status:     {}", status_text(&e.status));
+    println!("attempts:   {}, GA seed {}", e.attempts, e.seed);
+    println!(
+        "from:       x {:.3} m, y {:.3} m, u {:.3} m/s, psi {:.3} deg",
+        s.from.x,
+        s.from.y,
+        s.from.u,
+        s.from.psi.to_degrees()
+    );
+    println!(
+        "to:         x {:.3} m, y {:.3} m, u {:.3} m/s, psi {:.3} deg",
+        s.to.x,
+        s.to.y,
+        s.to.u,
+        s.to.psi.to_degrees()
+    );
+    println!("t_f:        {:.2} s, n = {} intervals", s.t_f, s.intervals);
+    println!("schedule:");
+    println!(
+        "  {:>3}  {:>8}  {:>8}  {:>11}",
+        "k", "t (s)", "u_k", "psi_k (deg)"
+    );
+    let n = s.intervals;
+    for k in 0..n {
+        println!(
+            "  {:>3}  {:>8.2}  {:>8.4}  {:>11.3}",
+            k + 1,
+            k as f64 * s.t_f / n as f64,
+            s.schedule[k],
+            s.schedule[n + k].to_degrees()
+        );
+    }
+    println!(
+        "cost:       GA {:.6} ({} generations, {} evaluations, {:?}); interior point {:.6} ({} \
+         iterations, {} evaluations, {:?})",
+        s.ga.cost,
+        s.ga.generations,
+        s.ga.evaluations,
+        s.ga.stop,
+        s.interior.cost,
+        s.interior.iterations,
+        s.interior.evaluations,
+        s.interior.status
+    );
+    println!(
+        "energy:     {:.3} J (effort {:.3} N^1.5 s)",
+        s.energy, s.effort
+    );
+    println!(
+        "terminal:   x {:.4} m, y {:.4} m, u {:.4} m/s, psi {:.4} deg",
+        s.terminal.x,
+        s.terminal.y,
+        s.terminal.u,
+        s.terminal.psi.to_degrees()
+    );
+    println!(
+        "error:      position {:.4} m, heading {:.4} deg, speed {:.4} m/s ({:?}; tolerance {} m, \
+         {} deg, {} m/s)",
+        s.error.position,
+        s.error.heading_deg,
+        s.error.surge,
+        s.outcome,
+        h.ocp.tolerance.position,
+        h.ocp.tolerance.heading_deg,
+        h.ocp.tolerance.speed
+    );
+    Ok(())
+}
+
+fn verify(a: VerifyArgs) -> CliResult {
+    let src = source(a.file.as_deref())?;
+    let summary = container::verify(&src.bytes, &src.name)?;
+    let db = Database::from_bytes(&src.bytes, &src.name)?;
+    let (good, failed, missing) = counts(&db);
+    println!(
+        "OK {}: format version {}, SHA-256 {}, {} entries ({good} good, {failed} failed, \
+         {missing} missing) of a {}-case grid, shard {}",
+        src.name,
+        summary.version,
+        summary.checksum,
+        db.entries.len(),
+        db.header.grid.len(),
+        shard_text(db.header.shard)
+    );
+    Ok(())
+}
+
+fn merge_files(a: MergeArgs) -> CliResult {
+    let mut parts = Vec::with_capacity(a.shards.len());
+    for p in &a.shards {
+        parts.push((p.display().to_string(), Database::read(p)?));
+    }
+    let db = merge::merge(&parts)?;
+    db.write(&a.out)?;
+    let (good, failed, _) = counts(&db);
+    println!(
+        "merged {} file(s) into {}: {} entries ({good} good, {failed} failed)",
+        parts.len(),
+        a.out.display(),
+        db.entries.len()
+    );
+    Ok(())
+}
