@@ -4,8 +4,11 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 mod build_db;
+mod compare;
 mod db;
+mod guide;
 mod params;
+mod solve;
 
 /// rov-oc: energy-optimal guidance for the DST-R-100-4 mini ROV.
 #[derive(Debug, Parser)]
@@ -21,6 +24,12 @@ pub struct Cli {
 pub enum Command {
     /// Print the active vehicle parameter set (TOML, or JSON with --json).
     Params(params::Args),
+    /// Fly a scenario with a guidance method and report the run (summary, CSV, SVG).
+    Guide(guide::Args),
+    /// Fly a scenario with LOS and with OC guidance and compare time, energy and final values.
+    Compare(compare::Args),
+    /// Solve one energy-optimal control problem (GA, then interior point) and print Table 5.1's form.
+    Solve(solve::Args),
     /// Solve every case of a grid and write the database (Sec 5.3.2).
     BuildDb(build_db::Args),
     /// Inspect, verify and merge database files.
@@ -32,6 +41,9 @@ pub fn run() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Params(a) => params::run(a),
+        Command::Guide(a) => guide::run(a),
+        Command::Compare(a) => compare::run(a),
+        Command::Solve(a) => solve::run(a),
         Command::BuildDb(a) => build_db::run(a),
         Command::Db(a) => db::run(a),
     };

@@ -32,6 +32,7 @@ pub mod container;
 pub mod embedded;
 pub mod format;
 pub mod grid;
+pub mod lookup;
 pub mod merge;
 
 pub use container::{DbError, Summary, FORMAT_VERSION};
