@@ -3,7 +3,9 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+mod build_db;
 mod compare;
+mod db;
 mod guide;
 mod params;
 mod solve;
@@ -28,6 +30,10 @@ pub enum Command {
     Compare(compare::Args),
     /// Solve one energy-optimal control problem (GA, then interior point) and print Table 5.1's form.
     Solve(solve::Args),
+    /// Solve every case of a grid and write the database (Sec 5.3.2).
+    BuildDb(build_db::Args),
+    /// Inspect, verify and merge database files.
+    Db(db::Args),
 }
 
 /// Parse the command line and run; errors are printed to stderr and give exit code 1.
@@ -38,6 +44,8 @@ pub fn run() -> ExitCode {
         Command::Guide(a) => guide::run(a),
         Command::Compare(a) => compare::run(a),
         Command::Solve(a) => solve::run(a),
+        Command::BuildDb(a) => build_db::run(a),
+        Command::Db(a) => db::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -33,5 +33,6 @@ pub mod embedded;
 pub mod format;
 pub mod grid;
 pub mod lookup;
+pub mod merge;
 
 pub use container::{DbError, Summary, FORMAT_VERSION};
