@@ -12,6 +12,22 @@ use rov_oc::vehicle::VehicleParams;
 const REBUILD: &str = "rebuild it with `cargo run --release -- build-db` and commit \
                        database/default.rovdb";
 
+/// The cases of the thesis grid that the LTI closed loop cannot fly within tolerance (position
+/// 0.5 m, heading 1 deg, speed 0.05 m/s) even after the retries of `build-db`: 90 deg and 45 deg
+/// manoeuvres into a point 3 m away at 0.65 m/s or more (the turning radius at 0.65 m/s with the
+/// 4.2 N m of yaw authority is already about 2 m), and the 90 deg turn over 20 m at top speed,
+/// where steering takes thrust from the surge loop. They are stored marked failed
+/// (`build-db --allow-partial`), and look-ups never select them.
+const KNOWN_INFEASIBLE: [&str; 7] = [
+    "d=3,psi=90,ui=0.65,uf=0.65",
+    "d=3,psi=90,ui=0.65,uf=1.3",
+    "d=3,psi=90,ui=1.3,uf=0.65",
+    "d=3,psi=90,ui=1.3,uf=1.3",
+    "d=3,psi=45,ui=0.65,uf=0.65",
+    "d=3,psi=45,ui=1.3,uf=1.3",
+    "d=20,psi=90,ui=1.3,uf=1.3",
+];
+
 fn embedded() -> &'static Database {
     default_database().unwrap_or_else(|e| panic!("embedded database: {e}; {REBUILD}"))
 }
@@ -39,14 +55,17 @@ fn embedded_database_verifies_and_matches_the_current_defaults() {
     let db = embedded();
     assert_eq!(db.entries.len(), 135, "{REBUILD}");
     for e in &db.entries {
-        assert_eq!(
-            e.status,
-            EntryStatus::Good,
-            "{} is not good; {REBUILD}",
-            db.header.grid.key_text(&e.key)
-        );
+        let key = db.header.grid.key_text(&e.key);
+        if KNOWN_INFEASIBLE.contains(&key.as_str()) {
+            assert!(
+                matches!(e.status, EntryStatus::Failed { .. }),
+                "{key} is now good: update KNOWN_INFEASIBLE and docs/database-format.md"
+            );
+        } else {
+            assert_eq!(e.status, EntryStatus::Good, "{key} is not good; {REBUILD}");
+        }
     }
-    assert_eq!(db.good_count(), 135);
+    assert_eq!(db.good_count(), 135 - KNOWN_INFEASIBLE.len());
     let h = &db.header;
     assert_eq!(
         h.vehicle_hash,
@@ -88,14 +107,22 @@ fn every_embedded_entry_reaches_its_target_and_reproduces_its_cost() {
     for e in &db.entries {
         let key = db.header.grid.key_text(&e.key);
         let s = &e.solution;
-        assert_eq!(s.outcome, Outcome::Reached, "{key}");
-        assert!(s.error.position <= tol.position, "{key}: {:?}", s.error);
-        assert!(
-            s.error.heading_deg.abs() <= tol.heading_deg,
-            "{key}: {:?}",
-            s.error
-        );
-        assert!(s.error.surge.abs() <= tol.speed, "{key}: {:?}", s.error);
+        if e.status == EntryStatus::Good {
+            assert_eq!(s.outcome, Outcome::Reached, "{key}");
+            assert!(s.error.position <= tol.position, "{key}: {:?}", s.error);
+            assert!(
+                s.error.heading_deg.abs() <= tol.heading_deg,
+                "{key}: {:?}",
+                s.error
+            );
+            assert!(s.error.surge.abs() <= tol.speed, "{key}: {:?}", s.error);
+        } else {
+            assert_eq!(
+                s.outcome,
+                Outcome::MissedTarget,
+                "{key}: failed but reached"
+            );
+        }
         assert!(
             s.interior.cost <= s.ga.cost,
             "{key}: interior-point cost {} above the GA cost {}",

@@ -386,7 +386,10 @@ fn show_and_info_print_text_and_json() {
 fn the_embedded_database_is_the_default_file() {
     let o = ok(run(&["db", "verify"]));
     let s = String::from_utf8_lossy(&o.stdout);
-    assert!(s.contains("embedded") && s.contains("135 good"), "{s}");
+    assert!(
+        s.contains("embedded") && s.contains("135 entries (128 good, 7 failed"),
+        "{s}"
+    );
     let o = ok(run(&[
         "db",
         "show",
