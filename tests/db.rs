@@ -9,7 +9,8 @@ use rov_oc::db::merge::{merge, MergeError};
 use rov_oc::ocp::solve::{evaluate_schedule, Outcome};
 use rov_oc::vehicle::VehicleParams;
 
-const REBUILD: &str = "rebuild it with `cargo run --release -- build-db --allow-partial` and commit \
+const REBUILD: &str =
+    "rebuild it with `cargo run --release -- build-db --allow-partial` and commit \
                        database/default.rovdb";
 
 /// The cases of the thesis grid that the LTI closed loop cannot fly within tolerance (position

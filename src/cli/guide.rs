@@ -82,12 +82,15 @@ pub fn oc_config(s: &Scenario, kappa: f64) -> Result<OcConfig, Box<dyn std::erro
     Ok(OcConfig::from_scenario(s, kappa))
 }
 
-/// Fly `s` with OC guidance on `db`; returns the run, the entries used and the fallbacks.
+/// An OC run: the mission, the database entries used and the fallbacks to LOS.
+pub type OcRun = (MissionResult, Vec<EntryUse>, Vec<String>);
+
+/// Fly `s` with OC guidance on `db`.
 pub fn fly_oc(
     s: &Scenario,
     db: &Database,
     kappa: f64,
-) -> Result<(MissionResult, Vec<EntryUse>, Vec<String>), Box<dyn std::error::Error>> {
+) -> Result<OcRun, Box<dyn std::error::Error>> {
     let lookup = Lookup::new(db)?;
     let mut g = OcGuidance::new(
         oc_config(s, kappa)?,
