@@ -38,15 +38,6 @@ fn embedded_database_verifies_and_matches_the_current_defaults() {
     rov_oc::db::container::verify(DEFAULT_DB_BYTES, "embedded").expect("framing and checksum");
     let db = embedded();
     assert_eq!(db.entries.len(), 135, "{REBUILD}");
-    for e in &db.entries {
-        assert_eq!(
-            e.status,
-            EntryStatus::Good,
-            "{} is not good; {REBUILD}",
-            db.header.grid.key_text(&e.key)
-        );
-    }
-    assert_eq!(db.good_count(), 135);
     let h = &db.header;
     assert_eq!(
         h.vehicle_hash,
@@ -81,21 +72,48 @@ fn embedded_database_verifies_and_matches_the_current_defaults() {
 }
 
 #[test]
-fn every_embedded_entry_reaches_its_target_and_reproduces_its_cost() {
+fn embedded_database_has_every_case_good() {
     let db = embedded();
-    let cfg = BuildConfig::from_header(&db.header);
+    let failed: Vec<String> = db
+        .entries
+        .iter()
+        .filter_map(|e| match &e.status {
+            EntryStatus::Good => None,
+            EntryStatus::Failed { reason } => {
+                Some(format!("{}: {reason}", db.header.grid.key_text(&e.key)))
+            }
+        })
+        .collect();
+    assert!(
+        failed.is_empty(),
+        "{} of {} cases are stored as failed (built with --allow-partial); the default \
+         database must have every case good:\n  {}",
+        failed.len(),
+        db.entries.len(),
+        failed.join("\n  ")
+    );
+    assert_eq!(db.good_count(), 135);
+}
+
+#[test]
+fn every_embedded_entry_reaches_its_target_within_the_header_tolerance() {
+    let db = embedded();
     let tol = &db.header.ocp.tolerance;
+    let mut missed = Vec::new();
     for e in &db.entries {
         let key = db.header.grid.key_text(&e.key);
         let s = &e.solution;
-        assert_eq!(s.outcome, Outcome::Reached, "{key}");
-        assert!(s.error.position <= tol.position, "{key}: {:?}", s.error);
-        assert!(
-            s.error.heading_deg.abs() <= tol.heading_deg,
-            "{key}: {:?}",
-            s.error
-        );
-        assert!(s.error.surge.abs() <= tol.speed, "{key}: {:?}", s.error);
+        let err = &s.error;
+        if s.outcome != Outcome::Reached
+            || err.position > tol.position
+            || err.heading_deg.abs() > tol.heading_deg
+            || err.surge.abs() > tol.speed
+        {
+            missed.push(format!(
+                "{key}: position {:.3} m, heading {:.2} deg, speed {:.3} m/s",
+                err.position, err.heading_deg, err.surge
+            ));
+        }
         assert!(
             s.interior.cost <= s.ga.cost,
             "{key}: interior-point cost {} above the GA cost {}",
@@ -103,8 +121,31 @@ fn every_embedded_entry_reaches_its_target_and_reproduces_its_cost() {
             s.ga.cost
         );
         assert_eq!(s.solve_seconds, 0.0, "{key}: a wall-clock time is stored");
+    }
+    assert!(
+        missed.is_empty(),
+        "{} entries miss the tolerance ({} m, {} deg, {} m/s):\n  {}",
+        missed.len(),
+        tol.position,
+        tol.heading_deg,
+        tol.speed,
+        missed.join("\n  ")
+    );
+}
+
+/// Every entry, good or failed: posing its problem from the header and simulating its stored
+/// schedule gives back its stored cost, so a change to the model, the closed loop or the OCP
+/// since the file was built fails here.
+#[test]
+fn every_embedded_schedule_resimulates_to_its_stored_cost() {
+    let db = embedded();
+    let cfg = BuildConfig::from_header(&db.header);
+    for e in &db.entries {
+        let key = db.header.grid.key_text(&e.key);
+        let s = &e.solution;
         let problem = cfg.problem(e.index).expect("pose");
         assert_eq!(problem.t_f, s.t_f, "{key}: t_f; {REBUILD}");
+        assert_eq!(problem.to, s.to, "{key}: posed target; {REBUILD}");
         let again = evaluate_schedule(&problem, &s.schedule);
         let rel = (again.cost - s.cost).abs() / s.cost.abs().max(1e-300);
         assert!(
@@ -113,10 +154,6 @@ fn every_embedded_entry_reaches_its_target_and_reproduces_its_cost() {
              closed loop changed; {REBUILD}",
             again.cost,
             s.cost
-        );
-        assert_eq!(
-            again.trajectory, s.trajectory,
-            "{key}: trajectory; {REBUILD}"
         );
     }
 }

@@ -386,7 +386,11 @@ fn show_and_info_print_text_and_json() {
 fn the_embedded_database_is_the_default_file() {
     let o = ok(run(&["db", "verify"]));
     let s = String::from_utf8_lossy(&o.stdout);
-    assert!(s.contains("embedded") && s.contains("135 good"), "{s}");
+    // Its contents are tested in tests/db.rs; here: the commands default to it.
+    assert!(
+        s.starts_with("OK <embedded") && s.contains("135 entries"),
+        "{s}"
+    );
     let o = ok(run(&[
         "db",
         "show",

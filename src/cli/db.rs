@@ -207,9 +207,13 @@ fn info(a: InfoArgs) -> CliResult {
         o.sample_interval
     );
     println!(
-        "t_f rule:       {} s + d (1 + {} |turn| / pi) / clamp((u_i + u_f) / 2, {}, {}) m/s, \
-         rounded to dt",
-        t.accel_time, t.turn_allowance, t.cruise_min, t.cruise_max
+        "t_f rule:       max(d (1 + {} |turn| / pi) / clamp((u_i + u_f) / 2, {}, {}) m/s, |turn| \
+         / {} deg/s) + {} s |u_f - u_i| / u_max, rounded to dt (ocp::problem::final_time)",
+        t.turn_allowance,
+        t.cruise_min,
+        t.cruise_max,
+        t.turn_rate.to_degrees(),
+        t.accel_time
     );
     println!(
         "tolerance:      position {} m, heading {} deg, speed {} m/s",
