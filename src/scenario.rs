@@ -3,12 +3,18 @@
 //! shipped ones.
 //!
 //! Every table denies unknown fields, so a typo is an error, not a silently ignored setting.
-//! Later tables (`[[obstacle]]`, `[nav]`) are added as new optional fields of [`Scenario`].
+//! Optional tables for obstacle avoidance (`[[obstacle]]`, `[sonar]`, `[avoidance]`, Sec 5.5)
+//! and navigation (`[nav]`, the [`NavConfig`] of Chapter 6, and `[nav_sim]`) are optional
+//! fields of [`Scenario`]; a scenario without them flies as before.
 //!
 //! Errors name the file and the field; parse errors also the line and column (from the TOML
 //! parser's span).
 
 use crate::control::AutopilotGains;
+use crate::guidance::avoid::AvoidConfig;
+use crate::nav::NavConfig;
+use crate::world::sonar::SonarConfig;
+use crate::world::{Obstacle, Shape};
 use crate::vehicle::params::U_MAX;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -254,6 +260,166 @@ pub struct Scenario {
     /// Simulation limits.
     #[serde(default)]
     pub sim: SimSection,
+    /// Obstacles, `[[obstacle]]` tables (Sec 5.5).
+    #[serde(default, rename = "obstacle", skip_serializing_if = "Vec::is_empty")]
+    pub obstacles: Vec<ObstacleSpec>,
+    /// The forward-looking sonar (Sec 5.5, Fig 5.32).
+    #[serde(default)]
+    pub sonar: SonarConfig,
+    /// Algorithm 3's settings.
+    #[serde(default)]
+    pub avoidance: AvoidConfig,
+    /// Navigation sensors and filter (Chapter 6), used by `rov-oc guide --nav ekf`; `None`
+    /// means the defaults of [`NavConfig`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub nav: Option<NavConfig>,
+    /// How the navigation is simulated (noise seed, filter rate, initial estimate).
+    #[serde(default)]
+    pub nav_sim: NavSim,
+}
+
+/// `[[obstacle]]`: a circle (`center` and `radius`) or a polygon (`vertices`) in the
+/// horizontal plane, optionally limited to a depth range.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstacleSpec {
+    /// A label (free text).
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub name: String,
+    /// Circle centre `[x, y]` (m, NED).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub center: Option<[f64; 2]>,
+    /// Circle radius (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radius: Option<f64>,
+    /// Polygon vertices `[[x, y], ...]` (m, NED), at least 3, simple (not self-intersecting).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vertices: Option<Vec<[f64; 2]>>,
+    /// `[z_top, z_bottom]` (m, positive down), `z_top < z_bottom`; absent: the whole water
+    /// column.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub depth: Option<[f64; 2]>,
+}
+
+impl ObstacleSpec {
+    /// The obstacle (for a validated spec; an invalid one gives a degenerate circle).
+    pub fn obstacle(&self) -> Obstacle {
+        let shape = match (&self.vertices, self.center, self.radius) {
+            (Some(v), _, _) => Shape::Polygon { vertices: v.clone() },
+            (None, c, r) => Shape::Circle {
+                center: c.unwrap_or([0.0; 2]),
+                radius: r.unwrap_or(0.0),
+            },
+        };
+        Obstacle {
+            shape,
+            depth: self.depth,
+        }
+    }
+
+    /// Check the spec; `Err((field, reason))` with the field relative to the table.
+    fn validate(&self) -> Result<(), (String, String)> {
+        let fin = |f: &str, v: f64| {
+            if v.is_finite() {
+                Ok(())
+            } else {
+                Err((f.to_string(), "must be a finite number".to_string()))
+            }
+        };
+        match (&self.vertices, self.center, self.radius) {
+            (Some(_), Some(_), _) | (Some(_), _, Some(_)) => {
+                return Err((
+                    "vertices".into(),
+                    "give either `center` and `radius` (circle) or `vertices` (polygon)".into(),
+                ))
+            }
+            (None, None, None) => {
+                return Err((
+                    "center".into(),
+                    "missing: give `center` and `radius` (circle) or `vertices` (polygon)".into(),
+                ))
+            }
+            (None, None, Some(_)) => {
+                return Err(("center".into(), "missing: a circle needs a centre".into()))
+            }
+            (None, Some(_), None) => {
+                return Err(("radius".into(), "missing: a circle needs a radius".into()))
+            }
+            (None, Some(c), Some(r)) => {
+                fin("center[0]", c[0])?;
+                fin("center[1]", c[1])?;
+                fin("radius", r)?;
+                if r <= 0.0 {
+                    return Err(("radius".into(), format!("{r} m must be > 0")));
+                }
+                if r > MAX_EXTENT {
+                    return Err((
+                        "radius".into(),
+                        format!("{r} m is beyond the {MAX_EXTENT} m limit"),
+                    ));
+                }
+            }
+            (Some(v), None, None) => {
+                if v.len() < 3 {
+                    return Err((
+                        "vertices".into(),
+                        format!("has {} vertices; a polygon needs at least 3", v.len()),
+                    ));
+                }
+                for (i, p) in v.iter().enumerate() {
+                    fin(&format!("vertices[{i}][0]"), p[0])?;
+                    fin(&format!("vertices[{i}][1]"), p[1])?;
+                }
+                if crate::world::polygon_area2(v).abs() < 1e-9 {
+                    return Err(("vertices".into(), "the polygon has zero area".into()));
+                }
+                if crate::world::polygon_self_intersects(v) {
+                    return Err((
+                        "vertices".into(),
+                        "the polygon intersects itself; give the vertices in order around it"
+                            .into(),
+                    ));
+                }
+            }
+        }
+        if let Some([top, bottom]) = self.depth {
+            fin("depth[0]", top)?;
+            fin("depth[1]", bottom)?;
+            if top >= bottom {
+                return Err((
+                    "depth".into(),
+                    format!("[z_top, z_bottom] = [{top}, {bottom}] needs z_top < z_bottom (z is positive down)"),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// `[nav_sim]`: how `--nav ekf` simulates the navigation (the sensor and filter settings are
+/// `[nav]`, [`NavConfig`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct NavSim {
+    /// Seed of the sensor noise (every reading is fixed by it).
+    pub seed: u64,
+    /// Filter rate (Hz): prediction with the DVL/IMU inputs, and the rate at which the
+    /// estimate and the input readings reach guidance and autopilots. Default 10 Hz, the rate
+    /// `[nav]`'s defaults were tuned at (`docs/navigation.md`).
+    pub filter_rate_hz: f64,
+    /// Initial estimate minus the true start `[dx, dy, dz, dpsi_deg]` (m, m, m, deg); the
+    /// thesis' worst guess against a start at the origin was `[5, 5, 5, 57.3]`.
+    pub initial_error: [f64; 4],
+}
+
+impl Default for NavSim {
+    fn default() -> Self {
+        Self {
+            seed: 1,
+            filter_rate_hz: 10.0,
+            initial_error: [0.0; 4],
+        }
+    }
 }
 
 fn default_initial() -> Initial {
@@ -643,7 +809,76 @@ impl Scenario {
         in_range("sim.t_max", s.t_max, s.dt, 1e6, "[dt, 1e6] s")?;
         in_range("sim.stuck_time", s.stuck_time, s.dt, 1e6, "[dt, 1e6] s")?;
         in_range("sim.record_dt", s.record_dt, s.dt, 1e6, "[dt, 1e6] s")?;
+        // Obstacles, sonar, avoidance.
+        let start = self.initial.position;
+        let wps = self.waypoints_ned();
+        for (i, o) in self.obstacles.iter().enumerate() {
+            o.validate()
+                .map_err(|(f, r)| (format!("obstacle[{i}].{f}"), r))?;
+            let ob = o.obstacle();
+            if ob.at_depth(start[2]) && ob.contains([start[0], start[1]]) {
+                return Err((
+                    format!("obstacle[{i}]"),
+                    "covers the start position (initial.position)".into(),
+                ));
+            }
+            for (k, w) in wps.iter().enumerate() {
+                if ob.at_depth(w[2]) && ob.contains([w[0], w[1]]) {
+                    return Err((
+                        format!("obstacle[{i}]"),
+                        format!("covers waypoint route.waypoints[{k}]: unreachable"),
+                    ));
+                }
+            }
+        }
+        self.sonar
+            .validate()
+            .map_err(|(f, r)| (format!("sonar.{f}"), r))?;
+        self.avoidance
+            .validate()
+            .map_err(|(f, r)| (format!("avoidance.{f}"), r))?;
+        if self.avoidance.period_s < s.dt {
+            return Err((
+                "avoidance.period_s".into(),
+                format!("{} s is shorter than sim.dt = {} s", self.avoidance.period_s, s.dt),
+            ));
+        }
+        // Navigation.
+        if let Some(n) = &self.nav {
+            n.validate().map_err(|e| match e {
+                crate::nav::NavError::Invalid { field, reason } => (field, reason),
+                other => ("nav".to_string(), other.to_string()),
+            })?;
+        }
+        let ns = &self.nav_sim;
+        in_range(
+            "nav_sim.filter_rate_hz",
+            ns.filter_rate_hz,
+            0.1,
+            1.0 / s.dt,
+            &format!("[0.1, 1/sim.dt = {}] Hz", 1.0 / s.dt),
+        )?;
+        for (i, v) in ns.initial_error.iter().enumerate() {
+            finite(&format!("nav_sim.initial_error[{i}]"), *v)?;
+        }
+        in_range(
+            "nav_sim.initial_error[3]",
+            ns.initial_error[3],
+            -180.0,
+            180.0,
+            "[-180, 180] deg",
+        )?;
         Ok(())
+    }
+
+    /// The obstacles of the `[[obstacle]]` tables.
+    pub fn obstacles(&self) -> Vec<Obstacle> {
+        self.obstacles.iter().map(ObstacleSpec::obstacle).collect()
+    }
+
+    /// The `[nav]` configuration, or the defaults.
+    pub fn nav_config(&self) -> NavConfig {
+        self.nav.unwrap_or_default()
     }
 }
 

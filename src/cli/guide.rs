@@ -1,10 +1,16 @@
-//! `rov-oc guide SCENARIO --method los [--out FILE.csv] [--plot FILE.svg] [--json]`: fly a
-//! scenario with the nonlinear 6-DOF model as the plant and report the run.
+//! `rov-oc guide SCENARIO --method los [--nav truth|ekf] [--out FILE.csv] [--plot FILE.svg]
+//! [--json]`: fly a scenario with the nonlinear 6-DOF model as the plant and report the run.
+//!
+//! A scenario with `[[obstacle]]` tables is flown with the method wrapped in Algorithm 3
+//! ([`crate::guidance::avoid::Avoid`], unless `avoidance.enabled = false`); collisions end the
+//! run. `--nav ekf` runs guidance and autopilots on the EKF estimate
+//! ([`crate::guidance::mission`], "Navigation in the loop").
 
 use super::CliResult;
 use crate::guidance::los::LosGuidance;
-use crate::guidance::mission::run_scenario;
-use crate::report::{mission_figure, write_csv, MissionSummary};
+use crate::guidance::avoid::Avoid;
+use crate::guidance::mission::{run_scenario_with, NavMode};
+use crate::report::{mission_figure, write_mission_csv, MissionSummary};
 use crate::scenario::Scenario;
 use std::path::PathBuf;
 
@@ -41,17 +47,47 @@ pub struct Args {
     /// Print the summary as JSON.
     #[arg(long)]
     pub json: bool,
+    /// Navigation: the true state, or the EKF of Chapter 6 on the scenario's `[nav]` sensors.
+    #[arg(long, value_enum, default_value = "truth")]
+    pub nav: Nav,
+}
+
+/// The navigation guidance and autopilots run on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Nav {
+    /// The true state.
+    Truth,
+    /// The EKF estimate (Chapter 6).
+    Ekf,
+}
+
+impl From<Nav> for NavMode {
+    fn from(n: Nav) -> Self {
+        match n {
+            Nav::Truth => NavMode::Truth,
+            Nav::Ekf => NavMode::Ekf,
+        }
+    }
 }
 
 /// Run `rov-oc guide`.
 pub fn run(a: Args) -> CliResult {
     let s = Scenario::from_file(&a.scenario)?;
+    let avoid = !s.obstacles.is_empty() && s.avoidance.enabled;
+    let nav = NavMode::from(a.nav);
+    let mut episodes = Vec::new();
     let result = match a.method {
-        Method::Los => run_scenario(&s, &mut LosGuidance::from_scenario(&s)),
+        Method::Los if avoid => {
+            let mut g = Avoid::from_scenario(LosGuidance::from_scenario(&s), &s);
+            let r = run_scenario_with(&s, &mut g, nav)?;
+            episodes = g.episodes().to_vec();
+            r
+        }
+        Method::Los => run_scenario_with(&s, &mut LosGuidance::from_scenario(&s), nav)?,
     };
-    let summary = MissionSummary::new(&s, a.method.name(), &result);
+    let summary = MissionSummary::new(&s, a.method.name(), &result).with_episodes(&episodes);
     if let Some(p) = &a.out {
-        crate::atomic::write_atomic(p, write_csv(&result.log).as_bytes())
+        crate::atomic::write_atomic(p, write_mission_csv(&result).as_bytes())
             .map_err(|e| format!("{}: cannot write CSV: {e}", p.display()))?;
     }
     if let Some(p) = &a.plot {

@@ -1,18 +1,54 @@
 //! The mission runner: any [`Guidance`] with the [`Autopilot`] on a simulated [`Plant`].
 //!
-//! Each step of `dt`: the guidance turns the measurement (the true state; navigation comes later)
-//! into references, the autopilot into thrust commands, the simulator advances. A run always ends:
+//! Each step of `dt`: the guidance turns the measurement into references, the autopilot into
+//! thrust commands, the simulator advances. The measurement is the true state, or with
+//! [`NavSetup`] the EKF's estimate (see "Navigation in the loop" below). A run always ends:
 //!
 //! * [`StopReason::Completed`]: every waypoint reached or missed;
 //! * [`StopReason::TimeLimit`]: `t_max` elapsed;
 //! * [`StopReason::Stuck`]: the distance to the active waypoint has not dropped by
 //!   [`PROGRESS_EPS`] for `stuck_time` seconds (e.g. circling a waypoint it cannot enter);
-//! * [`StopReason::Diverged`]: the state became non-finite.
+//! * [`StopReason::Diverged`]: the state became non-finite;
+//! * [`StopReason::Collision`]: the vehicle touched an obstacle (below).
+//!
+//! ## Obstacles (Sec 5.5)
+//!
+//! With obstacles in the [`MissionEnv`], the runner checks the *true* position after every
+//! step: the vehicle is a circle of radius [`crate::world::VEHICLE_RADIUS`] (0.3 m) at its depth, and its
+//! clearance is the distance from that circle to the nearest obstacle existing at that depth.
+//! A clearance `<= 0` is a collision and **ends the run** with [`StopReason::Collision`] (the
+//! plant has no contact model, so flying on through the obstacle would mean nothing); the
+//! minimum clearance, its time and the collision are in [`MissionResult::clearance`]. With a
+//! sonar, the runner scans from the true pose every `period` seconds (from t = 0) and hands the
+//! scan to [`Guidance::sense`] before the next guidance update.
+//!
+//! ## Navigation in the loop (Chapter 6)
+//!
+//! With a [`NavSetup`], an [`Ekf`] runs at the filter rate (a whole number of control steps):
+//! at every filter tick it predicts over the last tick with the DVL/IMU inputs read at the
+//! previous tick (Eq 6.5), then applies the position, depth and heading measurements due
+//! ([`SensorSuite`], each at its own rate), then reads the inputs anew. Guidance and
+//! autopilots then see, held until the next tick:
+//!
+//! * `eta = [x_hat, y_hat, z_hat, phi_imu, theta_imu, psi_hat]`: the estimate, with roll and
+//!   pitch from the AHRS readings (the filter does not estimate them);
+//! * `nu = [u_dvl, v_dvl, w_dvl, 0, q_imu, r_imu]`: the DVL speeds and the gyro rates as read
+//!   (the suite has no roll-rate reading; no autopilot uses `p`).
+//!
+//! The waypoint bookkeeping therefore accepts a waypoint when the *estimate* is inside the
+//! circle of acceptance. A filter error (a non-finite reading, a non-positive-definite
+//! innovation covariance) leaves the estimate unchanged and is counted in
+//! [`NavTrace::errors`]. Collisions and the sonar always use the truth.
 
 use super::{Guidance, WaypointOutcome};
 use crate::control::{Autopilot, Measurement};
+use crate::nav::sensors::SensorSuite;
+use crate::nav::{Ekf, NavConfig};
 use crate::sim::{Sample, Simulator, State};
 use crate::vehicle::Plant;
+use crate::world::sonar::{Scan, Sonar};
+use crate::world::{Clearance, Obstacle};
+use nalgebra::{Vector4, Vector6};
 use serde::Serialize;
 
 /// Progress (m) the distance to the active waypoint must make within `stuck_time`.
@@ -44,6 +80,11 @@ pub enum StopReason {
     },
     /// The simulated state became non-finite.
     Diverged,
+    /// The vehicle touched obstacle `obstacle` (clearance `<= 0`, true state).
+    Collision {
+        /// Index of the obstacle.
+        obstacle: usize,
+    },
 }
 
 impl std::fmt::Display for StopReason {
@@ -55,6 +96,9 @@ impl std::fmt::Display for StopReason {
                 write!(f, "stuck: no progress towards waypoint {waypoint}")
             }
             StopReason::Diverged => write!(f, "diverged: non-finite state"),
+            StopReason::Collision { obstacle } => {
+                write!(f, "collision with obstacle {obstacle}")
+            }
         }
     }
 }
@@ -79,10 +123,121 @@ pub struct MissionResult {
     pub outcomes: Vec<WaypointOutcome>,
     /// Recorded samples; the last one is the final state.
     pub log: Vec<Record>,
+    /// Minimum clearance and collisions (all `None`/`false` without obstacles).
+    pub clearance: Clearance,
+    /// Horizontal path length of the true trajectory (m).
+    pub path_length: f64,
+    /// The navigation record, when the run used a [`NavSetup`].
+    pub nav: Option<NavTrace>,
+}
+
+/// One navigation sample, recorded with each [`Record`] of the log.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct NavRecord {
+    /// Estimate `[x_hat, y_hat, z_hat, psi_hat]` (m, rad).
+    pub estimate: [f64; 4],
+    /// Standard deviations `sqrt(diag P)` `[sx, sy, sz, spsi]` (m, rad).
+    pub std: [f64; 4],
+}
+
+/// The navigation record of a run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct NavTrace {
+    /// One entry per [`MissionResult::log`] record, same index.
+    pub records: Vec<NavRecord>,
+    /// Filter errors (skipped predictions/updates).
+    pub errors: usize,
+}
+
+/// The EKF in the loop: configuration, noise seed, initial estimate and filter period.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NavSetup {
+    /// Sensors and filter.
+    pub config: NavConfig,
+    /// Sensor noise seed.
+    pub seed: u64,
+    /// Initial estimate `[x, y, z, psi]`.
+    pub x0: Vector4<f64>,
+    /// Filter period (s), rounded to a whole number of control steps.
+    pub period: f64,
+}
+
+/// What surrounds the vehicle in a run: obstacles (collision detection), the sonar and the
+/// navigation. [`MissionEnv::default`] is the empty world with perfect navigation.
+#[derive(Debug, Clone, Default)]
+pub struct MissionEnv {
+    /// Obstacles.
+    pub obstacles: Vec<Obstacle>,
+    /// The sonar and its scan period (s).
+    pub sonar: Option<(Sonar, f64)>,
+    /// EKF navigation; `None`: guidance and autopilots see the true state.
+    pub nav: Option<NavSetup>,
+}
+
+/// The EKF with its sensors, and the measurement it currently gives guidance.
+struct NavLoop {
+    ekf: Ekf,
+    sensors: SensorSuite,
+    every: usize,
+    dt: f64,
+    inputs: Option<crate::nav::Inputs>,
+    meas: Measurement,
+    trace: NavTrace,
+}
+
+impl NavLoop {
+    fn new(setup: &NavSetup, sim_dt: f64) -> Result<Self, crate::nav::NavError> {
+        let every = ((setup.period / sim_dt).round() as usize).max(1);
+        Ok(Self {
+            ekf: Ekf::new(&setup.config, setup.x0)?,
+            sensors: SensorSuite::new(&setup.config, setup.seed)?,
+            every,
+            dt: every as f64 * sim_dt,
+            inputs: None,
+            meas: Measurement {
+                eta: Vector6::zeros(),
+                nu: Vector6::zeros(),
+            },
+            trace: NavTrace {
+                records: Vec::new(),
+                errors: 0,
+            },
+        })
+    }
+
+    /// A filter tick at the true state `s`.
+    fn tick(&mut self, s: &State) {
+        if let Some(i) = &self.inputs {
+            if self.ekf.predict(i, self.dt).is_err() {
+                self.trace.errors += 1;
+            }
+        }
+        for m in self.sensors.measurements(s.t, &s.eta).iter().flatten() {
+            if self.ekf.update(m).is_err() {
+                self.trace.errors += 1;
+            }
+        }
+        let i = self.sensors.inputs(&s.eta, &s.nu);
+        let x = self.ekf.estimate();
+        self.meas = Measurement {
+            eta: Vector6::new(x[0], x[1], x[2], i.phi, i.theta, x[3]),
+            nu: Vector6::new(i.u, i.v, i.w, 0.0, i.q, i.r),
+        };
+        self.inputs = Some(i);
+    }
+
+    fn record(&mut self) {
+        let x = self.ekf.estimate();
+        let sd = self.ekf.std_devs();
+        self.trace.records.push(NavRecord {
+            estimate: [x[0], x[1], x[2], x[3]],
+            std: [sd[0], sd[1], sd[2], sd[3]],
+        });
+    }
 }
 
 /// Fly `guidance` with `autopilot` on `sim` from `state0` until one of the stop reasons of the
-/// module docs. The autopilot is reset first.
+/// module docs, in the empty world with perfect navigation. The autopilot is reset first.
 pub fn run_mission<P: Plant, G: Guidance>(
     sim: &Simulator<P>,
     autopilot: &mut Autopilot,
@@ -90,6 +245,21 @@ pub fn run_mission<P: Plant, G: Guidance>(
     state0: State,
     limits: &MissionLimits,
 ) -> MissionResult {
+    // The empty environment has no navigation setup, so this cannot fail.
+    run_mission_in(sim, autopilot, guidance, state0, limits, &MissionEnv::default())
+        .unwrap_or_else(|_| unreachable!("no navigation, no navigation error"))
+}
+
+/// [`run_mission`] in the environment `env`: obstacles, sonar and navigation (module docs).
+/// Fails only if `env.nav` holds an invalid [`NavConfig`].
+pub fn run_mission_in<P: Plant, G: Guidance>(
+    sim: &Simulator<P>,
+    autopilot: &mut Autopilot,
+    guidance: &mut G,
+    state0: State,
+    limits: &MissionLimits,
+    env: &MissionEnv,
+) -> Result<MissionResult, crate::nav::NavError> {
     autopilot.reset();
     let dt = sim.dt;
     let every = if limits.record_dt.is_finite() {
@@ -97,6 +267,14 @@ pub fn run_mission<P: Plant, G: Guidance>(
     } else {
         usize::MAX
     };
+    let mut nav = env.nav.as_ref().map(|n| NavLoop::new(n, dt)).transpose()?;
+    let ping_every = env
+        .sonar
+        .as_ref()
+        .map(|(_, period)| ((period / dt).round() as usize).max(1));
+    let mut scan = Scan::default();
+    let mut clearance = Clearance::default();
+    let mut path_length = 0.0;
     let max_steps = (limits.t_max / dt).ceil().max(0.0) as usize;
     let mut log = Vec::with_capacity((max_steps / every.max(1)).min(1 << 20) + 2);
     let mut s = state0;
@@ -105,26 +283,57 @@ pub fn run_mission<P: Plant, G: Guidance>(
     let mut last_active = None;
     let stop;
     let mut step = 0usize;
+    let push = |log: &mut Vec<Record>, nav: &mut Option<NavLoop>, s: &State, active| {
+        log.push(Record {
+            sample: Sample::of(sim, s),
+            active,
+        });
+        if let Some(n) = nav.as_mut() {
+            n.record();
+        }
+    };
+    if clearance.observe(&env.obstacles, s.t, pos(&s)) {
+        let obstacle = clearance.first_collision_obstacle.unwrap_or(0);
+        push(&mut log, &mut nav, &s, None);
+        return Ok(finish(
+            StopReason::Collision { obstacle },
+            s,
+            guidance,
+            log,
+            clearance,
+            path_length,
+            nav,
+        ));
+    }
     loop {
-        let m = Measurement {
-            eta: s.eta,
-            nu: s.nu,
+        if let (Some((sonar, _)), Some(k)) = (&env.sonar, ping_every) {
+            if step % k == 0 {
+                sonar.scan_into(&env.obstacles, pos(&s), s.eta[5], &mut scan);
+                scan.t = s.t;
+                guidance.sense(&scan);
+            }
+        }
+        let m = match nav.as_mut() {
+            Some(n) => {
+                if step % n.every == 0 {
+                    n.tick(&s);
+                }
+                n.meas
+            }
+            None => Measurement {
+                eta: s.eta,
+                nu: s.nu,
+            },
         };
         let g = guidance.update(s.t, &m);
         let record = step % every == 0;
         if g.done() {
             stop = StopReason::Completed;
-            log.push(Record {
-                sample: Sample::of(sim, &s),
-                active: None,
-            });
+            push(&mut log, &mut nav, &s, None);
             break;
         }
         if record {
-            log.push(Record {
-                sample: Sample::of(sim, &s),
-                active: g.active,
-            });
+            push(&mut log, &mut nav, &s, g.active);
         }
         if g.active != last_active {
             last_active = g.active;
@@ -137,43 +346,60 @@ pub fn run_mission<P: Plant, G: Guidance>(
             stop = StopReason::Stuck {
                 waypoint: g.active.unwrap_or(0),
             };
-            push_final(&mut log, sim, &s, g.active, record);
+            if !record {
+                push(&mut log, &mut nav, &s, g.active);
+            }
             break;
         }
         if step >= max_steps {
             stop = StopReason::TimeLimit;
-            push_final(&mut log, sim, &s, g.active, record);
+            if !record {
+                push(&mut log, &mut nav, &s, g.active);
+            }
             break;
         }
         let cmd = autopilot.update(&g.refs, &m, dt);
+        let (x0, y0) = (s.eta[0], s.eta[1]);
         sim.step(&mut s, &cmd);
         step += 1;
         if !(s.eta.iter().chain(s.nu.iter()).all(|v| v.is_finite())) {
             stop = StopReason::Diverged;
-            push_final(&mut log, sim, &s, g.active, false);
+            push(&mut log, &mut nav, &s, g.active);
+            break;
+        }
+        path_length += (s.eta[0] - x0).hypot(s.eta[1] - y0);
+        if clearance.observe(&env.obstacles, s.t, pos(&s)) {
+            stop = StopReason::Collision {
+                obstacle: clearance.first_collision_obstacle.unwrap_or(0),
+            };
+            push(&mut log, &mut nav, &s, g.active);
             break;
         }
     }
+    Ok(finish(stop, s, guidance, log, clearance, path_length, nav))
+}
+
+fn pos(s: &State) -> [f64; 3] {
+    [s.eta[0], s.eta[1], s.eta[2]]
+}
+
+fn finish<G: Guidance>(
+    stop: StopReason,
+    s: State,
+    guidance: &G,
+    log: Vec<Record>,
+    clearance: Clearance,
+    path_length: f64,
+    nav: Option<NavLoop>,
+) -> MissionResult {
     MissionResult {
         stop,
         final_state: s,
         outcomes: guidance.outcomes().to_vec(),
         log,
-    }
-}
-
-fn push_final<P: Plant>(
-    log: &mut Vec<Record>,
-    sim: &Simulator<P>,
-    s: &State,
-    active: Option<usize>,
-    already: bool,
-) {
-    if !already {
-        log.push(Record {
-            sample: Sample::of(sim, s),
-            active,
-        });
+        clearance,
+        path_length,
+        nav: nav.map(|n| n.trace),
     }
 }
 
@@ -194,9 +420,61 @@ pub fn initial_state(s: &crate::scenario::Scenario) -> State {
     st
 }
 
+/// How guidance and autopilots learn the vehicle's state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum NavMode {
+    /// The true state.
+    #[default]
+    Truth,
+    /// The EKF of Chapter 6 on the scenario's `[nav]` sensors (`[nav_sim]` seed and rate).
+    Ekf,
+}
+
+/// The environment of a validated scenario: its obstacles, the sonar (when there are
+/// obstacles) with Algorithm 3's decision period, and the navigation for `mode`.
+pub fn scenario_env(s: &crate::scenario::Scenario, mode: NavMode) -> MissionEnv {
+    let obstacles = s.obstacles();
+    let sonar = (!obstacles.is_empty())
+        .then(|| (Sonar::new(s.sonar), s.avoidance.period_s));
+    let nav = (mode == NavMode::Ekf).then(|| {
+        let p = s.initial.position;
+        let e = s.nav_sim.initial_error;
+        NavSetup {
+            config: s.nav_config(),
+            seed: s.nav_sim.seed,
+            x0: Vector4::new(
+                p[0] + e[0],
+                p[1] + e[1],
+                p[2] + e[2],
+                s.initial.heading_deg.to_radians() + e[3].to_radians(),
+            ),
+            period: 1.0 / s.nav_sim.filter_rate_hz,
+        }
+    });
+    MissionEnv {
+        obstacles,
+        sonar,
+        nav,
+    }
+}
+
 /// Fly a validated scenario with `guidance` on the nonlinear 6-DOF model of the DST-R-100-4
-/// (neutral trim), with the scenario's current, autopilot gains, thruster weight and limits.
+/// (neutral trim), with the scenario's current, autopilot gains, thruster weight and limits,
+/// and its obstacles (collision detection; sonar scans for a guidance that uses them, such as
+/// [`super::avoid::Avoid`]). Guidance and autopilots see the true state.
 pub fn run_scenario<G: Guidance>(s: &crate::scenario::Scenario, guidance: &mut G) -> MissionResult {
+    // Truth navigation cannot fail.
+    run_scenario_with(s, guidance, NavMode::Truth)
+        .unwrap_or_else(|_| unreachable!("no navigation, no navigation error"))
+}
+
+/// [`run_scenario`] with the navigation `mode`; fails only on an invalid `[nav]` (which
+/// scenario validation already rejects).
+pub fn run_scenario_with<G: Guidance>(
+    s: &crate::scenario::Scenario,
+    guidance: &mut G,
+    mode: NavMode,
+) -> Result<MissionResult, crate::nav::NavError> {
     let params = crate::vehicle::VehicleParams::dst_r100_4();
     let mut sim = Simulator::new(
         crate::vehicle::NonlinearModel::new(params.clone()),
@@ -211,5 +489,6 @@ pub fn run_scenario<G: Guidance>(s: &crate::scenario::Scenario, guidance: &mut G
         stuck_time: s.sim.stuck_time,
         record_dt: s.sim.record_dt,
     };
-    run_mission(&sim, &mut ap, guidance, initial_state(s), &limits)
+    let env = scenario_env(s, mode);
+    run_mission_in(&sim, &mut ap, guidance, initial_state(s), &limits, &env)
 }

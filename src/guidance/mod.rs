@@ -1,13 +1,14 @@
 //! Guidance: the layer that turns a route into autopilot [`References`] at every control step.
 //!
 //! * [`Guidance`] is the small trait every guidance law implements: line of sight ([`los`],
-//!   Sec 5.2), and later the optimal-control guidance (Algorithm 2) and an obstacle-avoidance
-//!   layer that wraps another guidance (Algorithm 3).
+//!   Sec 5.2), the optimal-control guidance (Algorithm 2) and the obstacle-avoidance layer
+//!   [`avoid::Avoid`] that wraps another guidance (Algorithm 3).
 //! * [`WaypointTracker`] is the shared waypoint bookkeeping: circle/sphere of acceptance
 //!   (Eq 5.3, 5.7, 5.8) and missed-waypoint detection (Eq 5.4); a guidance law owns one.
 //! * [`mission::run_mission`] flies any [`Guidance`] with the autopilots on a simulated plant and
 //!   always ends: all waypoints done, or a stated [`mission::StopReason`].
 
+pub mod avoid;
 pub mod los;
 pub mod mission;
 pub mod oc;
@@ -43,6 +44,11 @@ pub trait Guidance {
 
     /// The outcome of every waypoint so far, in route order.
     fn outcomes(&self) -> &[WaypointOutcome];
+
+    /// A new forward-looking sonar scan (Sec 5.5), delivered by the mission runner before the
+    /// next [`Guidance::update`]. Guidance laws that do not avoid obstacles ignore it (the
+    /// default); [`avoid::Avoid`] (Algorithm 3) decides on it.
+    fn sense(&mut self, _scan: &crate::world::sonar::Scan) {}
 }
 
 /// What happened to a waypoint.

@@ -1,0 +1,434 @@
+//! Real-time obstacle avoidance, Algorithm 3 (Sec 5.5), as a [`Guidance`] wrapper around any
+//! other guidance (LOS, OC, ...).
+//!
+//! The wrapped guidance runs at every control step, so its waypoint bookkeeping (acceptance,
+//! Eq 5.3; missed waypoints, Eq 5.4) and its speed and vertical references are always in
+//! force. Algorithm 3 only overrides the heading reference while it is engaged.
+//!
+//! ## Decisions
+//!
+//! The mission runner delivers a forward-looking sonar scan ([`crate::world::sonar`]) every
+//! [`AvoidConfig::period_s`] (1 s by default) through [`Guidance::sense`]; at the next control
+//! step the wrapper takes one decision of Algorithm 3, with `alpha` the LOS angle to the
+//! active waypoint (Eq 5.1-5.2) and the **signed** heading error `phi = wrap(psi - alpha)`
+//! (DESIGN.md item 9: the printed `phi = |psi - alpha|` can never satisfy the algorithm's own
+//! `phi < -5` branch):
+//!
+//! ```text
+//! if an obstacle is detected:                 (a return in the scan)
+//!     nearest return to starboard (right):    psi = psi - 5 deg    (turn to port)
+//!     nearest return to port (left):          psi = psi + 5 deg    (turn to starboard)
+//!     dead ahead:                             psi = psi - 5 deg    (turn to port)
+//! else if avoiding (a heading error remains):
+//!     phi >  5 deg:                           psi = psi - 5 deg
+//!     phi < -5 deg:                           psi = psi + 5 deg
+//!     otherwise:                              psi = alpha, hand back to the wrapped guidance
+//! ```
+//!
+//! Here `psi` is the heading *reference* the wrapper holds; it starts at the measured heading
+//! when an obstacle first appears. 5 deg per 1 s period is a commanded turn rate of 5 deg/s,
+//! about half of what the vehicle turns with full differential thrust at cruise speed (about
+//! 9 deg/s, `docs/navigation.md`), so the heading autopilot keeps up and the reference does not
+//! run away from the vehicle. "Dead ahead" is a nearest return within
+//! [`AvoidConfig::ahead_deg`] of the bow.
+//!
+//! The wrapper's step-wise return applies only after an avoidance: while no obstacle has been
+//! seen, the wrapped guidance steers on its own (its heading reference passes through), so a
+//! wrapped OC guidance flies its optimal entries until the sonar sees something. While
+//! avoiding, the heading is Algorithm 3's; on hand-back the wrapped guidance's heading (for
+//! LOS: `alpha`) takes over again.
+//!
+//! ## What counts as detected
+//!
+//! Any return in the scan, as in the thesis ("any object inside sonar beam area is detected"),
+//! with one documented departure: by default ([`AvoidConfig::ignore_beyond_waypoint`]) returns
+//! farther than the active waypoint are ignored, since an obstacle behind the waypoint is not in
+//! the way to it (without this a final point 5 m in front of a wall could never be
+//! approached).
+
+use super::{Guidance, GuidanceStep, WaypointOutcome};
+use crate::control::{Measurement, YawRef};
+use crate::vehicle::kinematics::wrap_pi;
+use crate::world::sonar::{Return, Scan};
+use serde::{Deserialize, Serialize};
+
+/// Settings of Algorithm 3, a scenario's `[avoidance]` table.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct AvoidConfig {
+    /// Wrap the guidance in Algorithm 3 when the scenario has obstacles (default true);
+    /// `false` flies the plain guidance (which then may collide).
+    pub enabled: bool,
+    /// Heading step per decision (deg): 5 in Algorithm 3.
+    pub step_deg: f64,
+    /// Decision period = sonar scan period (s).
+    pub period_s: f64,
+    /// A nearest return within this angle of the bow is "dead ahead" (deg).
+    pub ahead_deg: f64,
+    /// Ignore returns farther than the active waypoint (see the module docs).
+    pub ignore_beyond_waypoint: bool,
+}
+
+impl Default for AvoidConfig {
+    /// Algorithm 3's 5 deg steps, one decision per second, dead ahead within 0.5 deg (half the
+    /// default sonar ray spacing), returns beyond the active waypoint ignored.
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            step_deg: 5.0,
+            period_s: 1.0,
+            ahead_deg: 0.5,
+            ignore_beyond_waypoint: true,
+        }
+    }
+}
+
+impl AvoidConfig {
+    /// Check the fields: `0 < step_deg <= 90`, `0.01 <= period_s <= 60`,
+    /// `0 <= ahead_deg <= 90`. `Err((field, reason))`, the field relative to the table.
+    pub fn validate(&self) -> Result<(), (String, String)> {
+        let check = |f: &str, v: f64, lo: f64, hi: f64| {
+            if v.is_finite() && v >= lo && v <= hi {
+                Ok(())
+            } else {
+                Err((f.to_string(), format!("{v} is outside [{lo}, {hi}]")))
+            }
+        };
+        check("step_deg", self.step_deg, 1e-3, 90.0)?;
+        check("period_s", self.period_s, 0.01, 60.0)?;
+        check("ahead_deg", self.ahead_deg, 0.0, 90.0)?;
+        Ok(())
+    }
+}
+
+/// What Algorithm 3 is doing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AvoidMode {
+    /// The wrapped guidance steers.
+    Following,
+    /// An obstacle is in the beam: turning away from it.
+    Avoiding,
+    /// The beam is clear: stepping the heading back towards the LOS angle.
+    Returning,
+}
+
+/// One avoidance episode: from the first detection to the hand-back.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Episode {
+    /// First detection (s).
+    pub start: f64,
+    /// Hand-back (s); `None` if the run ended while avoiding.
+    pub end: Option<f64>,
+    /// The active waypoint at the first detection.
+    pub waypoint: usize,
+}
+
+/// Algorithm 3 around the guidance `G` (see the module docs).
+#[derive(Debug, Clone)]
+pub struct Avoid<G> {
+    inner: G,
+    cfg: AvoidConfig,
+    waypoints: Vec<[f64; 3]>,
+    mode: AvoidMode,
+    psi_ref: f64,
+    scan: Scan,
+    fresh: bool,
+    episodes: Vec<Episode>,
+    decisions: usize,
+}
+
+impl<G: Guidance> Avoid<G> {
+    /// Wrap `inner`, which flies `waypoints` (NED; the LOS angle `alpha` is taken to the one
+    /// `inner` reports active).
+    pub fn new(inner: G, waypoints: Vec<[f64; 3]>, cfg: AvoidConfig) -> Self {
+        Self {
+            inner,
+            cfg,
+            waypoints,
+            mode: AvoidMode::Following,
+            psi_ref: 0.0,
+            scan: Scan::default(),
+            fresh: false,
+            episodes: Vec::new(),
+            decisions: 0,
+        }
+    }
+
+    /// Wrap `inner` with the scenario's waypoints and `[avoidance]` settings.
+    pub fn from_scenario(inner: G, s: &crate::scenario::Scenario) -> Self {
+        Self::new(inner, s.waypoints_ned(), s.avoidance)
+    }
+
+    /// The wrapped guidance.
+    pub fn inner(&self) -> &G {
+        &self.inner
+    }
+
+    /// The settings.
+    pub fn config(&self) -> &AvoidConfig {
+        &self.cfg
+    }
+
+    /// The current mode.
+    pub fn mode(&self) -> AvoidMode {
+        self.mode
+    }
+
+    /// The avoidance episodes so far.
+    pub fn episodes(&self) -> &[Episode] {
+        &self.episodes
+    }
+
+    /// Number of heading steps taken (avoiding or returning).
+    pub fn decisions(&self) -> usize {
+        self.decisions
+    }
+
+    /// The nearest return that is in the way: every return, or with
+    /// [`AvoidConfig::ignore_beyond_waypoint`] those nearer than `limit`.
+    fn threat(&self, limit: f64) -> Option<Return> {
+        let limit = if self.cfg.ignore_beyond_waypoint {
+            limit
+        } else {
+            f64::INFINITY
+        };
+        self.scan
+            .returns
+            .iter()
+            .filter(|r| r.range < limit)
+            .min_by(|a, b| a.range.total_cmp(&b.range))
+            .copied()
+    }
+
+    /// One decision of Algorithm 3 at time `t`, measured heading `psi`, LOS angle `alpha` and
+    /// distance `dist` to the active waypoint `k`.
+    fn decide(&mut self, t: f64, psi: f64, alpha: f64, dist: f64, k: usize) {
+        let step = self.cfg.step_deg.to_radians();
+        if let Some(r) = self.threat(dist) {
+            if self.mode == AvoidMode::Following {
+                self.psi_ref = psi;
+                self.episodes.push(Episode {
+                    start: t,
+                    end: None,
+                    waypoint: k,
+                });
+            }
+            let ahead = self.cfg.ahead_deg.to_radians();
+            // Right (starboard, positive bearing) -> psi - 5; left -> psi + 5; ahead -> psi - 5.
+            let turn = if r.bearing < -ahead { step } else { -step };
+            self.psi_ref = wrap_pi(self.psi_ref + turn);
+            self.mode = AvoidMode::Avoiding;
+            self.decisions += 1;
+        } else if self.mode != AvoidMode::Following {
+            let phi = wrap_pi(self.psi_ref - alpha);
+            if phi > step {
+                self.psi_ref = wrap_pi(self.psi_ref - step);
+                self.mode = AvoidMode::Returning;
+                self.decisions += 1;
+            } else if phi < -step {
+                self.psi_ref = wrap_pi(self.psi_ref + step);
+                self.mode = AvoidMode::Returning;
+                self.decisions += 1;
+            } else {
+                self.psi_ref = alpha;
+                self.hand_back(t);
+            }
+        }
+    }
+
+    fn hand_back(&mut self, t: f64) {
+        self.mode = AvoidMode::Following;
+        if let Some(e) = self.episodes.last_mut() {
+            if e.end.is_none() {
+                e.end = Some(t);
+            }
+        }
+    }
+}
+
+impl<G: Guidance> Guidance for Avoid<G> {
+    fn update(&mut self, t: f64, m: &Measurement) -> GuidanceStep {
+        let mut g = self.inner.update(t, m);
+        let fresh = std::mem::take(&mut self.fresh);
+        let Some(k) = g.active else {
+            if self.mode != AvoidMode::Following {
+                self.hand_back(t);
+            }
+            return g;
+        };
+        if !self.cfg.enabled {
+            return g;
+        }
+        if fresh {
+            if let Some(wp) = self.waypoints.get(k) {
+                let (dx, dy) = (wp[0] - m.eta[0], wp[1] - m.eta[1]);
+                if dx.is_finite() && dy.is_finite() && m.eta[5].is_finite() {
+                    self.decide(t, m.eta[5], dy.atan2(dx), dx.hypot(dy), k);
+                }
+            }
+        }
+        if self.mode != AvoidMode::Following {
+            g.refs.yaw = YawRef::Heading(self.psi_ref);
+        }
+        g
+    }
+
+    fn outcomes(&self) -> &[WaypointOutcome] {
+        self.inner.outcomes()
+    }
+
+    fn sense(&mut self, scan: &Scan) {
+        self.scan.t = scan.t;
+        self.scan.returns.clone_from(&scan.returns);
+        self.fresh = true;
+        self.inner.sense(scan);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::{References, VerticalRef};
+    use crate::guidance::WaypointTracker;
+    use crate::scenario::Plane;
+    use nalgebra::Vector6;
+
+    /// LOS-like stand-in: heading to the waypoint, 0.7 m/s.
+    struct Los(WaypointTracker);
+
+    impl Guidance for Los {
+        fn update(&mut self, t: f64, m: &Measurement) -> GuidanceStep {
+            let p = [m.eta[0], m.eta[1], m.eta[2]];
+            let d = self.0.update(t, &p);
+            let a = self.0.active();
+            let wp = a.map_or([0.0; 3], |k| self.0.waypoints()[k]);
+            GuidanceStep {
+                refs: References {
+                    surge: 0.7,
+                    sway: None,
+                    yaw: YawRef::Heading((wp[1] - p[1]).atan2(wp[0] - p[0])),
+                    vertical: VerticalRef::Depth(p[2]),
+                },
+                active: a,
+                distance: d,
+            }
+        }
+        fn outcomes(&self) -> &[WaypointOutcome] {
+            self.0.outcomes()
+        }
+    }
+
+    fn wrapper() -> Avoid<Los> {
+        let wps = vec![[100.0, 0.0, 0.0]];
+        Avoid::new(
+            Los(WaypointTracker::new(wps.clone(), Plane::Yaw, 1.0, 2.0)),
+            wps,
+            AvoidConfig::default(),
+        )
+    }
+
+    fn at(psi_deg: f64) -> Measurement {
+        let mut eta = Vector6::zeros();
+        eta[5] = psi_deg.to_radians();
+        Measurement {
+            eta,
+            nu: Vector6::zeros(),
+        }
+    }
+
+    fn scan(bearing_deg: f64, range: f64) -> Scan {
+        Scan {
+            t: 0.0,
+            returns: vec![Return {
+                bearing: bearing_deg.to_radians(),
+                range,
+                obstacle: 0,
+            }],
+        }
+    }
+
+    fn heading(g: &GuidanceStep) -> f64 {
+        match g.refs.yaw {
+            YawRef::Heading(h) => h.to_degrees(),
+            YawRef::Rate(_) => panic!("rate"),
+        }
+    }
+
+    #[test]
+    fn right_turns_left_left_turns_right_ahead_turns_left() {
+        for (bearing, expect) in [(20.0, -5.0), (-20.0, 5.0), (0.0, -5.0)] {
+            let mut a = wrapper();
+            a.sense(&scan(bearing, 10.0));
+            let g = a.update(0.0, &at(0.0));
+            assert!((heading(&g) - expect).abs() < 1e-9, "{bearing}: {}", heading(&g));
+            assert_eq!(a.mode(), AvoidMode::Avoiding);
+            assert!((g.refs.surge - 0.7).abs() < 1e-12, "speed kept");
+            // Without a new scan the reference holds.
+            let g = a.update(0.01, &at(-2.0));
+            assert!((heading(&g) - expect).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn returns_in_steps_with_a_signed_error_then_hands_back() {
+        let mut a = wrapper();
+        // Turn to starboard three times (obstacle to port): +15 deg.
+        for _ in 0..3 {
+            a.sense(&scan(-10.0, 10.0));
+            a.update(0.0, &at(0.0));
+        }
+        a.sense(&Scan::default());
+        let g = a.update(1.0, &at(15.0));
+        // phi = +15 - 0 > 5: psi - 5 = 10.
+        assert!((heading(&g) - 10.0).abs() < 1e-9);
+        assert_eq!(a.mode(), AvoidMode::Returning);
+        a.sense(&Scan::default());
+        assert!((heading(&a.update(2.0, &at(10.0))) - 5.0).abs() < 1e-9);
+        a.sense(&Scan::default());
+        let g = a.update(3.0, &at(5.0));
+        assert!(heading(&g).abs() < 1e-9, "within 5 deg: psi = alpha");
+        assert_eq!(a.mode(), AvoidMode::Following);
+        assert_eq!(a.episodes().len(), 1);
+        assert_eq!(a.episodes()[0].end, Some(3.0));
+
+        // Negative error (the branch |psi - alpha| never reaches): steps up.
+        let mut b = wrapper();
+        for _ in 0..4 {
+            b.sense(&scan(10.0, 10.0));
+            b.update(0.0, &at(0.0));
+        }
+        b.sense(&Scan::default());
+        assert!((heading(&b.update(1.0, &at(-20.0))) + 15.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn returns_beyond_the_waypoint_are_ignored_by_default() {
+        let mut a = wrapper();
+        a.sense(&scan(0.0, 150.0));
+        a.update(0.0, &at(0.0));
+        assert_eq!(a.mode(), AvoidMode::Following);
+        let mut cfg = AvoidConfig::default();
+        cfg.ignore_beyond_waypoint = false;
+        let wps = vec![[100.0, 0.0, 0.0]];
+        let mut b = Avoid::new(
+            Los(WaypointTracker::new(wps.clone(), Plane::Yaw, 1.0, 2.0)),
+            wps,
+            cfg,
+        );
+        b.sense(&scan(0.0, 150.0));
+        b.update(0.0, &at(0.0));
+        assert_eq!(b.mode(), AvoidMode::Avoiding);
+    }
+
+    #[test]
+    fn following_passes_the_inner_references_through() {
+        let mut a = wrapper();
+        let m = at(30.0);
+        let g = a.update(0.0, &m);
+        a.sense(&Scan::default());
+        let g2 = a.update(0.0, &m);
+        assert_eq!(g, g2);
+        assert!(heading(&g).abs() < 1e-9, "LOS heading to (100, 0)");
+    }
+}
