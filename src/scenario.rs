@@ -13,9 +13,9 @@
 use crate::control::AutopilotGains;
 use crate::guidance::avoid::AvoidConfig;
 use crate::nav::NavConfig;
+use crate::vehicle::params::U_MAX;
 use crate::world::sonar::SonarConfig;
 use crate::world::{Obstacle, Shape};
-use crate::vehicle::params::U_MAX;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -305,7 +305,9 @@ impl ObstacleSpec {
     /// The obstacle (for a validated spec; an invalid one gives a degenerate circle).
     pub fn obstacle(&self) -> Obstacle {
         let shape = match (&self.vertices, self.center, self.radius) {
-            (Some(v), _, _) => Shape::Polygon { vertices: v.clone() },
+            (Some(v), _, _) => Shape::Polygon {
+                vertices: v.clone(),
+            },
             (None, c, r) => Shape::Circle {
                 center: c.unwrap_or([0.0; 2]),
                 radius: r.unwrap_or(0.0),
@@ -840,7 +842,10 @@ impl Scenario {
         if self.avoidance.period_s < s.dt {
             return Err((
                 "avoidance.period_s".into(),
-                format!("{} s is shorter than sim.dt = {} s", self.avoidance.period_s, s.dt),
+                format!(
+                    "{} s is shorter than sim.dt = {} s",
+                    self.avoidance.period_s, s.dt
+                ),
             ));
         }
         // Navigation.

@@ -7,8 +7,8 @@
 //! ([`crate::guidance::mission`], "Navigation in the loop").
 
 use super::CliResult;
-use crate::guidance::los::LosGuidance;
 use crate::guidance::avoid::Avoid;
+use crate::guidance::los::LosGuidance;
 use crate::guidance::mission::{run_scenario_with, NavMode};
 use crate::report::{mission_figure, write_mission_csv, MissionSummary};
 use crate::scenario::Scenario;

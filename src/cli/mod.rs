@@ -3,6 +3,7 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+mod avoid_batch;
 mod guide;
 mod params;
 
@@ -22,6 +23,8 @@ pub enum Command {
     Params(params::Args),
     /// Fly a scenario with a guidance method and report the run (summary, CSV, SVG).
     Guide(guide::Args),
+    /// Fly LOS with obstacle avoidance (Algorithm 3) through seeded random obstacle fields.
+    ObstaclesBatch(avoid_batch::Args),
 }
 
 /// Parse the command line and run; errors are printed to stderr and give exit code 1.
@@ -30,6 +33,7 @@ pub fn run() -> ExitCode {
     let result = match cli.command {
         Command::Params(a) => params::run(a),
         Command::Guide(a) => guide::run(a),
+        Command::ObstaclesBatch(a) => avoid_batch::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

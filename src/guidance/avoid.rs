@@ -286,6 +286,277 @@ impl<G: Guidance> Guidance for Avoid<G> {
     }
 }
 
+/// Seeded batches of random obstacle fields ([`crate::world::field`]) flown by LOS wrapped in
+/// Algorithm 3; `rov-oc obstacles-batch` reports them.
+pub mod batch {
+    use super::{Avoid, AvoidConfig};
+    use crate::control::{Autopilot, AutopilotGains};
+    use crate::guidance::los::{FinalValues, LosConfig, LosGuidance};
+    use crate::guidance::mission::{run_mission_in, MissionEnv, MissionLimits, StopReason};
+    use crate::guidance::WaypointOutcome;
+    use crate::scenario::{Plane, DEFAULT_ACCEPTANCE_RADIUS};
+    use crate::sim::{Simulator, State};
+    use crate::vehicle::{NonlinearModel, VehicleParams};
+    use crate::world::field::FieldSpec;
+    use crate::world::sonar::{Sonar, SonarConfig};
+    use crate::world::Obstacle;
+    use nalgebra::Vector6;
+    use rayon::prelude::*;
+    use serde::Serialize;
+
+    /// How each field is flown.
+    #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+    pub struct BatchConfig {
+        /// The random fields.
+        pub spec: FieldSpec,
+        /// Algorithm 3.
+        pub avoid: AvoidConfig,
+        /// The sonar.
+        pub sonar: SonarConfig,
+        /// LOS cruise speed (m/s).
+        pub cruise_speed: f64,
+        /// Depth of the run (m).
+        pub depth: f64,
+        /// Integration and control step (s).
+        pub dt: f64,
+        /// Time limit (s).
+        pub t_max: f64,
+        /// Stuck time (s), as in the mission runner.
+        pub stuck_time: f64,
+    }
+
+    impl Default for BatchConfig {
+        /// The default field, Algorithm 3 and sonar; 0.7 m/s at 5 m depth, dt 0.01 s,
+        /// 600 s limit (four times the obstacle-free time), 60 s stuck time.
+        fn default() -> Self {
+            Self {
+                spec: FieldSpec::default(),
+                avoid: AvoidConfig::default(),
+                sonar: SonarConfig::default(),
+                cruise_speed: 0.7,
+                depth: 5.0,
+                dt: 0.01,
+                t_max: 600.0,
+                stuck_time: 60.0,
+            }
+        }
+    }
+
+    /// How a field ended.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+    #[serde(rename_all = "snake_case")]
+    pub enum FieldOutcome {
+        /// The goal was reached without touching an obstacle.
+        Success,
+        /// The goal was missed (Eq 5.4).
+        Missed,
+        /// The vehicle touched an obstacle.
+        Collision,
+        /// No progress for the stuck time.
+        Stuck,
+        /// The time limit elapsed.
+        TimeLimit,
+        /// The simulation diverged.
+        Diverged,
+    }
+
+    /// The result of one field.
+    #[derive(Debug, Clone, PartialEq, Serialize)]
+    pub struct FieldResult {
+        /// Field index.
+        pub index: u64,
+        /// Number of circles.
+        pub obstacles: usize,
+        /// How it ended.
+        pub outcome: FieldOutcome,
+        /// End time (s).
+        pub time: f64,
+        /// Horizontal path length (m).
+        pub path_length: f64,
+        /// Minimum clearance over the run (m).
+        pub min_clearance: Option<f64>,
+        /// Avoidance episodes.
+        pub episodes: usize,
+        /// `true` if plain LOS (no avoidance) collides in this field.
+        pub los_collides: bool,
+    }
+
+    /// The batch figures.
+    #[derive(Debug, Clone, PartialEq, Serialize)]
+    pub struct BatchSummary {
+        /// Fields flown.
+        pub fields: usize,
+        /// Seed.
+        pub seed: u64,
+        /// Settings.
+        pub config: BatchConfig,
+        /// Fields per outcome.
+        pub successes: usize,
+        /// Successes / fields.
+        pub success_rate: f64,
+        /// Collisions.
+        pub collisions: usize,
+        /// Stuck runs.
+        pub stuck: usize,
+        /// Time-outs.
+        pub timeouts: usize,
+        /// Missed goals.
+        pub missed: usize,
+        /// Diverged runs.
+        pub diverged: usize,
+        /// Fields in which plain LOS collides.
+        pub los_collision_fields: usize,
+        /// Path length of the obstacle-free LOS run (m).
+        pub baseline_path_length: f64,
+        /// Mean of `path / baseline - 1` over the successes.
+        pub mean_lengthening: f64,
+        /// Largest lengthening over the successes.
+        pub max_lengthening: f64,
+        /// Smallest minimum clearance over all fields (m).
+        pub min_clearance: Option<f64>,
+        /// Mean of the per-field minimum clearances over the successes (m).
+        pub mean_min_clearance: f64,
+    }
+
+    fn fly(
+        cfg: &BatchConfig,
+        obstacles: Vec<Obstacle>,
+        avoid: bool,
+    ) -> (crate::guidance::mission::MissionResult, usize) {
+        let params = VehicleParams::dst_r100_4();
+        let sim = Simulator::new(NonlinearModel::new(params.clone()), cfg.dt);
+        let mut ap = Autopilot::new(&params, AutopilotGains::default());
+        let rho = DEFAULT_ACCEPTANCE_RADIUS;
+        let los_cfg = LosConfig {
+            plane: Plane::Yaw,
+            rho,
+            rho_max: 2.0 * rho,
+            final_radius: 2.0 * rho,
+            cruise_speed: cfg.cruise_speed,
+            heave_speed: 0.4,
+            final_values: FinalValues::default(),
+        };
+        let wps = vec![[cfg.spec.length, 0.0, cfg.depth]];
+        let los = LosGuidance::new(los_cfg, wps.clone(), 0.0, cfg.depth);
+        let limits = MissionLimits {
+            t_max: cfg.t_max,
+            stuck_time: cfg.stuck_time,
+            record_dt: f64::INFINITY,
+        };
+        let env = MissionEnv {
+            obstacles,
+            sonar: Some((Sonar::new(cfg.sonar), cfg.avoid.period_s)),
+            nav: None,
+        };
+        let s0 = State::at_rest(Vector6::new(0.0, 0.0, cfg.depth, 0.0, 0.0, 0.0));
+        // Without navigation the runner cannot fail; a failure would show as divergence.
+        if avoid {
+            let mut g = Avoid::new(los, wps, cfg.avoid);
+            let r = run_mission_in(&sim, &mut ap, &mut g, s0, &limits, &env)
+                .unwrap_or_else(|_| diverged(s0));
+            (r, g.episodes().len())
+        } else {
+            let mut g = los;
+            let r = run_mission_in(&sim, &mut ap, &mut g, s0, &limits, &env)
+                .unwrap_or_else(|_| diverged(s0));
+            (r, 0)
+        }
+    }
+
+    fn diverged(s0: State) -> crate::guidance::mission::MissionResult {
+        crate::guidance::mission::MissionResult {
+            stop: StopReason::Diverged,
+            final_state: s0,
+            outcomes: Vec::new(),
+            log: Vec::new(),
+            clearance: Default::default(),
+            path_length: f64::NAN,
+            nav: None,
+        }
+    }
+
+    /// Fly field `index` of `seed` with avoidance (and once without, for
+    /// [`FieldResult::los_collides`]).
+    pub fn run_field(cfg: &BatchConfig, seed: u64, index: u64) -> FieldResult {
+        let obstacles = cfg.spec.field(seed, index);
+        let n = obstacles.len();
+        let (plain, _) = fly(cfg, obstacles.clone(), false);
+        let (r, episodes) = fly(cfg, obstacles, true);
+        let outcome = match r.stop {
+            StopReason::Completed => match r.outcomes.first() {
+                Some(WaypointOutcome::Reached { .. }) => FieldOutcome::Success,
+                _ => FieldOutcome::Missed,
+            },
+            StopReason::Collision { .. } => FieldOutcome::Collision,
+            StopReason::Stuck { .. } => FieldOutcome::Stuck,
+            StopReason::TimeLimit => FieldOutcome::TimeLimit,
+            StopReason::Diverged => FieldOutcome::Diverged,
+        };
+        FieldResult {
+            index,
+            obstacles: n,
+            outcome,
+            time: r.final_state.t,
+            path_length: r.path_length,
+            min_clearance: r.clearance.min_clearance,
+            episodes,
+            los_collides: plain.clearance.collided,
+        }
+    }
+
+    /// Fly fields `0..fields` of `seed` in parallel (deterministic: each field has its own
+    /// random stream and the results are in index order).
+    pub fn run_batch(
+        cfg: &BatchConfig,
+        seed: u64,
+        fields: usize,
+    ) -> (BatchSummary, Vec<FieldResult>) {
+        let results: Vec<FieldResult> = (0..fields as u64)
+            .into_par_iter()
+            .map(|i| run_field(cfg, seed, i))
+            .collect();
+        let base = fly(cfg, Vec::new(), false).0.path_length;
+        let count = |o: FieldOutcome| results.iter().filter(|r| r.outcome == o).count();
+        let ok: Vec<&FieldResult> = results
+            .iter()
+            .filter(|r| r.outcome == FieldOutcome::Success)
+            .collect();
+        let mean = |v: &mut dyn Iterator<Item = f64>| {
+            let (s, n) = v.fold((0.0, 0usize), |(s, n), x| (s + x, n + 1));
+            if n == 0 {
+                f64::NAN
+            } else {
+                s / n as f64
+            }
+        };
+        let summary = BatchSummary {
+            fields,
+            seed,
+            config: *cfg,
+            successes: ok.len(),
+            success_rate: ok.len() as f64 / fields.max(1) as f64,
+            collisions: count(FieldOutcome::Collision),
+            stuck: count(FieldOutcome::Stuck),
+            timeouts: count(FieldOutcome::TimeLimit),
+            missed: count(FieldOutcome::Missed),
+            diverged: count(FieldOutcome::Diverged),
+            los_collision_fields: results.iter().filter(|r| r.los_collides).count(),
+            baseline_path_length: base,
+            mean_lengthening: mean(&mut ok.iter().map(|r| r.path_length / base - 1.0)),
+            max_lengthening: ok
+                .iter()
+                .map(|r| r.path_length / base - 1.0)
+                .fold(f64::NAN, f64::max),
+            min_clearance: results
+                .iter()
+                .filter_map(|r| r.min_clearance)
+                .min_by(f64::total_cmp),
+            mean_min_clearance: mean(&mut ok.iter().filter_map(|r| r.min_clearance)),
+        };
+        (summary, results)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -361,7 +632,11 @@ mod tests {
             let mut a = wrapper();
             a.sense(&scan(bearing, 10.0));
             let g = a.update(0.0, &at(0.0));
-            assert!((heading(&g) - expect).abs() < 1e-9, "{bearing}: {}", heading(&g));
+            assert!(
+                (heading(&g) - expect).abs() < 1e-9,
+                "{bearing}: {}",
+                heading(&g)
+            );
             assert_eq!(a.mode(), AvoidMode::Avoiding);
             assert!((g.refs.surge - 0.7).abs() < 1e-12, "speed kept");
             // Without a new scan the reference holds.

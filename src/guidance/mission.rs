@@ -246,8 +246,15 @@ pub fn run_mission<P: Plant, G: Guidance>(
     limits: &MissionLimits,
 ) -> MissionResult {
     // The empty environment has no navigation setup, so this cannot fail.
-    run_mission_in(sim, autopilot, guidance, state0, limits, &MissionEnv::default())
-        .unwrap_or_else(|_| unreachable!("no navigation, no navigation error"))
+    run_mission_in(
+        sim,
+        autopilot,
+        guidance,
+        state0,
+        limits,
+        &MissionEnv::default(),
+    )
+    .unwrap_or_else(|_| unreachable!("no navigation, no navigation error"))
 }
 
 /// [`run_mission`] in the environment `env`: obstacles, sonar and navigation (module docs).
@@ -434,8 +441,7 @@ pub enum NavMode {
 /// obstacles) with Algorithm 3's decision period, and the navigation for `mode`.
 pub fn scenario_env(s: &crate::scenario::Scenario, mode: NavMode) -> MissionEnv {
     let obstacles = s.obstacles();
-    let sonar = (!obstacles.is_empty())
-        .then(|| (Sonar::new(s.sonar), s.avoidance.period_s));
+    let sonar = (!obstacles.is_empty()).then(|| (Sonar::new(s.sonar), s.avoidance.period_s));
     let nav = (mode == NavMode::Ekf).then(|| {
         let p = s.initial.position;
         let e = s.nav_sim.initial_error;

@@ -219,7 +219,11 @@ impl<'a> OcGuidance<'a> {
                 t_f: entry.solution.t_f,
             });
         } else if let Selection::NoEntry { .. } = sel {
-            if self.fallbacks.last().is_none_or(|f| !f.contains("no good entry")) {
+            if self
+                .fallbacks
+                .last()
+                .is_none_or(|f| !f.contains("no good entry"))
+            {
                 self.fallbacks.push(format!(
                     "t = {t:.1} s, waypoint {k}: no good entry for this query, flying LOS meanwhile"
                 ));

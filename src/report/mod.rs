@@ -132,17 +132,15 @@ impl NavSummary {
         let heading_rmse_deg =
             crate::nav::consistency::rms(after.iter().map(|&k| err(k, 3))).to_degrees();
         let wps = s.waypoints_ned();
-        let tracker =
-            crate::guidance::WaypointTracker::new(wps.clone(), s.plane(), 1.0, 2.0);
+        let tracker = crate::guidance::WaypointTracker::new(wps.clone(), s.plane(), 1.0, 2.0);
         let true_distance_at_acceptance = r
             .outcomes
             .iter()
             .zip(&wps)
             .map(|(o, w)| match o {
                 WaypointOutcome::Reached { t: ta, .. } => {
-                    let k = (0..n).min_by(|&a, &b| {
-                        (t[a] - ta).abs().total_cmp(&(t[b] - ta).abs())
-                    })?;
+                    let k =
+                        (0..n).min_by(|&a, &b| (t[a] - ta).abs().total_cmp(&(t[b] - ta).abs()))?;
                     let e = &r.log[k].sample.eta;
                     Some(tracker.distance(&[e[0], e[1], e[2]], w))
                 }
@@ -278,7 +276,8 @@ impl MissionSummary {
         );
         let _ = writeln!(o, "path       {:.3} m", self.path_length);
         if let Some(ob) = &self.obstacles {
-            let opt = |v: Option<f64>, unit: &str| v.map_or("-".into(), |v| format!("{v:.3} {unit}"));
+            let opt =
+                |v: Option<f64>, unit: &str| v.map_or("-".into(), |v| format!("{v:.3} {unit}"));
             let _ = writeln!(
                 o,
                 "obstacles  {}, collided: {}{}",

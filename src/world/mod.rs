@@ -10,6 +10,7 @@
 //! ([`ray_circle`], [`ray_segment`]), signed distances ([`Obstacle::signed_distance`]) and
 //! point-in-polygon tests. No allocation after construction.
 
+pub mod field;
 pub mod sonar;
 
 use serde::Serialize;
@@ -65,7 +66,8 @@ impl Obstacle {
 
     /// `true` if the obstacle exists at depth `z` (m).
     pub fn at_depth(&self, z: f64) -> bool {
-        self.depth.is_none_or(|[top, bottom]| z >= top && z <= bottom)
+        self.depth
+            .is_none_or(|[top, bottom]| z >= top && z <= bottom)
     }
 
     /// `true` if the point `p` is inside (or on) the shape.
@@ -76,14 +78,16 @@ impl Obstacle {
     /// Signed distance from `p` to the shape's boundary (m): positive outside, negative inside.
     pub fn signed_distance(&self, p: [f64; 2]) -> f64 {
         match &self.shape {
-            Shape::Circle { center, radius } => {
-                (p[0] - center[0]).hypot(p[1] - center[1]) - radius
-            }
+            Shape::Circle { center, radius } => (p[0] - center[0]).hypot(p[1] - center[1]) - radius,
             Shape::Polygon { vertices } => {
                 let n = vertices.len();
                 let mut d = f64::INFINITY;
                 for i in 0..n {
-                    d = d.min(point_segment_distance(p, vertices[i], vertices[(i + 1) % n]));
+                    d = d.min(point_segment_distance(
+                        p,
+                        vertices[i],
+                        vertices[(i + 1) % n],
+                    ));
                 }
                 if point_in_polygon(p, vertices) {
                     -d
@@ -226,7 +230,9 @@ pub fn polygon_self_intersects(v: &[[f64; 2]]) -> bool {
         (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
     };
     let on = |a: [f64; 2], b: [f64; 2], c: [f64; 2]| {
-        c[0] >= a[0].min(b[0]) && c[0] <= a[0].max(b[0]) && c[1] >= a[1].min(b[1])
+        c[0] >= a[0].min(b[0])
+            && c[0] <= a[0].max(b[0])
+            && c[1] >= a[1].min(b[1])
             && c[1] <= a[1].max(b[1])
     };
     let cross = |p1: [f64; 2], p2: [f64; 2], p3: [f64; 2], p4: [f64; 2]| {
@@ -339,7 +345,10 @@ mod tests {
         // Pointing away: miss.
         assert!(ray_circle([0.0, 0.0], [-1.0, 0.0], [5.0, 0.0], 1.0).is_none());
         // Inside: 0.
-        assert_eq!(ray_circle([5.2, 0.0], [1.0, 0.0], [5.0, 0.0], 1.0), Some(0.0));
+        assert_eq!(
+            ray_circle([5.2, 0.0], [1.0, 0.0], [5.0, 0.0], 1.0),
+            Some(0.0)
+        );
         // Diagonal: circle at (3, 3) radius 1 from the origin at 45 deg: sqrt(18) - 1.
         let d = std::f64::consts::FRAC_1_SQRT_2;
         let t = ray_circle([0.0, 0.0], [d, d], [3.0, 3.0], 1.0).unwrap();
@@ -370,13 +379,19 @@ mod tests {
         let o = Obstacle::polygon(SQ.to_vec());
         // From (-3, 1) along +x: hits the x = 0 edge at 3.
         assert!((o.ray_cast([-3.0, 1.0], [1.0, 0.0], 30.0).unwrap() - 3.0).abs() < 1e-12);
-        assert!(o.ray_cast([-3.0, 1.0], [1.0, 0.0], 2.0).is_none(), "beyond range");
+        assert!(
+            o.ray_cast([-3.0, 1.0], [1.0, 0.0], 2.0).is_none(),
+            "beyond range"
+        );
         assert!(o.ray_cast([-3.0, 3.0], [1.0, 0.0], 30.0).is_none());
         assert_eq!(o.ray_cast([1.0, 1.0], [1.0, 0.0], 30.0), Some(0.0));
         assert!(o.contains([1.0, 1.0]) && !o.contains([3.0, 1.0]));
         assert!((o.signed_distance([1.0, 1.0]) + 1.0).abs() < 1e-12);
         assert!((o.signed_distance([5.0, 1.0]) - 3.0).abs() < 1e-12);
-        assert!((o.signed_distance([5.0, 6.0]) - 5.0).abs() < 1e-12, "corner");
+        assert!(
+            (o.signed_distance([5.0, 6.0]) - 5.0).abs() < 1e-12,
+            "corner"
+        );
         assert!((polygon_area2(&SQ) - 8.0).abs() < 1e-12);
         assert!(!polygon_self_intersects(&SQ));
         let bow = [[0.0, 0.0], [2.0, 2.0], [2.0, 0.0], [0.0, 2.0]];

@@ -231,15 +231,23 @@ mod tests {
         let ahead = [Obstacle::circle([20.0, 0.0], 2.0)];
         let scan = s.scan(&ahead, [0.0, 0.0, 5.0], 0.0);
         let n = scan.nearest().unwrap();
-        assert!(n.bearing.abs() < 1e-12 && (n.range - 18.0).abs() < 1e-9, "{n:?}");
+        assert!(
+            n.bearing.abs() < 1e-12 && (n.range - 18.0).abs() < 1e-9,
+            "{n:?}"
+        );
         // Angular half-width asin(2/20) = 5.7 deg: rays -5..5 hit.
         assert_eq!(scan.returns.len(), 11);
         // Beyond range, behind, outside the fan (60 deg to starboard), other depth.
         let far = [Obstacle::circle([40.0, 0.0], 2.0)];
         assert!(s.scan(&far, [0.0, 0.0, 5.0], 0.0).is_empty());
-        assert!(s.scan(&ahead, [0.0, 0.0, 5.0], std::f64::consts::PI).is_empty());
+        assert!(s
+            .scan(&ahead, [0.0, 0.0, 5.0], std::f64::consts::PI)
+            .is_empty());
         let side = [Obstacle::circle(
-            [20.0 * 60f64.to_radians().cos(), 20.0 * 60f64.to_radians().sin()],
+            [
+                20.0 * 60f64.to_radians().cos(),
+                20.0 * 60f64.to_radians().sin(),
+            ],
             1.0,
         )];
         assert!(s.scan(&side, [0.0, 0.0, 5.0], 0.0).is_empty());
@@ -258,7 +266,12 @@ mod tests {
         let s = Sonar::new(SonarConfig::default());
         // A wall across the path at x = 10 and a small circle in front of it to port.
         let obs = [
-            Obstacle::polygon(vec![[10.0, -50.0], [11.0, -50.0], [11.0, 50.0], [10.0, 50.0]]),
+            Obstacle::polygon(vec![
+                [10.0, -50.0],
+                [11.0, -50.0],
+                [11.0, 50.0],
+                [10.0, 50.0],
+            ]),
             Obstacle::circle([5.0, -2.0], 0.5),
         ];
         let scan = s.scan(&obs, [0.0, 0.0, 0.0], 0.0);
@@ -267,7 +280,11 @@ mod tests {
         assert_eq!(n.obstacle, 1);
         assert!(n.bearing < 0.0, "port is negative: {n:?}");
         // Straight ahead the wall is 10 m away.
-        let mid = scan.returns.iter().find(|r| r.bearing.abs() < 1e-9).unwrap();
+        let mid = scan
+            .returns
+            .iter()
+            .find(|r| r.bearing.abs() < 1e-9)
+            .unwrap();
         assert!((mid.range - 10.0).abs() < 1e-9 && mid.obstacle == 0);
         // At 45 deg the wall is 10 / cos 45 away.
         let edge = scan.returns.last().unwrap();

@@ -1,0 +1,89 @@
+//! `rov-oc obstacles-batch [--fields N] [--seed S] [--json]`: fly LOS wrapped in Algorithm 3
+//! (Sec 5.5) through `N` seeded random obstacle fields ([`crate::world::field`]) in parallel and
+//! report the success rate, collisions, stuck runs and time-outs, and the mean path lengthening
+//! against the obstacle-free LOS path. Deterministic for a seed, whatever the thread count.
+
+use super::CliResult;
+use crate::guidance::avoid::batch::{run_batch, BatchConfig, FieldOutcome};
+
+/// Arguments of `rov-oc obstacles-batch`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Number of random fields.
+    #[arg(long, default_value_t = 200)]
+    pub fields: usize,
+    /// Seed of the fields.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Print the summary and every field's result as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Run `rov-oc obstacles-batch`.
+pub fn run(a: Args) -> CliResult {
+    if a.fields == 0 || a.fields > 100_000 {
+        return Err(format!("--fields {}: give 1 to 100000 fields", a.fields).into());
+    }
+    let cfg = BatchConfig::default();
+    let (sum, fields) = run_batch(&cfg, a.seed, a.fields);
+    if a.json {
+        let v = serde_json::json!({ "summary": sum, "fields": fields });
+        println!("{}", serde_json::to_string_pretty(&v)?);
+        return Ok(());
+    }
+    let pct = |n: usize| 100.0 * n as f64 / sum.fields as f64;
+    println!(
+        "fields          {} (seed {}; {}-{} circles of radius {}-{} m between start and goal {} m apart)",
+        sum.fields,
+        sum.seed,
+        cfg.spec.count.0,
+        cfg.spec.count.1,
+        cfg.spec.radius.0,
+        cfg.spec.radius.1,
+        cfg.spec.length
+    );
+    println!(
+        "success         {} ({:.1}%)",
+        sum.successes,
+        100.0 * sum.success_rate
+    );
+    println!(
+        "collisions      {} ({:.1}%)",
+        sum.collisions,
+        pct(sum.collisions)
+    );
+    println!("stuck           {} ({:.1}%)", sum.stuck, pct(sum.stuck));
+    println!(
+        "time limit      {} ({:.1}%)",
+        sum.timeouts,
+        pct(sum.timeouts)
+    );
+    println!("missed goal     {}", sum.missed);
+    println!("diverged        {}", sum.diverged);
+    println!(
+        "plain LOS would collide in {} fields ({:.1}%)",
+        sum.los_collision_fields,
+        pct(sum.los_collision_fields)
+    );
+    println!(
+        "path length     obstacle-free {:.2} m; lengthening over successes mean {:.1}%, max {:.1}%",
+        sum.baseline_path_length,
+        100.0 * sum.mean_lengthening,
+        100.0 * sum.max_lengthening
+    );
+    println!(
+        "clearance       smallest minimum {} m; mean minimum over successes {:.2} m",
+        sum.min_clearance.map_or("-".into(), |c| format!("{c:.2}")),
+        sum.mean_min_clearance
+    );
+    let bad: Vec<String> = fields
+        .iter()
+        .filter(|f| f.outcome != FieldOutcome::Success)
+        .map(|f| format!("{}:{:?}", f.index, f.outcome))
+        .collect();
+    if !bad.is_empty() {
+        println!("failed fields   {}", bad.join(" "));
+    }
+    Ok(())
+}

@@ -1,0 +1,211 @@
+//! Obstacle avoidance (Sec 5.5, Algorithm 3): the scenarios after Figs 5.36 and 5.37 reach the
+//! final point with a positive clearance (and collide without avoidance), a seeded batch of
+//! random fields meets its floors, and bad obstacle tables give file+field errors.
+
+use rov_oc::guidance::avoid::batch::{run_batch, run_field, BatchConfig, FieldOutcome};
+use rov_oc::guidance::avoid::Avoid;
+use rov_oc::guidance::los::LosGuidance;
+use rov_oc::guidance::mission::{run_scenario, MissionResult, StopReason};
+use rov_oc::guidance::WaypointOutcome;
+use rov_oc::scenario::Scenario;
+use std::path::Path;
+use std::process::Command;
+
+fn scenario(name: &str) -> Scenario {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenarios")
+        .join(name);
+    Scenario::from_file(&p).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn fly(s: &Scenario) -> (MissionResult, usize) {
+    let mut g = Avoid::from_scenario(LosGuidance::from_scenario(s), s);
+    let r = run_scenario(s, &mut g);
+    (r, g.episodes().len())
+}
+
+fn assert_reaches_with_clearance(name: &str, episodes_min: usize) -> f64 {
+    let s = scenario(name);
+    let (r, episodes) = fly(&s);
+    assert_eq!(r.stop, StopReason::Completed, "{name}");
+    assert!(
+        r.outcomes
+            .iter()
+            .all(|o| matches!(o, WaypointOutcome::Reached { .. })),
+        "{name}: {:?}",
+        r.outcomes
+    );
+    assert!(!r.clearance.collided, "{name}");
+    let c = r.clearance.min_clearance.expect("obstacles at depth");
+    assert!(c > 0.0, "{name}: min clearance {c}");
+    assert!(episodes >= episodes_min, "{name}: {episodes} episodes");
+    println!(
+        "{name}: min clearance {c:.3} m at t = {:.2} s, path {:.2} m, {episodes} episodes, t = {:.2} s",
+        r.clearance.min_clearance_t.unwrap(),
+        r.path_length,
+        r.final_state.t
+    );
+    // Without avoidance the same route hits an obstacle: the scenario tests something.
+    let mut plain = LosGuidance::from_scenario(&s);
+    let p = run_scenario(&s, &mut plain);
+    assert!(
+        matches!(p.stop, StopReason::Collision { .. }) && p.clearance.collided,
+        "{name}: plain LOS {:?}",
+        p.stop
+    );
+    c
+}
+
+#[test]
+fn fig5_36_one_obstacle_is_avoided_with_positive_clearance() {
+    assert_reaches_with_clearance("fig5_36_one_obstacle.toml", 1);
+}
+
+#[test]
+fn fig5_37_two_obstacles_are_avoided_in_sequence() {
+    assert_reaches_with_clearance("fig5_37_two_obstacles.toml", 2);
+}
+
+#[test]
+fn random_field_batch_meets_its_floors() {
+    // Measured (seed 1, 40 fields): 40/40 successes, 0 collisions, mean lengthening 21.0%,
+    // smallest minimum clearance 3.12 m. Floors below with margin.
+    let (sum, fields) = run_batch(&BatchConfig::default(), 1, 40);
+    println!("{sum:#?}");
+    assert!(sum.success_rate >= 0.9, "{sum:#?}");
+    assert_eq!(sum.collisions, 0, "{sum:#?}");
+    assert!(
+        sum.mean_lengthening > 0.0 && sum.mean_lengthening < 0.4,
+        "{sum:#?}"
+    );
+    assert!(sum.min_clearance.unwrap() > 0.0);
+    // The fields are hard: most of them block the straight line.
+    assert!(sum.los_collision_fields >= 30, "{sum:#?}");
+    // Deterministic: a field flown on its own gives the batch's result.
+    assert_eq!(run_field(&BatchConfig::default(), 1, 7), fields[7]);
+    assert!(fields
+        .iter()
+        .all(|f| f.outcome != FieldOutcome::Collision || f.min_clearance.unwrap() <= 0.0));
+}
+
+fn err(text: &str) -> String {
+    match Scenario::from_toml_str(text, "bad.toml") {
+        Ok(_) => panic!("accepted:\n{text}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+const ROUTE: &str = "[route]\nwaypoints = [[50.0, 0.0]]\n";
+
+#[test]
+fn bad_obstacle_tables_name_file_and_field() {
+    let cases = [
+        ("[[obstacle]]\ncenter = [10.0, 0.0]\nradius = -1.0\n", "obstacle[0].radius"),
+        ("[[obstacle]]\ncenter = [10.0, 0.0]\n", "obstacle[0].radius"),
+        ("[[obstacle]]\nradius = 2.0\n", "obstacle[0].center"),
+        (
+            "[[obstacle]]\ncenter = [10.0, 0.0]\nradius = 1.0\n[[obstacle]]\nvertices = [[0.0, 5.0], [1.0, 5.0]]\n",
+            "obstacle[1].vertices",
+        ),
+        (
+            "[[obstacle]]\nvertices = [[20.0, 0.0], [22.0, 2.0], [22.0, 0.0], [20.0, 2.0]]\n",
+            "obstacle[0].vertices",
+        ),
+        (
+            "[[obstacle]]\ncenter = [10.0, 0.0]\nradius = 1.0\nvertices = [[0.0, 5.0], [1.0, 5.0], [1.0, 6.0]]\n",
+            "obstacle[0].vertices",
+        ),
+        ("[[obstacle]]\ncenter = [0.5, 0.0]\nradius = 1.0\n", "obstacle[0]"),
+        ("[[obstacle]]\ncenter = [50.0, 1.0]\nradius = 2.0\n", "obstacle[0]"),
+        (
+            "[[obstacle]]\ncenter = [10.0, 0.0]\nradius = 1.0\ndepth = [5.0, 2.0]\n",
+            "obstacle[0].depth",
+        ),
+        ("[sonar]\nrange_m = 0.0\n", "sonar.range_m"),
+        ("[sonar]\nbeam_deg = 400.0\n", "sonar.beam_deg"),
+        ("[avoidance]\nstep_deg = -5.0\n", "avoidance.step_deg"),
+        ("[avoidance]\nperiod_s = 0.001\n", "avoidance.period_s"),
+    ];
+    for (extra, field) in cases {
+        let e = err(&format!("{ROUTE}{extra}"));
+        assert!(
+            e.starts_with("bad.toml") && e.contains(field),
+            "{extra}: {e}"
+        );
+    }
+    // Parse errors carry the line.
+    let e = err(&format!(
+        "{ROUTE}[[obstacle]]\ncentre = [10.0, 0.0]\nradius = 1.0\n"
+    ));
+    assert!(e.starts_with("bad.toml:") && e.contains("centre"), "{e}");
+    let e = err(&format!(
+        "{ROUTE}[[obstacle]]\ncenter = [10.0, 0.0]\nradius = \"big\"\n"
+    ));
+    assert!(e.starts_with("bad.toml:5:") && e.contains("radius"), "{e}");
+    // An obstacle below the vehicle's depth does not cover the start.
+    Scenario::from_toml_str(
+        &format!("{ROUTE}[[obstacle]]\ncenter = [0.5, 0.0]\nradius = 1.0\ndepth = [10.0, 20.0]\n"),
+        "ok.toml",
+    )
+    .unwrap();
+}
+
+#[test]
+fn guide_cli_reports_clearance_and_avoidance() {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/fig5_36_one_obstacle.toml");
+    let out = Command::new(env!("CARGO_BIN_EXE_rov-oc"))
+        .arg("guide")
+        .arg(&p)
+        .arg("--json")
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(j["stop"]["reason"], "completed");
+    assert_eq!(j["obstacles"]["collided"], false);
+    assert!(j["obstacles"]["min_clearance"].as_f64().unwrap() > 0.0);
+    assert!(!j["obstacles"]["episodes"].as_array().unwrap().is_empty());
+    // With avoidance switched off the run says it collided.
+    let dir = tempfile::tempdir().unwrap();
+    let off = dir.path().join("off.toml");
+    let text = std::fs::read_to_string(&p)
+        .unwrap()
+        .replace("step_deg = 5.0", "step_deg = 5.0\nenabled = false");
+    std::fs::write(&off, text).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_rov-oc"))
+        .arg("guide")
+        .arg(&off)
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let s = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        s.contains("collision with obstacle 0") && s.contains("collided: YES"),
+        "{s}"
+    );
+}
+
+#[test]
+fn obstacles_batch_command_runs_and_is_deterministic() {
+    let run = || {
+        Command::new(env!("CARGO_BIN_EXE_rov-oc"))
+            .args(["obstacles-batch", "--fields", "6", "--seed", "3", "--json"])
+            .output()
+            .unwrap()
+    };
+    let (a, b) = (run(), run());
+    assert!(a.status.success(), "{}", String::from_utf8_lossy(&a.stderr));
+    assert_eq!(a.stdout, b.stdout);
+    let j: serde_json::Value = serde_json::from_slice(&a.stdout).unwrap();
+    assert_eq!(j["summary"]["fields"], 6);
+    assert_eq!(j["fields"].as_array().unwrap().len(), 6);
+    let out = Command::new(env!("CARGO_BIN_EXE_rov-oc"))
+        .args(["obstacles-batch", "--fields", "0"])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+}
