@@ -683,8 +683,10 @@ mod tests {
         a.sense(&scan(0.0, 150.0));
         a.update(0.0, &at(0.0));
         assert_eq!(a.mode(), AvoidMode::Following);
-        let mut cfg = AvoidConfig::default();
-        cfg.ignore_beyond_waypoint = false;
+        let cfg = AvoidConfig {
+            ignore_beyond_waypoint: false,
+            ..AvoidConfig::default()
+        };
         let wps = vec![[100.0, 0.0, 0.0]];
         let mut b = Avoid::new(
             Los(WaypointTracker::new(wps.clone(), Plane::Yaw, 1.0, 2.0)),

@@ -267,7 +267,7 @@ pub fn polygon_self_intersects(v: &[[f64; 2]]) -> bool {
 /// The clearance at an instant is the smallest signed distance from the vehicle's centre to
 /// an obstacle existing at the vehicle's depth, minus [`VEHICLE_RADIUS`]; a clearance `<= 0`
 /// is a collision.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct Clearance {
     /// Minimum clearance over the run (m); `None` if no obstacle ever existed at the vehicle's
     /// depth.
@@ -280,18 +280,6 @@ pub struct Clearance {
     pub first_collision_t: Option<f64>,
     /// Index of the obstacle of the first collision.
     pub first_collision_obstacle: Option<usize>,
-}
-
-impl Default for Clearance {
-    fn default() -> Self {
-        Self {
-            min_clearance: None,
-            min_clearance_t: None,
-            collided: false,
-            first_collision_t: None,
-            first_collision_obstacle: None,
-        }
-    }
 }
 
 impl Clearance {
