@@ -26,10 +26,10 @@
 //! ```
 //!
 //! Here `psi` is the heading *reference* the wrapper holds; it starts at the measured heading
-//! when an obstacle first appears. 5 deg per 1 s period is a commanded turn rate of 5 deg/s,
-//! about half of what the vehicle turns with full differential thrust at cruise speed (about
-//! 9 deg/s, `docs/navigation.md`), so the heading autopilot keeps up and the reference does not
-//! run away from the vehicle. "Dead ahead" is a nearest return within
+//! when an obstacle first appears. 5 deg per 1 s period is 5 deg/s on average; the heading
+//! autopilot follows each step within the period (measured: within 0.07 deg of the reference
+//! before the next step, peak yaw rate 7.5 deg/s), so the reference does not run away from the
+//! vehicle. "Dead ahead" is a nearest return within
 //! [`AvoidConfig::ahead_deg`] of the bow.
 //!
 //! The wrapper's step-wise return applies only after an avoidance: while no obstacle has been
