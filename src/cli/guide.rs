@@ -7,9 +7,10 @@
 //! ([`crate::guidance::mission`], "Navigation in the loop").
 
 use super::CliResult;
-use crate::guidance::avoid::Avoid;
+use crate::guidance::avoid::{Avoid, Episode};
 use crate::guidance::los::LosGuidance;
-use crate::guidance::mission::{run_scenario_with, NavMode};
+use crate::guidance::mission::{run_scenario_with, MissionResult, NavMode};
+use crate::guidance::Guidance;
 use crate::report::{mission_figure, write_mission_csv, MissionSummary};
 use crate::scenario::Scenario;
 use std::path::PathBuf;
@@ -70,20 +71,32 @@ impl From<Nav> for NavMode {
     }
 }
 
+/// Fly guidance `g` through scenario `s` on the navigation `nav`: wrapped in Algorithm 3 when
+/// the scenario has obstacles (unless `avoidance.enabled = false`). Returns the run, Algorithm
+/// 3's episodes and the guidance (to read what it logged).
+pub fn fly<G: Guidance>(
+    s: &Scenario,
+    g: G,
+    nav: NavMode,
+) -> Result<(MissionResult, Vec<Episode>, G), Box<dyn std::error::Error>> {
+    if !s.obstacles.is_empty() && s.avoidance.enabled {
+        let mut w = Avoid::from_scenario(g, s);
+        let r = run_scenario_with(s, &mut w, nav)?;
+        let episodes = w.episodes().to_vec();
+        Ok((r, episodes, w.into_inner()))
+    } else {
+        let mut g = g;
+        let r = run_scenario_with(s, &mut g, nav)?;
+        Ok((r, Vec::new(), g))
+    }
+}
+
 /// Run `rov-oc guide`.
 pub fn run(a: Args) -> CliResult {
     let s = Scenario::from_file(&a.scenario)?;
-    let avoid = !s.obstacles.is_empty() && s.avoidance.enabled;
     let nav = NavMode::from(a.nav);
-    let mut episodes = Vec::new();
-    let result = match a.method {
-        Method::Los if avoid => {
-            let mut g = Avoid::from_scenario(LosGuidance::from_scenario(&s), &s);
-            let r = run_scenario_with(&s, &mut g, nav)?;
-            episodes = g.episodes().to_vec();
-            r
-        }
-        Method::Los => run_scenario_with(&s, &mut LosGuidance::from_scenario(&s), nav)?,
+    let (result, episodes, _) = match a.method {
+        Method::Los => fly(&s, LosGuidance::from_scenario(&s), nav)?,
     };
     let summary = MissionSummary::new(&s, a.method.name(), &result).with_episodes(&episodes);
     if let Some(p) = &a.out {

@@ -165,6 +165,11 @@ impl<G: Guidance> Avoid<G> {
         &self.inner
     }
 
+    /// Unwrap the wrapped guidance (e.g. to read an OC guidance's entry log after a run).
+    pub fn into_inner(self) -> G {
+        self.inner
+    }
+
     /// The settings.
     pub fn config(&self) -> &AvoidConfig {
         &self.cfg
