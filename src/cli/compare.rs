@@ -5,7 +5,7 @@
 use super::guide::{fly_oc, load_database, DEFAULT_KAPPA};
 use super::CliResult;
 use crate::guidance::los::LosGuidance;
-use crate::guidance::mission::{run_scenario, MissionResult};
+use crate::guidance::mission::{run_scenario, MissionResult, NavMode};
 use crate::report::svg::{Figure, Panel, Series};
 use crate::report::{FinalValue, MissionSummary};
 use crate::scenario::Scenario;
@@ -141,7 +141,12 @@ pub fn compare(
     kappa: f64,
 ) -> Result<(Comparison, MissionResult, MissionResult), Box<dyn std::error::Error>> {
     let los = run_scenario(s, &mut LosGuidance::from_scenario(s));
-    let (oc, uses, fallbacks) = fly_oc(s, db, kappa)?;
+    let super::guide::OcRun {
+        result: oc,
+        uses,
+        fallbacks,
+        ..
+    } = fly_oc(s, db, kappa, NavMode::Truth)?;
     let (ls, cs) = (
         MissionSummary::new(s, "los", &los),
         MissionSummary::new(s, "oc", &oc),

@@ -1,14 +1,21 @@
-//! `rov-oc guide SCENARIO --method los|oc [--db FILE] [--kappa K] [--out FILE.csv]
-//! [--entries FILE.csv] [--plot FILE.svg] [--json]`: fly a scenario with the nonlinear 6-DOF model
-//! as the plant and report the run.
+//! `rov-oc guide SCENARIO --method los|oc [--db FILE] [--kappa K] [--nav truth|ekf]
+//! [--out FILE.csv] [--entries FILE.csv] [--plot FILE.svg] [--json]`: fly a scenario with the
+//! nonlinear 6-DOF model as the plant and report the run.
+//!
+//! A scenario with `[[obstacle]]` tables is flown with the method wrapped in Algorithm 3
+//! ([`crate::guidance::avoid::Avoid`], unless `avoidance.enabled = false`); collisions end the
+//! run. `--nav ekf` runs guidance and autopilots on the EKF estimate
+//! ([`crate::guidance::mission`], "Navigation in the loop").
 
 use super::CliResult;
 use crate::db::format::Database;
 use crate::db::lookup::Lookup;
+use crate::guidance::avoid::{Avoid, Episode};
 use crate::guidance::los::LosGuidance;
-use crate::guidance::mission::{run_scenario, MissionResult};
+use crate::guidance::mission::{run_scenario_with, MissionResult, NavMode};
 use crate::guidance::oc::{EntryUse, OcConfig, OcGuidance};
-use crate::report::{mission_figure, write_csv, MissionSummary};
+use crate::guidance::Guidance;
+use crate::report::{mission_figure, write_mission_csv, MissionSummary};
 use crate::scenario::Scenario;
 use std::path::PathBuf;
 
@@ -57,6 +64,47 @@ pub struct Args {
     /// Write the database entries used by `--method oc` (start time, key) as CSV to this file.
     #[arg(long)]
     pub entries: Option<PathBuf>,
+    /// Navigation: the true state, or the EKF of Chapter 6 on the scenario's `[nav]` sensors.
+    #[arg(long, value_enum, default_value = "truth")]
+    pub nav: Nav,
+}
+
+/// The navigation guidance and autopilots run on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Nav {
+    /// The true state.
+    Truth,
+    /// The EKF estimate (Chapter 6).
+    Ekf,
+}
+
+impl From<Nav> for NavMode {
+    fn from(n: Nav) -> Self {
+        match n {
+            Nav::Truth => NavMode::Truth,
+            Nav::Ekf => NavMode::Ekf,
+        }
+    }
+}
+
+/// Fly guidance `g` through scenario `s` on the navigation `nav`: wrapped in Algorithm 3 when
+/// the scenario has obstacles (unless `avoidance.enabled = false`). Returns the run, Algorithm
+/// 3's episodes and the guidance (to read what it logged).
+pub fn fly<G: Guidance>(
+    s: &Scenario,
+    g: G,
+    nav: NavMode,
+) -> Result<(MissionResult, Vec<Episode>, G), Box<dyn std::error::Error>> {
+    if !s.obstacles.is_empty() && s.avoidance.enabled {
+        let mut w = Avoid::from_scenario(g, s);
+        let r = run_scenario_with(s, &mut w, nav)?;
+        let episodes = w.episodes().to_vec();
+        Ok((r, episodes, w.into_inner()))
+    } else {
+        let mut g = g;
+        let r = run_scenario_with(s, &mut g, nav)?;
+        Ok((r, Vec::new(), g))
+    }
 }
 
 /// Sec 5.3.4's kappa.
@@ -82,24 +130,40 @@ pub fn oc_config(s: &Scenario, kappa: f64) -> Result<OcConfig, Box<dyn std::erro
     Ok(OcConfig::from_scenario(s, kappa))
 }
 
-/// An OC run: the mission, the database entries used and the fallbacks to LOS.
-pub type OcRun = (MissionResult, Vec<EntryUse>, Vec<String>);
+/// An OC run: the mission, Algorithm 3's episodes, the database entries used and the fallbacks
+/// to LOS.
+pub struct OcRun {
+    /// The mission.
+    pub result: MissionResult,
+    /// Obstacle-avoidance episodes.
+    pub episodes: Vec<Episode>,
+    /// Database entries flown.
+    pub uses: Vec<EntryUse>,
+    /// Fallbacks to LOS.
+    pub fallbacks: Vec<String>,
+}
 
-/// Fly `s` with OC guidance on `db`.
+/// Fly `s` with OC guidance on `db` and navigation `nav`.
 pub fn fly_oc(
     s: &Scenario,
     db: &Database,
     kappa: f64,
+    nav: NavMode,
 ) -> Result<OcRun, Box<dyn std::error::Error>> {
     let lookup = Lookup::new(db)?;
-    let mut g = OcGuidance::new(
+    let g = OcGuidance::new(
         oc_config(s, kappa)?,
         lookup,
         s.waypoints_ned(),
         s.initial.position[2],
     );
-    let r = run_scenario(s, &mut g);
-    Ok((r, g.uses().to_vec(), g.fallbacks().to_vec()))
+    let (result, episodes, g) = fly(s, g, nav)?;
+    Ok(OcRun {
+        result,
+        episodes,
+        uses: g.uses().to_vec(),
+        fallbacks: g.fallbacks().to_vec(),
+    })
 }
 
 /// The entries used, as CSV: `t,key,index,mirrored,waypoint,distance,heading_error_deg`.
@@ -117,24 +181,34 @@ pub fn entries_csv(uses: &[EntryUse]) -> String {
 /// Run `rov-oc guide`.
 pub fn run(a: Args) -> CliResult {
     let s = Scenario::from_file(&a.scenario)?;
-    let (result, uses, fallbacks) = match a.method {
-        Method::Los => (
-            run_scenario(&s, &mut LosGuidance::from_scenario(&s)),
-            Vec::new(),
-            Vec::new(),
-        ),
+    let nav = NavMode::from(a.nav);
+    let OcRun {
+        result,
+        episodes,
+        uses,
+        fallbacks,
+    } = match a.method {
+        Method::Los => {
+            let (result, episodes, _) = fly(&s, LosGuidance::from_scenario(&s), nav)?;
+            OcRun {
+                result,
+                episodes,
+                uses: Vec::new(),
+                fallbacks: Vec::new(),
+            }
+        }
         Method::Oc => {
             let db = load_database(a.db.as_ref())?;
-            fly_oc(&s, &db, a.kappa)?
+            fly_oc(&s, &db, a.kappa, nav)?
         }
     };
-    let summary = MissionSummary::new(&s, a.method.name(), &result);
+    let summary = MissionSummary::new(&s, a.method.name(), &result).with_episodes(&episodes);
     if let Some(p) = &a.entries {
         crate::atomic::write_atomic(p, entries_csv(&uses).as_bytes())
             .map_err(|e| format!("{}: cannot write CSV: {e}", p.display()))?;
     }
     if let Some(p) = &a.out {
-        crate::atomic::write_atomic(p, write_csv(&result.log).as_bytes())
+        crate::atomic::write_atomic(p, write_mission_csv(&result).as_bytes())
             .map_err(|e| format!("{}: cannot write CSV: {e}", p.display()))?;
     }
     if let Some(p) = &a.plot {

@@ -3,6 +3,7 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+mod avoid_batch;
 mod build_db;
 mod compare;
 mod db;
@@ -34,6 +35,8 @@ pub enum Command {
     BuildDb(build_db::Args),
     /// Inspect, verify and merge database files.
     Db(db::Args),
+    /// Fly LOS with obstacle avoidance (Algorithm 3) through seeded random obstacle fields.
+    ObstaclesBatch(avoid_batch::Args),
 }
 
 /// Parse the command line and run; errors are printed to stderr and give exit code 1.
@@ -46,6 +49,7 @@ pub fn run() -> ExitCode {
         Command::Solve(a) => solve::run(a),
         Command::BuildDb(a) => build_db::run(a),
         Command::Db(a) => db::run(a),
+        Command::ObstaclesBatch(a) => avoid_batch::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
