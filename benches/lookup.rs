@@ -25,8 +25,10 @@ fn bench(c: &mut Criterion) {
     c.bench_function("lookup_select", |b| {
         b.iter(|| lookup.select(black_box(&q)).unwrap())
     });
-    let s = Scenario::from_file(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/fig5_20_map1.toml"))
-        .unwrap();
+    let s = Scenario::from_file(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/fig5_20_map1.toml"),
+    )
+    .unwrap();
     let mut g = c.benchmark_group("oc_mission");
     g.sample_size(10);
     g.bench_function("fig5_20_map1", |b| {

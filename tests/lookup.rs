@@ -5,6 +5,7 @@ use nalgebra::Vector6;
 use rov_oc::control::{Autopilot, Measurement, References, VerticalRef, YawRef};
 use rov_oc::db::embedded::default_database;
 use rov_oc::db::lookup::{Lookup, LookupError, Query, Selection};
+use rov_oc::ocp::problem::schedule_at;
 use rov_oc::sim::{Simulator, State};
 use rov_oc::vehicle::{NonlinearModel, VehicleParams};
 
@@ -149,11 +150,11 @@ fn replay(index: usize) -> (f64, f64) {
     let n = sol.intervals;
     let steps = (sol.t_f / sim.dt).round() as usize;
     for k in 0..steps {
-        let i = (k * n / steps).min(n - 1);
+        let [u, psi, _] = schedule_at(&sol.schedule, n, k as f64 * sim.dt / sol.t_f);
         let refs = References {
-            surge: sol.schedule[i],
+            surge: u,
             sway: None,
-            yaw: YawRef::Heading(sol.schedule[n + i]),
+            yaw: YawRef::Heading(psi),
             vertical: VerticalRef::Heave(0.0),
         };
         let cmd = ap.update(

@@ -5,9 +5,9 @@
 //!
 //! 1. the waypoint bookkeeping ([`WaypointTracker`]: circle of acceptance, `rho = 3 m` by default
 //!    as in Sec 5.3.4, and missed-waypoint detection, Eq 5.4) advances;
-//! 2. while an entry is active (for its `t_f`), its reference schedule is played: in interval
-//!    `k` the surge reference is `u_k` and the heading reference is the entry's `psi_k`
-//!    transformed to the world ([`Frame::heading`]);
+//! 2. while an entry is active (for its `t_f`), its reference schedule is played as the OCP
+//!    played it ([`crate::ocp::problem::schedule_at`]), the heading transformed to the world
+//!    ([`Frame::heading`]);
 //! 3. when it ends, or the waypoint changes, Algorithm 2 selects again ([`Lookup::select`]); a
 //!    straight run (`psi_com = 0`) or a missing entry flies the line of sight at the cruise speed;
 //! 4. near the last waypoint the final values `u_f`, `psi_f` replace the references, as in LOS
@@ -170,8 +170,8 @@ impl<'a> OcGuidance<'a> {
         }
         let sol = &self.lookup.entry(a.index)?.solution;
         let n = sol.intervals;
-        let k = ((elapsed / a.t_f * n as f64) as usize).min(n - 1);
-        Some((sol.schedule[k], a.frame.heading(sol.schedule[n + k])))
+        let [u, psi, _] = crate::ocp::problem::schedule_at(&sol.schedule, n, elapsed / a.t_f);
+        Some((u, a.frame.heading(psi)))
     }
 
     fn select(&mut self, t: f64, m: &Measurement, k: usize, wp: &[f64; 3], distance: f64) {

@@ -11,7 +11,17 @@
 //! `J = 0.5 dx(t_f)' S dx(t_f) + lambda * int_0^t_f sum_i |T_i|^1.5 dt` (Eq 5.11),
 //!
 //! with `dx = [x - x_d, y - y_d, (z - z_d), u - u_f, wrap(psi - psi_f), (w - w_f)]` and the bounds
-//! `0 <= u <= 1.3 m/s`, `-pi <= psi <= pi`, `0 <= w <= 0.5 m/s` (Eq 5.13, 5.25).
+//! `0 <= u <= 1.3 m/s`, `0 <= w <= 0.5 m/s` (Eq 5.13, 5.25) and a heading box (below).
+//!
+//! ## Heading bounds (a decision)
+//!
+//! Eq 5.13 bounds the heading references to `[-pi, pi]`. Taken literally, the reference jumps by
+//! 2 pi where a manoeuvre crosses +-180 deg, and the box admits schedules whose successive
+//! headings walk a full circle: the GA found such looping solutions on the Table 5.1 case (cost
+//! 136 against 87). The headings are therefore continuous angles, unwrapped around the start
+//! heading, bounded to [`heading_box`]: 90 deg beyond the start heading, the bearing of the target
+//! and the final heading on either side. That box is never wider than 2 pi for the grid's cases,
+//! so no schedule can loop, and every manoeuvre the thesis considers stays inside it.
 //!
 //! ## Settings the thesis does not give (DESIGN.md item 5)
 //!
@@ -45,6 +55,15 @@
 //!   speed ([`accelerate_over`]). The solution reports the clipped boundary conditions.
 //!
 //! All of them are stored in the database header and reported by `rov-oc db info`.
+//!
+//! ## Reference schedule between intervals (a decision)
+//!
+//! The chromosome holds one value per interval (Fig 5.12). Played as steps, every interval
+//! boundary is a heading step that the heading loop answers with up to 22 N of differential
+//! thrust for a second; on waypoint map 1 the steps cost about 1 % of the mission's energy on the
+//! nonlinear plant. The schedule is therefore played as a piecewise-linear reference through the
+//! interval centres ([`schedule_at`]), in the OCP and in the guidance alike, so a database
+//! entry replays exactly as it was optimized.
 
 use super::plant::{PlanarLti, PlanarState};
 use super::{Evaluation, Objective};
@@ -341,9 +360,10 @@ impl Problem {
         };
         let mut lb = vec![0.0; vars * n];
         let mut ub = vec![U_MAX; vars * n];
+        let (psi_lo, psi_hi) = heading_box(&from, &to);
         for k in 0..n {
-            lb[n + k] = -PI;
-            ub[n + k] = PI;
+            lb[n + k] = psi_lo;
+            ub[n + k] = psi_hi;
             if vars == 3 {
                 ub[2 * n + k] = W_MAX;
             }
@@ -387,16 +407,17 @@ impl Problem {
         self.settings.intervals
     }
 
-    /// The references of interval `k` of schedule `x`.
-    fn references(&self, x: &[f64], k: usize) -> References {
+    /// The references of schedule `x` at time `t` into the run.
+    fn references(&self, x: &[f64], t: f64) -> References {
         let n = self.settings.intervals;
+        let [u, psi, w] = schedule_at(x, n, t / self.t_f);
         References {
-            surge: x[k],
+            surge: u,
             sway: None,
-            yaw: YawRef::Heading(x[n + k]),
+            yaw: YawRef::Heading(psi),
             vertical: match self.space {
                 Space::YawPlane => VerticalRef::Heave(0.0),
-                Space::ThreeD => VerticalRef::Heave(x[2 * n + k]),
+                Space::ThreeD => VerticalRef::Heave(w),
             },
         }
     }
@@ -429,14 +450,12 @@ impl Problem {
         ap.reset();
         ap.start_cruising(self.from.u, 2.0 * self.trim_thrust);
         let mut s = self.initial_state();
-        let n = self.settings.intervals;
         let per_sample = (self.settings.sample_interval / self.settings.dt)
             .round()
             .max(1.0) as usize;
         record(&s);
         for step in 0..self.steps {
-            let k = (step * n / self.steps).min(n - 1);
-            let refs = self.references(x, k);
+            let refs = self.references(x, s.t);
             let m = Measurement {
                 eta: s.eta(),
                 nu: s.nu(),
@@ -483,7 +502,7 @@ impl Problem {
     /// cruise speed, turn to the final heading and speed over the last two intervals.
     pub fn heuristic_guesses(&self) -> Vec<Vec<f64>> {
         let n = self.settings.intervals;
-        let bearing = (self.to.y - self.from.y).atan2(self.to.x - self.from.x);
+        let (bearing, psi_f) = unwrapped_headings(&self.from, &self.to);
         let tr = &self.settings.time;
         let cruise = ((self.from.u + self.to.u) / 2.0).clamp(tr.cruise_min, tr.cruise_max);
         let depth_rate = if self.space == Space::ThreeD {
@@ -502,7 +521,7 @@ impl Problem {
                 });
             }
             for k in 0..n {
-                x.push(if k + last >= n { self.to.psi } else { bearing });
+                x.push(if k + last >= n { psi_f } else { bearing });
             }
             if self.space == Space::ThreeD {
                 for k in 0..n {
@@ -510,12 +529,32 @@ impl Problem {
                 }
             }
             for (v, (lo, hi)) in x.iter_mut().zip(self.lb.iter().zip(&self.ub)) {
-                *v = wrap_into(*v, *lo, *hi);
+                *v = v.clamp(*lo, *hi);
             }
             out.push(x);
         }
         out
     }
+}
+
+/// The references `[u, psi, w]` of a schedule with `n` intervals at `fraction` (0 to 1) of `t_f`:
+/// linear between the interval centres, held before the first centre and after the last (`w` is
+/// 0 for a 2n schedule). Headings are continuous angles inside [`heading_box`], so they are
+/// interpolated as numbers. See the module docs.
+pub fn schedule_at(x: &[f64], n: usize, fraction: f64) -> [f64; 3] {
+    let tau = fraction * n as f64 - 0.5;
+    let k0 = tau.floor().clamp(0.0, (n - 1) as f64) as usize;
+    let k1 = (k0 + 1).min(n - 1);
+    let f = (tau - k0 as f64).clamp(0.0, 1.0);
+    let lerp = |a: f64, b: f64| a + f * (b - a);
+    let u = lerp(x[k0], x[k1]);
+    let psi = lerp(x[n + k0], x[n + k1]);
+    let w = if x.len() >= 3 * n {
+        lerp(x[2 * n + k0], x[2 * n + k1])
+    } else {
+        0.0
+    };
+    [u, psi, w]
 }
 
 /// Share of the LTI model's top speed that boundary speeds are clipped to (module docs).
@@ -551,12 +590,22 @@ pub fn reachable_surge(params: &VehicleParams) -> f64 {
     REACHABLE_SHARE * 2.0 * params.thrusters.t_max / -params.damping.lti[0]
 }
 
-fn wrap_into(v: f64, lo: f64, hi: f64) -> f64 {
-    if lo == -PI && hi == PI {
-        wrap_pi(v).clamp(lo, hi)
-    } else {
-        v.clamp(lo, hi)
-    }
+/// The bearing of the target and the final heading, unwrapped to within pi of the start heading.
+fn unwrapped_headings(from: &Endpoint, to: &Endpoint) -> (f64, f64) {
+    let bearing = (to.y - from.y).atan2(to.x - from.x);
+    (
+        from.psi + wrap_pi(bearing - from.psi),
+        from.psi + wrap_pi(to.psi - from.psi),
+    )
+}
+
+/// The heading bounds (module docs): from 90 deg below to 90 deg above the start heading, the
+/// bearing of the target and the final heading, unwrapped around the start heading.
+pub fn heading_box(from: &Endpoint, to: &Endpoint) -> (f64, f64) {
+    let (b, f) = unwrapped_headings(from, to);
+    let lo = from.psi.min(b).min(f) - PI / 2.0;
+    let hi = from.psi.max(b).max(f) + PI / 2.0;
+    (lo, hi)
 }
 
 /// `t_f` from the boundary conditions (module docs).
