@@ -16,10 +16,10 @@ const REBUILD: &str =
 /// The cases of the thesis grid that the LTI closed loop cannot fly within tolerance (position
 /// 0.5 m, heading 1 deg, speed 0.05 m/s) even after the retries of `build-db`: 90 deg and 45 deg
 /// manoeuvres into a point 3 m away at 0.65 m/s or more (the turning radius at 0.65 m/s with the
-/// 4.2 N m of yaw authority is already about 2 m), and the 90 deg turn over 20 m at top speed,
-/// where steering takes thrust from the surge loop. They are stored marked failed
+/// 4.2 N m of yaw authority is already about 2 m), and the 45 and 90 deg turns over 20 m at top
+/// speed, where steering takes thrust from the surge loop. They are stored marked failed
 /// (`build-db --allow-partial`), and look-ups never select them.
-const KNOWN_INFEASIBLE: [&str; 7] = [
+const KNOWN_INFEASIBLE: [&str; 8] = [
     "d=3,psi=90,ui=0.65,uf=0.65",
     "d=3,psi=90,ui=0.65,uf=1.3",
     "d=3,psi=90,ui=1.3,uf=0.65",
@@ -27,6 +27,7 @@ const KNOWN_INFEASIBLE: [&str; 7] = [
     "d=3,psi=45,ui=0.65,uf=0.65",
     "d=3,psi=45,ui=1.3,uf=1.3",
     "d=20,psi=90,ui=1.3,uf=1.3",
+    "d=20,psi=45,ui=1.3,uf=1.3",
 ];
 
 fn embedded() -> &'static Database {

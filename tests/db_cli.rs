@@ -387,7 +387,7 @@ fn the_embedded_database_is_the_default_file() {
     let o = ok(run(&["db", "verify"]));
     let s = String::from_utf8_lossy(&o.stdout);
     assert!(
-        s.contains("embedded") && s.contains("135 entries (128 good, 7 failed"),
+        s.contains("embedded") && s.contains("135 entries (127 good, 8 failed"),
         "{s}"
     );
     let o = ok(run(&[

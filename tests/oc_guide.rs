@@ -95,8 +95,14 @@ fn oc_reaches_every_waypoint_in_3d_and_under_currents() {
 
 #[test]
 fn compare_command_reports_both_runs_and_a_time_matched_los() {
+    for map in ["scenarios/fig5_20_map1.toml", "scenarios/fig5_21_map2.toml"] {
+        compare_map(map);
+    }
+}
+
+fn compare_map(map: &str) {
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_rov-oc"))
-        .args(["compare", "scenarios/fig5_20_map1.toml", "--json"])
+        .args(["compare", map, "--json"])
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
         .unwrap();
@@ -119,6 +125,13 @@ fn compare_command_reports_both_runs_and_a_time_matched_los() {
     let saving = v["energy_saving_percent"].as_f64().unwrap();
     let e = |k: &str| v[k]["energy"].as_f64().unwrap();
     assert!((saving - 100.0 * (e("los") - e("oc")) / e("los")).abs() < 1e-9);
+    // The database schedules, not only the slower flight, save energy: OC beats LOS flown at
+    // OC's own mission time (measured 3.1 % on map 1 and 4.5 % on map 2).
+    let matched = v["energy_saving_time_matched_percent"].as_f64().unwrap();
+    assert!(
+        matched > 1.0,
+        "{map}: {matched:.2} % against the time-matched LOS"
+    );
 }
 
 #[test]

@@ -40,7 +40,7 @@
 //!   `t_f = max(d (1 + turn_allowance |dpsi| / pi) / u_c, |dpsi| / turn_rate)
 //!          + accel_time |u_f - u_i| / u_max`,
 //!   with `|dpsi|` the heading change to the bearing of the target plus the one from it to
-//!   `psi_f`, `turn_allowance = 0.5`, `turn_rate = 10 deg/s` (half of r_max, Eq 4.15) and
+//!   `psi_f`, `turn_allowance = 0.25`, `turn_rate = 10 deg/s` (half of r_max, Eq 4.15) and
 //!   `accel_time = 4 s` (the surge settling time of Sec 4.4.1 for a full-range change). The turn
 //!   floor only matters for the 3 m cases: a 90 deg manoeuvre into a point 3 m away needs about
 //!   9 s whatever the speed.
@@ -172,7 +172,7 @@ impl Default for OcpSettings {
             time: TimeRule {
                 cruise_min: 0.4,
                 cruise_max: 1.2,
-                turn_allowance: 0.5,
+                turn_allowance: 0.25,
                 accel_time: 4.0,
                 turn_rate: 10f64.to_radians(),
             },
