@@ -149,17 +149,7 @@ impl Guidance for LosGuidance {
         let pos = [m.eta[0], m.eta[1], m.eta[2]];
         let distance = self.tracker.update(t, &pos);
         let Some(k) = self.tracker.active() else {
-            // Done: hold the last references' spirit - stop and hold heading and depth.
-            return GuidanceStep {
-                refs: References {
-                    surge: 0.0,
-                    sway: None,
-                    yaw: YawRef::Heading(m.eta[5]),
-                    vertical: VerticalRef::Depth(m.eta[2]),
-                },
-                active: None,
-                distance: 0.0,
-            };
+            return GuidanceStep::finished(m);
         };
         let wp = self.tracker.waypoints()[k];
         let (dx, dy, dz) = (wp[0] - pos[0], wp[1] - pos[1], wp[2] - pos[2]);

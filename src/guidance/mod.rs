@@ -30,6 +30,20 @@ pub struct GuidanceStep {
 }
 
 impl GuidanceStep {
+    /// Every waypoint done: stop, and hold the present heading and depth.
+    pub fn finished(m: &Measurement) -> Self {
+        Self {
+            refs: References {
+                surge: 0.0,
+                sway: None,
+                yaw: crate::control::YawRef::Heading(m.eta[5]),
+                vertical: crate::control::VerticalRef::Depth(m.eta[2]),
+            },
+            active: None,
+            distance: 0.0,
+        }
+    }
+
     /// `true` once every waypoint has been reached or missed.
     pub fn done(&self) -> bool {
         self.active.is_none()

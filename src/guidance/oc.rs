@@ -261,16 +261,7 @@ impl Guidance for OcGuidance<'_> {
         let active = self.tracker.active();
         self.new_waypoint(active);
         let Some(k) = active else {
-            return GuidanceStep {
-                refs: References {
-                    surge: 0.0,
-                    sway: None,
-                    yaw: YawRef::Heading(m.eta[5]),
-                    vertical: VerticalRef::Depth(m.eta[2]),
-                },
-                active: None,
-                distance: 0.0,
-            };
+            return GuidanceStep::finished(m);
         };
         let wp = self.tracker.waypoints()[k];
         let (dx, dy, dz) = (wp[0] - pos[0], wp[1] - pos[1], wp[2] - pos[2]);
