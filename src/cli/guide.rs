@@ -212,7 +212,7 @@ pub fn run(a: Args) -> CliResult {
             .map_err(|e| format!("{}: cannot write CSV: {e}", p.display()))?;
     }
     if let Some(p) = &a.plot {
-        crate::atomic::write_atomic(p, mission_figure(&s, &result).as_bytes())
+        crate::atomic::write_atomic(p, mission_figure(&s, a.method.name(), &result).as_bytes())
             .map_err(|e| format!("{}: cannot write SVG: {e}", p.display()))?;
     }
     if a.json {

@@ -370,7 +370,7 @@ pub fn write_mission_csv(r: &MissionResult) -> String {
 
 /// The mission figure: top view (trajectory, waypoints, acceptance and rho_max circles), depth
 /// profile, speeds and thrusts over time.
-pub fn mission_figure(s: &Scenario, r: &MissionResult) -> String {
+pub fn mission_figure(s: &Scenario, method: &str, r: &MissionResult) -> String {
     use svg::{Figure, Panel, Series};
     let t: Vec<f64> = r.log.iter().map(|x| x.sample.t).collect();
     let col = |f: &dyn Fn(&Record) -> f64| -> Vec<f64> { r.log.iter().map(f).collect() };
@@ -432,7 +432,7 @@ pub fn mission_figure(s: &Scenario, r: &MissionResult) -> String {
             col(&|x| x.sample.thrust[i]),
         ));
     }
-    let mut fig = Figure::new(&format!("{} - LOS", s.name), 2);
+    let mut fig = Figure::new(&format!("{} - {}", s.name, method.to_uppercase()), 2);
     fig.add(top);
     fig.add(depth);
     fig.add(speeds);

@@ -135,9 +135,13 @@ impl Panel {
         if !x0.is_finite() {
             return (0.0, 1.0, 0.0, 1.0);
         }
+        // A range never narrower than MIN_SPAN of the values' magnitude (at least MIN_SPAN
+        // absolute): millimetre jitter of a held depth is not drawn as a full-height swing.
         let pad = |a: f64, b: f64| {
-            if (b - a).abs() < 1e-9 {
-                (a - 0.5, b + 0.5)
+            let floor = MIN_SPAN * a.abs().max(b.abs()).max(1.0);
+            if (b - a) < floor {
+                let c = 0.5 * (a + b);
+                (c - 0.5 * floor, c + 0.5 * floor)
             } else {
                 let p = 0.03 * (b - a);
                 (a - p, b + p)
@@ -166,9 +170,22 @@ pub fn nice_ticks(lo: f64, hi: f64, n: usize) -> Vec<f64> {
     (first..=last).map(|k| k as f64 * step).collect()
 }
 
-fn fmt_tick(v: f64) -> String {
-    let s = format!("{:.3}", v);
-    let s = s.trim_end_matches('0').trim_end_matches('.').to_string();
+/// Smallest axis span, relative to the magnitude of the values (see `Panel::bounds`).
+pub const MIN_SPAN: f64 = 0.02;
+
+/// A tick label with as many decimals as the tick spacing `step` needs.
+fn fmt_tick(v: f64, step: f64) -> String {
+    let decimals = if step > 0.0 && step.is_finite() {
+        (-step.log10().floor()).clamp(0.0, 9.0) as usize
+    } else {
+        3
+    };
+    let s = format!("{v:.decimals$}");
+    let s = if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    };
     if s == "-0" {
         "0".into()
     } else {
@@ -277,17 +294,21 @@ fn render_panel(o: &mut String, p: &Panel, ox: f64, oy: f64, cw: f64, ch: f64) {
         o,
         "<rect x=\"{px:.1}\" y=\"{py:.1}\" width=\"{pw:.1}\" height=\"{ph:.1}\" fill=\"none\" stroke=\"#444\"/>"
     );
-    for t in nice_ticks(x0, x1, 6) {
+    let xt = nice_ticks(x0, x1, 6);
+    let x_step = if xt.len() > 1 { xt[1] - xt[0] } else { 1.0 };
+    for t in xt {
         let x = mx(t);
         let _ = writeln!(
             o,
             "<line x1=\"{x:.1}\" y1=\"{py:.1}\" x2=\"{x:.1}\" y2=\"{:.1}\" stroke=\"#ddd\"/><text x=\"{x:.1}\" y=\"{:.1}\" text-anchor=\"middle\">{}</text>",
             py + ph,
             py + ph + 15.0,
-            fmt_tick(t)
+            fmt_tick(t, x_step)
         );
     }
-    for t in nice_ticks(y0, y1, 5) {
+    let yt = nice_ticks(y0, y1, 5);
+    let y_step = if yt.len() > 1 { yt[1] - yt[0] } else { 1.0 };
+    for t in yt {
         let y = my(t);
         let _ = writeln!(
             o,
@@ -295,7 +316,7 @@ fn render_panel(o: &mut String, p: &Panel, ox: f64, oy: f64, cw: f64, ch: f64) {
             px + pw,
             px - 5.0,
             y + 4.0,
-            fmt_tick(t)
+            fmt_tick(t, y_step)
         );
     }
     let _ = writeln!(
@@ -369,6 +390,14 @@ fn render_panel(o: &mut String, p: &Panel, ox: f64, oy: f64, cw: f64, ch: f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn tick_labels_carry_the_decimals_of_their_step() {
+        assert_eq!(fmt_tick(5.0002, 0.0002), "5.0002");
+        assert_eq!(fmt_tick(40.0, 20.0), "40");
+        assert_eq!(fmt_tick(-0.0, 0.5), "0");
+        assert_eq!(fmt_tick(0.25, 0.05), "0.25");
+    }
 
     #[test]
     fn nice_ticks_use_1_2_5_steps() {
