@@ -158,3 +158,41 @@ fn guide_oc_with_a_bad_database_file_names_it() {
         "{err}"
     );
 }
+
+#[test]
+fn oc_guidance_flies_through_obstacle_avoidance_and_the_ekf() {
+    for (scenario, nav) in [
+        ("scenarios/fig5_36_one_obstacle.toml", "truth"),
+        ("scenarios/fig5_37_two_obstacles.toml", "truth"),
+        ("scenarios/fig5_20_map1.toml", "ekf"),
+    ] {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_rov-oc"))
+            .args(["guide", scenario, "--method", "oc", "--nav", nav, "--json"])
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(
+            v["stop"]["reason"], "completed",
+            "{scenario}: {}",
+            v["stop"]
+        );
+        assert_eq!(v["reached"], v["waypoints"], "{scenario}");
+        assert!(
+            v["entries_used"].as_array().unwrap().len() > 3,
+            "{scenario}"
+        );
+        if nav == "truth" {
+            assert_eq!(v["obstacles"]["collided"], false, "{scenario}");
+            assert!(
+                v["obstacles"]["min_clearance"].as_f64().unwrap() > 0.0,
+                "{scenario}"
+            );
+        }
+    }
+}
