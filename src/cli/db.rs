@@ -386,7 +386,9 @@ fn show(a: ShowArgs) -> CliResult {
         s.to.psi.to_degrees()
     );
     println!("t_f:        {:.2} s, n = {} intervals", s.t_f, s.intervals);
-    println!("schedule:");
+    println!(
+        "schedule (values at the interval centres, linear in between: ocp::problem::schedule_at):"
+    );
     println!(
         "  {:>3}  {:>8}  {:>8}  {:>11}",
         "k", "t (s)", "u_k", "psi_k (deg)"
@@ -396,7 +398,7 @@ fn show(a: ShowArgs) -> CliResult {
         println!(
             "  {:>3}  {:>8.2}  {:>8.4}  {:>11.3}",
             k + 1,
-            k as f64 * s.t_f / n as f64,
+            (k as f64 + 0.5) * s.t_f / n as f64,
             s.schedule[k],
             s.schedule[n + k].to_degrees()
         );
