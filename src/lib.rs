@@ -29,5 +29,6 @@ pub mod ocp;
 pub mod report;
 pub mod scenario;
 pub mod sim;
+pub mod toml_file;
 pub mod vehicle;
 pub mod world;

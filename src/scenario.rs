@@ -35,42 +35,8 @@ pub const MAX_DEPTH: f64 = 100.0;
 /// Largest distance of any waypoint from the start accepted (m), a sanity bound.
 pub const MAX_EXTENT: f64 = 10_000.0;
 
-/// Errors from loading or validating a scenario.
-#[derive(Debug, thiserror::Error)]
-pub enum ScenarioError {
-    /// The file could not be read.
-    #[error("{file}: cannot read scenario: {source}")]
-    Io {
-        /// The file.
-        file: String,
-        /// The I/O error.
-        source: std::io::Error,
-    },
-    /// The file is not valid TOML for a scenario.
-    #[error("{file}:{line}:{column}: field `{field}`: {message}")]
-    Parse {
-        /// The file.
-        file: String,
-        /// 1-based line of the error.
-        line: usize,
-        /// 1-based column of the error.
-        column: usize,
-        /// The dotted field the error is at (best effort from the span; the table if unknown).
-        field: String,
-        /// The parser's message.
-        message: String,
-    },
-    /// A field has an invalid or unreachable value.
-    #[error("{file}: field `{field}`: {reason}")]
-    Invalid {
-        /// The file.
-        file: String,
-        /// The dotted field name, e.g. `route.acceptance_radius` or `route.waypoints[2]`.
-        field: String,
-        /// What is wrong.
-        reason: String,
-    },
-}
+/// Errors from loading or validating a scenario (file, line, field).
+pub type ScenarioError = crate::toml_file::FileError;
 
 /// Which plane the LOS guidance works in (Sec 5.2.1-5.2.3).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -432,101 +398,20 @@ fn default_initial() -> Initial {
     }
 }
 
-/// 1-based (line, column) of byte `offset` in `text`.
-fn line_col(text: &str, offset: usize) -> (usize, usize) {
-    let offset = offset.min(text.len());
-    let before = &text[..offset];
-    let line = before.matches('\n').count() + 1;
-    let col = before.rfind('\n').map_or(offset, |p| offset - p - 1) + 1;
-    (line, col)
-}
-
-/// The dotted field at byte `offset`: the key on that line (if any) inside the last table header
-/// above it, e.g. `route.acceptance_radius`.
-fn field_at(text: &str, offset: usize) -> String {
-    let offset = offset.min(text.len());
-    let line_start = text[..offset].rfind('\n').map_or(0, |p| p + 1);
-    let line_end = text[offset..].find('\n').map_or(text.len(), |p| offset + p);
-    let line = &text[line_start..line_end];
-    let mut table = String::new();
-    for l in text[..line_start].lines().chain(std::iter::once(line)) {
-        let t = l.trim();
-        if t.starts_with('[') {
-            table = t.trim_matches(|c| c == '[' || c == ']').trim().to_string();
-        }
-    }
-    let key = line
-        .split_once('=')
-        .map(|(k, _)| k.trim().trim_matches('"').to_string())
-        .filter(|k| !k.is_empty() && !k.starts_with('['));
-    match (table.is_empty(), key) {
-        (true, Some(k)) => k,
-        (false, Some(k)) => format!("{table}.{k}"),
-        (false, None) => table,
-        (true, None) => "<top level>".into(),
-    }
-}
-
-/// If the parser's message names a field (`unknown field `x``, `missing field `x``), that name.
-fn field_in_message(msg: &str) -> Option<String> {
-    for pat in ["unknown field `", "missing field `", "duplicate key `"] {
-        if let Some(i) = msg.find(pat) {
-            let rest = &msg[i + pat.len()..];
-            return rest.find('`').map(|j| rest[..j].to_string());
-        }
-    }
-    None
-}
-
 impl Scenario {
     /// Parse and validate a scenario; errors name `file`, the field and (for parse errors) the
     /// line.
     pub fn from_toml_str(text: &str, file: &str) -> Result<Self, ScenarioError> {
-        let s: Self = toml::from_str(text).map_err(|e| {
-            let span = e.span().unwrap_or(0..0);
-            let (line, column) = line_col(text, span.start);
-            let mut field = field_at(text, span.start);
-            let whole_document = span.start == 0 && span.end >= text.trim_end().len();
-            if let Some(f) = field_in_message(e.message()) {
-                field = if field.is_empty() || field == "<top level>" || whole_document {
-                    f
-                } else if field.ends_with(&f) {
-                    field
-                } else {
-                    // The span is on the table; the message names the key inside it.
-                    let table = field.split('.').next().unwrap_or("").to_string();
-                    if text[..span.start].trim_end().ends_with(']') || !field.contains('.') {
-                        format!("{table}.{f}")
-                    } else {
-                        format!("{field} ({f})")
-                    }
-                };
-            }
-            ScenarioError::Parse {
-                file: file.to_string(),
-                line,
-                column,
-                field,
-                message: e.message().trim().to_string(),
-            }
-        })?;
+        let s: Self = crate::toml_file::parse(text, file)?;
         s.validate()
-            .map_err(|(field, reason)| ScenarioError::Invalid {
-                file: file.to_string(),
-                field,
-                reason,
-            })?;
+            .map_err(|e| crate::toml_file::invalid(file, e))?;
         Ok(s)
     }
 
     /// Load and validate a scenario file.
     pub fn from_file(path: &Path) -> Result<Self, ScenarioError> {
-        let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
-            file: file.clone(),
-            source,
-        })?;
-        Self::from_toml_str(&text, &file)
+        let text = crate::toml_file::read_text(path)?;
+        Self::from_toml_str(&text, &path.display().to_string())
     }
 
     /// The guidance plane (explicit, or inferred from the waypoints' dimension).
@@ -900,11 +785,5 @@ mod tests {
         assert_eq!(s.rho_max(), 2.4);
         assert_eq!(s.plane(), Plane::Yaw);
         assert_eq!(s.waypoints_ned(), vec![[10.0, 0.0, 0.0]]);
-    }
-
-    #[test]
-    fn field_at_finds_table_and_key() {
-        let t = "[route]\nacceptance_radius = \"x\"\n";
-        assert_eq!(field_at(t, 10), "route.acceptance_radius");
     }
 }

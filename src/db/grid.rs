@@ -18,32 +18,9 @@ use std::path::Path;
 /// Errors of grid files and case keys.
 #[derive(Debug, thiserror::Error)]
 pub enum GridError {
-    /// The file could not be read.
-    #[error("{file}: cannot read grid file: {source}")]
-    Io {
-        /// The file.
-        file: String,
-        /// The I/O error.
-        source: std::io::Error,
-    },
-    /// The file is not a valid grid (TOML syntax, missing or unknown field).
-    #[error("{file}: {message}")]
-    Parse {
-        /// The file.
-        file: String,
-        /// The parser's message with line and field.
-        message: String,
-    },
-    /// A field has an unusable value.
-    #[error("{file}: field `{field}`: {reason}")]
-    Invalid {
-        /// The file.
-        file: String,
-        /// The field.
-        field: String,
-        /// What is wrong.
-        reason: String,
-    },
+    /// The file could not be read, parsed or validated (names the file, line and field).
+    #[error(transparent)]
+    File(#[from] crate::toml_file::FileError),
     /// A case key that names no case of the grid.
     #[error("no case {key:?} in this grid: {reason}")]
     BadKey {
@@ -140,22 +117,16 @@ impl Grid {
 
     /// Parse and validate a grid file's text; errors name `file` and the field.
     pub fn from_toml_str(text: &str, file: &str) -> Result<Self, GridError> {
-        let g: Self = toml::from_str(text).map_err(|e| GridError::Parse {
-            file: file.into(),
-            message: e.to_string(),
-        })?;
+        let g: Self = crate::toml_file::parse(text, file)?;
+
         g.validate(file)?;
         Ok(g)
     }
 
     /// Load and validate a grid file.
     pub fn from_toml_file(path: &Path) -> Result<Self, GridError> {
-        let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| GridError::Io {
-            file: file.clone(),
-            source,
-        })?;
-        Self::from_toml_str(&text, &file)
+        let text = crate::toml_file::read_text(path)?;
+        Self::from_toml_str(&text, &path.display().to_string())
     }
 
     /// The grid as TOML.
@@ -166,10 +137,8 @@ impl Grid {
     /// Check the lists: non-empty, finite, distances positive and strictly decreasing,
     /// headings in (0, 180] deg and strictly decreasing, speeds in [0, `u_max`].
     pub fn validate(&self, file: &str) -> Result<(), GridError> {
-        let bad = |field: &str, reason: String| GridError::Invalid {
-            file: file.into(),
-            field: field.into(),
-            reason,
+        let bad = |field: &str, reason: String| {
+            GridError::File(crate::toml_file::invalid(file, (field.into(), reason)))
         };
         let lists: [(&str, &Vec<f64>); 4] = [
             ("distances_m", &self.distances_m),

@@ -26,36 +26,8 @@
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-/// Errors from loading or validating a parameter set.
-#[derive(Debug, thiserror::Error)]
-pub enum ParamsError {
-    /// The file could not be read.
-    #[error("{file}: cannot read parameter file: {source}")]
-    Io {
-        /// The file.
-        file: String,
-        /// The I/O error.
-        source: std::io::Error,
-    },
-    /// The file is not valid TOML for [`VehicleParams`] (missing or unknown field, wrong type).
-    #[error("{file}: {message}")]
-    Parse {
-        /// The file.
-        file: String,
-        /// The parser's message, which names the line and the field.
-        message: String,
-    },
-    /// A field has a value that makes no physical sense.
-    #[error("{file}: field `{field}`: {reason}")]
-    Invalid {
-        /// The file (or `<preset>` / `<memory>`).
-        file: String,
-        /// The dotted field name, e.g. `damping.linear[0]`.
-        field: String,
-        /// What is wrong with it.
-        reason: String,
-    },
-}
+/// Errors from loading or validating a parameter set (file, line, field).
+pub type ParamsError = crate::toml_file::FileError;
 
 /// Hydrodynamic added mass, SNAME derivatives (negative numbers), Table 3.5 and Eq 2.39.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -259,10 +231,8 @@ impl VehicleParams {
 
     /// Parse a TOML parameter set and validate it; errors name `file` and the field.
     pub fn from_toml_str(text: &str, file: &str) -> Result<Self, ParamsError> {
-        let p: Self = toml::from_str(text).map_err(|e| ParamsError::Parse {
-            file: file.to_string(),
-            message: e.to_string(),
-        })?;
+        let p: Self = crate::toml_file::parse(text, file)?;
+
         p.validate().map_err(|e| match e {
             ParamsError::Invalid { field, reason, .. } => ParamsError::Invalid {
                 file: file.to_string(),
@@ -276,12 +246,8 @@ impl VehicleParams {
 
     /// Load a TOML parameter file and validate it.
     pub fn from_toml_file(path: &Path) -> Result<Self, ParamsError> {
-        let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| ParamsError::Io {
-            file: file.clone(),
-            source,
-        })?;
-        Self::from_toml_str(&text, &file)
+        let text = crate::toml_file::read_text(path)?;
+        Self::from_toml_str(&text, &path.display().to_string())
     }
 
     /// The parameter set as TOML text (round-trips through [`Self::from_toml_str`]).
