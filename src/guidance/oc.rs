@@ -32,7 +32,7 @@ use crate::scenario::{Plane, Scenario};
 use serde::Serialize;
 
 /// Settings of the OC guidance.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OcConfig {
     /// Guidance plane.
     pub plane: Plane,
@@ -265,7 +265,7 @@ impl Guidance for OcGuidance<'_> {
         };
         let wp = self.tracker.waypoints()[k];
         let (dx, dy, dz) = (wp[0] - pos[0], wp[1] - pos[1], wp[2] - pos[2]);
-        let c = self.cfg.clone();
+        let c = self.cfg;
         let los = (c.cruise_speed, dy.atan2(dx));
         let (mut surge, heading) = if self.los_only {
             los
