@@ -1,4 +1,4 @@
-//! WPG-OC on the shipped scenarios (issue 6): every waypoint reached, final values reported,
+//! WPG-OC on the shipped scenarios: every waypoint reached, final values reported,
 //! and on both maps less energy than WPG-LOS at a mission time within 10 % of LOS's.
 
 use rov_oc::db::embedded::default_database;

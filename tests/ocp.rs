@@ -1,4 +1,4 @@
-//! The energy-optimal control problem (issue 4): the thesis' three case studies (Tables
+//! The energy-optimal control problem: the thesis' three case studies (Tables
 //! 5.1-5.3), reproducibility, determinism across thread counts, and failure reporting.
 
 use rov_oc::control::AutopilotGains;
@@ -38,7 +38,7 @@ fn ga_budget(generations: usize) -> GaSettings {
     }
 }
 
-/// Everything issue 4 asks of a thesis case: IP <= GA, bounds, terminal accuracy.
+/// Everything a thesis case must show: IP <= GA, bounds, terminal accuracy.
 fn check_case(name: &str, problem: &Problem, s: &Solution) {
     println!(
         "{name}: GA {:.3} -> IP {:.3}; terminal {:?}; error {:?}; energy {:.1} J; {:.1} s",

@@ -1,5 +1,5 @@
 //! The two generic optimizers of the OCP (Sec 5.3.1): the genetic algorithm (Sec 5.3.1.2) and
-//! the interior-point stage (SQP on clarabel, DESIGN.md item 11), on test functions with known
+//! the interior-point stage (SQP on clarabel, docs/decisions.md, D11), on test functions with known
 //! minima.
 
 use rov_oc::ocp::ga::{self, Crossover, GaSettings, GaStop};

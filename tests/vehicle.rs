@@ -1,5 +1,5 @@
 //! Physics invariants of the 6-DOF model, the LTI cross-check, currents, buoyancy and
-//! parameter-file validation (issue 2).
+//! parameter-file validation.
 
 use nalgebra::{Vector3, Vector6};
 use rov_oc::sim::{run, Simulator, State};

@@ -28,7 +28,7 @@
 //! # }
 //! ```
 //!
-//! ## What Algorithm 2 leaves open, and our answers (DESIGN.md item 8)
+//! ## What Algorithm 2 leaves open, and our answers (docs/decisions.md, D8)
 //!
 //! * **Sign and wrap of the heading error.** `psi_err = wrap(alpha - psi)` in `(-pi, pi]`: the
 //!   bearing of the waypoint relative to the bow, positive to starboard. This is the sign of the

@@ -11,7 +11,7 @@
 //! [`AvoidConfig::period_s`] (1 s by default) through [`Guidance::sense`]; at the next control
 //! step the wrapper takes one decision of Algorithm 3, with `alpha` the LOS angle to the
 //! active waypoint (Eq 5.1-5.2) and the **signed** heading error `phi = wrap(psi - alpha)`
-//! (DESIGN.md item 9: the printed `phi = |psi - alpha|` can never satisfy the algorithm's own
+//! (docs/decisions.md, D9: the printed `phi = |psi - alpha|` can never satisfy the algorithm's own
 //! `phi < -5` branch):
 //!
 //! ```text
@@ -38,7 +38,7 @@
 //! avoiding, the heading is Algorithm 3's; on hand-back the wrapped guidance's heading (for
 //! LOS: `alpha`) takes over again.
 //!
-//! ## What counts as detected
+//! ## What counts as detected (docs/decisions.md, D18)
 //!
 //! Any return in the scan, as in the thesis ("any object inside sonar beam area is detected"),
 //! with one documented departure: by default ([`AvoidConfig::ignore_beyond_waypoint`]) returns

@@ -88,7 +88,8 @@ pub enum WaypointOutcome {
 }
 
 /// Hysteresis of the missed-waypoint test (m): Eq 5.4's `d_k > d_min` is read as
-/// `d_k > d_min + 0.01 m`, so numerical jitter at the closest approach is not a miss.
+/// `d_k > d_min + 0.01 m`, so numerical jitter at the closest approach is not a miss
+/// (docs/decisions.md, D19).
 pub const MISS_HYSTERESIS: f64 = 0.01;
 
 /// Waypoint bookkeeping shared by guidance laws: acceptance (Eq 5.3/5.7/5.8) and missed-waypoint

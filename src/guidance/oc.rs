@@ -17,7 +17,7 @@
 //! horizontal and vertical distances. In the pitch plane there is nothing for a yaw-plane
 //! database to do, and the guidance is LOS.
 //!
-//! ## Termination (DESIGN.md item 8)
+//! ## Termination (docs/decisions.md, D8)
 //!
 //! A run always ends. Per waypoint, at most `max_entries` entries are flown, and if the distance
 //! at three successive selections has not dropped by `stall_progress`, the guidance stops using

@@ -6,7 +6,7 @@
 //! is `x = [x, y, z, psi]` (NED, rad).
 //!
 //! - [`model`]: the kinematic model (Eq 6.1), its discrete form (Eq 6.5 with the time step `dt`
-//!   restored, DESIGN.md item 10) and the analytic Jacobians (Eq 6.4);
+//!   restored, docs/decisions.md, D10) and the analytic Jacobians (Eq 6.4);
 //! - [`ekf`]: the filter (Eq 6.3) with sequential, asynchronous per-sensor updates, the
 //!   Joseph-form covariance update and an optional innovation-based adaptive estimate of each
 //!   sensor's measurement covariance `R`;

@@ -24,7 +24,7 @@
 //!
 //! With `v = q = phi = 0` it is Eq 6.1 exactly ([`NavModel::Eq61`] zeroes them).
 //!
-//! **Discrete form (Eq 6.5, DESIGN.md item 10).** The thesis prints
+//! **Discrete form (Eq 6.5, docs/decisions.md, D10).** The thesis prints
 //! `x_k = x_{k-1} + u_{k-1} cos(psi_{k-1}) ...`, which has lost the time step. Restored, it is the
 //! forward-Euler step `x_k = x_{k-1} + dt * f_c(x_{k-1}, u_{k-1})` of Eq 6.1, see [`predict`].
 

@@ -1,4 +1,4 @@
-//! The interior-point stage (DESIGN.md, item 11; the thesis' `fmincon` interior-point run of
+//! The interior-point stage (docs/decisions.md, D11; the thesis' `fmincon` interior-point run of
 //! Sec 5.3.1.1-5.3.1.2): a trust-region sequential quadratic programming loop whose box-bounded
 //! QP subproblems are solved by `clarabel`'s interior-point method, warm-started at the GA result.
 //!

@@ -11,7 +11,7 @@
 //!    (population 150, crossover fraction 0.65, mutation rate 0.7, tournament selection, 10
 //!    elites, stop on maximum generations or stall). It is global but slow to polish: it finds
 //!    the basin.
-//! 2. [`interior::minimize`]: the "interior-point stage" (DESIGN.md, item 11). `fmincon` is
+//! 2. [`interior::minimize`]: the "interior-point stage" (docs/decisions.md, D11). `fmincon` is
 //!    replaced by a trust-region sequential quadratic programming loop whose box-bounded QP
 //!    subproblems are solved by `clarabel`'s interior-point method. It starts at the GA's best
 //!    point and polishes it.

@@ -13,7 +13,7 @@
 //! with `dx = [x - x_d, y - y_d, (z - z_d), u - u_f, wrap(psi - psi_f), (w - w_f)]` and the bounds
 //! `0 <= u <= 1.3 m/s`, `0 <= w <= 0.5 m/s` (Eq 5.13, 5.25) and a heading box (below).
 //!
-//! ## Heading bounds (a decision)
+//! ## Heading bounds (docs/decisions.md, D16)
 //!
 //! Eq 5.13 bounds the heading references to `[-pi, pi]`. Taken literally, the reference jumps by
 //! 2 pi where a manoeuvre crosses +-180 deg, and the box admits schedules whose successive
@@ -23,16 +23,16 @@
 //! and the final heading on either side. That box is never wider than 2 pi for the grid's cases,
 //! so no schedule can loop, and every manoeuvre the thesis considers stays inside it.
 //!
-//! ## Settings the thesis does not give (DESIGN.md item 5)
+//! ## Settings the thesis does not give (docs/decisions.md, D5)
 //!
 //! * `n = 10` intervals: 20 (yaw plane) or 30 (3D) variables, enough to turn, cruise and settle
 //!   the final speed and heading; the GA's cost grows with the number of variables.
-//! * `S = diag(100 /m^2, 100 /m^2, (100 /m^2), 400 s^2/m^2, 1000 /rad^2, (400 s^2/m^2))`,
+//! * `S = diag(100 /m^2, 100 /m^2, (100 /m^2), 4000 s^2/m^2, 5000 /rad^2, (4000 s^2/m^2))`,
 //!   `lambda = 0.02 /(N^1.5 s)`. The penalty trades terminal error against energy: at the optimum
 //!   the marginal energy of one more metre (about `lambda * E / d`, 0.02 x 120 for a 40 m case at
 //!   0.65 m/s) balances `S_pos * error`, so position errors settle near 0.02-0.05 m, far inside
-//!   the 0.5 m tolerance. Heading and speed weights are set so that 1 deg and 0.05 m/s cost
-//!   about as much as 0.1 m.
+//!   the 0.5 m tolerance. A heading error of 1 deg costs `0.5 x 5000 x 0.0175^2 = 0.76`, as much
+//!   as 0.12 m; a speed error of 0.05 m/s costs 5.0, as much as 0.32 m.
 //! * `t_f` from the boundary conditions: a cruise speed `u_c = clamp((u_i + u_f) / 2, 0.4, 1.2)`
 //!   m/s (between the two boundary speeds, never slower than a useful 0.4 m/s nor faster than
 //!   what the LTI model sustains while steering, see below), a path allowance for the heading
@@ -56,7 +56,7 @@
 //!
 //! All of them are stored in the database header and reported by `rov-oc db info`.
 //!
-//! ## Reference schedule between intervals (a decision)
+//! ## Reference schedule between intervals (docs/decisions.md, D17)
 //!
 //! The chromosome holds one value per interval (Fig 5.12). Played as steps, every interval
 //! boundary is a heading step that the heading loop answers with up to 22 N of differential
@@ -126,7 +126,7 @@ pub struct TimeRule {
     pub turn_rate: f64,
 }
 
-/// When a solution counts as reaching its target (issue 4: 0.5 m, 1 deg, 0.05 m/s).
+/// When a solution counts as reaching its target (0.5 m, 1 deg, 0.05 m/s; docs/decisions.md, D5).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Tolerance {

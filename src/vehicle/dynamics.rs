@@ -1,7 +1,7 @@
 //! The nonlinear 6-DOF dynamics `M nu_dot + C(nu) nu + D(nu) nu + g(eta) = tau` (Eq 2.11),
 //! with ocean current by relative velocity (Eq 5.31-5.34).
 //!
-//! ## Forms used (DESIGN.md items 3 and 4)
+//! ## Forms used (docs/decisions.md, D3 and D4)
 //!
 //! The printed `M_RB` (Eq 2.14) and `g(eta)` (Eq 2.33) have typos; we use Fossen's standard
 //! forms. Both Coriolis matrices use the skew-symmetric parametrization of Eq 2.15 and
@@ -9,7 +9,7 @@
 //! `C(nu) = [0, -S(M11 nu1 + M12 nu2); -S(M11 nu1 + M12 nu2), -S(M21 nu1 + M22 nu2)]`.
 //! Skew symmetry means the Coriolis forces do no work (`nu' C(nu) nu = 0`), which a test checks.
 //!
-//! ## Munk moments (a decision)
+//! ## Munk moments (docs/decisions.md, D13)
 //!
 //! With the printed added masses (`X_udot = -43.2`, `Y_vdot = -15.8`, Table 3.5) the full
 //! `C_A` carries a yaw Munk moment `(X_udot - Y_vdot) u v` that, at 0.7 m/s in a turn, exceeds the

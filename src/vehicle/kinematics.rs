@@ -1,6 +1,6 @@
 //! Kinematics: body-to-NED transformations (Eq 2.5-2.10, Appendix A).
 //!
-//! Appendix A's intermediate product for `T_BE,1` has typos (DESIGN.md item 3); the final
+//! Appendix A's intermediate product for `T_BE,1` has typos (docs/decisions.md, D3); the final
 //! matrix of Eq 2.6 is the standard `R_z(psi) R_y(theta) R_x(phi)` and is what is implemented.
 
 use nalgebra::{Matrix3, Vector3, Vector6};

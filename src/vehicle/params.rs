@@ -3,9 +3,10 @@
 //! One serde type, [`VehicleParams`], holds every coefficient of the model. The preset
 //! [`VehicleParams::dst_r100_4`] is the vehicle of the thesis; `docs/parameters.md` lists every
 //! coefficient with its value and origin (thesis table/equation, derived from which thesis result,
-//! or assumed and why). The derivations that the code performs are in [`derived`].
+//! or assumed and why; docs/decisions.md, D1). The derivations that the code performs are in
+//! [`derived`].
 //!
-//! ## Buoyancy (DESIGN.md item 2)
+//! ## Buoyancy (docs/decisions.md, D2)
 //!
 //! The thesis prints W = 152.055 N and B = 192.5703 N (Eq 2.37-2.38), i.e. 40.5 N of net
 //! buoyancy, while the vertical thruster gives at most 22 N: as printed the vehicle could never
@@ -16,7 +17,7 @@
 //! [`VehicleParams::dst_r100_4_as_printed`] keeps the printed B; a test shows that with it a
 //! full 22 N downward thrust still makes the vehicle rise.
 //!
-//! ## Thruster yaw sign (Eq 4.12 vs Eq 4.14)
+//! ## Thruster yaw sign (Eq 4.12 vs Eq 4.14; docs/decisions.md, D14)
 //!
 //! Eq 4.12 gives `N = d T1 - d T2 + h T3`, Eq 4.14 prints the opposite sign for T1 and T2. The
 //! force-distribution text (Sec 4.4.1: to turn clockwise, i.e. positive yaw rate in NED,

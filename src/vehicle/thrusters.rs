@@ -17,7 +17,7 @@
 //! `P_i = xi |T_i|^1.5` (Eq 5.9-5.10 as the OCP cost uses it, Eq 5.11). `xi` comes from Eq B.14
 //! with assumed bollard-pull coefficients of a 3-inch propeller (see [`super::params`]); every
 //! energy comparison in rov-oc is a ratio between methods on the same meter, which does not
-//! depend on `xi`.
+//! depend on `xi` (docs/decisions.md, D6).
 
 use super::params::ThrusterParams;
 use nalgebra::Vector6;

@@ -1,4 +1,4 @@
-//! Seeded random obstacle fields for batch tests of obstacle avoidance (issue 7): a start and a
+//! Seeded random obstacle fields for batch tests of obstacle avoidance: a start and a
 //! goal [`FieldSpec::length`] apart along north, and a random number of circles of random
 //! radius between them, none within [`FieldSpec::margin`] of the start or the goal.
 //!
