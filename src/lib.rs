@@ -19,6 +19,8 @@
 //! notation `eta = [x y z phi theta psi]`, `nu = [u v w p q r]`, `tau = [X Y Z K M N]`; SI units
 //! and radians everywhere inside the library.
 
+#![warn(missing_docs)]
+
 pub mod atomic;
 pub mod cli;
 pub mod control;

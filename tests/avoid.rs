@@ -2,21 +2,14 @@
 //! final point with a positive clearance (and collide without avoidance), a seeded batch of
 //! random fields meets its floors, and bad obstacle tables give file+field errors.
 
+mod common;
+
+use common::{all_reached, bin, fly_los, scenario, scenario_error as err, scenario_path};
 use rov_oc::guidance::avoid::batch::{run_batch, run_field, BatchConfig, FieldOutcome};
 use rov_oc::guidance::avoid::Avoid;
 use rov_oc::guidance::los::LosGuidance;
 use rov_oc::guidance::mission::{run_scenario, MissionResult, StopReason};
-use rov_oc::guidance::WaypointOutcome;
 use rov_oc::scenario::Scenario;
-use std::path::Path;
-use std::process::Command;
-
-fn scenario(name: &str) -> Scenario {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("scenarios")
-        .join(name);
-    Scenario::from_file(&p).unwrap_or_else(|e| panic!("{e}"))
-}
 
 fn fly(s: &Scenario) -> (MissionResult, usize) {
     let mut g = Avoid::from_scenario(LosGuidance::from_scenario(s), s);
@@ -27,14 +20,7 @@ fn fly(s: &Scenario) -> (MissionResult, usize) {
 fn assert_reaches_with_clearance(name: &str, episodes_min: usize) -> f64 {
     let s = scenario(name);
     let (r, episodes) = fly(&s);
-    assert_eq!(r.stop, StopReason::Completed, "{name}");
-    assert!(
-        r.outcomes
-            .iter()
-            .all(|o| matches!(o, WaypointOutcome::Reached { .. })),
-        "{name}: {:?}",
-        r.outcomes
-    );
+    all_reached(name, &r);
     assert!(!r.clearance.collided, "{name}");
     let c = r.clearance.min_clearance.expect("obstacles at depth");
     assert!(c > 0.0, "{name}: min clearance {c}");
@@ -46,8 +32,7 @@ fn assert_reaches_with_clearance(name: &str, episodes_min: usize) -> f64 {
         r.final_state.t
     );
     // Without avoidance the same route hits an obstacle: the scenario tests something.
-    let mut plain = LosGuidance::from_scenario(&s);
-    let p = run_scenario(&s, &mut plain);
+    let p = fly_los(&s);
     assert!(
         matches!(p.stop, StopReason::Collision { .. }) && p.clearance.collided,
         "{name}: plain LOS {:?}",
@@ -86,13 +71,6 @@ fn random_field_batch_meets_its_floors() {
     assert!(fields
         .iter()
         .all(|f| f.outcome != FieldOutcome::Collision || f.min_clearance.unwrap() <= 0.0));
-}
-
-fn err(text: &str) -> String {
-    match Scenario::from_toml_str(text, "bad.toml") {
-        Ok(_) => panic!("accepted:\n{text}"),
-        Err(e) => e.to_string(),
-    }
 }
 
 const ROUTE: &str = "[route]\nwaypoints = [[50.0, 0.0]]\n";
@@ -152,13 +130,8 @@ fn bad_obstacle_tables_name_file_and_field() {
 
 #[test]
 fn guide_cli_reports_clearance_and_avoidance() {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/fig5_36_one_obstacle.toml");
-    let out = Command::new(env!("CARGO_BIN_EXE_rov-oc"))
-        .arg("guide")
-        .arg(&p)
-        .arg("--json")
-        .output()
-        .unwrap();
+    let p = scenario_path("fig5_36_one_obstacle.toml");
+    let out = bin().arg("guide").arg(&p).arg("--json").output().unwrap();
     assert!(
         out.status.success(),
         "{}",
@@ -176,11 +149,7 @@ fn guide_cli_reports_clearance_and_avoidance() {
         .unwrap()
         .replace("step_deg = 5.0", "step_deg = 5.0\nenabled = false");
     std::fs::write(&off, text).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_rov-oc"))
-        .arg("guide")
-        .arg(&off)
-        .output()
-        .unwrap();
+    let out = bin().arg("guide").arg(&off).output().unwrap();
     assert!(out.status.success());
     let s = String::from_utf8(out.stdout).unwrap();
     assert!(
@@ -192,7 +161,7 @@ fn guide_cli_reports_clearance_and_avoidance() {
 #[test]
 fn obstacles_batch_command_runs_and_is_deterministic() {
     let run = || {
-        Command::new(env!("CARGO_BIN_EXE_rov-oc"))
+        bin()
             .args(["obstacles-batch", "--fields", "6", "--seed", "3", "--json"])
             .output()
             .unwrap()
@@ -203,7 +172,7 @@ fn obstacles_batch_command_runs_and_is_deterministic() {
     let j: serde_json::Value = serde_json::from_slice(&a.stdout).unwrap();
     assert_eq!(j["summary"]["fields"], 6);
     assert_eq!(j["fields"].as_array().unwrap().len(), 6);
-    let out = Command::new(env!("CARGO_BIN_EXE_rov-oc"))
+    let out = bin()
         .args(["obstacles-batch", "--fields", "0"])
         .output()
         .unwrap();

@@ -2,10 +2,11 @@
 //! `--jobs`, shards, failure handling, argument validation) and `db info|show|verify|merge`.
 //! Every build uses a tiny grid and a small GA budget, so each takes well under a second.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-const BIN: &str = env!("CARGO_BIN_EXE_rov-oc");
+use common::bin;
+use std::path::{Path, PathBuf};
+use std::process::Output;
 
 /// Two 3 m cases (so that two threads have something to share).
 const TINY_GRID: &str = "distances_m = [3.0]\nheadings_deg = [10.0, 5.0]\n\
@@ -60,7 +61,7 @@ impl Dir {
 }
 
 fn run<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> Output {
-    Command::new(BIN)
+    bin()
         .args(args)
         .stdin(std::process::Stdio::null())
         .output()

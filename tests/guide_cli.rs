@@ -1,23 +1,9 @@
 //! `rov-oc guide` end to end: each shipped scenario exits 0 and writes a CSV whose last row
 //! matches the printed summary; a bad scenario exits non-zero naming the file and the field.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+mod common;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_rov-oc"))
-}
-
-fn scenarios() -> Vec<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
-    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
-        .collect();
-    v.sort();
-    v
-}
+use common::{bin, shipped_scenarios as scenarios};
 
 fn num(v: &serde_json::Value, path: &[&str]) -> f64 {
     let mut x = v;

@@ -2,42 +2,18 @@
 //! every waypoint reached or reported missed (Eq 5.4), and the final values at least as close
 //! as the thesis' own.
 
-use rov_oc::guidance::los::LosGuidance;
-use rov_oc::guidance::mission::{run_scenario, MissionResult, StopReason};
+mod common;
+
+use common::{all_done, all_reached, fly_los, scenario};
+use rov_oc::guidance::mission::{MissionResult, StopReason};
 use rov_oc::guidance::WaypointOutcome;
 use rov_oc::scenario::Scenario;
 use rov_oc::vehicle::kinematics::wrap_pi;
-use std::path::Path;
 
 fn fly(name: &str) -> (Scenario, MissionResult) {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("scenarios")
-        .join(name);
-    let s = Scenario::from_file(&path).unwrap_or_else(|e| panic!("{e}"));
-    let r = run_scenario(&s, &mut LosGuidance::from_scenario(&s));
+    let s = scenario(name);
+    let r = fly_los(&s);
     (s, r)
-}
-
-fn all_done(name: &str, r: &MissionResult) {
-    assert_eq!(r.stop, StopReason::Completed, "{name}: {}", r.stop);
-    assert!(
-        r.outcomes
-            .iter()
-            .all(|o| !matches!(o, WaypointOutcome::Pending)),
-        "{name}: {:?}",
-        r.outcomes
-    );
-}
-
-fn all_reached(name: &str, r: &MissionResult) {
-    all_done(name, r);
-    assert!(
-        r.outcomes
-            .iter()
-            .all(|o| matches!(o, WaypointOutcome::Reached { .. })),
-        "{name}: {:?}",
-        r.outcomes
-    );
 }
 
 fn psi_deg(r: &MissionResult) -> f64 {
@@ -126,7 +102,7 @@ cruise_speed = 1.0
 thruster_weight = 0.3
 "#;
     let s = Scenario::from_toml_str(text, "miss.toml").unwrap();
-    let r = run_scenario(&s, &mut LosGuidance::from_scenario(&s));
+    let r = fly_los(&s);
     all_done("miss", &r);
     assert!(
         r.outcomes.iter().any(
@@ -154,7 +130,7 @@ t_max = 200.0
 stuck_time = 30.0
 "#;
     let s = Scenario::from_toml_str(text, "stuck.toml").unwrap();
-    let r = run_scenario(&s, &mut LosGuidance::from_scenario(&s));
+    let r = fly_los(&s);
     assert!(
         matches!(
             r.stop,

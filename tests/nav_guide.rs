@@ -2,19 +2,13 @@
 //! estimate still reach every waypoint, the estimation error stays inside its 3-sigma bound,
 //! the CSV and SVG carry the estimate, and bad `[nav]` fields give file+field errors.
 
+mod common;
+
+use common::{all_reached, bin, scenario, scenario_error as err, scenario_path as path};
 use rov_oc::guidance::los::LosGuidance;
-use rov_oc::guidance::mission::{run_scenario_with, MissionResult, NavMode, StopReason};
-use rov_oc::guidance::WaypointOutcome;
+use rov_oc::guidance::mission::{run_scenario_with, MissionResult, NavMode};
 use rov_oc::report::{MissionSummary, NavSummary, CSV_HEADER, CSV_NAV_COLUMNS};
 use rov_oc::scenario::Scenario;
-use std::path::{Path, PathBuf};
-use std::process::Command;
-
-fn path(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("scenarios")
-        .join(name)
-}
 
 fn fly(s: &Scenario) -> MissionResult {
     run_scenario_with(s, &mut LosGuidance::from_scenario(s), NavMode::Ekf).unwrap()
@@ -22,14 +16,7 @@ fn fly(s: &Scenario) -> MissionResult {
 
 fn check(name: &str, s: &Scenario) -> NavSummary {
     let r = fly(s);
-    assert_eq!(r.stop, StopReason::Completed, "{name}");
-    assert!(
-        r.outcomes
-            .iter()
-            .all(|o| matches!(o, WaypointOutcome::Reached { .. })),
-        "{name}: {:?}",
-        r.outcomes
-    );
+    all_reached(name, &r);
     let n = NavSummary::new(s, &r).unwrap();
     println!("{name}: {n:?}");
     assert_eq!(n.filter_errors, 0);
@@ -47,14 +34,14 @@ fn check(name: &str, s: &Scenario) -> NavSummary {
 #[test]
 fn shipped_los_scenarios_flown_on_the_ekf_reach_every_waypoint() {
     for name in ["fig5_4_yaw_final_values.toml", "fig5_7_3d.toml"] {
-        let s = Scenario::from_file(&path(name)).unwrap();
+        let s = scenario(name);
         check(name, &s);
     }
 }
 
 #[test]
 fn a_bad_initial_estimate_converges_and_the_run_still_completes() {
-    let mut s = Scenario::from_file(&path("fig5_4_yaw_final_values.toml")).unwrap();
+    let mut s = scenario("fig5_4_yaw_final_values.toml");
     // The thesis' worst guess [5, 5, 5, 1 rad] relative to the start.
     s.nav_sim.initial_error = [5.0, 5.0, 5.0, 1f64.to_degrees()];
     let n = check("initial error", &s);
@@ -65,7 +52,7 @@ fn a_bad_initial_estimate_converges_and_the_run_still_completes() {
 
 #[test]
 fn the_seed_fixes_the_run() {
-    let s = Scenario::from_file(&path("fig5_27_current_xy.toml")).unwrap();
+    let s = scenario("fig5_27_current_xy.toml");
     let (a, b) = (fly(&s), fly(&s));
     assert_eq!(a.final_state, b.final_state);
     let mut s2 = s.clone();
@@ -82,7 +69,7 @@ fn guide_cli_writes_estimate_columns_and_the_error_panel() {
     let dir = tempfile::tempdir().unwrap();
     let csv = dir.path().join("a.csv");
     let svg = dir.path().join("a.svg");
-    let out = Command::new(env!("CARGO_BIN_EXE_rov-oc"))
+    let out = bin()
         .arg("guide")
         .arg(path("fig5_4_yaw_final_values.toml"))
         .args(["--nav", "ekf", "--json", "--out"])
@@ -125,7 +112,7 @@ fn guide_cli_writes_estimate_columns_and_the_error_panel() {
     let plot = std::fs::read_to_string(&svg).unwrap();
     assert!(plot.contains("Estimation error") && plot.contains("3 sigma"));
     // Truth navigation keeps the plain CSV.
-    let out = Command::new(env!("CARGO_BIN_EXE_rov-oc"))
+    let out = bin()
         .arg("guide")
         .arg(path("fig5_4_yaw_final_values.toml"))
         .args(["--nav", "truth", "--out"])
@@ -135,13 +122,6 @@ fn guide_cli_writes_estimate_columns_and_the_error_panel() {
     assert!(out.status.success());
     let text = std::fs::read_to_string(&csv).unwrap();
     assert_eq!(text.lines().next().unwrap(), CSV_HEADER);
-}
-
-fn err(text: &str) -> String {
-    match Scenario::from_toml_str(text, "bad.toml") {
-        Ok(_) => panic!("accepted:\n{text}"),
-        Err(e) => e.to_string(),
-    }
 }
 
 #[test]

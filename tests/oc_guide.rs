@@ -1,23 +1,14 @@
 //! WPG-OC on the shipped scenarios: every waypoint reached, final values reported,
 //! and on both maps less energy than WPG-LOS at a mission time within 10 % of LOS's.
 
+mod common;
+
+use common::{all_reached, bin, fly_los, scenario};
 use rov_oc::db::embedded::default_database;
 use rov_oc::db::lookup::Lookup;
-use rov_oc::guidance::los::LosGuidance;
-use rov_oc::guidance::mission::{run_scenario, MissionResult, StopReason};
+use rov_oc::guidance::mission::{run_scenario, MissionResult};
 use rov_oc::guidance::oc::{OcConfig, OcGuidance};
-use rov_oc::guidance::WaypointOutcome;
 use rov_oc::scenario::Scenario;
-use std::path::Path;
-
-fn scenario(name: &str) -> Scenario {
-    Scenario::from_file(
-        &Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("scenarios")
-            .join(name),
-    )
-    .unwrap()
-}
 
 fn fly_oc(s: &Scenario) -> (MissionResult, usize, Vec<String>) {
     let db = default_database().unwrap();
@@ -32,21 +23,11 @@ fn fly_oc(s: &Scenario) -> (MissionResult, usize, Vec<String>) {
     (r, g.uses().len(), g.fallbacks().to_vec())
 }
 
-fn all_reached(name: &str, r: &MissionResult) {
-    assert_eq!(r.stop, StopReason::Completed, "{name}: {:?}", r.stop);
-    for (k, o) in r.outcomes.iter().enumerate() {
-        assert!(
-            matches!(o, WaypointOutcome::Reached { .. }),
-            "{name}: waypoint {k} {o:?}"
-        );
-    }
-}
-
 #[test]
 fn oc_uses_less_energy_than_los_on_both_maps_at_a_similar_mission_time() {
     for name in ["fig5_20_map1.toml", "fig5_21_map2.toml"] {
         let s = scenario(name);
-        let los = run_scenario(&s, &mut LosGuidance::from_scenario(&s));
+        let los = fly_los(&s);
         let (oc, entries, fallbacks) = fly_oc(&s);
         all_reached(name, &los);
         all_reached(name, &oc);
@@ -101,7 +82,7 @@ fn compare_command_reports_both_runs_and_a_time_matched_los() {
 }
 
 fn compare_map(map: &str) {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_rov-oc"))
+    let out = bin()
         .args(["compare", map, "--json"])
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
@@ -139,7 +120,7 @@ fn guide_oc_with_a_bad_database_file_names_it() {
     let dir = tempfile::tempdir().unwrap();
     let bad = dir.path().join("bad.rovdb");
     std::fs::write(&bad, b"not a database at all, just text").unwrap();
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_rov-oc"))
+    let out = bin()
         .args([
             "guide",
             "scenarios/fig5_20_map1.toml",
@@ -166,7 +147,7 @@ fn oc_guidance_flies_through_obstacle_avoidance_and_the_ekf() {
         ("scenarios/fig5_37_two_obstacles.toml", "truth"),
         ("scenarios/fig5_20_map1.toml", "ekf"),
     ] {
-        let out = std::process::Command::new(env!("CARGO_BIN_EXE_rov-oc"))
+        let out = bin()
             .args(["guide", scenario, "--method", "oc", "--nav", nav, "--json"])
             .current_dir(env!("CARGO_MANIFEST_DIR"))
             .output()

@@ -1,28 +1,19 @@
 //! Scenario files: every shipped one loads; malformed and invalid files give errors that name
 //! the file, the field and (for parse errors) the line.
 
+mod common;
+
+use common::{scenario_error as err, shipped_scenarios};
 use rov_oc::scenario::{Plane, Scenario, ScenarioError};
 use std::path::Path;
 
-fn err(text: &str) -> String {
-    match Scenario::from_toml_str(text, "bad.toml") {
-        Ok(_) => panic!("accepted:\n{text}"),
-        Err(e) => e.to_string(),
-    }
-}
-
 #[test]
 fn every_shipped_scenario_loads() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
-    let mut n = 0;
-    for e in std::fs::read_dir(dir).unwrap() {
-        let p = e.unwrap().path();
-        if p.extension().is_some_and(|x| x == "toml") {
-            Scenario::from_file(&p).unwrap_or_else(|e| panic!("{e}"));
-            n += 1;
-        }
+    let all = shipped_scenarios();
+    for p in &all {
+        Scenario::from_file(p).unwrap_or_else(|e| panic!("{e}"));
     }
-    assert!(n >= 8, "{n} scenarios");
+    assert!(all.len() >= 8, "{} scenarios", all.len());
 }
 
 #[test]
