@@ -22,7 +22,6 @@
 #![warn(missing_docs)]
 
 pub mod atomic;
-pub mod cli;
 pub mod control;
 pub mod db;
 pub mod guidance;

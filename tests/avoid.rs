@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{all_reached, bin, fly_los, scenario, scenario_error as err, scenario_path};
+use common::{all_reached, fly_los, scenario, scenario_error as err};
 use rov_oc::guidance::avoid::batch::{run_batch, run_field, BatchConfig, FieldOutcome};
 use rov_oc::guidance::avoid::Avoid;
 use rov_oc::guidance::los::LosGuidance;
@@ -128,10 +128,16 @@ fn bad_obstacle_tables_name_file_and_field() {
     .unwrap();
 }
 
+#[cfg(feature = "cli")]
 #[test]
 fn guide_cli_reports_clearance_and_avoidance() {
-    let p = scenario_path("fig5_36_one_obstacle.toml");
-    let out = bin().arg("guide").arg(&p).arg("--json").output().unwrap();
+    let p = common::scenario_path("fig5_36_one_obstacle.toml");
+    let out = common::bin()
+        .arg("guide")
+        .arg(&p)
+        .arg("--json")
+        .output()
+        .unwrap();
     assert!(
         out.status.success(),
         "{}",
@@ -149,7 +155,7 @@ fn guide_cli_reports_clearance_and_avoidance() {
         .unwrap()
         .replace("step_deg = 5.0", "step_deg = 5.0\nenabled = false");
     std::fs::write(&off, text).unwrap();
-    let out = bin().arg("guide").arg(&off).output().unwrap();
+    let out = common::bin().arg("guide").arg(&off).output().unwrap();
     assert!(out.status.success());
     let s = String::from_utf8(out.stdout).unwrap();
     assert!(
@@ -158,10 +164,11 @@ fn guide_cli_reports_clearance_and_avoidance() {
     );
 }
 
+#[cfg(feature = "cli")]
 #[test]
 fn obstacles_batch_command_runs_and_is_deterministic() {
     let run = || {
-        bin()
+        common::bin()
             .args(["obstacles-batch", "--fields", "6", "--seed", "3", "--json"])
             .output()
             .unwrap()
@@ -172,7 +179,7 @@ fn obstacles_batch_command_runs_and_is_deterministic() {
     let j: serde_json::Value = serde_json::from_slice(&a.stdout).unwrap();
     assert_eq!(j["summary"]["fields"], 6);
     assert_eq!(j["fields"].as_array().unwrap().len(), 6);
-    let out = bin()
+    let out = common::bin()
         .args(["obstacles-batch", "--fields", "0"])
         .output()
         .unwrap();

@@ -4,10 +4,10 @@
 
 mod common;
 
-use common::{all_reached, bin, scenario, scenario_error as err, scenario_path as path};
+use common::{all_reached, scenario, scenario_error as err};
 use rov_oc::guidance::los::LosGuidance;
 use rov_oc::guidance::mission::{run_scenario_with, MissionResult, NavMode};
-use rov_oc::report::{MissionSummary, NavSummary, CSV_HEADER, CSV_NAV_COLUMNS};
+use rov_oc::report::{MissionSummary, NavSummary};
 use rov_oc::scenario::Scenario;
 
 fn fly(s: &Scenario) -> MissionResult {
@@ -64,14 +64,15 @@ fn the_seed_fixes_the_run() {
     assert_ne!(t.final_state, a.final_state);
 }
 
+#[cfg(feature = "cli")]
 #[test]
 fn guide_cli_writes_estimate_columns_and_the_error_panel() {
     let dir = tempfile::tempdir().unwrap();
     let csv = dir.path().join("a.csv");
     let svg = dir.path().join("a.svg");
-    let out = bin()
+    let out = common::bin()
         .arg("guide")
-        .arg(path("fig5_4_yaw_final_values.toml"))
+        .arg(common::scenario_path("fig5_4_yaw_final_values.toml"))
         .args(["--nav", "ekf", "--json", "--out"])
         .arg(&csv)
         .arg("--plot")
@@ -90,7 +91,11 @@ fn guide_cli_writes_estimate_columns_and_the_error_panel() {
     let mut lines = text.lines();
     assert_eq!(
         lines.next().unwrap(),
-        format!("{CSV_HEADER},{CSV_NAV_COLUMNS}")
+        format!(
+            "{},{}",
+            rov_oc::report::CSV_HEADER,
+            rov_oc::report::CSV_NAV_COLUMNS
+        )
     );
     let rows: Vec<Vec<f64>> = lines
         .map(|l| {
@@ -112,16 +117,16 @@ fn guide_cli_writes_estimate_columns_and_the_error_panel() {
     let plot = std::fs::read_to_string(&svg).unwrap();
     assert!(plot.contains("Estimation error") && plot.contains("3 sigma"));
     // Truth navigation keeps the plain CSV.
-    let out = bin()
+    let out = common::bin()
         .arg("guide")
-        .arg(path("fig5_4_yaw_final_values.toml"))
+        .arg(common::scenario_path("fig5_4_yaw_final_values.toml"))
         .args(["--nav", "truth", "--out"])
         .arg(&csv)
         .output()
         .unwrap();
     assert!(out.status.success());
     let text = std::fs::read_to_string(&csv).unwrap();
-    assert_eq!(text.lines().next().unwrap(), CSV_HEADER);
+    assert_eq!(text.lines().next().unwrap(), rov_oc::report::CSV_HEADER);
 }
 
 #[test]

@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{all_reached, bin, fly_los, scenario};
+use common::{all_reached, fly_los, scenario};
 use rov_oc::db::embedded::default_database;
 use rov_oc::db::lookup::Lookup;
 use rov_oc::guidance::mission::{run_scenario, MissionResult};
@@ -74,6 +74,7 @@ fn oc_reaches_every_waypoint_in_3d_and_under_currents() {
     }
 }
 
+#[cfg(feature = "cli")]
 #[test]
 fn compare_command_reports_both_runs_and_a_time_matched_los() {
     for map in ["scenarios/fig5_20_map1.toml", "scenarios/fig5_21_map2.toml"] {
@@ -81,8 +82,9 @@ fn compare_command_reports_both_runs_and_a_time_matched_los() {
     }
 }
 
+#[cfg(feature = "cli")]
 fn compare_map(map: &str) {
-    let out = bin()
+    let out = common::bin()
         .args(["compare", map, "--json"])
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
@@ -115,12 +117,13 @@ fn compare_map(map: &str) {
     );
 }
 
+#[cfg(feature = "cli")]
 #[test]
 fn guide_oc_with_a_bad_database_file_names_it() {
     let dir = tempfile::tempdir().unwrap();
     let bad = dir.path().join("bad.rovdb");
     std::fs::write(&bad, b"not a database at all, just text").unwrap();
-    let out = bin()
+    let out = common::bin()
         .args([
             "guide",
             "scenarios/fig5_20_map1.toml",
@@ -140,6 +143,7 @@ fn guide_oc_with_a_bad_database_file_names_it() {
     );
 }
 
+#[cfg(feature = "cli")]
 #[test]
 fn oc_guidance_flies_through_obstacle_avoidance_and_the_ekf() {
     for (scenario, nav) in [
@@ -147,7 +151,7 @@ fn oc_guidance_flies_through_obstacle_avoidance_and_the_ekf() {
         ("scenarios/fig5_37_two_obstacles.toml", "truth"),
         ("scenarios/fig5_20_map1.toml", "ekf"),
     ] {
-        let out = bin()
+        let out = common::bin()
             .args(["guide", scenario, "--method", "oc", "--nav", nav, "--json"])
             .current_dir(env!("CARGO_MANIFEST_DIR"))
             .output()

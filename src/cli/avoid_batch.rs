@@ -1,10 +1,10 @@
 //! `rov-oc obstacles-batch [--fields N] [--seed S] [--json]`: fly LOS wrapped in Algorithm 3
-//! (Sec 5.5) through `N` seeded random obstacle fields ([`crate::world::field`]) in parallel and
+//! (Sec 5.5) through `N` seeded random obstacle fields ([`rov_oc::world::field`]) in parallel and
 //! report the success rate, collisions, stuck runs and time-outs, and the mean path lengthening
 //! against the obstacle-free LOS path. Deterministic for a seed, whatever the thread count.
 
 use super::CliResult;
-use crate::guidance::avoid::batch::{run_batch, BatchConfig, FieldOutcome};
+use rov_oc::guidance::avoid::batch::{run_batch, BatchConfig, FieldOutcome};
 
 /// Arguments of `rov-oc obstacles-batch`.
 #[derive(Debug, clap::Args)]

@@ -2,10 +2,10 @@
 //! the database atomically.
 
 use super::CliResult;
-use crate::db::build::{build, BuildConfig, BuildError};
-use crate::db::format::{Entry, EntryStatus};
-use crate::db::grid::Grid;
 use indicatif::{ProgressBar, ProgressStyle};
+use rov_oc::db::build::{build, BuildConfig, BuildError};
+use rov_oc::db::format::{Entry, EntryStatus};
+use rov_oc::db::grid::Grid;
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::sync::Mutex;

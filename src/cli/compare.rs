@@ -4,11 +4,11 @@
 
 use super::guide::{fly_oc, load_database, DEFAULT_KAPPA};
 use super::CliResult;
-use crate::guidance::los::LosGuidance;
-use crate::guidance::mission::{run_scenario, MissionResult, NavMode};
-use crate::report::svg::{Figure, Panel, Series};
-use crate::report::{FinalValue, MissionSummary};
-use crate::scenario::Scenario;
+use rov_oc::guidance::los::LosGuidance;
+use rov_oc::guidance::mission::{run_scenario, MissionResult, NavMode};
+use rov_oc::report::svg::{Figure, Panel, Series};
+use rov_oc::report::{FinalValue, MissionSummary};
+use rov_oc::scenario::Scenario;
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -64,7 +64,7 @@ fn heading_err(v: &FinalValue) -> String {
     v.requested.map_or("-".into(), |r| {
         format!(
             "{:+.2}",
-            crate::vehicle::kinematics::wrap_pi((v.reached - r).to_radians()).to_degrees()
+            rov_oc::vehicle::kinematics::wrap_pi((v.reached - r).to_radians()).to_degrees()
         )
     })
 }
@@ -127,7 +127,7 @@ impl Comparison {
     }
 }
 
-fn short(s: &crate::guidance::mission::StopReason) -> String {
+fn short(s: &rov_oc::guidance::mission::StopReason) -> String {
     serde_json::to_value(s)
         .ok()
         .and_then(|v| v["reason"].as_str().map(String::from))
@@ -137,7 +137,7 @@ fn short(s: &crate::guidance::mission::StopReason) -> String {
 /// Fly both methods on `s`.
 pub fn compare(
     s: &Scenario,
-    db: &crate::db::format::Database,
+    db: &rov_oc::db::format::Database,
     kappa: f64,
 ) -> Result<(Comparison, MissionResult, MissionResult), Box<dyn std::error::Error>> {
     let los = run_scenario(s, &mut LosGuidance::from_scenario(s));
@@ -197,7 +197,7 @@ pub fn run(a: Args) -> CliResult {
     let db = load_database(a.db.as_ref())?;
     let (c, los, oc) = compare(&s, &db, a.kappa)?;
     if let Some(p) = &a.plot {
-        crate::atomic::write_atomic(p, figure(&s, &los, &oc).as_bytes())
+        rov_oc::atomic::write_atomic(p, figure(&s, &los, &oc).as_bytes())
             .map_err(|e| format!("{}: cannot write SVG: {e}", p.display()))?;
     }
     if a.json {

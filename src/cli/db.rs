@@ -2,10 +2,10 @@
 //! to the database embedded in the binary.
 
 use super::CliResult;
-use crate::db::container::{self, MIN_FILE_LEN, PAYLOAD_LIMIT};
-use crate::db::embedded::{DEFAULT_DB_BYTES, DEFAULT_DB_NAME};
-use crate::db::format::{Database, Entry, EntryStatus, Header};
-use crate::db::{merge, DbError};
+use rov_oc::db::container::{self, MIN_FILE_LEN, PAYLOAD_LIMIT};
+use rov_oc::db::embedded::{DEFAULT_DB_BYTES, DEFAULT_DB_NAME};
+use rov_oc::db::format::{Database, Entry, EntryStatus, Header};
+use rov_oc::db::{merge, DbError};
 use serde_json::json;
 use std::borrow::Cow;
 use std::path::{Path, PathBuf};
@@ -273,7 +273,7 @@ fn info(a: InfoArgs) -> CliResult {
 
 fn gains_summary(h: &Header) -> String {
     let g = &h.gains;
-    let one = |name: &str, p: &crate::control::PidGains| {
+    let one = |name: &str, p: &rov_oc::control::PidGains| {
         format!("{name} kp {} ki {} kd {}", p.kp, p.ki, p.kd)
     };
     [
@@ -355,7 +355,7 @@ fn show(a: ShowArgs) -> CliResult {
                 "tolerance": o.tolerance,
                 "sample_interval": o.sample_interval,
                 "schedule_layout": "[u_1..u_n (m/s), psi_1..psi_n (rad)], interval k holds for t in [k t_f/n, (k+1) t_f/n)",
-                "bounds": {"u": [0.0, crate::vehicle::params::U_MAX], "psi": [-std::f64::consts::PI, std::f64::consts::PI]},
+                "bounds": {"u": [0.0, rov_oc::vehicle::params::U_MAX], "psi": [-std::f64::consts::PI, std::f64::consts::PI]},
                 "cost": "0.5 dx' S dx + lambda * int sum |T_i|^1.5 dt, dx = [x - x_f, y - y_f, u - u_f, wrap(psi - psi_f)]",
                 "gains": h.gains,
                 "vehicle": h.vehicle,

@@ -3,20 +3,20 @@
 //! nonlinear 6-DOF model as the plant and report the run.
 //!
 //! A scenario with `[[obstacle]]` tables is flown with the method wrapped in Algorithm 3
-//! ([`crate::guidance::avoid::Avoid`], unless `avoidance.enabled = false`); collisions end the
+//! ([`rov_oc::guidance::avoid::Avoid`], unless `avoidance.enabled = false`); collisions end the
 //! run. `--nav ekf` runs guidance and autopilots on the EKF estimate
-//! ([`crate::guidance::mission`], "Navigation in the loop").
+//! ([`rov_oc::guidance::mission`], "Navigation in the loop").
 
 use super::CliResult;
-use crate::db::format::Database;
-use crate::db::lookup::Lookup;
-use crate::guidance::avoid::{Avoid, Episode};
-use crate::guidance::los::LosGuidance;
-use crate::guidance::mission::{run_scenario_with, MissionResult, NavMode};
-use crate::guidance::oc::{EntryUse, OcConfig, OcGuidance};
-use crate::guidance::Guidance;
-use crate::report::{mission_figure, write_mission_csv, MissionSummary};
-use crate::scenario::Scenario;
+use rov_oc::db::format::Database;
+use rov_oc::db::lookup::Lookup;
+use rov_oc::guidance::avoid::{Avoid, Episode};
+use rov_oc::guidance::los::LosGuidance;
+use rov_oc::guidance::mission::{run_scenario_with, MissionResult, NavMode};
+use rov_oc::guidance::oc::{EntryUse, OcConfig, OcGuidance};
+use rov_oc::guidance::Guidance;
+use rov_oc::report::{mission_figure, write_mission_csv, MissionSummary};
+use rov_oc::scenario::Scenario;
 use std::path::PathBuf;
 
 /// The guidance method.
@@ -116,7 +116,7 @@ pub fn load_database(
 ) -> Result<std::borrow::Cow<'static, Database>, Box<dyn std::error::Error>> {
     Ok(match path {
         Some(p) => std::borrow::Cow::Owned(Database::read(p)?),
-        None => std::borrow::Cow::Borrowed(crate::db::embedded::default_database()?),
+        None => std::borrow::Cow::Borrowed(rov_oc::db::embedded::default_database()?),
     })
 }
 
@@ -204,15 +204,15 @@ pub fn run(a: Args) -> CliResult {
     };
     let summary = MissionSummary::new(&s, a.method.name(), &result).with_episodes(&episodes);
     if let Some(p) = &a.entries {
-        crate::atomic::write_atomic(p, entries_csv(&uses).as_bytes())
+        rov_oc::atomic::write_atomic(p, entries_csv(&uses).as_bytes())
             .map_err(|e| format!("{}: cannot write CSV: {e}", p.display()))?;
     }
     if let Some(p) = &a.out {
-        crate::atomic::write_atomic(p, write_mission_csv(&result).as_bytes())
+        rov_oc::atomic::write_atomic(p, write_mission_csv(&result).as_bytes())
             .map_err(|e| format!("{}: cannot write CSV: {e}", p.display()))?;
     }
     if let Some(p) = &a.plot {
-        crate::atomic::write_atomic(p, mission_figure(&s, a.method.name(), &result).as_bytes())
+        rov_oc::atomic::write_atomic(p, mission_figure(&s, a.method.name(), &result).as_bytes())
             .map_err(|e| format!("{}: cannot write SVG: {e}", p.display()))?;
     }
     if a.json {

@@ -1,7 +1,7 @@
 //! `rov-oc params [--file F] [--json]`: print the active vehicle parameter set.
 
 use super::CliResult;
-use crate::vehicle::VehicleParams;
+use rov_oc::vehicle::VehicleParams;
 use std::path::PathBuf;
 
 /// Arguments of `rov-oc params`.

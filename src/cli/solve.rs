@@ -3,13 +3,13 @@
 //! thesis prints (Tables 5.1-5.3). The 3D form takes `X,Y,Z,U,PSI_DEG,W` for both ends.
 
 use super::CliResult;
-use crate::control::AutopilotGains;
-use crate::ocp::ga::GaSettings;
-use crate::ocp::interior::InteriorSettings;
-use crate::ocp::problem::{Endpoint, OcpSettings, Problem, Space};
-use crate::ocp::solve::{default_ga_settings, evaluate_schedule, solve, Solution};
-use crate::report::svg::{Figure, Panel, Series};
-use crate::vehicle::VehicleParams;
+use rov_oc::control::AutopilotGains;
+use rov_oc::ocp::ga::GaSettings;
+use rov_oc::ocp::interior::InteriorSettings;
+use rov_oc::ocp::problem::{Endpoint, OcpSettings, Problem, Space};
+use rov_oc::ocp::solve::{default_ga_settings, evaluate_schedule, solve, Solution};
+use rov_oc::report::svg::{Figure, Panel, Series};
+use rov_oc::vehicle::VehicleParams;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -131,7 +131,7 @@ fn figure(s: &Solution, ga: &Solution) -> String {
     let mut psi = Panel::new("Heading", "t (s)", "deg");
     let mut u = Panel::new("Surge speed", "t (s)", "m/s");
     for (name, sol) in [("GA", ga), ("IPA", s)] {
-        let col = |f: &dyn Fn(&crate::ocp::problem::TrajectorySample) -> f64| -> Vec<f64> {
+        let col = |f: &dyn Fn(&rov_oc::ocp::problem::TrajectorySample) -> f64| -> Vec<f64> {
             sol.trajectory.iter().map(f).collect()
         };
         let t = col(&|x| x.t);
@@ -176,7 +176,7 @@ pub fn run(a: Args) -> CliResult {
     let s = solve(&problem, &ga_settings, &InteriorSettings::default())?;
     let ga = evaluate_schedule(&problem, &s.ga.schedule);
     if let Some(path) = &a.plot {
-        crate::atomic::write_atomic(path, figure(&s, &ga).as_bytes())
+        rov_oc::atomic::write_atomic(path, figure(&s, &ga).as_bytes())
             .map_err(|e| format!("{}: cannot write SVG: {e}", path.display()))?;
     }
     if a.json {
