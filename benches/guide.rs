@@ -5,27 +5,28 @@
 //! `cargo bench --bench guide`
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use rov_oc::guidance::los::LosGuidance;
-use rov_oc::guidance::mission::run_scenario;
-use rov_oc::scenario::Scenario;
+use rov_oc::scenario::{run_scenario, Scenario};
+use rov_oc::vehicle::VehicleParams;
 use std::hint::black_box;
 use std::path::Path;
 
 fn bench(c: &mut Criterion) {
+    let params = VehicleParams::dst_r100_4();
     let mut g = c.benchmark_group("los_mission");
     for name in ["fig5_4_yaw_final_values", "fig5_7_3d"] {
         let path = Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("scenarios")
             .join(format!("{name}.toml"));
         let s = Scenario::from_file(&path).expect("shipped scenario");
-        let sim_time = run_scenario(&s, &mut LosGuidance::from_scenario(&s))
+        let sim_time = run_scenario(&s, &params, &mut s.los_guidance())
+            .expect("a shipped scenario flies")
             .final_state
             .t;
         g.throughput(Throughput::Elements(sim_time.round() as u64));
         g.bench_function(name, |b| {
             b.iter(|| {
-                let r = run_scenario(black_box(&s), &mut LosGuidance::from_scenario(&s));
-                black_box(r.final_state.t)
+                let r = run_scenario(black_box(&s), &params, &mut s.los_guidance());
+                black_box(r.map(|r| r.final_state.t))
             })
         });
     }

@@ -3,9 +3,8 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use rov_oc::db::embedded::default_database;
 use rov_oc::db::lookup::{Lookup, Query};
-use rov_oc::guidance::mission::run_scenario;
-use rov_oc::guidance::oc::{OcConfig, OcGuidance};
-use rov_oc::scenario::Scenario;
+use rov_oc::scenario::{run_scenario, Scenario};
+use rov_oc::vehicle::VehicleParams;
 use std::hint::black_box;
 use std::path::Path;
 
@@ -29,17 +28,14 @@ fn bench(c: &mut Criterion) {
         &Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/fig5_20_map1.toml"),
     )
     .unwrap();
+    let params = VehicleParams::dst_r100_4();
     let mut g = c.benchmark_group("oc_mission");
     g.sample_size(10);
     g.bench_function("fig5_20_map1", |b| {
         b.iter(|| {
-            let mut oc = OcGuidance::new(
-                OcConfig::from_scenario(&s, 2.2),
-                Lookup::new(db).unwrap(),
-                s.waypoints_ned(),
-                s.initial.position[2],
-            );
-            black_box(run_scenario(&s, &mut oc).final_state.t)
+            let mut oc = s.oc_guidance(Lookup::new(db).unwrap(), 2.2);
+            let r = run_scenario(&s, &params, &mut oc).unwrap();
+            black_box(r.final_state.t)
         })
     });
     g.finish();

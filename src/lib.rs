@@ -15,6 +15,13 @@
 //!    algorithm and an interior-point stage, stored as a versioned binary database;
 //! 5. [`nav`]: EKF navigation (Chapter 6).
 //!
+//! Dependencies run one way, from the bottom: the file reader ([`toml_file`]) and [`atomic`]
+//! writes; [`vehicle`]; [`sim`] and [`world`]; [`control`] and [`nav`]; [`ocp`]; [`db`];
+//! [`guidance`]; [`scenario`], the setup layer that turns a scenario file into the objects of
+//! the layers below and flies it; [`report`] (summaries, CSV, SVG). No module names one above
+//! it (`tests/architecture.rs` checks that the import graph has no cycle). The command line
+//! is the `rov-oc` binary's, not the library's: the library never prints.
+//!
 //! Frames and units: NED earth frame, body frame x forward / y starboard / z down, SNAME
 //! notation `eta = [x y z phi theta psi]`, `nu = [u v w p q r]`, `tau = [X Y Z K M N]`; SI units
 //! and radians everywhere inside the library.

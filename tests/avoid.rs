@@ -6,14 +6,12 @@ mod common;
 
 use common::{all_reached, fly_los, scenario, scenario_error as err};
 use rov_oc::guidance::avoid::batch::{run_batch, run_field, BatchConfig, FieldOutcome};
-use rov_oc::guidance::avoid::Avoid;
-use rov_oc::guidance::los::LosGuidance;
-use rov_oc::guidance::mission::{run_scenario, MissionResult, StopReason};
+use rov_oc::guidance::mission::{MissionResult, StopReason};
 use rov_oc::scenario::Scenario;
 
 fn fly(s: &Scenario) -> (MissionResult, usize) {
-    let mut g = Avoid::from_scenario(LosGuidance::from_scenario(s), s);
-    let r = run_scenario(s, &mut g);
+    let mut g = s.avoid(s.los_guidance());
+    let r = common::fly(s, &mut g);
     (r, g.episodes().len())
 }
 

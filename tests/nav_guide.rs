@@ -5,13 +5,15 @@
 mod common;
 
 use common::{all_reached, scenario, scenario_error as err};
-use rov_oc::guidance::los::LosGuidance;
-use rov_oc::guidance::mission::{run_scenario_with, MissionResult, NavMode};
+use rov_oc::guidance::mission::MissionResult;
 use rov_oc::report::{MissionSummary, NavSummary};
 use rov_oc::scenario::Scenario;
+use rov_oc::scenario::{run_scenario_with, NavMode};
+use rov_oc::vehicle::VehicleParams;
 
 fn fly(s: &Scenario) -> MissionResult {
-    run_scenario_with(s, &mut LosGuidance::from_scenario(s), NavMode::Ekf).unwrap()
+    let params = VehicleParams::dst_r100_4();
+    run_scenario_with(s, &params, &mut s.los_guidance(), NavMode::Ekf).unwrap()
 }
 
 fn check(name: &str, s: &Scenario) -> NavSummary {
@@ -59,7 +61,7 @@ fn the_seed_fixes_the_run() {
     s2.nav_sim.seed = 99;
     assert_ne!(fly(&s2).final_state, a.final_state);
     // Truth navigation differs from the EKF run and has no trace.
-    let t = run_scenario_with(&s, &mut LosGuidance::from_scenario(&s), NavMode::Truth).unwrap();
+    let t = common::fly_los(&s);
     assert!(t.nav.is_none() && MissionSummary::new(&s, "los", &t).nav.is_none());
     assert_ne!(t.final_state, a.final_state);
 }

@@ -6,20 +6,13 @@ mod common;
 use common::{all_reached, fly_los, scenario};
 use rov_oc::db::embedded::default_database;
 use rov_oc::db::lookup::Lookup;
-use rov_oc::guidance::mission::{run_scenario, MissionResult};
-use rov_oc::guidance::oc::{OcConfig, OcGuidance};
+use rov_oc::guidance::mission::MissionResult;
 use rov_oc::scenario::Scenario;
 
 fn fly_oc(s: &Scenario) -> (MissionResult, usize, Vec<String>) {
     let db = default_database().unwrap();
-    let cfg = OcConfig::from_scenario(s, 2.2);
-    let mut g = OcGuidance::new(
-        cfg,
-        Lookup::new(db).unwrap(),
-        s.waypoints_ned(),
-        s.initial.position[2],
-    );
-    let r = run_scenario(s, &mut g);
+    let mut g = s.oc_guidance(Lookup::new(db).unwrap(), 2.2);
+    let r = common::fly(s, &mut g);
     (r, g.uses().len(), g.fallbacks().to_vec())
 }
 

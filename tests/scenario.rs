@@ -4,7 +4,8 @@
 mod common;
 
 use common::{scenario_error as err, shipped_scenarios};
-use rov_oc::scenario::{Plane, Scenario, ScenarioError};
+use rov_oc::guidance::Plane;
+use rov_oc::scenario::{Scenario, ScenarioError};
 use std::path::Path;
 
 #[test]

@@ -4,11 +4,12 @@
 
 use super::guide::{fly_oc, load_database, DEFAULT_KAPPA};
 use super::CliResult;
-use rov_oc::guidance::los::LosGuidance;
-use rov_oc::guidance::mission::{run_scenario, MissionResult, NavMode};
+use rov_oc::guidance::mission::MissionResult;
 use rov_oc::report::svg::{Figure, Panel, Series};
 use rov_oc::report::{FinalValue, MissionSummary};
-use rov_oc::scenario::Scenario;
+use rov_oc::scenario::{run_scenario, NavMode, Scenario};
+use rov_oc::vehicle::limits::U_MAX;
+use rov_oc::vehicle::VehicleParams;
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -134,29 +135,30 @@ fn short(s: &rov_oc::guidance::mission::StopReason) -> String {
         .unwrap_or_default()
 }
 
-/// Fly both methods on `s`.
+/// Fly both methods on `s` with the vehicle `params`.
 pub fn compare(
     s: &Scenario,
+    params: &VehicleParams,
     db: &rov_oc::db::format::Database,
     kappa: f64,
 ) -> Result<(Comparison, MissionResult, MissionResult), Box<dyn std::error::Error>> {
-    let los = run_scenario(s, &mut LosGuidance::from_scenario(s));
+    let los = run_scenario(s, params, &mut s.los_guidance())?;
     let super::guide::OcRun {
         result: oc,
         uses,
         fallbacks,
         ..
-    } = fly_oc(s, db, kappa, NavMode::Truth)?;
+    } = fly_oc(s, params, db, kappa, NavMode::Truth)?;
     let (ls, cs) = (
         MissionSummary::new(s, "los", &los),
         MissionSummary::new(s, "oc", &oc),
     );
     let mut slower = s.clone();
-    slower.route.cruise_speed = (s.route.cruise_speed * ls.time / cs.time).clamp(0.05, 1.3);
+    slower.route.cruise_speed = (s.route.cruise_speed * ls.time / cs.time).clamp(0.05, U_MAX);
     let matched = MissionSummary::new(
         &slower,
         "los (time-matched)",
-        &run_scenario(&slower, &mut LosGuidance::from_scenario(&slower)),
+        &run_scenario(&slower, params, &mut slower.los_guidance())?,
     );
     let c = Comparison {
         energy_saving_time_matched_percent: 100.0 * (matched.energy - cs.energy) / matched.energy,
@@ -195,7 +197,7 @@ fn figure(s: &Scenario, los: &MissionResult, oc: &MissionResult) -> String {
 pub fn run(a: Args) -> CliResult {
     let s = Scenario::from_file(&a.scenario)?;
     let db = load_database(a.db.as_ref())?;
-    let (c, los, oc) = compare(&s, &db, a.kappa)?;
+    let (c, los, oc) = compare(&s, &VehicleParams::dst_r100_4(), &db, a.kappa)?;
     if let Some(p) = &a.plot {
         rov_oc::atomic::write_atomic(p, figure(&s, &los, &oc).as_bytes())
             .map_err(|e| format!("{}: cannot write SVG: {e}", p.display()))?;

@@ -355,7 +355,7 @@ fn show(a: ShowArgs) -> CliResult {
                 "tolerance": o.tolerance,
                 "sample_interval": o.sample_interval,
                 "schedule_layout": "[u_1..u_n (m/s), psi_1..psi_n (rad)], interval k holds for t in [k t_f/n, (k+1) t_f/n)",
-                "bounds": {"u": [0.0, rov_oc::vehicle::params::U_MAX], "psi": [-std::f64::consts::PI, std::f64::consts::PI]},
+                "bounds": {"u": [0.0, rov_oc::vehicle::limits::U_MAX], "psi": [-std::f64::consts::PI, std::f64::consts::PI]},
                 "cost": "0.5 dx' S dx + lambda * int sum |T_i|^1.5 dt, dx = [x - x_f, y - y_f, u - u_f, wrap(psi - psi_f)]",
                 "gains": h.gains,
                 "vehicle": h.vehicle,

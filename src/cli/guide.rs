@@ -10,13 +10,13 @@
 use super::CliResult;
 use rov_oc::db::format::Database;
 use rov_oc::db::lookup::Lookup;
-use rov_oc::guidance::avoid::{Avoid, Episode};
-use rov_oc::guidance::los::LosGuidance;
-use rov_oc::guidance::mission::{run_scenario_with, MissionResult, NavMode};
-use rov_oc::guidance::oc::{EntryUse, OcConfig, OcGuidance};
+use rov_oc::guidance::avoid::Episode;
+use rov_oc::guidance::mission::MissionResult;
+use rov_oc::guidance::oc::{EntryUse, OcGuidance};
 use rov_oc::guidance::Guidance;
 use rov_oc::report::{mission_figure, write_mission_csv, MissionSummary};
-use rov_oc::scenario::Scenario;
+use rov_oc::scenario::{run_scenario_with, NavMode, Scenario};
+use rov_oc::vehicle::VehicleParams;
 use std::path::PathBuf;
 
 /// The guidance method.
@@ -87,22 +87,23 @@ impl From<Nav> for NavMode {
     }
 }
 
-/// Fly guidance `g` through scenario `s` on the navigation `nav`: wrapped in Algorithm 3 when
-/// the scenario has obstacles (unless `avoidance.enabled = false`). Returns the run, Algorithm
-/// 3's episodes and the guidance (to read what it logged).
+/// Fly guidance `g` through scenario `s` with the vehicle `params` on the navigation `nav`:
+/// wrapped in Algorithm 3 when the scenario has obstacles (unless `avoidance.enabled = false`).
+/// Returns the run, Algorithm 3's episodes and the guidance (to read what it logged).
 pub fn fly<G: Guidance>(
     s: &Scenario,
+    params: &VehicleParams,
     g: G,
     nav: NavMode,
 ) -> Result<(MissionResult, Vec<Episode>, G), Box<dyn std::error::Error>> {
     if !s.obstacles.is_empty() && s.avoidance.enabled {
-        let mut w = Avoid::from_scenario(g, s);
-        let r = run_scenario_with(s, &mut w, nav)?;
+        let mut w = s.avoid(g);
+        let r = run_scenario_with(s, params, &mut w, nav)?;
         let episodes = w.episodes().to_vec();
         Ok((r, episodes, w.into_inner()))
     } else {
         let mut g = g;
-        let r = run_scenario_with(s, &mut g, nav)?;
+        let r = run_scenario_with(s, params, &mut g, nav)?;
         Ok((r, Vec::new(), g))
     }
 }
@@ -120,14 +121,14 @@ pub fn load_database(
     })
 }
 
-/// The OC guidance settings for a scenario, with `--kappa` checked.
-pub fn oc_config(s: &Scenario, kappa: f64) -> Result<OcConfig, Box<dyn std::error::Error>> {
+/// `--kappa`, checked: Algorithm 2's distance constant must exceed 1.
+pub fn check_kappa(kappa: f64) -> Result<f64, Box<dyn std::error::Error>> {
     if !(kappa.is_finite() && kappa > 1.0) {
         return Err(
             format!("--kappa {kappa}: must be a number greater than 1 (Algorithm 2)").into(),
         );
     }
-    Ok(OcConfig::from_scenario(s, kappa))
+    Ok(kappa)
 }
 
 /// An OC run: the mission, Algorithm 3's episodes, the database entries used and the fallbacks
@@ -143,21 +144,16 @@ pub struct OcRun {
     pub fallbacks: Vec<String>,
 }
 
-/// Fly `s` with OC guidance on `db` and navigation `nav`.
+/// Fly `s` with the vehicle `params`, OC guidance on `db` and navigation `nav`.
 pub fn fly_oc(
     s: &Scenario,
+    params: &VehicleParams,
     db: &Database,
     kappa: f64,
     nav: NavMode,
 ) -> Result<OcRun, Box<dyn std::error::Error>> {
-    let lookup = Lookup::new(db)?;
-    let g = OcGuidance::new(
-        oc_config(s, kappa)?,
-        lookup,
-        s.waypoints_ned(),
-        s.initial.position[2],
-    );
-    let (result, episodes, g) = fly(s, g, nav)?;
+    let g: OcGuidance = s.oc_guidance(Lookup::new(db)?, check_kappa(kappa)?);
+    let (result, episodes, g) = fly(s, params, g, nav)?;
     Ok(OcRun {
         result,
         episodes,
@@ -181,6 +177,7 @@ pub fn entries_csv(uses: &[EntryUse]) -> String {
 /// Run `rov-oc guide`.
 pub fn run(a: Args) -> CliResult {
     let s = Scenario::from_file(&a.scenario)?;
+    let params = VehicleParams::dst_r100_4();
     let nav = NavMode::from(a.nav);
     let OcRun {
         result,
@@ -189,7 +186,7 @@ pub fn run(a: Args) -> CliResult {
         fallbacks,
     } = match a.method {
         Method::Los => {
-            let (result, episodes, _) = fly(&s, LosGuidance::from_scenario(&s), nav)?;
+            let (result, episodes, _) = fly(&s, &params, s.los_guidance(), nav)?;
             OcRun {
                 result,
                 episodes,
@@ -199,7 +196,7 @@ pub fn run(a: Args) -> CliResult {
         }
         Method::Oc => {
             let db = load_database(a.db.as_ref())?;
-            fly_oc(&s, &db, a.kappa, nav)?
+            fly_oc(&s, &params, &db, a.kappa, nav)?
         }
     };
     let summary = MissionSummary::new(&s, a.method.name(), &result).with_episodes(&episodes);

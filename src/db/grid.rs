@@ -181,7 +181,7 @@ impl Grid {
                 format!("{v} deg is outside (0, 180]: negative errors are mirrored and 0 is a straight run"),
             ));
         }
-        let u_max = crate::vehicle::params::U_MAX;
+        let u_max = crate::vehicle::limits::U_MAX;
         for (name, list) in [
             ("initial_speeds", &self.initial_speeds),
             ("final_speeds", &self.final_speeds),

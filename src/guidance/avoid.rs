@@ -155,11 +155,6 @@ impl<G: Guidance> Avoid<G> {
         }
     }
 
-    /// Wrap `inner` with the scenario's waypoints and `[avoidance]` settings.
-    pub fn from_scenario(inner: G, s: &crate::scenario::Scenario) -> Self {
-        Self::new(inner, s.waypoints_ned(), s.avoidance)
-    }
-
     /// The wrapped guidance.
     pub fn inner(&self) -> &G {
         &self.inner
@@ -299,7 +294,7 @@ pub mod batch {
     use crate::guidance::los::{FinalValues, LosConfig, LosGuidance};
     use crate::guidance::mission::{run_mission_in, MissionEnv, MissionLimits, StopReason};
     use crate::guidance::WaypointOutcome;
-    use crate::scenario::{Plane, DEFAULT_ACCEPTANCE_RADIUS};
+    use crate::guidance::{Plane, DEFAULT_ACCEPTANCE_RADIUS};
     use crate::sim::{Simulator, State};
     use crate::vehicle::{NonlinearModel, VehicleParams};
     use crate::world::field::FieldSpec;
@@ -566,8 +561,7 @@ pub mod batch {
 mod tests {
     use super::*;
     use crate::control::{References, VerticalRef};
-    use crate::guidance::WaypointTracker;
-    use crate::scenario::Plane;
+    use crate::guidance::{Plane, WaypointTracker};
     use nalgebra::Vector6;
 
     /// LOS-like stand-in: heading to the waypoint, 0.7 m/s.

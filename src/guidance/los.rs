@@ -20,9 +20,8 @@
 //! Algorithm 1 for a leg with `dx = dz = 0` (the vehicle on the waypoint) gives `0/0`; we return
 //! zero speeds there (the waypoint is then accepted anyway).
 
-use super::{Guidance, GuidanceStep, WaypointOutcome, WaypointTracker};
+use super::{Guidance, GuidanceStep, Plane, WaypointOutcome, WaypointTracker};
 use crate::control::{Measurement, References, VerticalRef, YawRef};
-use crate::scenario::{Plane, Scenario};
 
 /// Final values at the last waypoint (SI units, radians).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -36,15 +35,6 @@ pub struct FinalValues {
 }
 
 impl FinalValues {
-    /// The scenario's `[final]` values in SI units.
-    pub fn from_scenario(s: &Scenario) -> Self {
-        Self {
-            u: s.final_values.u,
-            w: s.final_values.w,
-            psi: s.final_values.psi_deg.map(f64::to_radians),
-        }
-    }
-
     /// Replace the references by the final values that apply in `plane` (Sec 5.2.1-5.2.3): `u_f`
     /// always, `psi_f` in the yaw plane and 3D, `w_f` in the pitch plane and 3D.
     pub fn apply(&self, refs: &mut References, plane: Plane) {
@@ -112,25 +102,6 @@ impl LosGuidance {
             hold_heading: psi0,
             hold_depth: z0,
         }
-    }
-
-    /// LOS guidance for a validated scenario.
-    pub fn from_scenario(s: &Scenario) -> Self {
-        let cfg = LosConfig {
-            plane: s.plane(),
-            rho: s.route.acceptance_radius,
-            rho_max: s.rho_max(),
-            final_radius: s.final_radius(),
-            cruise_speed: s.route.cruise_speed,
-            heave_speed: s.route.heave_speed,
-            final_values: FinalValues::from_scenario(s),
-        };
-        Self::new(
-            cfg,
-            s.waypoints_ned(),
-            s.initial.heading_deg.to_radians(),
-            s.initial.position[2],
-        )
     }
 
     /// The settings.

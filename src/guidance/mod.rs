@@ -15,8 +15,26 @@ pub mod oc;
 
 use crate::control::Measurement;
 pub use crate::control::References;
-use crate::scenario::Plane;
-use serde::Serialize;
+use crate::vehicle::limits::VEHICLE_LENGTH;
+use serde::{Deserialize, Serialize};
+
+/// Which plane the guidance works in (Sec 5.2.1-5.2.3).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Plane {
+    /// Yaw plane (Sec 5.2.1): heading from the LOS angle (Eq 5.1), depth held at the start depth.
+    Yaw,
+    /// Pitch plane (Sec 5.2.2): heading held, surge and heave speeds by Algorithm 1.
+    Pitch,
+    /// 3D (Sec 5.2.3): heading from Eq 5.1, surge and heave speeds by Algorithm 1, sphere of
+    /// acceptance (Eq 5.8).
+    #[serde(rename = "3d")]
+    ThreeD,
+}
+
+/// Default radius `rho` of the circle (sphere) of acceptance (m): two vehicle lengths
+/// (Sec 5.2.1, after the thesis' reference 21).
+pub const DEFAULT_ACCEPTANCE_RADIUS: f64 = 2.0 * VEHICLE_LENGTH;
 
 /// What a guidance law returns at each control step.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -25,10 +25,9 @@
 //! The mission runner's time limit and stuck detection stay in force on top.
 
 use super::los::{algorithm1, FinalValues};
-use super::{Guidance, GuidanceStep, WaypointOutcome, WaypointTracker};
+use super::{Guidance, GuidanceStep, Plane, WaypointOutcome, WaypointTracker};
 use crate::control::{Measurement, References, VerticalRef, YawRef};
 use crate::db::lookup::{Frame, Lookup, Query, Selection};
-use crate::scenario::{Plane, Scenario};
 use serde::Serialize;
 
 /// Settings of the OC guidance.
@@ -99,24 +98,8 @@ pub struct OcGuidance<'a> {
 /// Entries flown per waypoint before falling back to LOS, by default.
 pub const DEFAULT_MAX_ENTRIES: usize = 50;
 
-impl OcConfig {
-    /// The settings for a validated scenario with distance constant `kappa` (Sec 5.3.4: 2.2);
-    /// the circle of acceptance is the scenario's (`rho = 3 m` in the shipped OC scenarios).
-    pub fn from_scenario(s: &Scenario, kappa: f64) -> Self {
-        Self {
-            plane: s.plane(),
-            kappa,
-            rho: s.route.acceptance_radius,
-            rho_max: s.rho_max(),
-            final_radius: s.final_radius(),
-            cruise_speed: s.route.cruise_speed,
-            heave_speed: s.route.heave_speed,
-            final_values: FinalValues::from_scenario(s),
-            max_entries: DEFAULT_MAX_ENTRIES,
-            stall_progress: 1.0,
-        }
-    }
-}
+/// Progress (m) three successive selections must make before falling back to LOS, by default.
+pub const DEFAULT_STALL_PROGRESS: f64 = 1.0;
 
 impl<'a> OcGuidance<'a> {
     /// OC guidance over `waypoints` (NED) with the look-up `lookup`, holding depth `z0` in the

@@ -69,13 +69,10 @@ use super::plant::{PlanarLti, PlanarState};
 use super::{Evaluation, Objective};
 use crate::control::{Autopilot, AutopilotGains, Measurement, References, VerticalRef, YawRef};
 use crate::vehicle::kinematics::wrap_pi;
-use crate::vehicle::params::U_MAX;
+use crate::vehicle::limits::{U_MAX, W_MAX};
 use crate::vehicle::VehicleParams;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
-
-/// Largest heave speed reference, Eq 5.25 (m/s).
-pub const W_MAX: f64 = 0.5;
 
 /// Errors of posing a problem.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

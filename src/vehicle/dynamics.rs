@@ -34,38 +34,7 @@
 
 use super::kinematics::{body_current_trig, skew, Trig};
 use super::params::VehicleParams;
-use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
-
-/// Rigid-body mass matrix `M_RB` about CO (Fossen 2011 Eq 3.44; corrects Eq 2.14).
-pub fn rigid_body_mass(p: &VehicleParams) -> Matrix6<f64> {
-    let m = p.mass;
-    let rg = Vector3::from(p.r_g);
-    let s = skew(&rg);
-    let inertia = Matrix3::from_fn(|i, j| p.inertia[i][j]);
-    let mut out = Matrix6::zeros();
-    out.fixed_view_mut::<3, 3>(0, 0)
-        .copy_from(&(Matrix3::identity() * m));
-    out.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-m * s));
-    out.fixed_view_mut::<3, 3>(3, 0).copy_from(&(m * s));
-    out.fixed_view_mut::<3, 3>(3, 3).copy_from(&inertia);
-    out
-}
-
-/// Added-mass matrix `M_A = -[X_udot ...]` (Eq 2.21, with the structure of Eq 2.39).
-pub fn added_mass(p: &VehicleParams) -> Matrix6<f64> {
-    let a = &p.added_mass;
-    let mut out = Matrix6::from_diagonal(&Vector6::from(a.diagonal).map(|v| -v));
-    out[(1, 5)] = -a.y_rdot;
-    out[(5, 1)] = -a.y_rdot;
-    out[(2, 4)] = -a.z_qdot;
-    out[(4, 2)] = -a.z_qdot;
-    out
-}
-
-/// Total mass matrix `M = M_RB + M_A` (Eq 2.20, 2.39).
-pub fn mass_matrix(p: &VehicleParams) -> Matrix6<f64> {
-    rigid_body_mass(p) + added_mass(p)
-}
+use nalgebra::{Matrix6, Vector3, Vector6};
 
 /// The entries of `C_A` cancelled when Munk moments are off (each with its skew partner).
 const MUNK_ENTRIES: [(usize, usize); 12] = [
@@ -195,8 +164,8 @@ pub struct NonlinearModel {
 impl NonlinearModel {
     /// Build the model; the parameters are assumed validated ([`VehicleParams::validate`]).
     pub fn new(params: VehicleParams) -> Self {
-        let m_rb = rigid_body_mass(&params);
-        let m_a = added_mass(&params);
+        let m_rb = params.rigid_body_mass_matrix();
+        let m_a = params.added_mass_matrix();
         let m_inv = (m_rb + m_a)
             .try_inverse()
             .expect("validated parameters have an invertible mass matrix");
@@ -266,11 +235,9 @@ mod tests {
     fn coriolis_matrices_are_skew_symmetric() {
         let p = VehicleParams::dst_r100_4();
         let nu = Vector6::new(0.7, -0.2, 0.1, 0.05, -0.03, 0.2);
-        let c_a = added_mass_coriolis(&p, &added_mass(&p), &nu);
-        for (m, c) in [
-            (rigid_body_mass(&p), coriolis(&rigid_body_mass(&p), &nu)),
-            (added_mass(&p), coriolis(&added_mass(&p), &nu)),
-        ] {
+        let (m_rb, m_a) = (p.rigid_body_mass_matrix(), p.added_mass_matrix());
+        let c_a = added_mass_coriolis(&p, &m_a, &nu);
+        for (m, c) in [(m_rb, coriolis(&m_rb, &nu)), (m_a, coriolis(&m_a, &nu))] {
             assert!((c + c.transpose()).abs().max() < 1e-12);
             assert!((c * nu - coriolis_force(&m, &nu)).abs().max() < 1e-12);
             assert!(nu.dot(&(c * nu)).abs() < 1e-12);

@@ -22,10 +22,7 @@
 //! linear *velocity* dynamics above, while the simulator integrates the exact kinematics
 //! (Eq 2.9). This is what a Simulink model of the LTI block feeding a kinematics block does.
 
-use super::dynamics::{
-    added_mass, added_mass_coriolis, coriolis, damping_force, mass_matrix, restoring,
-    rigid_body_mass,
-};
+use super::dynamics::{added_mass_coriolis, coriolis, damping_force, restoring};
 use super::kinematics::{body_current, eta_dot};
 
 use super::params::VehicleParams;
@@ -34,7 +31,7 @@ use nalgebra::{Matrix3, Matrix6, SMatrix, Vector3, Vector6};
 
 /// `C(nu) = C_RB(nu) + C_A(nu)` as the nonlinear model builds it.
 fn total_coriolis(p: &VehicleParams, nu: &Vector6<f64>) -> Matrix6<f64> {
-    coriolis(&rigid_body_mass(p), nu) + added_mass_coriolis(p, &added_mass(p), nu)
+    coriolis(&p.rigid_body_mass_matrix(), nu) + added_mass_coriolis(p, &p.added_mass_matrix(), nu)
 }
 
 /// 12x12 state matrix of Eq 2.46.
@@ -136,7 +133,7 @@ pub struct LinearModel {
 impl LinearModel {
     /// Linearize at `trim` with the chosen damping.
     pub fn new(params: VehicleParams, trim: Trim, damping: LtiDamping) -> Self {
-        let mass = mass_matrix(&params);
+        let mass = params.mass_matrix();
         let m_inv = mass.try_inverse().expect("validated mass matrix");
         let nu0 = Vector6::new(trim.u0, 0.0, 0.0, 0.0, 0.0, 0.0);
         let cd = coriolis_jacobian(|v| total_coriolis(&params, v), &nu0)

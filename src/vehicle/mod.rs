@@ -1,10 +1,12 @@
 //! The vehicle: parameters, kinematics, nonlinear dynamics, LTI model and thrusters.
 //!
-//! Data flows one way: [`params`] -> [`kinematics`] / [`dynamics`] -> [`linear`]; the thruster
-//! model ([`thrusters`]) maps four thrusts to the generalized force `tau`.
+//! Data flows one way: [`limits`] and [`kinematics`] -> [`params`] (with the mass matrices) ->
+//! [`dynamics`] -> [`linear`]; the thruster model ([`thrusters`]) maps four thrusts to the
+//! generalized force `tau`.
 
 pub mod dynamics;
 pub mod kinematics;
+pub mod limits;
 pub mod linear;
 pub mod params;
 pub mod thrusters;

@@ -24,6 +24,9 @@
 //! `T1 > T2`, Eq 4.17) agrees with Eq 4.12, so T1 is the port thruster, T2 the starboard one,
 //! and we use Eq 4.12.
 
+use super::kinematics::skew;
+use super::limits::{R_MAX, U_MAX};
+use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -144,10 +147,6 @@ pub mod derived {
     }
 }
 
-/// `u_max` of Eq 4.15 (m/s).
-pub const U_MAX: f64 = 1.3;
-/// `r_max` of Eq 4.15 (rad/s).
-pub const R_MAX: f64 = 20.0 * std::f64::consts::PI / 180.0;
 /// Relative damping ratio assumed for roll (PythonVehicleSimulator `remus100.py`, `zeta_roll`).
 pub const ZETA_ROLL: f64 = 0.3;
 /// Relative damping ratio assumed for pitch (PythonVehicleSimulator `remus100.py`, `zeta_pitch`).
@@ -228,6 +227,37 @@ impl VehicleParams {
     /// Buoyancy `B = W + net_buoyancy` (N), Eq 2.30.
     pub fn buoyancy(&self) -> f64 {
         self.weight() + self.net_buoyancy
+    }
+
+    /// Rigid-body mass matrix `M_RB` about CO (Fossen 2011 Eq 3.44; corrects Eq 2.14,
+    /// docs/decisions.md, D3).
+    pub fn rigid_body_mass_matrix(&self) -> Matrix6<f64> {
+        let m = self.mass;
+        let s = skew(&Vector3::from(self.r_g));
+        let inertia = Matrix3::from_fn(|i, j| self.inertia[i][j]);
+        let mut out = Matrix6::zeros();
+        out.fixed_view_mut::<3, 3>(0, 0)
+            .copy_from(&(Matrix3::identity() * m));
+        out.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-m * s));
+        out.fixed_view_mut::<3, 3>(3, 0).copy_from(&(m * s));
+        out.fixed_view_mut::<3, 3>(3, 3).copy_from(&inertia);
+        out
+    }
+
+    /// Added-mass matrix `M_A = -[X_udot ...]` (Eq 2.21, with the structure of Eq 2.39).
+    pub fn added_mass_matrix(&self) -> Matrix6<f64> {
+        let a = &self.added_mass;
+        let mut out = Matrix6::from_diagonal(&Vector6::from(a.diagonal).map(|v| -v));
+        out[(1, 5)] = -a.y_rdot;
+        out[(5, 1)] = -a.y_rdot;
+        out[(2, 4)] = -a.z_qdot;
+        out[(4, 2)] = -a.z_qdot;
+        out
+    }
+
+    /// Total mass matrix `M = M_RB + M_A` (Eq 2.20, 2.39).
+    pub fn mass_matrix(&self) -> Matrix6<f64> {
+        self.rigid_body_mass_matrix() + self.added_mass_matrix()
     }
 
     /// Parse a TOML parameter set and validate it; errors name `file` and the field.
@@ -347,8 +377,7 @@ impl VehicleParams {
                 "the inertia tensor must be positive definite",
             ));
         }
-        let m = crate::vehicle::dynamics::mass_matrix(self);
-        if nalgebra::Cholesky::new(m).is_none() {
+        if nalgebra::Cholesky::new(self.mass_matrix()).is_none() {
             return Err(bad(
                 "added_mass".into(),
                 "the total mass matrix M = M_RB + M_A (Eq 2.20) must be positive definite",

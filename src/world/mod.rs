@@ -16,9 +16,9 @@ pub mod sonar;
 use serde::Serialize;
 
 /// Radius of the circle that stands for the vehicle in collision detection (m): half the hull
-/// length of 0.6 m ([`crate::scenario::VEHICLE_LENGTH`]), so the circle holds the whole hull
-/// at any heading.
-pub const VEHICLE_RADIUS: f64 = 0.5 * crate::scenario::VEHICLE_LENGTH;
+/// length of 0.6 m ([`crate::vehicle::limits::VEHICLE_LENGTH`]), so the circle holds the whole
+/// hull at any heading.
+pub const VEHICLE_RADIUS: f64 = 0.5 * crate::vehicle::limits::VEHICLE_LENGTH;
 
 /// A shape in the horizontal plane.
 #[derive(Debug, Clone, PartialEq, Serialize)]

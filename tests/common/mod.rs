@@ -4,10 +4,10 @@
 //! Each test crate uses only some of them.
 #![allow(dead_code)]
 
-use rov_oc::guidance::los::LosGuidance;
-use rov_oc::guidance::mission::{run_scenario, MissionResult, StopReason};
-use rov_oc::guidance::WaypointOutcome;
-use rov_oc::scenario::Scenario;
+use rov_oc::guidance::mission::{MissionResult, StopReason};
+use rov_oc::guidance::{Guidance, WaypointOutcome};
+use rov_oc::scenario::{run_scenario, Scenario};
+use rov_oc::vehicle::VehicleParams;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -35,9 +35,14 @@ pub fn scenario(name: &str) -> Scenario {
     Scenario::from_file(&scenario_path(name)).unwrap_or_else(|e| panic!("{e}"))
 }
 
-/// Fly `s` with LOS guidance on the default vehicle, true navigation.
+/// Fly `s` with `guidance` on the DST-R-100-4, true navigation; panics if it cannot start.
+pub fn fly<G: Guidance>(s: &Scenario, guidance: &mut G) -> MissionResult {
+    run_scenario(s, &VehicleParams::dst_r100_4(), guidance).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Fly `s` with LOS guidance on the DST-R-100-4, true navigation.
 pub fn fly_los(s: &Scenario) -> MissionResult {
-    run_scenario(s, &mut LosGuidance::from_scenario(s))
+    fly(s, &mut s.los_guidance())
 }
 
 /// The run completed and no waypoint is pending (each reached or missed, Eq 5.4).

@@ -1,6 +1,8 @@
-//! The scenario file format (TOML): initial state, route, final values, current, autopilot and
-//! simulation limits. docs/scenario-format.md documents every field; `scenarios/` holds the
-//! shipped ones.
+//! Scenarios, the setup layer on top of the library: the file format (TOML: initial state,
+//! route, final values, current, autopilot and simulation limits, obstacles, navigation) and,
+//! in [`setup`], the objects a validated scenario gives the layers below (guidance settings,
+//! simulator, autopilot, environment) and the run itself. docs/scenario-format.md documents
+//! every field; `scenarios/` holds the shipped ones. Nothing below this module names it.
 //!
 //! Every table denies unknown fields, so a typo is an error, not a silently ignored setting.
 //! Optional tables for obstacle avoidance (`[[obstacle]]`, `[sonar]`, `[avoidance]`, Sec 5.5)
@@ -10,24 +12,20 @@
 //! Errors name the file and the field; parse errors also the line and column (from the TOML
 //! parser's span).
 
+pub mod setup;
+
+pub use setup::{run_scenario, run_scenario_with, NavMode, RunError};
+
 use crate::control::AutopilotGains;
 use crate::guidance::avoid::AvoidConfig;
+use crate::guidance::{Plane, DEFAULT_ACCEPTANCE_RADIUS};
 use crate::nav::NavConfig;
-use crate::vehicle::params::U_MAX;
+use crate::vehicle::limits::{U_MAX, V_MAX, W_MAX};
 use crate::world::sonar::SonarConfig;
 use crate::world::{Obstacle, Shape};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-/// Length of the DST-R-100-4 (m): the front and aft cylinders of Sec 3.3 (Fig 3.5) are each
-/// `L = 0.3 m` long, so the hull is 0.6 m long.
-pub const VEHICLE_LENGTH: f64 = 0.6;
-/// Default radius of the circle (sphere) of acceptance: two vehicle lengths (Sec 5.2.1, after the thesis' reference 21).
-pub const DEFAULT_ACCEPTANCE_RADIUS: f64 = 2.0 * VEHICLE_LENGTH;
-/// Maximum heave speed `w_max` (m/s), Eq 4.15.
-pub const W_MAX: f64 = 0.5;
-/// Maximum sway speed `v_max` (m/s), Eq 4.15.
-pub const V_MAX: f64 = 0.55;
 /// Deepest waypoint or start accepted (m). The thesis gives no depth rating; 100 m is a sanity
 /// bound (a mini ROV's tether and housings are rated for tens of metres, the sonar of Sec 5.5
 /// for 100 m).
@@ -37,20 +35,6 @@ pub const MAX_EXTENT: f64 = 10_000.0;
 
 /// Errors from loading or validating a scenario (file, line, field).
 pub type ScenarioError = crate::toml_file::FileError;
-
-/// Which plane the LOS guidance works in (Sec 5.2.1-5.2.3).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Plane {
-    /// Yaw plane (Sec 5.2.1): heading from the LOS angle (Eq 5.1), depth held at the start depth.
-    Yaw,
-    /// Pitch plane (Sec 5.2.2): heading held, surge and heave speeds by Algorithm 1.
-    Pitch,
-    /// 3D (Sec 5.2.3): heading from Eq 5.1, surge and heave speeds by Algorithm 1, sphere of
-    /// acceptance (Eq 5.8).
-    #[serde(rename = "3d")]
-    ThreeD,
-}
 
 /// `[initial]`: the start state.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -1,0 +1,582 @@
+//! The library's dependencies run one way. This test reads every file of the library (src/,
+//! without the binary's `main.rs` and `cli/`), collects the `use crate::...`, `use super::...`
+//! and inline `crate::`/`super::` paths of its code (comments, strings and `#[cfg(test)]`
+//! modules excluded), resolves each to the file that defines the named module or item (through
+//! `pub use` re-exports, which are aliases and not uses themselves), and fails on any cycle,
+//! printing it:
+//!
+//! * between the top-level modules of src/ (`vehicle`, `guidance`, `scenario`, ...), and
+//! * between the files inside one top-level module (e.g. `vehicle/params.rs` and
+//!   `vehicle/dynamics.rs`).
+//!
+//! It also checks that the library never prints (`println!` and friends belong to the binary).
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
+
+/// A module path from the crate root, e.g. `["vehicle", "params"]`.
+type ModPath = Vec<String>;
+
+/// One source file of the library.
+struct File {
+    /// Relative to src/, e.g. `vehicle/params.rs`.
+    name: String,
+    /// Its module path.
+    module: ModPath,
+    /// Its code: comments and string contents blanked, `#[cfg(test)]` items removed.
+    code: String,
+}
+
+fn library_files() -> Vec<File> {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut paths = Vec::new();
+    collect_rs(&src, &mut paths);
+    paths.sort();
+    paths
+        .into_iter()
+        .filter_map(|p| {
+            let name = p
+                .strip_prefix(&src)
+                .unwrap()
+                .to_string_lossy()
+                .replace('\\', "/");
+            if name == "main.rs" || name.starts_with("cli/") {
+                return None;
+            }
+            let text = std::fs::read_to_string(&p).unwrap();
+            Some(File {
+                module: module_of(&name),
+                code: without_tests(&strip_comments_and_strings(&text)),
+                name,
+            })
+        })
+        .collect()
+}
+
+fn collect_rs(dir: &Path, out: &mut Vec<PathBuf>) {
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            collect_rs(&p, out);
+        } else if p.extension().is_some_and(|x| x == "rs") {
+            out.push(p);
+        }
+    }
+}
+
+/// `vehicle/params.rs` -> `[vehicle, params]`, `vehicle/mod.rs` -> `[vehicle]`, `lib.rs` -> `[]`.
+fn module_of(name: &str) -> ModPath {
+    let stem = name.trim_end_matches(".rs");
+    let mut parts: ModPath = stem.split('/').map(String::from).collect();
+    if parts.last().is_some_and(|l| l == "mod" || l == "lib") {
+        parts.pop();
+    }
+    parts
+}
+
+/// The text with `//` and `/* */` comments and the contents of string and char literals
+/// replaced by spaces (newlines kept), so that only code is searched.
+fn strip_comments_and_strings(text: &str) -> String {
+    let b: Vec<char> = text.chars().collect();
+    let mut out = String::with_capacity(text.len());
+    let mut i = 0;
+    while i < b.len() {
+        let c = b[i];
+        let next = b.get(i + 1).copied();
+        if c == '/' && next == Some('/') {
+            while i < b.len() && b[i] != '\n' {
+                i += 1;
+            }
+        } else if c == '/' && next == Some('*') {
+            let mut depth = 0;
+            while i < b.len() {
+                if b[i] == '/' && b.get(i + 1) == Some(&'*') {
+                    depth += 1;
+                    i += 2;
+                } else if b[i] == '*' && b.get(i + 1) == Some(&'/') {
+                    depth -= 1;
+                    i += 2;
+                    if depth == 0 {
+                        break;
+                    }
+                } else {
+                    out.push(if b[i] == '\n' { '\n' } else { ' ' });
+                    i += 1;
+                }
+            }
+        } else if c == 'r' && (next == Some('"') || next == Some('#')) && !ident_before(&b, i) {
+            i = skip_raw_string(&b, i, &mut out);
+        } else if c == '"' {
+            out.push('"');
+            i += 1;
+            while i < b.len() && b[i] != '"' {
+                if b[i] == '\\' {
+                    i += 1;
+                }
+                out.push(if b.get(i) == Some(&'\n') { '\n' } else { ' ' });
+                i += 1;
+            }
+            out.push('"');
+            i += 1;
+        } else if c == '\'' && is_char_literal(&b, i) {
+            // `'x'` or `'\x'`: blank up to the closing quote.
+            let close = if b[i + 1] == '\\' { i + 3 } else { i + 2 };
+            let close = (close..b.len())
+                .find(|&k| b[k] == '\'')
+                .unwrap_or(b.len() - 1);
+            out.push_str(&" ".repeat(close + 1 - i));
+            i = close + 1;
+        } else {
+            out.push(c);
+            i += 1;
+        }
+    }
+    out
+}
+
+fn ident_before(b: &[char], i: usize) -> bool {
+    i > 0 && (b[i - 1].is_alphanumeric() || b[i - 1] == '_')
+}
+
+/// Skip `r"..."` or `r#"..."#` starting at `i`; returns the index after it.
+fn skip_raw_string(b: &[char], mut i: usize, out: &mut String) -> usize {
+    i += 1;
+    let mut hashes = 0;
+    while b.get(i) == Some(&'#') {
+        hashes += 1;
+        i += 1;
+    }
+    if b.get(i) != Some(&'"') {
+        out.push('r');
+        return i - hashes;
+    }
+    i += 1;
+    while i < b.len() {
+        if b[i] == '"' && (0..hashes).all(|k| b.get(i + 1 + k) == Some(&'#')) {
+            out.push_str("\"\"");
+            return i + 1 + hashes;
+        }
+        out.push(if b[i] == '\n' { '\n' } else { ' ' });
+        i += 1;
+    }
+    i
+}
+
+/// `'a'`, `'\n'`, `'\''` (a char literal) rather than a lifetime `'a`.
+fn is_char_literal(b: &[char], i: usize) -> bool {
+    matches!(
+        (b.get(i + 1), b.get(i + 2)),
+        (Some('\\'), _) | (Some(_), Some('\''))
+    )
+}
+
+/// The code without `#[cfg(test)]` items (the attribute and the braced item after it).
+fn without_tests(code: &str) -> String {
+    let mut out = String::new();
+    let mut rest = code;
+    while let Some(at) = rest.find("#[cfg(test)]") {
+        out.push_str(&rest[..at]);
+        let after = &rest[at..];
+        let Some(open) = after.find(['{', ';']) else {
+            rest = "";
+            break;
+        };
+        if after.as_bytes()[open] == b';' {
+            rest = &after[open + 1..];
+            continue;
+        }
+        let mut depth = 0usize;
+        let mut end = after.len();
+        for (k, ch) in after[open..].char_indices() {
+            match ch {
+                '{' => depth += 1,
+                '}' => {
+                    depth -= 1;
+                    if depth == 0 {
+                        end = open + k + 1;
+                        break;
+                    }
+                }
+                _ => {}
+            }
+        }
+        rest = &after[end..];
+    }
+    out.push_str(rest);
+    out
+}
+
+/// A path named in a file.
+struct Named {
+    /// The module it is named in (the file's, or an inline module's inside it).
+    at: ModPath,
+    /// The path as written, e.g. `[super, Guidance]`.
+    path: Vec<String>,
+    /// Named by a `pub use` (a re-export).
+    public: bool,
+}
+
+/// The paths a file names, each relative to the module it appears in: `use` trees expanded
+/// (`use crate::a::{b, c::d}` gives `crate::a::b` and `crate::a::c::d`) and inline paths that
+/// start with `crate::` or `super::`. Inline `mod name { ... }` blocks are tracked so that a
+/// `super::` inside one means that block's parent.
+fn named_paths(f: &File) -> Vec<Named> {
+    let mut out = Vec::new();
+    let code = &f.code;
+    let bytes = code.as_bytes();
+    let mut stack: Vec<(String, usize)> = Vec::new();
+    let mut depth = 0usize;
+    let mut i = 0;
+    while i < bytes.len() {
+        let rest = &code[i..];
+        let at_word = i == 0 || !is_ident(bytes[i - 1] as char);
+        if bytes[i] == b'{' {
+            depth += 1;
+        } else if bytes[i] == b'}' {
+            depth = depth.saturating_sub(1);
+            if stack.last().is_some_and(|(_, d)| *d == depth) {
+                stack.pop();
+            }
+        } else if at_word && rest.starts_with("mod ") {
+            let name: String = rest[4..]
+                .trim_start()
+                .chars()
+                .take_while(|c| is_ident(*c))
+                .collect();
+            let after = rest[4..].trim_start()[name.len()..].trim_start();
+            if after.starts_with('{') {
+                stack.push((name, depth));
+            }
+        } else if at_word && rest.starts_with("use ") {
+            let end = rest.find(';').unwrap_or(rest.len());
+            let public =
+                code[..i].trim_end().ends_with("pub") || code[..i].trim_end().ends_with(')');
+            let mut module = f.module.clone();
+            module.extend(stack.iter().map(|(n, _)| n.clone()));
+            for p in expand_use(&rest[4..end]) {
+                out.push(Named {
+                    at: module.clone(),
+                    path: p,
+                    public,
+                });
+            }
+            i += end;
+            continue;
+        } else if at_word && (rest.starts_with("crate::") || rest.starts_with("super::")) {
+            let p: String = rest
+                .chars()
+                .take_while(|c| is_ident(*c) || *c == ':')
+                .collect();
+            let mut module = f.module.clone();
+            module.extend(stack.iter().map(|(n, _)| n.clone()));
+            out.push(Named {
+                at: module,
+                path: split_path(&p),
+                public: false,
+            });
+            i += p.len();
+            continue;
+        }
+        i += 1;
+    }
+    out
+}
+
+fn is_ident(c: char) -> bool {
+    c.is_alphanumeric() || c == '_'
+}
+
+fn split_path(p: &str) -> Vec<String> {
+    p.split("::")
+        .map(|s| s.trim().to_string())
+        .filter(|s| !s.is_empty())
+        .collect()
+}
+
+/// Expand a `use` tree into full paths (`as` renames dropped, `self` folded into its parent).
+fn expand_use(tree: &str) -> Vec<Vec<String>> {
+    let tree: String = tree.split_whitespace().collect::<Vec<_>>().join(" ");
+    let mut out = Vec::new();
+    expand_into(&[], tree.trim(), &mut out);
+    out
+}
+
+fn expand_into(prefix: &[String], tree: &str, out: &mut Vec<Vec<String>>) {
+    let tree = tree.trim().trim_start_matches("::");
+    if let Some(open) = tree.find('{') {
+        let mut base = prefix.to_vec();
+        base.extend(split_path(tree[..open].trim_end_matches(':')));
+        let inner = &tree[open + 1..tree.rfind('}').unwrap_or(tree.len())];
+        for part in split_top_level(inner) {
+            expand_into(&base, part, out);
+        }
+    } else if !tree.is_empty() {
+        let name = tree.split(" as ").next().unwrap_or(tree);
+        let mut p = prefix.to_vec();
+        for seg in split_path(name) {
+            if seg != "self" {
+                p.push(seg);
+            }
+        }
+        out.push(p);
+    }
+}
+
+fn split_top_level(s: &str) -> Vec<&str> {
+    let mut parts = Vec::new();
+    let (mut depth, mut start) = (0, 0);
+    for (i, c) in s.char_indices() {
+        match c {
+            '{' => depth += 1,
+            '}' => depth -= 1,
+            ',' if depth == 0 => {
+                parts.push(&s[start..i]);
+                start = i + 1;
+            }
+            _ => {}
+        }
+    }
+    parts.push(&s[start..]);
+    parts.into_iter().filter(|p| !p.trim().is_empty()).collect()
+}
+
+/// A path named in module `at` as an absolute module path, or `None` if it is not a path into
+/// this crate (an external crate, `std`, a local name).
+fn absolute(at: &ModPath, p: &[String], modules: &BTreeSet<ModPath>) -> Option<Vec<String>> {
+    let mut cur = at.clone();
+    let mut segs = p;
+    match segs.first().map(String::as_str) {
+        Some("crate") => {
+            cur.clear();
+            segs = &segs[1..];
+        }
+        Some("super") | Some("self") => {
+            while let Some(s) = segs.first().map(String::as_str) {
+                match s {
+                    "super" => {
+                        cur.pop();
+                    }
+                    "self" => {}
+                    _ => break,
+                }
+                segs = &segs[1..];
+            }
+        }
+        Some(first) => {
+            // `use name::...` of a child module declared in this one.
+            let mut child = at.clone();
+            child.push(first.to_string());
+            if !modules.contains(&child) {
+                return None;
+            }
+        }
+        None => return None,
+    }
+    cur.extend(segs.iter().cloned());
+    Some(cur)
+}
+
+/// The graph of files: `edges[a]` holds the files that file `a` names.
+fn file_graph(files: &[File]) -> BTreeMap<String, BTreeSet<String>> {
+    let file_of: BTreeMap<ModPath, String> = files
+        .iter()
+        .map(|f| (f.module.clone(), f.name.clone()))
+        .collect();
+    let modules: BTreeSet<ModPath> = file_of.keys().cloned().collect();
+    let named: Vec<(String, Vec<Named>)> = files
+        .iter()
+        .map(|f| (f.name.clone(), named_paths(f)))
+        .collect();
+    // Re-exports: `pub use x::Item` in module m makes `m::Item` mean what `x::Item` means.
+    let mut reexport: BTreeMap<Vec<String>, Vec<String>> = BTreeMap::new();
+    for (_, paths) in &named {
+        for n in paths.iter().filter(|n| n.public) {
+            if let Some(abs) = absolute(&n.at, &n.path, &modules) {
+                let mut alias = n.at.clone();
+                alias.push(abs.last().cloned().unwrap_or_default());
+                if alias != abs {
+                    reexport.insert(alias, abs);
+                }
+            }
+        }
+    }
+    let resolve = |abs: &[String]| -> Option<String> {
+        let mut path = abs.to_vec();
+        for _ in 0..8 {
+            match reexport.get(&path) {
+                Some(target) => path = target.clone(),
+                None => break,
+            }
+        }
+        (0..=path.len())
+            .rev()
+            .find_map(|n| file_of.get(&path[..n]).cloned())
+    };
+    let mut edges: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+    for (name, paths) in &named {
+        let entry = edges.entry(name.clone()).or_default();
+        // A re-export is an alias, not a use: it counts for the files that name it.
+        for n in paths.iter().filter(|n| !n.public) {
+            if let Some(target) = absolute(&n.at, &n.path, &modules).and_then(|abs| resolve(&abs)) {
+                if &target != name {
+                    entry.insert(target);
+                }
+            }
+        }
+    }
+    edges
+}
+
+/// A cycle of `edges` as the list of its nodes (first repeated at the end), if there is one.
+fn find_cycle(edges: &BTreeMap<String, BTreeSet<String>>) -> Option<Vec<String>> {
+    #[derive(Clone, Copy, PartialEq)]
+    enum Mark {
+        New,
+        Open,
+        Done,
+    }
+    fn visit(
+        n: &str,
+        edges: &BTreeMap<String, BTreeSet<String>>,
+        mark: &mut BTreeMap<String, Mark>,
+        stack: &mut Vec<String>,
+    ) -> Option<Vec<String>> {
+        mark.insert(n.to_string(), Mark::Open);
+        stack.push(n.to_string());
+        for m in edges.get(n).into_iter().flatten() {
+            match mark.get(m).copied().unwrap_or(Mark::New) {
+                Mark::Open => {
+                    let from = stack.iter().position(|s| s == m).unwrap();
+                    let mut cycle = stack[from..].to_vec();
+                    cycle.push(m.clone());
+                    return Some(cycle);
+                }
+                Mark::New => {
+                    if let Some(c) = visit(m, edges, mark, stack) {
+                        return Some(c);
+                    }
+                }
+                Mark::Done => {}
+            }
+        }
+        stack.pop();
+        mark.insert(n.to_string(), Mark::Done);
+        None
+    }
+    let mut mark = BTreeMap::new();
+    for n in edges.keys() {
+        if mark.get(n).copied().unwrap_or(Mark::New) == Mark::New {
+            if let Some(c) = visit(n, edges, &mut mark, &mut Vec::new()) {
+                return Some(c);
+            }
+        }
+    }
+    None
+}
+
+/// The top-level module of a file (`vehicle/params.rs` -> `vehicle`, `atomic.rs` -> `atomic`).
+fn top(file: &str) -> String {
+    file.split('/')
+        .next()
+        .unwrap()
+        .trim_end_matches(".rs")
+        .to_string()
+}
+
+fn top_level_graph(
+    files: &BTreeMap<String, BTreeSet<String>>,
+) -> BTreeMap<String, BTreeSet<String>> {
+    let mut g: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+    for (a, targets) in files {
+        if a == "lib.rs" {
+            continue;
+        }
+        let entry = g.entry(top(a)).or_default();
+        for b in targets {
+            if top(b) != top(a) && b != "lib.rs" {
+                entry.insert(top(b));
+            }
+        }
+    }
+    g
+}
+
+fn show(cycle: &[String]) -> String {
+    cycle.join(" -> ")
+}
+
+#[test]
+fn no_cycle_between_the_top_level_modules() {
+    let g = top_level_graph(&file_graph(&library_files()));
+    // The graph is not empty: the parser finds the layers.
+    assert!(
+        g["guidance"].contains("control") && g["scenario"].contains("guidance"),
+        "{g:?}"
+    );
+    if let Some(c) = find_cycle(&g) {
+        panic!(
+            "import cycle between modules of src/: {}\ngraph: {g:#?}",
+            show(&c)
+        );
+    }
+}
+
+#[test]
+fn no_cycle_between_the_files_of_a_module() {
+    let files = file_graph(&library_files());
+    assert!(
+        files["vehicle/dynamics.rs"].contains("vehicle/params.rs"),
+        "{files:?}"
+    );
+    let mut within: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+    for (a, targets) in &files {
+        let entry = within.entry(a.clone()).or_default();
+        entry.extend(targets.iter().filter(|b| top(b) == top(a)).cloned());
+    }
+    if let Some(c) = find_cycle(&within) {
+        panic!("import cycle between files: {}", show(&c));
+    }
+}
+
+#[test]
+fn the_cycle_finder_finds_a_cycle_and_the_parser_reads_use_trees() {
+    let mut g: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+    for (a, b) in [("a", "b"), ("b", "c"), ("c", "a"), ("c", "d")] {
+        g.entry(a.into()).or_default().insert(b.into());
+    }
+    assert_eq!(show(&find_cycle(&g).unwrap()), "a -> b -> c -> a");
+    g.get_mut("c").unwrap().remove("a");
+    assert_eq!(find_cycle(&g), None);
+    let paths = expand_use("crate::a::{b, c::{self, D as E}}");
+    assert_eq!(
+        paths,
+        vec![
+            vec!["crate", "a", "b"],
+            vec!["crate", "a", "c"],
+            vec!["crate", "a", "c", "D"],
+        ]
+        .into_iter()
+        .map(|p| p.into_iter().map(String::from).collect::<Vec<_>>())
+        .collect::<Vec<_>>()
+    );
+    let code = strip_comments_and_strings("let x = \"crate::y\"; // crate::z\nuse crate::w;");
+    assert!(!code.contains("crate::y") && !code.contains("crate::z") && code.contains("crate::w"));
+    assert!(!without_tests("a\n#[cfg(test)]\nmod tests { use crate::q; }\nb").contains("crate::q"));
+}
+
+#[test]
+fn the_library_never_prints() {
+    for f in library_files() {
+        for mac in ["println!", "eprintln!", "print!", "eprint!", "dbg!"] {
+            let hit = f
+                .code
+                .match_indices(mac)
+                .any(|(i, _)| i == 0 || !is_ident(f.code[..i].chars().next_back().unwrap_or(' ')));
+            assert!(
+                !hit,
+                "{}: `{mac}` in library code (report through a callback or return values)",
+                f.name
+            );
+        }
+    }
+}
