@@ -15,8 +15,8 @@
 //!    algorithm and an interior-point stage, stored as a versioned binary database;
 //! 5. [`nav`]: EKF navigation (Chapter 6).
 //!
-//! Dependencies run one way, from the bottom: the file reader ([`toml_file`]) and [`atomic`]
-//! writes; [`vehicle`]; [`sim`] and [`world`]; [`control`] and [`nav`]; [`ocp`]; [`db`];
+//! Dependencies run one way, from the bottom: the input reader and its error ([`input`]) and
+//! [`atomic`] writes; [`vehicle`]; [`sim`] and [`world`]; [`control`] and [`nav`]; [`ocp`]; [`db`];
 //! [`guidance`]; [`scenario`], the setup layer that turns a scenario file into the objects of
 //! the layers below and flies it; [`report`] (summaries, CSV, SVG). No module names one above
 //! it (`tests/architecture.rs` checks that the import graph has no cycle). The command line
@@ -32,11 +32,11 @@ pub mod atomic;
 pub mod control;
 pub mod db;
 pub mod guidance;
+pub mod input;
 pub mod nav;
 pub mod ocp;
 pub mod report;
 pub mod scenario;
 pub mod sim;
-pub mod toml_file;
 pub mod vehicle;
 pub mod world;

@@ -9,6 +9,7 @@
 use nalgebra::{Matrix4, Vector4, Vector6};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use rov_oc::input::{InputError, Validate};
 use rov_oc::nav::consistency::{anees_band, chi2_quantile, normal_quantile, rms, settling_time};
 use rov_oc::nav::ekf::{measure, measurement_jacobian};
 use rov_oc::nav::model::{self, Inputs, N_INPUTS};
@@ -345,10 +346,10 @@ fn sensors_sample_at_their_rates() {
     assert_eq!(count, [11, 101, 101]);
 }
 
-fn invalid_field(r: Result<(), NavError>) -> String {
+fn invalid_field(r: Result<(), InputError>) -> String {
     match r {
-        Err(NavError::Invalid { field, .. }) => field,
-        other => panic!("expected an invalid-field error, got {other:?}"),
+        Err(e) => e.field.clone().unwrap_or_else(|| panic!("no field in {e}")),
+        Ok(()) => panic!("expected an invalid-field error"),
     }
 }
 
@@ -364,7 +365,7 @@ fn config_validation_names_the_field() {
                 c.position.std_m = -1.0;
                 c
             },
-            "nav.position.std_m",
+            "position.std_m",
         ),
         (
             {
@@ -372,7 +373,7 @@ fn config_validation_names_the_field() {
                 c.depth.rate_hz = 0.0;
                 c
             },
-            "nav.depth.rate_hz",
+            "depth.rate_hz",
         ),
         (
             {
@@ -380,7 +381,7 @@ fn config_validation_names_the_field() {
                 c.heading.std_deg = f64::NAN;
                 c
             },
-            "nav.heading.std_deg",
+            "heading.std_deg",
         ),
         (
             {
@@ -388,7 +389,7 @@ fn config_validation_names_the_field() {
                 c.dvl.std_mps = -0.1;
                 c
             },
-            "nav.dvl.std_mps",
+            "dvl.std_mps",
         ),
         (
             {
@@ -396,7 +397,7 @@ fn config_validation_names_the_field() {
                 c.imu.rate_std_deg_s = f64::INFINITY;
                 c
             },
-            "nav.imu.rate_std_deg_s",
+            "imu.rate_std_deg_s",
         ),
         (
             {
@@ -404,7 +405,7 @@ fn config_validation_names_the_field() {
                 c.process.heading_deg_per_sqrt_s = f64::NAN;
                 c
             },
-            "nav.process.heading_deg_per_sqrt_s",
+            "process.heading_deg_per_sqrt_s",
         ),
         (
             {
@@ -412,7 +413,7 @@ fn config_validation_names_the_field() {
                 c.adaptive.window_s = 1.0; // one position fix at 1 Hz
                 c
             },
-            "nav.adaptive.window_s",
+            "adaptive.window_s",
         ),
         (
             {
@@ -420,7 +421,7 @@ fn config_validation_names_the_field() {
                 c.adaptive.floor = 0.0;
                 c
             },
-            "nav.adaptive.floor",
+            "adaptive.floor",
         ),
     ];
     for (c, field) in cases {
@@ -442,7 +443,7 @@ fn config_parses_a_partial_nav_table_and_rejects_unknown_fields() {
     assert_eq!(c.depth, NavConfig::default().depth);
     assert!(c.adaptive.enabled && c.adaptive.window_s == 20.0);
     let e = NavConfig::from_toml_str("[depth]\nstd_m = 0.1\nrate_hz = -2.0\n").unwrap_err();
-    assert!(e.to_string().contains("nav.depth.rate_hz"), "{e}");
+    assert_eq!(e.field.as_deref(), Some("depth.rate_hz"), "{e}");
     let e = NavConfig::from_toml_str("gps_std = 1.0\n").unwrap_err();
     assert!(e.to_string().contains("gps_std"), "{e}");
     // Round trip.

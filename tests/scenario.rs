@@ -5,7 +5,8 @@ mod common;
 
 use common::{scenario_error as err, shipped_scenarios};
 use rov_oc::guidance::Plane;
-use rov_oc::scenario::{Scenario, ScenarioError};
+use rov_oc::input::InputErrorKind;
+use rov_oc::scenario::Scenario;
 use std::path::Path;
 
 #[test]
@@ -100,6 +101,6 @@ fn waypoint_errors_name_the_waypoint() {
 #[test]
 fn a_missing_file_names_the_file() {
     let e = Scenario::from_file(Path::new("/nonexistent/x.toml")).unwrap_err();
-    assert!(matches!(e, ScenarioError::Io { .. }));
+    assert_eq!(e.kind, InputErrorKind::Unreadable);
     assert!(e.to_string().contains("/nonexistent/x.toml"));
 }

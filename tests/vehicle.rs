@@ -2,9 +2,9 @@
 //! parameter-file validation.
 
 use nalgebra::{Vector3, Vector6};
+use rov_oc::input::InputError;
 use rov_oc::sim::{run, Simulator, State};
 use rov_oc::vehicle::linear::{numerical_state_space, LinearModel, LtiDamping, Trim};
-use rov_oc::vehicle::params::ParamsError;
 use rov_oc::vehicle::{NonlinearModel, VehicleParams};
 
 #[test]
@@ -171,7 +171,7 @@ fn with_the_printed_buoyancy_full_down_thrust_cannot_dive() {
     assert!(last.nu[2] > 0.45 && last.eta[2] > 30.0);
 }
 
-fn load(text: &str) -> Result<VehicleParams, ParamsError> {
+fn load(text: &str) -> Result<VehicleParams, InputError> {
     VehicleParams::from_toml_str(text, "bad.toml")
 }
 

@@ -8,9 +8,10 @@
 use super::format::{case_seed, vehicle_hash, Database, Entry, EntryStatus, Header, RetryPolicy};
 use super::grid::Grid;
 use crate::control::AutopilotGains;
+use crate::input::InputError;
 use crate::ocp::ga::GaSettings;
 use crate::ocp::interior::InteriorSettings;
-use crate::ocp::problem::{Endpoint, OcpSettings, Problem, Space};
+use crate::ocp::problem::{Endpoint, OcpError, OcpSettings, Problem, Space};
 use crate::ocp::solve::{default_ga_settings, solve, Outcome, Solution};
 use crate::ocp::OptError;
 use crate::vehicle::VehicleParams;
@@ -93,13 +94,9 @@ impl BuildConfig {
     /// `[ocp]`, `[ga]`, `[interior]` and `[retry]`, each naming only the fields to change,
     /// e.g. `[ga]\nmax_generations = 5`. Unknown tables or fields and invalid values are
     /// refused; errors name `file` and the field.
-    pub fn with_settings_toml(mut self, text: &str, file: &str) -> Result<Self, SettingsError> {
-        let bad = |field: &str, message: String| SettingsError {
-            file: file.to_string(),
-            field: field.to_string(),
-            message,
-        };
-        let overrides: toml::Table = toml::from_str(text).map_err(|e| bad("-", e.to_string()))?;
+    pub fn with_settings_toml(mut self, text: &str, file: &str) -> Result<Self, InputError> {
+        let bad = |field: &str, message: String| InputError::invalid(field, message).in_file(file);
+        let overrides: toml::Table = crate::input::parse(text, Some(file))?;
         for (section, value) in &overrides {
             let Some(table) = value.as_table() else {
                 return Err(bad(section, "must be a table, e.g. [ga]".into()));
@@ -120,26 +117,38 @@ impl BuildConfig {
                 }
             }
         }
-        self.validate().map_err(|e| bad("-", e))?;
+        self.validate().map_err(|e| e.in_file(file))?;
         Ok(self)
     }
 
-    /// Check the settings (OCP, GA, interior point, retry policy); the message names the field.
-    pub fn validate(&self) -> Result<(), String> {
-        self.ocp.validate().map_err(|e| format!("ocp: {e}"))?;
-        self.ga.validate().map_err(|e| format!("ga: {e}"))?;
+    /// Check the settings (OCP, GA, interior point, retry policy); the error names the field
+    /// as a settings file does (`ga.population_size`).
+    pub fn validate(&self) -> Result<(), InputError> {
+        self.ocp.validate().map_err(|e| match e {
+            OcpError::Setting { field, reason } => {
+                InputError::invalid(format!("ocp.{field}"), reason)
+            }
+            other => InputError::invalid("ocp", other.to_string()),
+        })?;
+        self.ga.validate().map_err(|e| optimizer_setting("ga", e))?;
         self.interior
             .validate()
-            .map_err(|e| format!("interior: {e}"))?;
+            .map_err(|e| optimizer_setting("interior", e))?;
         if self.retry.attempts == 0 {
-            return Err("retry.attempts: must be at least 1".into());
+            return Err(InputError::invalid("retry.attempts", "must be at least 1"));
         }
         if self.retry.budget_growth == 0 {
-            return Err("retry.budget_growth: must be at least 1".into());
+            return Err(InputError::invalid(
+                "retry.budget_growth",
+                "must be at least 1",
+            ));
         }
         if let Some((k, n)) = self.shard {
             if n == 0 || k >= n {
-                return Err(format!("shard {k}/{n}: need K < N and N >= 1"));
+                return Err(InputError::invalid(
+                    "shard",
+                    format!("{k}/{n}: need K < N and N >= 1"),
+                ));
             }
         }
         Ok(())
@@ -174,16 +183,14 @@ impl BuildConfig {
     }
 }
 
-/// A settings override file that cannot be applied ([`BuildConfig::with_settings_toml`]).
-#[derive(Debug, thiserror::Error)]
-#[error("{file}: {field}: {message}")]
-pub struct SettingsError {
-    /// The file.
-    pub file: String,
-    /// The table or field (`-` when the whole file is at fault).
-    pub field: String,
-    /// What is wrong.
-    pub message: String,
+/// An optimizer's settings error as the field of table `table` of a settings file.
+fn optimizer_setting(table: &str, e: OptError) -> InputError {
+    match e {
+        OptError::InvalidSetting { field, reason } => {
+            InputError::invalid(field, reason).within(table)
+        }
+        other => InputError::invalid(table, other.to_string()),
+    }
 }
 
 /// `base` with the fields of `table` replaced, through TOML: unknown fields are refused by the
@@ -221,9 +228,9 @@ pub enum BuildError {
         /// What went wrong.
         message: String,
     },
-    /// The configuration is invalid (the message names the field).
+    /// The configuration is invalid (the error names the field).
     #[error("invalid build settings: {0}")]
-    Settings(String),
+    Settings(InputError),
     /// Cases still missing their target after all retries (without `--allow-partial`).
     #[error("{} case(s) still fail after retries: {}", .0.len(), .0.join("; "))]
     Failed(Vec<String>),

@@ -12,6 +12,7 @@
 //! the lists are given; the default grid (`database/default-grid.toml`) is the thesis' 135 cases
 //! of Eq 5.30.
 
+use crate::input::{InputError, Validate};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -20,7 +21,7 @@ use std::path::Path;
 pub enum GridError {
     /// The file could not be read, parsed or validated (names the file, line and field).
     #[error(transparent)]
-    File(#[from] crate::toml_file::FileError),
+    Input(#[from] InputError),
     /// A case key that names no case of the grid.
     #[error("no case {key:?} in this grid: {reason}")]
     BadKey {
@@ -116,90 +117,18 @@ impl Grid {
     }
 
     /// Parse and validate a grid file's text; errors name `file` and the field.
-    pub fn from_toml_str(text: &str, file: &str) -> Result<Self, GridError> {
-        let g: Self = crate::toml_file::parse(text, file)?;
-
-        g.validate(file)?;
-        Ok(g)
+    pub fn from_toml_str(text: &str, file: &str) -> Result<Self, InputError> {
+        crate::input::from_toml_str(text, file)
     }
 
     /// Load and validate a grid file.
-    pub fn from_toml_file(path: &Path) -> Result<Self, GridError> {
-        let text = crate::toml_file::read_text(path)?;
-        Self::from_toml_str(&text, &path.display().to_string())
+    pub fn from_toml_file(path: &Path) -> Result<Self, InputError> {
+        crate::input::from_file(path)
     }
 
     /// The grid as TOML.
     pub fn to_toml(&self) -> String {
         toml::to_string(self).expect("a grid serializes to TOML")
-    }
-
-    /// Check the lists: non-empty, finite, distances positive and strictly decreasing,
-    /// headings in (0, 180] deg and strictly decreasing, speeds in [0, `u_max`].
-    pub fn validate(&self, file: &str) -> Result<(), GridError> {
-        let bad = |field: &str, reason: String| {
-            GridError::File(crate::toml_file::invalid(file, (field.into(), reason)))
-        };
-        let lists: [(&str, &Vec<f64>); 4] = [
-            ("distances_m", &self.distances_m),
-            ("headings_deg", &self.headings_deg),
-            ("initial_speeds", &self.initial_speeds),
-            ("final_speeds", &self.final_speeds),
-        ];
-        for (name, list) in lists {
-            if list.is_empty() {
-                return Err(bad(name, "must list at least one value".into()));
-            }
-            if let Some(i) = list.iter().position(|v| !v.is_finite()) {
-                return Err(bad(name, format!("entry {i} is not a finite number")));
-            }
-        }
-        for (name, list) in [
-            ("distances_m", &self.distances_m),
-            ("headings_deg", &self.headings_deg),
-        ] {
-            if let Some(i) = (1..list.len()).find(|&i| list[i] >= list[i - 1]) {
-                return Err(bad(
-                    name,
-                    format!(
-                        "must be strictly decreasing (entry {i} is not below entry {})",
-                        i - 1
-                    ),
-                ));
-            }
-        }
-        if let Some(v) = self
-            .distances_m
-            .iter()
-            .find(|v| **v <= 0.0 || **v > 10_000.0)
-        {
-            return Err(bad("distances_m", format!("{v} m is outside (0, 10000]")));
-        }
-        if let Some(v) = self.headings_deg.iter().find(|v| **v <= 0.0 || **v > 180.0) {
-            return Err(bad(
-                "headings_deg",
-                format!("{v} deg is outside (0, 180]: negative errors are mirrored and 0 is a straight run"),
-            ));
-        }
-        let u_max = crate::vehicle::limits::U_MAX;
-        for (name, list) in [
-            ("initial_speeds", &self.initial_speeds),
-            ("final_speeds", &self.final_speeds),
-        ] {
-            if let Some(v) = list.iter().find(|v| **v < 0.0 || **v > u_max) {
-                return Err(bad(name, format!("{v} m/s is outside [0, {u_max}]")));
-            }
-        }
-        if self.len() > MAX_CASES {
-            return Err(bad(
-                "distances_m",
-                format!(
-                    "{} cases exceed {MAX_CASES}: build shards instead",
-                    self.len()
-                ),
-            ));
-        }
-        Ok(())
     }
 
     /// Number of cases.
@@ -324,6 +253,74 @@ impl Grid {
             }
             _ => Err(bad("name all four of d, psi, ui, uf".into())),
         }
+    }
+}
+
+impl Validate for Grid {
+    /// Check the lists: non-empty, finite, distances positive and strictly decreasing,
+    /// headings in (0, 180] deg and strictly decreasing, speeds in [0, `u_max`].
+    fn validate(&self) -> Result<(), InputError> {
+        let bad = |field: &str, reason: String| InputError::invalid(field, reason);
+        let lists: [(&str, &Vec<f64>); 4] = [
+            ("distances_m", &self.distances_m),
+            ("headings_deg", &self.headings_deg),
+            ("initial_speeds", &self.initial_speeds),
+            ("final_speeds", &self.final_speeds),
+        ];
+        for (name, list) in lists {
+            if list.is_empty() {
+                return Err(bad(name, "must list at least one value".into()));
+            }
+            if let Some(i) = list.iter().position(|v| !v.is_finite()) {
+                return Err(bad(name, format!("entry {i} is not a finite number")));
+            }
+        }
+        for (name, list) in [
+            ("distances_m", &self.distances_m),
+            ("headings_deg", &self.headings_deg),
+        ] {
+            if let Some(i) = (1..list.len()).find(|&i| list[i] >= list[i - 1]) {
+                return Err(bad(
+                    name,
+                    format!(
+                        "must be strictly decreasing (entry {i} is not below entry {})",
+                        i - 1
+                    ),
+                ));
+            }
+        }
+        if let Some(v) = self
+            .distances_m
+            .iter()
+            .find(|v| **v <= 0.0 || **v > 10_000.0)
+        {
+            return Err(bad("distances_m", format!("{v} m is outside (0, 10000]")));
+        }
+        if let Some(v) = self.headings_deg.iter().find(|v| **v <= 0.0 || **v > 180.0) {
+            return Err(bad(
+                "headings_deg",
+                format!("{v} deg is outside (0, 180]: negative errors are mirrored and 0 is a straight run"),
+            ));
+        }
+        let u_max = crate::vehicle::limits::U_MAX;
+        for (name, list) in [
+            ("initial_speeds", &self.initial_speeds),
+            ("final_speeds", &self.final_speeds),
+        ] {
+            if let Some(v) = list.iter().find(|v| **v < 0.0 || **v > u_max) {
+                return Err(bad(name, format!("{v} m/s is outside [0, {u_max}]")));
+            }
+        }
+        if self.len() > MAX_CASES {
+            return Err(bad(
+                "distances_m",
+                format!(
+                    "{} cases exceed {MAX_CASES}: build shards instead",
+                    self.len()
+                ),
+            ));
+        }
+        Ok(())
     }
 }
 

@@ -48,6 +48,7 @@
 
 use super::{Guidance, GuidanceStep, WaypointOutcome};
 use crate::control::{Measurement, YawRef};
+use crate::input::{check_interval, InputError, Validate};
 use crate::vehicle::kinematics::wrap_pi;
 use crate::world::sonar::{Return, Scan};
 use serde::{Deserialize, Serialize};
@@ -83,21 +84,13 @@ impl Default for AvoidConfig {
     }
 }
 
-impl AvoidConfig {
-    /// Check the fields: `0 < step_deg <= 90`, `0.01 <= period_s <= 60`,
-    /// `0 <= ahead_deg <= 90`. `Err((field, reason))`, the field relative to the table.
-    pub fn validate(&self) -> Result<(), (String, String)> {
-        let check = |f: &str, v: f64, lo: f64, hi: f64| {
-            if v.is_finite() && v >= lo && v <= hi {
-                Ok(())
-            } else {
-                Err((f.to_string(), format!("{v} is outside [{lo}, {hi}]")))
-            }
-        };
-        check("step_deg", self.step_deg, 1e-3, 90.0)?;
-        check("period_s", self.period_s, 0.01, 60.0)?;
-        check("ahead_deg", self.ahead_deg, 0.0, 90.0)?;
-        Ok(())
+impl Validate for AvoidConfig {
+    /// Check the fields: `0.001 <= step_deg <= 90`, `0.01 <= period_s <= 60`,
+    /// `0 <= ahead_deg <= 90`; the field is relative to the table.
+    fn validate(&self) -> Result<(), InputError> {
+        check_interval("step_deg", self.step_deg, 1e-3, 90.0, false)?;
+        check_interval("period_s", self.period_s, 0.01, 60.0, false)?;
+        check_interval("ahead_deg", self.ahead_deg, 0.0, 90.0, false)
     }
 }
 

@@ -15,7 +15,7 @@
 //! ```
 
 use super::model::{NavModel, N_INPUTS};
-use super::NavError;
+use crate::input::{InputError, Validate};
 use serde::{Deserialize, Serialize};
 
 /// A measuring sensor: noise standard deviation and sampling rate.
@@ -238,25 +238,30 @@ impl NavConfig {
         [p, p, p, self.initial.heading_std_deg.to_radians().powi(2)]
     }
 
-    /// Parse a `[nav]` table (the TOML text of the table's body) and validate it.
-    pub fn from_toml_str(text: &str) -> Result<Self, NavError> {
-        let c: Self = toml::from_str(text).map_err(|e| NavError::Invalid {
-            field: "nav".into(),
-            reason: e.to_string(),
-        })?;
+    /// Parse a `[nav]` table (the TOML text of the table's body, in memory) and validate it;
+    /// errors give the line within `text` and the field within the table.
+    pub fn from_toml_str(text: &str) -> Result<Self, InputError> {
+        let c: Self = crate::input::parse(text, None)?;
         c.validate()?;
         Ok(c)
     }
 
+    fn rates(&self) -> [(&'static str, f64); 3] {
+        [
+            ("position", self.position.rate_hz),
+            ("depth", self.depth.rate_hz),
+            ("heading", self.heading.rate_hz),
+        ]
+    }
+}
+
+impl Validate for NavConfig {
     /// Check every field: noise standard deviations finite and `>= 0` (measurement noise
     /// `> 0`, since `R` must be positive definite), rates finite and `> 0`, `P0` positive,
     /// and, when adaptation is on, a window holding at least 3 samples of every sensor and a
-    /// floor in `(0, 1]`. Errors name the field as in a scenario file (`nav.depth.rate_hz`).
-    pub fn validate(&self) -> Result<(), NavError> {
-        let bad = |field: &str, reason: String| NavError::Invalid {
-            field: format!("nav.{field}"),
-            reason,
-        };
+    /// floor in `(0, 1]`. Errors name the field within the table (`depth.rate_hz`).
+    fn validate(&self) -> Result<(), InputError> {
+        let bad = |field: &str, reason: String| InputError::invalid(field, reason);
         let positive: [(&str, f64); 8] = [
             ("position.std_m", self.position.std_m),
             ("position.rate_hz", self.position.rate_hz),
@@ -321,14 +326,6 @@ impl NavConfig {
             }
         }
         Ok(())
-    }
-
-    fn rates(&self) -> [(&'static str, f64); 3] {
-        [
-            ("position", self.position.rate_hz),
-            ("depth", self.depth.rate_hz),
-            ("heading", self.heading.rate_hz),
-        ]
     }
 }
 

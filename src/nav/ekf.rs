@@ -51,6 +51,7 @@
 use super::config::window_len;
 use super::model::{self, Inputs, NavModel, StateVector, N_INPUTS};
 use super::{NavConfig, NavError};
+use crate::input::{InputError, Validate};
 use crate::vehicle::kinematics::wrap_pi;
 use nalgebra::{Cholesky, DMatrix, DVector, Matrix4, SMatrix, SVector, Vector4};
 use std::collections::VecDeque;
@@ -327,10 +328,10 @@ impl Ekf {
             || (p0 - p0.transpose()).abs().max() > 1e-9 * p0.abs().max()
             || Cholesky::new(p0).is_none()
         {
-            return Err(NavError::Invalid {
-                field: "P0".into(),
-                reason: "must be finite, symmetric and positive definite".into(),
-            });
+            return Err(NavError::Invalid(InputError::invalid(
+                "P0",
+                "must be finite, symmetric and positive definite",
+            )));
         }
         let qp = cfg.process.horizontal_m_per_sqrt_s.powi(2);
         let qz = cfg.process.vertical_m_per_sqrt_s.powi(2);

@@ -35,15 +35,10 @@ pub use model::{Inputs, NavModel};
 /// Errors of the navigation module: invalid configuration or invalid filter input.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum NavError {
-    /// A configuration field has a value that makes no sense; `field` is the dotted name as
-    /// it appears in a scenario file, e.g. `nav.position.std_m`.
-    #[error("field `{field}`: {reason}")]
-    Invalid {
-        /// The dotted field name.
-        field: String,
-        /// What is wrong with it.
-        reason: String,
-    },
+    /// A configuration field (or the initial covariance) has a value that makes no sense; the
+    /// field is relative to the `[nav]` table, e.g. `position.std_m`.
+    #[error(transparent)]
+    Invalid(#[from] crate::input::InputError),
     /// A prediction step was asked for with a time step that is not finite and positive.
     #[error("prediction time step must be finite and > 0, got {dt}")]
     TimeStep {

@@ -11,6 +11,7 @@
 use super::ekf::{Measurement, Sensor};
 use super::model::Inputs;
 use super::{NavConfig, NavError};
+use crate::input::Validate;
 use crate::vehicle::kinematics::wrap_pi;
 use nalgebra::Vector6;
 use rand::{Rng, SeedableRng};

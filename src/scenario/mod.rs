@@ -9,18 +9,20 @@
 //! and navigation (`[nav]`, the [`NavConfig`] of Chapter 6, and `[nav_sim]`) are optional
 //! fields of [`Scenario`]; a scenario without them flies as before.
 //!
-//! Errors name the file and the field; parse errors also the line and column (from the TOML
-//! parser's span).
+//! Errors ([`InputError`]) name the file and the field; parse errors also the line and column
+//! (from the TOML parser's span). The checks are in `validate.rs`, one step per table
+//! ([`crate::input::Validate`]).
 
 pub mod setup;
+mod validate;
 
 pub use setup::{run_scenario, run_scenario_with, NavMode, RunError};
 
 use crate::control::AutopilotGains;
 use crate::guidance::avoid::AvoidConfig;
 use crate::guidance::{Plane, DEFAULT_ACCEPTANCE_RADIUS};
+use crate::input::InputError;
 use crate::nav::NavConfig;
-use crate::vehicle::limits::{U_MAX, V_MAX, W_MAX};
 use crate::world::sonar::SonarConfig;
 use crate::world::{Obstacle, Shape};
 use serde::{Deserialize, Serialize};
@@ -32,9 +34,6 @@ use std::path::Path;
 pub const MAX_DEPTH: f64 = 100.0;
 /// Largest distance of any waypoint from the start accepted (m), a sanity bound.
 pub const MAX_EXTENT: f64 = 10_000.0;
-
-/// Errors from loading or validating a scenario (file, line, field).
-pub type ScenarioError = crate::toml_file::FileError;
 
 /// `[initial]`: the start state.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -268,84 +267,6 @@ impl ObstacleSpec {
             depth: self.depth,
         }
     }
-
-    /// Check the spec; `Err((field, reason))` with the field relative to the table.
-    fn validate(&self) -> Result<(), (String, String)> {
-        let fin = |f: &str, v: f64| {
-            if v.is_finite() {
-                Ok(())
-            } else {
-                Err((f.to_string(), "must be a finite number".to_string()))
-            }
-        };
-        match (&self.vertices, self.center, self.radius) {
-            (Some(_), Some(_), _) | (Some(_), _, Some(_)) => {
-                return Err((
-                    "vertices".into(),
-                    "give either `center` and `radius` (circle) or `vertices` (polygon)".into(),
-                ))
-            }
-            (None, None, None) => {
-                return Err((
-                    "center".into(),
-                    "missing: give `center` and `radius` (circle) or `vertices` (polygon)".into(),
-                ))
-            }
-            (None, None, Some(_)) => {
-                return Err(("center".into(), "missing: a circle needs a centre".into()))
-            }
-            (None, Some(_), None) => {
-                return Err(("radius".into(), "missing: a circle needs a radius".into()))
-            }
-            (None, Some(c), Some(r)) => {
-                fin("center[0]", c[0])?;
-                fin("center[1]", c[1])?;
-                fin("radius", r)?;
-                if r <= 0.0 {
-                    return Err(("radius".into(), format!("{r} m must be > 0")));
-                }
-                if r > MAX_EXTENT {
-                    return Err((
-                        "radius".into(),
-                        format!("{r} m is beyond the {MAX_EXTENT} m limit"),
-                    ));
-                }
-            }
-            (Some(v), None, None) => {
-                if v.len() < 3 {
-                    return Err((
-                        "vertices".into(),
-                        format!("has {} vertices; a polygon needs at least 3", v.len()),
-                    ));
-                }
-                for (i, p) in v.iter().enumerate() {
-                    fin(&format!("vertices[{i}][0]"), p[0])?;
-                    fin(&format!("vertices[{i}][1]"), p[1])?;
-                }
-                if crate::world::polygon_area2(v).abs() < 1e-9 {
-                    return Err(("vertices".into(), "the polygon has zero area".into()));
-                }
-                if crate::world::polygon_self_intersects(v) {
-                    return Err((
-                        "vertices".into(),
-                        "the polygon intersects itself; give the vertices in order around it"
-                            .into(),
-                    ));
-                }
-            }
-        }
-        if let Some([top, bottom]) = self.depth {
-            fin("depth[0]", top)?;
-            fin("depth[1]", bottom)?;
-            if top >= bottom {
-                return Err((
-                    "depth".into(),
-                    format!("[z_top, z_bottom] = [{top}, {bottom}] needs z_top < z_bottom (z is positive down)"),
-                ));
-            }
-        }
-        Ok(())
-    }
 }
 
 /// `[nav_sim]`: how `--nav ekf` simulates the navigation (the sensor and filter settings are
@@ -385,17 +306,13 @@ fn default_initial() -> Initial {
 impl Scenario {
     /// Parse and validate a scenario; errors name `file`, the field and (for parse errors) the
     /// line.
-    pub fn from_toml_str(text: &str, file: &str) -> Result<Self, ScenarioError> {
-        let s: Self = crate::toml_file::parse(text, file)?;
-        s.validate()
-            .map_err(|e| crate::toml_file::invalid(file, e))?;
-        Ok(s)
+    pub fn from_toml_str(text: &str, file: &str) -> Result<Self, InputError> {
+        crate::input::from_toml_str(text, file)
     }
 
     /// Load and validate a scenario file.
-    pub fn from_file(path: &Path) -> Result<Self, ScenarioError> {
-        let text = crate::toml_file::read_text(path)?;
-        Self::from_toml_str(&text, &path.display().to_string())
+    pub fn from_file(path: &Path) -> Result<Self, InputError> {
+        crate::input::from_file(path)
     }
 
     /// The guidance plane (explicit, or inferred from the waypoints' dimension).
@@ -435,314 +352,6 @@ impl Scenario {
     /// The final-values radius (explicit or `rho_max`).
     pub fn final_radius(&self) -> f64 {
         self.route.final_radius.unwrap_or(self.rho_max())
-    }
-
-    /// Check every field; `Err((field, reason))`.
-    pub fn validate(&self) -> Result<(), (String, String)> {
-        let bad = |f: &str, r: &str| Err((f.to_string(), r.to_string()));
-        let finite = |f: &str, v: f64| -> Result<(), (String, String)> {
-            if v.is_finite() {
-                Ok(())
-            } else {
-                bad(f, "must be a finite number")
-            }
-        };
-        let in_range = |f: &str, v: f64, lo: f64, hi: f64, what: &str| {
-            finite(f, v)?;
-            if v < lo || v > hi {
-                return Err((f.to_string(), format!("{v} is outside {what}")));
-            }
-            Ok(())
-        };
-        // Initial state.
-        for (i, v) in self.initial.position.iter().enumerate() {
-            finite(&format!("initial.position[{i}]"), *v)?;
-        }
-        in_range(
-            "initial.position[2]",
-            self.initial.position[2],
-            0.0,
-            MAX_DEPTH,
-            &format!("[0, {MAX_DEPTH}] m (z is depth, positive down)"),
-        )?;
-        in_range(
-            "initial.heading_deg",
-            self.initial.heading_deg,
-            -360.0,
-            360.0,
-            "[-360, 360] deg",
-        )?;
-        let [u, v, w] = self.initial.speeds;
-        in_range(
-            "initial.speeds[0]",
-            u,
-            -U_MAX,
-            U_MAX,
-            "+-u_max = 1.3 m/s (Eq 4.15)",
-        )?;
-        in_range(
-            "initial.speeds[1]",
-            v,
-            -V_MAX,
-            V_MAX,
-            "+-v_max = 0.55 m/s (Eq 4.15)",
-        )?;
-        in_range(
-            "initial.speeds[2]",
-            w,
-            -W_MAX,
-            W_MAX,
-            "+-w_max = 0.5 m/s (Eq 4.15)",
-        )?;
-        // Route.
-        let r = &self.route;
-        if r.waypoints.is_empty() {
-            return bad("route.waypoints", "needs at least one waypoint");
-        }
-        let dim = r.waypoints[0].len();
-        for (k, wp) in r.waypoints.iter().enumerate() {
-            let f = format!("route.waypoints[{k}]");
-            if wp.len() != 2 && wp.len() != 3 {
-                return Err((
-                    f,
-                    format!("has {} components; give [x, y] or [x, y, z]", wp.len()),
-                ));
-            }
-            if wp.len() != dim {
-                return Err((
-                    f,
-                    "mixes 2D and 3D waypoints; give all [x, y] or all [x, y, z]".into(),
-                ));
-            }
-            for (i, c) in wp.iter().enumerate() {
-                finite(&format!("{f}[{i}]"), *c)?;
-            }
-            if let Some(z) = wp.get(2) {
-                if *z < 0.0 {
-                    return Err((
-                        format!("{f}[2]"),
-                        format!("z = {z} m is above the surface (NED: z is depth, positive down)"),
-                    ));
-                }
-                if *z > MAX_DEPTH {
-                    return Err((
-                        format!("{f}[2]"),
-                        format!("z = {z} m is deeper than the {MAX_DEPTH} m limit: unreachable"),
-                    ));
-                }
-            }
-            let d = ((wp[0] - self.initial.position[0]).powi(2)
-                + (wp[1] - self.initial.position[1]).powi(2))
-            .sqrt();
-            if d > MAX_EXTENT {
-                return Err((
-                    f,
-                    format!("is {d:.0} m from the start, beyond the {MAX_EXTENT} m limit"),
-                ));
-            }
-        }
-        in_range(
-            "route.acceptance_radius",
-            r.acceptance_radius,
-            1e-3,
-            1000.0,
-            "(0, 1000] m",
-        )?;
-        if r.acceptance_radius <= 0.0 {
-            return bad("route.acceptance_radius", "must be positive");
-        }
-        if let Some(m) = r.rho_max {
-            finite("route.rho_max", m)?;
-            if m <= r.acceptance_radius {
-                return Err((
-                    "route.rho_max".into(),
-                    format!(
-                        "{m} m must exceed acceptance_radius = {} m (Eq 5.4)",
-                        r.acceptance_radius
-                    ),
-                ));
-            }
-        }
-        if let Some(fr) = r.final_radius {
-            finite("route.final_radius", fr)?;
-            if fr < r.acceptance_radius {
-                return Err((
-                    "route.final_radius".into(),
-                    format!(
-                        "{fr} m is below acceptance_radius = {} m",
-                        r.acceptance_radius
-                    ),
-                ));
-            }
-        }
-        in_range(
-            "route.cruise_speed",
-            r.cruise_speed,
-            0.01,
-            U_MAX,
-            "(0, 1.3] m/s (u_max, Eq 4.15)",
-        )?;
-        in_range(
-            "route.heave_speed",
-            r.heave_speed,
-            0.01,
-            W_MAX,
-            "(0, 0.5] m/s (w_max, Eq 4.15)",
-        )?;
-        let plane = self.plane();
-        match plane {
-            Plane::Yaw if dim == 3 => {
-                for (k, wp) in r.waypoints.iter().enumerate() {
-                    if (wp[2] - self.initial.position[2]).abs() > 1e-9 {
-                        return Err((format!("route.waypoints[{k}][2]"), "the yaw plane holds the start depth; use plane = \"3d\" for depth changes".into()));
-                    }
-                }
-            }
-            Plane::Pitch | Plane::ThreeD if dim == 2 => {
-                return bad(
-                    "route.plane",
-                    "the pitch plane and 3D need [x, y, z] waypoints",
-                );
-            }
-            Plane::Pitch => {
-                let (s, c) = self.initial.heading_deg.to_radians().sin_cos();
-                for (k, wp) in r.waypoints.iter().enumerate() {
-                    let dx = wp[0] - self.initial.position[0];
-                    let dy = wp[1] - self.initial.position[1];
-                    if (-s * dx + c * dy).abs() > 1e-6 {
-                        return Err((format!("route.waypoints[{k}]"), "is off the pitch plane (the vertical plane through the start along the initial heading)".into()));
-                    }
-                }
-            }
-            _ => {}
-        }
-        // Final values.
-        let fv = &self.final_values;
-        if let Some(u) = fv.u {
-            in_range("final.u", u, -U_MAX, U_MAX, "+-1.3 m/s (u_max, Eq 4.15)")?;
-        }
-        if let Some(w) = fv.w {
-            in_range(
-                "final.w",
-                w,
-                -r.heave_speed,
-                r.heave_speed,
-                "+-route.heave_speed",
-            )?;
-            if plane == Plane::Yaw {
-                return bad(
-                    "final.w",
-                    "the yaw plane holds depth; w_f needs plane = \"pitch\" or \"3d\"",
-                );
-            }
-        }
-        if let Some(p) = fv.psi_deg {
-            in_range("final.psi_deg", p, -360.0, 360.0, "[-360, 360] deg")?;
-            if plane == Plane::Pitch {
-                return bad(
-                    "final.psi_deg",
-                    "the pitch plane holds the heading; psi_f needs plane = \"yaw\" or \"3d\"",
-                );
-            }
-        }
-        // Current.
-        for (i, c) in self.current.velocity.iter().enumerate() {
-            finite(&format!("current.velocity[{i}]"), *c)?;
-        }
-        let [cx, cy, cz] = self.current.velocity;
-        let ch = (cx * cx + cy * cy).sqrt();
-        if ch >= r.cruise_speed {
-            return Err(("current.velocity".into(), format!("horizontal current {ch:.2} m/s is not below the cruise speed {} m/s: waypoints upstream are unreachable", r.cruise_speed)));
-        }
-        if cz.abs() >= W_MAX {
-            return Err((
-                "current.velocity[2]".into(),
-                format!("vertical current {cz} m/s is not below w_max = 0.5 m/s"),
-            ));
-        }
-        // Autopilot.
-        let a = &self.autopilot;
-        if !crate::control::distribution::valid_gamma(a.thruster_weight) {
-            return Err((
-                "autopilot.thruster_weight".into(),
-                format!("{} is outside 0 < Gamma <= 2 (Eq 4.18)", a.thruster_weight),
-            ));
-        }
-        if let Some(f) = a.gains.invalid_field() {
-            return Err((
-                format!("autopilot.gains.{f}"),
-                "must be a finite, non-negative number".into(),
-            ));
-        }
-        // Simulation.
-        let s = &self.sim;
-        in_range("sim.dt", s.dt, 1e-4, 0.05, "[1e-4, 0.05] s")?;
-        in_range("sim.t_max", s.t_max, s.dt, 1e6, "[dt, 1e6] s")?;
-        in_range("sim.stuck_time", s.stuck_time, s.dt, 1e6, "[dt, 1e6] s")?;
-        in_range("sim.record_dt", s.record_dt, s.dt, 1e6, "[dt, 1e6] s")?;
-        // Obstacles, sonar, avoidance.
-        let start = self.initial.position;
-        let wps = self.waypoints_ned();
-        for (i, o) in self.obstacles.iter().enumerate() {
-            o.validate()
-                .map_err(|(f, r)| (format!("obstacle[{i}].{f}"), r))?;
-            let ob = o.obstacle();
-            if ob.at_depth(start[2]) && ob.contains([start[0], start[1]]) {
-                return Err((
-                    format!("obstacle[{i}]"),
-                    "covers the start position (initial.position)".into(),
-                ));
-            }
-            for (k, w) in wps.iter().enumerate() {
-                if ob.at_depth(w[2]) && ob.contains([w[0], w[1]]) {
-                    return Err((
-                        format!("obstacle[{i}]"),
-                        format!("covers waypoint route.waypoints[{k}]: unreachable"),
-                    ));
-                }
-            }
-        }
-        self.sonar
-            .validate()
-            .map_err(|(f, r)| (format!("sonar.{f}"), r))?;
-        self.avoidance
-            .validate()
-            .map_err(|(f, r)| (format!("avoidance.{f}"), r))?;
-        if self.avoidance.period_s < s.dt {
-            return Err((
-                "avoidance.period_s".into(),
-                format!(
-                    "{} s is shorter than sim.dt = {} s",
-                    self.avoidance.period_s, s.dt
-                ),
-            ));
-        }
-        // Navigation.
-        if let Some(n) = &self.nav {
-            n.validate().map_err(|e| match e {
-                crate::nav::NavError::Invalid { field, reason } => (field, reason),
-                other => ("nav".to_string(), other.to_string()),
-            })?;
-        }
-        let ns = &self.nav_sim;
-        in_range(
-            "nav_sim.filter_rate_hz",
-            ns.filter_rate_hz,
-            0.1,
-            1.0 / s.dt,
-            &format!("[0.1, 1/sim.dt = {}] Hz", 1.0 / s.dt),
-        )?;
-        for (i, v) in ns.initial_error.iter().enumerate() {
-            finite(&format!("nav_sim.initial_error[{i}]"), *v)?;
-        }
-        in_range(
-            "nav_sim.initial_error[3]",
-            ns.initial_error[3],
-            -180.0,
-            180.0,
-            "[-180, 180] deg",
-        )?;
-        Ok(())
     }
 
     /// The obstacles of the `[[obstacle]]` tables.

@@ -16,6 +16,7 @@ use crate::guidance::mission::{
 };
 use crate::guidance::oc::{OcConfig, OcGuidance, DEFAULT_MAX_ENTRIES, DEFAULT_STALL_PROGRESS};
 use crate::guidance::Guidance;
+use crate::input::InputError;
 use crate::nav::NavError;
 use crate::sim::{Simulator, State};
 use crate::vehicle::{NonlinearModel, VehicleParams};
@@ -35,11 +36,12 @@ pub enum NavMode {
 /// Why a scenario could not be flown (only a scenario changed after validation can fail).
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
-    /// `[autopilot] thruster_weight` is outside `0 < Gamma <= 2` (Eq 4.18).
-    #[error("field `autopilot.thruster_weight`: {0} is outside 0 < Gamma <= 2 (Eq 4.18)")]
-    ThrusterWeight(f64),
-    /// The navigation could not start (an invalid `[nav]`).
+    /// A field the run needs is invalid, e.g. `autopilot.thruster_weight` outside
+    /// `0 < Gamma <= 2` (Eq 4.18).
     #[error(transparent)]
+    Invalid(#[from] InputError),
+    /// The navigation could not start (an invalid `[nav]`, or a non-finite initial estimate).
+    #[error("{0}")]
     Nav(#[from] NavError),
 }
 
@@ -147,7 +149,10 @@ impl Scenario {
         let gamma = self.autopilot.thruster_weight;
         Autopilot::new(params, self.autopilot.gains)
             .with_thruster_weight(gamma)
-            .ok_or(RunError::ThrusterWeight(gamma))
+            .ok_or_else(|| {
+                let reason = format!("{gamma} is outside 0 < Gamma <= 2 (Eq 4.18)");
+                RunError::Invalid(InputError::invalid("autopilot.thruster_weight", reason))
+            })
     }
 
     /// The environment of a run: the obstacles, the sonar (when there are obstacles) with
@@ -204,12 +209,16 @@ pub fn run_scenario_with<G: Guidance>(
     let sim = s.simulator(params);
     let mut autopilot = s.autopilot(params)?;
     let env = s.env(mode);
-    Ok(run_mission_in(
+    run_mission_in(
         &sim,
         &mut autopilot,
         guidance,
         s.initial_state(),
         &s.limits(),
         &env,
-    )?)
+    )
+    .map_err(|e| match e {
+        NavError::Invalid(e) => RunError::Invalid(e.within("nav")),
+        other => RunError::Nav(other),
+    })
 }

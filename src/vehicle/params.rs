@@ -26,12 +26,10 @@
 
 use super::kinematics::skew;
 use super::limits::{R_MAX, U_MAX};
+use crate::input::{InputError, Validate};
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
-
-/// Errors from loading or validating a parameter set (file, line, field).
-pub type ParamsError = crate::toml_file::FileError;
 
 /// Hydrodynamic added mass, SNAME derivatives (negative numbers), Table 3.5 and Eq 2.39.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -261,40 +259,27 @@ impl VehicleParams {
     }
 
     /// Parse a TOML parameter set and validate it; errors name `file` and the field.
-    pub fn from_toml_str(text: &str, file: &str) -> Result<Self, ParamsError> {
-        let p: Self = crate::toml_file::parse(text, file)?;
-
-        p.validate().map_err(|e| match e {
-            ParamsError::Invalid { field, reason, .. } => ParamsError::Invalid {
-                file: file.to_string(),
-                field,
-                reason,
-            },
-            other => other,
-        })?;
-        Ok(p)
+    pub fn from_toml_str(text: &str, file: &str) -> Result<Self, InputError> {
+        crate::input::from_toml_str(text, file)
     }
 
     /// Load a TOML parameter file and validate it.
-    pub fn from_toml_file(path: &Path) -> Result<Self, ParamsError> {
-        let text = crate::toml_file::read_text(path)?;
-        Self::from_toml_str(&text, &path.display().to_string())
+    pub fn from_toml_file(path: &Path) -> Result<Self, InputError> {
+        crate::input::from_file(path)
     }
 
     /// The parameter set as TOML text (round-trips through [`Self::from_toml_str`]).
     pub fn to_toml(&self) -> String {
         toml::to_string(self).expect("VehicleParams serializes to TOML")
     }
+}
 
+impl Validate for VehicleParams {
     /// Check that every value makes physical sense: finite numbers, positive mass, density and
     /// gravity, a symmetric positive-definite inertia tensor and total mass matrix, dissipative
     /// damping, positive thrust limit and power coefficient.
-    pub fn validate(&self) -> Result<(), ParamsError> {
-        let bad = |field: String, reason: &str| ParamsError::Invalid {
-            file: "<memory>".into(),
-            field,
-            reason: reason.into(),
-        };
+    fn validate(&self) -> Result<(), InputError> {
+        let bad = |field: String, reason: &str| InputError::invalid(field, reason);
         let mut scalars: Vec<(String, f64)> = vec![
             ("mass".into(), self.mass),
             ("gravity".into(), self.gravity),

@@ -14,6 +14,7 @@
 //! [`Sonar::scan_into`] reuses the caller's [`Scan`], so a run allocates once.
 
 use super::Obstacle;
+use crate::input::{check_interval, InputError, Validate};
 use serde::{Deserialize, Serialize};
 
 /// Sonar settings, a scenario's `[sonar]` table.
@@ -39,24 +40,13 @@ impl Default for SonarConfig {
     }
 }
 
-impl SonarConfig {
+impl Validate for SonarConfig {
     /// Check the fields: `0 < beam_deg <= 360`, `0 < range_m <= 1000`,
-    /// `0.01 <= spacing_deg <= beam_deg`. `Err((field, reason))` with the field relative to
-    /// the table.
-    pub fn validate(&self) -> Result<(), (String, String)> {
-        let check = |f: &str, v: f64, lo: f64, hi: f64, lo_open: bool| {
-            let ok = v.is_finite() && v <= hi && if lo_open { v > lo } else { v >= lo };
-            if ok {
-                Ok(())
-            } else {
-                let b = if lo_open { "(" } else { "[" };
-                Err((f.to_string(), format!("{v} is outside {b}{lo}, {hi}]")))
-            }
-        };
-        check("beam_deg", self.beam_deg, 0.0, 360.0, true)?;
-        check("range_m", self.range_m, 0.0, 1000.0, true)?;
-        check("spacing_deg", self.spacing_deg, 0.01, self.beam_deg, false)?;
-        Ok(())
+    /// `0.01 <= spacing_deg <= beam_deg`; the field is relative to the table.
+    fn validate(&self) -> Result<(), InputError> {
+        check_interval("beam_deg", self.beam_deg, 0.0, 360.0, true)?;
+        check_interval("range_m", self.range_m, 0.0, 1000.0, true)?;
+        check_interval("spacing_deg", self.spacing_deg, 0.01, self.beam_deg, false)
     }
 }
 
@@ -222,7 +212,10 @@ mod tests {
             range_m: -1.0,
             ..SonarConfig::default()
         };
-        assert_eq!(bad.validate().unwrap_err().0, "range_m");
+        assert_eq!(
+            bad.validate().unwrap_err().field.as_deref(),
+            Some("range_m")
+        );
     }
 
     #[test]

@@ -1,0 +1,303 @@
+//! Input files and their errors: the one reader of TOML inputs (scenarios, vehicle parameters,
+//! grids, build settings) and the one error type, [`InputError`], of every input that can be
+//! wrong: file, line and column where known, the dotted field, and the reason.
+//!
+//! Validation of values in memory ([`Validate::validate`]) knows no file: its errors have
+//! `file: None` and name the field relative to the value (`radius`, `position.std_m`). The
+//! caller that knows more adds it: [`InputError::within`] prefixes the table
+//! (`obstacle[2].radius`), [`InputError::in_file`] names the file. [`from_toml_str`] and
+//! [`from_file`] do both for a whole file.
+
+use serde::de::DeserializeOwned;
+use std::fmt;
+use std::path::Path;
+
+/// What went wrong with an input.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum InputErrorKind {
+    /// The file could not be read.
+    Unreadable,
+    /// The text is not valid TOML for its format (syntax, missing, unknown or mistyped field).
+    Parse,
+    /// A field has an invalid or unreachable value.
+    Invalid,
+}
+
+/// An error in an input: `file:line:column: field `f`: reason`, each part where known.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct InputError {
+    /// What went wrong.
+    pub kind: InputErrorKind,
+    /// The file; `None` for a value checked in memory.
+    pub file: Option<String>,
+    /// 1-based line (parse errors).
+    pub line: Option<usize>,
+    /// 1-based column (parse errors).
+    pub column: Option<usize>,
+    /// The dotted field, e.g. `route.acceptance_radius` or `route.waypoints[2]`; `None` when
+    /// the whole file is at fault (it cannot be read, or a syntax error outside any key).
+    pub field: Option<String>,
+    /// What is wrong.
+    pub reason: String,
+}
+
+impl InputError {
+    /// Field `field` of a value in memory has an invalid value.
+    pub fn invalid(field: impl Into<String>, reason: impl Into<String>) -> Self {
+        Self {
+            kind: InputErrorKind::Invalid,
+            file: None,
+            line: None,
+            column: None,
+            field: Some(field.into()),
+            reason: reason.into(),
+        }
+    }
+
+    /// The file `path` could not be read.
+    pub fn unreadable(path: &Path, e: &std::io::Error) -> Self {
+        Self {
+            kind: InputErrorKind::Unreadable,
+            file: Some(path.display().to_string()),
+            line: None,
+            column: None,
+            field: None,
+            reason: format!("cannot read file: {e}"),
+        }
+    }
+
+    /// The same error in file `file` (unless it already names one).
+    pub fn in_file(mut self, file: &str) -> Self {
+        self.file.get_or_insert_with(|| file.to_string());
+        self
+    }
+
+    /// The same error with the field inside table `table`: `radius` becomes
+    /// `obstacle[2].radius`; no field becomes the table.
+    pub fn within(mut self, table: &str) -> Self {
+        self.field = Some(match self.field.take() {
+            Some(f) if f.starts_with('[') => format!("{table}{f}"),
+            Some(f) => format!("{table}.{f}"),
+            None => table.to_string(),
+        });
+        self
+    }
+}
+
+impl fmt::Display for InputError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if let Some(file) = &self.file {
+            write!(f, "{file}")?;
+            if let Some(line) = self.line {
+                write!(f, ":{line}")?;
+                if let Some(column) = self.column {
+                    write!(f, ":{column}")?;
+                }
+            }
+            write!(f, ": ")?;
+        }
+        if let Some(field) = &self.field {
+            write!(f, "field `{field}`: ")?;
+        }
+        write!(f, "{}", self.reason)
+    }
+}
+
+impl std::error::Error for InputError {}
+
+/// A value read from an input that can check itself.
+pub trait Validate {
+    /// Check every field; the error names the field relative to the value, with no file.
+    fn validate(&self) -> Result<(), InputError>;
+}
+
+/// `Ok` if `v` is a finite number, else an error naming `field`.
+pub fn check_finite(field: &str, v: f64) -> Result<(), InputError> {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(InputError::invalid(field, "must be a finite number"))
+    }
+}
+
+/// `Ok` if `v` is finite and inside `[lo, hi]` (`(lo, hi]` with `lo_open`), else an error
+/// naming `field` and the interval.
+pub fn check_interval(
+    field: &str,
+    v: f64,
+    lo: f64,
+    hi: f64,
+    lo_open: bool,
+) -> Result<(), InputError> {
+    let above_lo = if lo_open { v > lo } else { v >= lo };
+    if v.is_finite() && above_lo && v <= hi {
+        Ok(())
+    } else {
+        let b = if lo_open { "(" } else { "[" };
+        Err(InputError::invalid(
+            field,
+            format!("{v} is outside {b}{lo}, {hi}]"),
+        ))
+    }
+}
+
+/// Read a file as text.
+pub fn read_text(path: &Path) -> Result<String, InputError> {
+    std::fs::read_to_string(path).map_err(|e| InputError::unreadable(path, &e))
+}
+
+/// Parse TOML `text` (of `file`, if it comes from one) into `T`; an error names the line,
+/// column and field.
+pub fn parse<T: DeserializeOwned>(text: &str, file: Option<&str>) -> Result<T, InputError> {
+    toml::from_str(text).map_err(|e| {
+        let span = e.span().unwrap_or(0..0);
+        let (line, column) = line_col(text, span.start);
+        // The root table's errors (a missing top-level field) span nothing or everything.
+        let whole_document =
+            span.start == 0 && (span.end == 0 || span.end >= text.trim_end().len());
+        let field = match field_in_message(e.message()) {
+            Some(named) => Some(combine(
+                text,
+                span.start,
+                field_at(text, span.start),
+                named,
+                whole_document,
+            )),
+            None => field_at(text, span.start),
+        };
+        InputError {
+            kind: InputErrorKind::Parse,
+            file: file.map(String::from),
+            line: Some(line),
+            column: Some(column),
+            field,
+            reason: e.message().trim().to_string(),
+        }
+    })
+}
+
+/// The field of a parse error whose message names key `named` while its span is at `at`.
+fn combine(
+    text: &str,
+    offset: usize,
+    at: Option<String>,
+    named: String,
+    whole_document: bool,
+) -> String {
+    match at {
+        None => named,
+        Some(_) if whole_document => named,
+        Some(field) if field.ends_with(&named) => field,
+        Some(field) => {
+            // The span is on the table; the message names the key inside it.
+            let table = field.split('.').next().unwrap_or("").to_string();
+            if text[..offset].trim_end().ends_with(']') || !field.contains('.') {
+                format!("{table}.{named}")
+            } else {
+                format!("{field} ({named})")
+            }
+        }
+    }
+}
+
+/// Parse and validate TOML `text` of `file`: a `T` whose every field is checked.
+pub fn from_toml_str<T: DeserializeOwned + Validate>(
+    text: &str,
+    file: &str,
+) -> Result<T, InputError> {
+    let value: T = parse(text, Some(file))?;
+    value.validate().map_err(|e| e.in_file(file))?;
+    Ok(value)
+}
+
+/// Read, parse and validate the TOML file `path`.
+pub fn from_file<T: DeserializeOwned + Validate>(path: &Path) -> Result<T, InputError> {
+    let text = read_text(path)?;
+    from_toml_str(&text, &path.display().to_string())
+}
+
+/// 1-based (line, column) of byte `offset` in `text`.
+fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let offset = offset.min(text.len());
+    let before = &text[..offset];
+    let line = before.matches('\n').count() + 1;
+    let col = before.rfind('\n').map_or(offset, |p| offset - p - 1) + 1;
+    (line, col)
+}
+
+/// The dotted field at byte `offset`: the key on that line (if any) inside the last table header
+/// above it, e.g. `route.acceptance_radius`; `None` at the top level outside any key.
+fn field_at(text: &str, offset: usize) -> Option<String> {
+    let offset = offset.min(text.len());
+    let line_start = text[..offset].rfind('\n').map_or(0, |p| p + 1);
+    let line_end = text[offset..].find('\n').map_or(text.len(), |p| offset + p);
+    let line = &text[line_start..line_end];
+    let mut table = String::new();
+    for l in text[..line_start].lines().chain(std::iter::once(line)) {
+        let t = l.trim();
+        if t.starts_with('[') {
+            table = t.trim_matches(|c| c == '[' || c == ']').trim().to_string();
+        }
+    }
+    let key = line
+        .split_once('=')
+        .map(|(k, _)| k.trim().trim_matches('"').to_string())
+        .filter(|k| !k.is_empty() && !k.starts_with('['));
+    match (table.is_empty(), key) {
+        (true, Some(k)) => Some(k),
+        (false, Some(k)) => Some(format!("{table}.{k}")),
+        (false, None) => Some(table),
+        (true, None) => None,
+    }
+}
+
+/// If the parser's message names a field (`unknown field `x``, `missing field `x``), that name.
+fn field_in_message(msg: &str) -> Option<String> {
+    for pat in ["unknown field `", "missing field `", "duplicate key `"] {
+        if let Some(i) = msg.find(pat) {
+            let rest = &msg[i + pat.len()..];
+            return rest.find('`').map(|j| rest[..j].to_string());
+        }
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn field_at_finds_table_and_key() {
+        let t = "[route]\nacceptance_radius = \"x\"\n";
+        assert_eq!(field_at(t, 10).as_deref(), Some("route.acceptance_radius"));
+    }
+
+    #[test]
+    fn parse_errors_name_file_line_and_field() {
+        #[derive(Debug, serde::Deserialize)]
+        #[allow(dead_code)]
+        struct T {
+            a: f64,
+        }
+        let e = parse::<T>("a = \"text\"\n", Some("f.toml")).unwrap_err();
+        assert_eq!(e.kind, InputErrorKind::Parse);
+        assert_eq!((e.line, e.field.as_deref()), (Some(1), Some("a")));
+        let e = e.to_string();
+        assert!(e.starts_with("f.toml:1:") && e.contains("`a`"), "{e}");
+    }
+
+    #[test]
+    fn errors_in_memory_name_no_file_and_take_their_context() {
+        let e = InputError::invalid("radius", "must be > 0");
+        assert_eq!(e.to_string(), "field `radius`: must be > 0");
+        let e = e.within("obstacle[2]").in_file("s.toml");
+        assert_eq!(
+            e.to_string(),
+            "s.toml: field `obstacle[2].radius`: must be > 0"
+        );
+        let e = InputError::invalid("[1]", "bad").within("route.waypoints");
+        assert_eq!(e.field.as_deref(), Some("route.waypoints[1]"));
+        // A file already named is kept.
+        assert_eq!(e.in_file("a").in_file("b").file.as_deref(), Some("a"));
+    }
+}
