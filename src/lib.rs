@@ -17,7 +17,7 @@
 //!
 //! Dependencies run one way, from the bottom: the input reader and its error ([`input`]) and
 //! [`atomic`] writes; [`vehicle`]; [`sim`] and [`world`]; [`control`] and [`nav`]; [`ocp`]; [`db`];
-//! [`guidance`]; [`scenario`], the setup layer that turns a scenario file into the objects of
+//! [`guidance`]; [`batch`], seeded experiments over many runs; [`scenario`], the setup layer that turns a scenario file into the objects of
 //! the layers below and flies it; [`report`] (summaries, CSV, SVG). No module names one above
 //! it (`tests/architecture.rs` checks that the import graph has no cycle). The command line
 //! is the `rov-oc` binary's, not the library's: the library never prints.
@@ -29,6 +29,7 @@
 #![warn(missing_docs)]
 
 pub mod atomic;
+pub mod batch;
 pub mod control;
 pub mod db;
 pub mod guidance;

@@ -5,9 +5,10 @@
 mod common;
 
 use common::{all_reached, fly_los, scenario, scenario_error as err};
-use rov_oc::guidance::avoid::batch::{run_batch, run_field, BatchConfig, FieldOutcome};
+use rov_oc::batch::obstacles::{run_batch, run_field, BatchConfig, FieldOutcome};
 use rov_oc::guidance::mission::{MissionResult, StopReason};
 use rov_oc::scenario::Scenario;
+use rov_oc::vehicle::VehicleParams;
 
 fn fly(s: &Scenario) -> (MissionResult, usize) {
     let mut g = s.avoid(s.los_guidance());
@@ -53,7 +54,8 @@ fn fig5_37_two_obstacles_are_avoided_in_sequence() {
 fn random_field_batch_meets_its_floors() {
     // Measured (seed 1, 40 fields): 40/40 successes, 0 collisions, mean lengthening 21.0%,
     // smallest minimum clearance 3.12 m. Floors below with margin.
-    let (sum, fields) = run_batch(&BatchConfig::default(), 1, 40);
+    let vehicle = VehicleParams::dst_r100_4();
+    let (sum, fields) = run_batch(&vehicle, &BatchConfig::default(), 1, 40);
     println!("{sum:#?}");
     assert!(sum.success_rate >= 0.9, "{sum:#?}");
     assert_eq!(sum.collisions, 0, "{sum:#?}");
@@ -65,7 +67,10 @@ fn random_field_batch_meets_its_floors() {
     // The fields are hard: most of them block the straight line.
     assert!(sum.los_collision_fields >= 30, "{sum:#?}");
     // Deterministic: a field flown on its own gives the batch's result.
-    assert_eq!(run_field(&BatchConfig::default(), 1, 7), fields[7]);
+    assert_eq!(
+        run_field(&vehicle, &BatchConfig::default(), 1, 7),
+        fields[7]
+    );
     assert!(fields
         .iter()
         .all(|f| f.outcome != FieldOutcome::Collision || f.min_clearance.unwrap() <= 0.0));

@@ -4,7 +4,8 @@
 //! against the obstacle-free LOS path. Deterministic for a seed, whatever the thread count.
 
 use super::CliResult;
-use rov_oc::guidance::avoid::batch::{run_batch, BatchConfig, FieldOutcome};
+use rov_oc::batch::obstacles::{run_batch, BatchConfig, FieldOutcome};
+use rov_oc::vehicle::VehicleParams;
 
 /// Arguments of `rov-oc obstacles-batch`.
 #[derive(Debug, clap::Args)]
@@ -26,7 +27,7 @@ pub fn run(a: Args) -> CliResult {
         return Err(format!("--fields {}: give 1 to 100000 fields", a.fields).into());
     }
     let cfg = BatchConfig::default();
-    let (sum, fields) = run_batch(&cfg, a.seed, a.fields);
+    let (sum, fields) = run_batch(&VehicleParams::dst_r100_4(), &cfg, a.seed, a.fields);
     if a.json {
         let v = serde_json::json!({ "summary": sum, "fields": fields });
         println!("{}", serde_json::to_string_pretty(&v)?);

@@ -1,0 +1,287 @@
+//! Seeded batches of random obstacle fields ([`crate::world::field`]) flown by LOS wrapped in
+//! Algorithm 3 ([`Avoid`]), on a given vehicle with given settings; `rov-oc obstacles-batch`
+//! reports them.
+//!
+//! Each field is flown twice from rest at the origin towards the goal `(length, 0)` at the
+//! batch depth: with avoidance (the result) and without (does plain LOS collide?). The
+//! obstacle-free LOS path is the baseline of the path lengthening.
+
+use super::mean;
+use crate::control::{Autopilot, AutopilotGains};
+use crate::guidance::avoid::{Avoid, AvoidConfig};
+use crate::guidance::los::{FinalValues, LosConfig, LosGuidance};
+use crate::guidance::mission::{
+    run_mission_in, MissionEnv, MissionLimits, MissionResult, StopReason,
+};
+use crate::guidance::{Guidance, Plane, WaypointOutcome, DEFAULT_ACCEPTANCE_RADIUS};
+use crate::sim::{Simulator, State};
+use crate::vehicle::{NonlinearModel, VehicleParams};
+use crate::world::field::FieldSpec;
+use crate::world::sonar::{Sonar, SonarConfig};
+use crate::world::Obstacle;
+use nalgebra::Vector6;
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// How each field is flown.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct BatchConfig {
+    /// The random fields.
+    pub spec: FieldSpec,
+    /// Algorithm 3.
+    pub avoid: AvoidConfig,
+    /// The sonar.
+    pub sonar: SonarConfig,
+    /// The autopilot gains.
+    pub gains: AutopilotGains,
+    /// LOS cruise speed (m/s).
+    pub cruise_speed: f64,
+    /// LOS heave speed, Algorithm 1's `w_max` (m/s).
+    pub heave_speed: f64,
+    /// Radius `rho` of the circle of acceptance at the goal (m); `rho_max` and the final
+    /// radius are `2 rho`.
+    pub acceptance_radius: f64,
+    /// Depth of the run (m).
+    pub depth: f64,
+    /// Integration and control step (s).
+    pub dt: f64,
+    /// Time limit (s).
+    pub t_max: f64,
+    /// Stuck time (s), as in the mission runner.
+    pub stuck_time: f64,
+}
+
+impl Default for BatchConfig {
+    /// The default field, Algorithm 3, sonar and gains; 0.7 m/s (heave 0.4 m/s, the scenario
+    /// defaults) at 5 m depth, the default circle of acceptance, dt 0.01 s, 600 s limit (four
+    /// times the obstacle-free time), 60 s stuck time.
+    fn default() -> Self {
+        Self {
+            spec: FieldSpec::default(),
+            avoid: AvoidConfig::default(),
+            sonar: SonarConfig::default(),
+            gains: AutopilotGains::default(),
+            cruise_speed: 0.7,
+            heave_speed: 0.4,
+            acceptance_radius: DEFAULT_ACCEPTANCE_RADIUS,
+            depth: 5.0,
+            dt: 0.01,
+            t_max: 600.0,
+            stuck_time: 60.0,
+        }
+    }
+}
+
+/// How a field ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FieldOutcome {
+    /// The goal was reached without touching an obstacle.
+    Success,
+    /// The goal was missed (Eq 5.4).
+    Missed,
+    /// The vehicle touched an obstacle.
+    Collision,
+    /// No progress for the stuck time.
+    Stuck,
+    /// The time limit elapsed.
+    TimeLimit,
+    /// The simulation diverged.
+    Diverged,
+}
+
+impl FieldOutcome {
+    /// The outcome of a run towards one goal.
+    fn of(r: &MissionResult) -> Self {
+        match r.stop {
+            StopReason::Completed => match r.outcomes.first() {
+                Some(WaypointOutcome::Reached { .. }) => FieldOutcome::Success,
+                _ => FieldOutcome::Missed,
+            },
+            StopReason::Collision { .. } => FieldOutcome::Collision,
+            StopReason::Stuck { .. } => FieldOutcome::Stuck,
+            StopReason::TimeLimit => FieldOutcome::TimeLimit,
+            StopReason::Diverged => FieldOutcome::Diverged,
+        }
+    }
+}
+
+/// The result of one field.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FieldResult {
+    /// Field index.
+    pub index: u64,
+    /// Number of circles.
+    pub obstacles: usize,
+    /// How it ended.
+    pub outcome: FieldOutcome,
+    /// End time (s).
+    pub time: f64,
+    /// Horizontal path length (m).
+    pub path_length: f64,
+    /// Minimum clearance over the run (m).
+    pub min_clearance: Option<f64>,
+    /// Avoidance episodes.
+    pub episodes: usize,
+    /// `true` if plain LOS (no avoidance) collides in this field.
+    pub los_collides: bool,
+}
+
+/// The batch figures.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BatchSummary {
+    /// Fields flown.
+    pub fields: usize,
+    /// Seed.
+    pub seed: u64,
+    /// The vehicle's parameter set ([`VehicleParams::name`]).
+    pub vehicle: String,
+    /// Settings.
+    pub config: BatchConfig,
+    /// Fields per outcome.
+    pub successes: usize,
+    /// Successes / fields.
+    pub success_rate: f64,
+    /// Collisions.
+    pub collisions: usize,
+    /// Stuck runs.
+    pub stuck: usize,
+    /// Time-outs.
+    pub timeouts: usize,
+    /// Missed goals.
+    pub missed: usize,
+    /// Diverged runs.
+    pub diverged: usize,
+    /// Fields in which plain LOS collides.
+    pub los_collision_fields: usize,
+    /// Path length of the obstacle-free LOS run (m).
+    pub baseline_path_length: f64,
+    /// Mean of `path / baseline - 1` over the successes.
+    pub mean_lengthening: f64,
+    /// Largest lengthening over the successes.
+    pub max_lengthening: f64,
+    /// Smallest minimum clearance over all fields (m).
+    pub min_clearance: Option<f64>,
+    /// Mean of the per-field minimum clearances over the successes (m).
+    pub mean_min_clearance: f64,
+}
+
+/// The LOS guidance of a batch run towards `goal`.
+fn los(cfg: &BatchConfig, goal: [f64; 3]) -> LosGuidance {
+    let rho = cfg.acceptance_radius;
+    let los_cfg = LosConfig {
+        plane: Plane::Yaw,
+        rho,
+        rho_max: 2.0 * rho,
+        final_radius: 2.0 * rho,
+        cruise_speed: cfg.cruise_speed,
+        heave_speed: cfg.heave_speed,
+        final_values: FinalValues::default(),
+    };
+    LosGuidance::new(los_cfg, vec![goal], 0.0, cfg.depth)
+}
+
+/// Fly `guidance` through `obstacles` on `vehicle`.
+fn fly<G: Guidance>(
+    vehicle: &VehicleParams,
+    cfg: &BatchConfig,
+    obstacles: Vec<Obstacle>,
+    guidance: &mut G,
+) -> MissionResult {
+    let sim = Simulator::new(NonlinearModel::new(vehicle.clone()), cfg.dt);
+    let mut autopilot = Autopilot::new(vehicle, cfg.gains);
+    let limits = MissionLimits {
+        t_max: cfg.t_max,
+        stuck_time: cfg.stuck_time,
+        record_dt: f64::INFINITY,
+    };
+    let env = MissionEnv {
+        obstacles,
+        sonar: Some((Sonar::new(cfg.sonar), cfg.avoid.period_s)),
+        nav: None,
+    };
+    let s0 = State::at_rest(Vector6::new(0.0, 0.0, cfg.depth, 0.0, 0.0, 0.0));
+    run_mission_in(&sim, &mut autopilot, guidance, s0, &limits, &env)
+        .unwrap_or_else(|_| unreachable!("no navigation, no navigation error"))
+}
+
+/// The goal of every field.
+fn goal(cfg: &BatchConfig) -> [f64; 3] {
+    [cfg.spec.length, 0.0, cfg.depth]
+}
+
+/// Fly field `index` of `seed` on `vehicle` with avoidance (and once without, for
+/// [`FieldResult::los_collides`]).
+pub fn run_field(vehicle: &VehicleParams, cfg: &BatchConfig, seed: u64, index: u64) -> FieldResult {
+    let obstacles = cfg.spec.field(seed, index);
+    let n = obstacles.len();
+    let plain = fly(vehicle, cfg, obstacles.clone(), &mut los(cfg, goal(cfg)));
+    let mut avoiding = Avoid::new(los(cfg, goal(cfg)), vec![goal(cfg)], cfg.avoid);
+    let r = fly(vehicle, cfg, obstacles, &mut avoiding);
+    FieldResult {
+        index,
+        obstacles: n,
+        outcome: FieldOutcome::of(&r),
+        time: r.final_state.t,
+        path_length: r.path_length,
+        min_clearance: r.clearance.min_clearance,
+        episodes: avoiding.episodes().len(),
+        los_collides: plain.clearance.collided,
+    }
+}
+
+/// Fly fields `0..fields` of `seed` on `vehicle` in parallel (deterministic: each field has its
+/// own random stream and the results are in index order).
+pub fn run_batch(
+    vehicle: &VehicleParams,
+    cfg: &BatchConfig,
+    seed: u64,
+    fields: usize,
+) -> (BatchSummary, Vec<FieldResult>) {
+    let results: Vec<FieldResult> = (0..fields as u64)
+        .into_par_iter()
+        .map(|i| run_field(vehicle, cfg, seed, i))
+        .collect();
+    let baseline = fly(vehicle, cfg, Vec::new(), &mut los(cfg, goal(cfg))).path_length;
+    let summary = summarize(vehicle, cfg, seed, &results, baseline);
+    (summary, results)
+}
+
+/// The figures of `results`, with the obstacle-free path length `baseline`.
+fn summarize(
+    vehicle: &VehicleParams,
+    cfg: &BatchConfig,
+    seed: u64,
+    results: &[FieldResult],
+    baseline: f64,
+) -> BatchSummary {
+    let fields = results.len();
+    let count = |o: FieldOutcome| results.iter().filter(|r| r.outcome == o).count();
+    let ok: Vec<&FieldResult> = results
+        .iter()
+        .filter(|r| r.outcome == FieldOutcome::Success)
+        .collect();
+    let lengthening = || ok.iter().map(|r| r.path_length / baseline - 1.0);
+    BatchSummary {
+        fields,
+        seed,
+        vehicle: vehicle.name.clone(),
+        config: *cfg,
+        successes: ok.len(),
+        success_rate: ok.len() as f64 / fields.max(1) as f64,
+        collisions: count(FieldOutcome::Collision),
+        stuck: count(FieldOutcome::Stuck),
+        timeouts: count(FieldOutcome::TimeLimit),
+        missed: count(FieldOutcome::Missed),
+        diverged: count(FieldOutcome::Diverged),
+        los_collision_fields: results.iter().filter(|r| r.los_collides).count(),
+        baseline_path_length: baseline,
+        mean_lengthening: mean(lengthening()),
+        max_lengthening: lengthening().fold(f64::NAN, f64::max),
+        min_clearance: results
+            .iter()
+            .filter_map(|r| r.min_clearance)
+            .min_by(f64::total_cmp),
+        mean_min_clearance: mean(ok.iter().filter_map(|r| r.min_clearance)),
+    }
+}
