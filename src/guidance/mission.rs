@@ -40,7 +40,7 @@
 //! innovation covariance) leaves the estimate unchanged and is counted in
 //! [`NavTrace::errors`]. Collisions and the sonar always use the truth.
 
-use super::{Guidance, WaypointOutcome};
+use super::{Guidance, GuidanceStep, WaypointOutcome};
 use crate::control::{Autopilot, Measurement};
 use crate::nav::sensors::SensorSuite;
 use crate::nav::{Ekf, NavConfig};
@@ -268,62 +268,151 @@ pub fn run_mission_in<P: Plant, G: Guidance>(
     env: &MissionEnv,
 ) -> Result<MissionResult, crate::nav::NavError> {
     autopilot.reset();
-    let dt = sim.dt;
-    let every = if limits.record_dt.is_finite() {
-        ((limits.record_dt / dt).round() as usize).max(1)
-    } else {
-        usize::MAX
-    };
-    let mut nav = env.nav.as_ref().map(|n| NavLoop::new(n, dt)).transpose()?;
-    let ping_every = env
-        .sonar
-        .as_ref()
-        .map(|(_, period)| ((period / dt).round() as usize).max(1));
-    let mut scan = Scan::default();
-    let mut clearance = Clearance::default();
-    let mut path_length = 0.0;
-    let max_steps = (limits.t_max / dt).ceil().max(0.0) as usize;
-    let mut log = Vec::with_capacity((max_steps / every.max(1)).min(1 << 20) + 2);
+    let mut run = Run::new(sim, limits, env)?;
     let mut s = state0;
-    let mut best = f64::INFINITY;
-    let mut best_t = s.t;
-    let mut last_active = None;
-    let stop;
-    let mut step = 0usize;
-    let push = |log: &mut Vec<Record>, nav: &mut Option<NavLoop>, s: &State, active| {
-        log.push(Record {
-            sample: Sample::of(sim, s),
-            active,
-        });
-        if let Some(n) = nav.as_mut() {
-            n.record();
-        }
+    let stop = if run.collides(&s) {
+        run.push(&s, None);
+        run.collision()
+    } else {
+        run.fly(autopilot, guidance, &mut s)
     };
-    if clearance.observe(&env.obstacles, s.t, pos(&s)) {
-        let obstacle = clearance.first_collision_obstacle.unwrap_or(0);
-        push(&mut log, &mut nav, &s, None);
-        return Ok(finish(
-            StopReason::Collision { obstacle },
-            s,
-            guidance,
-            log,
-            clearance,
-            path_length,
-            nav,
-        ));
+    Ok(run.finish(stop, s, guidance))
+}
+
+/// Progress towards the active waypoint, for stuck detection.
+struct Progress {
+    best: f64,
+    best_t: f64,
+    last_active: Option<usize>,
+}
+
+impl Progress {
+    /// Note the guidance step `g` at time `t`; `true` if the distance has not dropped by
+    /// [`PROGRESS_EPS`] for `stuck_time` on the same waypoint.
+    fn stuck(&mut self, g: &GuidanceStep, t: f64, stuck_time: f64) -> bool {
+        if g.active != self.last_active {
+            self.last_active = g.active;
+            self.best = g.distance;
+            self.best_t = t;
+        } else if g.distance < self.best - PROGRESS_EPS {
+            self.best = g.distance;
+            self.best_t = t;
+        } else if t - self.best_t >= stuck_time {
+            return true;
+        }
+        false
     }
-    loop {
-        if let (Some((sonar, _)), Some(k)) = (&env.sonar, ping_every) {
-            if step % k == 0 {
-                sonar.scan_into(&env.obstacles, pos(&s), s.eta[5], &mut scan);
-                scan.t = s.t;
-                guidance.sense(&scan);
+}
+
+/// One mission run in progress: what it records and how often it senses.
+struct Run<'a, P: Plant> {
+    sim: &'a Simulator<P>,
+    limits: &'a MissionLimits,
+    env: &'a MissionEnv,
+    record_every: usize,
+    ping_every: Option<usize>,
+    max_steps: usize,
+    nav: Option<NavLoop>,
+    scan: Scan,
+    clearance: Clearance,
+    path_length: f64,
+    log: Vec<Record>,
+    step: usize,
+}
+
+impl<'a, P: Plant> Run<'a, P> {
+    fn new(
+        sim: &'a Simulator<P>,
+        limits: &'a MissionLimits,
+        env: &'a MissionEnv,
+    ) -> Result<Self, crate::nav::NavError> {
+        let dt = sim.dt;
+        let record_every = if limits.record_dt.is_finite() {
+            ((limits.record_dt / dt).round() as usize).max(1)
+        } else {
+            usize::MAX
+        };
+        let max_steps = (limits.t_max / dt).ceil().max(0.0) as usize;
+        Ok(Self {
+            sim,
+            limits,
+            env,
+            record_every,
+            ping_every: env
+                .sonar
+                .as_ref()
+                .map(|(_, period)| ((period / dt).round() as usize).max(1)),
+            max_steps,
+            nav: env.nav.as_ref().map(|n| NavLoop::new(n, dt)).transpose()?,
+            scan: Scan::default(),
+            clearance: Clearance::default(),
+            path_length: 0.0,
+            log: Vec::with_capacity((max_steps / record_every.max(1)).min(1 << 20) + 2),
+            step: 0,
+        })
+    }
+
+    /// Step until a stop reason; `s` is left at the final state.
+    fn fly<G: Guidance>(
+        &mut self,
+        autopilot: &mut Autopilot,
+        guidance: &mut G,
+        s: &mut State,
+    ) -> StopReason {
+        let mut progress = Progress {
+            best: f64::INFINITY,
+            best_t: s.t,
+            last_active: None,
+        };
+        loop {
+            self.ping(guidance, s);
+            let m = self.measure(s);
+            let g = guidance.update(s.t, &m);
+            let recorded = self.step % self.record_every == 0;
+            if g.done() {
+                self.push(s, None);
+                return StopReason::Completed;
+            }
+            if recorded {
+                self.push(s, g.active);
+            }
+            let stop = if progress.stuck(&g, s.t, self.limits.stuck_time) {
+                Some(StopReason::Stuck {
+                    waypoint: g.active.unwrap_or(0),
+                })
+            } else {
+                (self.step >= self.max_steps).then_some(StopReason::TimeLimit)
+            };
+            if let Some(stop) = stop {
+                if !recorded {
+                    self.push(s, g.active);
+                }
+                return stop;
+            }
+            let cmd = autopilot.update(&g.refs, &m, self.sim.dt);
+            if let Some(stop) = self.advance(s, &cmd, g.active) {
+                return stop;
             }
         }
-        let m = match nav.as_mut() {
+    }
+
+    /// A sonar scan from the true pose when one is due, handed to the guidance.
+    fn ping<G: Guidance>(&mut self, guidance: &mut G, s: &State) {
+        if let (Some((sonar, _)), Some(k)) = (&self.env.sonar, self.ping_every) {
+            if self.step % k == 0 {
+                sonar.scan_into(&self.env.obstacles, pos(s), s.eta[5], &mut self.scan);
+                self.scan.t = s.t;
+                guidance.sense(&self.scan);
+            }
+        }
+    }
+
+    /// What guidance and autopilots see: the truth, or the EKF's (held) measurement.
+    fn measure(&mut self, s: &State) -> Measurement {
+        match self.nav.as_mut() {
             Some(n) => {
-                if step % n.every == 0 {
-                    n.tick(&s);
+                if self.step % n.every == 0 {
+                    n.tick(s);
                 }
                 n.meas
             }
@@ -331,81 +420,66 @@ pub fn run_mission_in<P: Plant, G: Guidance>(
                 eta: s.eta,
                 nu: s.nu,
             },
-        };
-        let g = guidance.update(s.t, &m);
-        let record = step % every == 0;
-        if g.done() {
-            stop = StopReason::Completed;
-            push(&mut log, &mut nav, &s, None);
-            break;
-        }
-        if record {
-            push(&mut log, &mut nav, &s, g.active);
-        }
-        if g.active != last_active {
-            last_active = g.active;
-            best = g.distance;
-            best_t = s.t;
-        } else if g.distance < best - PROGRESS_EPS {
-            best = g.distance;
-            best_t = s.t;
-        } else if s.t - best_t >= limits.stuck_time {
-            stop = StopReason::Stuck {
-                waypoint: g.active.unwrap_or(0),
-            };
-            if !record {
-                push(&mut log, &mut nav, &s, g.active);
-            }
-            break;
-        }
-        if step >= max_steps {
-            stop = StopReason::TimeLimit;
-            if !record {
-                push(&mut log, &mut nav, &s, g.active);
-            }
-            break;
-        }
-        let cmd = autopilot.update(&g.refs, &m, dt);
-        let (x0, y0) = (s.eta[0], s.eta[1]);
-        sim.step(&mut s, &cmd);
-        step += 1;
-        if !(s.eta.iter().chain(s.nu.iter()).all(|v| v.is_finite())) {
-            stop = StopReason::Diverged;
-            push(&mut log, &mut nav, &s, g.active);
-            break;
-        }
-        path_length += (s.eta[0] - x0).hypot(s.eta[1] - y0);
-        if clearance.observe(&env.obstacles, s.t, pos(&s)) {
-            stop = StopReason::Collision {
-                obstacle: clearance.first_collision_obstacle.unwrap_or(0),
-            };
-            push(&mut log, &mut nav, &s, g.active);
-            break;
         }
     }
-    Ok(finish(stop, s, guidance, log, clearance, path_length, nav))
+
+    /// One simulator step with `cmd`; a stop reason if the state diverged or collided.
+    fn advance(
+        &mut self,
+        s: &mut State,
+        cmd: &[f64; 4],
+        active: Option<usize>,
+    ) -> Option<StopReason> {
+        let (x0, y0) = (s.eta[0], s.eta[1]);
+        self.sim.step(s, cmd);
+        self.step += 1;
+        if !(s.eta.iter().chain(s.nu.iter()).all(|v| v.is_finite())) {
+            self.push(s, active);
+            return Some(StopReason::Diverged);
+        }
+        self.path_length += (s.eta[0] - x0).hypot(s.eta[1] - y0);
+        if self.collides(s) {
+            self.push(s, active);
+            return Some(self.collision());
+        }
+        None
+    }
+
+    /// Update the clearance at `s`; `true` on a collision.
+    fn collides(&mut self, s: &State) -> bool {
+        self.clearance.observe(&self.env.obstacles, s.t, pos(s))
+    }
+
+    fn collision(&self) -> StopReason {
+        StopReason::Collision {
+            obstacle: self.clearance.first_collision_obstacle.unwrap_or(0),
+        }
+    }
+
+    /// Record `s` (and the navigation sample) with the active waypoint.
+    fn push(&mut self, s: &State, active: Option<usize>) {
+        self.log.push(Record {
+            sample: Sample::of(self.sim, s),
+            active,
+        });
+        if let Some(n) = self.nav.as_mut() {
+            n.record();
+        }
+    }
+
+    fn finish<G: Guidance>(self, stop: StopReason, s: State, guidance: &G) -> MissionResult {
+        MissionResult {
+            stop,
+            final_state: s,
+            outcomes: guidance.outcomes().to_vec(),
+            log: self.log,
+            clearance: self.clearance,
+            path_length: self.path_length,
+            nav: self.nav.map(|n| n.trace),
+        }
+    }
 }
 
 fn pos(s: &State) -> [f64; 3] {
     [s.eta[0], s.eta[1], s.eta[2]]
-}
-
-fn finish<G: Guidance>(
-    stop: StopReason,
-    s: State,
-    guidance: &G,
-    log: Vec<Record>,
-    clearance: Clearance,
-    path_length: f64,
-    nav: Option<NavLoop>,
-) -> MissionResult {
-    MissionResult {
-        stop,
-        final_state: s,
-        outcomes: guidance.outcomes().to_vec(),
-        log,
-        clearance,
-        path_length,
-        nav: nav.map(|n| n.trace),
-    }
 }
