@@ -255,49 +255,110 @@ impl Figure {
     }
 }
 
-fn render_panel(o: &mut String, p: &Panel, ox: f64, oy: f64, cw: f64, ch: f64) {
-    let (ml, mr, mt, mb) = (64.0, 16.0, 28.0, 44.0);
-    let (px, py, pw, ph) = (ox + ml, oy + mt, cw - ml - mr, ch - mt - mb);
-    let (mut x0, mut x1, mut y0, mut y1) = p.bounds();
-    if p.equal {
-        // Same metres per pixel on both axes: widen the tighter range around its centre.
-        let sx = (x1 - x0) / pw;
-        let sy = (y1 - y0) / ph;
-        if sx > sy {
-            let c = 0.5 * (y0 + y1);
-            let half = 0.5 * sx * ph;
-            (y0, y1) = (c - half, c + half);
-        } else {
-            let c = 0.5 * (x0 + x1);
-            let half = 0.5 * sy * pw;
-            (x0, x1) = (c - half, c + half);
+/// Where a panel is drawn: its cell's origin, the plot area in pixels and the data range.
+struct Frame {
+    /// Top-left corner of the panel's cell (px).
+    ox: f64,
+    oy: f64,
+    /// Plot area (px).
+    px: f64,
+    py: f64,
+    pw: f64,
+    ph: f64,
+    /// Data range.
+    x0: f64,
+    x1: f64,
+    y0: f64,
+    y1: f64,
+    invert_y: bool,
+}
+
+impl Frame {
+    /// The frame of panel `p` in the cell at `(ox, oy)` of size `cw x ch`: margins for the
+    /// labels, the data bounds, widened on one axis for an equal aspect.
+    fn of(p: &Panel, ox: f64, oy: f64, cw: f64, ch: f64) -> Self {
+        let (ml, mr, mt, mb) = (64.0, 16.0, 28.0, 44.0);
+        let (px, py, pw, ph) = (ox + ml, oy + mt, cw - ml - mr, ch - mt - mb);
+        let (mut x0, mut x1, mut y0, mut y1) = p.bounds();
+        if p.equal {
+            // Same metres per pixel on both axes: widen the tighter range around its centre.
+            let sx = (x1 - x0) / pw;
+            let sy = (y1 - y0) / ph;
+            if sx > sy {
+                let c = 0.5 * (y0 + y1);
+                let half = 0.5 * sx * ph;
+                (y0, y1) = (c - half, c + half);
+            } else {
+                let c = 0.5 * (x0 + x1);
+                let half = 0.5 * sy * pw;
+                (x0, x1) = (c - half, c + half);
+            }
+        }
+        Self {
+            ox,
+            oy,
+            px,
+            py,
+            pw,
+            ph,
+            x0,
+            x1,
+            y0,
+            y1,
+            invert_y: p.invert_y,
         }
     }
-    let mx = |x: f64| px + (x - x0) / (x1 - x0) * pw;
-    let my = |y: f64| {
-        let f = (y - y0) / (y1 - y0);
-        if p.invert_y {
-            py + f * ph
+
+    /// Pixel x of data x.
+    fn mx(&self, x: f64) -> f64 {
+        self.px + (x - self.x0) / (self.x1 - self.x0) * self.pw
+    }
+
+    /// Pixel y of data y.
+    fn my(&self, y: f64) -> f64 {
+        let f = (y - self.y0) / (self.y1 - self.y0);
+        if self.invert_y {
+            self.py + f * self.ph
         } else {
-            py + ph - f * ph
+            self.py + self.ph - f * self.ph
         }
-    };
+    }
+}
+
+fn render_panel(o: &mut String, p: &Panel, ox: f64, oy: f64, cw: f64, ch: f64) {
+    let f = Frame::of(p, ox, oy, cw, ch);
     let _ = writeln!(o, r#"<g>"#);
+    render_frame(o, p, &f);
+    render_ticks(o, &f);
+    render_axis_labels(o, p, &f);
+    render_data(o, p, &f);
+    render_legend(o, p, &f);
+    o.push_str("</g>\n");
+}
+
+/// The title and the frame of the plot area.
+fn render_frame(o: &mut String, p: &Panel, f: &Frame) {
+    let Frame { px, py, pw, ph, .. } = *f;
     let _ = writeln!(
         o,
         r#"<text x="{}" y="{}" text-anchor="middle" font-size="14">{}</text>"#,
         px + pw / 2.0,
-        oy + 18.0,
+        f.oy + 18.0,
         esc(&p.title)
     );
     let _ = writeln!(
         o,
         "<rect x=\"{px:.1}\" y=\"{py:.1}\" width=\"{pw:.1}\" height=\"{ph:.1}\" fill=\"none\" stroke=\"#444\"/>"
     );
-    let xt = nice_ticks(x0, x1, 6);
+}
+
+/// Grid lines and tick labels on both axes.
+fn render_ticks(o: &mut String, f: &Frame) {
+    let Frame { px, py, pw, ph, .. } = *f;
+    let xt = nice_ticks(f.x0, f.x1, 6);
     let x_step = if xt.len() > 1 { xt[1] - xt[0] } else { 1.0 };
     for t in xt {
-        let x = mx(t);
+        let x = f.mx(t);
         let _ = writeln!(
             o,
             "<line x1=\"{x:.1}\" y1=\"{py:.1}\" x2=\"{x:.1}\" y2=\"{:.1}\" stroke=\"#ddd\"/><text x=\"{x:.1}\" y=\"{:.1}\" text-anchor=\"middle\">{}</text>",
@@ -306,10 +367,10 @@ fn render_panel(o: &mut String, p: &Panel, ox: f64, oy: f64, cw: f64, ch: f64) {
             fmt_tick(t, x_step)
         );
     }
-    let yt = nice_ticks(y0, y1, 5);
+    let yt = nice_ticks(f.y0, f.y1, 5);
     let y_step = if yt.len() > 1 { yt[1] - yt[0] } else { 1.0 };
     for t in yt {
-        let y = my(t);
+        let y = f.my(t);
         let _ = writeln!(
             o,
             "<line x1=\"{px:.1}\" y1=\"{y:.1}\" x2=\"{:.1}\" y2=\"{y:.1}\" stroke=\"#ddd\"/><text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"end\">{}</text>",
@@ -319,31 +380,48 @@ fn render_panel(o: &mut String, p: &Panel, ox: f64, oy: f64, cw: f64, ch: f64) {
             fmt_tick(t, y_step)
         );
     }
+}
+
+/// The x label below the plot, the y label rotated on its left.
+fn render_axis_labels(o: &mut String, p: &Panel, f: &Frame) {
     let _ = writeln!(
         o,
         r#"<text x="{:.1}" y="{:.1}" text-anchor="middle">{}</text>"#,
-        px + pw / 2.0,
-        py + ph + 34.0,
+        f.px + f.pw / 2.0,
+        f.py + f.ph + 34.0,
         esc(&p.xlabel)
     );
     let _ = writeln!(
         o,
         r#"<text transform="translate({:.1},{:.1}) rotate(-90)" text-anchor="middle">{}</text>"#,
-        ox + 16.0,
-        py + ph / 2.0,
+        f.ox + 16.0,
+        f.py + f.ph / 2.0,
         esc(&p.ylabel)
     );
+}
+
+/// Circles and polylines, clipped to the plot area.
+fn render_data(o: &mut String, p: &Panel, f: &Frame) {
+    let Frame {
+        ox,
+        oy,
+        px,
+        py,
+        pw,
+        ph,
+        ..
+    } = *f;
     let _ = writeln!(
         o,
         "<clipPath id=\"c{ox:.0}_{oy:.0}\"><rect x=\"{px:.1}\" y=\"{py:.1}\" width=\"{pw:.1}\" height=\"{ph:.1}\"/></clipPath><g clip-path=\"url(#c{ox:.0}_{oy:.0})\">"
     );
     for c in &p.circles {
-        let r = c.r / (x1 - x0) * pw;
+        let r = c.r / (f.x1 - f.x0) * pw;
         let _ = writeln!(
             o,
             r#"<circle cx="{:.2}" cy="{:.2}" r="{:.2}" fill="none" stroke="{}" stroke-width="1"/>"#,
-            mx(c.cx),
-            my(c.cy),
+            f.mx(c.cx),
+            f.my(c.cy),
             r,
             PALETTE[c.color % PALETTE.len()]
         );
@@ -352,7 +430,7 @@ fn render_panel(o: &mut String, p: &Panel, ox: f64, oy: f64, cw: f64, ch: f64) {
         let mut pts = String::with_capacity(s.x.len() * 14);
         for (x, y) in s.x.iter().zip(&s.y) {
             if x.is_finite() && y.is_finite() {
-                let _ = write!(pts, "{:.2},{:.2} ", mx(*x), my(*y));
+                let _ = write!(pts, "{:.2},{:.2} ", f.mx(*x), f.my(*y));
             }
         }
         let dash = if s.dashed {
@@ -368,10 +446,13 @@ fn render_panel(o: &mut String, p: &Panel, ox: f64, oy: f64, cw: f64, ch: f64) {
         );
     }
     o.push_str("</g>\n");
-    // Legend, top right inside the frame.
+}
+
+/// The legend, top right inside the frame.
+fn render_legend(o: &mut String, p: &Panel, f: &Frame) {
     for (i, s) in p.series.iter().enumerate() {
-        let y = py + 14.0 + 15.0 * i as f64;
-        let x = px + pw - 110.0;
+        let y = f.py + 14.0 + 15.0 * i as f64;
+        let x = f.px + f.pw - 110.0;
         let _ = writeln!(
             o,
             "<rect x=\"{:.1}\" y=\"{:.1}\" width=\"106\" height=\"15\" fill=\"white\" fill-opacity=\"0.8\"/><line x1=\"{x:.1}\" y1=\"{y:.1}\" x2=\"{:.1}\" y2=\"{y:.1}\" stroke=\"{}\" stroke-width=\"2\"/><text x=\"{:.1}\" y=\"{:.1}\">{}</text>",
@@ -384,7 +465,6 @@ fn render_panel(o: &mut String, p: &Panel, ox: f64, oy: f64, cw: f64, ch: f64) {
             esc(&s.label)
         );
     }
-    o.push_str("</g>\n");
 }
 
 #[cfg(test)]
