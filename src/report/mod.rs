@@ -225,10 +225,22 @@ impl MissionSummary {
     /// The human-readable summary.
     pub fn to_text(&self) -> String {
         let mut o = String::new();
-        let req = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.3}"));
         let _ = writeln!(o, "scenario   {}", self.scenario);
         let _ = writeln!(o, "method     {}", self.method);
         let _ = writeln!(o, "stopped    {}", self.stop);
+        self.waypoints_text(&mut o);
+        self.final_text(&mut o);
+        if let Some(ob) = &self.obstacles {
+            ob.write_text(&mut o);
+        }
+        if let Some(n) = &self.nav {
+            n.write_text(&mut o);
+        }
+        o
+    }
+
+    /// The waypoint counts and each waypoint's outcome.
+    fn waypoints_text(&self, o: &mut String) {
         let _ = writeln!(
             o,
             "waypoints  {} reached, {} missed, {} pending (of {})",
@@ -249,6 +261,11 @@ impl MissionSummary {
             };
             let _ = writeln!(o, "  wp {k:<3}   {line}");
         }
+    }
+
+    /// Time, energy, final position and values, path length.
+    fn final_text(&self, o: &mut String) {
+        let req = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.3}"));
         let _ = writeln!(o, "time       {:.3} s", self.time);
         let _ = writeln!(o, "energy     {:.3} J", self.energy);
         let _ = writeln!(
@@ -275,42 +292,48 @@ impl MissionSummary {
             req(self.psi_deg.requested)
         );
         let _ = writeln!(o, "path       {:.3} m", self.path_length);
-        if let Some(ob) = &self.obstacles {
-            let opt =
-                |v: Option<f64>, unit: &str| v.map_or("-".into(), |v| format!("{v:.3} {unit}"));
-            let _ = writeln!(
-                o,
-                "obstacles  {}, collided: {}{}",
-                ob.count,
-                if ob.collided { "YES" } else { "no" },
-                ob.first_collision_t
-                    .map_or(String::new(), |t| format!(" at t = {t:.2} s"))
-            );
-            let _ = writeln!(
-                o,
-                "clearance  min {} at t = {}",
-                opt(ob.min_clearance, "m"),
-                opt(ob.min_clearance_t, "s")
-            );
-            let _ = writeln!(o, "avoidance  {} episode(s)", ob.episodes.len());
-        }
-        if let Some(n) = &self.nav {
-            let _ = writeln!(
-                o,
-                "nav        EKF; after {NAV_SETTLE_S} s: position RMSE {:.3} m (max {:.3} m), heading RMSE {:.3} deg",
-                n.position_rmse, n.position_error_max, n.heading_rmse_deg
-            );
-            let _ = writeln!(
-                o,
-                "           inside 3 sigma: x {:.1}%  y {:.1}%  z {:.1}%  psi {:.1}%; filter errors {}",
-                100.0 * n.inside_3sigma[0],
-                100.0 * n.inside_3sigma[1],
-                100.0 * n.inside_3sigma[2],
-                100.0 * n.inside_3sigma[3],
-                n.filter_errors
-            );
-        }
-        o
+    }
+}
+
+impl ObstacleSummary {
+    /// Obstacles, collision, clearance and avoidance lines of the text summary.
+    fn write_text(&self, o: &mut String) {
+        let opt = |v: Option<f64>, unit: &str| v.map_or("-".into(), |v| format!("{v:.3} {unit}"));
+        let _ = writeln!(
+            o,
+            "obstacles  {}, collided: {}{}",
+            self.count,
+            if self.collided { "YES" } else { "no" },
+            self.first_collision_t
+                .map_or(String::new(), |t| format!(" at t = {t:.2} s"))
+        );
+        let _ = writeln!(
+            o,
+            "clearance  min {} at t = {}",
+            opt(self.min_clearance, "m"),
+            opt(self.min_clearance_t, "s")
+        );
+        let _ = writeln!(o, "avoidance  {} episode(s)", self.episodes.len());
+    }
+}
+
+impl NavSummary {
+    /// The navigation lines of the text summary.
+    fn write_text(&self, o: &mut String) {
+        let _ = writeln!(
+            o,
+            "nav        EKF; after {NAV_SETTLE_S} s: position RMSE {:.3} m (max {:.3} m), heading RMSE {:.3} deg",
+            self.position_rmse, self.position_error_max, self.heading_rmse_deg
+        );
+        let _ = writeln!(
+            o,
+            "           inside 3 sigma: x {:.1}%  y {:.1}%  z {:.1}%  psi {:.1}%; filter errors {}",
+            100.0 * self.inside_3sigma[0],
+            100.0 * self.inside_3sigma[1],
+            100.0 * self.inside_3sigma[2],
+            100.0 * self.inside_3sigma[3],
+            self.filter_errors
+        );
     }
 }
 
@@ -369,19 +392,38 @@ pub fn write_mission_csv(r: &MissionResult) -> String {
 }
 
 /// The mission figure: top view (trajectory, waypoints, acceptance and rho_max circles), depth
-/// profile, speeds and thrusts over time.
+/// profile, speeds and thrusts over time; with the EKF in the loop, its errors and bounds.
 pub fn mission_figure(s: &Scenario, method: &str, r: &MissionResult) -> String {
-    use svg::{Figure, Panel, Series};
     let t: Vec<f64> = r.log.iter().map(|x| x.sample.t).collect();
-    let col = |f: &dyn Fn(&Record) -> f64| -> Vec<f64> { r.log.iter().map(f).collect() };
+    let mut fig = svg::Figure::new(&format!("{} - {}", s.name, method.to_uppercase()), 2);
+    fig.add(top_view(s, r));
+    for p in time_panels(r, &t) {
+        fig.add(p);
+    }
+    if let Some(nav) = &r.nav {
+        for p in nav_panels(r, nav, &t) {
+            fig.add(p);
+        }
+    }
+    fig.render()
+}
+
+/// One column of the log.
+fn column(r: &MissionResult, f: impl Fn(&Record) -> f64) -> Vec<f64> {
+    r.log.iter().map(f).collect()
+}
+
+/// Top view, east (y) to the right, north (x) up: the path, the route, the circles of
+/// acceptance and `rho_max`, and the obstacles.
+fn top_view(s: &Scenario, r: &MissionResult) -> svg::Panel {
+    use svg::{Panel, Series};
     let wps = s.waypoints_ned();
     let start = s.initial.position;
-    // Top view: east (y) to the right, north (x) up.
     let mut top = Panel::new("Top view", "y east (m)", "x north (m)").equal_aspect();
     top.add(Series::line(
         "path",
-        col(&|x| x.sample.eta[1]),
-        col(&|x| x.sample.eta[0]),
+        column(r, |x| x.sample.eta[1]),
+        column(r, |x| x.sample.eta[0]),
     ));
     let mut route_y = vec![start[1]];
     let mut route_x = vec![start[0]];
@@ -412,61 +454,59 @@ pub fn mission_figure(s: &Scenario, method: &str, r: &MissionResult) -> String {
             }
         }
     }
-    // Depth profile against distance north for the pitch plane, time otherwise.
+    top
+}
+
+/// Depth, speeds and thrusts against time `t`.
+fn time_panels(r: &MissionResult, t: &[f64]) -> [svg::Panel; 3] {
+    use svg::{Panel, Series};
+    let line =
+        |label: &str, f: &dyn Fn(&Record) -> f64| Series::line(label, t.to_vec(), column(r, f));
     let mut depth = Panel::new("Depth", "t (s)", "z down (m)").inverted_y();
-    depth.add(Series::line("z", t.clone(), col(&|x| x.sample.eta[2])));
+    depth.add(line("z", &|x| x.sample.eta[2]));
     let mut speeds = Panel::new("Speeds", "t (s)", "m/s, deg/s / 10");
-    speeds.add(Series::line("u", t.clone(), col(&|x| x.sample.nu[0])));
-    speeds.add(Series::line("v", t.clone(), col(&|x| x.sample.nu[1])));
-    speeds.add(Series::line("w", t.clone(), col(&|x| x.sample.nu[2])));
-    speeds.add(Series::line(
-        "r/10 (deg/s)",
-        t.clone(),
-        col(&|x| x.sample.nu[5].to_degrees() / 10.0),
-    ));
+    speeds.add(line("u", &|x| x.sample.nu[0]));
+    speeds.add(line("v", &|x| x.sample.nu[1]));
+    speeds.add(line("w", &|x| x.sample.nu[2]));
+    speeds.add(line("r/10 (deg/s)", &|x| {
+        x.sample.nu[5].to_degrees() / 10.0
+    }));
     let mut thrusts = Panel::new("Thrusts", "t (s)", "N");
     for i in 0..4 {
-        thrusts.add(Series::line(
-            &format!("T{}", i + 1),
-            t.clone(),
-            col(&|x| x.sample.thrust[i]),
-        ));
+        thrusts.add(line(&format!("T{}", i + 1), &|x| x.sample.thrust[i]));
     }
-    let mut fig = Figure::new(&format!("{} - {}", s.name, method.to_uppercase()), 2);
-    fig.add(top);
-    fig.add(depth);
-    fig.add(speeds);
-    fig.add(thrusts);
-    if let Some(nav) = &r.nav {
-        let n = nav.records.len().min(r.log.len());
-        let t = &t[..n];
-        let e = |i: usize, scale: f64| -> Vec<f64> {
-            (0..n)
-                .map(|k| scale * nav_error(&r.log[k], nav, k, i))
-                .collect()
-        };
-        let b = |i: usize, sign: f64, scale: f64| -> Vec<f64> {
-            (0..n)
-                .map(|k| sign * 3.0 * scale * nav.records[k].std[i])
-                .collect()
-        };
-        let mut pos = Panel::new("Estimation error (true - EKF)", "t (s)", "m");
-        pos.add(Series::line("x error", t.to_vec(), e(0, 1.0)));
-        pos.add(Series::line("y error", t.to_vec(), e(1, 1.0)));
-        pos.add(Series::line("+3 sigma x", t.to_vec(), b(0, 1.0, 1.0)).dashed());
-        pos.add(Series::line("-3 sigma x", t.to_vec(), b(0, -1.0, 1.0)).dashed());
-        pos.add(Series::line("+3 sigma y", t.to_vec(), b(1, 1.0, 1.0)).dashed());
-        pos.add(Series::line("-3 sigma y", t.to_vec(), b(1, -1.0, 1.0)).dashed());
-        let mut hd = Panel::new("Depth and heading error (true - EKF)", "t (s)", "m, deg");
-        let deg = 180.0 / std::f64::consts::PI;
-        hd.add(Series::line("z error (m)", t.to_vec(), e(2, 1.0)));
-        hd.add(Series::line("psi error (deg)", t.to_vec(), e(3, deg)));
-        hd.add(Series::line("+3 sigma z", t.to_vec(), b(2, 1.0, 1.0)).dashed());
-        hd.add(Series::line("-3 sigma z", t.to_vec(), b(2, -1.0, 1.0)).dashed());
-        hd.add(Series::line("+3 sigma psi", t.to_vec(), b(3, 1.0, deg)).dashed());
-        hd.add(Series::line("-3 sigma psi", t.to_vec(), b(3, -1.0, deg)).dashed());
-        fig.add(pos);
-        fig.add(hd);
-    }
-    fig.render()
+    [depth, speeds, thrusts]
+}
+
+/// The EKF's estimation errors (true - estimate) with their 3-sigma bounds: x and y; z and psi.
+fn nav_panels(r: &MissionResult, nav: &NavTrace, t: &[f64]) -> [svg::Panel; 2] {
+    use svg::{Panel, Series};
+    let n = nav.records.len().min(r.log.len());
+    let t = &t[..n];
+    let e = |i: usize, scale: f64| -> Vec<f64> {
+        (0..n)
+            .map(|k| scale * nav_error(&r.log[k], nav, k, i))
+            .collect()
+    };
+    let b = |i: usize, sign: f64, scale: f64| -> Vec<f64> {
+        (0..n)
+            .map(|k| sign * 3.0 * scale * nav.records[k].std[i])
+            .collect()
+    };
+    let mut pos = Panel::new("Estimation error (true - EKF)", "t (s)", "m");
+    pos.add(Series::line("x error", t.to_vec(), e(0, 1.0)));
+    pos.add(Series::line("y error", t.to_vec(), e(1, 1.0)));
+    pos.add(Series::line("+3 sigma x", t.to_vec(), b(0, 1.0, 1.0)).dashed());
+    pos.add(Series::line("-3 sigma x", t.to_vec(), b(0, -1.0, 1.0)).dashed());
+    pos.add(Series::line("+3 sigma y", t.to_vec(), b(1, 1.0, 1.0)).dashed());
+    pos.add(Series::line("-3 sigma y", t.to_vec(), b(1, -1.0, 1.0)).dashed());
+    let mut hd = Panel::new("Depth and heading error (true - EKF)", "t (s)", "m, deg");
+    let deg = 180.0 / std::f64::consts::PI;
+    hd.add(Series::line("z error (m)", t.to_vec(), e(2, 1.0)));
+    hd.add(Series::line("psi error (deg)", t.to_vec(), e(3, deg)));
+    hd.add(Series::line("+3 sigma z", t.to_vec(), b(2, 1.0, 1.0)).dashed());
+    hd.add(Series::line("-3 sigma z", t.to_vec(), b(2, -1.0, 1.0)).dashed());
+    hd.add(Series::line("+3 sigma psi", t.to_vec(), b(3, 1.0, deg)).dashed());
+    hd.add(Series::line("-3 sigma psi", t.to_vec(), b(3, -1.0, deg)).dashed());
+    [pos, hd]
 }
