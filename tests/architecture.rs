@@ -9,7 +9,8 @@
 //! * between the files inside one top-level module (e.g. `vehicle/params.rs` and
 //!   `vehicle/dynamics.rs`).
 //!
-//! It also checks that the library never prints (`println!` and friends belong to the binary).
+//! It also checks that the library never prints (`println!` and friends belong to the binary)
+//! and that no function in src/ (binary included) is longer than [`MAX_FN_LINES`] lines.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -578,5 +579,93 @@ fn the_library_never_prints() {
                 f.name
             );
         }
+    }
+}
+
+/// The longest function body allowed in src/ (lines from `fn` to its closing brace).
+const MAX_FN_LINES: usize = 80;
+
+/// Functions over the limit that are being rewritten (the OCP's optimizers): listed so that
+/// no new one can appear. An entry that is no longer too long must be removed.
+const LONG_FNS_BEING_REWRITTEN: [(&str, &str); 3] = [
+    ("ocp/interior.rs", "minimize"),
+    ("ocp/ga.rs", "minimize"),
+    ("ocp/problem.rs", "new"),
+];
+
+/// `(file, function, first line, lines)` of every function with a body in src/.
+fn function_lengths() -> Vec<(String, String, usize, usize)> {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut paths = Vec::new();
+    collect_rs(&src, &mut paths);
+    let mut out = Vec::new();
+    for p in paths {
+        let name = p
+            .strip_prefix(&src)
+            .unwrap()
+            .to_string_lossy()
+            .replace('\\', "/");
+        let code = strip_comments_and_strings(&std::fs::read_to_string(&p).unwrap());
+        for (at, _) in code.match_indices("fn ") {
+            if at > 0 && is_ident(code[..at].chars().next_back().unwrap()) {
+                continue;
+            }
+            let fn_name: String = code[at + 3..]
+                .chars()
+                .take_while(|c| is_ident(*c))
+                .collect();
+            let rest = &code[at..];
+            // A body opens before any `;` (a declaration without a body has none).
+            let Some(open) = rest
+                .find(['{', ';'])
+                .filter(|&k| rest.as_bytes()[k] == b'{')
+            else {
+                continue;
+            };
+            let mut depth = 0usize;
+            let close = rest[open..].char_indices().find_map(|(k, c)| {
+                match c {
+                    '{' => depth += 1,
+                    '}' => {
+                        depth -= 1;
+                        if depth == 0 {
+                            return Some(open + k);
+                        }
+                    }
+                    _ => {}
+                }
+                None
+            });
+            let Some(close) = close else { continue };
+            let first = code[..at].matches('\n').count() + 1;
+            let lines = rest[..close].matches('\n').count() + 1;
+            out.push((name.clone(), fn_name, first, lines));
+        }
+    }
+    out
+}
+
+#[test]
+fn no_function_is_longer_than_80_lines() {
+    let all = function_lengths();
+    assert!(all.len() > 500, "found only {} functions", all.len());
+    let long: Vec<String> = all
+        .iter()
+        .filter(|(file, name, _, lines)| {
+            *lines > MAX_FN_LINES
+                && !LONG_FNS_BEING_REWRITTEN.contains(&(file.as_str(), name.as_str()))
+        })
+        .map(|(file, name, first, lines)| format!("src/{file}:{first}: fn {name}: {lines} lines"))
+        .collect();
+    assert!(
+        long.is_empty(),
+        "functions over {MAX_FN_LINES} lines (split them into named steps):\n{}",
+        long.join("\n")
+    );
+    for (file, name) in LONG_FNS_BEING_REWRITTEN {
+        assert!(
+            all.iter().any(|(f, n, _, l)| f == file && n == name && *l > MAX_FN_LINES),
+            "src/{file}: fn {name} is no longer over {MAX_FN_LINES} lines: remove it from LONG_FNS_BEING_REWRITTEN"
+        );
     }
 }

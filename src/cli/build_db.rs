@@ -4,7 +4,7 @@
 use super::CliResult;
 use indicatif::{ProgressBar, ProgressStyle};
 use rov_oc::db::build::{build, BuildConfig, BuildError};
-use rov_oc::db::format::{Entry, EntryStatus};
+use rov_oc::db::format::{Database, Entry, EntryStatus};
 use rov_oc::db::grid::Grid;
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -81,21 +81,25 @@ struct Done {
     seconds: f64,
 }
 
+impl Done {
+    /// Entry `e` of `grid`, solved in `t`.
+    fn of(grid: &Grid, e: &Entry, t: Duration) -> Self {
+        let err = &e.solution.error;
+        Self {
+            key: grid.key_text(&e.key),
+            good: e.status == EntryStatus::Good,
+            attempts: e.attempts,
+            position: err.position,
+            heading_deg: err.heading_deg.abs(),
+            surge: err.surge.abs().max(err.heave.abs()),
+            seconds: t.as_secs_f64(),
+        }
+    }
+}
+
 /// Run `rov-oc build-db`.
 pub fn run(a: Args) -> CliResult {
-    let mut cfg = BuildConfig::thesis();
-    if let Some(path) = &a.grid {
-        cfg.grid = Grid::from_toml_file(path)?;
-    }
-    if let Some(path) = &a.settings {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| format!("{}: cannot read settings file: {e}", path.display()))?;
-        cfg = cfg.with_settings_toml(&text, &path.display().to_string())?;
-    }
-    if let Some(seed) = a.seed {
-        cfg.seed = seed;
-    }
-    cfg.shard = a.shard;
+    let cfg = config(&a)?;
     let total = cfg.indices().len();
     if total == 0 {
         return Err(format!(
@@ -113,19 +117,7 @@ pub fn run(a: Args) -> CliResult {
         .num_threads(jobs)
         .build()
         .map_err(|e| format!("cannot start {jobs} worker threads: {e}"))?;
-
-    let bar = if a.quiet || !std::io::stderr().is_terminal() {
-        ProgressBar::hidden()
-    } else {
-        let b = ProgressBar::new(total as u64);
-        b.set_style(
-            ProgressStyle::with_template(
-                "{bar:30} {pos}/{len} cases  {per_sec}  ETA {eta}  last: {msg}",
-            )
-            .map_err(|e| format!("progress bar template: {e}"))?,
-        );
-        b
-    };
+    let bar = progress_bar(a.quiet, total)?;
     eprintln!(
         "building {total} of {} cases{} with {jobs} thread(s) into {}",
         cfg.grid.len(),
@@ -135,23 +127,11 @@ pub fn run(a: Args) -> CliResult {
         },
         a.out.display()
     );
-
     let done: Mutex<Vec<Done>> = Mutex::new(Vec::with_capacity(total));
-    let grid = cfg.grid.clone();
     let on_case = |e: &Entry, t: Duration| {
-        let key = grid.key_text(&e.key);
+        let d = Done::of(&cfg.grid, e, t);
         bar.inc(1);
-        bar.set_message(key.clone());
-        let err = &e.solution.error;
-        let d = Done {
-            key,
-            good: e.status == EntryStatus::Good,
-            attempts: e.attempts,
-            position: err.position,
-            heading_deg: err.heading_deg.abs(),
-            surge: err.surge.abs().max(err.heave.abs()),
-            seconds: t.as_secs_f64(),
-        };
+        bar.set_message(d.key.clone());
         // A poisoned lock only means another worker panicked; keep collecting.
         done.lock().unwrap_or_else(|p| p.into_inner()).push(d);
     };
@@ -161,7 +141,44 @@ pub fn run(a: Args) -> CliResult {
     bar.finish_and_clear();
     let done = done.into_inner().unwrap_or_else(|p| p.into_inner());
     print_summary(&done, total, wall);
+    write(result, &a, &cfg)
+}
 
+/// The build configuration: the thesis' with `--grid`, `--settings`, `--seed` and `--shard`.
+fn config(a: &Args) -> Result<BuildConfig, Box<dyn std::error::Error>> {
+    let mut cfg = BuildConfig::thesis();
+    if let Some(path) = &a.grid {
+        cfg.grid = Grid::from_toml_file(path)?;
+    }
+    if let Some(path) = &a.settings {
+        let text = rov_oc::input::read_text(path)?;
+        cfg = cfg.with_settings_toml(&text, &path.display().to_string())?;
+    }
+    if let Some(seed) = a.seed {
+        cfg.seed = seed;
+    }
+    cfg.shard = a.shard;
+    Ok(cfg)
+}
+
+/// The progress bar on stderr (hidden with `--quiet` or when stderr is not a terminal): the
+/// library reports each finished case through `build`'s callback, the bar shows it.
+fn progress_bar(quiet: bool, total: usize) -> Result<ProgressBar, Box<dyn std::error::Error>> {
+    if quiet || !std::io::stderr().is_terminal() {
+        return Ok(ProgressBar::hidden());
+    }
+    let b = ProgressBar::new(total as u64);
+    b.set_style(
+        ProgressStyle::with_template(
+            "{bar:30} {pos}/{len} cases  {per_sec}  ETA {eta}  last: {msg}",
+        )
+        .map_err(|e| format!("progress bar template: {e}"))?,
+    );
+    Ok(b)
+}
+
+/// Write the database if the build succeeded; otherwise say why nothing was written.
+fn write(result: Result<Database, BuildError>, a: &Args, cfg: &BuildConfig) -> CliResult {
     match result {
         Ok(db) => {
             db.write(&a.out)?;

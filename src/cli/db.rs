@@ -6,8 +6,11 @@ use rov_oc::db::container::{self, MIN_FILE_LEN, PAYLOAD_LIMIT};
 use rov_oc::db::embedded::{DEFAULT_DB_BYTES, DEFAULT_DB_NAME};
 use rov_oc::db::format::{Database, Entry, EntryStatus, Header};
 use rov_oc::db::{merge, DbError};
+use rov_oc::ocp::problem::OcpSettings;
+use rov_oc::ocp::solve::Solution;
 use serde_json::json;
 use std::borrow::Cow;
+use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// Arguments of `rov-oc db`.
@@ -141,50 +144,67 @@ fn info(a: InfoArgs) -> CliResult {
     let src = source(a.file.as_deref())?;
     let summary = container::verify(&src.bytes, &src.name)?;
     let db = Database::from_bytes(&src.bytes, &src.name)?;
-    let h = &db.header;
-    let (good, failed, missing) = counts(&db);
     if a.json {
-        let v = json!({
-            "file": src.name,
-            "file_size": src.bytes.len(),
-            "format_version": summary.version,
-            "payload_len": summary.payload_len,
-            "checksum_sha256": summary.checksum,
-            "crate_version": h.crate_version,
-            "grid": h.grid,
-            "cases": h.grid.len(),
-            "shard": h.shard,
-            "ocp": h.ocp,
-            "ga": h.ga,
-            "interior": h.interior,
-            "seed": h.seed,
-            "retry": h.retry,
-            "gains": h.gains,
-            "vehicle_name": h.vehicle.name,
-            "vehicle_hash": h.vehicle_hash,
-            "vehicle": h.vehicle,
-            "counts": {
-                "entries": db.entries.len(),
-                "good": good,
-                "failed": failed,
-                "missing": missing,
-            },
-        });
+        let v = info_json(&src, &summary, &db);
         println!("{}", serde_json::to_string_pretty(&v)?);
-        return Ok(());
+    } else {
+        print!("{}", info_text(&src, &summary, &db));
     }
+    Ok(())
+}
+
+/// `db info --json`: the file, its framing and every header setting.
+fn info_json(src: &Source, summary: &container::Summary, db: &Database) -> serde_json::Value {
+    let h = &db.header;
+    let (good, failed, missing) = counts(db);
+    json!({
+        "file": src.name,
+        "file_size": src.bytes.len(),
+        "format_version": summary.version,
+        "payload_len": summary.payload_len,
+        "checksum_sha256": summary.checksum,
+        "crate_version": h.crate_version,
+        "grid": h.grid,
+        "cases": h.grid.len(),
+        "shard": h.shard,
+        "ocp": h.ocp,
+        "ga": h.ga,
+        "interior": h.interior,
+        "seed": h.seed,
+        "retry": h.retry,
+        "gains": h.gains,
+        "vehicle_name": h.vehicle.name,
+        "vehicle_hash": h.vehicle_hash,
+        "vehicle": h.vehicle,
+        "counts": {
+            "entries": db.entries.len(),
+            "good": good,
+            "failed": failed,
+            "missing": missing,
+        },
+    })
+}
+
+/// `db info`: the file, the grid, every setting that made the database and the counts.
+fn info_text(src: &Source, summary: &container::Summary, db: &Database) -> String {
+    let h = &db.header;
+    let (good, failed, missing) = counts(db);
+    let mut out = String::new();
     let g = &h.grid;
-    let o = &h.ocp;
-    let t = &o.time;
-    let ga = &h.ga;
-    let ip = &h.interior;
-    println!("file:           {} ({} bytes)", src.name, src.bytes.len());
-    println!(
+    let _ = writeln!(
+        out,
+        "file:           {} ({} bytes)",
+        src.name,
+        src.bytes.len()
+    );
+    let _ = writeln!(
+        out,
         "format:         version {}, payload {} bytes, SHA-256 {}",
         summary.version, summary.payload_len, summary.checksum
     );
-    println!("built by:       rov-oc {}", h.crate_version);
-    println!(
+    let _ = writeln!(out, "built by:       rov-oc {}", h.crate_version);
+    let _ = writeln!(
+        out,
         "grid:           {} cases = distances {} m x headings {} deg x initial speeds {} m/s \
          x final speeds {} m/s",
         g.len(),
@@ -193,8 +213,38 @@ fn info(a: InfoArgs) -> CliResult {
         list(&g.initial_speeds),
         list(&g.final_speeds)
     );
-    println!("shard:          {}", shard_text(h.shard));
-    println!(
+    let _ = writeln!(out, "shard:          {}", shard_text(h.shard));
+    ocp_text(&mut out, &h.ocp);
+    optimizer_text(&mut out, h);
+    let _ = writeln!(
+        out,
+        "seed:           {} (per case and attempt: SplitMix64 of seed, index, attempt)",
+        h.seed
+    );
+    let _ = writeln!(
+        out,
+        "retry:          {} attempt(s), GA generations and stall window x{} per retry",
+        h.retry.attempts, h.retry.budget_growth
+    );
+    let _ = writeln!(out, "gains:          {}", gains_summary(h));
+    let _ = writeln!(
+        out,
+        "vehicle:        {} (SHA-256 {})",
+        h.vehicle.name, h.vehicle_hash
+    );
+    let _ = writeln!(
+        out,
+        "entries:        {}: {good} good, {failed} failed, {missing} missing",
+        db.entries.len()
+    );
+    out
+}
+
+/// The OCP lines of `db info`: intervals, step, weights, the `t_f` rule, the tolerance.
+fn ocp_text(out: &mut String, o: &OcpSettings) {
+    let t = &o.time;
+    let _ = writeln!(
+        out,
         "OCP:            n = {} intervals, dt = {} s, lambda = {}, S = diag(x {}, y {}, u {}, \
          psi {}), trajectory samples every {} s",
         o.intervals,
@@ -206,7 +256,8 @@ fn info(a: InfoArgs) -> CliResult {
         o.weights.heading,
         o.sample_interval
     );
-    println!(
+    let _ = writeln!(
+        out,
         "t_f rule:       max(d (1 + {} |turn| / pi) / clamp((u_i + u_f) / 2, {}, {}) m/s, |turn| \
          / {} deg/s) + {} s |u_f - u_i| / u_max, rounded to dt (ocp::problem::final_time)",
         t.turn_allowance,
@@ -215,11 +266,19 @@ fn info(a: InfoArgs) -> CliResult {
         t.turn_rate.to_degrees(),
         t.accel_time
     );
-    println!(
+    let _ = writeln!(
+        out,
         "tolerance:      position {} m, heading {} deg, speed {} m/s",
         o.tolerance.position, o.tolerance.heading_deg, o.tolerance.speed
     );
-    println!(
+}
+
+/// The optimizer lines of `db info`: the GA and the interior-point stage.
+fn optimizer_text(out: &mut String, h: &Header) {
+    let ga = &h.ga;
+    let ip = &h.interior;
+    let _ = writeln!(
+        out,
         "GA:             population {}, elites {}, crossover fraction {} ({:?}), mutation rate \
          {} scale {} shrink {}, tournament {}, generations <= {}, stall {} at {:e}, fitness \
          limit {:?}",
@@ -236,7 +295,8 @@ fn info(a: InfoArgs) -> CliResult {
         ga.function_tolerance,
         ga.fitness_limit
     );
-    println!(
+    let _ = writeln!(
+        out,
         "interior point: iterations <= {}, evaluations <= {}, trust radius {}..{}, x_tol {:e}, \
          f_tol {:e} x{}, g_tol {:e}, fd step {:e}, accept ratio {:e}, QP iterations <= {}",
         ip.max_iterations,
@@ -251,24 +311,6 @@ fn info(a: InfoArgs) -> CliResult {
         ip.accept_ratio,
         ip.qp_max_iterations
     );
-    println!(
-        "seed:           {} (per case and attempt: SplitMix64 of seed, index, attempt)",
-        h.seed
-    );
-    println!(
-        "retry:          {} attempt(s), GA generations and stall window x{} per retry",
-        h.retry.attempts, h.retry.budget_growth
-    );
-    println!("gains:          {}", gains_summary(h));
-    println!(
-        "vehicle:        {} (SHA-256 {})",
-        h.vehicle.name, h.vehicle_hash
-    );
-    println!(
-        "entries:        {}: {good} good, {failed} failed, {missing} missing",
-        db.entries.len()
-    );
-    Ok(())
 }
 
 fn gains_summary(h: &Header) -> String {
@@ -321,81 +363,111 @@ fn show(a: ShowArgs) -> CliResult {
     let src = source(a.file.as_deref())?;
     let db = Database::from_bytes(&src.bytes, &src.name)?;
     let e = find_entry(&db, &a.case, &src.name)?;
-    let h = &db.header;
+    if a.json {
+        let v = show_json(&src, &db.header, e);
+        println!("{}", serde_json::to_string_pretty(&v)?);
+    } else {
+        let mut out = String::new();
+        show_case(&mut out, &db.header, e);
+        show_schedule(&mut out, &e.solution);
+        show_result(&mut out, &db.header, &e.solution);
+        print!("{out}");
+    }
+    Ok(())
+}
+
+/// `db show --json`: the entry with everything needed to pose the same problem elsewhere.
+fn show_json(src: &Source, h: &Header, e: &Entry) -> serde_json::Value {
     let g = &h.grid;
     let s = &e.solution;
     let key = g.key_text(&e.key);
-    if a.json {
-        let o = &h.ocp;
-        let v = json!({
-            "file": src.name,
-            "key": key,
-            "index": e.index,
-            "case": {
-                "distance_m": g.distances_m[e.key.distance],
-                "heading_deg": g.headings_deg[e.key.heading],
-                "initial_speed": g.initial_speeds[e.key.initial_speed],
-                "final_speed": g.final_speeds[e.key.final_speed],
-            },
-            "status": e.status,
-            "attempts": e.attempts,
-            "seed": e.seed,
-            "problem": {
-                "space": s.space,
-                "from": s.from,
-                "to": s.to,
-                "t_f": s.t_f,
-                "n": s.intervals,
-                "dt": o.dt,
-                "lambda": o.lambda,
-                "S_diag": [o.weights.position, o.weights.position, o.weights.speed, o.weights.heading],
-                "S_order": ["x", "y", "u", "psi"],
-                "weights": o.weights,
-                "time_rule": o.time,
-                "tolerance": o.tolerance,
-                "sample_interval": o.sample_interval,
-                "schedule_layout": "[u_1..u_n (m/s), psi_1..psi_n (rad)], interval k holds for t in [k t_f/n, (k+1) t_f/n)",
-                "bounds": {"u": [0.0, rov_oc::vehicle::limits::U_MAX], "psi": [-std::f64::consts::PI, std::f64::consts::PI]},
-                "cost": "0.5 dx' S dx + lambda * int sum |T_i|^1.5 dt, dx = [x - x_f, y - y_f, u - u_f, wrap(psi - psi_f)]",
-                "gains": h.gains,
-                "vehicle": h.vehicle,
-                "vehicle_hash": h.vehicle_hash,
-                "ga": h.ga,
-                "interior": h.interior,
-            },
-            "solution": s,
-        });
-        println!("{}", serde_json::to_string_pretty(&v)?);
-        return Ok(());
-    }
-    println!("case:       {key} (index {} of {})", e.index, g.len());
-    println!("status:     {}", status_text(&e.status));
-    println!("attempts:   {}, GA seed {}", e.attempts, e.seed);
-    println!(
+    let o = &h.ocp;
+    json!({
+        "file": src.name,
+        "key": key,
+        "index": e.index,
+        "case": {
+            "distance_m": g.distances_m[e.key.distance],
+            "heading_deg": g.headings_deg[e.key.heading],
+            "initial_speed": g.initial_speeds[e.key.initial_speed],
+            "final_speed": g.final_speeds[e.key.final_speed],
+        },
+        "status": e.status,
+        "attempts": e.attempts,
+        "seed": e.seed,
+        "problem": {
+            "space": s.space,
+            "from": s.from,
+            "to": s.to,
+            "t_f": s.t_f,
+            "n": s.intervals,
+            "dt": o.dt,
+            "lambda": o.lambda,
+            "S_diag": [o.weights.position, o.weights.position, o.weights.speed, o.weights.heading],
+            "S_order": ["x", "y", "u", "psi"],
+            "weights": o.weights,
+            "time_rule": o.time,
+            "tolerance": o.tolerance,
+            "sample_interval": o.sample_interval,
+            "schedule_layout": "[u_1..u_n (m/s), psi_1..psi_n (rad)], interval k holds for t in [k t_f/n, (k+1) t_f/n)",
+            "bounds": {"u": [0.0, rov_oc::vehicle::limits::U_MAX], "psi": [-std::f64::consts::PI, std::f64::consts::PI]},
+            "cost": "0.5 dx' S dx + lambda * int sum |T_i|^1.5 dt, dx = [x - x_f, y - y_f, u - u_f, wrap(psi - psi_f)]",
+            "gains": h.gains,
+            "vehicle": h.vehicle,
+            "vehicle_hash": h.vehicle_hash,
+            "ga": h.ga,
+            "interior": h.interior,
+        },
+        "solution": s,
+    })
+}
+
+/// The case, its status and its boundary conditions.
+fn show_case(out: &mut String, h: &Header, e: &Entry) {
+    let g = &h.grid;
+    let s = &e.solution;
+    let key = g.key_text(&e.key);
+    let _ = writeln!(out, "case:       {key} (index {} of {})", e.index, g.len());
+    let _ = writeln!(out, "status:     {}", status_text(&e.status));
+    let _ = writeln!(out, "attempts:   {}, GA seed {}", e.attempts, e.seed);
+    let _ = writeln!(
+        out,
         "from:       x {:.3} m, y {:.3} m, u {:.3} m/s, psi {:.3} deg",
         s.from.x,
         s.from.y,
         s.from.u,
         s.from.psi.to_degrees()
     );
-    println!(
+    let _ = writeln!(
+        out,
         "to:         x {:.3} m, y {:.3} m, u {:.3} m/s, psi {:.3} deg",
         s.to.x,
         s.to.y,
         s.to.u,
         s.to.psi.to_degrees()
     );
-    println!("t_f:        {:.2} s, n = {} intervals", s.t_f, s.intervals);
-    println!(
+}
+
+/// The reference schedule at the interval centres.
+fn show_schedule(out: &mut String, s: &Solution) {
+    let _ = writeln!(
+        out,
+        "t_f:        {:.2} s, n = {} intervals",
+        s.t_f, s.intervals
+    );
+    let _ = writeln!(
+        out,
         "schedule (values at the interval centres, linear in between: ocp::problem::schedule_at):"
     );
-    println!(
+    let _ = writeln!(
+        out,
         "  {:>3}  {:>8}  {:>8}  {:>11}",
         "k", "t (s)", "u_k", "psi_k (deg)"
     );
     let n = s.intervals;
     for k in 0..n {
-        println!(
+        let _ = writeln!(
+            out,
             "  {:>3}  {:>8.2}  {:>8.4}  {:>11.3}",
             k + 1,
             (k as f64 + 0.5) * s.t_f / n as f64,
@@ -403,7 +475,12 @@ fn show(a: ShowArgs) -> CliResult {
             s.schedule[n + k].to_degrees()
         );
     }
-    println!(
+}
+
+/// Costs, energy, terminal state and error against the tolerance.
+fn show_result(out: &mut String, h: &Header, s: &Solution) {
+    let _ = writeln!(
+        out,
         "cost:       GA {:.6} ({} generations, {} evaluations, {:?}); interior point {:.6} ({} \
          iterations, {} evaluations, {:?})",
         s.ga.cost,
@@ -415,18 +492,21 @@ fn show(a: ShowArgs) -> CliResult {
         s.interior.evaluations,
         s.interior.status
     );
-    println!(
+    let _ = writeln!(
+        out,
         "energy:     {:.3} J (effort {:.3} N^1.5 s)",
         s.energy, s.effort
     );
-    println!(
+    let _ = writeln!(
+        out,
         "terminal:   x {:.4} m, y {:.4} m, u {:.4} m/s, psi {:.4} deg",
         s.terminal.x,
         s.terminal.y,
         s.terminal.u,
         s.terminal.psi.to_degrees()
     );
-    println!(
+    let _ = writeln!(
+        out,
         "error:      position {:.4} m, heading {:.4} deg, speed {:.4} m/s ({:?}; tolerance {} m, \
          {} deg, {} m/s)",
         s.error.position,
@@ -437,7 +517,6 @@ fn show(a: ShowArgs) -> CliResult {
         h.ocp.tolerance.heading_deg,
         h.ocp.tolerance.speed
     );
-    Ok(())
 }
 
 fn verify(a: VerifyArgs) -> CliResult {

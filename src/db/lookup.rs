@@ -247,33 +247,7 @@ impl<'a> Lookup<'a> {
 
     /// Algorithm 2 (module docs for every case it leaves open).
     pub fn select(&self, q: &Query) -> Result<Selection, LookupError> {
-        for (name, v) in [
-            ("x", q.x),
-            ("y", q.y),
-            ("psi", q.psi),
-            ("u", q.u),
-            ("waypoint[0]", q.waypoint[0]),
-            ("waypoint[1]", q.waypoint[1]),
-            ("final_speed", q.final_speed),
-            ("kappa", q.kappa),
-            ("rho", q.rho),
-        ] {
-            if !v.is_finite() {
-                return Err(LookupError::NonFinite(name));
-            }
-        }
-        if q.kappa <= 1.0 {
-            return Err(LookupError::Invalid {
-                field: "kappa",
-                reason: "must be greater than 1 (Algorithm 2)",
-            });
-        }
-        if q.rho <= 0.0 {
-            return Err(LookupError::Invalid {
-                field: "rho",
-                reason: "must be positive",
-            });
-        }
+        check(q)?;
         let (dx, dy) = (q.waypoint[0] - q.x, q.waypoint[1] - q.y);
         let distance = dx.hypot(dy);
         if distance < q.rho {
@@ -295,11 +269,28 @@ impl<'a> Lookup<'a> {
             .iter()
             .position(|db| distance >= q.kappa * db)
             .unwrap_or(d.len() - 1);
-        let frame = Frame {
-            origin: [q.x, q.y],
-            psi0: q.psi,
-            mirrored: heading_error < 0.0,
+        let Some(index) = self.stored_entry(distance_bin, heading, q) else {
+            return Ok(Selection::NoEntry {
+                heading_error,
+                distance,
+            });
         };
+        Ok(Selection::Entry(Selected {
+            index,
+            frame: Frame {
+                origin: [q.x, q.y],
+                psi0: q.psi,
+                mirrored: heading_error < 0.0,
+            },
+            heading_error,
+            distance,
+        }))
+    }
+
+    /// The index of a good entry in distance bin `distance_bin` and heading bin `heading`: the
+    /// nearest speed bins if stored, else every final speed (nearest first) with the nearest
+    /// initial speed, then with the next nearest, and so on; `None` if none is stored.
+    fn stored_entry(&self, distance_bin: usize, heading: usize, q: &Query) -> Option<usize> {
         let pick = |initial_speed, final_speed| {
             self.grid.index_of(&super::grid::CaseKey {
                 distance: distance_bin,
@@ -314,29 +305,43 @@ impl<'a> Lookup<'a> {
             nearest(&self.grid.final_speeds, q.final_speed),
         );
         if self.slot[index].is_some() {
-            return Ok(Selection::Entry(Selected {
-                index,
-                frame,
-                heading_error,
-                distance,
-            }));
+            return Some(index);
         }
-        for initial_speed in by_nearness(&self.grid.initial_speeds, q.u) {
-            for final_speed in by_nearness(&self.grid.final_speeds, q.final_speed) {
-                let index = pick(initial_speed, final_speed);
-                if self.slot[index].is_some() {
-                    return Ok(Selection::Entry(Selected {
-                        index,
-                        frame,
-                        heading_error,
-                        distance,
-                    }));
-                }
-            }
-        }
-        Ok(Selection::NoEntry {
-            heading_error,
-            distance,
-        })
+        by_nearness(&self.grid.initial_speeds, q.u)
+            .flat_map(|i| by_nearness(&self.grid.final_speeds, q.final_speed).map(move |f| (i, f)))
+            .map(|(i, f)| pick(i, f))
+            .find(|&index| self.slot[index].is_some())
     }
+}
+
+/// A query that Algorithm 2 can answer: finite values, `kappa > 1`, `rho > 0`.
+fn check(q: &Query) -> Result<(), LookupError> {
+    for (name, v) in [
+        ("x", q.x),
+        ("y", q.y),
+        ("psi", q.psi),
+        ("u", q.u),
+        ("waypoint[0]", q.waypoint[0]),
+        ("waypoint[1]", q.waypoint[1]),
+        ("final_speed", q.final_speed),
+        ("kappa", q.kappa),
+        ("rho", q.rho),
+    ] {
+        if !v.is_finite() {
+            return Err(LookupError::NonFinite(name));
+        }
+    }
+    if q.kappa <= 1.0 {
+        return Err(LookupError::Invalid {
+            field: "kappa",
+            reason: "must be greater than 1 (Algorithm 2)",
+        });
+    }
+    if q.rho <= 0.0 {
+        return Err(LookupError::Invalid {
+            field: "rho",
+            reason: "must be positive",
+        });
+    }
+    Ok(())
 }

@@ -279,22 +279,29 @@ impl Validate for VehicleParams {
     /// gravity, a symmetric positive-definite inertia tensor and total mass matrix, dissipative
     /// damping, positive thrust limit and power coefficient.
     fn validate(&self) -> Result<(), InputError> {
-        let bad = |field: String, reason: &str| InputError::invalid(field, reason);
-        let mut scalars: Vec<(String, f64)> = vec![
-            ("mass".into(), self.mass),
-            ("gravity".into(), self.gravity),
-            ("rho".into(), self.rho),
-            ("net_buoyancy".into(), self.net_buoyancy),
-            ("added_mass.y_rdot".into(), self.added_mass.y_rdot),
-            ("added_mass.z_qdot".into(), self.added_mass.z_qdot),
-            ("thrusters.d".into(), self.thrusters.d),
-            ("thrusters.h".into(), self.thrusters.h),
-            ("thrusters.t_max".into(), self.thrusters.t_max),
-            (
-                "thrusters.time_constant".into(),
-                self.thrusters.time_constant,
-            ),
-            ("thrusters.xi".into(), self.thrusters.xi),
+        for (field, v) in self.numbers() {
+            crate::input::check_finite(&field, v)?;
+        }
+        self.check_signs()?;
+        self.check_mass()
+    }
+}
+
+impl VehicleParams {
+    /// Every number with its field name, in file order.
+    fn numbers(&self) -> Vec<(String, f64)> {
+        let scalars = [
+            ("mass", self.mass),
+            ("gravity", self.gravity),
+            ("rho", self.rho),
+            ("net_buoyancy", self.net_buoyancy),
+            ("added_mass.y_rdot", self.added_mass.y_rdot),
+            ("added_mass.z_qdot", self.added_mass.z_qdot),
+            ("thrusters.d", self.thrusters.d),
+            ("thrusters.h", self.thrusters.h),
+            ("thrusters.t_max", self.thrusters.t_max),
+            ("thrusters.time_constant", self.thrusters.time_constant),
+            ("thrusters.xi", self.thrusters.xi),
         ];
         let arrays: [(&str, &[f64]); 7] = [
             ("r_g", &self.r_g),
@@ -305,21 +312,29 @@ impl Validate for VehicleParams {
             ("damping.lti", &self.damping.lti),
             ("damping.coupling", &self.damping.coupling),
         ];
+        let mut out: Vec<(String, f64)> =
+            scalars.iter().map(|(f, v)| (f.to_string(), *v)).collect();
         for (name, values) in arrays {
-            for (i, v) in values.iter().enumerate() {
-                scalars.push((format!("{name}[{i}]"), *v));
-            }
+            out.extend(
+                values
+                    .iter()
+                    .enumerate()
+                    .map(|(i, v)| (format!("{name}[{i}]"), *v)),
+            );
         }
         for (i, row) in self.inertia.iter().enumerate() {
-            for (j, v) in row.iter().enumerate() {
-                scalars.push((format!("inertia[{i}][{j}]"), *v));
-            }
+            out.extend(
+                row.iter()
+                    .enumerate()
+                    .map(|(j, v)| (format!("inertia[{i}][{j}]"), *v)),
+            );
         }
-        for (field, v) in &scalars {
-            if !v.is_finite() {
-                return Err(bad(field.clone(), "must be a finite number"));
-            }
-        }
+        out
+    }
+
+    /// Positive mass, gravity, density, thrust limit and power coefficient; a non-negative
+    /// thruster time constant; dissipative (non-positive) damping derivatives.
+    fn check_signs(&self) -> Result<(), InputError> {
         for (field, v) in [
             ("mass", self.mass),
             ("gravity", self.gravity),
@@ -328,12 +343,12 @@ impl Validate for VehicleParams {
             ("thrusters.xi", self.thrusters.xi),
         ] {
             if v <= 0.0 {
-                return Err(bad(field.into(), "must be positive"));
+                return Err(InputError::invalid(field, "must be positive"));
             }
         }
         if self.thrusters.time_constant < 0.0 {
-            return Err(bad(
-                "thrusters.time_constant".into(),
+            return Err(InputError::invalid(
+                "thrusters.time_constant",
                 "must be zero or positive",
             ));
         }
@@ -343,28 +358,33 @@ impl Validate for VehicleParams {
             ("damping.lti", &self.damping.lti),
         ] {
             if let Some(i) = values.iter().position(|v| *v > 0.0) {
-                return Err(bad(
+                return Err(InputError::invalid(
                     format!("{name}[{i}]"),
                     "damping derivatives must be zero or negative (dissipative)",
                 ));
             }
         }
-        let inertia = nalgebra::Matrix3::from_fn(|i, j| self.inertia[i][j]);
+        Ok(())
+    }
+
+    /// A symmetric positive-definite inertia tensor and total mass matrix (Eq 2.20).
+    fn check_mass(&self) -> Result<(), InputError> {
+        let inertia = Matrix3::from_fn(|i, j| self.inertia[i][j]);
         if (inertia - inertia.transpose()).abs().max() > 1e-12 {
-            return Err(bad(
-                "inertia".into(),
+            return Err(InputError::invalid(
+                "inertia",
                 "the inertia tensor must be symmetric",
             ));
         }
         if nalgebra::Cholesky::new(inertia).is_none() {
-            return Err(bad(
-                "inertia".into(),
+            return Err(InputError::invalid(
+                "inertia",
                 "the inertia tensor must be positive definite",
             ));
         }
         if nalgebra::Cholesky::new(self.mass_matrix()).is_none() {
-            return Err(bad(
-                "added_mass".into(),
+            return Err(InputError::invalid(
+                "added_mass",
                 "the total mass matrix M = M_RB + M_A (Eq 2.20) must be positive definite",
             ));
         }
