@@ -162,7 +162,7 @@ pub struct NonlinearModel {
 }
 
 impl NonlinearModel {
-    /// Build the model; the parameters are assumed validated ([`VehicleParams::validate`]).
+    /// Build the model; the parameters are assumed validated ([`crate::input::Validate`]).
     pub fn new(params: VehicleParams) -> Self {
         let m_rb = params.rigid_body_mass_matrix();
         let m_a = params.added_mass_matrix();
