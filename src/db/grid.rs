@@ -5,8 +5,8 @@
 //! speed `u_i`; end at relative bearing `psi_db` and distance `d` with heading `psi_db` and speed
 //! `u_f`. In NED the end point is `(d cos psi_db, d sin psi_db)` (docs/decisions.md, D7: the
 //! thesis' Eq 5.27-5.28 write `sin` for x and `cos` for y, the same point on a plot whose axes
-//! are x east, y north). Only positive headings are stored: Algorithm 2 mirrors negative heading errors, and
-//! a zero error is a straight run (see `guidance::oc`).
+//! are x east, y north). Only positive headings are stored: Algorithm 2 mirrors negative
+//! heading errors, and a zero error is a straight run (see [`super::lookup`]).
 //!
 //! Cases are numbered with the distance outermost and the final speed innermost, in the order
 //! the lists are given; the default grid (`database/default-grid.toml`) is the thesis' 135 cases
