@@ -156,7 +156,7 @@ fn info(a: InfoArgs) -> CliResult {
             "shard": h.shard,
             "ocp": h.ocp,
             "ga": h.ga,
-            "interior": h.interior,
+            "scp": h.scp,
             "seed": h.seed,
             "retry": h.retry,
             "gains": h.gains,
@@ -177,7 +177,7 @@ fn info(a: InfoArgs) -> CliResult {
     let o = &h.ocp;
     let t = &o.time;
     let ga = &h.ga;
-    let ip = &h.interior;
+    let ip = &h.scp;
     println!("file:           {} ({} bytes)", src.name, src.bytes.len());
     println!(
         "format:         version {}, payload {} bytes, SHA-256 {}",
@@ -237,19 +237,21 @@ fn info(a: InfoArgs) -> CliResult {
         ga.fitness_limit
     );
     println!(
-        "interior point: iterations <= {}, evaluations <= {}, trust radius {}..{}, x_tol {:e}, \
-         f_tol {:e} x{}, g_tol {:e}, fd step {:e}, accept ratio {:e}, QP iterations <= {}",
+        "SCP:            plant {}, h <= {} s, RK4 substeps <= {} s, terminal box {} m / {} deg / \
+         {} m/s / {} deg/s, subproblems <= {}, trust radius {} N, virtual-control weight {}, \
+         tolerance {:e}, defects <= {:e}",
+        o.plant.name(),
+        o.shooting.max_interval,
+        o.shooting.max_substep,
+        o.terminal.position,
+        o.terminal.heading_deg,
+        o.terminal.speed,
+        o.terminal.yaw_rate_deg,
         ip.max_iterations,
-        ip.max_evaluations,
         ip.initial_radius,
-        ip.max_radius,
-        ip.x_tol,
-        ip.f_tol,
-        ip.f_tol_iterations,
-        ip.g_tol,
-        ip.fd_step,
-        ip.accept_ratio,
-        ip.qp_max_iterations
+        ip.virtual_weight,
+        ip.tolerance,
+        ip.defect_tolerance
     );
     println!(
         "seed:           {} (per case and attempt: SplitMix64 of seed, index, attempt)",
@@ -361,7 +363,7 @@ fn show(a: ShowArgs) -> CliResult {
                 "vehicle": h.vehicle,
                 "vehicle_hash": h.vehicle_hash,
                 "ga": h.ga,
-                "interior": h.interior,
+                "scp": h.scp,
             },
             "solution": s,
         });
@@ -385,39 +387,42 @@ fn show(a: ShowArgs) -> CliResult {
         s.to.u,
         s.to.psi.to_degrees()
     );
-    println!("t_f:        {:.2} s, n = {} intervals", s.t_f, s.intervals);
     println!(
-        "schedule (values at the interval centres, linear in between: ocp::problem::schedule_at):"
+        "t_f:        {:.2} s, n = {} intervals of {:.3} s, plant {}",
+        s.t_f,
+        s.intervals,
+        s.interval,
+        s.plant.name()
     );
+    println!("optimal commands (each held over its interval):");
     println!(
-        "  {:>3}  {:>8}  {:>8}  {:>11}",
-        "k", "t (s)", "u_k", "psi_k (deg)"
+        "  {:>4}  {:>8}  {:>8}  {:>8}  {:>8}  {:>8}",
+        "k", "t (s)", "T1 (N)", "T2 (N)", "T3 (N)", "T4 (N)"
     );
-    let n = s.intervals;
-    for k in 0..n {
+    for (k, c) in s.commands.iter().enumerate() {
         println!(
-            "  {:>3}  {:>8.2}  {:>8.4}  {:>11.3}",
-            k + 1,
-            (k as f64 + 0.5) * s.t_f / n as f64,
-            s.schedule[k],
-            s.schedule[n + k].to_degrees()
+            "  {:>4}  {:>8.2}  {:>8.3}  {:>8.3}  {:>8.3}  {:>8.3}",
+            k,
+            k as f64 * s.interval,
+            c[0],
+            c[1],
+            c[2],
+            c[3]
         );
     }
     println!(
-        "cost:       GA {:.6} ({} generations, {} evaluations, {:?}); interior point {:.6} ({} \
-         iterations, {} evaluations, {:?})",
+        "energy:     {:.3} J; GA closed loop {:.3} J (cost {:.4}, {} generations, {} \
+         evaluations, {:?}); SCP {} in {} subproblems ({} accepted, {} clarabel iterations)",
+        s.energy,
+        s.ga.energy,
         s.ga.cost,
         s.ga.generations,
         s.ga.evaluations,
         s.ga.stop,
-        s.interior.cost,
-        s.interior.iterations,
-        s.interior.evaluations,
-        s.interior.status
-    );
-    println!(
-        "energy:     {:.3} J (effort {:.3} N^1.5 s)",
-        s.energy, s.effort
+        s.scp.status,
+        s.scp.iterations,
+        s.scp.accepted,
+        s.scp.qp_iterations
     );
     println!(
         "terminal:   x {:.4} m, y {:.4} m, u {:.4} m/s, psi {:.4} deg",

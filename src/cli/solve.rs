@@ -1,13 +1,16 @@
-//! `rov-oc solve --from X,Y,U,PSI_DEG --to X,Y,U,PSI_DEG [--json] [--plot FILE.svg]`: solve one
-//! energy-optimal control problem (GA, then the interior-point stage) and print the table the
-//! thesis prints (Tables 5.1-5.3). The 3D form takes `X,Y,Z,U,PSI_DEG,W` for both ends.
+//! `rov-oc solve --from X,Y,U,PSI_DEG --to X,Y,U,PSI_DEG [--plant nonlinear|lti] [--json]
+//! [--plot FILE.svg]`: solve one energy-optimal control problem (GA, then the SCP stage) and
+//! print the table the thesis prints (Tables 5.1-5.3). The 3D form takes `X,Y,Z,U,PSI_DEG,W`
+//! for both ends. Boundary conditions outside the documented ranges
+//! (`ocp::problem::ranges`, Eq 5.13, 5.25) are refused with the field named.
 
 use super::CliResult;
 use crate::control::AutopilotGains;
+use crate::ocp::describe::describe;
 use crate::ocp::ga::GaSettings;
-use crate::ocp::interior::InteriorSettings;
-use crate::ocp::problem::{Endpoint, OcpSettings, Problem, Space};
-use crate::ocp::solve::{default_ga_settings, evaluate_schedule, solve, Solution};
+use crate::ocp::problem::{Endpoint, OcpSettings, PlantKind, Problem, Space};
+use crate::ocp::scp::ScpSettings;
+use crate::ocp::solve::{default_ga_settings, solve, Solution};
 use crate::report::svg::{Figure, Panel, Series};
 use crate::vehicle::VehicleParams;
 use std::fmt::Write as _;
@@ -25,12 +28,23 @@ pub struct Args {
     /// GA seed.
     #[arg(long, default_value_t = default_ga_settings().seed)]
     pub seed: u64,
-    /// Print the solution as JSON.
+    /// The plant: `nonlinear` (the vehicle that is flown) or `lti` (the thesis' LTI model).
+    #[arg(long, default_value = "nonlinear", value_parser = parse_plant)]
+    pub plant: PlantKind,
+    /// Print the problem and the solution as JSON.
     #[arg(long)]
     pub json: bool,
-    /// Write an SVG: GA and interior-point paths, heading and speed over time.
+    /// Write an SVG: GA and SCP paths, heading and speed over time.
     #[arg(long)]
     pub plot: Option<PathBuf>,
+}
+
+fn parse_plant(s: &str) -> Result<PlantKind, String> {
+    match s {
+        "nonlinear" => Ok(PlantKind::Nonlinear),
+        "lti" => Ok(PlantKind::Lti),
+        other => Err(format!("unknown plant {other:?} (use nonlinear or lti)")),
+    }
 }
 
 /// Parse `X,Y,U,PSI_DEG` or `X,Y,Z,U,PSI_DEG,W`.
@@ -69,18 +83,18 @@ pub fn parse_endpoint(flag: &str, text: &str) -> Result<(Endpoint, Space), Strin
     }
 }
 
-/// The table of Tables 5.1-5.3: desired, GA, interior point, with cost.
-pub fn table(s: &Solution, ga: &Solution) -> String {
+/// The table of Tables 5.1-5.3: desired, GA (closed loop), SCP, with the energy.
+pub fn table(s: &Solution) -> String {
     let mut o = String::new();
     let three = s.space == Space::ThreeD;
     let head = if three {
-        "           X (m)     Y (m)     Z (m)   u (m/s)   psi (deg)  w (m/s)      Cost"
+        "           X (m)     Y (m)     Z (m)   u (m/s)   psi (deg)  w (m/s)  Energy (J)"
     } else {
-        "           X (m)     Y (m)   psi (deg)  u (m/s)      Cost"
+        "           X (m)     Y (m)   psi (deg)  u (m/s)  Energy (J)"
     };
     let _ = writeln!(o, "{head}");
-    let row = |o: &mut String, name: &str, e: &Endpoint, cost: Option<f64>| {
-        let c = cost.map_or(String::new(), |c| format!("{c:10.4}"));
+    let row = |o: &mut String, name: &str, e: &Endpoint, energy: Option<f64>| {
+        let c = energy.map_or(String::new(), |c| format!("{c:10.2}"));
         if three {
             let _ = writeln!(
                 o,
@@ -104,47 +118,55 @@ pub fn table(s: &Solution, ga: &Solution) -> String {
         }
     };
     row(&mut o, "Desired", &s.to, None);
-    row(&mut o, "GA", &ga.terminal, Some(s.ga.cost));
-    row(&mut o, "IPA", &s.terminal, Some(s.interior.cost));
+    row(&mut o, "GA", &s.ga.terminal, Some(s.ga.energy));
+    row(&mut o, "SCP", &s.terminal, Some(s.energy));
     let _ = writeln!(
         o,
-        "t_f {:.2} s, n = {}; terminal error {:.3} m, {:+.3} deg, {:+.4} m/s; energy {:.1} J; {:?}",
+        "plant {}, t_f {:.2} s, {} intervals of {:.3} s; terminal error {:.3} m, {:+.3} deg, \
+         {:+.4} m/s; {:?}",
+        s.plant.name(),
         s.t_f,
         s.intervals,
+        s.interval,
         s.error.position,
         s.error.heading_deg,
         s.error.surge,
-        s.energy,
         s.outcome
     );
     let _ = writeln!(
         o,
-        "GA: {} generations, {} evaluations ({:?}); interior point: {} iterations, {} evaluations, {}; {:.2} s",
-        s.ga.generations, s.ga.evaluations, s.ga.stop, s.interior.iterations, s.interior.evaluations,
-        s.interior.status, s.solve_seconds
+        "GA: {} generations, {} evaluations ({:?}), cost {:.3}; SCP: {} in {} subproblems ({} \
+         clarabel iterations); {:.3} s ({:.3} s GA)",
+        s.ga.generations,
+        s.ga.evaluations,
+        s.ga.stop,
+        s.ga.cost,
+        s.scp.status,
+        s.scp.iterations,
+        s.scp.qp_iterations,
+        s.solve_seconds,
+        s.ga_seconds
     );
     o
 }
 
-fn figure(s: &Solution, ga: &Solution) -> String {
+fn figure(s: &Solution, ga_path: &[[f64; 5]]) -> String {
     let mut top = Panel::new("Path", "y east (m)", "x north (m)").equal_aspect();
     let mut psi = Panel::new("Heading", "t (s)", "deg");
     let mut u = Panel::new("Surge speed", "t (s)", "m/s");
-    for (name, sol) in [("GA", ga), ("IPA", s)] {
-        let col = |f: &dyn Fn(&crate::ocp::problem::TrajectorySample) -> f64| -> Vec<f64> {
-            sol.trajectory.iter().map(f).collect()
-        };
-        let t = col(&|x| x.t);
-        top.add(Series::line(name, col(&|x| x.pose[1]), col(&|x| x.pose[0])));
-        psi.add(Series::line(
-            name,
-            t.clone(),
-            col(&|x| x.pose[3].to_degrees()),
-        ));
-        u.add(Series::line(name, t, col(&|x| x.vel[0])));
+    let col = |rows: &[[f64; 5]], i: usize| -> Vec<f64> { rows.iter().map(|r| r[i]).collect() };
+    let scp: Vec<[f64; 5]> = s
+        .trajectory
+        .iter()
+        .map(|x| [x.t, x.pose[0], x.pose[1], x.pose[3].to_degrees(), x.vel[0]])
+        .collect();
+    for (name, rows) in [("GA", ga_path), ("SCP", &scp[..])] {
+        top.add(Series::line(name, col(rows, 2), col(rows, 1)));
+        psi.add(Series::line(name, col(rows, 0), col(rows, 3)));
+        u.add(Series::line(name, col(rows, 0), col(rows, 4)));
     }
     top.circle(s.to.y, s.to.x, 0.5, 2);
-    let mut fig = Figure::new("Energy-optimal control problem: GA and interior point", 3);
+    let mut fig = Figure::new("Energy-optimal control problem: GA and SCP", 3);
     fig.add(top);
     fig.add(psi);
     fig.add(u);
@@ -161,28 +183,33 @@ pub fn run(a: Args) -> CliResult {
         );
     }
     let p = VehicleParams::dst_r100_4();
-    let problem = Problem::new(
-        from,
-        to,
-        s1,
-        OcpSettings::default(),
-        &p,
-        AutopilotGains::default(),
-    )?;
+    let settings = OcpSettings {
+        plant: a.plant,
+        ..OcpSettings::default()
+    };
+    let problem = Problem::new(from, to, s1, settings, &p, AutopilotGains::default())?;
     let ga_settings = GaSettings {
         seed: a.seed,
         ..default_ga_settings()
     };
-    let s = solve(&problem, &ga_settings, &InteriorSettings::default())?;
-    let ga = evaluate_schedule(&problem, &s.ga.schedule);
+    let s = solve(&problem, &ga_settings, &ScpSettings::default())?;
     if let Some(path) = &a.plot {
-        crate::atomic::write_atomic(path, figure(&s, &ga).as_bytes())
+        let mut ga_path = Vec::new();
+        problem.simulate(&s.ga.schedule, |st, _| {
+            let q = &st.q;
+            ga_path.push([st.t, q[0], q[1], q[3].to_degrees(), q[4]]);
+        });
+        crate::atomic::write_atomic(path, figure(&s, &ga_path).as_bytes())
             .map_err(|e| format!("{}: cannot write SVG: {e}", path.display()))?;
     }
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&s)?);
+        let v = serde_json::json!({
+            "problem": describe(&problem.settings, p.thrusters.t_max, &s),
+            "solution": s,
+        });
+        println!("{}", serde_json::to_string_pretty(&v)?);
     } else {
-        print!("{}", table(&s, &ga));
+        print!("{}", table(&s));
     }
     Ok(())
 }

@@ -9,7 +9,7 @@ use super::format::{case_seed, vehicle_hash, Database, Entry, EntryStatus, Heade
 use super::grid::Grid;
 use crate::control::AutopilotGains;
 use crate::ocp::ga::GaSettings;
-use crate::ocp::interior::InteriorSettings;
+use crate::ocp::scp::ScpSettings;
 use crate::ocp::problem::{Endpoint, OcpSettings, Problem, Space};
 use crate::ocp::solve::{default_ga_settings, solve, Outcome, Solution};
 use crate::ocp::OptError;
@@ -28,8 +28,8 @@ pub struct BuildConfig {
     pub ocp: OcpSettings,
     /// GA settings (the seed is set per case).
     pub ga: GaSettings,
-    /// Interior-point settings.
-    pub interior: InteriorSettings,
+    /// Settings of the SCP stage (the interior-point stage).
+    pub scp: ScpSettings,
     /// Base seed.
     pub seed: u64,
     /// Retries.
@@ -48,7 +48,7 @@ impl BuildConfig {
             shard: None,
             ocp: OcpSettings::default(),
             ga: default_ga_settings(),
-            interior: InteriorSettings::default(),
+            scp: ScpSettings::default(),
             seed: 2013,
             retry: RetryPolicy::default(),
             gains: AutopilotGains::default(),
@@ -64,7 +64,7 @@ impl BuildConfig {
             shard: self.shard,
             ocp: self.ocp.clone(),
             ga: self.ga.clone(),
-            interior: self.interior.clone(),
+            scp: self.scp.clone(),
             seed: self.seed,
             retry: self.retry.clone(),
             gains: self.gains,
@@ -81,7 +81,7 @@ impl BuildConfig {
             shard: None,
             ocp: h.ocp.clone(),
             ga: h.ga.clone(),
-            interior: h.interior.clone(),
+            scp: h.scp.clone(),
             seed: h.seed,
             retry: h.retry.clone(),
             gains: h.gains,
@@ -90,7 +90,7 @@ impl BuildConfig {
     }
 
     /// Override settings from a TOML text (`build-db --settings FILE`): optional tables
-    /// `[ocp]`, `[ga]`, `[interior]` and `[retry]`, each naming only the fields to change,
+    /// `[ocp]`, `[ga]`, `[scp]` and `[retry]`, each naming only the fields to change,
     /// e.g. `[ga]\nmax_generations = 5`. Unknown tables or fields and invalid values are
     /// refused; errors name `file` and the field.
     pub fn with_settings_toml(mut self, text: &str, file: &str) -> Result<Self, SettingsError> {
@@ -107,15 +107,12 @@ impl BuildConfig {
             match section.as_str() {
                 "ocp" => self.ocp = overlay(&self.ocp, table).map_err(|m| bad("ocp", m))?,
                 "ga" => self.ga = overlay(&self.ga, table).map_err(|m| bad("ga", m))?,
-                "interior" => {
-                    self.interior =
-                        overlay(&self.interior, table).map_err(|m| bad("interior", m))?
-                }
+                "scp" => self.scp = overlay(&self.scp, table).map_err(|m| bad("scp", m))?,
                 "retry" => self.retry = overlay(&self.retry, table).map_err(|m| bad("retry", m))?,
                 other => {
                     return Err(bad(
                         other,
-                        "unknown table (use ocp, ga, interior, retry)".into(),
+                        "unknown table (use ocp, ga, scp, retry)".into(),
                     ))
                 }
             }
@@ -124,13 +121,11 @@ impl BuildConfig {
         Ok(self)
     }
 
-    /// Check the settings (OCP, GA, interior point, retry policy); the message names the field.
+    /// Check the settings (OCP, GA, SCP, retry policy); the message names the field.
     pub fn validate(&self) -> Result<(), String> {
         self.ocp.validate().map_err(|e| format!("ocp: {e}"))?;
         self.ga.validate().map_err(|e| format!("ga: {e}"))?;
-        self.interior
-            .validate()
-            .map_err(|e| format!("interior: {e}"))?;
+        self.scp.validate().map_err(|e| format!("scp: {e}"))?;
         if self.retry.attempts == 0 {
             return Err("retry.attempts: must be at least 1".into());
         }
@@ -252,7 +247,7 @@ pub fn solve_case(cfg: &BuildConfig, index: usize) -> Result<Entry, BuildError> 
         let growth = cfg.retry.budget_growth.max(1).pow(attempt);
         ga.max_generations *= growth;
         ga.stall_generations *= growth;
-        let mut sol = solve(&problem, &ga, &cfg.interior).map_err(|e| BuildError::Case {
+        let mut sol = solve(&problem, &ga, &cfg.scp).map_err(|e| BuildError::Case {
             index,
             message: e.to_string(),
         })?;

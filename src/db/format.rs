@@ -14,7 +14,7 @@ use super::container::{self, DbError};
 use super::grid::{CaseKey, Grid};
 use crate::control::AutopilotGains;
 use crate::ocp::ga::GaSettings;
-use crate::ocp::interior::InteriorSettings;
+use crate::ocp::scp::ScpSettings;
 use crate::ocp::problem::OcpSettings;
 use crate::ocp::solve::Solution;
 use crate::vehicle::VehicleParams;
@@ -54,8 +54,8 @@ pub struct Header {
     pub ocp: OcpSettings,
     /// GA settings of the first attempt (its seed is replaced per case, see [`case_seed`]).
     pub ga: GaSettings,
-    /// Interior-point settings.
-    pub interior: InteriorSettings,
+    /// Settings of the SCP stage (the interior-point stage).
+    pub scp: ScpSettings,
     /// Base seed.
     pub seed: u64,
     /// Retry policy.
@@ -202,8 +202,9 @@ impl Database {
             if k > 0 && self.entries[k - 1].index >= e.index {
                 return Err(bad(format!("entry {k}: entries are not sorted and unique")));
             }
-            if e.solution.schedule.len() < 2 * e.solution.intervals || e.solution.intervals == 0 {
-                return Err(bad(format!("entry {k}: schedule length does not match n")));
+            let sol = &e.solution;
+            if sol.commands.len() != sol.intervals || sol.intervals == 0 || sol.trajectory.is_empty() {
+                return Err(bad(format!("entry {k}: commands or trajectory do not match n")));
             }
             if let Some((s, n)) = self.header.shard {
                 if e.index % n != s {

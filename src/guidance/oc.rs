@@ -169,9 +169,8 @@ impl<'a> OcGuidance<'a> {
             return None;
         }
         let sol = &self.lookup.entry(a.index)?.solution;
-        let n = sol.intervals;
-        let [u, psi, _] = crate::ocp::problem::schedule_at(&sol.schedule, n, elapsed / a.t_f);
-        Some((u, a.frame.heading(psi)))
+        let s = sol.sample_at(elapsed);
+        Some((s.vel[0], a.frame.heading(s.pose[3])))
     }
 
     fn select(&mut self, t: f64, m: &Measurement, k: usize, wp: &[f64; 3], distance: f64) {

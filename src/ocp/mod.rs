@@ -33,11 +33,17 @@
 //! stage can build a Gauss-Newton model of the least-squares part; the GA only uses
 //! [`Evaluation::cost`]. Evaluations run in parallel (rayon), hence `Objective: Sync`.
 
+pub mod describe;
+pub mod dual;
 pub mod ga;
 pub mod interior;
 pub mod plant;
 pub mod problem;
+pub mod scp;
+pub mod seed;
 pub mod solve;
+pub mod sparse;
+pub mod transcription;
 
 use thiserror::Error;
 

@@ -1,149 +1,362 @@
-//! The OCP's plant: the thesis' LTI model restricted to the horizontal-plane and heave degrees
-//! of freedom, integrated with RK4 and exact planar kinematics, allocation-free.
+//! The OCP's plant: the vehicle that is flown, reduced to the manoeuvre's degrees of freedom,
+//! written once over the [`Scalar`] trait so that the same code gives values (`f64`) and exact
+//! Jacobians ([`super::dual::Dual`]).
 //!
-//! A candidate reference schedule is evaluated by simulating this plant in closed loop with the
-//! autopilots thousands of times per case, so it is the hot path of `build-db`. It is the
-//! [`LinearModel`] of the thesis (Case 2 damping, trim `u0 = 0`), restricted to `u, v, w, r`:
-//! rows and columns 0, 1, 2, 5 of `-M^-1 (C + D)` and `M^-1`, with roll and pitch frozen at
-//! zero (at `u0 = 0` the LTI model does not excite them from the thrusters except through the
-//! small `I_xz`, which this restriction drops). Kinematics are the exact Eq 2.9 at
-//! `phi = theta = 0`: `x_dot = u cos psi - v sin psi`, `y_dot = u sin psi + v cos psi`,
-//! `z_dot = w`, `psi_dot = r`. The thrust response and saturation are those of the full
-//! simulator ([`crate::vehicle::thrusters`]). A test checks this plant against the full 6-DOF
-//! [`crate::sim::Simulator`] running the same LTI model.
+//! # The reduced nonlinear model (the default, [`PlantKind::Nonlinear`])
+//!
+//! The 6-DOF model of [`crate::vehicle::dynamics`] at `phi = theta = p = q = 0`: the mechanical
+//! state is `q = [x, y, z, psi, u, v, w, r]` and
+//!
+//! - kinematics (Eq 2.9 at zero roll and pitch): `x_dot = u cos psi - v sin psi`,
+//!   `y_dot = u sin psi + v cos psi`, `z_dot = w`, `psi_dot = r`;
+//! - kinetics (Eq 2.11 with Fossen's current split, Eq 5.33): `nu_dot = M^-1 (tau - C_RB(nu) nu
+//!   - C_A(nu_r) nu_r + M_A nu_c_dot - D(nu_r) nu_r - g(0))`, rows `u, v, w, r` of the full
+//!   6-DOF right-hand side with the same mass, added mass, Coriolis (the project's Munk
+//!   cancellation included), Case 1 damping and trim, and the current `nu_c = R^T v_c` of a
+//!   constant earth-fixed current `v_c`. This is the full model's `nu_dot` at every instant the
+//!   vehicle is level; a test checks trajectories against the full simulator.
+//!
+//! In the yaw plane the heave is held (`w = 0`, `z` constant: the depth autopilot's job) and the
+//! vertical thruster idles.
+//!
+//! # The LTI model ([`PlantKind::Lti`])
+//!
+//! The thesis' LTI model (Case 2 linear damping, trim `u0 = 0`) restricted to `u, v, w, r`: rows
+//! and columns 0, 1, 2, 5 of `-M^-1 (C + D)` and `M^-1`, applied to the velocity relative to the
+//! current. It is kept so that Tables 5.1-5.3 can be posed as the thesis posed them.
+//!
+//! # Thrusters
+//!
+//! Each thrust follows its command by the vehicle's first-order lag
+//! `T_dot = (T_cmd - T) / tau_T` ([`crate::vehicle::thrusters`]). Over an interval where the
+//! command is constant the lag has the exact solution `T(t) = T_cmd + (T0 - T_cmd) e^(-t/tau_T)`,
+//! which [`ReducedModel::advance`] uses at every Runge-Kutta stage, so the thrust states are
+//! integrated exactly and only `q` is integrated numerically (RK4).
 
+use super::dual::Scalar;
+use crate::vehicle::dynamics::{added_mass, mass_matrix, restoring, rigid_body_mass, MUNK_ENTRIES};
 use crate::vehicle::linear::LinearModel;
 use crate::vehicle::params::ThrusterParams;
-use crate::vehicle::thrusters::{allocation, effort, saturate, thrust_rate};
 use crate::vehicle::VehicleParams;
-use nalgebra::{Matrix4, Vector4, Vector6};
+use nalgebra::{Matrix4, Matrix6, Vector6};
+use serde::{Deserialize, Serialize};
 
-/// The four kept degrees of freedom, as indices into `nu`.
-const DOFS: [usize; 4] = [0, 1, 2, 5];
+/// Number of mechanical states `[x, y, z, psi, u, v, w, r]`.
+pub const NQ: usize = 8;
+/// Number of thrusters.
+pub const NT: usize = 4;
 
-/// State of the reduced plant.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct PlanarState {
-    /// Time (s).
-    pub t: f64,
-    /// North, east, down (m) and heading (rad).
-    pub x: f64,
+/// Index of each mechanical state in `q`.
+pub mod idx {
+    /// North (m).
+    pub const X: usize = 0;
     /// East (m).
-    pub y: f64,
+    pub const Y: usize = 1;
     /// Down (m).
-    pub z: f64,
+    pub const Z: usize = 2;
     /// Heading (rad).
-    pub psi: f64,
-    /// Body velocities `[u, v, w, r]`.
-    pub vel: [f64; 4],
-    /// Actual thrusts `T1..T4` (N).
-    pub thrust: [f64; 4],
-    /// The OCP effort integral `int sum |T_i|^1.5 dt` (N^1.5 s), Eq 5.11.
-    pub effort: f64,
+    pub const PSI: usize = 3;
+    /// Surge (m/s).
+    pub const U: usize = 4;
+    /// Sway (m/s).
+    pub const V: usize = 5;
+    /// Heave (m/s).
+    pub const W: usize = 6;
+    /// Yaw rate (rad/s).
+    pub const R: usize = 7;
 }
 
-impl PlanarState {
-    /// The full `eta` with roll and pitch zero.
-    pub fn eta(&self) -> Vector6<f64> {
-        Vector6::new(self.x, self.y, self.z, 0.0, 0.0, self.psi)
+/// Yaw plane (2n variables) or 3D (3n variables).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Space {
+    /// Eq 5.11-5.14: `x, y, u, psi`.
+    YawPlane,
+    /// Eq 5.22-5.25: `x, y, z, u, psi, w`.
+    ThreeD,
+}
+
+impl Space {
+    /// The mechanical states that move: yaw plane `x, y, psi, u, v, r`; 3D all eight.
+    pub fn active_states(self) -> &'static [usize] {
+        match self {
+            Space::YawPlane => &[idx::X, idx::Y, idx::PSI, idx::U, idx::V, idx::R],
+            Space::ThreeD => &[0, 1, 2, 3, 4, 5, 6, 7],
+        }
     }
 
-    /// The full `nu` with roll and pitch rates zero.
-    pub fn nu(&self) -> Vector6<f64> {
-        let [u, v, w, r] = self.vel;
-        Vector6::new(u, v, w, 0.0, 0.0, r)
+    /// The thrusters in use: T1..T3 in the yaw plane, T1..T4 in 3D.
+    pub fn thrusters(self) -> usize {
+        match self {
+            Space::YawPlane => 3,
+            Space::ThreeD => 4,
+        }
     }
 }
 
-/// The reduced LTI plant.
+/// Which model the OCP is posed on (recorded in the database header).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum PlantKind {
+    /// The reduced nonlinear model of the vehicle that is flown (Case 1 drag), the default.
+    #[default]
+    Nonlinear,
+    /// The thesis' LTI model (Case 2 drag), for Tables 5.1-5.3.
+    Lti,
+}
+
+impl PlantKind {
+    /// `nonlinear` or `lti`, as on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            PlantKind::Nonlinear => "nonlinear",
+            PlantKind::Lti => "lti",
+        }
+    }
+}
+
+/// The reduced model (module docs) with its constant matrices.
 #[derive(Debug, Clone)]
-pub struct PlanarLti {
-    a: Matrix4<f64>,
-    b: Matrix4<f64>,
-    thrusters: ThrusterParams,
-    /// Time step (s).
-    pub dt: f64,
+pub struct ReducedModel {
+    /// Which model.
+    pub kind: PlantKind,
+    /// Yaw plane or 3D.
+    pub space: Space,
+    /// Thruster geometry, limits and lag.
+    pub thrusters: ThrusterParams,
+    /// Constant earth-fixed current `[north, east, down]` (m/s).
+    pub current: [f64; 3],
+    m_inv: Matrix6<f64>,
+    m_rb: Matrix6<f64>,
+    m_a: Matrix6<f64>,
+    munk: bool,
+    linear: [f64; 6],
+    quadratic: [f64; 6],
+    coupling: [f64; 4],
+    g0: Vector6<f64>,
+    lti_a: Matrix4<f64>,
+    lti_b: Matrix4<f64>,
+    x_u_lti: f64,
 }
 
-#[derive(Clone, Copy)]
-struct Rate {
-    pos: [f64; 4],
-    vel: Vector4<f64>,
-    thrust: [f64; 4],
-    effort: f64,
+/// `m v` for a constant matrix and a generic vector, skipping structural zeros.
+fn mat_vec<S: Scalar>(m: &Matrix6<f64>, v: &[S; 6]) -> [S; 6] {
+    std::array::from_fn(|i| {
+        let mut acc = S::cst(0.0);
+        for (j, vj) in v.iter().enumerate() {
+            let a = m[(i, j)];
+            if a != 0.0 {
+                acc = acc + *vj * a;
+            }
+        }
+        acc
+    })
 }
 
-impl PlanarLti {
-    /// Restrict the thesis' LTI model of `params` (see the module docs).
-    pub fn new(params: &VehicleParams, dt: f64) -> Self {
+/// `a x b` of the first or second triple of 6-vectors.
+fn cross<S: Scalar>(a: [S; 3], b: [S; 3]) -> [S; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+fn triples<S: Scalar>(v: &[S; 6]) -> ([S; 3], [S; 3]) {
+    ([v[0], v[1], v[2]], [v[3], v[4], v[5]])
+}
+
+/// The Coriolis matrix of Eq 2.15 / 2.22-2.23 for a symmetric mass matrix (generic form of
+/// [`crate::vehicle::dynamics::coriolis`]).
+fn coriolis_matrix<S: Scalar>(m: &Matrix6<f64>, nu: &[S; 6]) -> [[S; 6]; 6] {
+    let a = mat_vec(m, nu);
+    let z = S::cst(0.0);
+    // -S(a) for a triple a.
+    let ms = |a: [S; 3]| [[z, a[2], -a[1]], [-a[2], z, a[0]], [a[1], -a[0], z]];
+    let (a1, a2) = triples(&a);
+    let (s1, s2) = (ms(a1), ms(a2));
+    let mut c = [[z; 6]; 6];
+    for i in 0..3 {
+        for j in 0..3 {
+            c[i][3 + j] = s1[i][j];
+            c[3 + i][j] = s1[i][j];
+            c[3 + i][3 + j] = s2[i][j];
+        }
+    }
+    c
+}
+
+/// `C(nu) nu = [nu2 x a1; nu1 x a1 + nu2 x a2]`, `a = M nu`.
+fn coriolis_force<S: Scalar>(m: &Matrix6<f64>, nu: &[S; 6]) -> [S; 6] {
+    let (a1, a2) = triples(&mat_vec(m, nu));
+    let (n1, n2) = triples(nu);
+    let f1 = cross(n2, a1);
+    let (g1, g2) = (cross(n1, a1), cross(n2, a2));
+    [f1[0], f1[1], f1[2], g1[0] + g2[0], g1[1] + g2[1], g1[2] + g2[2]]
+}
+
+impl ReducedModel {
+    /// The reduced `kind` model of `params` in `space` with a constant current (NED, m/s).
+    pub fn new(kind: PlantKind, space: Space, params: &VehicleParams, current: [f64; 3]) -> Self {
+        let m = mass_matrix(params);
         let lin = LinearModel::thesis(params.clone());
         let a11 = -(lin.m_inv * lin.cd);
-        let a = Matrix4::from_fn(|i, j| a11[(DOFS[i], DOFS[j])]);
-        let b = Matrix4::from_fn(|i, j| lin.m_inv[(DOFS[i], DOFS[j])]);
+        const DOFS: [usize; 4] = [0, 1, 2, 5];
+        let d = &params.damping;
         Self {
-            a,
-            b,
+            kind,
+            space,
             thrusters: params.thrusters.clone(),
-            dt,
+            current,
+            m_inv: m.try_inverse().expect("validated parameters: M is invertible"),
+            m_rb: rigid_body_mass(params),
+            m_a: added_mass(params),
+            munk: params.added_mass.munk_moments,
+            linear: d.linear,
+            quadratic: d.quadratic,
+            coupling: d.coupling,
+            g0: restoring(params, &Vector6::zeros()),
+            lti_a: Matrix4::from_fn(|i, j| a11[(DOFS[i], DOFS[j])]),
+            lti_b: Matrix4::from_fn(|i, j| lin.m_inv[(DOFS[i], DOFS[j])]),
+            x_u_lti: d.lti[0],
         }
     }
 
-    fn rate(&self, psi: f64, vel: &Vector4<f64>, thrust: &[f64; 4], cmd: &[f64; 4]) -> Rate {
-        let t = if self.thrusters.time_constant <= 0.0 {
-            saturate(&self.thrusters, cmd)
+    /// Surge drag (N) at speed `u` through still water: `-(X_u u + X_|u|u |u| u)` (Case 1) or
+    /// `-X_u u` (Case 2, LTI).
+    pub fn surge_drag(&self, u: f64) -> f64 {
+        match self.kind {
+            PlantKind::Nonlinear => -(self.linear[0] * u + self.quadratic[0] * u.abs() * u),
+            PlantKind::Lti => -self.x_u_lti * u,
+        }
+    }
+
+    /// The generalized force of the thrusts (Eq 4.12).
+    fn tau<S: Scalar>(&self, t: &[S; NT]) -> [S; 6] {
+        let p = &self.thrusters;
+        let z = S::cst(0.0);
+        [
+            t[0] + t[1],
+            t[2],
+            t[3],
+            z,
+            z,
+            (t[0] - t[1]) * p.d + t[2] * p.h,
+        ]
+    }
+
+    /// The current in body axes at heading psi (`R^T v_c` at zero roll and pitch).
+    fn body_current<S: Scalar>(&self, s: S, c: S) -> [S; 3] {
+        let [n, e, d] = self.current;
+        [c * n + s * e, c * e - s * n, S::cst(d)]
+    }
+
+    /// `nu_dot` rows `[u, v, w, r]` of the nonlinear model (module docs).
+    fn kinetics_nonlinear<S: Scalar>(&self, nu: &[S; 6], nu_c: &[S; 3], t: &[S; NT]) -> [S; 4] {
+        let z = S::cst(0.0);
+        let nu_r = [nu[0] - nu_c[0], nu[1] - nu_c[1], nu[2] - nu_c[2], z, z, nu[5]];
+        let c_rb = coriolis_force(&self.m_rb, nu);
+        let c_a = if self.munk {
+            coriolis_force(&self.m_a, &nu_r)
         } else {
-            *thrust
+            let mut c = coriolis_matrix(&self.m_a, &nu_r);
+            for (i, j) in MUNK_ENTRIES {
+                c[i][j] = z;
+            }
+            std::array::from_fn(|i| (0..6).fold(z, |acc, j| acc + c[i][j] * nu_r[j]))
         };
-        let tau6 = allocation(&self.thrusters, &t);
-        let tau = Vector4::new(tau6[0], tau6[1], tau6[2], tau6[5]);
-        let (s, c) = psi.sin_cos();
-        Rate {
-            pos: [
-                vel[0] * c - vel[1] * s,
-                vel[0] * s + vel[1] * c,
-                vel[2],
-                vel[3],
-            ],
-            vel: self.a * vel + self.b * tau,
-            thrust: thrust_rate(&self.thrusters, thrust, cmd),
-            effort: effort(&t),
+        // d/dt of the constant NED current in the rotating body: -omega x v_c.
+        let r = nu[5];
+        let vc_dot = [r * nu_c[1], -(r * nu_c[0]), z, z, z, z];
+        let ma_vc = mat_vec(&self.m_a, &vc_dot);
+        let tau = self.tau(t);
+        let rhs: [S; 6] = std::array::from_fn(|i| {
+            let damp = nu_r[i] * (nu_r[i].abs() * self.quadratic[i] + self.linear[i]);
+            tau[i] - c_rb[i] - c_a[i] + ma_vc[i] + damp + (-self.g0[i])
+        });
+        let [y_r, n_v, z_q, m_w] = self.coupling;
+        let mut rhs = rhs;
+        rhs[1] = rhs[1] + nu_r[5] * y_r;
+        rhs[5] = rhs[5] + nu_r[1] * n_v;
+        rhs[2] = rhs[2] + nu_r[4] * z_q;
+        rhs[4] = rhs[4] + nu_r[2] * m_w;
+        let nu_dot = mat_vec(&self.m_inv, &rhs);
+        [nu_dot[0], nu_dot[1], nu_dot[2], nu_dot[5]]
+    }
+
+    /// `nu_dot` rows `[u, v, w, r]` of the LTI model.
+    fn kinetics_lti<S: Scalar>(&self, nu: &[S; 6], nu_c: &[S; 3], t: &[S; NT]) -> [S; 4] {
+        let vr = [nu[0] - nu_c[0], nu[1] - nu_c[1], nu[2] - nu_c[2], nu[5]];
+        let tau = self.tau(t);
+        let tr = [tau[0], tau[1], tau[2], tau[5]];
+        std::array::from_fn(|i| {
+            (0..4).fold(S::cst(0.0), |acc, j| {
+                acc + vr[j] * self.lti_a[(i, j)] + tr[j] * self.lti_b[(i, j)]
+            })
+        })
+    }
+
+    /// `q_dot` for mechanical state `q` and actual thrusts `t`.
+    pub fn qdot<S: Scalar>(&self, q: &[S; NQ], t: &[S; NT]) -> [S; NQ] {
+        let (s, c) = (q[idx::PSI].sin(), q[idx::PSI].cos());
+        let (u, v, w, r) = (q[idx::U], q[idx::V], q[idx::W], q[idx::R]);
+        let z = S::cst(0.0);
+        let nu = [u, v, w, z, z, r];
+        let nu_c = self.body_current(s, c);
+        let [du, dv, dw, dr] = match self.kind {
+            PlantKind::Nonlinear => self.kinetics_nonlinear(&nu, &nu_c, t),
+            PlantKind::Lti => self.kinetics_lti(&nu, &nu_c, t),
+        };
+        let three_d = self.space == Space::ThreeD;
+        [
+            u * c - v * s,
+            u * s + v * c,
+            if three_d { w } else { z },
+            r,
+            du,
+            dv,
+            if three_d { dw } else { z },
+            dr,
+        ]
+    }
+
+    /// The weight `e^(-t / tau_T)` of the initial thrust in the lag's exact solution at time
+    /// `t` into an interval (0 without lag).
+    pub fn lag_weight(&self, t: f64) -> f64 {
+        let tc = self.thrusters.time_constant;
+        if tc <= 0.0 {
+            0.0
+        } else {
+            (-t / tc).exp()
         }
     }
 
-    /// Advance one step `dt` with commanded thrusts `cmd` held over the step (RK4).
-    pub fn step(&self, s: &mut PlanarState, cmd: &[f64; 4]) {
-        let h = self.dt;
-        let v0 = Vector4::from(s.vel);
-        let shifted = |k: &Rate, a: f64| {
-            (
-                s.psi + k.pos[3] * a,
-                v0 + k.vel * a,
-                [0, 1, 2, 3].map(|i| s.thrust[i] + k.thrust[i] * a),
-            )
+    /// Advance `(q, T)` over `duration` seconds with the commands `cmd` held, in `substeps` RK4
+    /// steps of `q` with the thrusts at each stage from the lag's exact solution (module docs).
+    /// Returns the new `(q, T)`.
+    pub fn advance<S: Scalar>(
+        &self,
+        q: &[S; NQ],
+        t0: &[S; NT],
+        cmd: &[S; NT],
+        duration: f64,
+        substeps: usize,
+    ) -> ([S; NQ], [S; NT]) {
+        let h = duration / substeps as f64;
+        let thrust_at = |t: f64| -> [S; NT] {
+            let l = self.lag_weight(t);
+            std::array::from_fn(|i| t0[i] * l + cmd[i] * (1.0 - l))
         };
-        let k1 = self.rate(s.psi, &v0, &s.thrust, cmd);
-        let (p2, v2, t2) = shifted(&k1, 0.5 * h);
-        let k2 = self.rate(p2, &v2, &t2, cmd);
-        let (p3, v3, t3) = shifted(&k2, 0.5 * h);
-        let k3 = self.rate(p3, &v3, &t3, cmd);
-        let (p4, v4, t4) = shifted(&k3, h);
-        let k4 = self.rate(p4, &v4, &t4, cmd);
-        let w = h / 6.0;
-        let comb = |a: f64, b: f64, c: f64, d: f64| (a + 2.0 * (b + c) + d) * w;
-        s.x += comb(k1.pos[0], k2.pos[0], k3.pos[0], k4.pos[0]);
-        s.y += comb(k1.pos[1], k2.pos[1], k3.pos[1], k4.pos[1]);
-        s.z += comb(k1.pos[2], k2.pos[2], k3.pos[2], k4.pos[2]);
-        s.psi += comb(k1.pos[3], k2.pos[3], k3.pos[3], k4.pos[3]);
-        let v = v0 + (k1.vel + (k2.vel + k3.vel) * 2.0 + k4.vel) * w;
-        s.vel = [v[0], v[1], v[2], v[3]];
-        for i in 0..4 {
-            s.thrust[i] += comb(k1.thrust[i], k2.thrust[i], k3.thrust[i], k4.thrust[i]);
+        let mut q = *q;
+        for k in 0..substeps {
+            let ts = k as f64 * h;
+            let (ta, tm, tb) = (thrust_at(ts), thrust_at(ts + 0.5 * h), thrust_at(ts + h));
+            let shift = |k: &[S; NQ], a: f64| -> [S; NQ] { std::array::from_fn(|i| q[i] + k[i] * a) };
+            let k1 = self.qdot(&q, &ta);
+            let k2 = self.qdot(&shift(&k1, 0.5 * h), &tm);
+            let k3 = self.qdot(&shift(&k2, 0.5 * h), &tm);
+            let k4 = self.qdot(&shift(&k3, h), &tb);
+            q = std::array::from_fn(|i| q[i] + (k1[i] + (k2[i] + k3[i]) * 2.0 + k4[i]) * (h / 6.0));
         }
-        if self.thrusters.time_constant <= 0.0 {
-            s.thrust = saturate(&self.thrusters, cmd);
-        }
-        s.effort += comb(k1.effort, k2.effort, k3.effort, k4.effort);
-        s.t += h;
+        (q, thrust_at(duration))
     }
 }
 
@@ -151,41 +364,62 @@ impl PlanarLti {
 mod tests {
     use super::*;
     use crate::sim::{Simulator, State};
+    use crate::vehicle::NonlinearModel;
+    use nalgebra::Vector3;
 
-    /// The reduced plant and the full simulator on the same LTI model agree for a manoeuvre
-    /// with surge, sway, heave and a large heading change.
+    /// A manoeuvre with surge, sway, yaw and a large heading change, in a current.
+    fn cmd_at(t: f64) -> [f64; 4] {
+        [
+            12.0 + 6.0 * (0.3 * t).sin(),
+            10.0 - 5.0 * (0.2 * t).cos(),
+            3.0 * (0.1 * t).sin(),
+            0.0,
+        ]
+    }
+
     #[test]
-    fn reduced_plant_matches_full_simulator_on_the_lti_model() {
+    fn reduced_nonlinear_model_matches_the_full_simulator() {
+        let p = VehicleParams::dst_r100_4();
+        let current = [0.1, -0.2, 0.0];
+        let dt = 0.05;
+        let red = ReducedModel::new(PlantKind::Nonlinear, Space::YawPlane, &p, current);
+        let mut full = Simulator::new(NonlinearModel::new(p), dt);
+        full.current = Vector3::from(current);
+        let mut b = State::at_rest(Vector6::zeros());
+        let (mut q, mut t) = ([0.0; NQ], [0.0; NT]);
+        let mut worst: f64 = 0.0;
+        for k in 0..1200 {
+            let cmd = cmd_at(k as f64 * dt);
+            (q, t) = red.advance(&q, &t, &cmd, dt, 1);
+            full.step(&mut b, &cmd);
+            let d = (q[0] - b.eta[0]).hypot(q[1] - b.eta[1]);
+            worst = worst.max(d);
+        }
+        assert!(q[idx::PSI].abs() > 1.0, "the manoeuvre turns: psi = {}", q[3]);
+        // Dropping roll and pitch (the vehicle's are below 1 deg here) costs centimetres over 60 s.
+        assert!(worst < 0.05, "position difference {worst} m over 60 s");
+        assert!((q[idx::U] - b.nu[0]).abs() < 0.005, "{} vs {}", q[4], b.nu[0]);
+        for i in 0..3 {
+            assert!((t[i] - b.thrust[i]).abs() < 1e-3, "thrust {i}");
+        }
+    }
+
+    #[test]
+    fn reduced_lti_model_matches_the_full_simulator_on_the_lti_model() {
         let p = VehicleParams::dst_r100_4();
         let dt = 0.02;
-        let planar = PlanarLti::new(&p, dt);
+        let red = ReducedModel::new(PlantKind::Lti, Space::YawPlane, &p, [0.0; 3]);
         let full = Simulator::new(LinearModel::thesis(p), dt);
-        let mut a = PlanarState::default();
         let mut b = State::at_rest(Vector6::zeros());
+        let (mut q, mut t) = ([0.0; NQ], [0.0; NT]);
         let mut worst: f64 = 0.0;
         for k in 0..3000 {
-            let t = k as f64 * dt;
-            let cmd = [
-                12.0 + 6.0 * (0.3 * t).sin(),
-                10.0 - 5.0 * (0.2 * t).cos(),
-                2.0,
-                4.0 * (0.1 * t).sin(),
-            ];
-            planar.step(&mut a, &cmd);
+            let cmd = cmd_at(k as f64 * dt);
+            (q, t) = red.advance(&q, &t, &cmd, dt, 1);
             full.step(&mut b, &cmd);
-            worst = worst
-                .max((a.x - b.eta[0]).abs())
-                .max((a.y - b.eta[1]).abs())
-                .max((a.z - b.eta[2]).abs());
+            worst = worst.max((q[0] - b.eta[0]).hypot(q[1] - b.eta[1]));
         }
-        println!(
-            "planar vs full LTI: worst position difference {worst:.4} m, psi {:.2}",
-            a.psi
-        );
-        assert!(a.psi.abs() > 1.0, "the manoeuvre turns: psi = {}", a.psi);
-        // Dropping roll (the I_xz coupling) costs 0.2 mm over this 60 s manoeuvre.
+        assert!(q[idx::PSI].abs() > 1.0);
         assert!(worst < 0.01, "position difference {worst} m");
-        let e_full = b.energy / full.plant.params.thrusters.xi;
-        assert!((a.effort - e_full).abs() < 1e-6 * e_full);
     }
 }

@@ -65,12 +65,16 @@
 //! interval centres ([`schedule_at`]), in the OCP and in the guidance alike, so a database
 //! entry replays exactly as it was optimized.
 
-use super::plant::{PlanarLti, PlanarState};
+use super::plant::{idx, ReducedModel, NQ, NT};
+pub use super::plant::{PlantKind, Space};
+use super::transcription::{ShootingSettings, TerminalBox};
 use super::{Evaluation, Objective};
 use crate::control::{Autopilot, AutopilotGains, Measurement, References, VerticalRef, YawRef};
 use crate::vehicle::kinematics::wrap_pi;
 use crate::vehicle::params::U_MAX;
+use crate::vehicle::thrusters::{effort, saturate};
 use crate::vehicle::VehicleParams;
+use nalgebra::Vector6;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -156,6 +160,15 @@ pub struct OcpSettings {
     pub tolerance: Tolerance,
     /// Trajectory sampling interval stored with a solution (s).
     pub sample_interval: f64,
+    /// The plant the OCP is posed on.
+    #[serde(default)]
+    pub plant: PlantKind,
+    /// The multiple-shooting mesh.
+    #[serde(default)]
+    pub shooting: ShootingSettings,
+    /// The terminal constraints of the transcribed problem.
+    #[serde(default)]
+    pub terminal: TerminalBox,
 }
 
 impl Default for OcpSettings {
@@ -181,7 +194,10 @@ impl Default for OcpSettings {
                 heading_deg: 1.0,
                 speed: 0.05,
             },
-            sample_interval: 0.5,
+            sample_interval: 0.2,
+            plant: PlantKind::Nonlinear,
+            shooting: ShootingSettings::default(),
+            terminal: TerminalBox::default(),
         }
     }
 }
@@ -232,6 +248,32 @@ impl OcpSettings {
                 "need cruise_min <= cruise_max <= u_max (1.3 m/s)",
             ));
         }
+        self.validate_transcription()
+    }
+
+    fn validate_transcription(&self) -> Result<(), OcpError> {
+        let bad = |field: &'static str, reason: &str| OcpError::Setting {
+            field,
+            reason: reason.into(),
+        };
+        let sh = &self.shooting;
+        if !(sh.max_interval.is_finite() && sh.max_interval > 0.0 && sh.max_interval <= 10.0) {
+            return Err(bad("shooting.max_interval", "must be in (0, 10] s"));
+        }
+        if !(sh.max_substep > 0.0 && sh.max_substep <= sh.max_interval) {
+            return Err(bad("shooting.max_substep", "must be in (0, max_interval]"));
+        }
+        let tb = &self.terminal;
+        for (field, v, tol) in [
+            ("terminal.position", tb.position, self.tolerance.position),
+            ("terminal.heading_deg", tb.heading_deg, self.tolerance.heading_deg),
+            ("terminal.speed", tb.speed, self.tolerance.speed.max(1e-9)),
+            ("terminal.yaw_rate_deg", tb.yaw_rate_deg, f64::INFINITY),
+        ] {
+            if !(v.is_finite() && v > 0.0 && v <= tol) {
+                return Err(bad(field, "must be positive and within the tolerance"));
+            }
+        }
         Ok(())
     }
 }
@@ -253,15 +295,6 @@ pub struct Endpoint {
     pub w: f64,
 }
 
-/// Yaw plane (2n variables) or 3D (3n variables).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum Space {
-    /// Eq 5.11-5.14: `x, y, u, psi`.
-    YawPlane,
-    /// Eq 5.22-5.25: `x, y, z, u, psi, w`.
-    ThreeD,
-}
-
 /// One sample of a simulated trajectory.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct TrajectorySample {
@@ -271,8 +304,37 @@ pub struct TrajectorySample {
     pub pose: [f64; 4],
     /// `[u, v, w, r]`.
     pub vel: [f64; 4],
-    /// Thrusts `T1..T4` (N).
+    /// Actual thrusts `T1..T4` (N).
     pub thrust: [f64; 4],
+    /// Commanded thrusts `T1..T4` (N) held from this sample on.
+    pub command: [f64; 4],
+}
+
+/// The closed loop's state: time, mechanical state, actual thrusts and effort.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LoopState {
+    /// Time (s).
+    pub t: f64,
+    /// Mechanical state `[x, y, z, psi, u, v, w, r]` ([`idx`]).
+    pub q: [f64; NQ],
+    /// Actual thrusts `T1..T4` (N).
+    pub thrust: [f64; NT],
+    /// The effort integral `int sum |T_i|^1.5 dt` (N^1.5 s), Eq 5.11.
+    pub effort: f64,
+}
+
+impl LoopState {
+    /// The full `eta` with roll and pitch zero.
+    pub fn eta(&self) -> Vector6<f64> {
+        let q = &self.q;
+        Vector6::new(q[idx::X], q[idx::Y], q[idx::Z], 0.0, 0.0, q[idx::PSI])
+    }
+
+    /// The full `nu` with roll and pitch rates zero.
+    pub fn nu(&self) -> Vector6<f64> {
+        let q = &self.q;
+        Vector6::new(q[idx::U], q[idx::V], q[idx::W], 0.0, 0.0, q[idx::R])
+    }
 }
 
 /// A posed problem: boundary conditions, settings, vehicle and autopilots.
@@ -288,7 +350,8 @@ pub struct Problem {
     pub settings: OcpSettings,
     /// Final time `t_f` (s), from [`TimeRule`].
     pub t_f: f64,
-    plant: PlanarLti,
+    /// The plant (reduced model of [`OcpSettings::plant`]).
+    pub plant: ReducedModel,
     autopilot: Autopilot,
     lb: Vec<f64>,
     ub: Vec<f64>,
@@ -298,8 +361,60 @@ pub struct Problem {
     xi: f64,
 }
 
+/// The documented ranges of a boundary condition (`rov-oc solve` refuses anything outside).
+pub mod ranges {
+    /// Largest `|x|`, `|y|` (m).
+    pub const POSITION: f64 = 10_000.0;
+    /// Largest horizontal distance between start and target (m): it bounds `t_f`, hence the
+    /// work of a solve.
+    pub const DISTANCE: f64 = 200.0;
+    /// Depth range `[0, DEPTH]` (m, NED: positive down; the vehicle's rating).
+    pub const DEPTH: f64 = 100.0;
+    /// Largest `|psi|` (deg).
+    pub const HEADING_DEG: f64 = 360.0;
+}
+
+fn boundary(field: String, reason: String) -> OcpError {
+    OcpError::Boundary { field, reason }
+}
+
+/// Checks one boundary state against Eq 5.13, 5.25 and [`ranges`].
+fn check_endpoint(side: &str, e: &Endpoint, space: Space) -> Result<(), OcpError> {
+    let fields = [("x", e.x), ("y", e.y), ("z", e.z), ("u", e.u), ("psi", e.psi), ("w", e.w)];
+    for (name, v) in fields {
+        if !v.is_finite() {
+            return Err(boundary(format!("{side}.{name}"), "must be a finite number".into()));
+        }
+    }
+    for (name, v) in [("x", e.x), ("y", e.y)] {
+        if v.abs() > ranges::POSITION {
+            let r = format!("{v} m is outside [-{0}, {0}] m", ranges::POSITION);
+            return Err(boundary(format!("{side}.{name}"), r));
+        }
+    }
+    if e.psi.to_degrees().abs() > ranges::HEADING_DEG {
+        let r = format!("{} deg is outside [-360, 360] deg", e.psi.to_degrees());
+        return Err(boundary(format!("{side}.psi"), r));
+    }
+    if !(0.0..=U_MAX).contains(&e.u) {
+        let r = format!("{} m/s is outside [0, {U_MAX}] (Eq 5.13)", e.u);
+        return Err(boundary(format!("{side}.u"), r));
+    }
+    if space == Space::ThreeD {
+        if !(0.0..=ranges::DEPTH).contains(&e.z) {
+            let r = format!("{} m is outside [0, {}] m (NED, 0 is the surface)", e.z, ranges::DEPTH);
+            return Err(boundary(format!("{side}.z"), r));
+        }
+        if !(0.0..=W_MAX).contains(&e.w) {
+            let r = format!("{} m/s is outside [0, {W_MAX}] (Eq 5.25)", e.w);
+            return Err(boundary(format!("{side}.w"), r));
+        }
+    }
+    Ok(())
+}
+
 impl Problem {
-    /// Pose a problem; checks settings and boundary conditions.
+    /// Pose a problem; checks settings and boundary conditions (module docs, [`ranges`]).
     pub fn new(
         from: Endpoint,
         to: Endpoint,
@@ -309,65 +424,16 @@ impl Problem {
         gains: AutopilotGains,
     ) -> Result<Self, OcpError> {
         settings.validate()?;
-        for (side, e) in [("from", &from), ("to", &to)] {
-            for (name, v) in [
-                ("x", e.x),
-                ("y", e.y),
-                ("z", e.z),
-                ("u", e.u),
-                ("psi", e.psi),
-                ("w", e.w),
-            ] {
-                if !v.is_finite() {
-                    return Err(OcpError::Boundary {
-                        field: format!("{side}.{name}"),
-                        reason: "must be a finite number".into(),
-                    });
-                }
-            }
-            if !(0.0..=U_MAX).contains(&e.u) {
-                return Err(OcpError::Boundary {
-                    field: format!("{side}.u"),
-                    reason: format!("{} m/s is outside [0, {U_MAX}] (Eq 5.13)", e.u),
-                });
-            }
-            if space == Space::ThreeD && !(0.0..=W_MAX).contains(&e.w) {
-                return Err(OcpError::Boundary {
-                    field: format!("{side}.w"),
-                    reason: format!("{} m/s is outside [0, {W_MAX}] (Eq 5.25)", e.w),
-                });
-            }
-        }
-        // The LTI model's top speed is below u_max, and a short case may not leave room to
-        // accelerate (module docs): aim at what the vehicle can reach.
-        let u_top = reachable_surge(params);
-        let from = Endpoint {
-            u: from.u.min(u_top),
-            ..from
-        };
+        check_endpoint("from", &from, space)?;
+        check_endpoint("to", &to, space)?;
         let d = (to.x - from.x).hypot(to.y - from.y);
-        let to = Endpoint {
-            u: to
-                .u
-                .min(u_top)
-                .min(REACHABLE_SHARE_SHORT * accelerate_over(params, from.u, d)),
-            ..to
-        };
-        let n = settings.intervals;
-        let vars = match space {
-            Space::YawPlane => 2,
-            Space::ThreeD => 3,
-        };
-        let mut lb = vec![0.0; vars * n];
-        let mut ub = vec![U_MAX; vars * n];
-        let (psi_lo, psi_hi) = heading_box(&from, &to);
-        for k in 0..n {
-            lb[n + k] = psi_lo;
-            ub[n + k] = psi_hi;
-            if vars == 3 {
-                ub[2 * n + k] = W_MAX;
-            }
+        if d > ranges::DISTANCE {
+            let r = format!("{d:.1} m from the start; at most {} m", ranges::DISTANCE);
+            return Err(boundary("to".into(), r));
         }
+        let plant = ReducedModel::new(settings.plant, space, params, [0.0; 3]);
+        let (from, to) = reachable_boundaries(params, settings.plant, from, to);
+        let (lb, ub) = schedule_bounds(settings.intervals, space, &from, &to);
         let s = &settings.weights;
         let weights = match space {
             Space::YawPlane => vec![s.position, s.position, s.speed, s.heading],
@@ -378,13 +444,12 @@ impl Problem {
         let t_f = final_time(&settings.time, &from, &to, space);
         let steps = (t_f / settings.dt).round().max(1.0) as usize;
         let t_f = steps as f64 * settings.dt;
-        // Steady surge thrust of each forward thruster at the start speed (LTI drag, Eq 2.49).
-        let trim_thrust = -params.damping.lti[0] * from.u / 2.0;
         Ok(Self {
             from,
             to,
             space,
-            plant: PlanarLti::new(params, settings.dt),
+            trim_thrust: surge_drag(params, settings.plant, from.u) / 2.0,
+            plant,
             autopilot: Autopilot::new(params, gains),
             settings,
             t_f,
@@ -392,9 +457,19 @@ impl Problem {
             ub,
             weights,
             steps,
-            trim_thrust,
             xi: params.thrusters.xi,
         })
+    }
+
+    /// The same problem in a constant earth-fixed current (NED, m/s), through the relative
+    /// velocity of the plant.
+    pub fn with_current(mut self, current: [f64; 3]) -> Result<Self, OcpError> {
+        if let Some(i) = current.iter().position(|v| !(v.is_finite() && v.abs() <= 1.0)) {
+            let r = format!("{} m/s: need a finite value within 1 m/s", current[i]);
+            return Err(boundary(format!("current[{i}]"), r));
+        }
+        self.plant.current = current;
+        Ok(self)
     }
 
     /// The power coefficient `xi` of the energy meter (W/N^1.5).
@@ -402,9 +477,14 @@ impl Problem {
         self.xi
     }
 
-    /// Number of intervals `n`.
+    /// Number of schedule intervals `n` of the GA stage.
     pub fn intervals(&self) -> usize {
         self.settings.intervals
+    }
+
+    /// Steady thrust of each forward thruster at the start speed.
+    pub fn trim_thrust(&self) -> f64 {
+        self.trim_thrust
     }
 
     /// The references of schedule `x` at time `t` into the run.
@@ -422,79 +502,74 @@ impl Problem {
         }
     }
 
-    /// The start state of the closed loop: moving at `u_i` (and `w_i`) in steady state.
-    fn initial_state(&self) -> PlanarState {
-        PlanarState {
-            x: self.from.x,
-            y: self.from.y,
-            z: self.from.z,
-            psi: self.from.psi,
-            vel: [
-                self.from.u,
-                0.0,
-                if self.space == Space::ThreeD {
-                    self.from.w
-                } else {
-                    0.0
-                },
-                0.0,
-            ],
+    /// The start state: moving at `u_i` (and `w_i`) in steady state, at the trim thrust.
+    pub fn initial_state(&self) -> LoopState {
+        let mut q = [0.0; NQ];
+        q[idx::X] = self.from.x;
+        q[idx::Y] = self.from.y;
+        q[idx::Z] = self.from.z;
+        q[idx::PSI] = self.from.psi;
+        q[idx::U] = self.from.u;
+        if self.space == Space::ThreeD {
+            q[idx::W] = self.from.w;
+        }
+        LoopState {
+            q,
             thrust: [self.trim_thrust, self.trim_thrust, 0.0, 0.0],
-            ..PlanarState::default()
+            ..LoopState::default()
         }
     }
 
-    /// Simulate schedule `x` in closed loop; call `record` every `sample_interval`.
-    pub fn simulate(&self, x: &[f64], mut record: impl FnMut(&PlanarState)) -> PlanarState {
+    /// One closed-loop step of `dt` with commands `cmd` (saturated), the effort by Simpson's
+    /// rule on the lag's exact thrusts.
+    pub fn plant_step(&self, s: &mut LoopState, cmd: &[f64; NT]) {
+        let cmd = saturate(&self.plant.thrusters, cmd);
+        let dt = self.settings.dt;
+        let thrust_at = |t: f64| -> [f64; NT] {
+            let l = self.plant.lag_weight(t);
+            std::array::from_fn(|i| s.thrust[i] * l + cmd[i] * (1.0 - l))
+        };
+        let mid = effort(&thrust_at(0.5 * dt));
+        let (q, t) = self.plant.advance(&s.q, &s.thrust, &cmd, dt, 1);
+        s.effort += dt / 6.0 * (effort(&s.thrust) + 4.0 * mid + effort(&t));
+        s.q = q;
+        s.thrust = t;
+        s.t += dt;
+    }
+
+    /// Simulate schedule `x` in closed loop; call `record` with the state and the command
+    /// of every step (and once with the start state and no command).
+    pub fn simulate(
+        &self,
+        x: &[f64],
+        mut record: impl FnMut(&LoopState, Option<&[f64; NT]>),
+    ) -> LoopState {
         let mut ap = self.autopilot;
         ap.reset();
         ap.start_cruising(self.from.u, 2.0 * self.trim_thrust);
         let mut s = self.initial_state();
-        let per_sample = (self.settings.sample_interval / self.settings.dt)
-            .round()
-            .max(1.0) as usize;
-        record(&s);
-        for step in 0..self.steps {
+        record(&s, None);
+        for _ in 0..self.steps {
             let refs = self.references(x, s.t);
             let m = Measurement {
                 eta: s.eta(),
                 nu: s.nu(),
             };
             let cmd = ap.update(&refs, &m, self.settings.dt);
-            self.plant.step(&mut s, &cmd);
-            if (step + 1) % per_sample == 0 || step + 1 == self.steps {
-                record(&s);
-            }
+            self.plant_step(&mut s, &cmd);
+            record(&s, Some(&cmd));
         }
         s
     }
 
     /// The terminal residuals `dx(t_f)` of a final state.
-    pub fn residuals(&self, s: &PlanarState) -> ([f64; 6], usize) {
-        let t = &self.to;
+    pub fn residuals(&self, s: &LoopState) -> ([f64; 6], usize) {
+        let (t, q) = (&self.to, &s.q);
+        let (dx, dy, dz) = (q[idx::X] - t.x, q[idx::Y] - t.y, q[idx::Z] - t.z);
+        let (du, dpsi, dw) = (q[idx::U] - t.u, wrap_pi(q[idx::PSI] - t.psi), q[idx::W] - t.w);
         match self.space {
-            Space::YawPlane => (
-                [
-                    s.x - t.x,
-                    s.y - t.y,
-                    s.vel[0] - t.u,
-                    wrap_pi(s.psi - t.psi),
-                    0.0,
-                    0.0,
-                ],
-                4,
-            ),
-            Space::ThreeD => (
-                [
-                    s.x - t.x,
-                    s.y - t.y,
-                    s.z - t.z,
-                    s.vel[0] - t.u,
-                    wrap_pi(s.psi - t.psi),
-                    s.vel[2] - t.w,
-                ],
-                6,
-            ),
+            Space::YawPlane => ([dx, dy, du, dpsi, 0.0, 0.0], 4),
+            Space::ThreeD => ([dx, dy, dz, du, dpsi, dw], 6),
         }
     }
 
@@ -513,20 +588,10 @@ impl Problem {
         let mut out = Vec::new();
         for (scale, last) in [(1.0, 2), (0.9, 3), (1.1, 1)] {
             let mut x = Vec::with_capacity(self.lb.len());
-            for k in 0..n {
-                x.push(if k + last >= n {
-                    self.to.u
-                } else {
-                    cruise * scale
-                });
-            }
-            for k in 0..n {
-                x.push(if k + last >= n { psi_f } else { bearing });
-            }
+            x.extend((0..n).map(|k| if k + last >= n { self.to.u } else { cruise * scale }));
+            x.extend((0..n).map(|k| if k + last >= n { psi_f } else { bearing }));
             if self.space == Space::ThreeD {
-                for k in 0..n {
-                    x.push(if k + 1 >= n { self.to.w } else { depth_rate });
-                }
+                x.extend((0..n).map(|k| if k + 1 >= n { self.to.w } else { depth_rate }));
             }
             for (v, (lo, hi)) in x.iter_mut().zip(self.lb.iter().zip(&self.ub)) {
                 *v = v.clamp(*lo, *hi);
@@ -535,6 +600,25 @@ impl Problem {
         }
         out
     }
+}
+
+/// The GA's box: `0 <= u <= u_max`, the heading box, `0 <= w <= w_max` (Eq 5.13, 5.25).
+fn schedule_bounds(n: usize, space: Space, from: &Endpoint, to: &Endpoint) -> (Vec<f64>, Vec<f64>) {
+    let vars = match space {
+        Space::YawPlane => 2,
+        Space::ThreeD => 3,
+    };
+    let mut lb = vec![0.0; vars * n];
+    let mut ub = vec![U_MAX; vars * n];
+    let (psi_lo, psi_hi) = heading_box(from, to);
+    for k in 0..n {
+        lb[n + k] = psi_lo;
+        ub[n + k] = psi_hi;
+        if vars == 3 {
+            ub[2 * n + k] = W_MAX;
+        }
+    }
+    (lb, ub)
 }
 
 /// The references `[u, psi, w]` of a schedule with `n` intervals at `fraction` (0 to 1) of `t_f`:
@@ -558,17 +642,39 @@ pub fn schedule_at(x: &[f64], n: usize, fraction: f64) -> [f64; 3] {
 }
 
 /// Share of the LTI model's top speed that boundary speeds are clipped to (module docs).
-pub const REACHABLE_SHARE: f64 = 0.98;
+pub const REACHABLE_SHARE_LTI: f64 = 0.98;
 
-/// Share of the full-thrust speed over the case's distance that the final speed is clipped to.
-pub const REACHABLE_SHARE_SHORT: f64 = 0.9;
+/// Surge drag (N) at speed `u` on the plant `kind`: `-(X_u u + X_|u|u |u| u)` (Case 1) or
+/// `-X_u u` (Case 2, LTI).
+pub fn surge_drag(params: &VehicleParams, kind: PlantKind, u: f64) -> f64 {
+    let d = &params.damping;
+    match kind {
+        PlantKind::Nonlinear => -(d.linear[0] * u + d.quadratic[0] * u.abs() * u),
+        PlantKind::Lti => -d.lti[0] * u,
+    }
+}
 
-/// Surge speed after `d` metres of straight travel at full forward thrust from `u0`, on the LTI
-/// surge dynamics `(m - X_udot) u_dot = 2 T_max + X_u u` (Case 2), by RK4 in time steps of 10 ms.
-pub fn accelerate_over(params: &VehicleParams, u0: f64, d: f64) -> f64 {
+/// Top speed under full forward thrust, `surge_drag(u) = 2 T_max`, by bisection on [0, 10].
+pub fn top_speed(params: &VehicleParams, kind: PlantKind) -> f64 {
+    let f = 2.0 * params.thrusters.t_max;
+    let (mut lo, mut hi) = (0.0, 10.0);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if surge_drag(params, kind, mid) < f {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
+}
+
+/// Surge speed after `d` metres of straight travel at full forward thrust from `u0`, on the
+/// surge dynamics `(m - X_udot) u_dot = 2 T_max - drag(u)`, by RK4 in time steps of 10 ms.
+pub fn accelerate_over(params: &VehicleParams, kind: PlantKind, u0: f64, d: f64) -> f64 {
     let m = params.mass - params.added_mass.diagonal[0];
-    let (f, x_u) = (2.0 * params.thrusters.t_max, params.damping.lti[0]);
-    let acc = |u: f64| (f + x_u * u) / m;
+    let f = 2.0 * params.thrusters.t_max;
+    let acc = |u: f64| (f - surge_drag(params, kind, u)) / m;
     let (mut u, mut x, h) = (u0, 0.0, 0.01);
     for _ in 0..100_000 {
         if x >= d {
@@ -584,10 +690,39 @@ pub fn accelerate_over(params: &VehicleParams, u0: f64, d: f64) -> f64 {
     u
 }
 
-/// The highest surge speed the OCP aims at: 98 % of the LTI model's top speed
-/// `2 T_max / -X_u` (Case 2 drag), leaving the heading loop some thrust to steer with.
-pub fn reachable_surge(params: &VehicleParams) -> f64 {
-    REACHABLE_SHARE * 2.0 * params.thrusters.t_max / -params.damping.lti[0]
+/// The highest boundary speed the OCP aims at: `u_max` on the nonlinear plant (its top speed is
+/// 1.303 m/s, Eq 4.15's 1.3 m/s is its rounding); 98 % of the LTI model's top speed
+/// `2 T_max / -X_u = 1.272 m/s` (Case 2), which never reaches `u_max`.
+pub fn reachable_surge(params: &VehicleParams, kind: PlantKind) -> f64 {
+    let top = top_speed(params, kind);
+    match kind {
+        PlantKind::Nonlinear => U_MAX.min(top),
+        PlantKind::Lti => REACHABLE_SHARE_LTI * top,
+    }
+}
+
+/// The boundary conditions the OCP aims at (module docs): speeds clipped to
+/// [`reachable_surge`], and a final speed clipped to what full thrust reaches over half the
+/// straight-line distance (the other half is left for turning), which only bites on the short
+/// cases (from rest, 1.10 m/s after 1.5 m on the nonlinear plant).
+pub fn reachable_boundaries(
+    params: &VehicleParams,
+    kind: PlantKind,
+    from: Endpoint,
+    to: Endpoint,
+) -> (Endpoint, Endpoint) {
+    let u_top = reachable_surge(params, kind);
+    let from = Endpoint {
+        u: from.u.min(u_top),
+        ..from
+    };
+    let d = (to.x - from.x).hypot(to.y - from.y);
+    let reach = accelerate_over(params, kind, from.u, 0.5 * d);
+    let to = Endpoint {
+        u: to.u.min(u_top).min(reach.max(from.u)),
+        ..to
+    };
+    (from, to)
 }
 
 /// The bearing of the target and the final heading, unwrapped to within pi of the start heading.
@@ -637,7 +772,7 @@ impl Objective for Problem {
     }
 
     fn evaluate(&self, x: &[f64]) -> Evaluation {
-        let s = self.simulate(x, |_| {});
+        let s = self.simulate(x, |_, _| {});
         let (r, m) = self.residuals(&s);
         Evaluation::new(&r[..m], self.settings.lambda * s.effort)
     }

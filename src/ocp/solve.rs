@@ -1,9 +1,13 @@
-//! Solving a [`Problem`]: the genetic algorithm, then the interior-point stage warm-started at
-//! its result (Sec 5.3.1.2), then one recorded simulation of the final schedule.
+//! Solving a [`Problem`]: the genetic algorithm over reference schedules flown in closed loop
+//! (Sec 5.3.1.2, the global stage), whose closed-loop trajectory seeds the sequential convex
+//! programming stage on the transcribed problem ([`super::scp`]), then one recorded
+//! simulation of the optimal commands.
 
 use super::ga::{self, GaSettings, GaStop};
-use super::interior::{self, InteriorSettings, InteriorStatus};
-use super::problem::{Endpoint, Problem, Space, TrajectorySample};
+use super::plant::{idx, PlantKind, NQ, NT};
+use super::problem::{Endpoint, LoopState, Problem, Space, TrajectorySample};
+use super::scp::{Scp, ScpReport, ScpSettings, ScpStatus};
+use super::transcription::{Iterate, Transcription};
 use super::{Objective, OptError};
 use crate::vehicle::kinematics::wrap_pi;
 use serde::{Deserialize, Serialize};
@@ -34,10 +38,14 @@ pub struct TerminalError {
 /// What the GA stage did.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GaReport {
-    /// Its best cost.
+    /// Its best cost `J` (Eq 5.11 with the closed loop's terminal errors).
     pub cost: f64,
-    /// Its best schedule.
+    /// The energy of its best schedule flown in closed loop (J).
+    pub energy: f64,
+    /// Its best schedule `[u_1..u_n, psi_1..psi_n, (w_1..w_n)]` (Fig 5.12).
     pub schedule: Vec<f64>,
+    /// The closed loop's final state.
+    pub terminal: Endpoint,
     /// Generations.
     pub generations: usize,
     /// Objective evaluations.
@@ -46,162 +54,239 @@ pub struct GaReport {
     pub stop: GaStop,
 }
 
-/// What the interior-point stage did.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct InteriorReport {
-    /// Its final cost (never above the GA cost).
-    pub cost: f64,
-    /// QP subproblems solved.
-    pub iterations: usize,
-    /// Objective evaluations.
-    pub evaluations: usize,
-    /// How it ended.
-    pub status: InteriorStatus,
-}
-
 /// A solved problem.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Solution {
-    /// The start state.
+    /// The start state (boundary speeds as aimed at, see `reachable_boundaries`).
     pub from: Endpoint,
     /// The target state.
     pub to: Endpoint,
     /// Yaw plane or 3D.
     pub space: Space,
+    /// The plant the problem was posed on.
+    pub plant: PlantKind,
     /// `t_f` (s).
     pub t_f: f64,
-    /// Number of intervals `n`.
+    /// Number of shooting intervals `n`.
     pub intervals: usize,
-    /// The optimal schedule `[u_1..u_n, psi_1..psi_n, (w_1..w_n)]` (Fig 5.12).
-    pub schedule: Vec<f64>,
+    /// Interval length `h = t_f / n` (s).
+    pub interval: f64,
+    /// The optimal commands `c_0..c_{n-1}` `[T1, T2, T3, T4]` (N), each held over its interval.
+    pub commands: Vec<[f64; 4]>,
     /// The GA stage.
     pub ga: GaReport,
-    /// The interior-point stage.
-    pub interior: InteriorReport,
-    /// The cost `J` of the schedule (the interior-point cost).
-    pub cost: f64,
-    /// The effort `int sum |T_i|^1.5 dt` (N^1.5 s).
-    pub effort: f64,
-    /// The energy `xi * effort` (J) on the energy meter.
+    /// The SCP stage.
+    pub scp: ScpReport,
+    /// The energy `E = xi int sum |T_i|^1.5 dt` of the commands (J).
     pub energy: f64,
-    /// The final state reached.
+    /// The final state reached by the commands.
     pub terminal: Endpoint,
     /// Its errors.
     pub error: TerminalError,
     /// Whether the target was reached.
     pub outcome: Outcome,
-    /// The simulated trajectory, every `sample_interval`.
+    /// The optimal trajectory, every `sample_interval` or finer (states, actual thrusts,
+    /// commands).
     pub trajectory: Vec<TrajectorySample>,
     /// Wall-clock solve time (s); not stored in databases (it is not reproducible).
     pub solve_seconds: f64,
+    /// Wall-clock time of the GA stage (s); not stored in databases.
+    pub ga_seconds: f64,
 }
 
-/// The GA settings the OCP uses by default: the thesis' operators (population 150, crossover
-/// fraction 0.65, mutation rate 0.7, tournament selection, 10 elites, Sec 5.3.1.2) with our
-/// generation budget of 40 (stall window 15). The thesis gives no budget; the interior-point
-/// stage does the polishing, and on the Table 5.1 case 200 generations (GA cost 169.7) and 60
-/// generations (226.6) ended at the same interior-point cost, 92.47, at a fifth of the time.
+/// The GA settings the OCP uses by default: the thesis' operators (crossover fraction 0.65,
+/// mutation rate 0.7, tournament selection, Sec 5.3.1.2) on a population of 24 with 2 elites
+/// for 6 generations (stall window 3). The thesis' population of 150 and 10 elites would cost
+/// far more than the whole SCP stage; docs/optimal-control.md gives what the final energy loses
+/// with the budget cut (the GA only finds the basin; the SCP stage finds the optimum).
 pub fn default_ga_settings() -> GaSettings {
     GaSettings {
-        max_generations: 40,
-        stall_generations: 15,
+        population_size: 24,
+        elite_count: 2,
+        max_generations: 6,
+        stall_generations: 3,
         ..GaSettings::default()
     }
 }
 
-/// Solve `problem` with the GA (seeded by `ga.seed`) then the interior-point stage.
-pub fn solve(
-    problem: &Problem,
-    ga_settings: &GaSettings,
-    ip_settings: &InteriorSettings,
-) -> Result<Solution, OptError> {
-    let start = Instant::now();
-    let seeds = problem.heuristic_guesses();
-    let g = ga::minimize(problem, ga_settings, &seeds)?;
-    let ip = interior::minimize(problem, &g.x, ip_settings)?;
-    let mut solution = evaluate_schedule(problem, &ip.x);
-    solution.ga = GaReport {
-        cost: g.f,
-        schedule: g.x,
-        generations: g.generations,
-        evaluations: g.evaluations,
-        stop: g.stop,
-    };
-    solution.interior = InteriorReport {
-        cost: ip.f,
-        iterations: ip.iterations,
-        evaluations: ip.evaluations,
-        status: ip.status,
-    };
-    solution.solve_seconds = start.elapsed().as_secs_f64();
-    Ok(solution)
+/// The final state of a node state as an [`Endpoint`].
+fn endpoint(q: &[f64; NQ]) -> Endpoint {
+    Endpoint {
+        x: q[idx::X],
+        y: q[idx::Y],
+        z: q[idx::Z],
+        u: q[idx::U],
+        psi: q[idx::PSI],
+        w: q[idx::W],
+    }
 }
 
-/// Simulate a schedule and report it as a solution (the stage reports are left empty).
-pub fn evaluate_schedule(problem: &Problem, schedule: &[f64]) -> Solution {
-    let mut trajectory = Vec::new();
-    let end = problem.simulate(schedule, |s| {
-        trajectory.push(TrajectorySample {
-            t: s.t,
-            pose: [s.x, s.y, s.z, s.psi],
-            vel: s.vel,
-            thrust: s.thrust,
-        })
-    });
-    let cost = problem.cost(schedule);
+/// The terminal errors of `end` against the problem's target.
+fn terminal_error(problem: &Problem, end: &Endpoint) -> (TerminalError, Outcome) {
     let to = problem.to;
     let three_d = problem.space == Space::ThreeD;
     let dz = if three_d { end.z - to.z } else { 0.0 };
     let error = TerminalError {
         position: ((end.x - to.x).powi(2) + (end.y - to.y).powi(2) + dz * dz).sqrt(),
         heading_deg: wrap_pi(end.psi - to.psi).to_degrees(),
-        surge: end.vel[0] - to.u,
-        heave: if three_d { end.vel[2] - to.w } else { 0.0 },
+        surge: end.u - to.u,
+        heave: if three_d { end.w - to.w } else { 0.0 },
     };
     let tol = &problem.settings.tolerance;
     let reached = error.position <= tol.position
         && error.heading_deg.abs() <= tol.heading_deg
         && error.surge.abs() <= tol.speed
         && error.heave.abs() <= tol.speed;
-    let xi = problem.xi();
+    let outcome = if reached {
+        Outcome::Reached
+    } else {
+        Outcome::MissedTarget
+    };
+    (error, outcome)
+}
+
+/// The GA stage: its best schedule flown in closed loop.
+fn run_ga(problem: &Problem, settings: &GaSettings) -> Result<GaReport, OptError> {
+    let g = ga::minimize(problem, settings, &problem.heuristic_guesses())?;
+    let end: LoopState = problem.simulate(&g.x, |_, _| {});
+    Ok(GaReport {
+        cost: g.f,
+        energy: problem.xi() * end.effort,
+        terminal: endpoint(&end.q),
+        schedule: g.x,
+        generations: g.generations,
+        evaluations: g.evaluations,
+        stop: g.stop,
+    })
+}
+
+/// Solve `problem`: the GA (seeded by `ga_settings.seed`), then the SCP stage from its closed
+/// loop.
+pub fn solve(
+    problem: &Problem,
+    ga_settings: &GaSettings,
+    scp_settings: &ScpSettings,
+) -> Result<Solution, OptError> {
+    let start = Instant::now();
+    let ga = run_ga(problem, ga_settings)?;
+    let ga_seconds = start.elapsed().as_secs_f64();
+    let tr = problem.transcription();
+    let seed = problem.closed_loop_seed(&tr, &ga.schedule);
+    let (z, scp) = Scp::new(&tr, seed, scp_settings)?.run();
+    let mut s = solution_of(problem, &tr, &z.c, ga, scp);
+    s.solve_seconds = start.elapsed().as_secs_f64();
+    s.ga_seconds = ga_seconds;
+    Ok(s)
+}
+
+/// Solve the transcribed problem from a given seed (no GA): for start-independence checks.
+pub fn solve_from(
+    problem: &Problem,
+    seed: Iterate,
+    scp_settings: &ScpSettings,
+) -> Result<(Iterate, ScpReport), OptError> {
+    let tr = problem.transcription();
+    Ok(Scp::new(&tr, seed, scp_settings)?.run())
+}
+
+/// The solution of commands `c`: simulated from the start state, sampled, checked.
+pub fn solution_of(
+    problem: &Problem,
+    tr: &Transcription,
+    c: &[[f64; NT]],
+    ga: GaReport,
+    scp: ScpReport,
+) -> Solution {
+    let z = tr.simulate(c);
+    let terminal = endpoint(&z.q[tr.n]);
+    let (error, outcome) = terminal_error(problem, &terminal);
     Solution {
         from: problem.from,
-        to,
+        to: problem.to,
         space: problem.space,
+        plant: tr.model.kind,
         t_f: problem.t_f,
-        intervals: problem.intervals(),
-        schedule: schedule.to_vec(),
-        ga: GaReport {
-            cost,
-            schedule: schedule.to_vec(),
-            generations: 0,
-            evaluations: 0,
-            stop: GaStop::MaxGenerations,
-        },
-        interior: InteriorReport {
-            cost,
-            iterations: 0,
-            evaluations: 0,
-            status: InteriorStatus::IterationLimit,
-        },
-        cost,
-        effort: end.effort,
-        energy: xi * end.effort,
-        terminal: Endpoint {
-            x: end.x,
-            y: end.y,
-            z: end.z,
-            u: end.vel[0],
-            psi: end.psi,
-            w: end.vel[2],
-        },
+        intervals: tr.n,
+        interval: tr.h,
+        commands: c.to_vec(),
+        ga,
+        scp,
+        energy: tr.energy(&z),
+        terminal,
         error,
-        outcome: if reached {
-            Outcome::Reached
-        } else {
-            Outcome::MissedTarget
-        },
-        trajectory,
+        outcome,
+        trajectory: sample(tr, &z, problem.settings.sample_interval),
         solve_seconds: 0.0,
+        ga_seconds: 0.0,
+    }
+}
+
+/// The trajectory of a simulated iterate every `h / ceil(h / dt)` (at most `dt`), from the
+/// nodes with the interval's command.
+fn sample(tr: &Transcription, z: &Iterate, dt: f64) -> Vec<TrajectorySample> {
+    let m = (tr.h / dt).ceil().max(1.0) as usize;
+    let d = tr.h / m as f64;
+    let sub = (d / (tr.h / tr.substeps as f64)).ceil().max(1.0) as usize;
+    let mut out = Vec::with_capacity(tr.n * m + 1);
+    let at = |t: f64, q: &[f64; NQ], thrust: &[f64; NT], command: [f64; NT]| TrajectorySample {
+        t,
+        pose: [q[idx::X], q[idx::Y], q[idx::Z], q[idx::PSI]],
+        vel: [q[idx::U], q[idx::V], q[idx::W], q[idx::R]],
+        thrust: *thrust,
+        command,
+    };
+    for k in 0..tr.n {
+        let (mut q, mut t) = (z.q[k], z.t[k]);
+        for j in 0..m {
+            out.push(at((k * m + j) as f64 * d, &q, &t, z.c[k]));
+            (q, t) = tr.model.advance(&q, &t, &z.c[k], d, sub);
+        }
+    }
+    let last = z.c.last().copied().unwrap_or([0.0; NT]);
+    out.push(at(tr.n as f64 * tr.h, &z.q[tr.n], &z.t[tr.n], last));
+    out
+}
+
+/// The GA report of a schedule flown in closed loop (no GA run): for re-evaluating a stored one.
+pub fn evaluate_schedule(problem: &Problem, schedule: &[f64]) -> GaReport {
+    let end = problem.simulate(schedule, |_, _| {});
+    GaReport {
+        cost: problem.cost(schedule),
+        energy: problem.xi() * end.effort,
+        terminal: endpoint(&end.q),
+        schedule: schedule.to_vec(),
+        generations: 0,
+        evaluations: 0,
+        stop: GaStop::MaxGenerations,
+    }
+}
+
+/// Whether a status counts as a solved SCP stage.
+pub fn scp_solved(status: &ScpStatus) -> bool {
+    status.is_converged()
+}
+
+impl Solution {
+    /// The optimal trajectory at time `t` (s) into the manoeuvre, clamped to `[0, t_f]`: states
+    /// and actual thrusts linear between samples, the command of the interval holding `t`.
+    pub fn sample_at(&self, t: f64) -> TrajectorySample {
+        let tr = &self.trajectory;
+        let k = tr.partition_point(|s| s.t <= t).clamp(1, tr.len().max(2) - 1);
+        let (a, b) = (&tr[k - 1], &tr[k.min(tr.len() - 1)]);
+        let f = if b.t > a.t {
+            ((t - a.t) / (b.t - a.t)).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let lerp = |p: &[f64; 4], q: &[f64; 4]| -> [f64; 4] {
+            std::array::from_fn(|i| p[i] + f * (q[i] - p[i]))
+        };
+        TrajectorySample {
+            t: a.t + f * (b.t - a.t),
+            pose: lerp(&a.pose, &b.pose),
+            vel: lerp(&a.vel, &b.vel),
+            thrust: lerp(&a.thrust, &b.thrust),
+            command: a.command,
+        }
     }
 }

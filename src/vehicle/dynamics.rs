@@ -68,7 +68,7 @@ pub fn mass_matrix(p: &VehicleParams) -> Matrix6<f64> {
 }
 
 /// The entries of `C_A` cancelled when Munk moments are off (each with its skew partner).
-const MUNK_ENTRIES: [(usize, usize); 12] = [
+pub(crate) const MUNK_ENTRIES: [(usize, usize); 12] = [
     (5, 0),
     (0, 5),
     (5, 1),

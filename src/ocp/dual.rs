@@ -1,0 +1,213 @@
+//! Forward-mode dual numbers for exact Jacobians of the OCP's interval map.
+//!
+//! A [`Dual<N>`] carries a value and its `N` partial derivatives; every arithmetic operation
+//! applies the chain rule, so a model written once over the [`Scalar`] trait gives its value
+//! (with `f64`) and its exact Jacobian (with `Dual<N>`, one column per seeded input) from the same
+//! code. The derivatives are exact up to rounding, not finite differences.
+//!
+//! Why not the `num-dual` crate: its releases that build here depend on nalgebra 0.33, the
+//! project uses 0.34, and the OCP needs only `+ - * /`, `sin`, `cos`, `exp`, `abs` and `sqrt` on
+//! fixed-size gradients, which this module gives in about a hundred lines with stack arrays (no
+//! allocation in the hot loop). A test checks every operation against finite differences.
+
+use std::ops::{Add, Div, Mul, Neg, Sub};
+
+/// What the OCP's model needs from a number: `f64` and [`Dual`] implement it.
+pub trait Scalar:
+    Copy
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+    + Add<f64, Output = Self>
+    + Mul<f64, Output = Self>
+{
+    /// A constant (zero derivatives).
+    fn cst(v: f64) -> Self;
+    /// The value.
+    fn re(self) -> f64;
+    /// Sine.
+    fn sin(self) -> Self;
+    /// Cosine.
+    fn cos(self) -> Self;
+    /// `e^x`.
+    fn exp(self) -> Self;
+    /// Absolute value (derivative `sign(x)`, 0 at 0).
+    fn abs(self) -> Self;
+}
+
+impl Scalar for f64 {
+    fn cst(v: f64) -> Self {
+        v
+    }
+    fn re(self) -> f64 {
+        self
+    }
+    fn sin(self) -> Self {
+        f64::sin(self)
+    }
+    fn cos(self) -> Self {
+        f64::cos(self)
+    }
+    fn exp(self) -> Self {
+        f64::exp(self)
+    }
+    fn abs(self) -> Self {
+        f64::abs(self)
+    }
+}
+
+/// A value with `N` partial derivatives.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Dual<const N: usize> {
+    /// The value.
+    pub v: f64,
+    /// The partial derivatives.
+    pub d: [f64; N],
+}
+
+impl<const N: usize> Dual<N> {
+    /// The input variable number `i` with value `v` (derivative 1 in slot `i`).
+    pub fn var(v: f64, i: usize) -> Self {
+        let mut d = [0.0; N];
+        d[i] = 1.0;
+        Self { v, d }
+    }
+
+    /// `f(v)` with derivative `df(v)`, by the chain rule.
+    fn chain(self, f: f64, df: f64) -> Self {
+        Self {
+            v: f,
+            d: self.d.map(|x| df * x),
+        }
+    }
+}
+
+impl<const N: usize> Add for Dual<N> {
+    type Output = Self;
+    fn add(self, o: Self) -> Self {
+        Self {
+            v: self.v + o.v,
+            d: std::array::from_fn(|i| self.d[i] + o.d[i]),
+        }
+    }
+}
+
+impl<const N: usize> Sub for Dual<N> {
+    type Output = Self;
+    fn sub(self, o: Self) -> Self {
+        Self {
+            v: self.v - o.v,
+            d: std::array::from_fn(|i| self.d[i] - o.d[i]),
+        }
+    }
+}
+
+impl<const N: usize> Mul for Dual<N> {
+    type Output = Self;
+    fn mul(self, o: Self) -> Self {
+        Self {
+            v: self.v * o.v,
+            d: std::array::from_fn(|i| self.d[i] * o.v + self.v * o.d[i]),
+        }
+    }
+}
+
+impl<const N: usize> Div for Dual<N> {
+    type Output = Self;
+    fn div(self, o: Self) -> Self {
+        let inv = 1.0 / o.v;
+        let v = self.v * inv;
+        Self {
+            v,
+            d: std::array::from_fn(|i| (self.d[i] - v * o.d[i]) * inv),
+        }
+    }
+}
+
+impl<const N: usize> Neg for Dual<N> {
+    type Output = Self;
+    fn neg(self) -> Self {
+        Self {
+            v: -self.v,
+            d: self.d.map(|x| -x),
+        }
+    }
+}
+
+impl<const N: usize> Add<f64> for Dual<N> {
+    type Output = Self;
+    fn add(self, o: f64) -> Self {
+        Self {
+            v: self.v + o,
+            d: self.d,
+        }
+    }
+}
+
+impl<const N: usize> Mul<f64> for Dual<N> {
+    type Output = Self;
+    fn mul(self, o: f64) -> Self {
+        Self {
+            v: self.v * o,
+            d: self.d.map(|x| x * o),
+        }
+    }
+}
+
+impl<const N: usize> Scalar for Dual<N> {
+    fn cst(v: f64) -> Self {
+        Self { v, d: [0.0; N] }
+    }
+    fn re(self) -> f64 {
+        self.v
+    }
+    fn sin(self) -> Self {
+        let (s, c) = self.v.sin_cos();
+        self.chain(s, c)
+    }
+    fn cos(self) -> Self {
+        let (s, c) = self.v.sin_cos();
+        self.chain(c, -s)
+    }
+    fn exp(self) -> Self {
+        let e = self.v.exp();
+        self.chain(e, e)
+    }
+    fn abs(self) -> Self {
+        let sign = if self.v > 0.0 {
+            1.0
+        } else if self.v < 0.0 {
+            -1.0
+        } else {
+            0.0
+        };
+        self.chain(self.v.abs(), sign)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A function using every operation, written once over `Scalar`.
+    fn f<S: Scalar>(x: S, y: S) -> S {
+        let a = x * y + x.sin() * 2.0 - y.cos() + (x * 0.3).exp();
+        let b = (x - y).abs() * x + S::cst(1.5);
+        -(a / (b + 2.0)) + x * x * x
+    }
+
+    #[test]
+    fn dual_derivatives_match_central_differences() {
+        for &(x, y) in &[(0.7, -1.3), (-2.1, 0.4), (1.9, 2.5)] {
+            let d = f(Dual::<2>::var(x, 0), Dual::<2>::var(y, 1));
+            assert_eq!(d.v, f(x, y));
+            let h = 1e-6;
+            let fx = (f(x + h, y) - f(x - h, y)) / (2.0 * h);
+            let fy = (f(x, y + h) - f(x, y - h)) / (2.0 * h);
+            assert!((d.d[0] - fx).abs() < 1e-7 * (1.0 + fx.abs()), "{d:?} {fx}");
+            assert!((d.d[1] - fy).abs() < 1e-7 * (1.0 + fy.abs()), "{d:?} {fy}");
+        }
+    }
+}

@@ -1,0 +1,747 @@
+//! The interior-point stage: sequential convex programming by successive convexification
+//! (SCvx: Mao, Szmuk and Acikmese, 2016-2018) on the multiple-shooting transcription
+//! ([`super::transcription`]), each convex subproblem solved by clarabel's interior-point method.
+//!
+//! # One subproblem
+//!
+//! At the reference iterate `z_ref` (node states and commands), with the exact interval
+//! Jacobians `J_k` (dual numbers):
+//!
+//! ```text
+//! min  xi (h/2) sum_{k,i,g} s_{k,i,g}  +  w_nu sum_k |nu_k|_1
+//! s.t. X_0 = start state
+//!      q_{k+1} = Phi_q(ref_k) + J_k (X_k - X_k,ref, c_k - c_k,ref) + nu_k     (virtual control)
+//!      T_{k+1} = a_h T_k + (1 - a_h) c_k                                    (exact)
+//!      (s_{k,i,g}, 1, a_g T_{k,i} + (1 - a_g) c_{k,i}) in PowerCone(2/3)  i.e. s >= |T(t_g)|^1.5
+//!      Eq 5.13 boxes at every node, terminal box at node n,
+//!      |c_k| <= T_max and |c_k - c_k,ref| <= Delta                         (trust region)
+//! ```
+//!
+//! The virtual control `nu` (split as `nu+ - nu-`, both `>= 0`) makes every subproblem feasible
+//! whatever the reference: the terminal box can always be met through it. Its l1 penalty
+//! `w_nu` is an exact penalty: large enough, the optimum has `nu = 0`.
+//!
+//! # Acceptance (the ratio test)
+//!
+//! The true penalized cost is `J(z) = E(z) + w_nu sum_k |q_{k+1} - Phi_q(X_k, c_k)|_1` with the
+//! nonlinear map; the subproblem's optimal value `L` is its prediction. With
+//! `rho = (J(z_ref) - J(z*)) / (J(z_ref) - L)`, the step is accepted if `rho >= rho_accept`; the
+//! trust region shrinks by `shrink` if `rho < rho_low` and grows by `grow` (up to `T_max`) if
+//! `rho > rho_high`. The first subproblem's solution is always accepted: the seed (the GA's
+//! closed loop, sampled) does not satisfy the linear constraints, so there is nothing to
+//! compare it with.
+//!
+//! # Termination ([`ScpStatus`])
+//!
+//! Converged when the predicted decrease is below `tolerance * max(1, J(z_ref))` and the defects
+//! are below `defect_tolerance`; `Infeasible` when the prediction has converged but defects
+//! remain (the penalty could not remove the virtual control); `TrustRegionCollapsed` when
+//! `Delta < min_radius`; `IterationLimit`; `SubproblemFailed` with clarabel's status.
+//!
+//! # Setup once, update after
+//!
+//! The subproblems share one sparsity pattern (every Jacobian entry is stored, zero or not), so
+//! clarabel is set up once ([`DefaultSolver::new`], with presolve and zero-dropping off, which
+//! data updates require) and later subproblems only refill `A` and `b`
+//! ([`DefaultSolver::update_A`], [`DefaultSolver::update_b`]): the equilibration and the
+//! symbolic factorization of the KKT matrix are reused.
+
+use super::plant::{NQ, NT};
+use super::sparse::{Pattern, Triplets};
+use super::transcription::{Iterate, Linearization, StateBox, Transcription};
+use super::{bad_setting, OptError};
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
+};
+use serde::{Deserialize, Serialize};
+
+/// Settings of the SCP stage (serializable; stored in the database header).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ScpSettings {
+    /// Most subproblems, >= 1. Default 40.
+    pub max_iterations: usize,
+    /// Initial trust-region radius, > 0, dimensionless: the region is `|dc| <= radius T_max` on
+    /// every command and `radius` times 1 rad, 1 m/s, 1 rad/s (heading, surge, yaw rate) and
+    /// 0.5 m/s (sway, heave) on the node states before the last. Default 0.2 (4.4 N, 11 deg):
+    /// the GA seed is in the right basin but its commands are those of a feedback loop.
+    pub initial_radius: f64,
+    /// Trust region below which the run stops, > 0. Default 1e-6.
+    pub min_radius: f64,
+    /// Initial penalty weight on the virtual control of every state (J per unit of defect),
+    /// > 0. Default 100. The weights then adapt (module docs): the l1 penalty is exact when each
+    /// weight exceeds the largest multiplier of its dynamics rows, and measured multipliers on
+    /// the grid are 5-140 J per m, m/s or rad, so a fixed weight either is not exact or, much
+    /// larger than needed, turns second-order defects into cost and forces tiny steps.
+    pub virtual_weight: f64,
+    /// Smallest ratio for acceptance, in [0, rho_low). Default 0.
+    pub rho_accept: f64,
+    /// Below this ratio the region shrinks, in (rho_accept, rho_high). Default 0.25.
+    pub rho_low: f64,
+    /// Above this ratio the region grows, in (rho_low, 1]. Default 0.7.
+    pub rho_high: f64,
+    /// Shrink factor, in (0, 1). Default 0.5.
+    pub shrink: f64,
+    /// Growth factor, >= 1. Default 2.
+    pub grow: f64,
+    /// Relative predicted decrease below which the run has converged, > 0. Default 1e-5.
+    pub tolerance: f64,
+    /// Largest l1 dynamics defect of a converged solution, > 0. Default 1e-6 (units of the
+    /// states: a micrometre, a microradian).
+    pub defect_tolerance: f64,
+    /// clarabel's iteration limit per subproblem, >= 1. Default 60.
+    pub qp_max_iterations: u32,
+}
+
+impl Default for ScpSettings {
+    fn default() -> Self {
+        Self {
+            max_iterations: 40,
+            initial_radius: 0.2,
+            min_radius: 1e-6,
+            virtual_weight: 100.0,
+            rho_accept: 0.0,
+            rho_low: 0.25,
+            rho_high: 0.7,
+            shrink: 0.5,
+            grow: 2.0,
+            tolerance: 1e-5,
+            defect_tolerance: 1e-6,
+            qp_max_iterations: 60,
+        }
+    }
+}
+
+impl ScpSettings {
+    /// Checks every field's range; the error names the first offending field.
+    pub fn validate(&self) -> Result<(), OptError> {
+        let pos = |f: &'static str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(bad_setting(f, format!("must be finite and > 0, got {v}")))
+            }
+        };
+        if self.max_iterations == 0 {
+            return Err(bad_setting("max_iterations", "must be at least 1"));
+        }
+        pos("initial_radius", self.initial_radius)?;
+        pos("min_radius", self.min_radius)?;
+        pos("virtual_weight", self.virtual_weight)?;
+        pos("tolerance", self.tolerance)?;
+        pos("defect_tolerance", self.defect_tolerance)?;
+        let ordered = 0.0 <= self.rho_accept
+            && self.rho_accept < self.rho_low
+            && self.rho_low < self.rho_high
+            && self.rho_high <= 1.0;
+        if !ordered {
+            return Err(bad_setting(
+                "rho_low",
+                "need 0 <= rho_accept < rho_low < rho_high <= 1",
+            ));
+        }
+        if !(self.shrink > 0.0 && self.shrink < 1.0) {
+            return Err(bad_setting("shrink", "must be in (0, 1)"));
+        }
+        if !(self.grow.is_finite() && self.grow >= 1.0) {
+            return Err(bad_setting("grow", "must be finite and >= 1"));
+        }
+        if self.qp_max_iterations == 0 {
+            return Err(bad_setting("qp_max_iterations", "must be at least 1"));
+        }
+        Ok(())
+    }
+}
+
+/// How the SCP stage ended.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum ScpStatus {
+    /// Predicted decrease and defects below their tolerances.
+    Converged,
+    /// The prediction converged but the dynamics defects did not vanish.
+    Infeasible {
+        /// The l1 defect left.
+        defect: f64,
+    },
+    /// The trust region fell below `min_radius`.
+    TrustRegionCollapsed,
+    /// `max_iterations` subproblems were solved.
+    IterationLimit,
+    /// clarabel did not solve a subproblem.
+    SubproblemFailed {
+        /// clarabel's status, e.g. `"MaxIterations"`.
+        clarabel_status: String,
+    },
+}
+
+impl ScpStatus {
+    /// Whether the run converged.
+    pub fn is_converged(&self) -> bool {
+        *self == ScpStatus::Converged
+    }
+}
+
+impl std::fmt::Display for ScpStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Converged => write!(f, "converged"),
+            Self::Infeasible { defect } => write!(f, "infeasible (defect {defect:.2e})"),
+            Self::TrustRegionCollapsed => write!(f, "trust region collapsed"),
+            Self::IterationLimit => write!(f, "iteration limit"),
+            Self::SubproblemFailed { clarabel_status } => {
+                write!(f, "subproblem failed (clarabel: {clarabel_status})")
+            }
+        }
+    }
+}
+
+/// What the SCP stage reports.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ScpReport {
+    /// How it ended.
+    pub status: ScpStatus,
+    /// Subproblems solved.
+    pub iterations: usize,
+    /// Accepted steps.
+    pub accepted: usize,
+    /// clarabel iterations over all subproblems.
+    pub qp_iterations: u32,
+    /// Energy of the result (J), by the transcription's quadrature.
+    pub energy: f64,
+    /// l1 dynamics defect of the result.
+    pub defect: f64,
+    /// `J` after each accepted step.
+    pub history: Vec<f64>,
+}
+
+/// Offsets of each variable group in clarabel's vector.
+#[derive(Debug, Clone, Copy)]
+struct Layout {
+    n: usize,
+    nqa: usize,
+    nt: usize,
+    c0: usize,
+    s0: usize,
+    v0: usize,
+    vars: usize,
+}
+
+impl Layout {
+    fn new(tr: &Transcription) -> Self {
+        let (n, nqa, nt) = (tr.n, tr.nqa(), tr.nt());
+        let c0 = (n + 1) * (nqa + nt);
+        let s0 = c0 + n * nt;
+        let v0 = s0 + 2 * n * nt;
+        Self {
+            n,
+            nqa,
+            nt,
+            c0,
+            s0,
+            v0,
+            vars: v0 + 2 * n * nqa,
+        }
+    }
+    /// Column of active state `a` (or thrust `nqa + i`) at node `k`.
+    fn x(&self, k: usize, j: usize) -> usize {
+        k * (self.nqa + self.nt) + j
+    }
+    fn c(&self, k: usize, i: usize) -> usize {
+        self.c0 + k * self.nt + i
+    }
+    fn s(&self, k: usize, i: usize, g: usize) -> usize {
+        self.s0 + 2 * (k * self.nt + i) + g
+    }
+    fn nu(&self, k: usize, a: usize, sign: usize) -> usize {
+        self.v0 + 2 * (k * self.nqa + a) + sign
+    }
+}
+
+/// Rows of `A z + slack = b` with `slack` in the cones, in assembly order.
+struct Rows<'a> {
+    t: &'a mut Triplets,
+    b: &'a mut Vec<f64>,
+}
+
+impl Rows<'_> {
+    fn next(&self) -> usize {
+        self.b.len()
+    }
+    /// `sum coef * z = rhs` or `<= rhs` (the cone decides).
+    fn row(&mut self, entries: &[(usize, f64)], rhs: f64) {
+        let r = self.next();
+        for &(c, v) in entries {
+            self.t.push(r, c, v);
+        }
+        self.b.push(rhs);
+    }
+    /// `lo <= z[col] <= hi` as two nonnegative rows.
+    fn boxed(&mut self, col: usize, lo: f64, hi: f64) {
+        self.row(&[(col, 1.0)], hi);
+        self.row(&[(col, -1.0)], -lo);
+    }
+}
+
+/// The SCP solver: its state, one step at a time ([`Scp::step`]), and its termination.
+pub struct Scp<'a> {
+    tr: &'a Transcription,
+    settings: ScpSettings,
+    layout: Layout,
+    cones: Vec<SupportedConeT<f64>>,
+    q: Vec<f64>,
+    pattern: Option<Pattern>,
+    solver: Option<DefaultSolver<f64>>,
+    triplets: Triplets,
+    b: Vec<f64>,
+    /// The current reference (the last accepted iterate).
+    pub reference: Iterate,
+    j_ref: f64,
+    radius: f64,
+    seeded: bool,
+    /// Penalty weight of each active state's virtual control.
+    weights: Vec<f64>,
+    /// The dual variables of the last solved subproblem.
+    duals: Vec<f64>,
+    report: ScpReport,
+}
+
+impl<'a> Scp<'a> {
+    /// A solver for `tr` seeded at `seed` (which needs `tr.n` commands and `tr.n + 1` nodes).
+    pub fn new(tr: &'a Transcription, seed: Iterate, settings: &ScpSettings) -> Result<Self, OptError> {
+        settings.validate()?;
+        if seed.c.len() != tr.n || seed.q.len() != tr.n + 1 || seed.t.len() != tr.n + 1 {
+            return Err(OptError::InvalidProblem(format!(
+                "seed has {} commands and {} nodes, the transcription {} intervals",
+                seed.c.len(),
+                seed.q.len(),
+                tr.n
+            )));
+        }
+        let layout = Layout::new(tr);
+        let weights = vec![settings.virtual_weight; layout.nqa];
+        let q = objective(tr, &layout, &weights);
+        let defect = tr.defect_by_state(&seed);
+        let j_ref = tr.energy(&seed) + weights.iter().zip(defect).map(|(w, d)| w * d).sum::<f64>();
+        Ok(Self {
+            tr,
+            cones: Vec::new(),
+            q,
+            pattern: None,
+            solver: None,
+            triplets: Triplets::default(),
+            b: Vec::new(),
+            reference: seed,
+            j_ref,
+            radius: settings.initial_radius,
+            seeded: true,
+            weights,
+            duals: Vec::new(),
+            report: ScpReport {
+                status: ScpStatus::IterationLimit,
+                iterations: 0,
+                accepted: 0,
+                qp_iterations: 0,
+                energy: 0.0,
+                defect: 0.0,
+                history: vec![],
+            },
+            settings: settings.clone(),
+            layout,
+        })
+    }
+
+    /// The true penalized cost `J` of an iterate.
+    fn merit(&self, z: &Iterate) -> f64 {
+        let d = self.tr.defect_by_state(z);
+        self.tr.energy(z) + self.weights.iter().zip(d).map(|(w, d)| w * d).sum::<f64>()
+    }
+
+    /// Raise the penalty weight of every state whose dynamics multipliers reached it (the
+    /// subproblem preferred virtual control there), to twice its largest multiplier; then the
+    /// objective and the reference's merit follow.
+    fn update_weights(&mut self) -> Result<(), String> {
+        let l = self.layout;
+        let per = l.nqa + l.nt;
+        let mut lambda = vec![0.0f64; l.nqa];
+        for k in 0..l.n {
+            for (a, m) in lambda.iter_mut().enumerate() {
+                *m = m.max(self.duals[per + k * per + a].abs());
+            }
+        }
+        let mut changed = false;
+        for (w, m) in self.weights.iter_mut().zip(&lambda) {
+            if *m >= 0.9 * *w {
+                *w = (2.0 * m).max(2.0 * *w);
+                changed = true;
+            }
+        }
+        if changed {
+            self.q = objective(self.tr, &l, &self.weights);
+            if let Some(s) = self.solver.as_mut() {
+                s.update_q(&self.q).map_err(|e| e.to_string())?;
+            }
+            self.j_ref = self.merit(&self.reference);
+        }
+        Ok(())
+    }
+
+    /// Assemble `A`, `b` (and, the first time, the cones) at the reference.
+    fn assemble(&mut self, lin: &[Linearization]) {
+        let (tr, l) = (self.tr, self.layout);
+        self.triplets.clear();
+        self.b.clear();
+        let mut rows = Rows {
+            t: &mut self.triplets,
+            b: &mut self.b,
+        };
+        let z = &self.reference;
+        let act = tr.space().active_states();
+        // Zero cone: start state, dynamics.
+        for (a, &s) in act.iter().enumerate() {
+            rows.row(&[(l.x(0, a), 1.0)], tr.q0[s]);
+        }
+        for i in 0..l.nt {
+            rows.row(&[(l.x(0, l.nqa + i), 1.0)], tr.t0[i]);
+        }
+        for (k, lk) in lin.iter().enumerate() {
+            dynamics_rows(&mut rows, &l, tr, z, k, lk);
+        }
+        let n_zero = rows.next();
+        // Nonnegative cone: Eq 5.13 boxes, terminal box, commands with the trust region, nu >= 0.
+        for k in 1..=l.n {
+            let boxes = if k == l.n { &tr.terminal_boxes } else { &tr.path_boxes };
+            let region = (k < l.n).then_some(self.radius);
+            state_boxes(&mut rows, &l, act, (k, &z.q[k]), boxes, region);
+        }
+        for k in 0..l.n {
+            for i in 0..l.nt {
+                let r = self.radius * tr.t_max;
+                let (lo, hi) = intersect(-tr.t_max, tr.t_max, z.c[k][i], r);
+                rows.boxed(l.c(k, i), lo, hi);
+            }
+            for a in 0..l.nqa {
+                for sign in 0..2 {
+                    rows.row(&[(l.nu(k, a, sign), -1.0)], 0.0);
+                }
+            }
+        }
+        let n_nonneg = rows.next() - n_zero;
+        // Power cones: (s, 1, T(t_g)).
+        let lg = tr.lag_gauss();
+        for k in 0..l.n {
+            for i in 0..l.nt {
+                for (g, a) in lg.iter().enumerate() {
+                    rows.row(&[(l.s(k, i, g), -1.0)], 0.0);
+                    rows.row(&[], 1.0);
+                    rows.row(&[(l.x(k, l.nqa + i), -a), (l.c(k, i), -(1.0 - a))], 0.0);
+                }
+            }
+        }
+        if self.cones.is_empty() {
+            self.cones.push(SupportedConeT::ZeroConeT(n_zero));
+            self.cones.push(SupportedConeT::NonnegativeConeT(n_nonneg));
+            self.cones
+                .extend((0..2 * l.n * l.nt).map(|_| SupportedConeT::PowerConeT(2.0 / 3.0)));
+        }
+    }
+
+    fn clarabel_settings(&self) -> DefaultSettings<f64> {
+        DefaultSettingsBuilder::default()
+            .verbose(false)
+            .presolve_enable(false)
+            .input_sparse_dropzeros(false)
+            .max_iter(self.settings.qp_max_iterations)
+            .build()
+            .expect("valid clarabel settings")
+    }
+
+    /// Set clarabel up (first subproblem) or refill its data; then solve.
+    fn solve_subproblem(&mut self) -> Result<Vec<f64>, String> {
+        let rows = self.b.len();
+        match (&self.pattern, &mut self.solver) {
+            (Some(p), Some(s)) => {
+                let v = p.values(&self.triplets);
+                s.update_A(&v).map_err(|e| e.to_string())?;
+                s.update_b(&self.b).map_err(|e| e.to_string())?;
+            }
+            _ => {
+                let p = Pattern::new(rows, self.layout.vars, &self.triplets);
+                let zero = CscMatrix::zeros((self.layout.vars, self.layout.vars));
+                let s = DefaultSolver::new(
+                    &zero,
+                    &self.q,
+                    &p.matrix,
+                    &self.b,
+                    &self.cones,
+                    self.clarabel_settings(),
+                )
+                .map_err(|e| format!("{e:?}"))?;
+                self.pattern = Some(p);
+                self.solver = Some(s);
+            }
+        }
+        let s = self.solver.as_mut().expect("set up above");
+        s.solve();
+        self.report.qp_iterations += s.solution.iterations;
+        if std::env::var("ROV_SCP_DEBUG").is_ok() {
+            let nz = match self.cones[0] {
+                SupportedConeT::ZeroConeT(n) => n,
+                _ => 0,
+            };
+            let zmax = s.solution.z[..nz].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let mut by_state = vec![0.0f64; self.layout.nqa];
+            let per = self.layout.nqa + self.layout.nt;
+            for (r, v) in s.solution.z[per..nz].iter().enumerate() {
+                let j = r % per;
+                if j < self.layout.nqa {
+                    by_state[j] = by_state[j].max(v.abs());
+                }
+            }
+            eprintln!("   duals max {zmax:.2} by state {by_state:.1?}");
+        }
+        match s.solution.status {
+            SolverStatus::Solved | SolverStatus::AlmostSolved => {
+                self.duals.clone_from(&s.solution.z);
+                Ok(s.solution.x.clone())
+            }
+            other => Err(format!("{other:?}")),
+        }
+    }
+
+    /// The iterate in clarabel's solution vector.
+    fn extract(&self, x: &[f64]) -> Iterate {
+        let (tr, l) = (self.tr, self.layout);
+        let act = tr.space().active_states();
+        let node = |k: usize| {
+            let mut q = tr.q0;
+            for (a, &s) in act.iter().enumerate() {
+                q[s] = x[l.x(k, a)];
+            }
+            let t: [f64; NT] =
+                std::array::from_fn(|i| if i < l.nt { x[l.x(k, l.nqa + i)] } else { 0.0 });
+            (q, t)
+        };
+        let (q, t): (Vec<[f64; NQ]>, Vec<[f64; NT]>) = (0..=l.n).map(node).unzip();
+        let c = (0..l.n)
+            .map(|k| std::array::from_fn(|i| if i < l.nt { x[l.c(k, i)] } else { 0.0 }))
+            .collect();
+        Iterate { q, t, c }
+    }
+
+    /// One SCvx iteration: linearize, solve, ratio test. `Some(status)` when the run is over.
+    pub fn step(&mut self) -> Option<ScpStatus> {
+        if self.report.iterations >= self.settings.max_iterations {
+            return Some(ScpStatus::IterationLimit);
+        }
+        let z = &self.reference;
+        let t0 = std::time::Instant::now();
+        let lin: Vec<Linearization> = (0..self.tr.n)
+            .map(|k| self.tr.linearize(&z.q[k], &z.t[k], &z.c[k]))
+            .collect();
+        let t1 = t0.elapsed().as_secs_f64();
+        self.assemble(&lin);
+        let t2 = t0.elapsed().as_secs_f64();
+        let xr = self.solve_subproblem();
+        if std::env::var("ROV_SCP_DEBUG").is_ok() {
+            eprintln!("   lin {:.2} ms assemble {:.2} ms solve {:.2} ms", t1 * 1e3, (t2 - t1) * 1e3, (t0.elapsed().as_secs_f64() - t2) * 1e3);
+        }
+        let x = match xr {
+            Ok(x) => x,
+            Err(clarabel_status) => return Some(ScpStatus::SubproblemFailed { clarabel_status }),
+        };
+        self.report.iterations += 1;
+        let predicted_cost: f64 = self.q.iter().zip(&x).map(|(a, b)| a * b).sum();
+        let trial = self.extract(&x);
+        let j_new = self.merit(&trial);
+        if !j_new.is_finite() {
+            // The nonlinear map diverged at the trial point: a rejected step.
+            self.radius *= self.settings.shrink;
+            return (self.radius < self.settings.min_radius)
+                .then_some(ScpStatus::TrustRegionCollapsed);
+        }
+        let predicted = self.j_ref - predicted_cost;
+        let actual = self.j_ref - j_new;
+        if std::env::var("ROV_SCP_DEBUG").is_ok() {
+            eprintln!(
+                "it {} J_ref {:.4} L {:.4} J_new {:.4} E {:.4} defect {:.3e} radius {:.3e} qp {}",
+                self.report.iterations, self.j_ref, predicted_cost, j_new, self.tr.energy(&trial),
+                self.tr.defects(&trial), self.radius, self.report.qp_iterations
+            );
+        }
+        let weights = self.weights.clone();
+        let end = if self.seeded {
+            self.seeded = false;
+            self.accept(trial, j_new);
+            None
+        } else if predicted <= self.settings.tolerance * self.j_ref.max(1.0) {
+            if actual >= 0.0 {
+                self.accept(trial, j_new);
+            }
+            let defect = self.tr.defects(&self.reference);
+            Some(if defect <= self.settings.defect_tolerance {
+                ScpStatus::Converged
+            } else {
+                ScpStatus::Infeasible { defect }
+            })
+        } else {
+            self.update_radius(actual / predicted, trial, j_new)
+        };
+        if let Err(clarabel_status) = self.update_weights() {
+            return Some(ScpStatus::SubproblemFailed { clarabel_status });
+        }
+        match end {
+            // Raised weights change the problem: not converged yet.
+            Some(ScpStatus::Converged | ScpStatus::Infeasible { .. }) if weights != self.weights => None,
+            other => other,
+        }
+    }
+
+    /// The ratio test's outcome: accept or reject, resize the region.
+    fn update_radius(&mut self, rho: f64, trial: Iterate, j_new: f64) -> Option<ScpStatus> {
+        let s = &self.settings;
+        if rho >= s.rho_accept {
+            let grow = rho > s.rho_high;
+            let shrink = rho < s.rho_low;
+            self.accept(trial, j_new);
+            if grow {
+                self.radius = (self.radius * self.settings.grow).min(1.0);
+            } else if shrink {
+                self.radius *= self.settings.shrink;
+            }
+        } else {
+            self.radius *= s.shrink;
+        }
+        (self.radius < self.settings.min_radius).then_some(ScpStatus::TrustRegionCollapsed)
+    }
+
+    fn accept(&mut self, z: Iterate, j: f64) {
+        self.reference = z;
+        self.j_ref = j;
+        self.report.accepted += 1;
+        self.report.history.push(j);
+    }
+
+    /// Step until the run ends; the last accepted iterate and the report.
+    pub fn run(mut self) -> (Iterate, ScpReport) {
+        let status = loop {
+            if let Some(s) = self.step() {
+                break s;
+            }
+        };
+        self.report.status = status;
+        self.report.energy = self.tr.energy(&self.reference);
+        self.report.defect = self.tr.defects(&self.reference);
+        (self.reference, self.report)
+    }
+}
+
+/// The linear objective: `xi h / 2` on each energy variable, the state's weight on each
+/// virtual control.
+fn objective(tr: &Transcription, l: &Layout, weights: &[f64]) -> Vec<f64> {
+    let mut q = vec![0.0; l.vars];
+    for k in 0..l.n {
+        for i in 0..l.nt {
+            for g in 0..2 {
+                q[l.s(k, i, g)] = tr.xi * 0.5 * tr.h;
+            }
+        }
+        for (a, w) in weights.iter().enumerate() {
+            for sign in 0..2 {
+                q[l.nu(k, a, sign)] = *w;
+            }
+        }
+    }
+    q
+}
+
+/// The linearized dynamics of interval `k` (mechanical, with virtual control) and the exact
+/// thrust lag.
+fn dynamics_rows(
+    rows: &mut Rows,
+    l: &Layout,
+    tr: &Transcription,
+    z: &Iterate,
+    k: usize,
+    lk: &Linearization,
+) {
+    let act = tr.space().active_states();
+    let nd = l.nqa + 2 * l.nt;
+    let mut zref = [0.0; 16];
+    for (a, &s) in act.iter().enumerate() {
+        zref[a] = z.q[k][s];
+    }
+    for i in 0..l.nt {
+        zref[l.nqa + i] = z.t[k][i];
+        zref[l.nqa + l.nt + i] = z.c[k][i];
+    }
+    let mut e: Vec<(usize, f64)> = Vec::with_capacity(nd + 3);
+    for (a, &s) in act.iter().enumerate() {
+        e.clear();
+        e.push((l.x(k + 1, a), 1.0));
+        let jr = &lk.jac[a];
+        for j in 0..l.nqa + l.nt {
+            e.push((l.x(k, j), -jr[j]));
+        }
+        for i in 0..l.nt {
+            e.push((l.c(k, i), -jr[l.nqa + l.nt + i]));
+        }
+        e.push((l.nu(k, a, 0), -1.0));
+        e.push((l.nu(k, a, 1), 1.0));
+        let lin_ref: f64 = (0..nd).map(|j| jr[j] * zref[j]).sum();
+        rows.row(&e, lk.phi[s] - lin_ref);
+    }
+    let ah = tr.lag_h();
+    for i in 0..l.nt {
+        let ti = l.nqa + i;
+        rows.row(
+            &[(l.x(k + 1, ti), 1.0), (l.x(k, ti), -ah), (l.c(k, i), -(1.0 - ah))],
+            0.0,
+        );
+    }
+}
+
+/// The scale of the trust region on each mechanical state (rad, m/s, rad/s per unit radius);
+/// positions have none (they enter the dynamics only through the velocities and the heading).
+fn region_scale(state: usize) -> Option<f64> {
+    use super::plant::idx;
+    match state {
+        idx::PSI | idx::U | idx::R => Some(1.0),
+        idx::V | idx::W => Some(0.5),
+        _ => None,
+    }
+}
+
+/// `[lo, hi]` intersected with `[c - r, c + r]`; where they do not meet, the point of `[lo, hi]`
+/// nearest to `c`.
+fn intersect(lo: f64, hi: f64, c: f64, r: f64) -> (f64, f64) {
+    let (a, b) = ((c - r).max(lo), (c + r).min(hi));
+    if a <= b {
+        (a, b)
+    } else {
+        let p = c.clamp(lo, hi);
+        (p, p)
+    }
+}
+
+/// The boxes of node `k` (state `q_ref` in the reference), intersected with the trust region of
+/// half-width `region` (times [`region_scale`]) when given.
+fn state_boxes(
+    rows: &mut Rows,
+    l: &Layout,
+    act: &[usize],
+    (k, q_ref): (usize, &[f64; NQ]),
+    boxes: &[StateBox],
+    region: Option<f64>,
+) {
+    for (a, &s) in act.iter().enumerate() {
+        let b = boxes.iter().find(|b| b.state == s);
+        let (mut lo, mut hi) = b.map_or((f64::NEG_INFINITY, f64::INFINITY), |b| (b.lo, b.hi));
+        if let (Some(r), Some(scale)) = (region, region_scale(s)) {
+            (lo, hi) = intersect(lo, hi, q_ref[s], r * scale);
+        }
+        if lo.is_finite() && hi.is_finite() {
+            rows.boxed(l.x(k, a), lo, hi);
+        }
+    }
+}

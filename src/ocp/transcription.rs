@@ -1,0 +1,366 @@
+//! Direct multiple shooting of the energy-optimal control problem over piecewise-constant thrust
+//! commands (Eq 5.9-5.14, 5.22-5.25 with the thrusts as the decision variables).
+//!
+//! # Transcription
+//!
+//! `t_f` is split into `n` intervals of length `h = t_f / n` (`n = ceil(t_f / max_interval)`).
+//! The decision variables are the node states `X_k = (q_k, T_k)`, `k = 0..n` (the moving
+//! mechanical states of [`Space::active_states`] and the actual thrusts) and the commands `c_k`,
+//! `k = 0..n-1`, each held over its interval. The interval map `Phi(X_k, c_k)` integrates the
+//! model with the lag solved exactly and RK4 substeps of at most `max_substep` for `q`
+//! ([`ReducedModel::advance`]); its Jacobian comes from the same code in dual numbers, so it is
+//! exact ([`Transcription::linearize`]; a test compares it with finite differences).
+//! The thrust part of `Phi` is linear, `T_{k+1} = a_h T_k + (1 - a_h) c_k` with
+//! `a_h = e^(-h / tau_T)`, and is imposed exactly.
+//!
+//! # Energy (Eq 5.9-5.10)
+//!
+//! `E = xi int_0^t_f sum_i |T_i|^1.5 dt`, on the actual thrusts. Inside interval `k` each thrust
+//! is `T_i(t) = a(t) T_{k,i} + (1 - a(t)) c_{k,i}`, linear in the decision variables, so each
+//! term `|T_i(t)|^1.5` is convex in them. The integral is taken by two-point Gauss-Legendre
+//! quadrature per interval ([`GAUSS`]): `E = xi (h/2) sum_k sum_i sum_g |T_i(t_g)|^1.5`, a sum of
+//! convex terms that the subproblems keep exactly as power cones (no linearization of the
+//! energy). Mesh convergence (halving `h` changes `E` by less than 0.5 %) is tested.
+//!
+//! # Constraints
+//!
+//! - `X_0` is the start state;
+//! - Eq 5.13 at every node `k >= 1`: `0 <= u_k <= u_max`, the heading box, in 3D
+//!   `0 <= w_k <= w_max`; every command within `|c| <= T_max`;
+//! - the terminal state inside [`TerminalBox`], tighter than the acceptance tolerance.
+
+use super::dual::{Dual, Scalar};
+use super::plant::{idx, ReducedModel, Space, NQ, NT};
+use serde::{Deserialize, Serialize};
+
+/// Gauss-Legendre nodes on [0, 1] (two points); each has weight 1/2.
+pub const GAUSS: [f64; 2] = [0.211_324_865_405_187_1, 0.788_675_134_594_812_9];
+
+/// How the horizon is cut (serializable; stored in the database header).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShootingSettings {
+    /// Longest interval `h` (s); `n = ceil(t_f / max_interval)`.
+    pub max_interval: f64,
+    /// Longest RK4 substep inside an interval (s).
+    pub max_substep: f64,
+}
+
+impl Default for ShootingSettings {
+    /// `h <= 1 s` (the energy is mesh-converged there, see docs/optimal-control.md) and RK4
+    /// substeps of at most 0.1 s: the quadratic yaw damping makes the yaw rate's eigenvalue
+    /// `-(N_r + 2 N_|r|r |r|) / (I_z - N_rdot)` reach -17 /s at r_max (Eq 4.15), and RK4 is
+    /// stable only for `h |lambda| < 2.78` (0.25 s substeps diverged in a turn).
+    fn default() -> Self {
+        Self {
+            max_interval: 1.0,
+            max_substep: 0.1,
+        }
+    }
+}
+
+/// The terminal constraints: half-widths of the box around the target (tighter than the
+/// acceptance tolerance, so a solution is accepted with margin).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TerminalBox {
+    /// On each position coordinate (m); the distance is then within `sqrt(2 or 3)` times it.
+    pub position: f64,
+    /// On the heading (deg).
+    pub heading_deg: f64,
+    /// On the surge and heave speeds (m/s).
+    pub speed: f64,
+    /// On the final yaw rate (deg/s), so the heading stays at `psi_f` after `t_f`.
+    pub yaw_rate_deg: f64,
+}
+
+impl Default for TerminalBox {
+    fn default() -> Self {
+        Self {
+            position: 0.03,
+            heading_deg: 0.2,
+            speed: 0.01,
+            yaw_rate_deg: 0.5,
+        }
+    }
+}
+
+/// One point of the decision space: node states and commands.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Iterate {
+    /// Mechanical node states `q_0..q_n` (all eight entries; inactive ones are constant).
+    pub q: Vec<[f64; NQ]>,
+    /// Actual thrusts at the nodes `T_0..T_n`.
+    pub t: Vec<[f64; NT]>,
+    /// Commands `c_0..c_{n-1}`.
+    pub c: Vec<[f64; NT]>,
+}
+
+/// A box `lo <= q[state] <= hi` on one node.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StateBox {
+    /// Index into `q`.
+    pub state: usize,
+    /// Lower bound.
+    pub lo: f64,
+    /// Upper bound.
+    pub hi: f64,
+}
+
+/// The value and exact Jacobian of the mechanical part of one interval map.
+#[derive(Debug, Clone, Copy)]
+pub struct Linearization {
+    /// `Phi_q(X_k, c_k)`, the active states at the end of the interval.
+    pub phi: [f64; NQ],
+    /// `d Phi_q[a] / d [q_active, T, c][j]`, row `a` over the active states.
+    pub jac: [[f64; 16]; NQ],
+}
+
+/// The transcribed problem (module docs).
+#[derive(Debug, Clone)]
+pub struct Transcription {
+    /// The plant.
+    pub model: ReducedModel,
+    /// Number of intervals `n`.
+    pub n: usize,
+    /// Interval length `h` (s).
+    pub h: f64,
+    /// RK4 substeps per interval.
+    pub substeps: usize,
+    /// Start state `q_0`.
+    pub q0: [f64; NQ],
+    /// Start thrusts `T_0`.
+    pub t0: [f64; NT],
+    /// Boxes on nodes `1..n-1` (Eq 5.13).
+    pub path_boxes: Vec<StateBox>,
+    /// Boxes on node `n`: Eq 5.13 intersected with the terminal box.
+    pub terminal_boxes: Vec<StateBox>,
+    /// Thrust limit (N).
+    pub t_max: f64,
+    /// Power coefficient `xi` (W/N^1.5).
+    pub xi: f64,
+}
+
+impl Transcription {
+    /// Yaw plane or 3D.
+    pub fn space(&self) -> Space {
+        self.model.space
+    }
+
+    /// Number of moving mechanical states.
+    pub fn nqa(&self) -> usize {
+        self.space().active_states().len()
+    }
+
+    /// Number of thrusters in use.
+    pub fn nt(&self) -> usize {
+        self.space().thrusters()
+    }
+
+    /// `a_h = e^(-h / tau_T)`: the weight of `T_k` in `T_{k+1}`.
+    pub fn lag_h(&self) -> f64 {
+        self.model.lag_weight(self.h)
+    }
+
+    /// The lag weights at the two Gauss points of an interval.
+    pub fn lag_gauss(&self) -> [f64; 2] {
+        GAUSS.map(|g| self.model.lag_weight(g * self.h))
+    }
+
+    /// The energy `E` (J) of an iterate (module docs).
+    pub fn energy(&self, z: &Iterate) -> f64 {
+        let lg = self.lag_gauss();
+        let mut e = 0.0;
+        for (k, c) in z.c.iter().enumerate() {
+            for i in 0..self.nt() {
+                for l in lg {
+                    let t = l * z.t[k][i] + (1.0 - l) * c[i];
+                    e += t.abs().powf(1.5);
+                }
+            }
+        }
+        self.xi * 0.5 * self.h * e
+    }
+
+    /// The interval map of the mechanical states, in `f64`.
+    pub fn phi(&self, q: &[f64; NQ], t: &[f64; NT], c: &[f64; NT]) -> [f64; NQ] {
+        self.model.advance(q, t, c, self.h, self.substeps).0
+    }
+
+    /// The l1 norm of the dynamics defects `q_{k+1} - Phi_q(X_k, c_k)` of each active state
+    /// (index `a` into [`Space::active_states`]), summed over the intervals.
+    pub fn defect_by_state(&self, z: &Iterate) -> [f64; NQ] {
+        let act = self.space().active_states();
+        let mut out = [0.0; NQ];
+        for k in 0..self.n {
+            let p = self.phi(&z.q[k], &z.t[k], &z.c[k]);
+            for (a, &s) in act.iter().enumerate() {
+                out[a] += (z.q[k + 1][s] - p[s]).abs();
+            }
+        }
+        out
+    }
+
+    /// The l1 norm of all dynamics defects.
+    pub fn defects(&self, z: &Iterate) -> f64 {
+        self.defect_by_state(z).iter().sum()
+    }
+
+    /// Value and exact Jacobian of the interval map at `(q, t, c)` (module docs).
+    pub fn linearize(&self, q: &[f64; NQ], t: &[f64; NT], c: &[f64; NT]) -> Linearization {
+        match self.space() {
+            Space::YawPlane => self.linearize_n::<12>(q, t, c),
+            Space::ThreeD => self.linearize_n::<16>(q, t, c),
+        }
+    }
+
+    fn linearize_n<const N: usize>(
+        &self,
+        q: &[f64; NQ],
+        t: &[f64; NT],
+        c: &[f64; NT],
+    ) -> Linearization {
+        let act = self.space().active_states();
+        let (nqa, nt) = (act.len(), self.nt());
+        debug_assert_eq!(N, nqa + 2 * nt);
+        let mut qd: [Dual<N>; NQ] = q.map(Dual::cst);
+        for (a, &s) in act.iter().enumerate() {
+            qd[s] = Dual::var(q[s], a);
+        }
+        let td: [Dual<N>; NT] =
+            std::array::from_fn(|i| if i < nt { Dual::var(t[i], nqa + i) } else { Dual::cst(t[i]) });
+        let cd: [Dual<N>; NT] = std::array::from_fn(|i| {
+            if i < nt {
+                Dual::var(c[i], nqa + nt + i)
+            } else {
+                Dual::cst(c[i])
+            }
+        });
+        let (qn, _) = self.model.advance(&qd, &td, &cd, self.h, self.substeps);
+        let mut out = Linearization {
+            phi: qn.map(|v| v.v),
+            jac: [[0.0; 16]; NQ],
+        };
+        for (a, &s) in act.iter().enumerate() {
+            out.jac[a][..N].copy_from_slice(&qn[s].d);
+        }
+        out
+    }
+
+    /// Single shooting: the iterate that commands `c` produce from the start state (no defects).
+    pub fn simulate(&self, c: &[[f64; NT]]) -> Iterate {
+        let (mut q, mut t) = (vec![self.q0], vec![self.t0]);
+        for ck in c {
+            let k = q.len() - 1;
+            let (qn, tn) = self.model.advance(&q[k], &t[k], ck, self.h, self.substeps);
+            q.push(qn);
+            t.push(tn);
+        }
+        Iterate {
+            q,
+            t,
+            c: c.to_vec(),
+        }
+    }
+
+    /// How far the terminal state is outside its box (0 inside): the largest violation,
+    /// each in its own unit (m, rad, m/s, rad/s).
+    pub fn terminal_violation(&self, q: &[f64; NQ]) -> f64 {
+        self.terminal_boxes
+            .iter()
+            .map(|b| (b.lo - q[b.state]).max(q[b.state] - b.hi).max(0.0))
+            .fold(0.0, f64::max)
+    }
+
+    /// The heading box `(lo, hi)` of the path constraints.
+    pub fn heading_box(&self) -> Option<(f64, f64)> {
+        self.path_boxes
+            .iter()
+            .find(|b| b.state == idx::PSI)
+            .map(|b| (b.lo, b.hi))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ocp::plant::PlantKind;
+    use crate::vehicle::VehicleParams;
+
+    fn transcription(space: Space) -> Transcription {
+        let p = VehicleParams::dst_r100_4();
+        let mut q0 = [0.0; NQ];
+        q0[idx::U] = 0.6;
+        q0[idx::PSI] = 0.3;
+        Transcription {
+            model: ReducedModel::new(PlantKind::Nonlinear, space, &p, [0.1, -0.15, 0.0]),
+            n: 4,
+            h: 0.8,
+            substeps: 4,
+            q0,
+            t0: [8.0, 9.0, 1.0, 2.0],
+            path_boxes: vec![],
+            terminal_boxes: vec![],
+            t_max: 22.0,
+            xi: p.thrusters.xi,
+        }
+    }
+
+    /// The dual-number Jacobian of the interval map equals central differences, in both spaces.
+    #[test]
+    fn interval_jacobian_matches_finite_differences() {
+        for space in [Space::YawPlane, Space::ThreeD] {
+            let tr = transcription(space);
+            let act = space.active_states();
+            let (nqa, nt) = (act.len(), tr.nt());
+            let mut q = tr.q0;
+            q[idx::V] = -0.05;
+            q[idx::R] = 0.1;
+            q[idx::W] = 0.1;
+            let t = [10.0, 4.0, -2.0, 3.0];
+            let c = [15.0, 2.0, 3.0, -4.0];
+            let lin = tr.linearize(&q, &t, &c);
+            let base = tr.phi(&q, &t, &c);
+            for (a, &s) in act.iter().enumerate() {
+                assert_eq!(lin.phi[s], base[s]);
+            }
+            for j in 0..nqa + 2 * nt {
+                let (mut qp, mut tp, mut cp) = (q, t, c);
+                let (mut qm, mut tm, mut cm) = (q, t, c);
+                let eps = 1e-6;
+                if j < nqa {
+                    qp[act[j]] += eps;
+                    qm[act[j]] -= eps;
+                } else if j < nqa + nt {
+                    tp[j - nqa] += eps;
+                    tm[j - nqa] -= eps;
+                } else {
+                    cp[j - nqa - nt] += eps;
+                    cm[j - nqa - nt] -= eps;
+                }
+                let (fp, fm) = (tr.phi(&qp, &tp, &cp), tr.phi(&qm, &tm, &cm));
+                for (a, &s) in act.iter().enumerate() {
+                    let fd = (fp[s] - fm[s]) / (2.0 * eps);
+                    let err = (lin.jac[a][j] - fd).abs();
+                    assert!(
+                        err < 1e-6 * (1.0 + fd.abs()),
+                        "{space:?} d phi[{s}] / d z[{j}]: dual {} fd {fd}",
+                        lin.jac[a][j]
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn simulated_iterates_have_no_defects() {
+        let tr = transcription(Space::YawPlane);
+        let c = vec![[12.0, 10.0, 1.0, 0.0]; tr.n];
+        let z = tr.simulate(&c);
+        assert_eq!(tr.defects(&z), 0.0);
+        // Steady full-forward energy: 2 thrusters at 12 and 10 N and T3 at 1 N over 3.2 s, plus
+        // the lag transient from T_0.
+        let steady = tr.xi * 3.2 * (12f64.powf(1.5) + 10f64.powf(1.5) + 1.0);
+        assert!((tr.energy(&z) - steady).abs() < 0.05 * steady);
+    }
+}
