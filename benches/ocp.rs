@@ -1,11 +1,12 @@
-//! The Table 5.1 case: one full solve (GA then interior point), and each stage alone.
+//! The Table 5.1 case on the nonlinear plant: one full solve (GA, then SCP), each stage alone,
+//! and the exact linearization of every interval (one SCP iteration's derivative work).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use rov_oc::control::AutopilotGains;
-use rov_oc::ocp::interior::{self, InteriorSettings};
+use rov_oc::ocp::ga;
 use rov_oc::ocp::problem::{Endpoint, OcpSettings, Problem, Space};
+use rov_oc::ocp::scp::{Scp, ScpSettings};
 use rov_oc::ocp::solve::{default_ga_settings, solve};
-use rov_oc::ocp::{ga, Objective};
 use rov_oc::vehicle::VehicleParams;
 use std::hint::black_box;
 
@@ -26,27 +27,34 @@ fn bench(c: &mut Criterion) {
         AutopilotGains::default(),
     )
     .unwrap();
-    let (gs, is) = (default_ga_settings(), InteriorSettings::default());
+    let (gs, ss) = (default_ga_settings(), ScpSettings::default());
     let seeds = p.heuristic_guesses();
     let g = ga::minimize(&p, &gs, &seeds).unwrap();
-    let ip = interior::minimize(&p, &g.x, &is).unwrap();
+    let tr = p.transcription();
+    let seed = p.closed_loop_seed(&tr, &g.x);
+    let s = solve(&p, &gs, &ss).unwrap();
     eprintln!(
-        "Table 5.1: GA {} evaluations (cost {:.3}), interior point {} evaluations in {} iterations (cost {:.3})",
-        g.evaluations, g.f, ip.evaluations, ip.iterations, ip.f
+        "Table 5.1 (nonlinear): GA {} evaluations, energy {:.1} J; SCP {} in {} subproblems, \
+         {} clarabel iterations, energy {:.1} J; n = {}",
+        g.evaluations, s.ga.energy, s.scp.status, s.scp.iterations, s.scp.qp_iterations, s.energy,
+        tr.n
     );
     let mut grp = c.benchmark_group("ocp_table_5_1");
     grp.sample_size(10);
-    grp.bench_function("one_cost_evaluation", |b| {
-        b.iter(|| black_box(p.cost(&g.x)))
+    grp.bench_function("full_solve", |b| b.iter(|| solve(&p, &gs, &ss).unwrap().energy));
+    grp.bench_function("ga", |b| b.iter(|| ga::minimize(&p, &gs, &seeds).unwrap().f));
+    grp.bench_function("scp_from_ga_seed", |b| {
+        b.iter(|| Scp::new(&tr, seed.clone(), &ss).unwrap().run().1.energy)
     });
-    grp.bench_function("ga", |b| {
-        b.iter(|| ga::minimize(&p, &gs, &seeds).unwrap().f)
+    grp.bench_function("linearize_every_interval", |b| {
+        b.iter(|| {
+            (0..tr.n)
+                .map(|k| tr.linearize(&seed.q[k], &seed.t[k], &seed.c[k]).phi[0])
+                .sum::<f64>()
+        })
     });
-    grp.bench_function("interior_point_from_ga", |b| {
-        b.iter(|| interior::minimize(&p, &g.x, &is).unwrap().f)
-    });
-    grp.bench_function("full_solve", |b| {
-        b.iter(|| solve(&p, &gs, &is).unwrap().cost)
+    grp.bench_function("closed_loop_evaluation", |b| {
+        b.iter(|| black_box(p.simulate(&g.x, |_, _| {}).effort))
     });
     grp.finish();
 }

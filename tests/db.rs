@@ -6,7 +6,7 @@ use rov_oc::db::embedded::{default_database, DEFAULT_DB_BYTES};
 use rov_oc::db::format::{vehicle_hash, Database, EntryStatus};
 use rov_oc::db::grid::Grid;
 use rov_oc::db::merge::{merge, MergeError};
-use rov_oc::ocp::solve::{evaluate_schedule, Outcome};
+use rov_oc::ocp::solve::{solution_of, Outcome};
 use rov_oc::vehicle::VehicleParams;
 
 const REBUILD: &str =
@@ -45,7 +45,7 @@ fn tiny() -> BuildConfig {
     };
     cfg.with_settings_toml(
         "[ga]\npopulation_size = 20\nelite_count = 2\nmax_generations = 8\nstall_generations = 4\n\
-         [interior]\nmax_iterations = 15\n[retry]\nattempts = 2\n",
+         [scp]\nmax_iterations = 15\n[retry]\nattempts = 2\n",
         "tiny",
     )
     .expect("small settings")
@@ -82,7 +82,7 @@ fn embedded_database_verifies_and_matches_the_current_defaults() {
         ("shard", h.shard == current.shard),
         ("ocp", h.ocp == current.ocp),
         ("ga", h.ga == current.ga),
-        ("interior", h.interior == current.interior),
+        ("scp", h.scp == current.scp),
         ("seed", h.seed == current.seed),
         ("retry", h.retry == current.retry),
         ("gains", h.gains == current.gains),
@@ -126,27 +126,25 @@ fn every_embedded_entry_reaches_its_target_and_reproduces_its_cost() {
             );
         }
         assert!(
-            s.interior.cost <= s.ga.cost,
-            "{key}: interior-point cost {} above the GA cost {}",
-            s.interior.cost,
-            s.ga.cost
+            s.energy <= s.ga.energy,
+            "{key}: energy {} above the GA's closed loop {}",
+            s.energy,
+            s.ga.energy
         );
         assert_eq!(s.solve_seconds, 0.0, "{key}: a wall-clock time is stored");
         let problem = cfg.problem(e.index).expect("pose");
         assert_eq!(problem.t_f, s.t_f, "{key}: t_f; {REBUILD}");
-        let again = evaluate_schedule(&problem, &s.schedule);
-        let rel = (again.cost - s.cost).abs() / s.cost.abs().max(1e-300);
+        let tr = problem.transcription();
+        let again = solution_of(&problem, &tr, &s.commands, s.ga.clone(), s.scp.clone());
+        let rel = (again.energy - s.energy).abs() / s.energy.abs().max(1e-300);
         assert!(
             rel <= 1e-9,
-            "{key}: re-simulated cost {} vs stored {} (relative {rel:.2e}): the model or the \
-             closed loop changed; {REBUILD}",
-            again.cost,
-            s.cost
+            "{key}: re-simulated energy {} vs stored {} (relative {rel:.2e}): the model \
+             changed; {REBUILD}",
+            again.energy,
+            s.energy
         );
-        assert_eq!(
-            again.trajectory, s.trajectory,
-            "{key}: trajectory; {REBUILD}"
-        );
+        assert_eq!(again.trajectory, s.trajectory, "{key}: trajectory; {REBUILD}");
     }
 }
 
@@ -282,17 +280,19 @@ fn thread_count_does_not_change_the_bytes() {
 }
 
 /// The re-simulation check of the embedded file, on a fresh tiny build: posing the problem from
-/// a header and simulating the stored schedule gives back the stored cost and trajectory
-/// exactly (so the 1e-9 check above only fires when the code changed).
+/// a header and simulating the stored commands gives back the stored energy, trajectory and end
+/// state exactly (so the 1e-9 check above only fires when the code changed).
 #[test]
-fn a_stored_schedule_resimulates_to_its_stored_cost() {
+fn stored_commands_resimulate_to_their_stored_energy() {
     let db = build(&tiny(), false, |_, _| {}).unwrap();
     let db = Database::from_bytes(&db.to_bytes().unwrap(), "tiny").unwrap();
     let cfg = BuildConfig::from_header(&db.header);
     for e in &db.entries {
-        let again = evaluate_schedule(&cfg.problem(e.index).unwrap(), &e.solution.schedule);
-        assert_eq!(again.cost, e.solution.cost);
-        assert_eq!(again.trajectory, e.solution.trajectory);
-        assert_eq!(again.terminal, e.solution.terminal);
+        let p = cfg.problem(e.index).unwrap();
+        let s = &e.solution;
+        let again = solution_of(&p, &p.transcription(), &s.commands, s.ga.clone(), s.scp.clone());
+        assert_eq!(again.energy, s.energy);
+        assert_eq!(again.trajectory, s.trajectory);
+        assert_eq!(again.terminal, s.terminal);
     }
 }

@@ -2,10 +2,10 @@
 //! monotone bins, bad input rejected, and entries that replay on the nonlinear plant.
 
 use nalgebra::Vector6;
-use rov_oc::control::{Autopilot, Measurement, References, VerticalRef, YawRef};
+use rov_oc::control::{Autopilot, Forces, Measurement, References, VerticalRef, YawRef};
+use rov_oc::db::format::EntryStatus;
 use rov_oc::db::embedded::default_database;
 use rov_oc::db::lookup::{Lookup, LookupError, Query, Selection};
-use rov_oc::ocp::problem::schedule_at;
 use rov_oc::sim::{Simulator, State};
 use rov_oc::vehicle::{NonlinearModel, VehicleParams};
 
@@ -134,91 +134,93 @@ fn non_finite_or_absurd_queries_are_errors() {
     assert!(e.to_string().contains("kappa"));
 }
 
-/// Fly entry `index` from its start state on the nonlinear plant with the same autopilots.
-fn replay(index: usize) -> (f64, f64) {
+/// What a replay of an entry on the full simulator gives.
+struct Replay {
+    /// Energy used (J).
+    energy: f64,
+    /// Distance to the target position at `t_f` (m).
+    position: f64,
+    /// Heading error (deg) and surge error (m/s) at `t_f`.
+    heading_deg: f64,
+    surge: f64,
+}
+
+/// Fly entry `index` from its start state on the full 6-DOF nonlinear simulator, as WPG-OC
+/// plays it: time-indexed references `u(t)`, `psi(t)`, `v(t)` from the stored trajectory, the
+/// stored commands as feed-forward through the autopilots.
+fn replay(index: usize) -> Replay {
     let db = default_database().unwrap();
-    let e = db.entry(index).unwrap();
-    let sol = &e.solution;
+    let sol = &db.entry(index).unwrap().solution;
     let p = VehicleParams::dst_r100_4();
     let sim = Simulator::new(NonlinearModel::new(p.clone()), db.header.ocp.dt);
     let mut ap = Autopilot::new(&p, db.header.gains);
     let mut s = State::at_rest(Vector6::zeros());
     s.nu[0] = sol.from.u;
-    let trim = -p.damping.linear[0] * sol.from.u - p.damping.quadratic[0] * sol.from.u.powi(2);
-    s.thrust = [trim / 2.0, trim / 2.0, 0.0, 0.0];
+    s.thrust = sol.trajectory[0].thrust;
+    let trim = s.thrust[0] + s.thrust[1];
     ap.start_cruising(sol.from.u, trim);
-    let n = sol.intervals;
+    let (d, h) = (p.thrusters.d, p.thrusters.h);
     let steps = (sol.t_f / sim.dt).round() as usize;
     for k in 0..steps {
-        let [u, psi, _] = schedule_at(&sol.schedule, n, k as f64 * sim.dt / sol.t_f);
+        let x = sol.sample_at(k as f64 * sim.dt);
+        let c = x.command;
         let refs = References {
-            surge: u,
-            sway: None,
-            yaw: YawRef::Heading(psi),
-            vertical: VerticalRef::Heave(0.0),
+            surge: x.vel[0],
+            sway: Some(x.vel[1]),
+            yaw: YawRef::Heading(x.pose[3]),
+            vertical: VerticalRef::Depth(0.0),
         };
-        let cmd = ap.update(
-            &refs,
-            &Measurement {
-                eta: s.eta,
-                nu: s.nu,
-            },
-            sim.dt,
-        );
+        let ff = Forces {
+            x: c[0] + c[1],
+            y: c[2],
+            z: 0.0,
+            n: d * (c[0] - c[1]) + h * c[2],
+        };
+        let m = Measurement {
+            eta: s.eta,
+            nu: s.nu,
+        };
+        let cmd = ap.update_with_feedforward(&refs, &m, sim.dt, &ff);
         sim.step(&mut s, &cmd);
     }
-    let t = &sol.terminal;
-    let pos = (s.eta[0] - t.x).hypot(s.eta[1] - t.y);
-    let d = sol.to.x.hypot(sol.to.y);
-    (pos, d)
+    let t = &sol.to;
+    Replay {
+        energy: s.energy,
+        position: (s.eta[0] - t.x).hypot(s.eta[1] - t.y),
+        heading_deg: rov_oc::vehicle::kinematics::wrap_pi(s.eta[5] - t.psi).to_degrees(),
+        surge: s.nu[0] - t.u,
+    }
 }
 
+/// Every good entry replayed on the full simulator through the autopilots with feed-forward
+/// uses within 3 % of its stored optimal energy and ends within the acceptance tolerance.
 #[test]
-fn entries_replayed_on_the_nonlinear_plant_end_near_their_stored_end() {
+fn entries_replayed_on_the_nonlinear_plant_use_their_energy_and_reach_their_target() {
     let db = default_database().unwrap();
-    let mut rel = Vec::new();
-    for e in db
-        .entries
-        .iter()
-        .filter(|e| e.status == rov_oc::db::format::EntryStatus::Good)
-    {
-        let (err, d) = replay(e.index);
-        rel.push((err / d, err, db.header.grid.key_text(&e.key)));
-    }
-    rel.sort_by(|a, b| b.0.total_cmp(&a.0));
-    for (r, err, key) in rel.iter().take(8) {
-        println!(
-            "replay {key}: {err:.2} m ({:.1} % of the distance)",
-            100.0 * r
+    let tol = &db.header.ocp.tolerance;
+    let mut worst: Vec<(f64, String)> = Vec::new();
+    for e in db.entries.iter().filter(|e| e.status == EntryStatus::Good) {
+        let key = db.header.grid.key_text(&e.key);
+        let r = replay(e.index);
+        let rel = r.energy / e.solution.energy - 1.0;
+        worst.push((rel.abs(), key.clone()));
+        assert!(
+            rel.abs() <= 0.03,
+            "{key}: replayed {:.1} J against the stored {:.1} J ({:+.1} %)",
+            r.energy,
+            e.solution.energy,
+            100.0 * rel
+        );
+        assert!(
+            r.position <= tol.position
+                && r.heading_deg.abs() <= tol.heading_deg
+                && r.surge.abs() <= tol.speed,
+            "{key}: replay ends {:.3} m, {:+.2} deg, {:+.3} m/s off",
+            r.position,
+            r.heading_deg,
+            r.surge
         );
     }
-    let median = rel[rel.len() / 2].0;
-    println!(
-        "median replay error {:.2} % of the distance",
-        100.0 * median
-    );
-    let worst_long = rel.iter().find(|x| !x.2.starts_with("d=3,")).unwrap();
-    println!(
-        "worst 20-40 m entry: {} {:.2} m ({:.1} %)",
-        worst_long.2,
-        worst_long.1,
-        100.0 * worst_long.0
-    );
-    // The entries are solved on the LTI model (Case 2 drag, twice the nonlinear drag at
-    // 0.65 m/s, and linear yaw damping); the autopilots track the same speed and heading
-    // references on the nonlinear plant, so the end points differ by the transients the two
-    // models disagree on, most in short tight manoeuvres where the nonlinear vehicle, with its
-    // weak low-speed damping, coasts further, and when accelerating from rest to top speed, where
-    // the nonlinear vehicle (6.9 N of drag at 0.5 m/s against the LTI's 17 N) gets ahead along
-    // the track. Tolerances: 15 % of the distance for the 20 m and 40 m entries; 2 m for the 3 m entries, which Algorithm 2 only flies inside kappa x 3 m of
-    // a waypoint, where the circle of acceptance and the next look-up absorb it; 5 % median.
-    for (r, err, key) in &rel {
-        let ok = if key.starts_with("d=3,") {
-            *err <= 2.0
-        } else {
-            *r <= 0.15
-        };
-        assert!(ok, "{key}: {err:.2} m off ({:.1} %)", 100.0 * r);
-    }
-    assert!(median <= 0.05, "median {:.2} %", 100.0 * median);
+    worst.sort_by(|a, b| b.0.total_cmp(&a.0));
+    println!("largest replay energy differences: {:?}", &worst[..5.min(worst.len())]);
 }

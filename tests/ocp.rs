@@ -1,12 +1,12 @@
-//! The energy-optimal control problem (issue 4): the thesis' three case studies (Tables
-//! 5.1-5.3), reproducibility, determinism across thread counts, and failure reporting.
+//! The energy-optimal control problem: the thesis' three case studies (Tables 5.1-5.3) on the
+//! LTI plant as the thesis posed them, the same on the nonlinear plant that is flown, bounds at
+//! every node, the GA's closed loop as an upper bound, reproducibility, determinism across thread
+//! counts, and refused input.
 
 use rov_oc::control::AutopilotGains;
-use rov_oc::ocp::ga::GaSettings;
-use rov_oc::ocp::interior::InteriorSettings;
-use rov_oc::ocp::problem::{Endpoint, OcpSettings, Problem, Space, TimeRule};
-use rov_oc::ocp::solve::{default_ga_settings, evaluate_schedule, solve, Outcome, Solution};
-use rov_oc::ocp::Objective;
+use rov_oc::ocp::problem::{Endpoint, OcpSettings, PlantKind, Problem, Space, TimeRule};
+use rov_oc::ocp::scp::ScpSettings;
+use rov_oc::ocp::solve::{default_ga_settings, solve, Outcome, Solution};
 use rov_oc::vehicle::VehicleParams;
 
 fn pose(from: Endpoint, to: Endpoint, space: Space, settings: OcpSettings) -> Problem {
@@ -31,94 +31,54 @@ fn yaw(x: f64, y: f64, u: f64, psi_deg: f64) -> Endpoint {
     }
 }
 
-fn ga_budget(generations: usize) -> GaSettings {
-    GaSettings {
-        max_generations: generations,
-        ..default_ga_settings()
+fn on(plant: PlantKind) -> OcpSettings {
+    OcpSettings {
+        plant,
+        ..OcpSettings::default()
     }
 }
 
-/// Everything issue 4 asks of a thesis case: IP <= GA, bounds, terminal accuracy.
+fn solve_default(p: &Problem) -> Solution {
+    solve(p, &default_ga_settings(), &ScpSettings::default()).unwrap()
+}
+
+/// Everything a case must satisfy: converged, energy not above the GA's closed loop, Eq 5.13
+/// at every sample, thrust limits, terminal accuracy within the terminal box (with the
+/// integration's margin).
 fn check_case(name: &str, problem: &Problem, s: &Solution) {
     println!(
-        "{name}: GA {:.3} -> IP {:.3}; terminal {:?}; error {:?}; energy {:.1} J; {:.1} s",
-        s.ga.cost, s.interior.cost, s.terminal, s.error, s.energy, s.solve_seconds
+        "{name} ({:?}): GA {:.2} J -> SCP {:.2} J ({} in {} subproblems); terminal {:?}; error {:?}",
+        s.plant, s.ga.energy, s.energy, s.scp.status, s.scp.iterations, s.terminal, s.error
     );
-    assert!(
-        s.interior.cost <= s.ga.cost,
-        "{name}: IP cost above GA cost"
-    );
-    let (lb, ub) = problem.bounds();
-    for (i, v) in s.schedule.iter().enumerate() {
-        assert!(
-            *v >= lb[i] && *v <= ub[i],
-            "{name}: schedule[{i}] = {v} out of bounds"
-        );
-    }
+    assert!(s.scp.status.is_converged(), "{name}: {}", s.scp.status);
+    assert!(s.energy <= s.ga.energy, "{name}: SCP energy above the GA's");
+    let (lo, hi) = rov_oc::ocp::problem::heading_box(&problem.from, &problem.to);
     for t in &s.trajectory {
-        assert!(
-            t.vel[0] <= 1.3 + 1e-6 && t.vel[0] >= -0.05,
-            "{name}: u = {}",
-            t.vel[0]
-        );
-        assert!(t.thrust.iter().all(|f| f.abs() <= 22.0 + 1e-9));
+        let (u, psi, w) = (t.vel[0], t.pose[3], t.vel[2]);
+        assert!((-1e-3..=1.3 + 1e-3).contains(&u), "{name}: u = {u} at {}", t.t);
+        assert!(psi >= lo - 1e-3 && psi <= hi + 1e-3, "{name}: psi = {psi}");
+        assert!(t.command.iter().all(|f| f.abs() <= 22.0 + 1e-6));
         if problem.space == Space::ThreeD {
-            assert!(
-                t.vel[2] <= 0.5 + 1e-6 && t.vel[2] >= -0.05,
-                "{name}: w = {}",
-                t.vel[2]
-            );
+            assert!((-1e-3..=0.5 + 1e-3).contains(&w), "{name}: w = {w}");
         }
     }
-    assert!(
-        s.error.position <= 0.5,
-        "{name}: position error {}",
-        s.error.position
-    );
-    assert!(
-        s.error.heading_deg.abs() <= 1.0,
-        "{name}: heading error {}",
-        s.error.heading_deg
-    );
-    assert!(
-        s.error.surge.abs() <= 0.05,
-        "{name}: surge error {}",
-        s.error.surge
-    );
-    assert!(
-        s.error.heave.abs() <= 0.05,
-        "{name}: heave error {}",
-        s.error.heave
-    );
+    // The terminal box is 0.03 m per axis, 0.2 deg, 0.01 m/s; re-simulation adds the defects.
+    assert!(s.error.position <= 0.06, "{name}: {}", s.error.position);
+    assert!(s.error.heading_deg.abs() <= 0.25, "{name}: {}", s.error.heading_deg);
+    assert!(s.error.surge.abs() <= 0.012, "{name}: {}", s.error.surge);
+    assert!(s.error.heave.abs() <= 0.012, "{name}: {}", s.error.heave);
     assert_eq!(s.outcome, Outcome::Reached);
 }
 
-#[test]
-fn table_5_1_from_rest_to_20_40_at_0_8_and_60_deg() {
-    let p = pose(
-        yaw(0.0, 0.0, 0.0, 0.0),
-        yaw(20.0, 40.0, 0.8, 60.0),
-        Space::YawPlane,
-        OcpSettings::default(),
-    );
-    let s = solve(&p, &default_ga_settings(), &InteriorSettings::default()).unwrap();
-    check_case("Table 5.1", &p, &s);
+fn table_5_1(plant: PlantKind) -> Problem {
+    pose(yaw(0.0, 0.0, 0.0, 0.0), yaw(20.0, 40.0, 0.8, 60.0), Space::YawPlane, on(plant))
 }
 
-#[test]
-fn table_5_2_from_0_4_at_10_deg_to_30_10_at_0_6_and_40_deg() {
-    let p = pose(
-        yaw(0.0, 0.0, 0.4, 10.0),
-        yaw(30.0, 10.0, 0.6, 40.0),
-        Space::YawPlane,
-        OcpSettings::default(),
-    );
-    let s = solve(&p, &default_ga_settings(), &InteriorSettings::default()).unwrap();
-    check_case("Table 5.2", &p, &s);
+fn table_5_2(plant: PlantKind) -> Problem {
+    pose(yaw(0.0, 0.0, 0.4, 10.0), yaw(30.0, 10.0, 0.6, 40.0), Space::YawPlane, on(plant))
 }
 
-#[test]
-fn table_5_3_in_3d_to_30_20_10() {
+fn table_5_3(plant: PlantKind) -> Problem {
     let from = Endpoint {
         u: 0.6,
         psi: 10f64.to_radians(),
@@ -132,26 +92,42 @@ fn table_5_3_in_3d_to_30_20_10() {
         psi: 40f64.to_radians(),
         w: 0.2,
     };
-    let p = pose(from, to, Space::ThreeD, OcpSettings::default());
-    let s = solve(&p, &default_ga_settings(), &InteriorSettings::default()).unwrap();
-    check_case("Table 5.3", &p, &s);
-    assert!((s.terminal.z - 10.0).abs() < 0.5);
+    pose(from, to, Space::ThreeD, on(plant))
 }
 
 #[test]
-fn resimulating_the_schedule_reproduces_the_cost() {
-    let p = pose(
-        yaw(0.0, 0.0, 0.4, 10.0),
-        yaw(30.0, 10.0, 0.6, 40.0),
-        Space::YawPlane,
-        OcpSettings::default(),
-    );
-    let s = solve(&p, &ga_budget(10), &InteriorSettings::default()).unwrap();
-    let again = evaluate_schedule(&p, &s.schedule);
-    let rel = (again.cost - s.cost).abs() / s.cost;
-    assert!(rel <= 1e-9, "cost {} vs {}", again.cost, s.cost);
-    assert!((s.cost - s.interior.cost).abs() <= 1e-9 * s.cost);
-    assert_eq!(again.trajectory, s.trajectory);
+fn table_5_1_on_the_lti_plant_and_the_nonlinear_plant() {
+    for plant in [PlantKind::Lti, PlantKind::Nonlinear] {
+        let p = table_5_1(plant);
+        check_case("Table 5.1", &p, &solve_default(&p));
+    }
+}
+
+#[test]
+fn table_5_2_on_the_lti_plant_and_the_nonlinear_plant() {
+    for plant in [PlantKind::Lti, PlantKind::Nonlinear] {
+        let p = table_5_2(plant);
+        check_case("Table 5.2", &p, &solve_default(&p));
+    }
+}
+
+#[test]
+fn table_5_3_in_3d_on_the_lti_plant_and_the_nonlinear_plant() {
+    for plant in [PlantKind::Lti, PlantKind::Nonlinear] {
+        let p = table_5_3(plant);
+        let s = solve_default(&p);
+        check_case("Table 5.3", &p, &s);
+        assert!((s.terminal.z - 10.0).abs() < 0.06);
+    }
+}
+
+#[test]
+fn the_nonlinear_plant_needs_less_energy_than_the_lti_model_says() {
+    // Case 2's linear drag (34.58 kg/s) is twice the nonlinear drag at cruise speed.
+    let lti = solve_default(&table_5_1(PlantKind::Lti));
+    let nl = solve_default(&table_5_1(PlantKind::Nonlinear));
+    println!("Table 5.1 energy: LTI {:.1} J, nonlinear {:.1} J", lti.energy, nl.energy);
+    assert!(nl.energy < 0.8 * lti.energy);
 }
 
 #[test]
@@ -167,37 +143,14 @@ fn same_seed_gives_identical_solutions_on_one_and_two_threads() {
             .num_threads(threads)
             .build()
             .unwrap()
-            .install(|| solve(&p, &ga_budget(8), &InteriorSettings::default()).unwrap())
+            .install(|| solve_default(&p))
     };
     let (mut a, mut b) = (run(1), run(2));
-    a.solve_seconds = 0.0;
-    b.solve_seconds = 0.0;
+    for s in [&mut a, &mut b] {
+        s.solve_seconds = 0.0;
+        s.ga_seconds = 0.0;
+    }
     assert_eq!(a, b);
-}
-
-#[test]
-fn interior_point_stage_improves_a_poor_ga_result() {
-    let p = pose(
-        yaw(0.0, 0.0, 0.0, 0.0),
-        yaw(20.0, 40.0, 0.8, 60.0),
-        Space::YawPlane,
-        OcpSettings::default(),
-    );
-    let poor = GaSettings {
-        population_size: 20,
-        elite_count: 2,
-        max_generations: 2,
-        ..GaSettings::default()
-    };
-    let s = solve(&p, &poor, &InteriorSettings::default()).unwrap();
-    println!("poor GA {:.2} -> IP {:.2}", s.ga.cost, s.interior.cost);
-    assert!(
-        s.interior.cost < 0.5 * s.ga.cost,
-        "GA {} IP {}",
-        s.ga.cost,
-        s.interior.cost
-    );
-    assert_eq!(s.outcome, Outcome::Reached);
 }
 
 #[test]
@@ -219,49 +172,57 @@ fn an_out_of_reach_target_is_reported_as_missed() {
         Space::YawPlane,
         settings,
     );
-    let s = solve(&p, &ga_budget(10), &InteriorSettings::default()).unwrap();
-    println!("out of reach: error {:?}", s.error);
-    assert!(s.error.position > 0.5);
+    let s = solve_default(&p);
+    println!("out of reach: {} error {:?}", s.scp.status, s.error);
+    assert!(!s.scp.status.is_converged() || s.outcome == Outcome::MissedTarget);
     assert_eq!(s.outcome, Outcome::MissedTarget);
 }
 
+fn refused(from: Endpoint, to: Endpoint, space: Space) -> String {
+    Problem::new(
+        from,
+        to,
+        space,
+        OcpSettings::default(),
+        &VehicleParams::dst_r100_4(),
+        AutopilotGains::default(),
+    )
+    .unwrap_err()
+    .to_string()
+}
+
 #[test]
-fn bad_boundary_conditions_are_rejected_with_the_field() {
-    let p = VehicleParams::dst_r100_4();
-    let g = AutopilotGains::default();
-    let e = Problem::new(
-        yaw(0.0, 0.0, 2.0, 0.0),
-        yaw(10.0, 0.0, 0.5, 0.0),
-        Space::YawPlane,
-        OcpSettings::default(),
-        &p,
-        g,
-    )
-    .unwrap_err()
-    .to_string();
+fn out_of_range_boundary_conditions_are_refused_with_the_field() {
+    let rest = yaw(0.0, 0.0, 0.0, 0.0);
+    let e = refused(yaw(0.0, 0.0, 2.0, 0.0), yaw(10.0, 0.0, 0.5, 0.0), Space::YawPlane);
     assert!(e.contains("from.u") && e.contains("outside"), "{e}");
-    let e = Problem::new(
-        yaw(0.0, 0.0, 0.0, 0.0),
-        yaw(f64::NAN, 0.0, 0.5, 0.0),
-        Space::YawPlane,
-        OcpSettings::default(),
-        &p,
-        g,
-    )
-    .unwrap_err()
-    .to_string();
+    let e = refused(rest, yaw(f64::NAN, 0.0, 0.5, 0.0), Space::YawPlane);
     assert!(e.contains("to.x") && e.contains("finite"), "{e}");
+    let e = refused(yaw(1e308, 0.0, 0.0, 0.0), yaw(10.0, 0.0, 0.5, 0.0), Space::YawPlane);
+    assert!(e.contains("from.x"), "{e}");
+    let e = refused(rest, yaw(0.0, 0.0, 0.5, 1e6), Space::YawPlane);
+    assert!(e.contains("to.psi"), "{e}");
+    let e = refused(rest, yaw(300.0, 0.0, 0.5, 0.0), Space::YawPlane);
+    assert!(e.contains("to") && e.contains("200"), "{e}");
+    let above = Endpoint {
+        z: -1.0,
+        ..rest
+    };
+    let e = refused(above, Endpoint { x: 10.0, ..rest }, Space::ThreeD);
+    assert!(e.contains("from.z") && e.contains("surface"), "{e}");
+    let e = refused(rest, Endpoint { x: 20.0, y: 40.0, u: 0.8, w: 1e300, ..rest }, Space::ThreeD);
+    assert!(e.contains("to.w"), "{e}");
     let bad = OcpSettings {
         intervals: 0,
         ..OcpSettings::default()
     };
     let e = Problem::new(
-        yaw(0.0, 0.0, 0.0, 0.0),
+        rest,
         yaw(10.0, 0.0, 0.5, 0.0),
         Space::YawPlane,
         bad,
-        &p,
-        g,
+        &VehicleParams::dst_r100_4(),
+        AutopilotGains::default(),
     )
     .unwrap_err()
     .to_string();

@@ -47,5 +47,5 @@ fn trace_one_case() {
     let i: usize = std::env::var("ROV_CASE").ok().and_then(|s| s.parse().ok()).unwrap_or(13);
     let p = cfg.problem(i).unwrap();
     let s = solve(&p, &default_ga_settings(), &ScpSettings::default()).unwrap();
-    println!("{:?} E {:.3} err {:?}", s.scp.status, s.energy, s.error);
+    println!("{:?} it {} qp {} E {:.3} err {:?} {:.3} s", s.scp.status, s.scp.iterations, s.scp.qp_iterations, s.energy, s.error, s.solve_seconds);
 }

@@ -269,11 +269,28 @@ impl Autopilot {
     /// One control step of length `dt` (s): references and measurement to thrust commands
     /// `[T1, T2, T3, T4]` (N), each within the thrust limit.
     pub fn update(&mut self, r: &References, m: &Measurement, dt: f64) -> [f64; 4] {
+        self.update_with_feedforward(r, m, dt, &Forces::default())
+    }
+
+    /// [`Self::update`] with feed-forward forces `ff` added to each loop's feedback output
+    /// (the forces of a planned thrust trajectory, so the loops only correct deviations from
+    /// it). Each loop's output limits are shifted by its feed-forward, so the total stays
+    /// within the thruster limits and conditional integration still prevents windup.
+    pub fn update_with_feedforward(
+        &mut self,
+        r: &References,
+        m: &Measurement,
+        dt: f64,
+        ff: &Forces,
+    ) -> [f64; 4] {
         let (eta, nu) = (&m.eta, &m.nu);
         let g = self.geo;
         // Sway: lateral thruster only, or idle.
         let y = match r.sway {
-            Some(v) => self.sway.update(v, nu[1], dt),
+            Some(v) => {
+                self.sway.set_limits(-g.t_max - ff.y, g.t_max - ff.y);
+                self.sway.update(v, nu[1], dt) + ff.y
+            }
             None => {
                 self.sway.reset();
                 0.0
@@ -294,7 +311,8 @@ impl Autopilot {
             }
         };
         self.w_ref = w_ref;
-        let z = self.heave.update(w_ref, nu[2], dt);
+        self.heave.set_limits(-g.t_max - ff.z, g.t_max - ff.z);
+        let z = self.heave.update(w_ref, nu[2], dt) + ff.z;
         // Yaw: authority of the forward pair, shifted by the lateral thruster's moment.
         let auth = g.yaw_authority(self.gamma);
         let n_t3 = g.h * y;
@@ -302,21 +320,21 @@ impl Autopilot {
             YawRef::Heading(psi) => (YawMode::Heading, &mut self.heading, psi, eta[5]),
             YawRef::Rate(rr) => (YawMode::Rate, &mut self.yaw_rate, rr, nu[5]),
         };
-        pid.set_limits(n_t3 - auth, n_t3 + auth);
+        pid.set_limits(n_t3 - auth - ff.n, n_t3 + auth - ff.n);
         if self.yaw_mode != Some(mode) {
             if self.yaw_mode.is_some() {
-                pid.initialize(sp, meas, self.forces.n);
+                pid.initialize(sp, meas, self.forces.n - ff.n);
             } else {
                 pid.reset();
             }
             self.yaw_mode = Some(mode);
         }
-        let n = pid.update(sp, meas, dt);
+        let n = pid.update(sp, meas, dt) + ff.n;
         // Surge: what the forward pair has left after the yaw differential.
         let delta = (n - n_t3) / (2.0 * g.d);
         let s_max = (g.t_max - delta.abs()).max(0.0);
-        self.surge.set_limits(-2.0 * s_max, 2.0 * s_max);
-        let x = self.surge.update(r.surge, nu[0], dt);
+        self.surge.set_limits(-2.0 * s_max - ff.x, 2.0 * s_max - ff.x);
+        let x = self.surge.update(r.surge, nu[0], dt) + ff.x;
         self.forces = Forces { x, y, z, n };
         distribute(&g, self.gamma, &self.forces)
     }
@@ -362,6 +380,37 @@ mod tests {
             let t = a.update(&r, &m, 0.01);
             assert!(t.iter().all(|v| v.abs() <= 22.0 + 1e-9), "{t:?}");
         }
+    }
+
+    #[test]
+    fn feedforward_passes_through_when_the_references_are_met() {
+        let p = VehicleParams::dst_r100_4();
+        let mut a = Autopilot::new(&p, AutopilotGains::default());
+        let m = Measurement {
+            eta: Vector6::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.3),
+            nu: Vector6::new(0.6, 0.05, 0.0, 0.0, 0.0, 0.0),
+        };
+        let r = References {
+            surge: 0.6,
+            sway: Some(0.05),
+            yaw: YawRef::Heading(0.3),
+            vertical: VerticalRef::Heave(0.0),
+        };
+        let ff = Forces {
+            x: 18.0,
+            y: 2.0,
+            z: -1.0,
+            n: 0.4,
+        };
+        let t = a.update_with_feedforward(&r, &m, 0.05, &ff);
+        let tau = crate::vehicle::thrusters::allocation(&p.thrusters, &t);
+        for (got, want) in [(tau[0], ff.x), (tau[1], ff.y), (tau[2], ff.z), (tau[5], ff.n)] {
+            assert!((got - want).abs() < 1e-12, "{got} vs {want}");
+        }
+        // Saturated feed-forward stays within the thruster limits.
+        let big = Forces { x: 60.0, y: 30.0, z: -30.0, n: 5.0 };
+        let t = a.update_with_feedforward(&r, &m, 0.05, &big);
+        assert!(t.iter().all(|v| v.abs() <= 22.0 + 1e-9), "{t:?}");
     }
 
     #[test]

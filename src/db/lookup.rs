@@ -240,6 +240,11 @@ impl<'a> Lookup<'a> {
         self.grid.key_text(&self.grid.key_of(index))
     }
 
+    /// The vehicle the database was built for.
+    pub fn vehicle(&self) -> &'a crate::vehicle::VehicleParams {
+        &self.db.header.vehicle
+    }
+
     /// The grid.
     pub fn grid(&self) -> &Grid {
         &self.grid

@@ -588,6 +588,7 @@ mod tests {
                 },
                 active: a,
                 distance: d,
+                feedforward: crate::control::Forces::default(),
             }
         }
         fn outcomes(&self) -> &[WaypointOutcome] {

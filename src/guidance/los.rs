@@ -191,6 +191,7 @@ impl Guidance for LosGuidance {
             refs,
             active: Some(k),
             distance,
+            feedforward: crate::control::Forces::default(),
         }
     }
 

@@ -365,7 +365,7 @@ pub fn run_mission_in<P: Plant, G: Guidance>(
             }
             break;
         }
-        let cmd = autopilot.update(&g.refs, &m, dt);
+        let cmd = autopilot.update_with_feedforward(&g.refs, &m, dt, &g.feedforward);
         let (x0, y0) = (s.eta[0], s.eta[1]);
         sim.step(&mut s, &cmd);
         step += 1;

@@ -27,6 +27,9 @@ pub struct GuidanceStep {
     pub active: Option<usize>,
     /// Distance to the active waypoint in the guidance plane's metric (m); 0 when done.
     pub distance: f64,
+    /// Feed-forward forces for the autopilots (a planned thrust trajectory; zero for
+    /// feedback-only guidance), see [`crate::control::Autopilot::update_with_feedforward`].
+    pub feedforward: crate::control::Forces,
 }
 
 impl GuidanceStep {
@@ -41,6 +44,7 @@ impl GuidanceStep {
             },
             active: None,
             distance: 0.0,
+            feedforward: crate::control::Forces::default(),
         }
     }
 

@@ -26,7 +26,8 @@
 
 use super::los::{algorithm1, FinalValues};
 use super::{Guidance, GuidanceStep, WaypointOutcome, WaypointTracker};
-use crate::control::{Measurement, References, VerticalRef, YawRef};
+use crate::control::distribution::Geometry;
+use crate::control::{Forces, Measurement, References, VerticalRef, YawRef};
 use crate::db::lookup::{Frame, Lookup, Query, Selection};
 use crate::scenario::{Plane, Scenario};
 use serde::Serialize;
@@ -75,6 +76,15 @@ pub struct EntryUse {
     pub heading_error_deg: f64,
 }
 
+/// The references (and feed-forward) of one control step.
+#[derive(Debug, Clone, Copy)]
+struct Played {
+    surge: f64,
+    heading: f64,
+    sway: Option<f64>,
+    feedforward: Forces,
+}
+
 struct Active {
     index: usize,
     frame: Frame,
@@ -94,6 +104,7 @@ pub struct OcGuidance<'a> {
     los_only: bool,
     uses: Vec<EntryUse>,
     fallbacks: Vec<String>,
+    geometry: Geometry,
 }
 
 /// Entries flown per waypoint before falling back to LOS, by default.
@@ -123,6 +134,7 @@ impl<'a> OcGuidance<'a> {
     /// yaw plane.
     pub fn new(cfg: OcConfig, lookup: Lookup<'a>, waypoints: Vec<[f64; 3]>, z0: f64) -> Self {
         let tracker = WaypointTracker::new(waypoints, cfg.plane, cfg.rho, cfg.rho_max);
+        let geometry = Geometry::from(&lookup.vehicle().thrusters);
         Self {
             cfg,
             lookup,
@@ -134,6 +146,7 @@ impl<'a> OcGuidance<'a> {
             los_only: false,
             uses: Vec::new(),
             fallbacks: Vec::new(),
+            geometry,
         }
     }
 
@@ -161,8 +174,8 @@ impl<'a> OcGuidance<'a> {
         }
     }
 
-    /// Entry schedule references at time `t`, or `None` when the entry is over.
-    fn play(&self, t: f64) -> Option<(f64, f64)> {
+    /// The active entry's references at time `t` (module docs), or `None` when it is over.
+    fn play(&self, t: f64) -> Option<Played> {
         let a = self.active.as_ref()?;
         let elapsed = t - a.t_start;
         if elapsed >= a.t_f {
@@ -170,7 +183,20 @@ impl<'a> OcGuidance<'a> {
         }
         let sol = &self.lookup.entry(a.index)?.solution;
         let s = sol.sample_at(elapsed);
-        Some((s.vel[0], a.frame.heading(s.pose[3])))
+        // Mirroring (waypoint to port) flips the sway speed, the sway force and the yaw moment.
+        let sign = if a.frame.mirrored { -1.0 } else { 1.0 };
+        let c = s.command;
+        Some(Played {
+            surge: s.vel[0],
+            heading: a.frame.heading(s.pose[3]),
+            sway: Some(sign * s.vel[1]),
+            feedforward: Forces {
+                x: c[0] + c[1],
+                y: sign * c[2],
+                z: 0.0,
+                n: sign * (self.geometry.d * (c[0] - c[1]) + self.geometry.h * c[2]),
+            },
+        })
     }
 
     fn select(&mut self, t: f64, m: &Measurement, k: usize, wp: &[f64; 3], distance: f64) {
@@ -265,8 +291,13 @@ impl Guidance for OcGuidance<'_> {
         let wp = self.tracker.waypoints()[k];
         let (dx, dy, dz) = (wp[0] - pos[0], wp[1] - pos[1], wp[2] - pos[2]);
         let c = self.cfg;
-        let los = (c.cruise_speed, dy.atan2(dx));
-        let (mut surge, heading) = if self.los_only {
+        let los = Played {
+            surge: c.cruise_speed,
+            heading: dy.atan2(dx),
+            sway: None,
+            feedforward: Forces::default(),
+        };
+        let played = if self.los_only {
             los
         } else {
             match self.play(t) {
@@ -278,6 +309,7 @@ impl Guidance for OcGuidance<'_> {
                 }
             }
         };
+        let (mut surge, heading) = (played.surge, played.heading);
         let vertical = match c.plane {
             Plane::Yaw => VerticalRef::Depth(self.hold_depth),
             Plane::Pitch | Plane::ThreeD => {
@@ -290,17 +322,21 @@ impl Guidance for OcGuidance<'_> {
         };
         let mut refs = References {
             surge,
-            sway: None,
+            sway: played.sway,
             yaw: YawRef::Heading(heading),
             vertical,
         };
+        let mut feedforward = played.feedforward;
         if self.tracker.on_last() && distance < c.final_radius {
             c.final_values.apply(&mut refs, c.plane);
+            feedforward = Forces::default();
+            refs.sway = None;
         }
         GuidanceStep {
             refs,
             active: Some(k),
             distance,
+            feedforward,
         }
     }
 

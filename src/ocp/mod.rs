@@ -36,7 +36,6 @@
 pub mod describe;
 pub mod dual;
 pub mod ga;
-pub mod interior;
 pub mod plant;
 pub mod problem;
 pub mod scp;

@@ -50,7 +50,6 @@ use super::plant::{NQ, NT};
 use super::sparse::{Pattern, Triplets};
 use super::transcription::{Iterate, Linearization, StateBox, Transcription};
 use super::{bad_setting, OptError};
-use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
 };
@@ -87,8 +86,9 @@ pub struct ScpSettings {
     pub grow: f64,
     /// Relative predicted decrease below which the run has converged, > 0. Default 1e-5.
     pub tolerance: f64,
-    /// Largest l1 dynamics defect of a converged solution, > 0. Default 1e-6 (units of the
-    /// states: a micrometre, a microradian).
+    /// Largest l1 dynamics defect of a converged solution (summed over states and intervals),
+    /// > 0. Default 1e-4 (units of the states: a tenth of a millimetre, 0.006 deg); the stored
+    /// solution is the commands re-simulated without defects, checked against the tolerance.
     pub defect_tolerance: f64,
     /// clarabel's iteration limit per subproblem, >= 1. Default 60.
     pub qp_max_iterations: u32,
@@ -107,7 +107,7 @@ impl Default for ScpSettings {
             shrink: 0.5,
             grow: 2.0,
             tolerance: 1e-5,
-            defect_tolerance: 1e-6,
+            defect_tolerance: 1e-4,
             qp_max_iterations: 60,
         }
     }
@@ -303,6 +303,12 @@ pub struct Scp<'a> {
     weights: Vec<f64>,
     /// The dual variables of the last solved subproblem.
     duals: Vec<f64>,
+    /// The Lagrangian Hessian blocks of the intervals at the reference (PSD).
+    hessians: Vec<[[f64; 16]; 16]>,
+    p_pattern: Option<Pattern>,
+    p_triplets: Triplets,
+    /// Consecutive subproblems clarabel failed on.
+    failures: u32,
     report: ScpReport,
 }
 
@@ -337,6 +343,10 @@ impl<'a> Scp<'a> {
             seeded: true,
             weights,
             duals: Vec::new(),
+            hessians: vec![[[0.0; 16]; 16]; tr.n],
+            p_pattern: None,
+            p_triplets: Triplets::default(),
+            failures: 0,
             report: ScpReport {
                 status: ScpStatus::IterationLimit,
                 iterations: 0,
@@ -378,9 +388,6 @@ impl<'a> Scp<'a> {
         }
         if changed {
             self.q = objective(self.tr, &l, &self.weights);
-            if let Some(s) = self.solver.as_mut() {
-                s.update_q(&self.q).map_err(|e| e.to_string())?;
-            }
             self.j_ref = self.merit(&self.reference);
         }
         Ok(())
@@ -427,7 +434,7 @@ impl<'a> Scp<'a> {
             }
         }
         let n_nonneg = rows.next() - n_zero;
-        // Power cones: (s, 1, T(t_g)).
+        // Power cones (s, 1, T(t_g)): s >= |T(t_g)|^1.5.
         let lg = tr.lag_gauss();
         for k in 0..l.n {
             for i in 0..l.nt {
@@ -446,12 +453,18 @@ impl<'a> Scp<'a> {
         }
     }
 
+    /// clarabel's settings: presolve and zero-dropping off (data updates need them off), the
+    /// gap and feasibility tolerances at 1e-7 (the default 1e-8 costs about a third more
+    /// iterations for no change of the stored energy at 1e-6).
     fn clarabel_settings(&self) -> DefaultSettings<f64> {
         DefaultSettingsBuilder::default()
             .verbose(false)
             .presolve_enable(false)
             .input_sparse_dropzeros(false)
             .max_iter(self.settings.qp_max_iterations)
+            .tol_gap_abs(1e-7)
+            .tol_gap_rel(1e-7)
+            .tol_feas(1e-7)
             .build()
             .expect("valid clarabel settings")
     }
@@ -459,18 +472,22 @@ impl<'a> Scp<'a> {
     /// Set clarabel up (first subproblem) or refill its data; then solve.
     fn solve_subproblem(&mut self) -> Result<Vec<f64>, String> {
         let rows = self.b.len();
-        match (&self.pattern, &mut self.solver) {
-            (Some(p), Some(s)) => {
-                let v = p.values(&self.triplets);
-                s.update_A(&v).map_err(|e| e.to_string())?;
+        let q = self.shifted_objective();
+        self.assemble_hessian();
+        match (&self.pattern, &self.p_pattern, &mut self.solver) {
+            (Some(p), Some(pp), Some(s)) => {
+                s.update_P(&pp.values(&self.p_triplets)).map_err(|e| e.to_string())?;
+                s.update_q(&q).map_err(|e| e.to_string())?;
+                s.update_A(&p.values(&self.triplets)).map_err(|e| e.to_string())?;
                 s.update_b(&self.b).map_err(|e| e.to_string())?;
             }
             _ => {
-                let p = Pattern::new(rows, self.layout.vars, &self.triplets);
-                let zero = CscMatrix::zeros((self.layout.vars, self.layout.vars));
+                let vars = self.layout.vars;
+                let p = Pattern::new(rows, vars, &self.triplets);
+                let pp = Pattern::new(vars, vars, &self.p_triplets);
                 let s = DefaultSolver::new(
-                    &zero,
-                    &self.q,
+                    &pp.matrix,
+                    &q,
                     &p.matrix,
                     &self.b,
                     &self.cones,
@@ -478,34 +495,114 @@ impl<'a> Scp<'a> {
                 )
                 .map_err(|e| format!("{e:?}"))?;
                 self.pattern = Some(p);
+                self.p_pattern = Some(pp);
                 self.solver = Some(s);
             }
         }
         let s = self.solver.as_mut().expect("set up above");
         s.solve();
         self.report.qp_iterations += s.solution.iterations;
-        if std::env::var("ROV_SCP_DEBUG").is_ok() {
-            let nz = match self.cones[0] {
-                SupportedConeT::ZeroConeT(n) => n,
-                _ => 0,
-            };
-            let zmax = s.solution.z[..nz].iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            let mut by_state = vec![0.0f64; self.layout.nqa];
-            let per = self.layout.nqa + self.layout.nt;
-            for (r, v) in s.solution.z[per..nz].iter().enumerate() {
-                let j = r % per;
-                if j < self.layout.nqa {
-                    by_state[j] = by_state[j].max(v.abs());
-                }
-            }
-            eprintln!("   duals max {zmax:.2} by state {by_state:.1?}");
-        }
         match s.solution.status {
             SolverStatus::Solved | SolverStatus::AlmostSolved => {
                 self.duals.clone_from(&s.solution.z);
                 Ok(s.solution.x.clone())
             }
             other => Err(format!("{other:?}")),
+        }
+    }
+
+    /// The columns of interval `k`'s block `[q_active, T, c]` (the Jacobian's order).
+    fn block(&self, k: usize) -> [usize; 16] {
+        let l = self.layout;
+        std::array::from_fn(|j| {
+            if j < l.nqa + l.nt {
+                l.x(k, j)
+            } else if j < l.nqa + 2 * l.nt {
+                l.c(k, j - l.nqa - l.nt)
+            } else {
+                usize::MAX
+            }
+        })
+    }
+
+    /// The reference's values in interval `k`'s block.
+    fn block_ref(&self, k: usize) -> [f64; 16] {
+        let (l, z) = (self.layout, &self.reference);
+        let act = self.tr.space().active_states();
+        std::array::from_fn(|j| {
+            if j < l.nqa {
+                z.q[k][act[j]]
+            } else if j < l.nqa + l.nt {
+                z.t[k][j - l.nqa]
+            } else if j < l.nqa + 2 * l.nt {
+                z.c[k][j - l.nqa - l.nt]
+            } else {
+                0.0
+            }
+        })
+    }
+
+    /// The upper triangle of `P = blockdiag(H_k)` (every entry, zero or not).
+    fn assemble_hessian(&mut self) {
+        let nd = self.layout.nqa + 2 * self.layout.nt;
+        self.p_triplets.clear();
+        for k in 0..self.layout.n {
+            let cols = self.block(k);
+            let h = &self.hessians[k];
+            for u in 0..nd {
+                for v in 0..nd {
+                    if cols[u] <= cols[v] {
+                        self.p_triplets.push(cols[u], cols[v], h[u][v]);
+                    }
+                }
+            }
+        }
+    }
+
+    /// The linear objective of the subproblem in `z`: `q - P z_ref` (the quadratic model is
+    /// in the step `z - z_ref`).
+    fn shifted_objective(&self) -> Vec<f64> {
+        let nd = self.layout.nqa + 2 * self.layout.nt;
+        let mut q = self.q.clone();
+        for k in 0..self.layout.n {
+            let (cols, zr, h) = (self.block(k), self.block_ref(k), &self.hessians[k]);
+            for u in 0..nd {
+                q[cols[u]] -= (0..nd).map(|v| h[u][v] * zr[v]).sum::<f64>();
+            }
+        }
+        q
+    }
+
+    /// The model's value at the subproblem solution `x`: `q x + 0.5 (x - z_ref)' P (x - z_ref)`.
+    fn model_value(&self, x: &[f64]) -> f64 {
+        let nd = self.layout.nqa + 2 * self.layout.nt;
+        let mut m: f64 = self.q.iter().zip(x).map(|(a, b)| a * b).sum();
+        for k in 0..self.layout.n {
+            let (cols, zr, h) = (self.block(k), self.block_ref(k), &self.hessians[k]);
+            let d: Vec<f64> = (0..nd).map(|u| x[cols[u]] - zr[u]).collect();
+            for u in 0..nd {
+                for v in 0..nd {
+                    m += 0.5 * d[u] * h[u][v] * d[v];
+                }
+            }
+        }
+        m
+    }
+
+    /// The Lagrangian Hessians at the reference from the last subproblem's multipliers
+    /// (clarabel's `P x + q + A' z = 0`: the dynamics rows carry `-Phi`, so `lam = -z`).
+    fn update_hessians(&mut self, lin: &[Linearization]) {
+        if self.duals.is_empty() {
+            return;
+        }
+        let l = self.layout;
+        let per = l.nqa + l.nt;
+        let z = &self.reference;
+        for k in 0..l.n {
+            let lam: Vec<f64> = (0..l.nqa).map(|a| -self.duals[per + k * per + a]).collect();
+            self.hessians[k] =
+                self.tr
+                    .lagrangian_hessian((&z.q[k], &z.t[k], &z.c[k]), &lam, &lin[k]);
         }
     }
 
@@ -535,40 +632,53 @@ impl<'a> Scp<'a> {
             return Some(ScpStatus::IterationLimit);
         }
         let z = &self.reference;
-        let t0 = std::time::Instant::now();
         let lin: Vec<Linearization> = (0..self.tr.n)
             .map(|k| self.tr.linearize(&z.q[k], &z.t[k], &z.c[k]))
             .collect();
-        let t1 = t0.elapsed().as_secs_f64();
+        self.update_hessians(&lin);
         self.assemble(&lin);
-        let t2 = t0.elapsed().as_secs_f64();
-        let xr = self.solve_subproblem();
-        if std::env::var("ROV_SCP_DEBUG").is_ok() {
-            eprintln!("   lin {:.2} ms assemble {:.2} ms solve {:.2} ms", t1 * 1e3, (t2 - t1) * 1e3, (t0.elapsed().as_secs_f64() - t2) * 1e3);
-        }
-        let x = match xr {
-            Ok(x) => x,
-            Err(clarabel_status) => return Some(ScpStatus::SubproblemFailed { clarabel_status }),
-        };
         self.report.iterations += 1;
-        let predicted_cost: f64 = self.q.iter().zip(&x).map(|(a, b)| a * b).sum();
-        let trial = self.extract(&x);
-        let j_new = self.merit(&trial);
+        let x = match self.solve_subproblem() {
+            Ok(x) => {
+                self.failures = 0;
+                x
+            }
+            Err(clarabel_status) => return self.subproblem_failed(clarabel_status),
+        };
+        let predicted = self.j_ref - self.model_value(&x);
+        let mut trial = self.extract(&x);
+        let mut j_new = self.merit(&trial);
+        if !self.seeded && !(self.j_ref - j_new >= self.settings.rho_accept * predicted) {
+            match self.second_order_correction(&lin, &x) {
+                Ok(Some((t, j))) if j < j_new => (trial, j_new) = (t, j),
+                Ok(_) => {}
+                Err(clarabel_status) => return self.subproblem_failed(clarabel_status),
+            }
+        }
         if !j_new.is_finite() {
             // The nonlinear map diverged at the trial point: a rejected step.
             self.radius *= self.settings.shrink;
             return (self.radius < self.settings.min_radius)
                 .then_some(ScpStatus::TrustRegionCollapsed);
         }
-        let predicted = self.j_ref - predicted_cost;
-        let actual = self.j_ref - j_new;
-        if std::env::var("ROV_SCP_DEBUG").is_ok() {
-            eprintln!(
-                "it {} J_ref {:.4} L {:.4} J_new {:.4} E {:.4} defect {:.3e} radius {:.3e} qp {}",
-                self.report.iterations, self.j_ref, predicted_cost, j_new, self.tr.energy(&trial),
-                self.tr.defects(&trial), self.radius, self.report.qp_iterations
-            );
+        self.conclude(trial, j_new, predicted)
+    }
+
+    /// A subproblem clarabel could not solve (a numerical failure, not infeasibility: the
+    /// virtual control makes every subproblem feasible) counts as a rejected step; three in a row
+    /// end the run.
+    fn subproblem_failed(&mut self, clarabel_status: String) -> Option<ScpStatus> {
+        self.failures += 1;
+        self.radius *= self.settings.shrink;
+        if self.failures >= 3 {
+            return Some(ScpStatus::SubproblemFailed { clarabel_status });
         }
+        (self.radius < self.settings.min_radius).then_some(ScpStatus::TrustRegionCollapsed)
+    }
+
+    /// Accept or reject the trial (ratio test), then the weights; `Some` when the run is over.
+    fn conclude(&mut self, trial: Iterate, j_new: f64, predicted: f64) -> Option<ScpStatus> {
+        let actual = self.j_ref - j_new;
         let weights = self.weights.clone();
         let end = if self.seeded {
             self.seeded = false;
@@ -592,9 +702,45 @@ impl<'a> Scp<'a> {
         }
         match end {
             // Raised weights change the problem: not converged yet.
-            Some(ScpStatus::Converged | ScpStatus::Infeasible { .. }) if weights != self.weights => None,
+            Some(ScpStatus::Converged | ScpStatus::Infeasible { .. }) if weights != self.weights => {
+                None
+            }
             other => other,
         }
+    }
+
+    /// The second-order correction (Nocedal and Wright, Sec 15.6) against the Maratos effect:
+    /// the same subproblem with each dynamics row's right-hand side moved by the remainder
+    /// `Phi(X*, c*) - (Phi_ref + J (z* - z_ref))` of the trial `x`, so the corrected step meets
+    /// the dynamics to second order. Returns the corrected trial and its merit.
+    fn second_order_correction(
+        &mut self,
+        lin: &[Linearization],
+        x: &[f64],
+    ) -> Result<Option<(Iterate, f64)>, String> {
+        let l = self.layout;
+        let (per, nd) = (l.nqa + l.nt, l.nqa + 2 * l.nt);
+        let trial = self.extract(x);
+        let act = self.tr.space().active_states();
+        for (k, lk) in lin.iter().enumerate() {
+            let (cols, zr) = (self.block(k), self.block_ref(k));
+            let phi = self.tr.phi(&trial.q[k], &trial.t[k], &trial.c[k]);
+            for (a, &s) in act.iter().enumerate() {
+                let lin_val: f64 = lk.phi[s] + (0..nd).map(|j| lk.jac[a][j] * (x[cols[j]] - zr[j])).sum::<f64>();
+                self.b[per + k * per + a] += phi[s] - lin_val;
+            }
+        }
+        let s = self.solver.as_mut().expect("a subproblem was solved");
+        s.update_b(&self.b).map_err(|e| e.to_string())?;
+        s.solve();
+        self.report.qp_iterations += s.solution.iterations;
+        if !matches!(s.solution.status, SolverStatus::Solved | SolverStatus::AlmostSolved) {
+            return Ok(None);
+        }
+        let xs = s.solution.x.clone();
+        let corrected = self.extract(&xs);
+        let j = self.merit(&corrected);
+        Ok(Some((corrected, j)))
     }
 
     /// The ratio test's outcome: accept or reject, resize the region.

@@ -247,6 +247,55 @@ impl Transcription {
         out
     }
 
+    /// The Hessian of `lam' Phi_q` over `[q_active, T, c]` at `(q, t, c)` (`lam[a]` weighs
+    /// active state `a`), by forward differences of the exact Jacobian, symmetrized and projected
+    /// onto the positive semidefinite cone (negative curvature is left to the trust region).
+    /// `base` is the linearization at the point itself.
+    pub fn lagrangian_hessian(
+        &self,
+        (q, t, c): (&[f64; NQ], &[f64; NT], &[f64; NT]),
+        lam: &[f64],
+        base: &Linearization,
+    ) -> [[f64; 16]; 16] {
+        let act = self.space().active_states();
+        let (nqa, nt) = (act.len(), self.nt());
+        let nd = nqa + 2 * nt;
+        let grad = |l: &Linearization| -> [f64; 16] {
+            std::array::from_fn(|j| (0..nqa).map(|a| lam[a] * l.jac[a][j]).sum())
+        };
+        let g0 = grad(base);
+        let mut h = nalgebra::DMatrix::<f64>::zeros(nd, nd);
+        for j in 0..nd {
+            let (mut qp, mut tp, mut cp) = (*q, *t, *c);
+            let v = if j < nqa {
+                &mut qp[act[j]]
+            } else if j < nqa + nt {
+                &mut tp[j - nqa]
+            } else {
+                &mut cp[j - nqa - nt]
+            };
+            let eps = 1e-6 * (1.0 + v.abs());
+            *v += eps;
+            let g = grad(&self.linearize(&qp, &tp, &cp));
+            for i in 0..nd {
+                h[(i, j)] = (g[i] - g0[i]) / eps;
+            }
+        }
+        let sym = (&h + h.transpose()) * 0.5;
+        let eig = sym.symmetric_eigen();
+        let clipped = eig.eigenvalues.map(|v| v.max(0.0));
+        let psd = &eig.eigenvectors
+            * nalgebra::DMatrix::from_diagonal(&clipped)
+            * eig.eigenvectors.transpose();
+        let mut out = [[0.0; 16]; 16];
+        for (i, row) in out.iter_mut().enumerate().take(nd) {
+            for (j, v) in row.iter_mut().enumerate().take(nd) {
+                *v = psd[(i, j)];
+            }
+        }
+        out
+    }
+
     /// Single shooting: the iterate that commands `c` produce from the start state (no defects).
     pub fn simulate(&self, c: &[[f64; NT]]) -> Iterate {
         let (mut q, mut t) = (vec![self.q0], vec![self.t0]);
@@ -321,7 +370,7 @@ mod tests {
             let c = [15.0, 2.0, 3.0, -4.0];
             let lin = tr.linearize(&q, &t, &c);
             let base = tr.phi(&q, &t, &c);
-            for (a, &s) in act.iter().enumerate() {
+            for &s in act {
                 assert_eq!(lin.phi[s], base[s]);
             }
             for j in 0..nqa + 2 * nt {
