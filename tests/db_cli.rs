@@ -279,13 +279,13 @@ fn verify_rejects_corrupted_truncated_and_foreign_files_naming_them() {
     std::fs::write(d.path("cut.rovdb"), &bytes[..bytes.len() - 7]).unwrap();
     std::fs::write(d.path("foreign.rovdb"), b"PK\x03\x04 not a database at all").unwrap();
     let mut future = bytes.clone();
-    future[8] = 2;
+    future[8] = 3;
     std::fs::write(d.path("future.rovdb"), &future).unwrap();
     for (name, what) in [
         ("flipped.rovdb", "bad checksum"),
         ("cut.rovdb", "truncated"),
         ("foreign.rovdb", "wrong magic"),
-        ("future.rovdb", "version 2"),
+        ("future.rovdb", "version 3"),
         ("absent.rovdb", "absent.rovdb"),
     ] {
         let e = fails(run(&["db", "verify", &d.s(name)]));

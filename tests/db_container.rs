@@ -102,9 +102,9 @@ fn layout_is_the_documented_one() {
     let bytes = encode(&v).unwrap();
     let payload = bincode::encode_to_vec(&v, bincode::config::standard()).unwrap();
     assert_eq!(MAGIC, *b"ROVOCDB\0");
-    assert_eq!(FORMAT_VERSION, 1);
+    assert_eq!(FORMAT_VERSION, 2);
     assert_eq!((HEADER_LEN, CHECKSUM_LEN, MIN_FILE_LEN), (20, 32, 52));
-    assert_eq!(bytes, frame(1, &payload));
+    assert_eq!(bytes, frame(2, &payload));
     let s = verify(&bytes, "mem").unwrap();
     assert_eq!(s.version, 1);
     assert_eq!(s.payload_len, payload.len() as u64);
@@ -261,7 +261,7 @@ fn forged_length_inside_a_checksummed_payload_is_a_decode_error() {
     let mut forged = vec![253u8];
     forged.extend_from_slice(&(1u64 << 40).to_le_bytes());
     forged.extend_from_slice(&[0; 16]);
-    let b = frame(1, &forged);
+    let b = frame(FORMAT_VERSION, &forged);
     verify(&b, "t.rovdb").unwrap();
     for err in [
         decode::<Vec<f64>>(&b, "t.rovdb").unwrap_err(),
@@ -322,17 +322,17 @@ fn trailing_bytes_inside_the_payload_are_rejected() {
 #[test]
 fn unknown_version_is_rejected_and_named() {
     let payload = bincode::encode_to_vec(small(), bincode::config::standard()).unwrap();
-    for v in [0u32, 2, 17, u32::MAX] {
+    for v in [0u32, 1, 17, u32::MAX] {
         let b = frame(v, &payload);
         let err = decode::<Record>(&b, "db/future.rovdb").unwrap_err();
         assert!(
-            matches!(err, DbError::UnsupportedVersion { found, supported: 1, .. } if found == v),
+            matches!(err, DbError::UnsupportedVersion { found, supported: 2, .. } if found == v),
             "{err:?}"
         );
         let msg = err.to_string();
         assert!(msg.starts_with("db/future.rovdb: "), "{msg}");
         assert!(msg.contains(&format!("version {v}")), "{msg}");
-        assert!(msg.contains("reads version 1"), "{msg}");
+        assert!(msg.contains("reads version 2") && msg.contains("rebuild"), "{msg}");
         assert!(verify(&b, "x").is_err() && checksum_hex(&b).is_err());
     }
 }
@@ -477,7 +477,7 @@ proptest! {
     #[test]
     fn arbitrary_checksummed_payloads_never_panic(
         payload in proptest::collection::vec(any::<u8>(), 0..200)) {
-        let b = frame(1, &payload);
+        let b = frame(FORMAT_VERSION, &payload);
         prop_assert!(verify(&b, "p").is_ok());
         let _ = decode::<Record>(&b, "p");
         let _ = decode::<Vec<Vec<f64>>>(&b, "p");

@@ -11,6 +11,7 @@ use crate::control::AutopilotGains;
 use crate::ocp::ga::GaSettings;
 use crate::ocp::scp::ScpSettings;
 use crate::ocp::problem::{Endpoint, OcpSettings, Problem, Space};
+use crate::ocp::transcription::TerminalBox;
 use crate::ocp::solve::{default_ga_settings, solve, Outcome, Solution};
 use crate::ocp::OptError;
 use crate::vehicle::VehicleParams;
@@ -233,54 +234,71 @@ impl From<OptError> for BuildError {
     }
 }
 
-/// Solve one case with retries: attempt `a` uses seed `case_seed(base, index, a)` and a GA
-/// budget grown by `budget_growth^a`.
+/// Solve one case with retries. Attempt `a` uses the GA seed `case_seed(base, index, a)` and a
+/// GA budget grown by `budget_growth^a`; from the second attempt on the terminal box is widened
+/// to [`TerminalBox::relaxed`] (a case whose tight box is out of reach, e.g. a 45 deg turn
+/// into a point 3 m away at top speed, may still be flown within the tolerance). The first
+/// attempt whose SCP stage converged to a solution within the tolerance is stored good;
+/// failing that, the reached one of least energy; failing that, the last attempt, marked failed.
 pub fn solve_case(cfg: &BuildConfig, index: usize) -> Result<Entry, BuildError> {
-    let problem = cfg.problem(index).map_err(|e| BuildError::Case {
+    let case_err = |e: &dyn std::fmt::Display| BuildError::Case {
         index,
         message: e.to_string(),
-    })?;
+    };
+    let mut best: Option<(Solution, u64, u32)> = None;
     let mut last: Option<(Solution, u64)> = None;
     for attempt in 0..cfg.retry.attempts.max(1) {
+        let mut c = cfg.clone();
+        if attempt > 0 {
+            c.ocp.terminal = TerminalBox::relaxed(&cfg.ocp.tolerance);
+        }
+        let problem = c.problem(index).map_err(|e| case_err(&e))?;
         let mut ga = cfg.ga.clone();
         ga.seed = case_seed(cfg.seed, index, attempt);
         let growth = cfg.retry.budget_growth.max(1).pow(attempt);
         ga.max_generations *= growth;
         ga.stall_generations *= growth;
-        let mut sol = solve(&problem, &ga, &cfg.scp).map_err(|e| BuildError::Case {
-            index,
-            message: e.to_string(),
-        })?;
+        let mut sol = solve(&problem, &ga, &cfg.scp).map_err(|e| case_err(&e))?;
         sol.solve_seconds = 0.0;
+        sol.ga_seconds = 0.0;
         let reached = sol.outcome == Outcome::Reached;
-        last = Some((sol, ga.seed));
-        if reached {
-            let (solution, seed) = last.expect("just set");
-            return Ok(Entry {
-                index,
-                key: cfg.grid.key_of(index),
-                status: EntryStatus::Good,
-                attempts: attempt + 1,
-                seed,
-                solution,
-            });
+        if reached && sol.scp.status.is_converged() {
+            return Ok(entry(cfg, index, EntryStatus::Good, attempt + 1, ga.seed, sol));
         }
+        if reached && best.as_ref().is_none_or(|b| sol.energy < b.0.energy) {
+            best = Some((sol.clone(), ga.seed, attempt + 1));
+        }
+        last = Some((sol, ga.seed));
+    }
+    let attempts = cfg.retry.attempts.max(1);
+    if let Some((sol, seed, _)) = best {
+        return Ok(entry(cfg, index, EntryStatus::Good, attempts, seed, sol));
     }
     let (solution, seed) = last.expect("at least one attempt");
     let e = &solution.error;
-    Ok(Entry {
+    let reason = format!(
+        "missed its target: position error {:.3} m, heading {:.2} deg, speed {:.3} m/s ({})",
+        e.position, e.heading_deg, e.surge, solution.scp.status
+    );
+    Ok(entry(cfg, index, EntryStatus::Failed { reason }, attempts, seed, solution))
+}
+
+fn entry(
+    cfg: &BuildConfig,
+    index: usize,
+    status: EntryStatus,
+    attempts: u32,
+    seed: u64,
+    solution: Solution,
+) -> Entry {
+    Entry {
         index,
         key: cfg.grid.key_of(index),
-        status: EntryStatus::Failed {
-            reason: format!(
-                "missed its target: position error {:.3} m, heading {:.2} deg, speed {:.3} m/s",
-                e.position, e.heading_deg, e.surge
-            ),
-        },
-        attempts: cfg.retry.attempts.max(1),
+        status,
+        attempts,
         seed,
         solution,
-    })
+    }
 }
 
 /// Build the database: all cases of the configuration in parallel (in the current rayon

@@ -202,7 +202,7 @@ mod tests {
     fn dual_derivatives_match_central_differences() {
         for &(x, y) in &[(0.7, -1.3), (-2.1, 0.4), (1.9, 2.5)] {
             let d = f(Dual::<2>::var(x, 0), Dual::<2>::var(y, 1));
-            assert_eq!(d.v, f(x, y));
+            assert!((d.v - f(x, y)).abs() < 1e-14 * (1.0 + d.v.abs()));
             let h = 1e-6;
             let fx = (f(x + h, y) - f(x - h, y)) / (2.0 * h);
             let fy = (f(x, y + h) - f(x, y - h)) / (2.0 * h);

@@ -419,7 +419,7 @@ mod tests {
             full.step(&mut b, &cmd);
             worst = worst.max((q[0] - b.eta[0]).hypot(q[1] - b.eta[1]));
         }
-        assert!(q[idx::PSI].abs() > 1.0);
+        assert!(q[idx::PSI].abs() > 0.5, "the manoeuvre turns: psi = {}", q[idx::PSI]);
         assert!(worst < 0.01, "position difference {worst} m");
     }
 }

@@ -260,6 +260,9 @@ impl OcpSettings {
         if !(sh.max_interval.is_finite() && sh.max_interval > 0.0 && sh.max_interval <= 10.0) {
             return Err(bad("shooting.max_interval", "must be in (0, 10] s"));
         }
+        if !(1..=2000).contains(&sh.min_intervals) {
+            return Err(bad("shooting.min_intervals", "must be in [1, 2000]"));
+        }
         if !(sh.max_substep > 0.0 && sh.max_substep <= sh.max_interval) {
             return Err(bad("shooting.max_substep", "must be in (0, max_interval]"));
         }
@@ -432,7 +435,7 @@ impl Problem {
             return Err(boundary("to".into(), r));
         }
         let plant = ReducedModel::new(settings.plant, space, params, [0.0; 3]);
-        let (from, to) = reachable_boundaries(params, settings.plant, from, to);
+        let (from, to) = reachable_boundaries(params, &settings, from, to);
         let (lb, ub) = schedule_bounds(settings.intervals, space, &from, &to);
         let s = &settings.weights;
         let weights = match space {
@@ -641,9 +644,6 @@ pub fn schedule_at(x: &[f64], n: usize, fraction: f64) -> [f64; 3] {
     [u, psi, w]
 }
 
-/// Share of the LTI model's top speed that boundary speeds are clipped to (module docs).
-pub const REACHABLE_SHARE_LTI: f64 = 0.98;
-
 /// Surge drag (N) at speed `u` on the plant `kind`: `-(X_u u + X_|u|u |u| u)` (Case 1) or
 /// `-X_u u` (Case 2, LTI).
 pub fn surge_drag(params: &VehicleParams, kind: PlantKind, u: f64) -> f64 {
@@ -690,15 +690,14 @@ pub fn accelerate_over(params: &VehicleParams, kind: PlantKind, u0: f64, d: f64)
     u
 }
 
-/// The highest boundary speed the OCP aims at: `u_max` on the nonlinear plant (its top speed is
-/// 1.303 m/s, Eq 4.15's 1.3 m/s is its rounding); 98 % of the LTI model's top speed
-/// `2 T_max / -X_u = 1.272 m/s` (Case 2), which never reaches `u_max`.
-pub fn reachable_surge(params: &VehicleParams, kind: PlantKind) -> f64 {
-    let top = top_speed(params, kind);
-    match kind {
-        PlantKind::Nonlinear => U_MAX.min(top),
-        PlantKind::Lti => REACHABLE_SHARE_LTI * top,
-    }
+/// The highest boundary speed the OCP aims at: the plant's top speed under full forward thrust
+/// less half the speed tolerance, `top - tol / 2` (1.278 m/s on the nonlinear plant, whose top
+/// speed is 1.303 m/s; 1.247 m/s on the LTI model, whose top speed 1.272 m/s is below
+/// `u_max`). At the top speed itself the forward pair has no thrust left to steer with, so a
+/// target there could only be met in a straight line; half the tolerance below it, a
+/// `u_f = 1.3 m/s` entry still counts as reaching 1.3 m/s.
+pub fn reachable_surge(params: &VehicleParams, kind: PlantKind, speed_tolerance: f64) -> f64 {
+    U_MAX.min(top_speed(params, kind)) - 0.5 * speed_tolerance
 }
 
 /// The boundary conditions the OCP aims at (module docs): speeds clipped to
@@ -707,11 +706,12 @@ pub fn reachable_surge(params: &VehicleParams, kind: PlantKind) -> f64 {
 /// cases (from rest, 1.10 m/s after 1.5 m on the nonlinear plant).
 pub fn reachable_boundaries(
     params: &VehicleParams,
-    kind: PlantKind,
+    settings: &OcpSettings,
     from: Endpoint,
     to: Endpoint,
 ) -> (Endpoint, Endpoint) {
-    let u_top = reachable_surge(params, kind);
+    let kind = settings.plant;
+    let u_top = reachable_surge(params, kind, settings.tolerance.speed);
     let from = Endpoint {
         u: from.u.min(u_top),
         ..from

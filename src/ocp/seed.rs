@@ -9,11 +9,12 @@ use crate::vehicle::kinematics::wrap_pi;
 use crate::vehicle::params::U_MAX;
 
 impl Problem {
-    /// The transcription of this problem (see [`super::transcription`]): `n = ceil(t_f / h_max)`
-    /// intervals, Eq 5.13 at every node, the terminal box at node `n`.
+    /// The transcription of this problem (see [`super::transcription`]):
+    /// `n = max(ceil(t_f / h_max), n_min)` intervals, Eq 5.13 at every node, the terminal box at
+    /// node `n`.
     pub fn transcription(&self) -> Transcription {
         let sh = self.settings.shooting;
-        let n = (self.t_f / sh.max_interval).ceil().max(1.0) as usize;
+        let n = ((self.t_f / sh.max_interval).ceil() as usize).max(sh.min_intervals.max(1));
         let h = self.t_f / n as f64;
         let s0 = self.initial_state();
         let (psi_lo, psi_hi) = heading_box(&self.from, &self.to);

@@ -160,8 +160,25 @@ fn run_ga(problem: &Problem, settings: &GaSettings) -> Result<GaReport, OptError
     })
 }
 
-/// Solve `problem`: the GA (seeded by `ga_settings.seed`), then the SCP stage from its closed
-/// loop.
+/// Whether `a` is a better solution than `b`: reached before missed, converged before not,
+/// then less energy.
+fn better(a: &Solution, b: &Solution) -> bool {
+    let rank = |s: &Solution| (s.outcome != Outcome::Reached, !s.scp.status.is_converged());
+    match rank(a).cmp(&rank(b)) {
+        std::cmp::Ordering::Less => true,
+        std::cmp::Ordering::Greater => false,
+        std::cmp::Ordering::Equal => a.energy < b.energy,
+    }
+}
+
+/// Solve `problem`: the GA (seeded by `ga_settings.seed`) over reference schedules in closed
+/// loop, then the SCP stage from a straight-line seed; if that does not converge below the GA's
+/// closed-loop energy, the SCP stage again from the GA's closed loop, keeping the better.
+///
+/// Why the straight line first (a measured decision, docs/optimal-control.md): on the grid
+/// cases where both converge the straight-line start ends at the same or a lower energy (up to
+/// 0.7 % lower; the GA's closed loop, a feedback trajectory, leads the SCP into a slightly
+/// worse local optimum on 20-40 m turns) in 2-3 times fewer subproblems.
 pub fn solve(
     problem: &Problem,
     ga_settings: &GaSettings,
@@ -171,9 +188,16 @@ pub fn solve(
     let ga = run_ga(problem, ga_settings)?;
     let ga_seconds = start.elapsed().as_secs_f64();
     let tr = problem.transcription();
-    let seed = problem.closed_loop_seed(&tr, &ga.schedule);
-    let (z, scp) = Scp::new(&tr, seed, scp_settings)?.run();
-    let mut s = solution_of(problem, &tr, &z.c, ga, scp);
+    let (z, scp) = Scp::new(&tr, problem.straight_line_seed(&tr), scp_settings)?.run();
+    let mut s = solution_of(problem, &tr, &z.c, ga.clone(), scp);
+    if !(s.scp.status.is_converged() && s.energy <= s.ga.energy) {
+        let seed = problem.closed_loop_seed(&tr, &ga.schedule);
+        let (z, scp) = Scp::new(&tr, seed, scp_settings)?.run();
+        let from_ga = solution_of(problem, &tr, &z.c, ga, scp);
+        if better(&from_ga, &s) {
+            s = from_ga;
+        }
+    }
     s.solve_seconds = start.elapsed().as_secs_f64();
     s.ga_seconds = ga_seconds;
     Ok(s)

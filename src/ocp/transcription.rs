@@ -40,23 +40,33 @@ pub const GAUSS: [f64; 2] = [0.211_324_865_405_187_1, 0.788_675_134_594_812_9];
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ShootingSettings {
-    /// Longest interval `h` (s); `n = ceil(t_f / max_interval)`.
+    /// Longest interval `h` (s).
     pub max_interval: f64,
+    /// Fewest intervals: `n = max(ceil(t_f / max_interval), min_intervals)`.
+    #[serde(default = "default_min_intervals")]
+    pub min_intervals: usize,
     /// Longest RK4 substep inside an interval (s).
     pub max_substep: f64,
 }
 
 impl Default for ShootingSettings {
-    /// `h <= 1 s` (the energy is mesh-converged there, see docs/optimal-control.md) and RK4
+    /// `h <= 1 s` and at least 40 intervals (measured: halving `h` from there changes the
+    /// energy by at most 0.3 %; the short cases need the 40, e.g. 3 m at 90 deg from rest:
+    /// 146.3 J at h = 1 s, 137.0 J at 0.5 s, 134.5 J at 0.25 s, 134.1 J at 0.125 s), and RK4
     /// substeps of at most 0.1 s: the quadratic yaw damping makes the yaw rate's eigenvalue
     /// `-(N_r + 2 N_|r|r |r|) / (I_z - N_rdot)` reach -17 /s at r_max (Eq 4.15), and RK4 is
     /// stable only for `h |lambda| < 2.78` (0.25 s substeps diverged in a turn).
     fn default() -> Self {
         Self {
             max_interval: 1.0,
+            min_intervals: default_min_intervals(),
             max_substep: 0.1,
         }
     }
+}
+
+fn default_min_intervals() -> usize {
+    40
 }
 
 /// The terminal constraints: half-widths of the box around the target (tighter than the
@@ -72,6 +82,19 @@ pub struct TerminalBox {
     pub speed: f64,
     /// On the final yaw rate (deg/s), so the heading stays at `psi_f` after `t_f`.
     pub yaw_rate_deg: f64,
+}
+
+impl TerminalBox {
+    /// The box of a retry: 0.6 of the position tolerance on each axis (0.85 of it as a
+    /// distance), 0.8 of the heading and speed tolerances; the yaw rate as by default.
+    pub fn relaxed(tol: &super::problem::Tolerance) -> Self {
+        Self {
+            position: 0.6 * tol.position,
+            heading_deg: 0.8 * tol.heading_deg,
+            speed: 0.8 * tol.speed,
+            yaw_rate_deg: Self::default().yaw_rate_deg,
+        }
+    }
 }
 
 impl Default for TerminalBox {
