@@ -5,14 +5,14 @@
 //! (`ocp::problem::ranges`, Eq 5.13, 5.25) are refused with the field named.
 
 use super::CliResult;
-use crate::control::AutopilotGains;
-use crate::ocp::describe::describe;
-use crate::ocp::ga::GaSettings;
-use crate::ocp::problem::{Endpoint, OcpSettings, PlantKind, Problem, Space};
-use crate::ocp::scp::ScpSettings;
-use crate::ocp::solve::{default_ga_settings, solve, Solution};
-use crate::report::svg::{Figure, Panel, Series};
-use crate::vehicle::VehicleParams;
+use rov_oc::control::AutopilotGains;
+use rov_oc::ocp::describe::describe;
+use rov_oc::ocp::ga::GaSettings;
+use rov_oc::ocp::problem::{Endpoint, OcpSettings, PlantKind, Problem, Space};
+use rov_oc::ocp::scp::ScpSettings;
+use rov_oc::ocp::solve::{default_ga_settings, solve, Solution};
+use rov_oc::report::svg::{Figure, Panel, Series};
+use rov_oc::vehicle::VehicleParams;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -199,7 +199,7 @@ pub fn run(a: Args) -> CliResult {
             let q = &st.q;
             ga_path.push([st.t, q[0], q[1], q[3].to_degrees(), q[4]]);
         });
-        crate::atomic::write_atomic(path, figure(&s, &ga_path).as_bytes())
+        rov_oc::atomic::write_atomic(path, figure(&s, &ga_path).as_bytes())
             .map_err(|e| format!("{}: cannot write SVG: {e}", path.display()))?;
     }
     if a.json {

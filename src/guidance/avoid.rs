@@ -11,7 +11,7 @@
 //! [`AvoidConfig::period_s`] (1 s by default) through [`Guidance::sense`]; at the next control
 //! step the wrapper takes one decision of Algorithm 3, with `alpha` the LOS angle to the
 //! active waypoint (Eq 5.1-5.2) and the **signed** heading error `phi = wrap(psi - alpha)`
-//! (DESIGN.md item 9: the printed `phi = |psi - alpha|` can never satisfy the algorithm's own
+//! (docs/decisions.md, D9: the printed `phi = |psi - alpha|` can never satisfy the algorithm's own
 //! `phi < -5` branch):
 //!
 //! ```text
@@ -38,7 +38,7 @@
 //! avoiding, the heading is Algorithm 3's; on hand-back the wrapped guidance's heading (for
 //! LOS: `alpha`) takes over again.
 //!
-//! ## What counts as detected
+//! ## What counts as detected (docs/decisions.md, D18)
 //!
 //! Any return in the scan, as in the thesis ("any object inside sonar beam area is detected"),
 //! with one documented departure: by default ([`AvoidConfig::ignore_beyond_waypoint`]) returns
@@ -48,6 +48,7 @@
 
 use super::{Guidance, GuidanceStep, WaypointOutcome};
 use crate::control::{Measurement, YawRef};
+use crate::input::{check_interval, InputError, Validate};
 use crate::vehicle::kinematics::wrap_pi;
 use crate::world::sonar::{Return, Scan};
 use serde::{Deserialize, Serialize};
@@ -83,21 +84,13 @@ impl Default for AvoidConfig {
     }
 }
 
-impl AvoidConfig {
-    /// Check the fields: `0 < step_deg <= 90`, `0.01 <= period_s <= 60`,
-    /// `0 <= ahead_deg <= 90`. `Err((field, reason))`, the field relative to the table.
-    pub fn validate(&self) -> Result<(), (String, String)> {
-        let check = |f: &str, v: f64, lo: f64, hi: f64| {
-            if v.is_finite() && v >= lo && v <= hi {
-                Ok(())
-            } else {
-                Err((f.to_string(), format!("{v} is outside [{lo}, {hi}]")))
-            }
-        };
-        check("step_deg", self.step_deg, 1e-3, 90.0)?;
-        check("period_s", self.period_s, 0.01, 60.0)?;
-        check("ahead_deg", self.ahead_deg, 0.0, 90.0)?;
-        Ok(())
+impl Validate for AvoidConfig {
+    /// Check the fields: `0.001 <= step_deg <= 90`, `0.01 <= period_s <= 60`,
+    /// `0 <= ahead_deg <= 90`; the field is relative to the table.
+    fn validate(&self) -> Result<(), InputError> {
+        check_interval("step_deg", self.step_deg, 1e-3, 90.0, false)?;
+        check_interval("period_s", self.period_s, 0.01, 60.0, false)?;
+        check_interval("ahead_deg", self.ahead_deg, 0.0, 90.0, false)
     }
 }
 
@@ -153,11 +146,6 @@ impl<G: Guidance> Avoid<G> {
             episodes: Vec::new(),
             decisions: 0,
         }
-    }
-
-    /// Wrap `inner` with the scenario's waypoints and `[avoidance]` settings.
-    pub fn from_scenario(inner: G, s: &crate::scenario::Scenario) -> Self {
-        Self::new(inner, s.waypoints_ned(), s.avoidance)
     }
 
     /// The wrapped guidance.
@@ -299,7 +287,7 @@ pub mod batch {
     use crate::guidance::los::{FinalValues, LosConfig, LosGuidance};
     use crate::guidance::mission::{run_mission_in, MissionEnv, MissionLimits, StopReason};
     use crate::guidance::WaypointOutcome;
-    use crate::scenario::{Plane, DEFAULT_ACCEPTANCE_RADIUS};
+    use crate::guidance::{Plane, DEFAULT_ACCEPTANCE_RADIUS};
     use crate::sim::{Simulator, State};
     use crate::vehicle::{NonlinearModel, VehicleParams};
     use crate::world::field::FieldSpec;
@@ -566,8 +554,7 @@ pub mod batch {
 mod tests {
     use super::*;
     use crate::control::{References, VerticalRef};
-    use crate::guidance::WaypointTracker;
-    use crate::scenario::Plane;
+    use crate::guidance::{Plane, WaypointTracker};
     use nalgebra::Vector6;
 
     /// LOS-like stand-in: heading to the waypoint, 0.7 m/s.

@@ -6,7 +6,7 @@
 //! is `x = [x, y, z, psi]` (NED, rad).
 //!
 //! - [`model`]: the kinematic model (Eq 6.1), its discrete form (Eq 6.5 with the time step `dt`
-//!   restored, DESIGN.md item 10) and the analytic Jacobians (Eq 6.4);
+//!   restored, docs/decisions.md, D10) and the analytic Jacobians (Eq 6.4);
 //! - [`ekf`]: the filter (Eq 6.3) with sequential, asynchronous per-sensor updates, the
 //!   Joseph-form covariance update and an optional innovation-based adaptive estimate of each
 //!   sensor's measurement covariance `R`;
@@ -35,15 +35,10 @@ pub use model::{Inputs, NavModel};
 /// Errors of the navigation module: invalid configuration or invalid filter input.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum NavError {
-    /// A configuration field has a value that makes no sense; `field` is the dotted name as
-    /// it appears in a scenario file, e.g. `nav.position.std_m`.
-    #[error("field `{field}`: {reason}")]
-    Invalid {
-        /// The dotted field name.
-        field: String,
-        /// What is wrong with it.
-        reason: String,
-    },
+    /// A configuration field (or the initial covariance) has a value that makes no sense; the
+    /// field is relative to the `[nav]` table, e.g. `position.std_m`.
+    #[error(transparent)]
+    Invalid(#[from] crate::input::InputError),
     /// A prediction step was asked for with a time step that is not finite and positive.
     #[error("prediction time step must be finite and > 0, got {dt}")]
     TimeStep {

@@ -34,7 +34,7 @@
 //! integrated exactly and only `q` is integrated numerically (RK4).
 
 use super::dual::Scalar;
-use crate::vehicle::dynamics::{added_mass, mass_matrix, restoring, rigid_body_mass, MUNK_ENTRIES};
+use crate::vehicle::dynamics::{restoring, MUNK_ENTRIES};
 use crate::vehicle::linear::LinearModel;
 use crate::vehicle::params::ThrusterParams;
 use crate::vehicle::VehicleParams;
@@ -196,7 +196,7 @@ fn coriolis_force<S: Scalar>(m: &Matrix6<f64>, nu: &[S; 6]) -> [S; 6] {
 impl ReducedModel {
     /// The reduced `kind` model of `params` in `space` with a constant current (NED, m/s).
     pub fn new(kind: PlantKind, space: Space, params: &VehicleParams, current: [f64; 3]) -> Self {
-        let m = mass_matrix(params);
+        let m = params.mass_matrix();
         let lin = LinearModel::thesis(params.clone());
         let a11 = -(lin.m_inv * lin.cd);
         const DOFS: [usize; 4] = [0, 1, 2, 5];
@@ -207,8 +207,8 @@ impl ReducedModel {
             thrusters: params.thrusters.clone(),
             current,
             m_inv: m.try_inverse().expect("validated parameters: M is invertible"),
-            m_rb: rigid_body_mass(params),
-            m_a: added_mass(params),
+            m_rb: params.rigid_body_mass_matrix(),
+            m_a: params.added_mass_matrix(),
             munk: params.added_mass.munk_moments,
             linear: d.linear,
             quadratic: d.quadratic,

@@ -3,10 +3,11 @@
 //! straight-line guess (to check that the optimum does not depend on the start).
 
 use super::plant::{idx, NQ, NT};
-use super::problem::{heading_box, LoopState, Problem, Space, W_MAX};
+use super::problem::{heading_box, LoopState, Problem, Space};
+use crate::vehicle::limits::W_MAX;
 use super::transcription::{Iterate, StateBox, Transcription};
 use crate::vehicle::kinematics::wrap_pi;
-use crate::vehicle::params::U_MAX;
+use crate::vehicle::limits::U_MAX;
 
 impl Problem {
     /// The transcription of this problem (see [`super::transcription`]):

@@ -3,9 +3,10 @@
 //! One serde type, [`VehicleParams`], holds every coefficient of the model. The preset
 //! [`VehicleParams::dst_r100_4`] is the vehicle of the thesis; `docs/parameters.md` lists every
 //! coefficient with its value and origin (thesis table/equation, derived from which thesis result,
-//! or assumed and why). The derivations that the code performs are in [`derived`].
+//! or assumed and why; docs/decisions.md, D1). The derivations that the code performs are in
+//! [`derived`].
 //!
-//! ## Buoyancy (DESIGN.md item 2)
+//! ## Buoyancy (docs/decisions.md, D2)
 //!
 //! The thesis prints W = 152.055 N and B = 192.5703 N (Eq 2.37-2.38), i.e. 40.5 N of net
 //! buoyancy, while the vertical thruster gives at most 22 N: as printed the vehicle could never
@@ -16,18 +17,19 @@
 //! [`VehicleParams::dst_r100_4_as_printed`] keeps the printed B; a test shows that with it a
 //! full 22 N downward thrust still makes the vehicle rise.
 //!
-//! ## Thruster yaw sign (Eq 4.12 vs Eq 4.14)
+//! ## Thruster yaw sign (Eq 4.12 vs Eq 4.14; docs/decisions.md, D14)
 //!
 //! Eq 4.12 gives `N = d T1 - d T2 + h T3`, Eq 4.14 prints the opposite sign for T1 and T2. The
 //! force-distribution text (Sec 4.4.1: to turn clockwise, i.e. positive yaw rate in NED,
 //! `T1 > T2`, Eq 4.17) agrees with Eq 4.12, so T1 is the port thruster, T2 the starboard one,
 //! and we use Eq 4.12.
 
+use super::kinematics::skew;
+use super::limits::{R_MAX, U_MAX};
+use crate::input::{InputError, Validate};
+use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
-
-/// Errors from loading or validating a parameter set (file, line, field).
-pub type ParamsError = crate::toml_file::FileError;
 
 /// Hydrodynamic added mass, SNAME derivatives (negative numbers), Table 3.5 and Eq 2.39.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -143,10 +145,6 @@ pub mod derived {
     }
 }
 
-/// `u_max` of Eq 4.15 (m/s).
-pub const U_MAX: f64 = 1.3;
-/// `r_max` of Eq 4.15 (rad/s).
-pub const R_MAX: f64 = 20.0 * std::f64::consts::PI / 180.0;
 /// Relative damping ratio assumed for roll (PythonVehicleSimulator `remus100.py`, `zeta_roll`).
 pub const ZETA_ROLL: f64 = 0.3;
 /// Relative damping ratio assumed for pitch (PythonVehicleSimulator `remus100.py`, `zeta_pitch`).
@@ -229,41 +227,59 @@ impl VehicleParams {
         self.weight() + self.net_buoyancy
     }
 
-    /// Parse a TOML parameter set and validate it; errors name `file` and the field.
-    pub fn from_toml_str(text: &str, file: &str) -> Result<Self, ParamsError> {
-        let p: Self = crate::toml_file::parse(text, file)?;
+    /// Rigid-body mass matrix `M_RB` about CO (Fossen 2011 Eq 3.44; corrects Eq 2.14,
+    /// docs/decisions.md, D3).
+    pub fn rigid_body_mass_matrix(&self) -> Matrix6<f64> {
+        let m = self.mass;
+        let s = skew(&Vector3::from(self.r_g));
+        let inertia = Matrix3::from_fn(|i, j| self.inertia[i][j]);
+        let mut out = Matrix6::zeros();
+        out.fixed_view_mut::<3, 3>(0, 0)
+            .copy_from(&(Matrix3::identity() * m));
+        out.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-m * s));
+        out.fixed_view_mut::<3, 3>(3, 0).copy_from(&(m * s));
+        out.fixed_view_mut::<3, 3>(3, 3).copy_from(&inertia);
+        out
+    }
 
-        p.validate().map_err(|e| match e {
-            ParamsError::Invalid { field, reason, .. } => ParamsError::Invalid {
-                file: file.to_string(),
-                field,
-                reason,
-            },
-            other => other,
-        })?;
-        Ok(p)
+    /// Added-mass matrix `M_A = -[X_udot ...]` (Eq 2.21, with the structure of Eq 2.39).
+    pub fn added_mass_matrix(&self) -> Matrix6<f64> {
+        let a = &self.added_mass;
+        let mut out = Matrix6::from_diagonal(&Vector6::from(a.diagonal).map(|v| -v));
+        out[(1, 5)] = -a.y_rdot;
+        out[(5, 1)] = -a.y_rdot;
+        out[(2, 4)] = -a.z_qdot;
+        out[(4, 2)] = -a.z_qdot;
+        out
+    }
+
+    /// Total mass matrix `M = M_RB + M_A` (Eq 2.20, 2.39).
+    pub fn mass_matrix(&self) -> Matrix6<f64> {
+        self.rigid_body_mass_matrix() + self.added_mass_matrix()
+    }
+
+    /// Parse a TOML parameter set and validate it; errors name `file` and the field.
+    pub fn from_toml_str(text: &str, file: &str) -> Result<Self, InputError> {
+        crate::input::from_toml_str(text, file)
     }
 
     /// Load a TOML parameter file and validate it.
-    pub fn from_toml_file(path: &Path) -> Result<Self, ParamsError> {
-        let text = crate::toml_file::read_text(path)?;
-        Self::from_toml_str(&text, &path.display().to_string())
+    pub fn from_toml_file(path: &Path) -> Result<Self, InputError> {
+        crate::input::from_file(path)
     }
 
     /// The parameter set as TOML text (round-trips through [`Self::from_toml_str`]).
     pub fn to_toml(&self) -> String {
         toml::to_string(self).expect("VehicleParams serializes to TOML")
     }
+}
 
+impl Validate for VehicleParams {
     /// Check that every value makes physical sense: finite numbers, positive mass, density and
     /// gravity, a symmetric positive-definite inertia tensor and total mass matrix, dissipative
     /// damping, positive thrust limit and power coefficient.
-    pub fn validate(&self) -> Result<(), ParamsError> {
-        let bad = |field: String, reason: &str| ParamsError::Invalid {
-            file: "<memory>".into(),
-            field,
-            reason: reason.into(),
-        };
+    fn validate(&self) -> Result<(), InputError> {
+        let bad = |field: String, reason: &str| InputError::invalid(field, reason);
         let mut scalars: Vec<(String, f64)> = vec![
             ("mass".into(), self.mass),
             ("gravity".into(), self.gravity),
@@ -346,8 +362,7 @@ impl VehicleParams {
                 "the inertia tensor must be positive definite",
             ));
         }
-        let m = crate::vehicle::dynamics::mass_matrix(self);
-        if nalgebra::Cholesky::new(m).is_none() {
+        if nalgebra::Cholesky::new(self.mass_matrix()).is_none() {
             return Err(bad(
                 "added_mass".into(),
                 "the total mass matrix M = M_RB + M_A (Eq 2.20) must be positive definite",
