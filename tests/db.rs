@@ -13,22 +13,10 @@ const REBUILD: &str =
     "rebuild it with `cargo run --release -- build-db --allow-partial` and commit \
                        database/default.rovdb";
 
-/// The cases of the thesis grid that the LTI closed loop cannot fly within tolerance (position
-/// 0.5 m, heading 1 deg, speed 0.05 m/s) even after the retries of `build-db`: 90 deg and 45 deg
-/// manoeuvres into a point 3 m away at 0.65 m/s or more (the turning radius at 0.65 m/s with the
-/// 4.2 N m of yaw authority is already about 2 m), and the 45 and 90 deg turns over 20 m at top
-/// speed, where steering takes thrust from the surge loop. They are stored marked failed
-/// (`build-db --allow-partial`), and look-ups never select them.
-const KNOWN_INFEASIBLE: [&str; 8] = [
-    "d=3,psi=90,ui=0.65,uf=0.65",
-    "d=3,psi=90,ui=0.65,uf=1.3",
-    "d=3,psi=90,ui=1.3,uf=0.65",
-    "d=3,psi=90,ui=1.3,uf=1.3",
-    "d=3,psi=45,ui=0.65,uf=0.65",
-    "d=3,psi=45,ui=1.3,uf=1.3",
-    "d=20,psi=90,ui=1.3,uf=1.3",
-    "d=20,psi=45,ui=1.3,uf=1.3",
-];
+/// The cases of the thesis grid stored failed: none. (On the LTI closed loop eight were: tight
+/// 3 m turns at 0.65 m/s or more and 45-90 deg turns over 20 m at top speed; the transcribed
+/// problem on the nonlinear plant, with the lateral thruster, solves all 135.)
+const KNOWN_INFEASIBLE: [&str; 0] = [];
 
 fn embedded() -> &'static Database {
     default_database().unwrap_or_else(|e| panic!("embedded database: {e}; {REBUILD}"))
@@ -125,8 +113,10 @@ fn every_embedded_entry_reaches_its_target_and_reproduces_its_cost() {
                 "{key}: failed but reached"
             );
         }
+        // The GA's closed loop is an upper bound wherever it reaches the target itself.
+        let ga_reached = rov_oc::ocp::solve::reaches(&cfg.problem(e.index).unwrap(), &s.ga.terminal);
         assert!(
-            s.energy <= s.ga.energy,
+            !ga_reached || s.energy <= s.ga.energy,
             "{key}: energy {} above the GA's closed loop {}",
             s.energy,
             s.ga.energy
@@ -171,7 +161,11 @@ fn rebuilding_three_committed_cases_gives_identical_entries() {
 #[test]
 fn a_failed_case_fails_the_build_or_is_stored_marked_failed() {
     let cfg = tiny()
-        .with_settings_toml("[ocp.tolerance]\nposition = 1e-9\n", "impossible")
+        .with_settings_toml(
+            "[ocp.time]\ncruise_min = 1.3\ncruise_max = 1.3\nturn_allowance = 0.0\n\
+             accel_time = 0.0\nturn_rate = 1.0\n",
+            "impossible",
+        )
         .unwrap();
     match build(&cfg, false, |_, _| {}) {
         Err(BuildError::Failed(list)) => {

@@ -2,7 +2,9 @@
 //! monotone bins, bad input rejected, and entries that replay on the nonlinear plant.
 
 use nalgebra::Vector6;
-use rov_oc::control::{Autopilot, Forces, Measurement, References, VerticalRef, YawRef};
+use rov_oc::control::{
+    Autopilot, Feedforward, Forces, Measurement, References, VerticalRef, YawRef,
+};
 use rov_oc::db::format::EntryStatus;
 use rov_oc::db::embedded::default_database;
 use rov_oc::db::lookup::{Lookup, LookupError, Query, Selection};
@@ -157,8 +159,7 @@ fn replay(index: usize) -> Replay {
     let mut s = State::at_rest(Vector6::zeros());
     s.nu[0] = sol.from.u;
     s.thrust = sol.trajectory[0].thrust;
-    let trim = s.thrust[0] + s.thrust[1];
-    ap.start_cruising(sol.from.u, trim);
+    // No start_cruising: the feed-forward carries the trim thrust, the loops start from zero.
     let (d, h) = (p.thrusters.d, p.thrusters.h);
     let steps = (sol.t_f / sim.dt).round() as usize;
     for k in 0..steps {
@@ -180,6 +181,7 @@ fn replay(index: usize) -> Replay {
             eta: s.eta,
             nu: s.nu,
         };
+        let ff = Feedforward { forces: ff, planned: true };
         let cmd = ap.update_with_feedforward(&refs, &m, sim.dt, &ff);
         sim.step(&mut s, &cmd);
     }
@@ -204,6 +206,16 @@ fn entries_replayed_on_the_nonlinear_plant_use_their_energy_and_reach_their_targ
         let r = replay(e.index);
         let rel = r.energy / e.solution.energy - 1.0;
         worst.push((rel.abs(), key.clone()));
+        if std::env::var("ROV_REPLAY_ALL").is_ok() {
+            println!(
+                "{key:28} {:+6.2} % end {:.3} m {:+.3} deg {:+.4} m/s",
+                100.0 * rel,
+                r.position,
+                r.heading_deg,
+                r.surge
+            );
+            continue;
+        }
         assert!(
             rel.abs() <= 0.03,
             "{key}: replayed {:.1} J against the stored {:.1} J ({:+.1} %)",

@@ -51,7 +51,8 @@ fn check_case(name: &str, problem: &Problem, s: &Solution) {
         s.plant, s.ga.energy, s.energy, s.scp.status, s.scp.iterations, s.terminal, s.error
     );
     assert!(s.scp.status.is_converged(), "{name}: {}", s.scp.status);
-    assert!(s.energy <= s.ga.energy, "{name}: SCP energy above the GA's");
+    let ga_reached = rov_oc::ocp::solve::reaches(problem, &s.ga.terminal);
+    assert!(!ga_reached || s.energy <= s.ga.energy, "{name}: SCP energy above the GA's");
     let (lo, hi) = rov_oc::ocp::problem::heading_box(&problem.from, &problem.to);
     for t in &s.trajectory {
         let (u, psi, w) = (t.vel[0], t.pose[3], t.vel[2]);

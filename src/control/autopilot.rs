@@ -39,6 +39,7 @@
 
 use super::distribution::{distribute, valid_gamma, Forces, Geometry, GAMMA_UNRESTRICTED};
 use super::pid::{Pid, PidGains};
+use crate::vehicle::kinematics::wrap_pi;
 use crate::vehicle::VehicleParams;
 use nalgebra::Vector6;
 use serde::{Deserialize, Serialize};
@@ -165,7 +166,20 @@ pub struct Measurement {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum YawMode {
     Heading,
+    /// Heading along a planned trajectory: the loop acts on `psi - psi_ref(t)`.
+    Planned,
     Rate,
+}
+
+/// The feed-forward of a planned trajectory ([`Autopilot::update_with_feedforward`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Feedforward {
+    /// Forces added to the loops' outputs.
+    pub forces: Forces,
+    /// The heading reference is a planned, smooth `psi_ref(t)`: the heading loop then acts on
+    /// the deviation `psi - psi_ref` (setpoint 0), so its derivative term, which acts on the
+    /// measurement, damps `r - r_ref` instead of fighting the planned turn rate with `-Kd r`.
+    pub planned: bool,
 }
 
 /// The autopilots of Sec 4.4 with the force distribution law.
@@ -269,7 +283,7 @@ impl Autopilot {
     /// One control step of length `dt` (s): references and measurement to thrust commands
     /// `[T1, T2, T3, T4]` (N), each within the thrust limit.
     pub fn update(&mut self, r: &References, m: &Measurement, dt: f64) -> [f64; 4] {
-        self.update_with_feedforward(r, m, dt, &Forces::default())
+        self.update_with_feedforward(r, m, dt, &Feedforward::default())
     }
 
     /// [`Self::update`] with feed-forward forces `ff` added to each loop's feedback output
@@ -281,8 +295,9 @@ impl Autopilot {
         r: &References,
         m: &Measurement,
         dt: f64,
-        ff: &Forces,
+        feedforward: &Feedforward,
     ) -> [f64; 4] {
+        let ff = &feedforward.forces;
         let (eta, nu) = (&m.eta, &m.nu);
         let g = self.geo;
         // Sway: lateral thruster only, or idle.
@@ -317,6 +332,9 @@ impl Autopilot {
         let auth = g.yaw_authority(self.gamma);
         let n_t3 = g.h * y;
         let (mode, pid, sp, meas) = match r.yaw {
+            YawRef::Heading(psi) if feedforward.planned => {
+                (YawMode::Planned, &mut self.heading, 0.0, wrap_pi(eta[5] - psi))
+            }
             YawRef::Heading(psi) => (YawMode::Heading, &mut self.heading, psi, eta[5]),
             YawRef::Rate(rr) => (YawMode::Rate, &mut self.yaw_rate, rr, nu[5]),
         };
@@ -402,14 +420,14 @@ mod tests {
             z: -1.0,
             n: 0.4,
         };
-        let t = a.update_with_feedforward(&r, &m, 0.05, &ff);
+        let t = a.update_with_feedforward(&r, &m, 0.05, &Feedforward { forces: ff, planned: true });
         let tau = crate::vehicle::thrusters::allocation(&p.thrusters, &t);
         for (got, want) in [(tau[0], ff.x), (tau[1], ff.y), (tau[2], ff.z), (tau[5], ff.n)] {
             assert!((got - want).abs() < 1e-12, "{got} vs {want}");
         }
         // Saturated feed-forward stays within the thruster limits.
         let big = Forces { x: 60.0, y: 30.0, z: -30.0, n: 5.0 };
-        let t = a.update_with_feedforward(&r, &m, 0.05, &big);
+        let t = a.update_with_feedforward(&r, &m, 0.05, &Feedforward { forces: big, planned: true });
         assert!(t.iter().all(|v| v.abs() <= 22.0 + 1e-9), "{t:?}");
     }
 

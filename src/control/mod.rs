@@ -10,6 +10,8 @@ pub mod distribution;
 pub mod pid;
 pub mod tuning;
 
-pub use autopilot::{Autopilot, AutopilotGains, Measurement, References, VerticalRef, YawRef};
+pub use autopilot::{
+    Autopilot, AutopilotGains, Feedforward, Measurement, References, VerticalRef, YawRef,
+};
 pub use distribution::{distribute, Forces};
 pub use pid::{Pid, PidGains};

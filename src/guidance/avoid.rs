@@ -575,7 +575,7 @@ mod tests {
                 },
                 active: a,
                 distance: d,
-                feedforward: crate::control::Forces::default(),
+                feedforward: crate::control::Feedforward::default(),
             }
         }
         fn outcomes(&self) -> &[WaypointOutcome] {

@@ -162,7 +162,7 @@ impl Guidance for LosGuidance {
             refs,
             active: Some(k),
             distance,
-            feedforward: crate::control::Forces::default(),
+            feedforward: crate::control::Feedforward::default(),
         }
     }
 

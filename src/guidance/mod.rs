@@ -47,7 +47,7 @@ pub struct GuidanceStep {
     pub distance: f64,
     /// Feed-forward forces for the autopilots (a planned thrust trajectory; zero for
     /// feedback-only guidance), see [`crate::control::Autopilot::update_with_feedforward`].
-    pub feedforward: crate::control::Forces,
+    pub feedforward: crate::control::Feedforward,
 }
 
 impl GuidanceStep {
@@ -62,7 +62,7 @@ impl GuidanceStep {
             },
             active: None,
             distance: 0.0,
-            feedforward: crate::control::Forces::default(),
+            feedforward: crate::control::Feedforward::default(),
         }
     }
 

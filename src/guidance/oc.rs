@@ -27,7 +27,7 @@
 use super::los::{algorithm1, FinalValues};
 use super::{Guidance, GuidanceStep, Plane, WaypointOutcome, WaypointTracker};
 use crate::control::distribution::Geometry;
-use crate::control::{Forces, Measurement, References, VerticalRef, YawRef};
+use crate::control::{Feedforward, Forces, Measurement, References, VerticalRef, YawRef};
 use crate::db::lookup::{Frame, Lookup, Query, Selection};
 use serde::Serialize;
 
@@ -309,10 +309,13 @@ impl Guidance for OcGuidance<'_> {
             yaw: YawRef::Heading(heading),
             vertical,
         };
-        let mut feedforward = played.feedforward;
+        let mut feedforward = Feedforward {
+            forces: played.feedforward,
+            planned: played.sway.is_some(),
+        };
         if self.tracker.on_last() && distance < c.final_radius {
             c.final_values.apply(&mut refs, c.plane);
-            feedforward = Forces::default();
+            feedforward = Feedforward::default();
             refs.sway = None;
         }
         GuidanceStep {

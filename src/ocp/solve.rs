@@ -145,6 +145,11 @@ fn terminal_error(problem: &Problem, end: &Endpoint) -> (TerminalError, Outcome)
     (error, outcome)
 }
 
+/// Whether a final state reaches the problem's target within its tolerance.
+pub fn reaches(problem: &Problem, end: &Endpoint) -> bool {
+    terminal_error(problem, end).1 == Outcome::Reached
+}
+
 /// The GA stage: its best schedule flown in closed loop.
 fn run_ga(problem: &Problem, settings: &GaSettings) -> Result<GaReport, OptError> {
     let g = ga::minimize(problem, settings, &problem.heuristic_guesses())?;
