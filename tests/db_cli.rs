@@ -12,15 +12,18 @@ use std::process::Output;
 const TINY_GRID: &str = "distances_m = [3.0]\nheadings_deg = [10.0, 5.0]\n\
                          initial_speeds = [0.65]\nfinal_speeds = [0.65]\n";
 
-/// A small GA and interior-point budget: the tiny cases still reach their targets.
+/// A small GA and SCP budget: the tiny cases still reach their targets.
 const SMALL: &str = "[ga]\npopulation_size = 20\nelite_count = 2\nmax_generations = 8\n\
-                     stall_generations = 4\n\n[interior]\nmax_iterations = 15\n\n\
+                     stall_generations = 4\n\n[scp]\nmax_iterations = 25\n\n\
                      [retry]\nattempts = 2\n";
 
-/// Position tolerance 1e-9 m: no case can reach it, so every case fails.
+/// A horizon as if the vehicle covered 3 m at 1.3 m/s from 0.65 m/s with no time to
+/// accelerate: no case can reach its target, so every case fails.
 const IMPOSSIBLE: &str = "[ga]\npopulation_size = 20\nelite_count = 2\nmax_generations = 4\n\
-                          stall_generations = 2\n\n[interior]\nmax_iterations = 3\n\n\
-                          [retry]\nattempts = 2\n\n[ocp.tolerance]\nposition = 1e-9\n";
+                          stall_generations = 2\n\n[scp]\nmax_iterations = 3\n\n\
+                          [retry]\nattempts = 2\n\n[ocp.time]\ncruise_min = 1.3\n\
+                          cruise_max = 1.3\nturn_allowance = 0.0\naccel_time = 0.0\n\
+                          turn_rate = 1.0\n";
 
 struct Dir {
     dir: tempfile::TempDir,
@@ -317,7 +320,7 @@ fn show_and_info_print_text_and_json() {
     let o = ok(run(&["db", "show", &db, "--case", "1"]));
     let s = String::from_utf8_lossy(&o.stdout);
     assert!(
-        s.contains("d=3,psi=5,ui=0.65,uf=0.65") && s.contains("psi_k (deg)") && s.contains("good"),
+        s.contains("d=3,psi=5,ui=0.65,uf=0.65") && s.contains("T3 (N)") && s.contains("good"),
         "{s}"
     );
 
@@ -332,21 +335,28 @@ fn show_and_info_print_text_and_json() {
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("show --json is JSON");
     let p = &v["problem"];
     for field in [
+        "plant",
         "from",
         "to",
         "t_f",
-        "n",
-        "dt",
-        "lambda",
-        "S_diag",
-        "gains",
-        "vehicle",
+        "objective",
+        "bounds",
+        "transcription",
         "tolerance",
+        "playback",
     ] {
         assert!(!p[field].is_null(), "problem.{field} missing: {p}");
     }
-    assert_eq!(p["n"], 10);
-    assert_eq!(v["solution"]["schedule"].as_array().map(Vec::len), Some(20));
+    assert_eq!(p["plant"], "Nonlinear");
+    let n = p["transcription"]["intervals"].as_u64().unwrap() as usize;
+    assert_eq!(n, 40);
+    assert_eq!(v["solution"]["commands"].as_array().map(Vec::len), Some(n));
+    // The heading box as solved, not [-pi, pi].
+    let psi = p["bounds"]["psi"].as_array().unwrap();
+    assert!(psi[0].as_f64().unwrap() < -1.5 && psi[1].as_f64().unwrap() > 1.7, "{psi:?}");
+    for field in ["gains", "vehicle", "vehicle_hash", "ga", "scp"] {
+        assert!(!v["built_with"][field].is_null(), "built_with.{field} missing");
+    }
     assert!((p["to"]["psi"].as_f64().unwrap() - 10f64.to_radians()).abs() < 1e-12);
 
     let o = ok(run(&["db", "info", &db, "--json"]));
@@ -354,7 +364,7 @@ fn show_and_info_print_text_and_json() {
     assert_eq!(v["counts"]["entries"], 2);
     assert_eq!(v["counts"]["good"], 2);
     assert_eq!(v["cases"], 2);
-    assert_eq!(v["format_version"], 1);
+    assert_eq!(v["format_version"], 2);
     assert_eq!(v["ga"]["population_size"], 20);
     assert_eq!(v["checksum_sha256"].as_str().map(str::len), Some(64));
     assert_eq!(
@@ -364,7 +374,7 @@ fn show_and_info_print_text_and_json() {
     for field in [
         "grid",
         "ocp",
-        "interior",
+        "scp",
         "seed",
         "retry",
         "gains",
@@ -388,7 +398,7 @@ fn the_embedded_database_is_the_default_file() {
     let o = ok(run(&["db", "verify"]));
     let s = String::from_utf8_lossy(&o.stdout);
     assert!(
-        s.contains("embedded") && s.contains("135 entries (127 good, 8 failed"),
+        s.contains("embedded") && s.contains("135 entries (135 good, 0 failed"),
         "{s}"
     );
     let o = ok(run(&[

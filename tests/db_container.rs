@@ -106,7 +106,7 @@ fn layout_is_the_documented_one() {
     assert_eq!((HEADER_LEN, CHECKSUM_LEN, MIN_FILE_LEN), (20, 32, 52));
     assert_eq!(bytes, frame(2, &payload));
     let s = verify(&bytes, "mem").unwrap();
-    assert_eq!(s.version, 1);
+    assert_eq!(s.version, 2);
     assert_eq!(s.payload_len, payload.len() as u64);
     let want: String = bytes[bytes.len() - 32..]
         .iter()

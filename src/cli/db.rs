@@ -3,6 +3,7 @@
 
 use super::CliResult;
 use rov_oc::db::container::{self, MIN_FILE_LEN, PAYLOAD_LIMIT};
+use rov_oc::ocp::describe::describe;
 use rov_oc::db::embedded::{DEFAULT_DB_BYTES, DEFAULT_DB_NAME};
 use rov_oc::db::format::{Database, Entry, EntryStatus, Header};
 use rov_oc::db::{merge, DbError};
@@ -342,28 +343,21 @@ fn show(a: ShowArgs) -> CliResult {
             "status": e.status,
             "attempts": e.attempts,
             "seed": e.seed,
-            "problem": {
-                "space": s.space,
-                "from": s.from,
-                "to": s.to,
-                "t_f": s.t_f,
-                "n": s.intervals,
-                "dt": o.dt,
-                "lambda": o.lambda,
-                "S_diag": [o.weights.position, o.weights.position, o.weights.speed, o.weights.heading],
-                "S_order": ["x", "y", "u", "psi"],
-                "weights": o.weights,
-                "time_rule": o.time,
-                "tolerance": o.tolerance,
-                "sample_interval": o.sample_interval,
-                "schedule_layout": "[u_1..u_n (m/s), psi_1..psi_n (rad)], interval k holds for t in [k t_f/n, (k+1) t_f/n)",
-                "bounds": {"u": [0.0, rov_oc::vehicle::limits::U_MAX], "psi": [-std::f64::consts::PI, std::f64::consts::PI]},
-                "cost": "0.5 dx' S dx + lambda * int sum |T_i|^1.5 dt, dx = [x - x_f, y - y_f, u - u_f, wrap(psi - psi_f)]",
+            "problem": describe(o, h.vehicle.thrusters.t_max, s),
+            "built_with": {
                 "gains": h.gains,
                 "vehicle": h.vehicle,
                 "vehicle_hash": h.vehicle_hash,
                 "ga": h.ga,
                 "scp": h.scp,
+                "ga_schedule": {
+                    "intervals": o.intervals,
+                    "dt": o.dt,
+                    "lambda": o.lambda,
+                    "weights": o.weights,
+                    "layout": "[u_1..u_n (m/s), psi_1..psi_n (rad)], linear between the interval centres",
+                },
+                "time_rule": o.time,
             },
             "solution": s,
         });

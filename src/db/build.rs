@@ -12,7 +12,6 @@ use crate::input::InputError;
 use crate::ocp::ga::GaSettings;
 use crate::ocp::problem::{Endpoint, OcpError, OcpSettings, Problem, Space};
 use crate::ocp::scp::ScpSettings;
-use crate::ocp::transcription::TerminalBox;
 use crate::ocp::solve::{default_ga_settings, solve, Outcome, Solution};
 use crate::ocp::OptError;
 use crate::vehicle::VehicleParams;
@@ -243,7 +242,7 @@ impl From<OptError> for BuildError {
 
 /// Solve one case with retries. Attempt `a` uses the GA seed `case_seed(base, index, a)` and a
 /// GA budget grown by `budget_growth^a`; from the second attempt on the terminal box is widened
-/// to [`TerminalBox::relaxed`] (a case whose tight box is out of reach, e.g. a 45 deg turn
+/// to [`crate::ocp::problem::Tolerance::relaxed_box`] (a case whose tight box is out of reach, e.g. a 45 deg turn
 /// into a point 3 m away at top speed, may still be flown within the tolerance). The first
 /// attempt whose SCP stage converged to a solution within the tolerance is stored good;
 /// failing that, the reached one of least energy; failing that, the last attempt, marked failed.
@@ -257,7 +256,7 @@ pub fn solve_case(cfg: &BuildConfig, index: usize) -> Result<Entry, BuildError> 
     for attempt in 0..cfg.retry.attempts.max(1) {
         let mut c = cfg.clone();
         if attempt > 0 {
-            c.ocp.terminal = TerminalBox::relaxed(&cfg.ocp.tolerance);
+            c.ocp.terminal = cfg.ocp.tolerance.relaxed_box();
         }
         let problem = c.problem(index).map_err(|e| case_err(&e))?;
         let mut ga = cfg.ga.clone();

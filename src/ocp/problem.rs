@@ -139,6 +139,19 @@ pub struct Tolerance {
     pub speed: f64,
 }
 
+impl Tolerance {
+    /// The terminal box of a retry: 0.6 of the position tolerance on each axis (0.85 of it as a
+    /// distance), 0.8 of the heading and speed tolerances; the yaw rate as by default.
+    pub fn relaxed_box(&self) -> TerminalBox {
+        TerminalBox {
+            position: 0.6 * self.position,
+            heading_deg: 0.8 * self.heading_deg,
+            speed: 0.8 * self.speed,
+            yaw_rate_deg: TerminalBox::default().yaw_rate_deg,
+        }
+    }
+}
+
 /// The OCP settings (module docs for the defaults and their reasons).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -84,19 +84,6 @@ pub struct TerminalBox {
     pub yaw_rate_deg: f64,
 }
 
-impl TerminalBox {
-    /// The box of a retry: 0.6 of the position tolerance on each axis (0.85 of it as a
-    /// distance), 0.8 of the heading and speed tolerances; the yaw rate as by default.
-    pub fn relaxed(tol: &super::problem::Tolerance) -> Self {
-        Self {
-            position: 0.6 * tol.position,
-            heading_deg: 0.8 * tol.heading_deg,
-            speed: 0.8 * tol.speed,
-            yaw_rate_deg: Self::default().yaw_rate_deg,
-        }
-    }
-}
-
 impl Default for TerminalBox {
     fn default() -> Self {
         Self {
