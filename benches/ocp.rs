@@ -36,13 +36,22 @@ fn bench(c: &mut Criterion) {
     eprintln!(
         "Table 5.1 (nonlinear): GA {} evaluations, energy {:.1} J; SCP {} in {} subproblems, \
          {} clarabel iterations, energy {:.1} J; n = {}",
-        g.evaluations, s.ga.energy, s.scp.status, s.scp.iterations, s.scp.qp_iterations, s.energy,
+        g.evaluations,
+        s.ga.energy,
+        s.scp.status,
+        s.scp.iterations,
+        s.scp.qp_iterations,
+        s.energy,
         tr.n
     );
     let mut grp = c.benchmark_group("ocp_table_5_1");
     grp.sample_size(10);
-    grp.bench_function("full_solve", |b| b.iter(|| solve(&p, &gs, &ss).unwrap().energy));
-    grp.bench_function("ga", |b| b.iter(|| ga::minimize(&p, &gs, &seeds).unwrap().f));
+    grp.bench_function("full_solve", |b| {
+        b.iter(|| solve(&p, &gs, &ss).unwrap().energy)
+    });
+    grp.bench_function("ga", |b| {
+        b.iter(|| ga::minimize(&p, &gs, &seeds).unwrap().f)
+    });
     grp.bench_function("scp_from_ga_seed", |b| {
         b.iter(|| Scp::new(&tr, seed.clone(), &ss).unwrap().run().1.energy)
     });

@@ -48,7 +48,6 @@ fn benches(c: &mut Criterion) {
     c.bench_function("ga/sphere20_pop150_gen10", |b| {
         b.iter(|| ga::minimize(black_box(&sphere), &gs, &[]).unwrap())
     });
-
 }
 
 criterion_group!(optimizers, benches);

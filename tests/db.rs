@@ -114,7 +114,8 @@ fn every_embedded_entry_reaches_its_target_and_reproduces_its_cost() {
             );
         }
         // The GA's closed loop is an upper bound wherever it reaches the target itself.
-        let ga_reached = rov_oc::ocp::solve::reaches(&cfg.problem(e.index).unwrap(), &s.ga.terminal);
+        let ga_reached =
+            rov_oc::ocp::solve::reaches(&cfg.problem(e.index).unwrap(), &s.ga.terminal);
         assert!(
             !ga_reached || s.energy <= s.ga.energy,
             "{key}: energy {} above the GA's closed loop {}",
@@ -134,7 +135,10 @@ fn every_embedded_entry_reaches_its_target_and_reproduces_its_cost() {
             again.energy,
             s.energy
         );
-        assert_eq!(again.trajectory, s.trajectory, "{key}: trajectory; {REBUILD}");
+        assert_eq!(
+            again.trajectory, s.trajectory,
+            "{key}: trajectory; {REBUILD}"
+        );
     }
 }
 
@@ -284,7 +288,13 @@ fn stored_commands_resimulate_to_their_stored_energy() {
     for e in &db.entries {
         let p = cfg.problem(e.index).unwrap();
         let s = &e.solution;
-        let again = solution_of(&p, &p.transcription(), &s.commands, s.ga.clone(), s.scp.clone());
+        let again = solution_of(
+            &p,
+            &p.transcription(),
+            &s.commands,
+            s.ga.clone(),
+            s.scp.clone(),
+        );
         assert_eq!(again.energy, s.energy);
         assert_eq!(again.trajectory, s.trajectory);
         assert_eq!(again.terminal, s.terminal);

@@ -353,9 +353,15 @@ fn show_and_info_print_text_and_json() {
     assert_eq!(v["solution"]["commands"].as_array().map(Vec::len), Some(n));
     // The heading box as solved, not [-pi, pi].
     let psi = p["bounds"]["psi"].as_array().unwrap();
-    assert!(psi[0].as_f64().unwrap() < -1.5 && psi[1].as_f64().unwrap() > 1.7, "{psi:?}");
+    assert!(
+        psi[0].as_f64().unwrap() < -1.5 && psi[1].as_f64().unwrap() > 1.7,
+        "{psi:?}"
+    );
     for field in ["gains", "vehicle", "vehicle_hash", "ga", "scp"] {
-        assert!(!v["built_with"][field].is_null(), "built_with.{field} missing");
+        assert!(
+            !v["built_with"][field].is_null(),
+            "built_with.{field} missing"
+        );
     }
     assert!((p["to"]["psi"].as_f64().unwrap() - 10f64.to_radians()).abs() < 1e-12);
 

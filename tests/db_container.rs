@@ -332,7 +332,10 @@ fn unknown_version_is_rejected_and_named() {
         let msg = err.to_string();
         assert!(msg.starts_with("db/future.rovdb: "), "{msg}");
         assert!(msg.contains(&format!("version {v}")), "{msg}");
-        assert!(msg.contains("reads version 2") && msg.contains("rebuild"), "{msg}");
+        assert!(
+            msg.contains("reads version 2") && msg.contains("rebuild"),
+            "{msg}"
+        );
         assert!(verify(&b, "x").is_err() && checksum_hex(&b).is_err());
     }
 }

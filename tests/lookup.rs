@@ -5,8 +5,8 @@ use nalgebra::Vector6;
 use rov_oc::control::{
     Autopilot, Feedforward, Forces, Measurement, References, VerticalRef, YawRef,
 };
-use rov_oc::db::format::EntryStatus;
 use rov_oc::db::embedded::default_database;
+use rov_oc::db::format::EntryStatus;
 use rov_oc::db::lookup::{Lookup, LookupError, Query, Selection};
 use rov_oc::sim::{Simulator, State};
 use rov_oc::vehicle::{NonlinearModel, VehicleParams};
@@ -181,7 +181,10 @@ fn replay(index: usize) -> Replay {
             eta: s.eta,
             nu: s.nu,
         };
-        let ff = Feedforward { forces: ff, planned: true };
+        let ff = Feedforward {
+            forces: ff,
+            planned: true,
+        };
         let cmd = ap.update_with_feedforward(&refs, &m, sim.dt, &ff);
         sim.step(&mut s, &cmd);
     }
@@ -234,5 +237,8 @@ fn entries_replayed_on_the_nonlinear_plant_use_their_energy_and_reach_their_targ
         );
     }
     worst.sort_by(|a, b| b.0.total_cmp(&a.0));
-    println!("largest replay energy differences: {:?}", &worst[..5.min(worst.len())]);
+    println!(
+        "largest replay energy differences: {:?}",
+        &worst[..5.min(worst.len())]
+    );
 }

@@ -52,11 +52,18 @@ fn check_case(name: &str, problem: &Problem, s: &Solution) {
     );
     assert!(s.scp.status.is_converged(), "{name}: {}", s.scp.status);
     let ga_reached = rov_oc::ocp::solve::reaches(problem, &s.ga.terminal);
-    assert!(!ga_reached || s.energy <= s.ga.energy, "{name}: SCP energy above the GA's");
+    assert!(
+        !ga_reached || s.energy <= s.ga.energy,
+        "{name}: SCP energy above the GA's"
+    );
     let (lo, hi) = rov_oc::ocp::problem::heading_box(&problem.from, &problem.to);
     for t in &s.trajectory {
         let (u, psi, w) = (t.vel[0], t.pose[3], t.vel[2]);
-        assert!((-1e-3..=1.3 + 1e-3).contains(&u), "{name}: u = {u} at {}", t.t);
+        assert!(
+            (-1e-3..=1.3 + 1e-3).contains(&u),
+            "{name}: u = {u} at {}",
+            t.t
+        );
         assert!(psi >= lo - 1e-3 && psi <= hi + 1e-3, "{name}: psi = {psi}");
         assert!(t.command.iter().all(|f| f.abs() <= 22.0 + 1e-6));
         if problem.space == Space::ThreeD {
@@ -65,18 +72,32 @@ fn check_case(name: &str, problem: &Problem, s: &Solution) {
     }
     // The terminal box is 0.03 m per axis, 0.2 deg, 0.01 m/s; re-simulation adds the defects.
     assert!(s.error.position <= 0.06, "{name}: {}", s.error.position);
-    assert!(s.error.heading_deg.abs() <= 0.25, "{name}: {}", s.error.heading_deg);
+    assert!(
+        s.error.heading_deg.abs() <= 0.25,
+        "{name}: {}",
+        s.error.heading_deg
+    );
     assert!(s.error.surge.abs() <= 0.012, "{name}: {}", s.error.surge);
     assert!(s.error.heave.abs() <= 0.012, "{name}: {}", s.error.heave);
     assert_eq!(s.outcome, Outcome::Reached);
 }
 
 fn table_5_1(plant: PlantKind) -> Problem {
-    pose(yaw(0.0, 0.0, 0.0, 0.0), yaw(20.0, 40.0, 0.8, 60.0), Space::YawPlane, on(plant))
+    pose(
+        yaw(0.0, 0.0, 0.0, 0.0),
+        yaw(20.0, 40.0, 0.8, 60.0),
+        Space::YawPlane,
+        on(plant),
+    )
 }
 
 fn table_5_2(plant: PlantKind) -> Problem {
-    pose(yaw(0.0, 0.0, 0.4, 10.0), yaw(30.0, 10.0, 0.6, 40.0), Space::YawPlane, on(plant))
+    pose(
+        yaw(0.0, 0.0, 0.4, 10.0),
+        yaw(30.0, 10.0, 0.6, 40.0),
+        Space::YawPlane,
+        on(plant),
+    )
 }
 
 fn table_5_3(plant: PlantKind) -> Problem {
@@ -127,7 +148,10 @@ fn the_nonlinear_plant_needs_less_energy_than_the_lti_model_says() {
     // Case 2's linear drag (34.58 kg/s) is twice the nonlinear drag at cruise speed.
     let lti = solve_default(&table_5_1(PlantKind::Lti));
     let nl = solve_default(&table_5_1(PlantKind::Nonlinear));
-    println!("Table 5.1 energy: LTI {:.1} J, nonlinear {:.1} J", lti.energy, nl.energy);
+    println!(
+        "Table 5.1 energy: LTI {:.1} J, nonlinear {:.1} J",
+        lti.energy, nl.energy
+    );
     assert!(nl.energy < 0.8 * lti.energy);
 }
 
@@ -195,23 +219,38 @@ fn refused(from: Endpoint, to: Endpoint, space: Space) -> String {
 #[test]
 fn out_of_range_boundary_conditions_are_refused_with_the_field() {
     let rest = yaw(0.0, 0.0, 0.0, 0.0);
-    let e = refused(yaw(0.0, 0.0, 2.0, 0.0), yaw(10.0, 0.0, 0.5, 0.0), Space::YawPlane);
+    let e = refused(
+        yaw(0.0, 0.0, 2.0, 0.0),
+        yaw(10.0, 0.0, 0.5, 0.0),
+        Space::YawPlane,
+    );
     assert!(e.contains("from.u") && e.contains("outside"), "{e}");
     let e = refused(rest, yaw(f64::NAN, 0.0, 0.5, 0.0), Space::YawPlane);
     assert!(e.contains("to.x") && e.contains("finite"), "{e}");
-    let e = refused(yaw(1e308, 0.0, 0.0, 0.0), yaw(10.0, 0.0, 0.5, 0.0), Space::YawPlane);
+    let e = refused(
+        yaw(1e308, 0.0, 0.0, 0.0),
+        yaw(10.0, 0.0, 0.5, 0.0),
+        Space::YawPlane,
+    );
     assert!(e.contains("from.x"), "{e}");
     let e = refused(rest, yaw(0.0, 0.0, 0.5, 1e6), Space::YawPlane);
     assert!(e.contains("to.psi"), "{e}");
     let e = refused(rest, yaw(300.0, 0.0, 0.5, 0.0), Space::YawPlane);
     assert!(e.contains("to") && e.contains("200"), "{e}");
-    let above = Endpoint {
-        z: -1.0,
-        ..rest
-    };
+    let above = Endpoint { z: -1.0, ..rest };
     let e = refused(above, Endpoint { x: 10.0, ..rest }, Space::ThreeD);
     assert!(e.contains("from.z") && e.contains("surface"), "{e}");
-    let e = refused(rest, Endpoint { x: 20.0, y: 40.0, u: 0.8, w: 1e300, ..rest }, Space::ThreeD);
+    let e = refused(
+        rest,
+        Endpoint {
+            x: 20.0,
+            y: 40.0,
+            u: 0.8,
+            w: 1e300,
+            ..rest
+        },
+        Space::ThreeD,
+    );
     assert!(e.contains("to.w"), "{e}");
     let bad = OcpSettings {
         intervals: 0,

@@ -11,7 +11,10 @@ use std::time::Instant;
 #[ignore]
 fn report_every_grid_case() {
     let cfg = BuildConfig::thesis();
-    let step: usize = std::env::var("ROV_STEP").ok().and_then(|s| s.parse().ok()).unwrap_or(1);
+    let step: usize = std::env::var("ROV_STEP")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(1);
     let mut times = Vec::new();
     for i in (0..cfg.grid.len()).step_by(step) {
         let p = cfg.problem(i).unwrap();
@@ -36,7 +39,11 @@ fn report_every_grid_case() {
         );
     }
     times.sort_by(f64::total_cmp);
-    println!("median {:.3} s, total {:.1} s", times[times.len() / 2], times.iter().sum::<f64>());
+    println!(
+        "median {:.3} s, total {:.1} s",
+        times[times.len() / 2],
+        times.iter().sum::<f64>()
+    );
 }
 
 /// One case with the SCP's iteration log (`ROV_CASE=13 ROV_SCP_DEBUG=1`).
@@ -44,10 +51,16 @@ fn report_every_grid_case() {
 #[ignore]
 fn trace_one_case() {
     let cfg = BuildConfig::thesis();
-    let i: usize = std::env::var("ROV_CASE").ok().and_then(|s| s.parse().ok()).unwrap_or(13);
+    let i: usize = std::env::var("ROV_CASE")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(13);
     let p = cfg.problem(i).unwrap();
     let s = solve(&p, &default_ga_settings(), &ScpSettings::default()).unwrap();
-    println!("{:?} it {} qp {} E {:.3} err {:?} {:.3} s", s.scp.status, s.scp.iterations, s.scp.qp_iterations, s.energy, s.error, s.solve_seconds);
+    println!(
+        "{:?} it {} qp {} E {:.3} err {:?} {:.3} s",
+        s.scp.status, s.scp.iterations, s.scp.qp_iterations, s.energy, s.error, s.solve_seconds
+    );
 }
 
 use rov_oc::ocp::problem::Problem;
@@ -62,12 +75,24 @@ fn energy_of(p: &Problem, max_interval: f64, straight: bool) -> (f64, String) {
     let seed = if straight {
         p.straight_line_seed(&tr)
     } else {
-        let ga = rov_oc::ocp::ga::minimize(&p, &default_ga_settings(), &p.heuristic_guesses())
-            .unwrap();
+        let ga =
+            rov_oc::ocp::ga::minimize(&p, &default_ga_settings(), &p.heuristic_guesses()).unwrap();
         p.closed_loop_seed(&tr, &ga.x)
     };
-    let tol = std::env::var("ROV_TOL").ok().and_then(|v| v.parse().ok()).unwrap_or(1e-5);
-    let (z, r) = solve_from(&p, seed, &ScpSettings { tolerance: tol, max_iterations: 80, ..ScpSettings::default() }).unwrap();
+    let tol = std::env::var("ROV_TOL")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(1e-5);
+    let (z, r) = solve_from(
+        &p,
+        seed,
+        &ScpSettings {
+            tolerance: tol,
+            max_iterations: 80,
+            ..ScpSettings::default()
+        },
+    )
+    .unwrap();
     let s = rov_oc::ocp::solve::solution_of(
         &p,
         &tr,
@@ -75,7 +100,10 @@ fn energy_of(p: &Problem, max_interval: f64, straight: bool) -> (f64, String) {
         rov_oc::ocp::solve::evaluate_schedule(&p, &p.heuristic_guesses()[0]),
         r.clone(),
     );
-    (s.energy, format!("{} in {} ({:?})", r.status, r.iterations, s.outcome))
+    (
+        s.energy,
+        format!("{} in {} ({:?})", r.status, r.iterations, s.outcome),
+    )
 }
 
 /// Mesh convergence and start independence on sample cases (`--ignored --nocapture`;
@@ -92,7 +120,11 @@ fn mesh_and_start_report() {
     for i in cases {
         let p = cfg.problem(i).unwrap();
         let key = cfg.grid.key_text(&cfg.grid.key_of(i));
-        let hs: Vec<f64> = std::env::var("ROV_HS").unwrap_or_else(|_| "2,1,0.5".into()).split(",").map(|s| s.parse().unwrap()).collect();
+        let hs: Vec<f64> = std::env::var("ROV_HS")
+            .unwrap_or_else(|_| "2,1,0.5".into())
+            .split(",")
+            .map(|s| s.parse().unwrap())
+            .collect();
         for h in hs {
             let (e, st) = energy_of(&p, h, false);
             let (es, sts) = energy_of(&p, h, true);

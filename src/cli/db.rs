@@ -3,10 +3,10 @@
 
 use super::CliResult;
 use rov_oc::db::container::{self, MIN_FILE_LEN, PAYLOAD_LIMIT};
-use rov_oc::ocp::describe::describe;
 use rov_oc::db::embedded::{DEFAULT_DB_BYTES, DEFAULT_DB_NAME};
 use rov_oc::db::format::{Database, Entry, EntryStatus, Header};
 use rov_oc::db::{merge, DbError};
+use rov_oc::ocp::describe::describe;
 use serde_json::json;
 use std::borrow::Cow;
 use std::path::{Path, PathBuf};

@@ -332,9 +332,12 @@ impl Autopilot {
         let auth = g.yaw_authority(self.gamma);
         let n_t3 = g.h * y;
         let (mode, pid, sp, meas) = match r.yaw {
-            YawRef::Heading(psi) if feedforward.planned => {
-                (YawMode::Planned, &mut self.heading, 0.0, wrap_pi(eta[5] - psi))
-            }
+            YawRef::Heading(psi) if feedforward.planned => (
+                YawMode::Planned,
+                &mut self.heading,
+                0.0,
+                wrap_pi(eta[5] - psi),
+            ),
             YawRef::Heading(psi) => (YawMode::Heading, &mut self.heading, psi, eta[5]),
             YawRef::Rate(rr) => (YawMode::Rate, &mut self.yaw_rate, rr, nu[5]),
         };
@@ -351,7 +354,8 @@ impl Autopilot {
         // Surge: what the forward pair has left after the yaw differential.
         let delta = (n - n_t3) / (2.0 * g.d);
         let s_max = (g.t_max - delta.abs()).max(0.0);
-        self.surge.set_limits(-2.0 * s_max - ff.x, 2.0 * s_max - ff.x);
+        self.surge
+            .set_limits(-2.0 * s_max - ff.x, 2.0 * s_max - ff.x);
         let x = self.surge.update(r.surge, nu[0], dt) + ff.x;
         self.forces = Forces { x, y, z, n };
         distribute(&g, self.gamma, &self.forces)
@@ -420,14 +424,34 @@ mod tests {
             z: -1.0,
             n: 0.4,
         };
-        let t = a.update_with_feedforward(&r, &m, 0.05, &Feedforward { forces: ff, planned: true });
+        let mut planned = |forces| {
+            a.update_with_feedforward(
+                &r,
+                &m,
+                0.05,
+                &Feedforward {
+                    forces,
+                    planned: true,
+                },
+            )
+        };
+        let t = planned(ff);
         let tau = crate::vehicle::thrusters::allocation(&p.thrusters, &t);
-        for (got, want) in [(tau[0], ff.x), (tau[1], ff.y), (tau[2], ff.z), (tau[5], ff.n)] {
+        for (got, want) in [
+            (tau[0], ff.x),
+            (tau[1], ff.y),
+            (tau[2], ff.z),
+            (tau[5], ff.n),
+        ] {
             assert!((got - want).abs() < 1e-12, "{got} vs {want}");
         }
         // Saturated feed-forward stays within the thruster limits.
-        let big = Forces { x: 60.0, y: 30.0, z: -30.0, n: 5.0 };
-        let t = a.update_with_feedforward(&r, &m, 0.05, &Feedforward { forces: big, planned: true });
+        let t = planned(Forces {
+            x: 60.0,
+            y: 30.0,
+            z: -30.0,
+            n: 5.0,
+        });
         assert!(t.iter().all(|v| v.abs() <= 22.0 + 1e-9), "{t:?}");
     }
 

@@ -106,12 +106,7 @@ impl BuildConfig {
                 "ga" => self.ga = overlay(&self.ga, table).map_err(|m| bad("ga", m))?,
                 "scp" => self.scp = overlay(&self.scp, table).map_err(|m| bad("scp", m))?,
                 "retry" => self.retry = overlay(&self.retry, table).map_err(|m| bad("retry", m))?,
-                other => {
-                    return Err(bad(
-                        other,
-                        "unknown table (use ocp, ga, scp, retry)".into(),
-                    ))
-                }
+                other => return Err(bad(other, "unknown table (use ocp, ga, scp, retry)".into())),
             }
         }
         self.validate().map_err(|e| e.in_file(file))?;
@@ -128,7 +123,9 @@ impl BuildConfig {
             other => InputError::invalid("ocp", other.to_string()),
         })?;
         self.ga.validate().map_err(|e| optimizer_setting("ga", e))?;
-        self.scp.validate().map_err(|e| optimizer_setting("scp", e))?;
+        self.scp
+            .validate()
+            .map_err(|e| optimizer_setting("scp", e))?;
         if self.retry.attempts == 0 {
             return Err(InputError::invalid("retry.attempts", "must be at least 1"));
         }
@@ -269,7 +266,14 @@ pub fn solve_case(cfg: &BuildConfig, index: usize) -> Result<Entry, BuildError> 
         sol.ga_seconds = 0.0;
         let reached = sol.outcome == Outcome::Reached;
         if reached && sol.scp.status.is_converged() {
-            return Ok(entry(cfg, index, EntryStatus::Good, attempt + 1, ga.seed, sol));
+            return Ok(entry(
+                cfg,
+                index,
+                EntryStatus::Good,
+                attempt + 1,
+                ga.seed,
+                sol,
+            ));
         }
         if reached && best.as_ref().is_none_or(|b| sol.energy < b.0.energy) {
             best = Some((sol.clone(), ga.seed, attempt + 1));
@@ -286,7 +290,14 @@ pub fn solve_case(cfg: &BuildConfig, index: usize) -> Result<Entry, BuildError> 
         "missed its target: position error {:.3} m, heading {:.2} deg, speed {:.3} m/s ({})",
         e.position, e.heading_deg, e.surge, solution.scp.status
     );
-    Ok(entry(cfg, index, EntryStatus::Failed { reason }, attempts, seed, solution))
+    Ok(entry(
+        cfg,
+        index,
+        EntryStatus::Failed { reason },
+        attempts,
+        seed,
+        solution,
+    ))
 }
 
 fn entry(

@@ -14,8 +14,8 @@ use super::container::{self, DbError};
 use super::grid::{CaseKey, Grid};
 use crate::control::AutopilotGains;
 use crate::ocp::ga::GaSettings;
-use crate::ocp::scp::ScpSettings;
 use crate::ocp::problem::OcpSettings;
+use crate::ocp::scp::ScpSettings;
 use crate::ocp::solve::Solution;
 use crate::vehicle::VehicleParams;
 use serde::{Deserialize, Serialize};
@@ -203,8 +203,13 @@ impl Database {
                 return Err(bad(format!("entry {k}: entries are not sorted and unique")));
             }
             let sol = &e.solution;
-            if sol.commands.len() != sol.intervals || sol.intervals == 0 || sol.trajectory.is_empty() {
-                return Err(bad(format!("entry {k}: commands or trajectory do not match n")));
+            if sol.commands.len() != sol.intervals
+                || sol.intervals == 0
+                || sol.trajectory.is_empty()
+            {
+                return Err(bad(format!(
+                    "entry {k}: commands or trajectory do not match n"
+                )));
             }
             if let Some((s, n)) = self.header.shard {
                 if e.index % n != s {

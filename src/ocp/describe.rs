@@ -3,9 +3,9 @@
 
 use super::plant::{PlantKind, Space};
 use super::problem::{heading_box, Endpoint, OcpSettings};
-use crate::vehicle::limits::W_MAX;
 use super::solve::Solution;
 use crate::vehicle::limits::U_MAX;
+use crate::vehicle::limits::W_MAX;
 use serde::Serialize;
 
 /// Bounds that hold at every node (Eq 5.13, 5.25) and on every command.

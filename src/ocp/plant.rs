@@ -9,8 +9,9 @@
 //!
 //! - kinematics (Eq 2.9 at zero roll and pitch): `x_dot = u cos psi - v sin psi`,
 //!   `y_dot = u sin psi + v cos psi`, `z_dot = w`, `psi_dot = r`;
-//! - kinetics (Eq 2.11 with Fossen's current split, Eq 5.33): `nu_dot = M^-1 (tau - C_RB(nu) nu
-//!   - C_A(nu_r) nu_r + M_A nu_c_dot - D(nu_r) nu_r - g(0))`, rows `u, v, w, r` of the full
+//! - kinetics (Eq 2.11 with Fossen's current split, Eq 5.33):
+//!   `nu_dot = M^-1 (tau - C_RB(nu) nu - C_A(nu_r) nu_r + M_A nu_c_dot - D(nu_r) nu_r - g(0))`,
+//!   rows `u, v, w, r` of the full
 //!   6-DOF right-hand side with the same mass, added mass, Coriolis (the project's Munk
 //!   cancellation included), Case 1 damping and trim, and the current `nu_c = R^T v_c` of a
 //!   constant earth-fixed current `v_c`. This is the full model's `nu_dot` at every instant the
@@ -190,7 +191,14 @@ fn coriolis_force<S: Scalar>(m: &Matrix6<f64>, nu: &[S; 6]) -> [S; 6] {
     let (n1, n2) = triples(nu);
     let f1 = cross(n2, a1);
     let (g1, g2) = (cross(n1, a1), cross(n2, a2));
-    [f1[0], f1[1], f1[2], g1[0] + g2[0], g1[1] + g2[1], g1[2] + g2[2]]
+    [
+        f1[0],
+        f1[1],
+        f1[2],
+        g1[0] + g2[0],
+        g1[1] + g2[1],
+        g1[2] + g2[2],
+    ]
 }
 
 impl ReducedModel {
@@ -206,7 +214,9 @@ impl ReducedModel {
             space,
             thrusters: params.thrusters.clone(),
             current,
-            m_inv: m.try_inverse().expect("validated parameters: M is invertible"),
+            m_inv: m
+                .try_inverse()
+                .expect("validated parameters: M is invertible"),
             m_rb: params.rigid_body_mass_matrix(),
             m_a: params.added_mass_matrix(),
             munk: params.added_mass.munk_moments,
@@ -252,7 +262,14 @@ impl ReducedModel {
     /// `nu_dot` rows `[u, v, w, r]` of the nonlinear model (module docs).
     fn kinetics_nonlinear<S: Scalar>(&self, nu: &[S; 6], nu_c: &[S; 3], t: &[S; NT]) -> [S; 4] {
         let z = S::cst(0.0);
-        let nu_r = [nu[0] - nu_c[0], nu[1] - nu_c[1], nu[2] - nu_c[2], z, z, nu[5]];
+        let nu_r = [
+            nu[0] - nu_c[0],
+            nu[1] - nu_c[1],
+            nu[2] - nu_c[2],
+            z,
+            z,
+            nu[5],
+        ];
         let c_rb = coriolis_force(&self.m_rb, nu);
         let c_a = if self.munk {
             coriolis_force(&self.m_a, &nu_r)
@@ -349,7 +366,8 @@ impl ReducedModel {
         for k in 0..substeps {
             let ts = k as f64 * h;
             let (ta, tm, tb) = (thrust_at(ts), thrust_at(ts + 0.5 * h), thrust_at(ts + h));
-            let shift = |k: &[S; NQ], a: f64| -> [S; NQ] { std::array::from_fn(|i| q[i] + k[i] * a) };
+            let shift =
+                |k: &[S; NQ], a: f64| -> [S; NQ] { std::array::from_fn(|i| q[i] + k[i] * a) };
             let k1 = self.qdot(&q, &ta);
             let k2 = self.qdot(&shift(&k1, 0.5 * h), &tm);
             let k3 = self.qdot(&shift(&k2, 0.5 * h), &tm);
@@ -395,12 +413,21 @@ mod tests {
             let d = (q[0] - b.eta[0]).hypot(q[1] - b.eta[1]);
             worst = worst.max(d);
         }
-        assert!(q[idx::PSI].abs() > 1.0, "the manoeuvre turns: psi = {}", q[3]);
+        assert!(
+            q[idx::PSI].abs() > 1.0,
+            "the manoeuvre turns: psi = {}",
+            q[3]
+        );
         // Dropping roll and pitch (the vehicle's are below 1 deg here) costs centimetres over 60 s.
         assert!(worst < 0.05, "position difference {worst} m over 60 s");
-        assert!((q[idx::U] - b.nu[0]).abs() < 0.005, "{} vs {}", q[4], b.nu[0]);
-        for i in 0..3 {
-            assert!((t[i] - b.thrust[i]).abs() < 1e-3, "thrust {i}");
+        assert!(
+            (q[idx::U] - b.nu[0]).abs() < 0.005,
+            "{} vs {}",
+            q[4],
+            b.nu[0]
+        );
+        for (i, (a, b)) in t.iter().zip(&b.thrust).take(3).enumerate() {
+            assert!((a - b).abs() < 1e-3, "thrust {i}");
         }
     }
 
@@ -419,7 +446,11 @@ mod tests {
             full.step(&mut b, &cmd);
             worst = worst.max((q[0] - b.eta[0]).hypot(q[1] - b.eta[1]));
         }
-        assert!(q[idx::PSI].abs() > 0.5, "the manoeuvre turns: psi = {}", q[idx::PSI]);
+        assert!(
+            q[idx::PSI].abs() > 0.5,
+            "the manoeuvre turns: psi = {}",
+            q[idx::PSI]
+        );
         assert!(worst < 0.01, "position difference {worst} m");
     }
 }

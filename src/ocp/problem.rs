@@ -279,7 +279,11 @@ impl OcpSettings {
         let tb = &self.terminal;
         for (field, v, tol) in [
             ("terminal.position", tb.position, self.tolerance.position),
-            ("terminal.heading_deg", tb.heading_deg, self.tolerance.heading_deg),
+            (
+                "terminal.heading_deg",
+                tb.heading_deg,
+                self.tolerance.heading_deg,
+            ),
             ("terminal.speed", tb.speed, self.tolerance.speed.max(1e-9)),
             ("terminal.yaw_rate_deg", tb.yaw_rate_deg, f64::INFINITY),
         ] {
@@ -393,10 +397,20 @@ fn boundary(field: String, reason: String) -> OcpError {
 
 /// Checks one boundary state against Eq 5.13, 5.25 and [`ranges`].
 fn check_endpoint(side: &str, e: &Endpoint, space: Space) -> Result<(), OcpError> {
-    let fields = [("x", e.x), ("y", e.y), ("z", e.z), ("u", e.u), ("psi", e.psi), ("w", e.w)];
+    let fields = [
+        ("x", e.x),
+        ("y", e.y),
+        ("z", e.z),
+        ("u", e.u),
+        ("psi", e.psi),
+        ("w", e.w),
+    ];
     for (name, v) in fields {
         if !v.is_finite() {
-            return Err(boundary(format!("{side}.{name}"), "must be a finite number".into()));
+            return Err(boundary(
+                format!("{side}.{name}"),
+                "must be a finite number".into(),
+            ));
         }
     }
     for (name, v) in [("x", e.x), ("y", e.y)] {
@@ -415,7 +429,11 @@ fn check_endpoint(side: &str, e: &Endpoint, space: Space) -> Result<(), OcpError
     }
     if space == Space::ThreeD {
         if !(0.0..=ranges::DEPTH).contains(&e.z) {
-            let r = format!("{} m is outside [0, {}] m (NED, 0 is the surface)", e.z, ranges::DEPTH);
+            let r = format!(
+                "{} m is outside [0, {}] m (NED, 0 is the surface)",
+                e.z,
+                ranges::DEPTH
+            );
             return Err(boundary(format!("{side}.z"), r));
         }
         if !(0.0..=W_MAX).contains(&e.w) {
@@ -477,7 +495,10 @@ impl Problem {
     /// The same problem in a constant earth-fixed current (NED, m/s), through the relative
     /// velocity of the plant.
     pub fn with_current(mut self, current: [f64; 3]) -> Result<Self, OcpError> {
-        if let Some(i) = current.iter().position(|v| !(v.is_finite() && v.abs() <= 1.0)) {
+        if let Some(i) = current
+            .iter()
+            .position(|v| !(v.is_finite() && v.abs() <= 1.0))
+        {
             let r = format!("{} m/s: need a finite value within 1 m/s", current[i]);
             return Err(boundary(format!("current[{i}]"), r));
         }
@@ -579,7 +600,11 @@ impl Problem {
     pub fn residuals(&self, s: &LoopState) -> ([f64; 6], usize) {
         let (t, q) = (&self.to, &s.q);
         let (dx, dy, dz) = (q[idx::X] - t.x, q[idx::Y] - t.y, q[idx::Z] - t.z);
-        let (du, dpsi, dw) = (q[idx::U] - t.u, wrap_pi(q[idx::PSI] - t.psi), q[idx::W] - t.w);
+        let (du, dpsi, dw) = (
+            q[idx::U] - t.u,
+            wrap_pi(q[idx::PSI] - t.psi),
+            q[idx::W] - t.w,
+        );
         match self.space {
             Space::YawPlane => ([dx, dy, du, dpsi, 0.0, 0.0], 4),
             Space::ThreeD => ([dx, dy, dz, du, dpsi, dw], 6),
@@ -601,7 +626,13 @@ impl Problem {
         let mut out = Vec::new();
         for (scale, last) in [(1.0, 2), (0.9, 3), (1.1, 1)] {
             let mut x = Vec::with_capacity(self.lb.len());
-            x.extend((0..n).map(|k| if k + last >= n { self.to.u } else { cruise * scale }));
+            x.extend((0..n).map(|k| {
+                if k + last >= n {
+                    self.to.u
+                } else {
+                    cruise * scale
+                }
+            }));
             x.extend((0..n).map(|k| if k + last >= n { psi_f } else { bearing }));
             if self.space == Space::ThreeD {
                 x.extend((0..n).map(|k| if k + 1 >= n { self.to.w } else { depth_rate }));

@@ -69,7 +69,7 @@ pub struct ScpSettings {
     /// Trust region below which the run stops, > 0. Default 1e-6.
     pub min_radius: f64,
     /// Initial penalty weight on the virtual control of every state (J per unit of defect),
-    /// > 0. Default 100. The weights then adapt (module docs): the l1 penalty is exact when each
+    /// positive. Default 100. The weights then adapt (module docs): the l1 penalty is exact when each
     /// weight exceeds the largest multiplier of its dynamics rows, and measured multipliers on
     /// the grid are 5-140 J per m, m/s or rad, so a fixed weight either is not exact or, much
     /// larger than needed, turns second-order defects into cost and forces tiny steps.
@@ -87,7 +87,7 @@ pub struct ScpSettings {
     /// Relative predicted decrease below which the run has converged, > 0. Default 1e-5.
     pub tolerance: f64,
     /// Largest l1 dynamics defect of a converged solution (summed over states and intervals),
-    /// > 0. Default 1e-4 (units of the states: a tenth of a millimetre, 0.006 deg); the stored
+    /// positive. Default 1e-4 (units of the states: a tenth of a millimetre, 0.006 deg); the stored
     /// solution is the commands re-simulated without defects, checked against the tolerance.
     pub defect_tolerance: f64,
     /// clarabel's iteration limit per subproblem, >= 1. Default 60.
@@ -314,7 +314,11 @@ pub struct Scp<'a> {
 
 impl<'a> Scp<'a> {
     /// A solver for `tr` seeded at `seed` (which needs `tr.n` commands and `tr.n + 1` nodes).
-    pub fn new(tr: &'a Transcription, seed: Iterate, settings: &ScpSettings) -> Result<Self, OptError> {
+    pub fn new(
+        tr: &'a Transcription,
+        seed: Iterate,
+        settings: &ScpSettings,
+    ) -> Result<Self, OptError> {
         settings.validate()?;
         if seed.c.len() != tr.n || seed.q.len() != tr.n + 1 || seed.t.len() != tr.n + 1 {
             return Err(OptError::InvalidProblem(format!(
@@ -417,7 +421,11 @@ impl<'a> Scp<'a> {
         let n_zero = rows.next();
         // Nonnegative cone: Eq 5.13 boxes, terminal box, commands with the trust region, nu >= 0.
         for k in 1..=l.n {
-            let boxes = if k == l.n { &tr.terminal_boxes } else { &tr.path_boxes };
+            let boxes = if k == l.n {
+                &tr.terminal_boxes
+            } else {
+                &tr.path_boxes
+            };
             let region = (k < l.n).then_some(self.radius);
             state_boxes(&mut rows, &l, act, (k, &z.q[k]), boxes, region);
         }
@@ -476,9 +484,11 @@ impl<'a> Scp<'a> {
         self.assemble_hessian();
         match (&self.pattern, &self.p_pattern, &mut self.solver) {
             (Some(p), Some(pp), Some(s)) => {
-                s.update_P(&pp.values(&self.p_triplets)).map_err(|e| e.to_string())?;
+                s.update_P(&pp.values(&self.p_triplets))
+                    .map_err(|e| e.to_string())?;
                 s.update_q(&q).map_err(|e| e.to_string())?;
-                s.update_A(&p.values(&self.triplets)).map_err(|e| e.to_string())?;
+                s.update_A(&p.values(&self.triplets))
+                    .map_err(|e| e.to_string())?;
                 s.update_b(&self.b).map_err(|e| e.to_string())?;
             }
             _ => {
@@ -598,11 +608,11 @@ impl<'a> Scp<'a> {
         let l = self.layout;
         let per = l.nqa + l.nt;
         let z = &self.reference;
-        for k in 0..l.n {
+        for (k, lk) in lin.iter().enumerate() {
             let lam: Vec<f64> = (0..l.nqa).map(|a| -self.duals[per + k * per + a]).collect();
-            self.hessians[k] =
-                self.tr
-                    .lagrangian_hessian((&z.q[k], &z.t[k], &z.c[k]), &lam, &lin[k]);
+            self.hessians[k] = self
+                .tr
+                .lagrangian_hessian((&z.q[k], &z.t[k], &z.c[k]), &lam, lk);
         }
     }
 
@@ -648,7 +658,8 @@ impl<'a> Scp<'a> {
         let predicted = self.j_ref - self.model_value(&x);
         let mut trial = self.extract(&x);
         let mut j_new = self.merit(&trial);
-        if !self.seeded && !(self.j_ref - j_new >= self.settings.rho_accept * predicted) {
+        let accepted = self.j_ref - j_new >= self.settings.rho_accept * predicted;
+        if !self.seeded && !accepted {
             match self.second_order_correction(&lin, &x) {
                 Ok(Some((t, j))) if j < j_new => (trial, j_new) = (t, j),
                 Ok(_) => {}
@@ -702,7 +713,9 @@ impl<'a> Scp<'a> {
         }
         match end {
             // Raised weights change the problem: not converged yet.
-            Some(ScpStatus::Converged | ScpStatus::Infeasible { .. }) if weights != self.weights => {
+            Some(ScpStatus::Converged | ScpStatus::Infeasible { .. })
+                if weights != self.weights =>
+            {
                 None
             }
             other => other,
@@ -726,7 +739,10 @@ impl<'a> Scp<'a> {
             let (cols, zr) = (self.block(k), self.block_ref(k));
             let phi = self.tr.phi(&trial.q[k], &trial.t[k], &trial.c[k]);
             for (a, &s) in act.iter().enumerate() {
-                let lin_val: f64 = lk.phi[s] + (0..nd).map(|j| lk.jac[a][j] * (x[cols[j]] - zr[j])).sum::<f64>();
+                let lin_val: f64 = lk.phi[s]
+                    + (0..nd)
+                        .map(|j| lk.jac[a][j] * (x[cols[j]] - zr[j]))
+                        .sum::<f64>();
                 self.b[per + k * per + a] += phi[s] - lin_val;
             }
         }
@@ -734,7 +750,10 @@ impl<'a> Scp<'a> {
         s.update_b(&self.b).map_err(|e| e.to_string())?;
         s.solve();
         self.report.qp_iterations += s.solution.iterations;
-        if !matches!(s.solution.status, SolverStatus::Solved | SolverStatus::AlmostSolved) {
+        if !matches!(
+            s.solution.status,
+            SolverStatus::Solved | SolverStatus::AlmostSolved
+        ) {
             return Ok(None);
         }
         let xs = s.solution.x.clone();
@@ -826,8 +845,8 @@ fn dynamics_rows(
         e.clear();
         e.push((l.x(k + 1, a), 1.0));
         let jr = &lk.jac[a];
-        for j in 0..l.nqa + l.nt {
-            e.push((l.x(k, j), -jr[j]));
+        for (j, v) in jr.iter().enumerate().take(l.nqa + l.nt) {
+            e.push((l.x(k, j), -v));
         }
         for i in 0..l.nt {
             e.push((l.c(k, i), -jr[l.nqa + l.nt + i]));
@@ -841,7 +860,11 @@ fn dynamics_rows(
     for i in 0..l.nt {
         let ti = l.nqa + i;
         rows.row(
-            &[(l.x(k + 1, ti), 1.0), (l.x(k, ti), -ah), (l.c(k, i), -(1.0 - ah))],
+            &[
+                (l.x(k + 1, ti), 1.0),
+                (l.x(k, ti), -ah),
+                (l.c(k, i), -(1.0 - ah)),
+            ],
             0.0,
         );
     }

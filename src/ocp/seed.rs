@@ -4,10 +4,10 @@
 
 use super::plant::{idx, NQ, NT};
 use super::problem::{heading_box, LoopState, Problem, Space};
-use crate::vehicle::limits::W_MAX;
 use super::transcription::{Iterate, StateBox, Transcription};
 use crate::vehicle::kinematics::wrap_pi;
 use crate::vehicle::limits::U_MAX;
+use crate::vehicle::limits::W_MAX;
 
 impl Problem {
     /// The transcription of this problem (see [`super::transcription`]):

@@ -300,7 +300,9 @@ impl Solution {
     /// and actual thrusts linear between samples, the command of the interval holding `t`.
     pub fn sample_at(&self, t: f64) -> TrajectorySample {
         let tr = &self.trajectory;
-        let k = tr.partition_point(|s| s.t <= t).clamp(1, tr.len().max(2) - 1);
+        let k = tr
+            .partition_point(|s| s.t <= t)
+            .clamp(1, tr.len().max(2) - 1);
         let (a, b) = (&tr[k - 1], &tr[k.min(tr.len() - 1)]);
         let f = if b.t > a.t {
             ((t - a.t) / (b.t - a.t)).clamp(0.0, 1.0)

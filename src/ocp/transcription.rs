@@ -181,11 +181,10 @@ impl Transcription {
     pub fn energy(&self, z: &Iterate) -> f64 {
         let lg = self.lag_gauss();
         let mut e = 0.0;
-        for (k, c) in z.c.iter().enumerate() {
-            for i in 0..self.nt() {
+        for (t0, c) in z.t.iter().zip(&z.c) {
+            for (ti, ci) in t0.iter().zip(c).take(self.nt()) {
                 for l in lg {
-                    let t = l * z.t[k][i] + (1.0 - l) * c[i];
-                    e += t.abs().powf(1.5);
+                    e += (l * ti + (1.0 - l) * ci).abs().powf(1.5);
                 }
             }
         }
@@ -237,8 +236,13 @@ impl Transcription {
         for (a, &s) in act.iter().enumerate() {
             qd[s] = Dual::var(q[s], a);
         }
-        let td: [Dual<N>; NT] =
-            std::array::from_fn(|i| if i < nt { Dual::var(t[i], nqa + i) } else { Dual::cst(t[i]) });
+        let td: [Dual<N>; NT] = std::array::from_fn(|i| {
+            if i < nt {
+                Dual::var(t[i], nqa + i)
+            } else {
+                Dual::cst(t[i])
+            }
+        });
         let cd: [Dual<N>; NT] = std::array::from_fn(|i| {
             if i < nt {
                 Dual::var(c[i], nqa + nt + i)
