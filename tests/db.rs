@@ -9,8 +9,7 @@ use rov_oc::db::merge::{merge, MergeError};
 use rov_oc::ocp::solve::{solution_of, Outcome};
 use rov_oc::vehicle::VehicleParams;
 
-const REBUILD: &str =
-    "rebuild it with `cargo run --release -- build-db --allow-partial` and commit \
+const REBUILD: &str = "rebuild it with `cargo run --release -- build-db` and commit \
                        database/default.rovdb";
 
 /// The cases of the thesis grid stored failed: none. (On the LTI closed loop eight were: tight

@@ -1,6 +1,6 @@
 //! The default database, embedded in the binary.
 //!
-//! `database/default.rovdb` is built by `cargo run --release -- build-db --allow-partial` (the thesis grid of
+//! `database/default.rovdb` is built by `cargo run --release -- build-db` (the thesis grid of
 //! Eq 5.30 with the default settings, [`super::build::BuildConfig::thesis`]), committed, and
 //! compiled in with `include_bytes!`, so that look-ups and `rov-oc guide` work without a file.
 //! It is decoded and checked once, on first use.
@@ -28,7 +28,7 @@ static DEFAULT_DB: OnceLock<Option<Database>> = OnceLock::new();
 /// The embedded default database, decoded and checked on first use.
 ///
 /// An error means the committed `database/default.rovdb` is broken (a build problem, not a user
-/// error; rebuild it with `cargo run --release -- build-db --allow-partial`). It names [`DEFAULT_DB_NAME`] and
+/// error; rebuild it with `cargo run --release -- build-db`). It names [`DEFAULT_DB_NAME`] and
 /// the failed check, as for any file ([`DbError`]); every call reports it again.
 pub fn default_database() -> Result<&'static Database, DbError> {
     if let Some(db) = DEFAULT_DB

@@ -3,7 +3,7 @@
 //! The framing (magic, version, length, checksum) and the codec live in [`super::container`];
 //! this module defines what is inside. Everything needed to pose the same problem in another
 //! tool is in the header: the grid, the OCP settings (`n`, `S`, `lambda`, `dt`, the `t_f` rule),
-//! the GA and interior-point settings, the base seed, the autopilot gains and the vehicle
+//! the plant, the transcription, the GA and SCP settings, the base seed, the autopilot gains and the vehicle
 //! parameters with a SHA-256 of them. Wall-clock times are not stored, so that the same inputs
 //! give the same bytes on any machine and any number of threads.
 //!

@@ -5,9 +5,11 @@
 //!
 //! 1. the waypoint bookkeeping ([`WaypointTracker`]: circle of acceptance, `rho = 3 m` by default
 //!    as in Sec 5.3.4, and missed-waypoint detection, Eq 5.4) advances;
-//! 2. while an entry is active (for its `t_f`), its reference schedule is played as the OCP
-//!    played it ([`crate::ocp::problem::schedule_at`]), the heading transformed to the world
-//!    ([`Frame::heading`]);
+//! 2. while an entry is active (for its `t_f`), its optimal trajectory is played as
+//!    time-indexed references `u(t)`, `psi(t)` (transformed to the world, [`Frame::heading`])
+//!    and `v(t)`, with its optimal commands as feed-forward forces through the autopilots
+//!    ([`crate::control::Autopilot::update_with_feedforward`], planned-heading mode); mirrored
+//!    entries flip the sway speed, the sway force and the yaw moment (docs/decisions.md, D26);
 //! 3. when it ends, or the waypoint changes, Algorithm 2 selects again ([`Lookup::select`]); a
 //!    straight run (`psi_com = 0`) or a missing entry flies the line of sight at the cruise speed;
 //! 4. near the last waypoint the final values `u_f`, `psi_f` replace the references, as in LOS

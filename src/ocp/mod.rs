@@ -1,37 +1,31 @@
-//! The energy-optimal control problem (Sec 5.3, Eq 5.11-5.14 and 5.22-5.25) and the two generic
-//! optimizers that solve it.
+//! The energy-optimal control problem (Sec 5.3, Eq 5.9-5.14 and 5.22-5.25) and its two stages.
 //!
 //! # The pipeline: genetic algorithm, then an interior-point stage
 //!
 //! The thesis solves its OCP in two stages (Sec 5.3.1.2, last paragraph): a genetic algorithm
-//! first, whose best chromosome warm-starts MATLAB's `fmincon` interior-point algorithm. We do
-//! the same with two optimizers that only see a box-bounded objective through [`Objective`]:
+//! first, then MATLAB's `fmincon` interior-point algorithm. Here (docs/decisions.md, D11, D23):
 //!
-//! 1. [`ga::minimize`]: the genetic algorithm of Sec 5.3.1.2 as MATLAB's `ga` runs it
-//!    (population 150, crossover fraction 0.65, mutation rate 0.7, tournament selection, 10
-//!    elites, stop on maximum generations or stall). It is global but slow to polish: it finds
-//!    the basin.
-//! 2. [`interior::minimize`]: the "interior-point stage" (docs/decisions.md, D11). `fmincon` is
-//!    replaced by a trust-region sequential quadratic programming loop whose box-bounded QP
-//!    subproblems are solved by `clarabel`'s interior-point method. It starts at the GA's best
-//!    point and polishes it.
+//! 1. [`ga::minimize`] over the reference schedules of Fig 5.12 flown in closed loop through
+//!    the autopilots on the chosen plant ([`problem::Problem`], an [`Objective`]): the thesis'
+//!    operators on a cut budget ([`solve::default_ga_settings`]). It gives the fallback seed and
+//!    an upper bound on the energy.
+//! 2. The interior-point stage: the OCP transcribed by direct multiple shooting over the thrust
+//!    commands ([`transcription`], on the reduced model of [`plant`] with exact dual-number
+//!    Jacobians, [`dual`]), solved by sequential convex programming ([`scp`]) whose conic
+//!    subproblems `clarabel` solves. [`solve::solve`] runs both and returns a
+//!    [`solve::Solution`]: the optimal commands and trajectory.
 //!
-//! **Why the interior-point cost is never above the GA cost.** The interior-point stage evaluates
-//! the true cost at its start point (the GA result, so the same number the GA reported, since the
-//! objective is deterministic) and moves only to trial points whose *true* cost is strictly lower
-//! (the trust-region ratio test; a rejected trial only shrinks the region). Its returned point is
-//! always the last accepted one, so its cost is at most the start cost whatever its status:
-//! converged, iteration or evaluation limit, or a failed subproblem. This is the relation
-//! Tables 5.1-5.3 show (IPA cost <= GA cost), guaranteed by construction instead of observed.
+//! [`describe`] states the problem exactly as solved (for `--json` output); [`seed`] builds the
+//! transcription of a problem and the SCP's starting points; [`sparse`] keeps clarabel's matrix
+//! pattern fixed across subproblems.
 //!
-//! # The objective
+//! # The GA's objective
 //!
-//! Both optimizers minimize `f(x) = 0.5 * sum_i s_i r_i(x)^2 + e(x)` over `lb <= x <= ub`: the
-//! weighted terminal-error term of Eq 5.11 (residuals `r = x(t_f) - x_f`, weights
-//! `s = diag(S)`) plus the energy term `e = lambda * integral sum |T_i|^1.5`. An [`Objective`]
-//! returns the residuals and the energy separately ([`Evaluation`]), so that the interior-point
-//! stage can build a Gauss-Newton model of the least-squares part; the GA only uses
-//! [`Evaluation::cost`]. Evaluations run in parallel (rayon), hence `Objective: Sync`.
+//! The GA minimizes `f(x) = 0.5 * sum_i s_i r_i(x)^2 + e(x)` over `lb <= x <= ub`: the weighted
+//! terminal-error term of Eq 5.11 (residuals `r = x(t_f) - x_f`, weights `s = diag(S)`) plus the
+//! energy term `e = lambda * integral sum |T_i|^1.5`. An [`Objective`] returns the residuals and
+//! the energy separately ([`Evaluation`]). Evaluations run in parallel (rayon), hence
+//! `Objective: Sync`.
 
 pub mod describe;
 pub mod dual;

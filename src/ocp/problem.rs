@@ -1,12 +1,14 @@
-//! The energy-optimal control problem as the thesis poses it (Eq 5.11-5.14 in the yaw plane,
-//! Eq 5.22-5.25 in 3D), evaluated by closed-loop simulation.
+//! A posed energy-optimal control problem: boundary conditions, `t_f`, bounds and settings, and
+//! the GA's view of it (Eq 5.11-5.14 in the yaw plane, Eq 5.22-5.25 in 3D) by closed-loop
+//! simulation. The interior-point stage poses the same problem over the thrusts
+//! ([`Problem::transcription`], [`super::transcription`]).
 //!
-//! The travel time `t_f` is split into `n` equal intervals; the decision variables are the
-//! reference surge speed and heading of each interval (the chromosome of Fig 5.12:
+//! For the GA, the travel time `t_f` is split into `n` equal intervals; the decision variables
+//! are the reference surge speed and heading of each interval (the chromosome of Fig 5.12:
 //! `[k_u,1 .. k_u,n, k_psi,1 .. k_psi,n]`), plus the reference heave speed in 3D (`3n`
-//! variables). A candidate is evaluated by simulating the thesis' LTI model
-//! ([`super::plant::PlanarLti`]) in closed loop with the autopilots
-//! ([`crate::control::Autopilot`]), which produce the thrusts; the cost is
+//! variables). A candidate is evaluated by simulating the plant ([`super::plant`], nonlinear or
+//! LTI) in closed loop with the autopilots ([`crate::control::Autopilot`]), which produce the
+//! thrusts; the cost is
 //!
 //! `J = 0.5 dx(t_f)' S dx(t_f) + lambda * int_0^t_f sum_i |T_i|^1.5 dt` (Eq 5.11),
 //!
@@ -35,7 +37,7 @@
 //!   as 0.12 m; a speed error of 0.05 m/s costs 5.0, as much as 0.32 m.
 //! * `t_f` from the boundary conditions: a cruise speed `u_c = clamp((u_i + u_f) / 2, 0.4, 1.2)`
 //!   m/s (between the two boundary speeds, never slower than a useful 0.4 m/s nor faster than
-//!   what the LTI model sustains while steering, see below), a path allowance for the heading
+//!   what the vehicle sustains while steering), a path allowance for the heading
 //!   change, a floor for turning on short distances, and a time allowance for the speed change:
 //!   `t_f = max(d (1 + turn_allowance |dpsi| / pi) / u_c, |dpsi| / turn_rate)
 //!          + accel_time |u_f - u_i| / u_max`,
@@ -45,14 +47,14 @@
 //!   floor only matters for the 3 m cases: a 90 deg manoeuvre into a point 3 m away needs about
 //!   9 s whatever the speed.
 //! * The closed loop runs at `dt = 0.05 s` (20 Hz autopilots and RK4 step).
-//! * Boundary speeds above what the LTI model can reach are clipped. Its top speed with Case 2
-//!   drag is `2 x 22 / 34.58 = 1.272 m/s`, below the grid's `u_max = 1.3 m/s` (Eq 4.15, measured
-//!   on the nonlinear model), so a `u_f = 1.3` target could never be met within 0.05 m/s and an
-//!   initial speed of 1.3 m/s would not be a steady state. The OCP aims at
-//!   `min(u, 0.98 x 1.272) = min(u, 1.247) m/s` ([`reachable_surge`]); the 2 % keep some thrust
-//!   for the heading loop. Likewise a final speed that full thrust could not reach over the
-//!   case's straight-line distance (from rest, 1.14 m/s after 3 m) is clipped to 90 % of that
-//!   speed ([`accelerate_over`]). The solution reports the clipped boundary conditions.
+//! * Boundary speeds are clipped to what the plant can reach (docs/decisions.md, D22): to its
+//!   top speed under full forward thrust less half the speed tolerance ([`reachable_surge`]:
+//!   1.278 m/s on the nonlinear plant, whose top speed is 1.303 m/s; 1.247 m/s on the LTI model,
+//!   whose top speed `2 x 22 / 34.58 = 1.272 m/s` is below `u_max`), and a final speed to what
+//!   full thrust reaches over half the straight-line distance ([`accelerate_over`]; from rest,
+//!   1.10 m/s after 1.5 m on the nonlinear plant). A `u_f = 1.3` entry still counts as reaching
+//!   1.3 m/s. The solution reports the clipped boundary conditions.
+//! * Bounded work (docs/decisions.md, D27): [`ranges`] documents what [`Problem::new`] accepts.
 //!
 //! All of them are stored in the database header and reported by `rov-oc db info`.
 //!
@@ -62,8 +64,7 @@
 //! boundary is a heading step that the heading loop answers with up to 22 N of differential
 //! thrust for a second; on waypoint map 1 the steps cost about 1 % of the mission's energy on the
 //! nonlinear plant. The schedule is therefore played as a piecewise-linear reference through the
-//! interval centres ([`schedule_at`]), in the OCP and in the guidance alike, so a database
-//! entry replays exactly as it was optimized.
+//! interval centres ([`schedule_at`]).
 
 use super::plant::{idx, ReducedModel, NQ, NT};
 pub use super::plant::{PlantKind, Space};

@@ -50,15 +50,17 @@ pub struct ShootingSettings {
 }
 
 impl Default for ShootingSettings {
-    /// `h <= 1 s` and at least 40 intervals (measured: halving `h` from there changes the
-    /// energy by at most 0.3 %; the short cases need the 40, e.g. 3 m at 90 deg from rest:
-    /// 146.3 J at h = 1 s, 137.0 J at 0.5 s, 134.5 J at 0.25 s, 134.1 J at 0.125 s), and RK4
-    /// substeps of at most 0.1 s: the quadratic yaw damping makes the yaw rate's eigenvalue
+    /// `h <= 2 s` and at least 40 intervals, and RK4 substeps of at most 0.1 s. Measured
+    /// (docs/optimal-control.md): halving `h` from there changes the energy by less than 0.5 %.
+    /// Long legs converge at 2 s (d = 40 m, 45 deg: 866.3 J at h = 2 s, 867.0 J at 1 s, 866.5 J
+    /// at 0.5 s); short ones need the 40 intervals (d = 3 m, 90 deg from rest: 146.3 J at
+    /// h = 1 s, 137.0 J at 0.5 s, 134.5 J at 0.25 s, 134.1 J at 0.125 s). The substep: the
+    /// quadratic yaw damping makes the yaw rate's eigenvalue
     /// `-(N_r + 2 N_|r|r |r|) / (I_z - N_rdot)` reach -17 /s at r_max (Eq 4.15), and RK4 is
     /// stable only for `h |lambda| < 2.78` (0.25 s substeps diverged in a turn).
     fn default() -> Self {
         Self {
-            max_interval: 1.0,
+            max_interval: 2.0,
             min_intervals: default_min_intervals(),
             max_substep: 0.1,
         }
