@@ -132,3 +132,74 @@ fn mesh_and_start_report() {
         }
     }
 }
+
+/// What the final optimum loses when the GA is cut: the SCP stage from the closed loop of the
+/// cut GA (the default), of the thesis' budget (population 150, 10 elites, 40 generations) and
+/// from the straight line (`--ignored --nocapture`; `ROV_CASES` picks the cases).
+#[test]
+#[ignore]
+fn ga_budget_report() {
+    use rov_oc::ocp::ga::GaSettings;
+    let cfg = BuildConfig::thesis();
+    let cases: Vec<usize> = std::env::var("ROV_CASES")
+        .unwrap_or_else(|_| "0,13,49,91,120".into())
+        .split(',')
+        .map(|s| s.parse().unwrap())
+        .collect();
+    let thesis = GaSettings {
+        max_generations: 40,
+        stall_generations: 15,
+        ..GaSettings::default()
+    };
+    for i in cases {
+        let p = cfg.problem(i).unwrap();
+        let tr = p.transcription();
+        let key = cfg.grid.key_text(&cfg.grid.key_of(i));
+        let mut line = format!("{key:28}");
+        for (name, gs) in [("cut", default_ga_settings()), ("thesis", thesis.clone())] {
+            let t0 = Instant::now();
+            let ga = rov_oc::ocp::ga::minimize(&p, &gs, &p.heuristic_guesses()).unwrap();
+            let t_ga = t0.elapsed().as_secs_f64();
+            let (z, r) =
+                solve_from(&p, p.closed_loop_seed(&tr, &ga.x), &ScpSettings::default()).unwrap();
+            let e = tr.energy(&tr.simulate(&z.c));
+            line += &format!(
+                " | GA {name} {} evals {t_ga:.2} s cost {:.1} -> SCP {e:.2} J ({})",
+                ga.evaluations, ga.f, r.status
+            );
+        }
+        let (z, r) = solve_from(&p, p.straight_line_seed(&tr), &ScpSettings::default()).unwrap();
+        line += &format!(
+            " | straight {:.2} J ({})",
+            tr.energy(&tr.simulate(&z.c)),
+            r.status
+        );
+        println!("{line}");
+    }
+}
+
+/// Mesh convergence (halving `h` from the default mesh changes the energy by less than 0.5 %)
+/// and start independence (the GA's closed loop and a straight line as seeds agree within
+/// 0.5 %) on two grid cases: a 3 m turn from rest and a 20 m 45 deg leg.
+#[test]
+fn energies_are_mesh_converged_and_independent_of_the_start() {
+    let cfg = BuildConfig::thesis();
+    for key in ["d=3,psi=90,ui=0,uf=0.65", "d=20,psi=45,ui=0.65,uf=0.65"] {
+        let p = cfg
+            .problem(cfg.grid.index_of(&cfg.grid.parse_key(key).unwrap()))
+            .unwrap();
+        let h = p.transcription().h;
+        let (coarse, a) = energy_of(&p, h, true);
+        let (fine, b) = energy_of(&p, 0.5 * h, true);
+        let (from_ga, c) = energy_of(&p, h, false);
+        println!("{key}: h {h:.3} s {coarse:.3} J [{a}], h/2 {fine:.3} J [{b}], GA seed {from_ga:.3} J [{c}]");
+        assert!(
+            (fine / coarse - 1.0).abs() < 0.005,
+            "{key}: mesh {coarse} -> {fine}"
+        );
+        assert!(
+            (from_ga / coarse - 1.0).abs() < 0.005,
+            "{key}: start {coarse} vs {from_ga}"
+        );
+    }
+}
