@@ -587,11 +587,7 @@ const MAX_FN_LINES: usize = 80;
 
 /// Functions over the limit that are being rewritten (the OCP's optimizers): listed so that
 /// no new one can appear. An entry that is no longer too long must be removed.
-const LONG_FNS_BEING_REWRITTEN: [(&str, &str); 3] = [
-    ("ocp/interior.rs", "minimize"),
-    ("ocp/ga.rs", "minimize"),
-    ("ocp/problem.rs", "new"),
-];
+const LONG_FNS_BEING_REWRITTEN: [(&str, &str); 1] = [("ocp/ga.rs", "minimize")];
 
 /// `(file, function, first line, lines)` of every function with a body in src/.
 fn function_lengths() -> Vec<(String, String, usize, usize)> {

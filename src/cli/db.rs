@@ -6,6 +6,7 @@ use rov_oc::db::container::{self, MIN_FILE_LEN, PAYLOAD_LIMIT};
 use rov_oc::db::embedded::{DEFAULT_DB_BYTES, DEFAULT_DB_NAME};
 use rov_oc::db::format::{Database, Entry, EntryStatus, Header};
 use rov_oc::db::{merge, DbError};
+use rov_oc::ocp::describe::describe;
 use rov_oc::ocp::problem::OcpSettings;
 use rov_oc::ocp::solve::Solution;
 use serde_json::json;
@@ -169,7 +170,7 @@ fn info_json(src: &Source, summary: &container::Summary, db: &Database) -> serde
         "shard": h.shard,
         "ocp": h.ocp,
         "ga": h.ga,
-        "interior": h.interior,
+        "scp": h.scp,
         "seed": h.seed,
         "retry": h.retry,
         "gains": h.gains,
@@ -273,10 +274,11 @@ fn ocp_text(out: &mut String, o: &OcpSettings) {
     );
 }
 
-/// The optimizer lines of `db info`: the GA and the interior-point stage.
+/// The optimizer lines of `db info`: the GA and the SCP (interior-point) stage.
 fn optimizer_text(out: &mut String, h: &Header) {
     let ga = &h.ga;
-    let ip = &h.interior;
+    let ip = &h.scp;
+    let o = &h.ocp;
     let _ = writeln!(
         out,
         "GA:             population {}, elites {}, crossover fraction {} ({:?}), mutation rate \
@@ -297,19 +299,21 @@ fn optimizer_text(out: &mut String, h: &Header) {
     );
     let _ = writeln!(
         out,
-        "interior point: iterations <= {}, evaluations <= {}, trust radius {}..{}, x_tol {:e}, \
-         f_tol {:e} x{}, g_tol {:e}, fd step {:e}, accept ratio {:e}, QP iterations <= {}",
+        "SCP:            plant {}, h <= {} s, RK4 substeps <= {} s, terminal box {} m / {} deg / \
+         {} m/s / {} deg/s, subproblems <= {}, trust radius {} N, virtual-control weight {}, \
+         tolerance {:e}, defects <= {:e}",
+        o.plant.name(),
+        o.shooting.max_interval,
+        o.shooting.max_substep,
+        o.terminal.position,
+        o.terminal.heading_deg,
+        o.terminal.speed,
+        o.terminal.yaw_rate_deg,
         ip.max_iterations,
-        ip.max_evaluations,
         ip.initial_radius,
-        ip.max_radius,
-        ip.x_tol,
-        ip.f_tol,
-        ip.f_tol_iterations,
-        ip.g_tol,
-        ip.fd_step,
-        ip.accept_ratio,
-        ip.qp_max_iterations
+        ip.virtual_weight,
+        ip.tolerance,
+        ip.defect_tolerance
     );
 }
 
@@ -395,28 +399,21 @@ fn show_json(src: &Source, h: &Header, e: &Entry) -> serde_json::Value {
         "status": e.status,
         "attempts": e.attempts,
         "seed": e.seed,
-        "problem": {
-            "space": s.space,
-            "from": s.from,
-            "to": s.to,
-            "t_f": s.t_f,
-            "n": s.intervals,
-            "dt": o.dt,
-            "lambda": o.lambda,
-            "S_diag": [o.weights.position, o.weights.position, o.weights.speed, o.weights.heading],
-            "S_order": ["x", "y", "u", "psi"],
-            "weights": o.weights,
-            "time_rule": o.time,
-            "tolerance": o.tolerance,
-            "sample_interval": o.sample_interval,
-            "schedule_layout": "[u_1..u_n (m/s), psi_1..psi_n (rad)], interval k holds for t in [k t_f/n, (k+1) t_f/n)",
-            "bounds": {"u": [0.0, rov_oc::vehicle::limits::U_MAX], "psi": [-std::f64::consts::PI, std::f64::consts::PI]},
-            "cost": "0.5 dx' S dx + lambda * int sum |T_i|^1.5 dt, dx = [x - x_f, y - y_f, u - u_f, wrap(psi - psi_f)]",
+        "problem": describe(o, h.vehicle.thrusters.t_max, s),
+        "built_with": {
             "gains": h.gains,
             "vehicle": h.vehicle,
             "vehicle_hash": h.vehicle_hash,
             "ga": h.ga,
-            "interior": h.interior,
+            "scp": h.scp,
+            "ga_schedule": {
+                "intervals": o.intervals,
+                "dt": o.dt,
+                "lambda": o.lambda,
+                "weights": o.weights,
+                "layout": "[u_1..u_n (m/s), psi_1..psi_n (rad)], linear between the interval centres",
+            },
+            "time_rule": o.time,
         },
         "solution": s,
     })
@@ -448,31 +445,32 @@ fn show_case(out: &mut String, h: &Header, e: &Entry) {
     );
 }
 
-/// The reference schedule at the interval centres.
+/// The horizon and the optimal commands, each held over its interval.
 fn show_schedule(out: &mut String, s: &Solution) {
     let _ = writeln!(
         out,
-        "t_f:        {:.2} s, n = {} intervals",
-        s.t_f, s.intervals
+        "t_f:        {:.2} s, n = {} intervals of {:.3} s, plant {}",
+        s.t_f,
+        s.intervals,
+        s.interval,
+        s.plant.name()
     );
+    let _ = writeln!(out, "optimal commands (each held over its interval):");
     let _ = writeln!(
         out,
-        "schedule (values at the interval centres, linear in between: ocp::problem::schedule_at):"
+        "  {:>4}  {:>8}  {:>8}  {:>8}  {:>8}  {:>8}",
+        "k", "t (s)", "T1 (N)", "T2 (N)", "T3 (N)", "T4 (N)"
     );
-    let _ = writeln!(
-        out,
-        "  {:>3}  {:>8}  {:>8}  {:>11}",
-        "k", "t (s)", "u_k", "psi_k (deg)"
-    );
-    let n = s.intervals;
-    for k in 0..n {
+    for (k, c) in s.commands.iter().enumerate() {
         let _ = writeln!(
             out,
-            "  {:>3}  {:>8.2}  {:>8.4}  {:>11.3}",
-            k + 1,
-            (k as f64 + 0.5) * s.t_f / n as f64,
-            s.schedule[k],
-            s.schedule[n + k].to_degrees()
+            "  {:>4}  {:>8.2}  {:>8.3}  {:>8.3}  {:>8.3}  {:>8.3}",
+            k,
+            k as f64 * s.interval,
+            c[0],
+            c[1],
+            c[2],
+            c[3]
         );
     }
 }
@@ -481,21 +479,18 @@ fn show_schedule(out: &mut String, s: &Solution) {
 fn show_result(out: &mut String, h: &Header, s: &Solution) {
     let _ = writeln!(
         out,
-        "cost:       GA {:.6} ({} generations, {} evaluations, {:?}); interior point {:.6} ({} \
-         iterations, {} evaluations, {:?})",
+        "energy:     {:.3} J; GA closed loop {:.3} J (cost {:.4}, {} generations, {} \
+         evaluations, {:?}); SCP {} in {} subproblems ({} accepted, {} clarabel iterations)",
+        s.energy,
+        s.ga.energy,
         s.ga.cost,
         s.ga.generations,
         s.ga.evaluations,
         s.ga.stop,
-        s.interior.cost,
-        s.interior.iterations,
-        s.interior.evaluations,
-        s.interior.status
-    );
-    let _ = writeln!(
-        out,
-        "energy:     {:.3} J (effort {:.3} N^1.5 s)",
-        s.energy, s.effort
+        s.scp.status,
+        s.scp.iterations,
+        s.scp.accepted,
+        s.scp.qp_iterations
     );
     let _ = writeln!(
         out,

@@ -3,7 +3,7 @@
 //! The framing (magic, version, length, checksum) and the codec live in [`super::container`];
 //! this module defines what is inside. Everything needed to pose the same problem in another
 //! tool is in the header: the grid, the OCP settings (`n`, `S`, `lambda`, `dt`, the `t_f` rule),
-//! the GA and interior-point settings, the base seed, the autopilot gains and the vehicle
+//! the plant, the transcription, the GA and SCP settings, the base seed, the autopilot gains and the vehicle
 //! parameters with a SHA-256 of them. Wall-clock times are not stored, so that the same inputs
 //! give the same bytes on any machine and any number of threads.
 //!
@@ -14,8 +14,8 @@ use super::container::{self, DbError};
 use super::grid::{CaseKey, Grid};
 use crate::control::AutopilotGains;
 use crate::ocp::ga::GaSettings;
-use crate::ocp::interior::InteriorSettings;
 use crate::ocp::problem::OcpSettings;
+use crate::ocp::scp::ScpSettings;
 use crate::ocp::solve::Solution;
 use crate::vehicle::VehicleParams;
 use serde::{Deserialize, Serialize};
@@ -54,8 +54,8 @@ pub struct Header {
     pub ocp: OcpSettings,
     /// GA settings of the first attempt (its seed is replaced per case, see [`case_seed`]).
     pub ga: GaSettings,
-    /// Interior-point settings.
-    pub interior: InteriorSettings,
+    /// Settings of the SCP stage (the interior-point stage).
+    pub scp: ScpSettings,
     /// Base seed.
     pub seed: u64,
     /// Retry policy.
@@ -202,8 +202,14 @@ impl Database {
             if k > 0 && self.entries[k - 1].index >= e.index {
                 return Err(bad(format!("entry {k}: entries are not sorted and unique")));
             }
-            if e.solution.schedule.len() < 2 * e.solution.intervals || e.solution.intervals == 0 {
-                return Err(bad(format!("entry {k}: schedule length does not match n")));
+            let sol = &e.solution;
+            if sol.commands.len() != sol.intervals
+                || sol.intervals == 0
+                || sol.trajectory.is_empty()
+            {
+                return Err(bad(format!(
+                    "entry {k}: commands or trajectory do not match n"
+                )));
             }
             if let Some((s, n)) = self.header.shard {
                 if e.index % n != s {

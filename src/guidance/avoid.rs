@@ -304,6 +304,7 @@ mod tests {
                 },
                 active: a,
                 distance: d,
+                feedforward: crate::control::Feedforward::default(),
             }
         }
         fn outcomes(&self) -> &[WaypointOutcome] {

@@ -162,6 +162,7 @@ impl Guidance for LosGuidance {
             refs,
             active: Some(k),
             distance,
+            feedforward: crate::control::Feedforward::default(),
         }
     }
 

@@ -389,7 +389,7 @@ impl<'a, P: Plant> Run<'a, P> {
                 }
                 return stop;
             }
-            let cmd = autopilot.update(&g.refs, &m, self.sim.dt);
+            let cmd = autopilot.update_with_feedforward(&g.refs, &m, self.sim.dt, &g.feedforward);
             if let Some(stop) = self.advance(s, &cmd, g.active) {
                 return stop;
             }

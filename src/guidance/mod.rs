@@ -45,6 +45,9 @@ pub struct GuidanceStep {
     pub active: Option<usize>,
     /// Distance to the active waypoint in the guidance plane's metric (m); 0 when done.
     pub distance: f64,
+    /// Feed-forward forces for the autopilots (a planned thrust trajectory; zero for
+    /// feedback-only guidance), see [`crate::control::Autopilot::update_with_feedforward`].
+    pub feedforward: crate::control::Feedforward,
 }
 
 impl GuidanceStep {
@@ -59,6 +62,7 @@ impl GuidanceStep {
             },
             active: None,
             distance: 0.0,
+            feedforward: crate::control::Feedforward::default(),
         }
     }
 

@@ -37,7 +37,7 @@ use super::params::VehicleParams;
 use nalgebra::{Matrix6, Vector3, Vector6};
 
 /// The entries of `C_A` cancelled when Munk moments are off (each with its skew partner).
-const MUNK_ENTRIES: [(usize, usize); 12] = [
+pub(crate) const MUNK_ENTRIES: [(usize, usize); 12] = [
     (5, 0),
     (0, 5),
     (5, 1),
