@@ -88,8 +88,8 @@ fn corpus() -> Vec<Case> {
         case("nav unknown", scenario, s("[nav]\ngps = 1.0\n"), "nav.gps", Some(4)),
         case("nav_sim", scenario, s("[nav_sim]\nfilter_rate_hz = 0.0\n"), "nav_sim.filter_rate_hz", None),
         case("grid missing", grid, grid_ok, "final_speeds", Some(1)),
-        case("grid value", grid, format!("{grid_ok}final_speeds = [2.0]\n"), "final_speeds", None),
-        case("grid order", grid, "distances_m = [3.0, 20.0]\nheadings_deg = [10.0]\ninitial_speeds = [0.65]\nfinal_speeds = [0.65]\n", "distances_m", None),
+        case("grid value", grid, format!("{grid_ok}final_speeds = [2.0]\n"), "final_speeds[0]", None),
+        case("grid order", grid, "distances_m = [3.0, 20.0]\nheadings_deg = [10.0]\ninitial_speeds = [0.65]\nfinal_speeds = [0.65]\n", "distances_m[1]", None),
         case("params value", params, params_with("mass", "-15.5"), "mass", None),
         case("params matrix", params, params_with("diagonal", "[20.0, -15.8, -43.2, -0.56, -0.25, -0.56]"), "added_mass", None),
         case("params unknown", params, format!("surprise = 1\n{}", VehicleParams::dst_r100_4().to_toml()), "surprise", Some(1)),
@@ -145,7 +145,7 @@ fn values_checked_in_memory_name_the_field_and_no_file() {
     g.headings_deg.push(0.0);
     assert_eq!(
         g.validate().unwrap_err().field.as_deref(),
-        Some("headings_deg")
+        Some("headings_deg[5]")
     );
 }
 

@@ -74,7 +74,9 @@ fn invalid_values_name_file_and_field() {
         ),
     ] {
         let e = err(&format!("{base}{extra}"));
-        assert!(e.starts_with("bad.toml: field `"), "{e}");
+        // `bad.toml:LINE:COLUMN: field `...`: the line of the field (or of its table).
+        let at = e.strip_prefix("bad.toml:").unwrap_or("");
+        assert!(at.starts_with(|c: char| c.is_ascii_digit()), "{e}");
         assert!(e.contains(&format!("`{field}`")), "{field}: {e}");
     }
 }

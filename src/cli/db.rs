@@ -2,7 +2,7 @@
 //! to the database embedded in the binary.
 
 use super::CliResult;
-use rov_oc::db::container::{self, MIN_FILE_LEN, PAYLOAD_LIMIT};
+use rov_oc::db::container;
 use rov_oc::db::embedded::{DEFAULT_DB_BYTES, DEFAULT_DB_NAME};
 use rov_oc::db::format::{Database, Entry, EntryStatus, Header};
 use rov_oc::db::{merge, DbError};
@@ -99,25 +99,9 @@ fn source(file: Option<&Path>) -> Result<Source, DbError> {
             bytes: Cow::Borrowed(DEFAULT_DB_BYTES),
         });
     };
-    let name = path.display().to_string();
-    let io = |e| DbError::Io {
-        file: name.clone(),
-        source: e,
-    };
-    // Refuse an impossible size before reading it into memory.
-    let size = std::fs::metadata(path).map_err(io)?.len();
-    let max = (MIN_FILE_LEN + PAYLOAD_LIMIT) as u64;
-    if size > max {
-        return Err(DbError::TooLarge {
-            file: name,
-            length: size,
-            limit: max,
-        });
-    }
-    let bytes = std::fs::read(path).map_err(io)?;
     Ok(Source {
-        name,
-        bytes: Cow::Owned(bytes),
+        name: path.display().to_string(),
+        bytes: Cow::Owned(container::read_file_bytes(path)?),
     })
 }
 

@@ -95,7 +95,11 @@ impl BuildConfig {
     /// e.g. `[ga]\nmax_generations = 5`. Unknown tables or fields and invalid values are
     /// refused; errors name `file` and the field.
     pub fn with_settings_toml(mut self, text: &str, file: &str) -> Result<Self, InputError> {
-        let bad = |field: &str, message: String| InputError::invalid(field, message).in_file(file);
+        let bad = |field: &str, message: String| {
+            InputError::invalid(field, message)
+                .located(text)
+                .in_file(file)
+        };
         let overrides: toml::Table = crate::input::parse(text, Some(file))?;
         for (section, value) in &overrides {
             let Some(table) = value.as_table() else {
@@ -109,7 +113,11 @@ impl BuildConfig {
                 other => return Err(bad(other, "unknown table (use ocp, ga, scp, retry)".into())),
             }
         }
-        self.validate().map_err(|e| e.in_file(file))?;
+        let read = serde_json::json!({
+            "ocp": &self.ocp, "ga": &self.ga, "scp": &self.scp, "retry": &self.retry,
+        });
+        crate::input::check_shapes(text, &read).map_err(|e| e.in_file(file))?;
+        self.validate().map_err(|e| e.located(text).in_file(file))?;
         Ok(self)
     }
 

@@ -334,25 +334,31 @@ pub fn read_bytes<T: bincode::Decode<()>>(bytes: &[u8], source: &str) -> Result<
     decode(bytes, source)
 }
 
-/// Read and decode a database file. A file larger than any valid container is refused from its
-/// size, before it is read into memory.
-pub fn read_file<T: bincode::Decode<()>>(path: &Path) -> Result<T, DbError> {
+/// The bytes of the database file `path`. Only a regular file is read (a named pipe would
+/// block the read forever, a device such as `/dev/zero` never ends), and a file larger than any
+/// valid container is refused from its size, before it is read into memory
+/// ([`crate::input::read_bounded`]).
+pub fn read_file_bytes(path: &Path) -> Result<Vec<u8>, DbError> {
+    use crate::input::ReadError;
     let file = path.display().to_string();
-    let io = |source| DbError::Io {
-        file: file.clone(),
-        source,
-    };
-    let size = std::fs::metadata(path).map_err(io)?.len();
-    let max = (MIN_FILE_LEN + PAYLOAD_LIMIT) as u64;
-    if size > max {
-        return Err(DbError::TooLarge {
+    let limit = (MIN_FILE_LEN + PAYLOAD_LIMIT) as u64;
+    crate::input::read_bounded(path, limit).map_err(|e| match e {
+        ReadError::Io(source) => DbError::Io { file, source },
+        ReadError::TooLarge { size, limit } => DbError::TooLarge {
             file,
             length: size,
-            limit: max,
-        });
-    }
-    let bytes = std::fs::read(path).map_err(io)?;
-    decode(&bytes, &file)
+            limit,
+        },
+        e @ ReadError::NotRegular(_) => DbError::Io {
+            file,
+            source: std::io::Error::new(std::io::ErrorKind::InvalidInput, e.to_string()),
+        },
+    })
+}
+
+/// Read and decode a database file ([`read_file_bytes`], then [`decode`]).
+pub fn read_file<T: bincode::Decode<()>>(path: &Path) -> Result<T, DbError> {
+    decode(&read_file_bytes(path)?, &path.display().to_string())
 }
 
 /// Encode `value` and write it to `path` atomically ([`crate::atomic::write_atomic`]): a reader

@@ -143,23 +143,8 @@ impl Database {
 
     /// Read a database file.
     pub fn read(path: &Path) -> Result<Self, DbError> {
-        let source = path.display().to_string();
-        let io = |e| DbError::Io {
-            file: source.clone(),
-            source: e,
-        };
-        // Refuse an impossible size before reading the file into memory.
-        let size = std::fs::metadata(path).map_err(io)?.len();
-        let max = (container::MIN_FILE_LEN + container::PAYLOAD_LIMIT) as u64;
-        if size > max {
-            return Err(DbError::TooLarge {
-                file: source,
-                length: size,
-                limit: max,
-            });
-        }
-        let bytes = std::fs::read(path).map_err(io)?;
-        Self::from_bytes(&bytes, &source)
+        let bytes = container::read_file_bytes(path)?;
+        Self::from_bytes(&bytes, &path.display().to_string())
     }
 
     /// Write atomically (a failure leaves any previous file intact).

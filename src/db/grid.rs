@@ -131,12 +131,14 @@ impl Grid {
         toml::to_string(self).expect("a grid serializes to TOML")
     }
 
-    /// Number of cases.
+    /// Number of cases (saturating: a grid too large to count is `usize::MAX`, which
+    /// validation refuses).
     pub fn len(&self) -> usize {
-        self.distances_m.len()
-            * self.headings_deg.len()
-            * self.initial_speeds.len()
-            * self.final_speeds.len()
+        self.distances_m
+            .len()
+            .saturating_mul(self.headings_deg.len())
+            .saturating_mul(self.initial_speeds.len())
+            .saturating_mul(self.final_speeds.len())
     }
 
     /// Whether the grid has no cases (never true for a validated grid).
@@ -272,8 +274,32 @@ impl Validate for Grid {
                 return Err(bad(name, "must list at least one value".into()));
             }
             if let Some(i) = list.iter().position(|v| !v.is_finite()) {
-                return Err(bad(name, format!("entry {i} is not a finite number")));
+                return Err(bad(
+                    &format!("{name}[{i}]"),
+                    "is not a finite number".into(),
+                ));
             }
+        }
+        if let Some(i) = self
+            .distances_m
+            .iter()
+            .position(|v| *v <= 0.0 || *v > 10_000.0)
+        {
+            let v = self.distances_m[i];
+            return Err(bad(
+                &format!("distances_m[{i}]"),
+                format!("{v} m is outside (0, 10000]"),
+            ));
+        }
+        if let Some(i) = self
+            .headings_deg
+            .iter()
+            .position(|v| *v <= 0.0 || *v > 180.0)
+        {
+            return Err(bad(
+                &format!("headings_deg[{i}]"),
+                format!("{} deg is outside (0, 180]: negative errors are mirrored and 0 is a straight run", self.headings_deg[i]),
+            ));
         }
         for (name, list) in [
             ("distances_m", &self.distances_m),
@@ -281,34 +307,26 @@ impl Validate for Grid {
         ] {
             if let Some(i) = (1..list.len()).find(|&i| list[i] >= list[i - 1]) {
                 return Err(bad(
-                    name,
+                    &format!("{name}[{i}]"),
                     format!(
-                        "must be strictly decreasing (entry {i} is not below entry {})",
-                        i - 1
+                        "must be strictly decreasing ({} is not below entry {}, {})",
+                        list[i],
+                        i - 1,
+                        list[i - 1]
                     ),
                 ));
             }
-        }
-        if let Some(v) = self
-            .distances_m
-            .iter()
-            .find(|v| **v <= 0.0 || **v > 10_000.0)
-        {
-            return Err(bad("distances_m", format!("{v} m is outside (0, 10000]")));
-        }
-        if let Some(v) = self.headings_deg.iter().find(|v| **v <= 0.0 || **v > 180.0) {
-            return Err(bad(
-                "headings_deg",
-                format!("{v} deg is outside (0, 180]: negative errors are mirrored and 0 is a straight run"),
-            ));
         }
         let u_max = crate::vehicle::limits::U_MAX;
         for (name, list) in [
             ("initial_speeds", &self.initial_speeds),
             ("final_speeds", &self.final_speeds),
         ] {
-            if let Some(v) = list.iter().find(|v| **v < 0.0 || **v > u_max) {
-                return Err(bad(name, format!("{v} m/s is outside [0, {u_max}]")));
+            if let Some(i) = list.iter().position(|v| *v < 0.0 || *v > u_max) {
+                return Err(bad(
+                    &format!("{name}[{i}]"),
+                    format!("{} m/s is outside [0, {u_max}]", list[i]),
+                ));
             }
         }
         if self.len() > MAX_CASES {

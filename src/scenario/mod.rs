@@ -34,6 +34,11 @@ use std::path::Path;
 pub const MAX_DEPTH: f64 = 100.0;
 /// Largest distance of any waypoint from the start accepted (m), a sanity bound.
 pub const MAX_EXTENT: f64 = 10_000.0;
+/// Most samples a run may record, `t_max / record_dt` (the final state is recorded besides).
+/// Each sample is about 170 bytes in memory and 200 bytes of CSV, so a run at the limit holds
+/// about 0.2 GB of samples (more with `--out` and `--plot`); a scenario that could record more
+/// is refused before the run, instead of exhausting memory during it.
+pub const MAX_RECORDS: f64 = 1e6;
 
 /// `[initial]`: the start state.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

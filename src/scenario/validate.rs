@@ -3,7 +3,7 @@
 //! `[[obstacle]]`, `[sonar]` and `[avoidance]`, `[nav]` and `[nav_sim]`. The first problem
 //! found is the error; it names the field as the file does (`route.waypoints[2][2]`).
 
-use super::{ObstacleSpec, Scenario, MAX_DEPTH, MAX_EXTENT};
+use super::{ObstacleSpec, Scenario, MAX_DEPTH, MAX_EXTENT, MAX_RECORDS};
 use crate::guidance::Plane;
 use crate::input::{check_finite, InputError, Validate};
 use crate::vehicle::limits::{U_MAX, V_MAX, W_MAX};
@@ -205,8 +205,10 @@ impl Scenario {
         let fv = &self.final_values;
         let plane = self.plane();
         if let Some(u) = fv.u {
-            let what = format!("+-{U_MAX} m/s (u_max, Eq 4.15)");
-            in_range("final.u", u, -U_MAX, U_MAX, &what)?;
+            // Guidance points the bow at the last waypoint: a negative u_f would back away
+            // from it inside the final radius, and the run would end stuck.
+            let what = format!("[0, {U_MAX}] m/s (u_max, Eq 4.15; the bow points at the waypoint, so a negative u_f backs away from it)");
+            in_range("final.u", u, 0.0, U_MAX, &what)?;
         }
         if let Some(w) = fv.w {
             let h = self.route.heave_speed;
@@ -217,6 +219,7 @@ impl Scenario {
                     "the yaw plane holds depth; w_f needs plane = \"pitch\" or \"3d\"",
                 );
             }
+            self.check_final_heave(w)?;
         }
         if let Some(p) = fv.psi_deg {
             in_range("final.psi_deg", p, -360.0, 360.0, "[-360, 360] deg")?;
@@ -226,6 +229,42 @@ impl Scenario {
                     "the pitch plane holds the heading; psi_f needs plane = \"yaw\" or \"3d\"",
                 );
             }
+        }
+        Ok(())
+    }
+
+    /// `final.w` against the last leg (Sec 5.2.2): a non-zero `w_f` must have the sign of the
+    /// leg's depth change (positive when diving, NED z down); with the other sign, or on a
+    /// level leg, the vehicle would heave away from the last waypoint near it and never reach
+    /// it (the run would end stuck).
+    fn check_final_heave(&self, w: f64) -> Check {
+        let wps = self.waypoints_ned();
+        let (Some(last), n) = (wps.last(), wps.len()) else {
+            return Ok(());
+        };
+        let from = if n >= 2 {
+            wps[n - 2][2]
+        } else {
+            self.initial.position[2]
+        };
+        let dz = last[2] - from;
+        let k = n - 1;
+        if w != 0.0 && dz == 0.0 {
+            return bad(
+                "final.w",
+                format!("w_f = {w} m/s on a level last leg (route.waypoints[{k}] at the depth of the leg's start): give w = 0 or a climbing/diving last leg"),
+            );
+        }
+        if w * dz < 0.0 {
+            let (leg, sign) = if dz > 0.0 {
+                ("dives", "positive")
+            } else {
+                ("climbs", "negative")
+            };
+            return bad(
+                "final.w",
+                format!("w_f = {w} m/s heaves away from the last waypoint: the last leg {leg} {:.2} m (to route.waypoints[{k}]), so w_f must be {sign} or 0 (NED: z down)", dz.abs()),
+            );
         }
         Ok(())
     }
@@ -273,7 +312,17 @@ impl Scenario {
         in_range("sim.dt", s.dt, 1e-4, 0.05, "[1e-4, 0.05] s")?;
         in_range("sim.t_max", s.t_max, s.dt, 1e6, "[dt, 1e6] s")?;
         in_range("sim.stuck_time", s.stuck_time, s.dt, 1e6, "[dt, 1e6] s")?;
-        in_range("sim.record_dt", s.record_dt, s.dt, 1e6, "[dt, 1e6] s")
+        in_range("sim.record_dt", s.record_dt, s.dt, 1e6, "[dt, 1e6] s")?;
+        let records = s.t_max / s.record_dt;
+        if records > MAX_RECORDS {
+            let reason = format!(
+                "t_max / record_dt = {records:.3e} samples exceed the limit of {MAX_RECORDS:e} \
+                 recorded samples: give record_dt >= {} s or a shorter t_max",
+                s.t_max / MAX_RECORDS
+            );
+            return bad("sim.record_dt", reason);
+        }
+        Ok(())
     }
 
     /// `[[obstacle]]`: each a valid shape that covers neither the start nor a waypoint.

@@ -6,7 +6,19 @@
 //! `file: None` and name the field relative to the value (`radius`, `position.std_m`). The
 //! caller that knows more adds it: [`InputError::within`] prefixes the table
 //! (`obstacle[2].radius`), [`InputError::in_file`] names the file. [`from_toml_str`] and
-//! [`from_file`] do both for a whole file.
+//! [`from_file`] do both for a whole file, and give every error the line and column of its
+//! field ([`shape::locate`]).
+//!
+//! Reading is strict: only regular files of at most [`text::MAX_TEXT_LEN`] bytes, UTF-8 text
+//! (an invalid byte is located), every array exactly as long as the field it fills
+//! ([`shape::check_shapes`]), every table free of unknown fields (`deny_unknown_fields` on the
+//! types), and then every value checked by its type's [`Validate`].
+
+pub mod shape;
+pub mod text;
+
+pub use shape::{check_shapes, locate};
+pub use text::{read_bounded, read_text, ReadError, MAX_TEXT_LEN};
 
 use serde::de::DeserializeOwned;
 use std::fmt;
@@ -17,6 +29,8 @@ use std::path::Path;
 pub enum InputErrorKind {
     /// The file could not be read.
     Unreadable,
+    /// The bytes are not UTF-8 text (the line and column are those of the first invalid byte).
+    Encoding,
     /// The text is not valid TOML for its format (syntax, missing, unknown or mistyped field).
     Parse,
     /// A field has an invalid or unreachable value.
@@ -30,9 +44,9 @@ pub struct InputError {
     pub kind: InputErrorKind,
     /// The file; `None` for a value checked in memory.
     pub file: Option<String>,
-    /// 1-based line (parse errors).
+    /// 1-based line, where known: always for errors of a file whose field is in the text.
     pub line: Option<usize>,
-    /// 1-based column (parse errors).
+    /// 1-based column (character, not byte), with the line.
     pub column: Option<usize>,
     /// The dotted field, e.g. `route.acceptance_radius` or `route.waypoints[2]`; `None` when
     /// the whole file is at fault (it cannot be read, or a syntax error outside any key).
@@ -54,8 +68,8 @@ impl InputError {
         }
     }
 
-    /// The file `path` could not be read.
-    pub fn unreadable(path: &Path, e: &std::io::Error) -> Self {
+    /// The file `path` could not be read (`e` says why).
+    pub fn unreadable(path: &Path, e: &dyn fmt::Display) -> Self {
         Self {
             kind: InputErrorKind::Unreadable,
             file: Some(path.display().to_string()),
@@ -69,6 +83,17 @@ impl InputError {
     /// The same error in file `file` (unless it already names one).
     pub fn in_file(mut self, file: &str) -> Self {
         self.file.get_or_insert_with(|| file.to_string());
+        self
+    }
+
+    /// The same error with the line and column of its field in the TOML `text` (or of the
+    /// field's nearest ancestor there, [`locate`]), unless it has them already.
+    pub fn located(mut self, text: &str) -> Self {
+        if self.line.is_none() {
+            if let Some((line, column)) = self.field.as_deref().and_then(|f| locate(text, f)) {
+                (self.line, self.column) = (Some(line), Some(column));
+            }
+        }
         self
     }
 
@@ -141,11 +166,6 @@ pub fn check_interval(
     }
 }
 
-/// Read a file as text.
-pub fn read_text(path: &Path) -> Result<String, InputError> {
-    std::fs::read_to_string(path).map_err(|e| InputError::unreadable(path, &e))
-}
-
 /// Parse TOML `text` (of `file`, if it comes from one) into `T`; an error names the line,
 /// column and field.
 pub fn parse<T: DeserializeOwned>(text: &str, file: Option<&str>) -> Result<T, InputError> {
@@ -200,35 +220,53 @@ fn combine(
     }
 }
 
-/// Parse and validate TOML `text` of `file`: a `T` whose every field is checked.
-pub fn from_toml_str<T: DeserializeOwned + Validate>(
+/// Parse and validate TOML `text` of `file`: a `T` whose every array has its exact length and
+/// whose every field is checked; the error names the file, the line and the field.
+pub fn from_toml_str<T: DeserializeOwned + serde::Serialize + Validate>(
     text: &str,
     file: &str,
 ) -> Result<T, InputError> {
     let value: T = parse(text, Some(file))?;
-    value.validate().map_err(|e| e.in_file(file))?;
+    check_shapes(text, &value).map_err(|e| e.in_file(file))?;
+    value
+        .validate()
+        .map_err(|e| e.located(text).in_file(file))?;
     Ok(value)
 }
 
-/// Read, parse and validate the TOML file `path`.
-pub fn from_file<T: DeserializeOwned + Validate>(path: &Path) -> Result<T, InputError> {
+/// Read, parse and validate the TOML file `path` (a regular UTF-8 file, [`read_text`]).
+pub fn from_file<T: DeserializeOwned + serde::Serialize + Validate>(
+    path: &Path,
+) -> Result<T, InputError> {
     let text = read_text(path)?;
     from_toml_str(&text, &path.display().to_string())
 }
 
-/// 1-based (line, column) of byte `offset` in `text`.
+/// The largest character boundary of `text` at or below byte `offset`.
+fn char_boundary(text: &str, offset: usize) -> usize {
+    let mut o = offset.min(text.len());
+    while !text.is_char_boundary(o) {
+        o -= 1;
+    }
+    o
+}
+
+/// 1-based (line, column) of byte `offset` in `text`; the column counts characters.
 fn line_col(text: &str, offset: usize) -> (usize, usize) {
-    let offset = offset.min(text.len());
+    let offset = char_boundary(text, offset);
     let before = &text[..offset];
     let line = before.matches('\n').count() + 1;
-    let col = before.rfind('\n').map_or(offset, |p| offset - p - 1) + 1;
+    let col = before[before.rfind('\n').map_or(0, |p| p + 1)..]
+        .chars()
+        .count()
+        + 1;
     (line, col)
 }
 
 /// The dotted field at byte `offset`: the key on that line (if any) inside the last table header
 /// above it, e.g. `route.acceptance_radius`; `None` at the top level outside any key.
 fn field_at(text: &str, offset: usize) -> Option<String> {
-    let offset = offset.min(text.len());
+    let offset = char_boundary(text, offset);
     let line_start = text[..offset].rfind('\n').map_or(0, |p| p + 1);
     let line_end = text[offset..].find('\n').map_or(text.len(), |p| offset + p);
     let line = &text[line_start..line_end];
