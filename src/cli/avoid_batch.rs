@@ -3,6 +3,7 @@
 //! report the success rate, collisions, stuck runs and time-outs, and the mean path lengthening
 //! against the obstacle-free LOS path. Deterministic for a seed, whatever the thread count.
 
+use super::output::outln;
 use super::CliResult;
 use rov_oc::batch::obstacles::{run_batch, BatchConfig, FieldOutcome};
 use rov_oc::vehicle::VehicleParams;
@@ -30,11 +31,11 @@ pub fn run(a: Args) -> CliResult {
     let (sum, fields) = run_batch(&VehicleParams::dst_r100_4(), &cfg, a.seed, a.fields);
     if a.json {
         let v = serde_json::json!({ "summary": sum, "fields": fields });
-        println!("{}", serde_json::to_string_pretty(&v)?);
+        outln!("{}", serde_json::to_string_pretty(&v)?)?;
         return Ok(());
     }
     let pct = |n: usize| 100.0 * n as f64 / sum.fields as f64;
-    println!(
+    outln!(
         "fields          {} (seed {}; {}-{} circles of radius {}-{} m between start and goal {} m apart)",
         sum.fields,
         sum.seed,
@@ -43,48 +44,48 @@ pub fn run(a: Args) -> CliResult {
         cfg.spec.radius.0,
         cfg.spec.radius.1,
         cfg.spec.length
-    );
-    println!(
+    )?;
+    outln!(
         "success         {} ({:.1}%)",
         sum.successes,
         100.0 * sum.success_rate
-    );
-    println!(
+    )?;
+    outln!(
         "collisions      {} ({:.1}%)",
         sum.collisions,
         pct(sum.collisions)
-    );
-    println!("stuck           {} ({:.1}%)", sum.stuck, pct(sum.stuck));
-    println!(
+    )?;
+    outln!("stuck           {} ({:.1}%)", sum.stuck, pct(sum.stuck))?;
+    outln!(
         "time limit      {} ({:.1}%)",
         sum.timeouts,
         pct(sum.timeouts)
-    );
-    println!("missed goal     {}", sum.missed);
-    println!("diverged        {}", sum.diverged);
-    println!(
+    )?;
+    outln!("missed goal     {}", sum.missed)?;
+    outln!("diverged        {}", sum.diverged)?;
+    outln!(
         "plain LOS would collide in {} fields ({:.1}%)",
         sum.los_collision_fields,
         pct(sum.los_collision_fields)
-    );
-    println!(
+    )?;
+    outln!(
         "path length     obstacle-free {:.2} m; lengthening over successes mean {:.1}%, max {:.1}%",
         sum.baseline_path_length,
         100.0 * sum.mean_lengthening,
         100.0 * sum.max_lengthening
-    );
-    println!(
+    )?;
+    outln!(
         "clearance       smallest minimum {} m; mean minimum over successes {:.2} m",
         sum.min_clearance.map_or("-".into(), |c| format!("{c:.2}")),
         sum.mean_min_clearance
-    );
+    )?;
     let bad: Vec<String> = fields
         .iter()
         .filter(|f| f.outcome != FieldOutcome::Success)
         .map(|f| format!("{}:{:?}", f.index, f.outcome))
         .collect();
     if !bad.is_empty() {
-        println!("failed fields   {}", bad.join(" "));
+        outln!("failed fields   {}", bad.join(" "))?;
     }
     Ok(())
 }

@@ -1,13 +1,16 @@
 //! `rov-oc build-db`: solve every case of a grid (or of one shard of it) in parallel and write
 //! the database atomically.
 
+use super::output::outln;
+use super::output::{claim_stdout, Output, Target};
 use super::CliResult;
 use indicatif::{ProgressBar, ProgressStyle};
 use rov_oc::db::build::{build, BuildConfig, BuildError};
 use rov_oc::db::format::{Database, Entry, EntryStatus};
 use rov_oc::db::grid::Grid;
 use std::io::IsTerminal;
-use std::path::PathBuf;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
@@ -20,17 +23,20 @@ pub struct Args {
     /// Grid file (TOML, see database/default-grid.toml); default: the thesis grid of Eq 5.30.
     #[arg(long)]
     pub grid: Option<PathBuf>,
-    /// Output file; an existing one is replaced atomically, and only if the build succeeds.
-    #[arg(long, default_value = DEFAULT_OUT)]
-    pub out: PathBuf,
-    /// Worker threads (default: all cores). The file does not depend on it.
+    /// Output file (`-`: stdout, not a terminal); an existing one is replaced atomically, and
+    /// only if the build succeeds. Default `database/default.rovdb`, which needs a `database/`
+    /// folder in the working directory (the repository root).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Worker threads (default: all cores), at most one per case and per core. The file does
+    /// not depend on it.
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
     pub jobs: Option<u64>,
     /// Base seed of the per-case GA seeds (default 2013).
     #[arg(long)]
     pub seed: Option<u64>,
     /// Build only shard K of N (cases with index % N == K), e.g. 0/4; join with `db merge`.
-    #[arg(long, value_name = "K/N", value_parser = parse_shard)]
+    #[arg(long, value_name = "K/N", value_parser = parse_shard, allow_hyphen_values = true)]
     pub shard: Option<(usize, usize)>,
     /// Settings overrides (TOML with optional tables [ocp], [ga], [interior], [retry] naming
     /// only the fields to change); default: the built-in defaults.
@@ -97,9 +103,47 @@ impl Done {
     }
 }
 
+/// The output of `--out`, checked before the build: the default only inside a folder that has
+/// `database/`, `-` only when stdout is not a terminal.
+fn output(a: &Args) -> Result<Output, String> {
+    let out = match &a.out {
+        Some(p) => Output::new("--out", p)?,
+        None if !Path::new(DEFAULT_OUT).parent().is_some_and(Path::is_dir) => {
+            let here =
+                std::env::current_dir().map_or_else(|_| ".".into(), |d| d.display().to_string());
+            return Err(format!(
+                "no --out given, and the default {DEFAULT_OUT} needs a database/ folder in the \
+                 working directory ({here}): run from the repository root or pass --out FILE.rovdb"
+            ));
+        }
+        None => Output::new("--out", Path::new(DEFAULT_OUT))?,
+    };
+    if out.is_stdout() && std::io::stdout().is_terminal() {
+        return Err("--out -: the database is binary; redirect stdout to a file or a pipe".into());
+    }
+    claim_stdout(&[Some(&out)], None)?;
+    Ok(out)
+}
+
+/// The worker count: `--jobs` (default: the cores), at most one per case and one per core
+/// (more threads than either only contend for them); a cap is said on stderr.
+fn workers(requested: Option<u64>, cases: usize) -> usize {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let wanted = requested.map_or(cores, |j| j as usize);
+    let jobs = wanted.min(cases).min(cores).max(1);
+    if jobs < wanted && requested.is_some() {
+        let _ = writeln!(
+            std::io::stderr(),
+            "--jobs {wanted} capped at {jobs} ({cases} case(s), {cores} core(s))"
+        );
+    }
+    jobs
+}
+
 /// Run `rov-oc build-db`.
 pub fn run(a: Args) -> CliResult {
     let cfg = config(&a)?;
+    let out = output(&a)?;
     let total = cfg.indices().len();
     if total == 0 {
         return Err(format!(
@@ -109,23 +153,24 @@ pub fn run(a: Args) -> CliResult {
         )
         .into());
     }
-    let jobs = match a.jobs {
-        Some(j) => j as usize,
-        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
-    };
+    if let Target::File(p) = &out.target {
+        rov_oc::atomic::remove_stale(p);
+    }
+    let jobs = workers(a.jobs, total);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs)
         .build()
         .map_err(|e| format!("cannot start {jobs} worker threads: {e}"))?;
     let bar = progress_bar(a.quiet, total)?;
-    eprintln!(
+    let _ = writeln!(
+        std::io::stderr(),
         "building {total} of {} cases{} with {jobs} thread(s) into {}",
         cfg.grid.len(),
         match cfg.shard {
             Some(_) => format!(" (shard {})", shard_text(cfg.shard)),
             None => String::new(),
         },
-        a.out.display()
+        out.name()
     );
     let done: Mutex<Vec<Done>> = Mutex::new(Vec::with_capacity(total));
     let on_case = |e: &Entry, t: Duration| {
@@ -140,8 +185,10 @@ pub fn run(a: Args) -> CliResult {
     let wall = t0.elapsed().as_secs_f64();
     bar.finish_and_clear();
     let done = done.into_inner().unwrap_or_else(|p| p.into_inner());
-    print_summary(&done, total, wall);
-    write(result, &a, &cfg)
+    // The database is written even if the summary cannot be (a closed stdout).
+    let printed = print_summary(&done, total, wall);
+    write(result, &out, &cfg)?;
+    Ok(printed?)
 }
 
 /// The build configuration: the thesis' with `--grid`, `--settings`, `--seed` and `--shard`.
@@ -178,16 +225,16 @@ fn progress_bar(quiet: bool, total: usize) -> Result<ProgressBar, Box<dyn std::e
 }
 
 /// Write the database if the build succeeded; otherwise say why nothing was written.
-fn write(result: Result<Database, BuildError>, a: &Args, cfg: &BuildConfig) -> CliResult {
+fn write(result: Result<Database, BuildError>, out: &Output, cfg: &BuildConfig) -> CliResult {
     match result {
         Ok(db) => {
-            db.write(&a.out)?;
-            println!(
+            out.write(&db.to_bytes()?, "the database")?;
+            outln!(
                 "wrote {} ({} entries, {} good)",
-                a.out.display(),
+                out.name(),
                 db.entries.len(),
                 db.good_count()
-            );
+            )?;
             Ok(())
         }
         Err(BuildError::Failed(list)) => Err(format!(
@@ -195,11 +242,11 @@ fn write(result: Result<Database, BuildError>, a: &Args, cfg: &BuildConfig) -> C
              (use --allow-partial to store them marked failed):\n  {}",
             list.len(),
             cfg.retry.attempts,
-            a.out.display(),
+            out.name(),
             list.join("\n  ")
         )
         .into()),
-        Err(e) => Err(format!("{e}; {} not written", a.out.display()).into()),
+        Err(e) => Err(format!("{e}; {} not written", out.name()).into()),
     }
 }
 
@@ -208,14 +255,14 @@ fn shard_text(s: Option<(usize, usize)>) -> String {
 }
 
 /// Cases by status, worst terminal errors of the good cases, wall and median solve time.
-fn print_summary(done: &[Done], total: usize, wall: f64) {
+fn print_summary(done: &[Done], total: usize, wall: f64) -> std::io::Result<()> {
     let good = done.iter().filter(|d| d.good).count();
     let retried = done.iter().filter(|d| d.good && d.attempts > 1).count();
-    println!(
+    outln!(
         "cases: {} of {total} solved: {good} good ({retried} after a retry), {} failed",
         done.len(),
         done.len() - good
-    );
+    )?;
     let worst = |f: fn(&Done) -> f64| {
         done.iter()
             .filter(|d| d.good)
@@ -227,11 +274,16 @@ fn print_summary(done: &[Done], total: usize, wall: f64) {
         worst(|d| d.heading_deg),
         worst(|d| d.surge),
     ) {
-        println!(
+        outln!(
             "worst terminal error of the good cases: position {:.4} m ({}), heading {:.4} deg \
              ({}), speed {:.4} m/s ({})",
-            p.0, p.1, h.0, h.1, s.0, s.1
-        );
+            p.0,
+            p.1,
+            h.0,
+            h.1,
+            s.0,
+            s.1
+        )?;
     }
     let mut times: Vec<f64> = done.iter().map(|d| d.seconds).collect();
     times.sort_by(f64::total_cmp);
@@ -240,10 +292,10 @@ fn print_summary(done: &[Done], total: usize, wall: f64) {
         n if n % 2 == 1 => times[n / 2],
         n => 0.5 * (times[n / 2 - 1] + times[n / 2]),
     };
-    println!(
+    outln!(
         "time: {wall:.1} s wall, median {median:.2} s per case (all attempts; not stored in \
          the file)"
-    );
+    )
 }
 
 #[cfg(test)]

@@ -3,6 +3,8 @@
 //! print one table side by side.
 
 use super::guide::{fly_oc, load_database, DEFAULT_KAPPA};
+use super::output::{claim_stdout, Output};
+use super::output::{out, outln};
 use super::CliResult;
 use rov_oc::guidance::mission::MissionResult;
 use rov_oc::report::svg::{Figure, Panel, Series};
@@ -195,17 +197,18 @@ fn figure(s: &Scenario, los: &MissionResult, oc: &MissionResult) -> String {
 
 /// Run `rov-oc compare`.
 pub fn run(a: Args) -> CliResult {
+    let plot = Output::optional("--plot", a.plot.as_ref())?;
+    claim_stdout(&[plot.as_ref()], a.json.then_some("--json"))?;
     let s = Scenario::from_file(&a.scenario)?;
     let db = load_database(a.db.as_ref())?;
     let (c, los, oc) = compare(&s, &VehicleParams::dst_r100_4(), &db, a.kappa)?;
-    if let Some(p) = &a.plot {
-        rov_oc::atomic::write_atomic(p, figure(&s, &los, &oc).as_bytes())
-            .map_err(|e| format!("{}: cannot write SVG: {e}", p.display()))?;
+    if let Some(o) = &plot {
+        o.write(figure(&s, &los, &oc).as_bytes(), "SVG")?;
     }
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&c)?);
+        outln!("{}", serde_json::to_string_pretty(&c)?)?;
     } else {
-        print!("{}", c.to_text());
+        out!("{}", c.to_text())?;
     }
     Ok(())
 }

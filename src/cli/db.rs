@@ -1,6 +1,8 @@
 //! `rov-oc db info|show|verify|merge`: inspect, check and join database files. `FILE` defaults
 //! to the database embedded in the binary.
 
+use super::output::{claim_stdout, Output};
+use super::output::{out, outln};
 use super::CliResult;
 use rov_oc::db::container;
 use rov_oc::db::embedded::{DEFAULT_DB_BYTES, DEFAULT_DB_NAME};
@@ -68,7 +70,7 @@ pub struct VerifyArgs {
 /// Arguments of `rov-oc db merge`.
 #[derive(Debug, clap::Args)]
 pub struct MergeArgs {
-    /// Output file (written atomically).
+    /// Output file (written atomically; `-`: stdout).
     #[arg(long)]
     pub out: PathBuf,
     /// The shard files.
@@ -131,9 +133,9 @@ fn info(a: InfoArgs) -> CliResult {
     let db = Database::from_bytes(&src.bytes, &src.name)?;
     if a.json {
         let v = info_json(&src, &summary, &db);
-        println!("{}", serde_json::to_string_pretty(&v)?);
+        outln!("{}", serde_json::to_string_pretty(&v)?)?;
     } else {
-        print!("{}", info_text(&src, &summary, &db));
+        out!("{}", info_text(&src, &summary, &db))?;
     }
     Ok(())
 }
@@ -353,13 +355,13 @@ fn show(a: ShowArgs) -> CliResult {
     let e = find_entry(&db, &a.case, &src.name)?;
     if a.json {
         let v = show_json(&src, &db.header, e);
-        println!("{}", serde_json::to_string_pretty(&v)?);
+        outln!("{}", serde_json::to_string_pretty(&v)?)?;
     } else {
         let mut out = String::new();
         show_case(&mut out, &db.header, e);
         show_schedule(&mut out, &e.solution);
         show_result(&mut out, &db.header, &e.solution);
-        print!("{out}");
+        out!("{out}")?;
     }
     Ok(())
 }
@@ -503,7 +505,7 @@ fn verify(a: VerifyArgs) -> CliResult {
     let summary = container::verify(&src.bytes, &src.name)?;
     let db = Database::from_bytes(&src.bytes, &src.name)?;
     let (good, failed, missing) = counts(&db);
-    println!(
+    outln!(
         "OK {}: format version {}, SHA-256 {}, {} entries ({good} good, {failed} failed, \
          {missing} missing) of a {}-case grid, shard {}",
         src.name,
@@ -512,23 +514,25 @@ fn verify(a: VerifyArgs) -> CliResult {
         db.entries.len(),
         db.header.grid.len(),
         shard_text(db.header.shard)
-    );
+    )?;
     Ok(())
 }
 
 fn merge_files(a: MergeArgs) -> CliResult {
+    let out = Output::new("--out", &a.out)?;
+    claim_stdout(&[Some(&out)], None)?;
     let mut parts = Vec::with_capacity(a.shards.len());
     for p in &a.shards {
         parts.push((p.display().to_string(), Database::read(p)?));
     }
     let db = merge::merge(&parts)?;
-    db.write(&a.out)?;
+    out.write(&db.to_bytes()?, "the database")?;
     let (good, failed, _) = counts(&db);
-    println!(
+    outln!(
         "merged {} file(s) into {}: {} entries ({good} good, {failed} failed)",
         parts.len(),
-        a.out.display(),
+        out.name(),
         db.entries.len()
-    );
+    )?;
     Ok(())
 }

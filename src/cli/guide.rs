@@ -7,6 +7,8 @@
 //! run. `--nav ekf` runs guidance and autopilots on the EKF estimate
 //! ([`rov_oc::guidance::mission`], "Navigation in the loop").
 
+use super::output::{claim_stdout, Output};
+use super::output::{out, outln};
 use super::CliResult;
 use rov_oc::db::format::Database;
 use rov_oc::db::lookup::Lookup;
@@ -58,9 +60,9 @@ pub struct Args {
     /// Database for `--method oc` (default: the embedded one).
     #[arg(long)]
     pub db: Option<PathBuf>,
-    /// Distance constant kappa of Algorithm 2 (> 1).
-    #[arg(long, default_value_t = DEFAULT_KAPPA)]
-    pub kappa: f64,
+    /// Distance constant kappa of Algorithm 2 (> 1; default 2.2, Sec 5.3.4), for `--method oc`.
+    #[arg(long)]
+    pub kappa: Option<f64>,
     /// Write the database entries used by `--method oc` (start time, key) as CSV to this file.
     #[arg(long)]
     pub entries: Option<PathBuf>,
@@ -174,17 +176,104 @@ pub fn entries_csv(uses: &[EntryUse]) -> String {
     o
 }
 
-/// Run `rov-oc guide`.
+/// The flags that apply to `--method oc` only, refused with any other method.
+fn check_method_flags(a: &Args) -> Result<(), String> {
+    if a.method == Method::Oc {
+        return Ok(());
+    }
+    let given: Vec<&str> = [
+        ("--db", a.db.is_some()),
+        ("--kappa", a.kappa.is_some()),
+        ("--entries", a.entries.is_some()),
+    ]
+    .iter()
+    .filter(|(_, on)| *on)
+    .map(|(f, _)| *f)
+    .collect();
+    if given.is_empty() {
+        return Ok(());
+    }
+    let (verb, them) = if given.len() == 1 {
+        ("applies", "it")
+    } else {
+        ("apply", "them")
+    };
+    Err(format!(
+        "{} {verb} to --method oc only (the method is {}): drop {them} or use --method oc",
+        given.join(", "),
+        a.method.name(),
+    ))
+}
+
+/// The output flags, checked before the run (`-` is stdout, [`super::output`]).
+struct Outputs {
+    out: Option<Output>,
+    plot: Option<Output>,
+    entries: Option<Output>,
+}
+
+impl Outputs {
+    fn of(a: &Args) -> Result<Self, String> {
+        let o = Self {
+            out: Output::optional("--out", a.out.as_ref())?,
+            plot: Output::optional("--plot", a.plot.as_ref())?,
+            entries: Output::optional("--entries", a.entries.as_ref())?,
+        };
+        claim_stdout(
+            &[o.out.as_ref(), o.plot.as_ref(), o.entries.as_ref()],
+            a.json.then_some("--json"),
+        )?;
+        Ok(o)
+    }
+
+    /// Write every requested output; the first error, after trying them all.
+    fn write(&self, s: &Scenario, method: Method, run: &OcRun) -> std::io::Result<()> {
+        let mut first = Ok(());
+        if let Some(o) = &self.entries {
+            first = first.and(o.write(entries_csv(&run.uses).as_bytes(), "CSV"));
+        }
+        if let Some(o) = &self.out {
+            first = first.and(o.write(write_mission_csv(&run.result).as_bytes(), "CSV"));
+        }
+        if let Some(o) = &self.plot {
+            let svg = mission_figure(s, method.name(), &run.result);
+            first = first.and(o.write(svg.as_bytes(), "SVG"));
+        }
+        first
+    }
+}
+
+/// Print the summary of `run` (text, or JSON with `json`).
+fn print_summary(s: &Scenario, method: Method, run: &OcRun, json: bool) -> CliResult {
+    let summary = MissionSummary::new(s, method.name(), &run.result).with_episodes(&run.episodes);
+    if json {
+        let mut v = serde_json::to_value(&summary)?;
+        if method == Method::Oc {
+            v["entries_used"] = serde_json::to_value(&run.uses)?;
+            v["fallbacks"] = serde_json::to_value(&run.fallbacks)?;
+        }
+        outln!("{}", serde_json::to_string_pretty(&v)?)?;
+    } else {
+        out!("{}", summary.to_text())?;
+        if method == Method::Oc {
+            outln!("entries    {} flown from the database", run.uses.len())?;
+            for f in &run.fallbacks {
+                outln!("fallback   {f}")?;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Run `rov-oc guide`: arguments and outputs are checked before the run; the outputs are
+/// written before the summary is printed, so a closed stdout cannot lose them.
 pub fn run(a: Args) -> CliResult {
+    check_method_flags(&a)?;
+    let outputs = Outputs::of(&a)?;
     let s = Scenario::from_file(&a.scenario)?;
     let params = VehicleParams::dst_r100_4();
     let nav = NavMode::from(a.nav);
-    let OcRun {
-        result,
-        episodes,
-        uses,
-        fallbacks,
-    } = match a.method {
+    let run = match a.method {
         Method::Los => {
             let (result, episodes, _) = fly(&s, &params, s.los_guidance(), nav)?;
             OcRun {
@@ -195,38 +284,13 @@ pub fn run(a: Args) -> CliResult {
             }
         }
         Method::Oc => {
+            let kappa = check_kappa(a.kappa.unwrap_or(DEFAULT_KAPPA))?;
             let db = load_database(a.db.as_ref())?;
-            fly_oc(&s, &params, &db, a.kappa, nav)?
+            fly_oc(&s, &params, &db, kappa, nav)?
         }
     };
-    let summary = MissionSummary::new(&s, a.method.name(), &result).with_episodes(&episodes);
-    if let Some(p) = &a.entries {
-        rov_oc::atomic::write_atomic(p, entries_csv(&uses).as_bytes())
-            .map_err(|e| format!("{}: cannot write CSV: {e}", p.display()))?;
-    }
-    if let Some(p) = &a.out {
-        rov_oc::atomic::write_atomic(p, write_mission_csv(&result).as_bytes())
-            .map_err(|e| format!("{}: cannot write CSV: {e}", p.display()))?;
-    }
-    if let Some(p) = &a.plot {
-        rov_oc::atomic::write_atomic(p, mission_figure(&s, a.method.name(), &result).as_bytes())
-            .map_err(|e| format!("{}: cannot write SVG: {e}", p.display()))?;
-    }
-    if a.json {
-        let mut v = serde_json::to_value(&summary)?;
-        if a.method == Method::Oc {
-            v["entries_used"] = serde_json::to_value(&uses)?;
-            v["fallbacks"] = serde_json::to_value(&fallbacks)?;
-        }
-        println!("{}", serde_json::to_string_pretty(&v)?);
-    } else {
-        print!("{}", summary.to_text());
-        if a.method == Method::Oc {
-            println!("entries    {} flown from the database", uses.len());
-            for f in &fallbacks {
-                println!("fallback   {f}");
-            }
-        }
-    }
-    Ok(())
+    let written = outputs.write(&s, a.method, &run);
+    let printed = print_summary(&s, a.method, &run, a.json);
+    written?;
+    printed
 }

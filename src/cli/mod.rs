@@ -8,6 +8,7 @@ mod build_db;
 mod compare;
 mod db;
 mod guide;
+pub(crate) mod output;
 mod params;
 mod solve;
 
@@ -39,9 +40,21 @@ pub enum Command {
     ObstaclesBatch(avoid_batch::Args),
 }
 
+/// The command line, parsed. Every subcommand (and every subcommand of those) takes negative
+/// numbers as option values: `--kappa -1` is the value -1 of `--kappa`, refused by its own
+/// check with the option named, not "unexpected argument '-1'".
+fn parse() -> Cli {
+    use clap::{CommandFactory, FromArgMatches};
+    fn negatives(c: clap::Command) -> clap::Command {
+        c.allow_negative_numbers(true).mut_subcommands(negatives)
+    }
+    let matches = negatives(Cli::command()).get_matches();
+    Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit())
+}
+
 /// Parse the command line and run; errors are printed to stderr and give exit code 1.
 pub fn run() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = parse();
     let result = match cli.command {
         Command::Params(a) => params::run(a),
         Command::Guide(a) => guide::run(a),
@@ -53,8 +66,12 @@ pub fn run() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        // A closed stdout (`| head`): nothing more to say, and nobody to say it to.
+        Err(e) if output::is_broken_pipe(e.as_ref()) => ExitCode::from(output::BROKEN_PIPE_EXIT),
         Err(e) => {
-            eprintln!("error: {e}");
+            use std::io::Write;
+            // Not eprintln!: it panics when stderr is closed too.
+            let _ = writeln!(std::io::stderr(), "error: {e}");
             ExitCode::FAILURE
         }
     }

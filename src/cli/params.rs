@@ -1,5 +1,6 @@
 //! `rov-oc params [--file F] [--json]`: print the active vehicle parameter set.
 
+use super::output::{out, outln};
 use super::CliResult;
 use rov_oc::vehicle::VehicleParams;
 use std::path::PathBuf;
@@ -26,9 +27,9 @@ pub fn run(a: Args) -> CliResult {
         (None, false) => VehicleParams::dst_r100_4(),
     };
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&p)?);
+        outln!("{}", serde_json::to_string_pretty(&p)?)?;
     } else {
-        print!("{}", p.to_toml());
+        out!("{}", p.to_toml())?;
     }
     Ok(())
 }

@@ -4,6 +4,8 @@
 //! for both ends. Boundary conditions outside the documented ranges
 //! (`ocp::problem::ranges`, Eq 5.13, 5.25) are refused with the field named.
 
+use super::output::{claim_stdout, Output};
+use super::output::{out, outln};
 use super::CliResult;
 use rov_oc::control::AutopilotGains;
 use rov_oc::ocp::describe::describe;
@@ -175,6 +177,8 @@ fn figure(s: &Solution, ga_path: &[[f64; 5]]) -> String {
 
 /// Run `rov-oc solve`.
 pub fn run(a: Args) -> CliResult {
+    let plot = Output::optional("--plot", a.plot.as_ref())?;
+    claim_stdout(&[plot.as_ref()], a.json.then_some("--json"))?;
     let (from, s1) = parse_endpoint("--from", &a.from)?;
     let (to, s2) = parse_endpoint("--to", &a.to)?;
     if s1 != s2 {
@@ -193,23 +197,22 @@ pub fn run(a: Args) -> CliResult {
         ..default_ga_settings()
     };
     let s = solve(&problem, &ga_settings, &ScpSettings::default())?;
-    if let Some(path) = &a.plot {
+    if let Some(o) = &plot {
         let mut ga_path = Vec::new();
         problem.simulate(&s.ga.schedule, |st, _| {
             let q = &st.q;
             ga_path.push([st.t, q[0], q[1], q[3].to_degrees(), q[4]]);
         });
-        rov_oc::atomic::write_atomic(path, figure(&s, &ga_path).as_bytes())
-            .map_err(|e| format!("{}: cannot write SVG: {e}", path.display()))?;
+        o.write(figure(&s, &ga_path).as_bytes(), "SVG")?;
     }
     if a.json {
         let v = serde_json::json!({
             "problem": describe(&problem.settings, p.thrusters.t_max, &s),
             "solution": s,
         });
-        println!("{}", serde_json::to_string_pretty(&v)?);
+        outln!("{}", serde_json::to_string_pretty(&v)?)?;
     } else {
-        print!("{}", table(&s));
+        out!("{}", table(&s))?;
     }
     Ok(())
 }

@@ -50,7 +50,7 @@ impl std::fmt::Display for ReadError {
 impl std::error::Error for ReadError {}
 
 /// What a non-regular file type is, for messages: "a directory", "a named pipe (FIFO)", ...
-fn kind_of(t: std::fs::FileType) -> &'static str {
+pub fn file_kind(t: std::fs::FileType) -> &'static str {
     #[cfg(unix)]
     {
         use std::os::unix::fs::FileTypeExt;
@@ -76,7 +76,7 @@ fn kind_of(t: std::fs::FileType) -> &'static str {
 pub fn check_regular(path: &Path, limit: u64) -> Result<u64, ReadError> {
     let meta = std::fs::metadata(path).map_err(ReadError::Io)?;
     if !meta.is_file() {
-        return Err(ReadError::NotRegular(kind_of(meta.file_type())));
+        return Err(ReadError::NotRegular(file_kind(meta.file_type())));
     }
     if meta.len() > limit {
         return Err(ReadError::TooLarge {
