@@ -240,6 +240,11 @@ impl<'a> Lookup<'a> {
         self.grid.key_text(&self.grid.key_of(index))
     }
 
+    /// The header of the database (how its entries were made).
+    pub fn header(&self) -> &'a super::format::Header {
+        &self.db.header
+    }
+
     /// The vehicle the database was built for.
     pub fn vehicle(&self) -> &'a crate::vehicle::VehicleParams {
         &self.db.header.vehicle

@@ -31,6 +31,8 @@ use super::{Guidance, GuidanceStep, Plane, WaypointOutcome, WaypointTracker};
 use crate::control::distribution::Geometry;
 use crate::control::{Feedforward, Forces, Measurement, References, VerticalRef, YawRef};
 use crate::db::lookup::{Frame, Lookup, Query, Selection};
+use crate::ocp::problem::{Endpoint, Problem};
+use crate::ocp::solve::{default_ga_settings, solve, Outcome, Solution};
 use serde::Serialize;
 
 /// Settings of the OC guidance.
@@ -56,7 +58,14 @@ pub struct OcConfig {
     pub max_entries: usize,
     /// Progress (m) three successive selections must make before falling back to LOS.
     pub stall_progress: f64,
+    /// Distance to the last waypoint (m) at which the final leg is solved as its own OCP
+    /// (module docs); 0 turns it off.
+    pub final_approach: f64,
 }
+
+/// Distance to the last waypoint at which the final leg is solved, by default (m): the grid's
+/// middle distance, long enough to turn to any final heading at cruise speed.
+pub const DEFAULT_FINAL_APPROACH: f64 = 20.0;
 
 /// One use of a database entry.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -87,7 +96,8 @@ struct Played {
 }
 
 struct Active {
-    index: usize,
+    /// Grid index of a database entry, or `None` for the final leg's own solution.
+    index: Option<usize>,
     frame: Frame,
     t_start: f64,
     t_f: f64,
@@ -106,6 +116,9 @@ pub struct OcGuidance<'a> {
     uses: Vec<EntryUse>,
     fallbacks: Vec<String>,
     geometry: Geometry,
+    /// The final leg solved as its own OCP, once tried.
+    final_leg: Option<Box<Solution>>,
+    final_tried: bool,
 }
 
 /// Entries flown per waypoint before falling back to LOS, by default.
@@ -132,6 +145,8 @@ impl<'a> OcGuidance<'a> {
             uses: Vec::new(),
             fallbacks: Vec::new(),
             geometry,
+            final_leg: None,
+            final_tried: false,
         }
     }
 
@@ -143,6 +158,11 @@ impl<'a> OcGuidance<'a> {
     /// Why and where the guidance fell back to LOS.
     pub fn fallbacks(&self) -> &[String] {
         &self.fallbacks
+    }
+
+    /// The final leg's own solution, if it was solved and reached its target.
+    pub fn final_leg(&self) -> Option<&Solution> {
+        self.final_leg.as_deref()
     }
 
     /// The waypoint tracker.
@@ -166,7 +186,10 @@ impl<'a> OcGuidance<'a> {
         if elapsed >= a.t_f {
             return None;
         }
-        let sol = &self.lookup.entry(a.index)?.solution;
+        let sol = match a.index {
+            Some(i) => &self.lookup.entry(i)?.solution,
+            None => self.final_leg.as_deref()?,
+        };
         let s = sol.sample_at(elapsed);
         // Mirroring (waypoint to port) flips the sway speed, the sway force and the yaw moment.
         let sign = if a.frame.mirrored { -1.0 } else { 1.0 };
@@ -245,7 +268,7 @@ impl<'a> OcGuidance<'a> {
                 heading_error_deg: e.heading_error.to_degrees(),
             });
             self.active = Some(Active {
-                index: e.index,
+                index: Some(e.index),
                 frame: e.frame,
                 t_start: t,
                 t_f: entry.solution.t_f,
@@ -261,6 +284,61 @@ impl<'a> OcGuidance<'a> {
                 ));
             }
         }
+    }
+}
+
+impl OcGuidance<'_> {
+    /// Solve the final leg as its own OCP (module docs): from the present state to the point
+    /// where the vehicle enters the circle of acceptance along `psi_f`, there at `psi_f` and
+    /// `u_f`. On success it becomes the active entry; otherwise the guidance goes on as before.
+    fn solve_final_leg(&mut self, t: f64, m: &Measurement, wp: &[f64; 3]) {
+        self.final_tried = true;
+        let (fv, h) = (self.cfg.final_values, self.lookup.header());
+        let psi_f = crate::vehicle::kinematics::wrap_pi(fv.psi.unwrap_or(m.eta[5]));
+        let back = 0.9 * self.cfg.rho;
+        let to = Endpoint {
+            x: wp[0] - back * psi_f.cos(),
+            y: wp[1] - back * psi_f.sin(),
+            u: fv.u.unwrap_or(self.cfg.cruise_speed),
+            psi: psi_f,
+            ..Endpoint::default()
+        };
+        let from = Endpoint {
+            x: m.eta[0],
+            y: m.eta[1],
+            u: m.nu[0].clamp(0.0, crate::vehicle::limits::U_MAX),
+            psi: crate::vehicle::kinematics::wrap_pi(m.eta[5]),
+            ..Endpoint::default()
+        };
+        let space = crate::ocp::problem::Space::YawPlane;
+        let solved = Problem::new(from, to, space, h.ocp.clone(), &h.vehicle, h.gains)
+            .map_err(|e| e.to_string())
+            .and_then(|p| solve(&p, &default_ga_settings(), &h.scp).map_err(|e| e.to_string()));
+        let s = match solved {
+            Ok(s) => s,
+            Err(e) => {
+                self.fallbacks
+                    .push(format!("t = {t:.1} s: the final leg's OCP: {e}"));
+                return;
+            }
+        };
+        if s.outcome != Outcome::Reached {
+            self.fallbacks.push(format!(
+                "t = {t:.1} s: the final leg's OCP missed its target"
+            ));
+            return;
+        }
+        self.active = Some(Active {
+            index: None,
+            frame: Frame {
+                origin: [0.0, 0.0],
+                psi0: 0.0,
+                mirrored: false,
+            },
+            t_start: t,
+            t_f: s.t_f,
+        });
+        self.final_leg = Some(Box::new(s));
     }
 }
 
@@ -282,7 +360,14 @@ impl Guidance for OcGuidance<'_> {
             sway: None,
             feedforward: Forces::default(),
         };
-        let played = if self.los_only {
+        let final_leg = self.cfg.plane == Plane::Yaw
+            && self.tracker.on_last()
+            && !self.final_tried
+            && distance < self.cfg.final_approach;
+        if final_leg {
+            self.solve_final_leg(t, m, &wp);
+        }
+        let played = if self.los_only && self.final_leg.is_none() {
             los
         } else {
             match self.play(t) {
@@ -315,7 +400,11 @@ impl Guidance for OcGuidance<'_> {
             forces: played.feedforward,
             planned: played.sway.is_some(),
         };
-        if self.tracker.on_last() && distance < c.final_radius {
+        // An entry on the final approach already ends at the final speed's bin: playing it to
+        // its end brings the vehicle into the circle of acceptance; the final values would stop
+        // it short (u_f = 0 inside final_radius > rho) and leave it stuck.
+        let entry_active = self.active.is_some() && (!self.los_only || self.final_leg.is_some());
+        if self.tracker.on_last() && distance < c.final_radius && !entry_active {
             c.final_values.apply(&mut refs, c.plane);
             feedforward = Feedforward::default();
             refs.sway = None;

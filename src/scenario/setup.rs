@@ -14,7 +14,9 @@ use crate::guidance::los::{FinalValues, LosConfig, LosGuidance};
 use crate::guidance::mission::{
     run_mission_in, MissionEnv, MissionLimits, MissionResult, NavSetup,
 };
-use crate::guidance::oc::{OcConfig, OcGuidance, DEFAULT_MAX_ENTRIES, DEFAULT_STALL_PROGRESS};
+use crate::guidance::oc::{
+    OcConfig, OcGuidance, DEFAULT_FINAL_APPROACH, DEFAULT_MAX_ENTRIES, DEFAULT_STALL_PROGRESS,
+};
 use crate::guidance::Guidance;
 use crate::input::InputError;
 use crate::nav::NavError;
@@ -93,6 +95,7 @@ impl Scenario {
             final_values: self.final_values(),
             max_entries: DEFAULT_MAX_ENTRIES,
             stall_progress: DEFAULT_STALL_PROGRESS,
+            final_approach: DEFAULT_FINAL_APPROACH,
         }
     }
 
