@@ -101,11 +101,12 @@ fn compare_map(map: &str) {
     let saving = v["energy_saving_percent"].as_f64().unwrap();
     let e = |k: &str| v[k]["energy"].as_f64().unwrap();
     assert!((saving - 100.0 * (e("los") - e("oc")) / e("los")).abs() < 1e-9);
-    // The database schedules, not only the slower flight, save energy: OC beats LOS flown at
-    // OC's own mission time (measured 3.1 % on map 1 and 4.5 % on map 2).
+    // The optimal trajectories, not only the slower flight, save energy: OC beats LOS flown at
+    // OC's own mission time (measured 7.4 % on map 1 and 7.9 % on map 2; with schedules
+    // optimized on the LTI model it was 3.1 % and 4.5 %).
     let matched = v["energy_saving_time_matched_percent"].as_f64().unwrap();
     assert!(
-        matched > 1.0,
+        matched > 6.0,
         "{map}: {matched:.2} % against the time-matched LOS"
     );
 }

@@ -46,6 +46,24 @@ fn label(s: &StopReason) -> &'static str {
     }
 }
 
+/// On the first ten missions of the report, WPG-OC completes wherever LOS completes (it used
+/// to stop `stuck` short of the last circle of acceptance when the final values cut the final
+/// entry, mission 1 here) and reaches every waypoint.
+#[test]
+fn oc_completes_wherever_los_does_on_ten_random_missions() {
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let db = default_database().unwrap();
+    for k in 0..10 {
+        let s = mission(&mut rng, k);
+        let los = common::fly_los(&s);
+        let mut g = s.oc_guidance(Lookup::new(db).unwrap(), 2.2);
+        let oc = common::fly(&s, &mut g);
+        if los.stop == StopReason::Completed {
+            common::all_reached(&format!("random mission {k}"), &oc);
+        }
+    }
+}
+
 #[test]
 #[ignore]
 fn random_missions_report() {
