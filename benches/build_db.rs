@@ -2,7 +2,7 @@
 //! build through the same path as `rov-oc build-db`.
 //!
 //! - `db/solve_case_d20_psi45_u065_u065`: one full case of the default grid with the default
-//!   settings (GA, interior-point stage, retries if any), `d=20,psi=45,ui=0.65,uf=0.65`;
+//!   settings (GA, SCP stage, retries if any), `d=20,psi=45,ui=0.65,uf=0.65`;
 //! - `db/build_tiny_grid`: `build()` of a 2-case grid (3 m, 10 and 5 deg, 0.65 m/s) with the
 //!   default settings, in the global rayon pool, then encoding the file.
 //!

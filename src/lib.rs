@@ -12,7 +12,8 @@
 //!    (Sec 5.2), optimal-control waypoint guidance (Algorithm 2) and obstacle avoidance
 //!    (Algorithm 3);
 //! 4. [`ocp`] and [`db`]: the energy-optimal control problem (Eq 5.11-5.14) solved by a genetic
-//!    algorithm and an interior-point stage, stored as a versioned binary database;
+//!    algorithm and an interior-point stage (sequential convex programming on clarabel), stored
+//!    as a versioned binary database;
 //! 5. [`nav`]: EKF navigation (Chapter 6).
 //!
 //! Dependencies run one way, from the bottom: the input reader and its error ([`input`]) and

@@ -32,7 +32,7 @@ pub struct Args {
     /// Build only shard K of N (cases with index % N == K), e.g. 0/4; join with `db merge`.
     #[arg(long, value_name = "K/N", value_parser = parse_shard)]
     pub shard: Option<(usize, usize)>,
-    /// Settings overrides (TOML with optional tables [ocp], [ga], [interior], [retry] naming
+    /// Settings overrides (TOML with optional tables [ocp], [ga], [scp], [retry] naming
     /// only the fields to change); default: the built-in defaults.
     #[arg(long)]
     pub settings: Option<PathBuf>,

@@ -29,7 +29,7 @@ pub enum Command {
     Guide(guide::Args),
     /// Fly a scenario with LOS and with OC guidance and compare time, energy and final values.
     Compare(compare::Args),
-    /// Solve one energy-optimal control problem (GA, then interior point) and print Table 5.1's form.
+    /// Solve one energy-optimal control problem (GA, then the SCP stage) and print Table 5.1's form.
     Solve(solve::Args),
     /// Solve every case of a grid and write the database (Sec 5.3.2).
     BuildDb(build_db::Args),

@@ -65,7 +65,7 @@ pub struct GaSettings {
     /// Maximum number of generations after the initial one, >= 1. Default 200: not in the
     /// thesis (MATLAB's default is 100 x the number of variables, i.e. 2000-4000 here, far too
     /// many for 135 database cases on two cores); with the stall rule most runs stop earlier,
-    /// and the interior-point stage polishes the result.
+    /// and the SCP stage finds the optimum.
     pub max_generations: usize,
     /// Generations over which the best cost must improve, >= 1. Default 50 (MATLAB's default
     /// `MaxStallGenerations`).
