@@ -7,8 +7,11 @@ use rov_oc::db::embedded::{DEFAULT_DB_BYTES, DEFAULT_DB_NAME};
 use rov_oc::db::format::{Database, Entry, EntryStatus, Header};
 use rov_oc::db::{merge, DbError};
 use rov_oc::ocp::describe::describe;
+use rov_oc::ocp::problem::OcpSettings;
+use rov_oc::ocp::solve::Solution;
 use serde_json::json;
 use std::borrow::Cow;
+use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// Arguments of `rov-oc db`.
@@ -142,50 +145,67 @@ fn info(a: InfoArgs) -> CliResult {
     let src = source(a.file.as_deref())?;
     let summary = container::verify(&src.bytes, &src.name)?;
     let db = Database::from_bytes(&src.bytes, &src.name)?;
-    let h = &db.header;
-    let (good, failed, missing) = counts(&db);
     if a.json {
-        let v = json!({
-            "file": src.name,
-            "file_size": src.bytes.len(),
-            "format_version": summary.version,
-            "payload_len": summary.payload_len,
-            "checksum_sha256": summary.checksum,
-            "crate_version": h.crate_version,
-            "grid": h.grid,
-            "cases": h.grid.len(),
-            "shard": h.shard,
-            "ocp": h.ocp,
-            "ga": h.ga,
-            "scp": h.scp,
-            "seed": h.seed,
-            "retry": h.retry,
-            "gains": h.gains,
-            "vehicle_name": h.vehicle.name,
-            "vehicle_hash": h.vehicle_hash,
-            "vehicle": h.vehicle,
-            "counts": {
-                "entries": db.entries.len(),
-                "good": good,
-                "failed": failed,
-                "missing": missing,
-            },
-        });
+        let v = info_json(&src, &summary, &db);
         println!("{}", serde_json::to_string_pretty(&v)?);
-        return Ok(());
+    } else {
+        print!("{}", info_text(&src, &summary, &db));
     }
+    Ok(())
+}
+
+/// `db info --json`: the file, its framing and every header setting.
+fn info_json(src: &Source, summary: &container::Summary, db: &Database) -> serde_json::Value {
+    let h = &db.header;
+    let (good, failed, missing) = counts(db);
+    json!({
+        "file": src.name,
+        "file_size": src.bytes.len(),
+        "format_version": summary.version,
+        "payload_len": summary.payload_len,
+        "checksum_sha256": summary.checksum,
+        "crate_version": h.crate_version,
+        "grid": h.grid,
+        "cases": h.grid.len(),
+        "shard": h.shard,
+        "ocp": h.ocp,
+        "ga": h.ga,
+        "scp": h.scp,
+        "seed": h.seed,
+        "retry": h.retry,
+        "gains": h.gains,
+        "vehicle_name": h.vehicle.name,
+        "vehicle_hash": h.vehicle_hash,
+        "vehicle": h.vehicle,
+        "counts": {
+            "entries": db.entries.len(),
+            "good": good,
+            "failed": failed,
+            "missing": missing,
+        },
+    })
+}
+
+/// `db info`: the file, the grid, every setting that made the database and the counts.
+fn info_text(src: &Source, summary: &container::Summary, db: &Database) -> String {
+    let h = &db.header;
+    let (good, failed, missing) = counts(db);
+    let mut out = String::new();
     let g = &h.grid;
-    let o = &h.ocp;
-    let t = &o.time;
-    let ga = &h.ga;
-    let ip = &h.scp;
-    println!("file:           {} ({} bytes)", src.name, src.bytes.len());
-    println!(
+    let _ = writeln!(
+        out,
+        "file:           {} ({} bytes)",
+        src.name,
+        src.bytes.len()
+    );
+    let _ = writeln!(
+        out,
         "format:         version {}, payload {} bytes, SHA-256 {}",
         summary.version, summary.payload_len, summary.checksum
     );
-    println!("built by:       rov-oc {}", h.crate_version);
-    println!(
+    let _ = writeln!(out, "built by:       rov-oc {}", h.crate_version);
+    let _ = writeln!(
+        out,
         "grid:           {} cases = distances {} m x headings {} deg x initial speeds {} m/s \
          x final speeds {} m/s",
         g.len(),
@@ -194,8 +214,38 @@ fn info(a: InfoArgs) -> CliResult {
         list(&g.initial_speeds),
         list(&g.final_speeds)
     );
-    println!("shard:          {}", shard_text(h.shard));
-    println!(
+    let _ = writeln!(out, "shard:          {}", shard_text(h.shard));
+    ocp_text(&mut out, &h.ocp);
+    optimizer_text(&mut out, h);
+    let _ = writeln!(
+        out,
+        "seed:           {} (per case and attempt: SplitMix64 of seed, index, attempt)",
+        h.seed
+    );
+    let _ = writeln!(
+        out,
+        "retry:          {} attempt(s), GA generations and stall window x{} per retry",
+        h.retry.attempts, h.retry.budget_growth
+    );
+    let _ = writeln!(out, "gains:          {}", gains_summary(h));
+    let _ = writeln!(
+        out,
+        "vehicle:        {} (SHA-256 {})",
+        h.vehicle.name, h.vehicle_hash
+    );
+    let _ = writeln!(
+        out,
+        "entries:        {}: {good} good, {failed} failed, {missing} missing",
+        db.entries.len()
+    );
+    out
+}
+
+/// The OCP lines of `db info`: intervals, step, weights, the `t_f` rule, the tolerance.
+fn ocp_text(out: &mut String, o: &OcpSettings) {
+    let t = &o.time;
+    let _ = writeln!(
+        out,
         "OCP:            n = {} intervals, dt = {} s, lambda = {}, S = diag(x {}, y {}, u {}, \
          psi {}), trajectory samples every {} s",
         o.intervals,
@@ -207,7 +257,8 @@ fn info(a: InfoArgs) -> CliResult {
         o.weights.heading,
         o.sample_interval
     );
-    println!(
+    let _ = writeln!(
+        out,
         "t_f rule:       max(d (1 + {} |turn| / pi) / clamp((u_i + u_f) / 2, {}, {}) m/s, |turn| \
          / {} deg/s) + {} s |u_f - u_i| / u_max, rounded to dt (ocp::problem::final_time)",
         t.turn_allowance,
@@ -216,11 +267,20 @@ fn info(a: InfoArgs) -> CliResult {
         t.turn_rate.to_degrees(),
         t.accel_time
     );
-    println!(
+    let _ = writeln!(
+        out,
         "tolerance:      position {} m, heading {} deg, speed {} m/s",
         o.tolerance.position, o.tolerance.heading_deg, o.tolerance.speed
     );
-    println!(
+}
+
+/// The optimizer lines of `db info`: the GA and the SCP (interior-point) stage.
+fn optimizer_text(out: &mut String, h: &Header) {
+    let ga = &h.ga;
+    let ip = &h.scp;
+    let o = &h.ocp;
+    let _ = writeln!(
+        out,
         "GA:             population {}, elites {}, crossover fraction {} ({:?}), mutation rate \
          {} scale {} shrink {}, tournament {}, generations <= {}, stall {} at {:e}, fitness \
          limit {:?}",
@@ -237,7 +297,8 @@ fn info(a: InfoArgs) -> CliResult {
         ga.function_tolerance,
         ga.fitness_limit
     );
-    println!(
+    let _ = writeln!(
+        out,
         "SCP:            plant {}, h <= {} s, RK4 substeps <= {} s, terminal box {} m / {} deg / \
          {} m/s / {} deg/s, subproblems <= {}, trust radius {} N, virtual-control weight {}, \
          tolerance {:e}, defects <= {:e}",
@@ -254,24 +315,6 @@ fn info(a: InfoArgs) -> CliResult {
         ip.tolerance,
         ip.defect_tolerance
     );
-    println!(
-        "seed:           {} (per case and attempt: SplitMix64 of seed, index, attempt)",
-        h.seed
-    );
-    println!(
-        "retry:          {} attempt(s), GA generations and stall window x{} per retry",
-        h.retry.attempts, h.retry.budget_growth
-    );
-    println!("gains:          {}", gains_summary(h));
-    println!(
-        "vehicle:        {} (SHA-256 {})",
-        h.vehicle.name, h.vehicle_hash
-    );
-    println!(
-        "entries:        {}: {good} good, {failed} failed, {missing} missing",
-        db.entries.len()
-    );
-    Ok(())
 }
 
 fn gains_summary(h: &Header) -> String {
@@ -324,77 +367,103 @@ fn show(a: ShowArgs) -> CliResult {
     let src = source(a.file.as_deref())?;
     let db = Database::from_bytes(&src.bytes, &src.name)?;
     let e = find_entry(&db, &a.case, &src.name)?;
-    let h = &db.header;
+    if a.json {
+        let v = show_json(&src, &db.header, e);
+        println!("{}", serde_json::to_string_pretty(&v)?);
+    } else {
+        let mut out = String::new();
+        show_case(&mut out, &db.header, e);
+        show_schedule(&mut out, &e.solution);
+        show_result(&mut out, &db.header, &e.solution);
+        print!("{out}");
+    }
+    Ok(())
+}
+
+/// `db show --json`: the entry with everything needed to pose the same problem elsewhere.
+fn show_json(src: &Source, h: &Header, e: &Entry) -> serde_json::Value {
     let g = &h.grid;
     let s = &e.solution;
     let key = g.key_text(&e.key);
-    if a.json {
-        let o = &h.ocp;
-        let v = json!({
-            "file": src.name,
-            "key": key,
-            "index": e.index,
-            "case": {
-                "distance_m": g.distances_m[e.key.distance],
-                "heading_deg": g.headings_deg[e.key.heading],
-                "initial_speed": g.initial_speeds[e.key.initial_speed],
-                "final_speed": g.final_speeds[e.key.final_speed],
+    let o = &h.ocp;
+    json!({
+        "file": src.name,
+        "key": key,
+        "index": e.index,
+        "case": {
+            "distance_m": g.distances_m[e.key.distance],
+            "heading_deg": g.headings_deg[e.key.heading],
+            "initial_speed": g.initial_speeds[e.key.initial_speed],
+            "final_speed": g.final_speeds[e.key.final_speed],
+        },
+        "status": e.status,
+        "attempts": e.attempts,
+        "seed": e.seed,
+        "problem": describe(o, h.vehicle.thrusters.t_max, s),
+        "built_with": {
+            "gains": h.gains,
+            "vehicle": h.vehicle,
+            "vehicle_hash": h.vehicle_hash,
+            "ga": h.ga,
+            "scp": h.scp,
+            "ga_schedule": {
+                "intervals": o.intervals,
+                "dt": o.dt,
+                "lambda": o.lambda,
+                "weights": o.weights,
+                "layout": "[u_1..u_n (m/s), psi_1..psi_n (rad)], linear between the interval centres",
             },
-            "status": e.status,
-            "attempts": e.attempts,
-            "seed": e.seed,
-            "problem": describe(o, h.vehicle.thrusters.t_max, s),
-            "built_with": {
-                "gains": h.gains,
-                "vehicle": h.vehicle,
-                "vehicle_hash": h.vehicle_hash,
-                "ga": h.ga,
-                "scp": h.scp,
-                "ga_schedule": {
-                    "intervals": o.intervals,
-                    "dt": o.dt,
-                    "lambda": o.lambda,
-                    "weights": o.weights,
-                    "layout": "[u_1..u_n (m/s), psi_1..psi_n (rad)], linear between the interval centres",
-                },
-                "time_rule": o.time,
-            },
-            "solution": s,
-        });
-        println!("{}", serde_json::to_string_pretty(&v)?);
-        return Ok(());
-    }
-    println!("case:       {key} (index {} of {})", e.index, g.len());
-    println!("status:     {}", status_text(&e.status));
-    println!("attempts:   {}, GA seed {}", e.attempts, e.seed);
-    println!(
+            "time_rule": o.time,
+        },
+        "solution": s,
+    })
+}
+
+/// The case, its status and its boundary conditions.
+fn show_case(out: &mut String, h: &Header, e: &Entry) {
+    let g = &h.grid;
+    let s = &e.solution;
+    let key = g.key_text(&e.key);
+    let _ = writeln!(out, "case:       {key} (index {} of {})", e.index, g.len());
+    let _ = writeln!(out, "status:     {}", status_text(&e.status));
+    let _ = writeln!(out, "attempts:   {}, GA seed {}", e.attempts, e.seed);
+    let _ = writeln!(
+        out,
         "from:       x {:.3} m, y {:.3} m, u {:.3} m/s, psi {:.3} deg",
         s.from.x,
         s.from.y,
         s.from.u,
         s.from.psi.to_degrees()
     );
-    println!(
+    let _ = writeln!(
+        out,
         "to:         x {:.3} m, y {:.3} m, u {:.3} m/s, psi {:.3} deg",
         s.to.x,
         s.to.y,
         s.to.u,
         s.to.psi.to_degrees()
     );
-    println!(
+}
+
+/// The horizon and the optimal commands, each held over its interval.
+fn show_schedule(out: &mut String, s: &Solution) {
+    let _ = writeln!(
+        out,
         "t_f:        {:.2} s, n = {} intervals of {:.3} s, plant {}",
         s.t_f,
         s.intervals,
         s.interval,
         s.plant.name()
     );
-    println!("optimal commands (each held over its interval):");
-    println!(
+    let _ = writeln!(out, "optimal commands (each held over its interval):");
+    let _ = writeln!(
+        out,
         "  {:>4}  {:>8}  {:>8}  {:>8}  {:>8}  {:>8}",
         "k", "t (s)", "T1 (N)", "T2 (N)", "T3 (N)", "T4 (N)"
     );
     for (k, c) in s.commands.iter().enumerate() {
-        println!(
+        let _ = writeln!(
+            out,
             "  {:>4}  {:>8.2}  {:>8.3}  {:>8.3}  {:>8.3}  {:>8.3}",
             k,
             k as f64 * s.interval,
@@ -404,7 +473,12 @@ fn show(a: ShowArgs) -> CliResult {
             c[3]
         );
     }
-    println!(
+}
+
+/// Costs, energy, terminal state and error against the tolerance.
+fn show_result(out: &mut String, h: &Header, s: &Solution) {
+    let _ = writeln!(
+        out,
         "energy:     {:.3} J; GA closed loop {:.3} J (cost {:.4}, {} generations, {} \
          evaluations, {:?}); SCP {} in {} subproblems ({} accepted, {} clarabel iterations)",
         s.energy,
@@ -418,14 +492,16 @@ fn show(a: ShowArgs) -> CliResult {
         s.scp.accepted,
         s.scp.qp_iterations
     );
-    println!(
+    let _ = writeln!(
+        out,
         "terminal:   x {:.4} m, y {:.4} m, u {:.4} m/s, psi {:.4} deg",
         s.terminal.x,
         s.terminal.y,
         s.terminal.u,
         s.terminal.psi.to_degrees()
     );
-    println!(
+    let _ = writeln!(
+        out,
         "error:      position {:.4} m, heading {:.4} deg, speed {:.4} m/s ({:?}; tolerance {} m, \
          {} deg, {} m/s)",
         s.error.position,
@@ -436,7 +512,6 @@ fn show(a: ShowArgs) -> CliResult {
         h.ocp.tolerance.heading_deg,
         h.ocp.tolerance.speed
     );
-    Ok(())
 }
 
 fn verify(a: VerifyArgs) -> CliResult {
