@@ -300,7 +300,7 @@ fn optimizer_text(out: &mut String, h: &Header) {
     let _ = writeln!(
         out,
         "SCP:            plant {}, h <= {} s, RK4 substeps <= {} s, terminal box {} m / {} deg / \
-         {} m/s / {} deg/s, subproblems <= {}, trust radius {} N, virtual-control weight {}, \
+         {} m/s / {} deg/s, subproblems <= {}, trust radius {} (x T_max, 1 rad, 1 m/s), virtual-control weight {}, \
          tolerance {:e}, defects <= {:e}",
         o.plant.name(),
         o.shooting.max_interval,

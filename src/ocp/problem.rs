@@ -392,6 +392,15 @@ pub mod ranges {
     pub const HEADING_DEG: f64 = 360.0;
 }
 
+/// A number for an error message: plain, or in scientific notation when huge (`1e308`).
+fn num(v: f64) -> String {
+    if v.abs() >= 1e6 {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
 fn boundary(field: String, reason: String) -> OcpError {
     OcpError::Boundary { field, reason }
 }
@@ -416,16 +425,16 @@ fn check_endpoint(side: &str, e: &Endpoint, space: Space) -> Result<(), OcpError
     }
     for (name, v) in [("x", e.x), ("y", e.y)] {
         if v.abs() > ranges::POSITION {
-            let r = format!("{v} m is outside [-{0}, {0}] m", ranges::POSITION);
+            let r = format!("{} m is outside [-{1}, {1}] m", num(v), ranges::POSITION);
             return Err(boundary(format!("{side}.{name}"), r));
         }
     }
     if e.psi.to_degrees().abs() > ranges::HEADING_DEG {
-        let r = format!("{} deg is outside [-360, 360] deg", e.psi.to_degrees());
+        let r = format!("{} deg is outside [-360, 360] deg", num(e.psi.to_degrees()));
         return Err(boundary(format!("{side}.psi"), r));
     }
     if !(0.0..=U_MAX).contains(&e.u) {
-        let r = format!("{} m/s is outside [0, {U_MAX}] (Eq 5.13)", e.u);
+        let r = format!("{} m/s is outside [0, {U_MAX}] (Eq 5.13)", num(e.u));
         return Err(boundary(format!("{side}.u"), r));
     }
     if space == Space::ThreeD {
@@ -438,7 +447,7 @@ fn check_endpoint(side: &str, e: &Endpoint, space: Space) -> Result<(), OcpError
             return Err(boundary(format!("{side}.z"), r));
         }
         if !(0.0..=W_MAX).contains(&e.w) {
-            let r = format!("{} m/s is outside [0, {W_MAX}] (Eq 5.25)", e.w);
+            let r = format!("{} m/s is outside [0, {W_MAX}] (Eq 5.25)", num(e.w));
             return Err(boundary(format!("{side}.w"), r));
         }
     }
