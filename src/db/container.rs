@@ -136,6 +136,19 @@ pub enum DbError {
         /// What bincode reported.
         message: String,
     },
+    /// The payload decodes but does not make sense: a header setting or an entry's field is
+    /// invalid or inconsistent with the rest ([`super::check`]).
+    #[error("{file}: {place}: field `{field}`: {reason}")]
+    Inconsistent {
+        /// The file.
+        file: String,
+        /// `header`, or `entry K (key)`.
+        place: String,
+        /// The dotted field inside it, e.g. `solution.trajectory[17].t`.
+        field: String,
+        /// What is wrong.
+        reason: String,
+    },
     /// The value could not be encoded.
     #[error("cannot encode the database: {message}")]
     Encode {
@@ -194,14 +207,21 @@ pub fn encode<T: bincode::Encode>(value: &T) -> Result<Vec<u8>, DbError> {
             ),
         });
     }
+    Ok(frame(&payload))
+}
+
+/// `payload` framed as a container of this format version: magic, version, length, the
+/// payload, its checksum. Any bytes; [`encode`] frames only payloads it encoded itself, tests
+/// and fuzz targets frame edited ones to reach the decoder past the checksum.
+pub fn frame(payload: &[u8]) -> Vec<u8> {
     let mut out = Vec::with_capacity(MIN_FILE_LEN + payload.len());
     out.extend_from_slice(&MAGIC);
     out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
     out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
-    out.extend_from_slice(&payload);
+    out.extend_from_slice(payload);
     let sum = sha256(&out);
     out.extend_from_slice(&sum);
-    Ok(out)
+    out
 }
 
 /// Check the framing: magic, version, declared length against the actual size, payload limit.

@@ -156,68 +156,10 @@ impl Database {
         })
     }
 
-    /// Consistency checks beyond the framing: the stored hash matches the stored parameters,
-    /// entries are sorted, unique, inside the grid (and inside the shard, for a shard file),
-    /// their keys match their indices, and every entry marked good reached its target within
-    /// the header's tolerance (a failed case is never accepted as good).
+    /// The semantic checks of [`super::check`]: a file that decodes must also make sense
+    /// (every number finite, every entry in its grid cell and consistent with the header).
     pub fn check(&self, source: &str) -> Result<(), DbError> {
-        let bad = |message: String| DbError::Decode {
-            file: source.to_string(),
-            message,
-        };
-        if vehicle_hash(&self.header.vehicle) != self.header.vehicle_hash {
-            return Err(bad(
-                "the vehicle-parameter hash does not match the stored parameters".into(),
-            ));
-        }
-        let g = &self.header.grid;
-        if let Some((k, n)) = self.header.shard {
-            if n == 0 || k >= n {
-                return Err(bad(format!("shard {k}/{n} is not a valid shard")));
-            }
-        }
-        let tol = &self.header.ocp.tolerance;
-        for (k, e) in self.entries.iter().enumerate() {
-            if e.index >= g.len() || g.key_of(e.index) != e.key {
-                return Err(bad(format!(
-                    "entry {k}: index {} does not match its key",
-                    e.index
-                )));
-            }
-            if k > 0 && self.entries[k - 1].index >= e.index {
-                return Err(bad(format!("entry {k}: entries are not sorted and unique")));
-            }
-            let sol = &e.solution;
-            if sol.commands.len() != sol.intervals
-                || sol.intervals == 0
-                || sol.trajectory.is_empty()
-            {
-                return Err(bad(format!(
-                    "entry {k}: commands or trajectory do not match n"
-                )));
-            }
-            if let Some((s, n)) = self.header.shard {
-                if e.index % n != s {
-                    return Err(bad(format!(
-                        "entry {k}: case {} is not in shard {s}/{n}",
-                        e.index
-                    )));
-                }
-            }
-            let err = &e.solution.error;
-            let within = e.solution.outcome == crate::ocp::solve::Outcome::Reached
-                && err.position <= tol.position
-                && err.heading_deg.abs() <= tol.heading_deg
-                && err.surge.abs() <= tol.speed
-                && err.heave.abs() <= tol.speed;
-            if e.status == EntryStatus::Good && !within {
-                return Err(bad(format!(
-                    "entry {k} ({}) is marked good but misses its target tolerance",
-                    g.key_text(&e.key)
-                )));
-            }
-        }
-        Ok(())
+        super::check::check(self, source)
     }
 
     /// Entry of a grid index, if stored.

@@ -25,14 +25,20 @@
 //! - **Writes are atomic** ([`crate::atomic::write_atomic`]): a build that fails or is killed
 //!   while writing leaves the previous database byte-identical, never a half-written file.
 //!
+//! - **A file that decodes must also make sense** ([`check`]): every number finite, every
+//!   entry in its grid cell and consistent with the header and with itself, so that a payload
+//!   edited by hand (and checksummed again) is refused, naming the entry and the field.
+//!
 //! The payload schema (header and entries) is defined in `format`.
 
 pub mod build;
+pub mod check;
 pub mod container;
 pub mod embedded;
 pub mod format;
 pub mod grid;
 pub mod lookup;
 pub mod merge;
+pub mod walk;
 
 pub use container::{DbError, Summary, FORMAT_VERSION};

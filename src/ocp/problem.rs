@@ -482,9 +482,8 @@ impl Problem {
                 s.position, s.position, s.position, s.speed, s.heading, s.speed,
             ],
         };
-        let t_f = final_time(&settings.time, &from, &to, space);
-        let steps = (t_f / settings.dt).round().max(1.0) as usize;
-        let t_f = steps as f64 * settings.dt;
+        let t_f = horizon(&settings, &from, &to, space);
+        let steps = (t_f / settings.dt).round() as usize;
         Ok(Self {
             from,
             to,
@@ -807,6 +806,13 @@ pub fn final_time(rule: &TimeRule, from: &Endpoint, to: &Endpoint, space: Space)
     let cruise = ((from.u + to.u) / 2.0).clamp(rule.cruise_min, rule.cruise_max);
     let path_time = d * (1.0 + rule.turn_allowance * turn / PI) / cruise;
     path_time.max(turn / rule.turn_rate) + rule.accel_time * (to.u - from.u).abs() / U_MAX
+}
+
+/// The horizon `t_f` of a problem: [`final_time`] rounded to a whole number of GA steps `dt`
+/// (at least one).
+pub fn horizon(settings: &OcpSettings, from: &Endpoint, to: &Endpoint, space: Space) -> f64 {
+    let t = final_time(&settings.time, from, to, space);
+    (t / settings.dt).round().max(1.0) * settings.dt
 }
 
 impl Objective for Problem {

@@ -15,7 +15,7 @@ impl Problem {
     /// node `n`.
     pub fn transcription(&self) -> Transcription {
         let sh = self.settings.shooting;
-        let n = ((self.t_f / sh.max_interval).ceil() as usize).max(sh.min_intervals.max(1));
+        let n = sh.intervals(self.t_f);
         let h = self.t_f / n as f64;
         let s0 = self.initial_state();
         let (psi_lo, psi_hi) = heading_box(&self.from, &self.to);

@@ -67,6 +67,14 @@ impl Default for ShootingSettings {
     }
 }
 
+impl ShootingSettings {
+    /// The number of intervals of horizon `t_f`: `n = max(ceil(t_f / max_interval),
+    /// min_intervals)`, at least 1.
+    pub fn intervals(&self, t_f: f64) -> usize {
+        ((t_f / self.max_interval).ceil() as usize).max(self.min_intervals.max(1))
+    }
+}
+
 fn default_min_intervals() -> usize {
     40
 }
