@@ -105,6 +105,10 @@ pub struct Case {
 /// The largest grid `build-db` accepts in one file (a shard of a larger one is fine).
 pub const MAX_CASES: usize = 10_000_000;
 
+/// Two values of one list closer than this are the same value in a key's text
+/// ([`Grid::parse_key`]); a validated grid has no such pair.
+pub const KEY_RESOLUTION: f64 = 1e-9;
+
 impl Grid {
     /// The thesis' grid, Eq 5.30: 3 x 5 x 3 x 3 = 135 cases.
     pub fn thesis() -> Self {
@@ -240,7 +244,7 @@ impl Grid {
             };
             let i = list
                 .iter()
-                .position(|x| (x - v).abs() < 1e-9)
+                .position(|x| (x - v).abs() < KEY_RESOLUTION)
                 .ok_or_else(|| bad(format!("{name}={v} is not one of {list:?}")))?;
             found[slot] = Some(i);
         }
@@ -259,87 +263,107 @@ impl Grid {
 }
 
 impl Validate for Grid {
-    /// Check the lists: non-empty, finite, distances positive and strictly decreasing,
-    /// headings in (0, 180] deg and strictly decreasing, speeds in [0, `u_max`].
+    /// Check the lists: non-empty, finite, no value twice, distances in (0, 10000] m and
+    /// headings in (0, 180] deg, both strictly decreasing, speeds in [0, `u_max`]; at most
+    /// [`MAX_CASES`] cases.
     fn validate(&self) -> Result<(), InputError> {
-        let bad = |field: &str, reason: String| InputError::invalid(field, reason);
-        let lists: [(&str, &Vec<f64>); 4] = [
-            ("distances_m", &self.distances_m),
-            ("headings_deg", &self.headings_deg),
-            ("initial_speeds", &self.initial_speeds),
-            ("final_speeds", &self.final_speeds),
+        let bad = |field: &str, reason: String| Err(InputError::invalid(field, reason));
+        for (name, list) in self.lists() {
+            check_list(name, list)?;
+        }
+        let u_max = crate::vehicle::limits::U_MAX;
+        let speed = |v: f64| (0.0..=u_max).contains(&v);
+        let speed_why = format!("m/s is outside [0, {u_max}]");
+        let checks: [RangeCheck; 4] = [
+            (
+                "distances_m",
+                &self.distances_m,
+                &|v| v > 0.0 && v <= 10_000.0,
+                "m is outside (0, 10000]",
+            ),
+            (
+                "headings_deg",
+                &self.headings_deg,
+                &|v| v > 0.0 && v <= 180.0,
+                "deg is outside (0, 180]: negative errors are mirrored and 0 is a straight run",
+            ),
+            ("initial_speeds", &self.initial_speeds, &speed, &speed_why),
+            ("final_speeds", &self.final_speeds, &speed, &speed_why),
         ];
-        for (name, list) in lists {
-            if list.is_empty() {
-                return Err(bad(name, "must list at least one value".into()));
+        for (name, list, ok, why) in checks {
+            if let Some(i) = list.iter().position(|v| !ok(*v)) {
+                return bad(&format!("{name}[{i}]"), format!("{} {why}", list[i]));
             }
-            if let Some(i) = list.iter().position(|v| !v.is_finite()) {
-                return Err(bad(
-                    &format!("{name}[{i}]"),
-                    "is not a finite number".into(),
-                ));
-            }
-        }
-        if let Some(i) = self
-            .distances_m
-            .iter()
-            .position(|v| *v <= 0.0 || *v > 10_000.0)
-        {
-            let v = self.distances_m[i];
-            return Err(bad(
-                &format!("distances_m[{i}]"),
-                format!("{v} m is outside (0, 10000]"),
-            ));
-        }
-        if let Some(i) = self
-            .headings_deg
-            .iter()
-            .position(|v| *v <= 0.0 || *v > 180.0)
-        {
-            return Err(bad(
-                &format!("headings_deg[{i}]"),
-                format!("{} deg is outside (0, 180]: negative errors are mirrored and 0 is a straight run", self.headings_deg[i]),
-            ));
         }
         for (name, list) in [
             ("distances_m", &self.distances_m),
             ("headings_deg", &self.headings_deg),
         ] {
             if let Some(i) = (1..list.len()).find(|&i| list[i] >= list[i - 1]) {
-                return Err(bad(
-                    &format!("{name}[{i}]"),
-                    format!(
-                        "must be strictly decreasing ({} is not below entry {}, {})",
-                        list[i],
-                        i - 1,
-                        list[i - 1]
-                    ),
-                ));
-            }
-        }
-        let u_max = crate::vehicle::limits::U_MAX;
-        for (name, list) in [
-            ("initial_speeds", &self.initial_speeds),
-            ("final_speeds", &self.final_speeds),
-        ] {
-            if let Some(i) = list.iter().position(|v| *v < 0.0 || *v > u_max) {
-                return Err(bad(
-                    &format!("{name}[{i}]"),
-                    format!("{} m/s is outside [0, {u_max}]", list[i]),
-                ));
+                let (v, w) = (list[i], list[i - 1]);
+                let reason = format!(
+                    "must be strictly decreasing ({v} is not below entry {}, {w})",
+                    i - 1
+                );
+                return bad(&format!("{name}[{i}]"), reason);
             }
         }
         if self.len() > MAX_CASES {
-            return Err(bad(
+            let n = self.len();
+            return bad(
                 "distances_m",
-                format!(
-                    "{} cases exceed {MAX_CASES}: build shards instead",
-                    self.len()
-                ),
-            ));
+                format!("{n} cases exceed {MAX_CASES}: build shards instead"),
+            );
         }
         Ok(())
     }
+}
+
+impl Grid {
+    /// The four lists with their field names, in key order.
+    fn lists(&self) -> [(&'static str, &Vec<f64>); 4] {
+        [
+            ("distances_m", &self.distances_m),
+            ("headings_deg", &self.headings_deg),
+            ("initial_speeds", &self.initial_speeds),
+            ("final_speeds", &self.final_speeds),
+        ]
+    }
+}
+
+/// A list, the test of its values and what a failing value is (after the value).
+type RangeCheck<'a> = (&'a str, &'a Vec<f64>, &'a dyn Fn(f64) -> bool, &'a str);
+
+/// List `name` is non-empty, finite and has no value twice.
+fn check_list(name: &str, list: &[f64]) -> Result<(), InputError> {
+    let bad = |field: String, reason: String| Err(InputError::invalid(field, reason));
+    if list.is_empty() {
+        return bad(name.into(), "must list at least one value".into());
+    }
+    if let Some(i) = list.iter().position(|v| !v.is_finite()) {
+        return bad(format!("{name}[{i}]"), "is not a finite number".into());
+    }
+    if let Some((i, j)) = repeated(list) {
+        let reason = format!(
+            "{} repeats entry {j} ({}): each value once (two equal values make two cases \
+             with one key)",
+            list[i], list[j]
+        );
+        return bad(format!("{name}[{i}]"), reason);
+    }
+    Ok(())
+}
+
+/// The first value of `list` (by position) within [`KEY_RESOLUTION`] of an earlier one, and
+/// that earlier one: `(i, j)`, `j < i`. Sorted once, so a long list costs `n log n`.
+fn repeated(list: &[f64]) -> Option<(usize, usize)> {
+    let mut order: Vec<usize> = (0..list.len()).collect();
+    order.sort_by(|&a, &b| list[a].total_cmp(&list[b]).then(a.cmp(&b)));
+    order
+        .windows(2)
+        .filter(|w| (list[w[1]] - list[w[0]]).abs() < KEY_RESOLUTION)
+        .map(|w| (w[0].max(w[1]), w[0].min(w[1])))
+        .min()
 }
 
 impl Default for Grid {
