@@ -415,3 +415,40 @@ fn the_embedded_database_is_the_default_file() {
     ]));
     assert!(String::from_utf8_lossy(&o.stdout).contains("good"));
 }
+
+#[test]
+fn build_db_without_out_outside_the_repository_refuses_at_once() {
+    // Run from a folder without `database/`: the default output cannot be written, which is
+    // said before any case is solved.
+    let d = Dir::new();
+    let o = bin()
+        .current_dir(d.dir.path())
+        .args([
+            "build-db",
+            "--grid",
+            "grid.toml",
+            "--settings",
+            "small.toml",
+        ])
+        .stdin(std::process::Stdio::null())
+        .output()
+        .unwrap();
+    let e = fails(o);
+    assert!(e.contains("--out"), "{e}");
+    assert!(!d.path("database").exists());
+}
+
+#[test]
+fn a_build_removes_the_temporary_files_of_killed_builds_into_the_same_file() {
+    // `.NAME.PID.tmp` of a writer that no longer runs (no such process) is stale; the one of
+    // another file in the folder is not this build's business.
+    let d = Dir::new();
+    let stale = d.path(".db.rovdb.4194000.tmp");
+    let other = d.path(".other.rovdb.4194000.tmp");
+    std::fs::write(&stale, b"half a database").unwrap();
+    std::fs::write(&other, b"half another").unwrap();
+    ok(d.build("db.rovdb", &[]));
+    assert!(!stale.exists(), "the stale temporary file is left");
+    assert!(other.exists());
+    assert!(d.path("db.rovdb").exists());
+}

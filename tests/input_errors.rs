@@ -93,7 +93,7 @@ fn corpus() -> Vec<Case> {
         case("params value", params, params_with("mass", "-15.5"), "mass", None),
         case("params matrix", params, params_with("diagonal", "[20.0, -15.8, -43.2, -0.56, -0.25, -0.56]"), "added_mass", None),
         case("params unknown", params, format!("surprise = 1\n{}", VehicleParams::dst_r100_4().to_toml()), "surprise", Some(1)),
-        case("settings unknown", settings, "[ga]\nmax_generatons = 5\n", "ga", None),
+        case("settings unknown", settings, "[ga]\nmax_generatons = 5\n", "ga.max_generatons", None),
         case("settings value", settings, "[ocp]\ndt = -1.0\n", "ocp.dt", None),
         case("settings optimizer", settings, "[ga]\npopulation_size = 1\n", "ga.population_size", None),
         case("settings retry", settings, "[retry]\nattempts = 0\n", "retry.attempts", None),

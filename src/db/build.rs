@@ -106,10 +106,21 @@ impl BuildConfig {
                 return Err(bad(section, "must be a table, e.g. [ga]".into()));
             };
             match section.as_str() {
-                "ocp" => self.ocp = overlay(&self.ocp, table).map_err(|m| bad("ocp", m))?,
-                "ga" => self.ga = overlay(&self.ga, table).map_err(|m| bad("ga", m))?,
-                "scp" => self.scp = overlay(&self.scp, table).map_err(|m| bad("scp", m))?,
-                "retry" => self.retry = overlay(&self.retry, table).map_err(|m| bad("retry", m))?,
+                "ocp" => {
+                    self.ocp =
+                        overlay_section(&self.ocp, table, "ocp").map_err(|(f, m)| bad(&f, m))?
+                }
+                "ga" => {
+                    self.ga = overlay_section(&self.ga, table, "ga").map_err(|(f, m)| bad(&f, m))?
+                }
+                "scp" => {
+                    self.scp =
+                        overlay_section(&self.scp, table, "scp").map_err(|(f, m)| bad(&f, m))?
+                }
+                "retry" => {
+                    self.retry =
+                        overlay_section(&self.retry, table, "retry").map_err(|(f, m)| bad(&f, m))?
+                }
                 other => return Err(bad(other, "unknown table (use ocp, ga, scp, retry)".into())),
             }
         }
@@ -243,6 +254,31 @@ impl From<OptError> for BuildError {
             message: e.to_string(),
         }
     }
+}
+
+/// `base` overlaid with table `name` of a settings file. On failure the error names the field:
+/// the first key of `table` that fails on its own (`ga.max_generatons`), so that the error is
+/// located at its line, else the table.
+fn overlay_section<T: serde::Serialize + serde::de::DeserializeOwned>(
+    base: &T,
+    table: &toml::Table,
+    name: &str,
+) -> Result<T, (String, String)> {
+    overlay(base, table).map_err(|message| {
+        let alone = |(k, v): &(&String, &toml::Value)| {
+            let one = toml::Table::from_iter([((*k).clone(), (*v).clone())]);
+            overlay(base, &one).is_err()
+        };
+        match table.iter().find(alone) {
+            Some((k, _)) => {
+                // toml ends a nested error with "\nin `key`": the field says it already.
+                let own = format!("\nin `{k}`");
+                let reason = message.trim_end().trim_end_matches(&own).replace('\n', " ");
+                (format!("{name}.{k}"), reason)
+            }
+            None => (name.to_string(), message.replace('\n', " ")),
+        }
+    })
 }
 
 /// Solve one case with retries. Attempt `a` uses the GA seed `case_seed(base, index, a)` and a
