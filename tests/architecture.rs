@@ -585,10 +585,6 @@ fn the_library_never_prints() {
 /// The longest function body allowed in src/ (lines from `fn` to its closing brace).
 const MAX_FN_LINES: usize = 80;
 
-/// Functions over the limit that are being rewritten (the OCP's optimizers): listed so that
-/// no new one can appear. An entry that is no longer too long must be removed.
-const LONG_FNS_BEING_REWRITTEN: [(&str, &str); 1] = [("ocp/ga.rs", "minimize")];
-
 /// `(file, function, first line, lines)` of every function with a body in src/.
 fn function_lengths() -> Vec<(String, String, usize, usize)> {
     let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
@@ -647,10 +643,7 @@ fn no_function_is_longer_than_80_lines() {
     assert!(all.len() > 500, "found only {} functions", all.len());
     let long: Vec<String> = all
         .iter()
-        .filter(|(file, name, _, lines)| {
-            *lines > MAX_FN_LINES
-                && !LONG_FNS_BEING_REWRITTEN.contains(&(file.as_str(), name.as_str()))
-        })
+        .filter(|(_, _, _, lines)| *lines > MAX_FN_LINES)
         .map(|(file, name, first, lines)| format!("src/{file}:{first}: fn {name}: {lines} lines"))
         .collect();
     assert!(
@@ -658,10 +651,4 @@ fn no_function_is_longer_than_80_lines() {
         "functions over {MAX_FN_LINES} lines (split them into named steps):\n{}",
         long.join("\n")
     );
-    for (file, name) in LONG_FNS_BEING_REWRITTEN {
-        assert!(
-            all.iter().any(|(f, n, _, l)| f == file && n == name && *l > MAX_FN_LINES),
-            "src/{file}: fn {name} is no longer over {MAX_FN_LINES} lines: remove it from LONG_FNS_BEING_REWRITTEN"
-        );
-    }
 }

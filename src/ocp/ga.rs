@@ -239,136 +239,203 @@ pub fn minimize<O: Objective + ?Sized>(
     settings: &GaSettings,
     seeds: &[Vec<f64>],
 ) -> Result<GaResult, OptError> {
-    settings.validate()?;
-    check_problem(obj)?;
-    let n = obj.dim();
-    let (lb, ub) = obj.bounds();
-    let pop_size = settings.population_size;
-    if seeds.len() > pop_size {
-        return Err(OptError::InvalidProblem(format!(
-            "{} seeds for a population of {pop_size}",
-            seeds.len()
-        )));
-    }
-    for (k, s) in seeds.iter().enumerate() {
-        if s.len() != n || s.iter().any(|v| !v.is_finite()) {
-            return Err(OptError::InvalidProblem(format!(
-                "seed {k} must have {n} finite entries"
-            )));
-        }
-    }
-    let width: Vec<f64> = lb.iter().zip(ub).map(|(l, u)| u - l).collect();
-    let mut rng = ChaCha8Rng::seed_from_u64(settings.seed);
-
-    // Initial population (Fig 5.11, step 1), row-major.
-    let mut pop = Vec::with_capacity(pop_size * n);
-    for s in seeds {
-        pop.extend(s.iter().enumerate().map(|(i, v)| v.clamp(lb[i], ub[i])));
-    }
-    for _ in seeds.len()..pop_size {
-        for i in 0..n {
-            let u: f64 = rng.random();
-            pop.push((lb[i] + u * width[i]).min(ub[i]));
-        }
-    }
-    let mut costs = evaluate_rows(obj, &pop, n)?;
-    let mut evaluations = pop_size;
-
-    let n_elite = settings.elite_count;
-    let n_cross = settings.crossover_count();
-    let n_mut = pop_size - n_elite - n_cross;
-    let mut order: Vec<usize> = (0..pop_size).collect();
-    let mut history = Vec::new();
-    let mut next = Vec::with_capacity(pop_size * n);
-    let mut children = Vec::with_capacity((pop_size - n_elite) * n);
-    let mut normal = Normal::default();
-    let mut generation = 0;
-
+    let mut run = Ga::start(obj, settings, seeds)?;
     loop {
-        // Rank (ties by index: the sort is stable).
-        order.sort_by(|&a, &b| costs[a].total_cmp(&costs[b]));
-        let best = costs[order[0]];
-        history.push(best);
+        if let Some(stop) = run.stop_reason() {
+            return Ok(run.finish(stop));
+        }
+        run.step()?;
+    }
+}
 
-        let stop = if settings.fitness_limit.is_some_and(|l| best <= l) {
+/// One run of the genetic algorithm: the population of the current generation, its costs and
+/// the generator every draw comes from (module docs: determinism).
+struct Ga<'a, O: ?Sized> {
+    obj: &'a O,
+    settings: &'a GaSettings,
+    /// Genes per individual.
+    n: usize,
+    lb: &'a [f64],
+    ub: &'a [f64],
+    /// `ub - lb`, the scale of the mutation steps.
+    width: Vec<f64>,
+    rng: ChaCha8Rng,
+    normal: Normal,
+    /// The population, row-major (`population_size` rows of `n`).
+    pop: Vec<f64>,
+    costs: Vec<f64>,
+    /// Indices of `pop` by increasing cost (after [`Ga::stop_reason`]).
+    order: Vec<usize>,
+    /// Best cost of each generation so far.
+    history: Vec<f64>,
+    generation: usize,
+    evaluations: usize,
+}
+
+impl<'a, O: Objective + ?Sized> Ga<'a, O> {
+    /// Checks the problem and evaluates the initial population (Fig 5.11, step 1).
+    fn start(obj: &'a O, settings: &'a GaSettings, seeds: &[Vec<f64>]) -> Result<Self, OptError> {
+        settings.validate()?;
+        check_problem(obj)?;
+        let n = obj.dim();
+        check_seeds(seeds, n, settings.population_size)?;
+        let (lb, ub) = obj.bounds();
+        let mut run = Ga {
+            obj,
+            settings,
+            n,
+            lb,
+            ub,
+            width: lb.iter().zip(ub).map(|(l, u)| u - l).collect(),
+            rng: ChaCha8Rng::seed_from_u64(settings.seed),
+            normal: Normal::default(),
+            pop: Vec::with_capacity(settings.population_size * n),
+            costs: Vec::new(),
+            order: (0..settings.population_size).collect(),
+            history: Vec::new(),
+            generation: 0,
+            evaluations: settings.population_size,
+        };
+        for s in seeds {
+            let clamped = s.iter().enumerate().map(|(i, v)| v.clamp(lb[i], ub[i]));
+            run.pop.extend(clamped);
+        }
+        for _ in seeds.len()..settings.population_size {
+            for i in 0..n {
+                let u: f64 = run.rng.random();
+                run.pop.push((lb[i] + u * run.width[i]).min(ub[i]));
+            }
+        }
+        run.costs = evaluate_rows(obj, &run.pop, n)?;
+        Ok(run)
+    }
+
+    /// Ranks the current generation (ties by index: the sort is stable), records its best cost
+    /// and tells whether the run stops here (Sec 5.3.1.2, step 3).
+    fn stop_reason(&mut self) -> Option<GaStop> {
+        let costs = &self.costs;
+        self.order.sort_by(|&a, &b| costs[a].total_cmp(&costs[b]));
+        let best = costs[self.order[0]];
+        self.history.push(best);
+        let (s, k) = (self.settings, self.generation);
+        if s.fitness_limit.is_some_and(|l| best <= l) {
             Some(GaStop::FitnessLimit)
-        } else if generation >= settings.stall_generations
-            && (history[generation - settings.stall_generations] - best)
-                / settings.stall_generations as f64
-                <= settings.function_tolerance * best.abs()
+        } else if k >= s.stall_generations
+            && (self.history[k - s.stall_generations] - best) / s.stall_generations as f64
+                <= s.function_tolerance * best.abs()
         {
             Some(GaStop::Stall)
-        } else if generation >= settings.max_generations {
+        } else if k >= s.max_generations {
             Some(GaStop::MaxGenerations)
         } else {
             None
-        };
-        if let Some(stop) = stop {
-            let b = order[0];
-            return Ok(GaResult {
-                x: pop[b * n..(b + 1) * n].to_vec(),
-                f: best,
-                generations: generation,
-                evaluations,
-                stop,
-                history,
-            });
         }
-        generation += 1;
+    }
 
-        // Reproduction (Fig 5.11, steps 4-6); all draws here, on this thread, in this order.
-        children.clear();
-        for _ in 0..n_cross {
-            let p1 = tournament(&mut rng, &costs, settings.tournament_size);
-            let p2 = tournament(&mut rng, &costs, settings.tournament_size);
+    /// The best individual of the ranked generation.
+    fn finish(self, stop: GaStop) -> GaResult {
+        let (b, n) = (self.order[0], self.n);
+        GaResult {
+            x: self.pop[b * n..(b + 1) * n].to_vec(),
+            f: self.costs[b],
+            generations: self.generation,
+            evaluations: self.evaluations,
+            stop,
+            history: self.history,
+        }
+    }
+
+    /// The next generation (Fig 5.11, steps 4-7): crossover then mutation children, all drawn
+    /// here on this thread in this order, evaluated in parallel; the elites first.
+    fn step(&mut self) -> Result<(), OptError> {
+        self.generation += 1;
+        let n_elite = self.settings.elite_count;
+        let mut children = Vec::with_capacity((self.settings.population_size - n_elite) * self.n);
+        self.crossover_children(&mut children);
+        self.mutation_children(&mut children);
+        let child_costs = evaluate_rows(self.obj, &children, self.n)?;
+        self.evaluations += children.len() / self.n;
+
+        let n = self.n;
+        let mut next = Vec::with_capacity(self.pop.len());
+        let mut next_costs = Vec::with_capacity(self.costs.len());
+        for &e in &self.order[..n_elite] {
+            next.extend_from_slice(&self.pop[e * n..(e + 1) * n]);
+            next_costs.push(self.costs[e]);
+        }
+        next.extend_from_slice(&children);
+        next_costs.extend_from_slice(&child_costs);
+        self.pop = next;
+        self.costs = next_costs;
+        for (k, o) in self.order.iter_mut().enumerate() {
+            *o = k;
+        }
+        Ok(())
+    }
+
+    /// Crossover children (module docs), appended to `out`.
+    fn crossover_children(&mut self, out: &mut Vec<f64>) {
+        let (s, n) = (self.settings, self.n);
+        for _ in 0..s.crossover_count() {
+            let p1 = tournament(&mut self.rng, &self.costs, s.tournament_size);
+            let p2 = tournament(&mut self.rng, &self.costs, s.tournament_size);
             for i in 0..n {
-                let (a, b) = (pop[p1 * n + i], pop[p2 * n + i]);
-                children.push(match settings.crossover {
+                let (a, b) = (self.pop[p1 * n + i], self.pop[p2 * n + i]);
+                out.push(match s.crossover {
                     Crossover::Scattered => {
-                        if rng.random_bool(0.5) {
+                        if self.rng.random_bool(0.5) {
                             a
                         } else {
                             b
                         }
                     }
                     Crossover::Intermediate { ratio } => {
-                        let u: f64 = rng.random();
-                        (a + u * ratio * (b - a)).clamp(lb[i], ub[i])
+                        let u: f64 = self.rng.random();
+                        (a + u * ratio * (b - a)).clamp(self.lb[i], self.ub[i])
                     }
                 });
             }
         }
-        let shrink = (1.0
-            - settings.mutation_shrink * generation as f64 / settings.max_generations as f64)
-            .max(0.0);
+    }
+
+    /// Mutation children (module docs), appended to `out`: the step's standard deviation
+    /// shrinks with the generation.
+    fn mutation_children(&mut self, out: &mut Vec<f64>) {
+        let (s, n) = (self.settings, self.n);
+        let n_mut = s.population_size - s.elite_count - s.crossover_count();
+        let shrink =
+            (1.0 - s.mutation_shrink * self.generation as f64 / s.max_generations as f64).max(0.0);
         for _ in 0..n_mut {
-            let p = tournament(&mut rng, &costs, settings.tournament_size);
+            let p = tournament(&mut self.rng, &self.costs, s.tournament_size);
             for i in 0..n {
-                let mut v = pop[p * n + i];
-                if rng.random_bool(settings.mutation_rate) {
-                    let sigma = settings.mutation_scale * width[i] * shrink;
-                    v = (v + sigma * normal.sample(&mut rng)).clamp(lb[i], ub[i]);
+                let mut v = self.pop[p * n + i];
+                if self.rng.random_bool(s.mutation_rate) {
+                    let sigma = s.mutation_scale * self.width[i] * shrink;
+                    let step = sigma * self.normal.sample(&mut self.rng);
+                    v = (v + step).clamp(self.lb[i], self.ub[i]);
                 }
-                children.push(v);
+                out.push(v);
             }
         }
-        let child_costs = evaluate_rows(obj, &children, n)?;
-        evaluations += pop_size - n_elite;
+    }
+}
 
-        // New generation (step 7): elites first, then the children.
-        next.clear();
-        let mut next_costs = Vec::with_capacity(pop_size);
-        for &e in &order[..n_elite] {
-            next.extend_from_slice(&pop[e * n..(e + 1) * n]);
-            next_costs.push(costs[e]);
-        }
-        next.extend_from_slice(&children);
-        next_costs.extend_from_slice(&child_costs);
-        std::mem::swap(&mut pop, &mut next);
-        costs = next_costs;
-        for (k, o) in order.iter_mut().enumerate() {
-            *o = k;
-        }
+/// Caller-supplied rows of the initial population: at most `pop_size`, each `n` finite values.
+fn check_seeds(seeds: &[Vec<f64>], n: usize, pop_size: usize) -> Result<(), OptError> {
+    if seeds.len() > pop_size {
+        return Err(OptError::InvalidProblem(format!(
+            "{} seeds for a population of {pop_size}",
+            seeds.len()
+        )));
+    }
+    match seeds
+        .iter()
+        .position(|s| s.len() != n || s.iter().any(|v| !v.is_finite()))
+    {
+        Some(k) => Err(OptError::InvalidProblem(format!(
+            "seed {k} must have {n} finite entries"
+        ))),
+        None => Ok(()),
     }
 }
 
