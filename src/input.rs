@@ -1,6 +1,8 @@
 //! Input files and their errors: the one reader of TOML inputs (scenarios, vehicle parameters,
-//! grids, build settings) and the one error type, [`InputError`], of every input that can be
-//! wrong: file, line and column where known, the dotted field, and the reason.
+//! grids, build settings) and of the JSON that the command line prints back
+//! ([`from_json_str`]), the overlay of a partial table on defaults ([`overlay`]), and the one
+//! error type, [`InputError`], of every input that can be wrong: file, line and column where
+//! known, the dotted field, and the reason.
 //!
 //! Validation of values in memory ([`Validate::validate`]) knows no file: its errors have
 //! `file: None` and name the field relative to the value (`radius`, `position.std_m`). The
@@ -63,6 +65,18 @@ impl InputError {
             column: None,
             field: None,
             reason: format!("cannot read file: {e}"),
+        }
+    }
+
+    /// The file `file` as a whole is at fault (no field), e.g. its format is unknown.
+    pub fn whole(file: &str, reason: impl Into<String>) -> Self {
+        Self {
+            kind: InputErrorKind::Invalid,
+            file: Some(file.to_string()),
+            line: None,
+            column: None,
+            field: None,
+            reason: reason.into(),
         }
     }
 
@@ -214,6 +228,62 @@ pub fn from_toml_str<T: DeserializeOwned + Validate>(
 pub fn from_file<T: DeserializeOwned + Validate>(path: &Path) -> Result<T, InputError> {
     let text = read_text(path)?;
     from_toml_str(&text, &path.display().to_string())
+}
+
+/// Parse and validate JSON `text` of `file` (e.g. what `rov-oc params --json` prints): an error
+/// names the line, the column and, where the parser's message does, the field.
+pub fn from_json_str<T: DeserializeOwned + Validate>(
+    text: &str,
+    file: &str,
+) -> Result<T, InputError> {
+    let value: T = serde_json::from_str(text).map_err(|e| {
+        let reason = e.to_string();
+        InputError {
+            kind: InputErrorKind::Parse,
+            file: Some(file.to_string()),
+            line: Some(e.line()),
+            column: Some(e.column()),
+            field: field_in_message(&reason),
+            reason: reason
+                .split(" at line ")
+                .next()
+                .unwrap_or(&reason)
+                .to_string(),
+        }
+    })?;
+    value.validate().map_err(|e| e.in_file(file))?;
+    Ok(value)
+}
+
+/// `base` with the fields of `table` replaced, through TOML: nested tables merge, other values
+/// replace, and a field the target type does not have is refused by its
+/// `deny_unknown_fields` (the message names it).
+pub fn overlay<T: serde::Serialize + DeserializeOwned>(
+    base: &T,
+    table: &toml::Table,
+) -> Result<T, String> {
+    let mut merged = toml::Table::try_from(base).map_err(|e| e.to_string())?;
+    merge_tables(&mut merged, table);
+    merged
+        .try_into()
+        .map_err(|e: toml::de::Error| e.to_string())
+}
+
+/// Merge `from` into `into`: tables recursively, other values replaced.
+fn merge_tables(into: &mut toml::Table, from: &toml::Table) {
+    for (k, v) in from {
+        match (into.get_mut(k), v) {
+            (Some(toml::Value::Table(a)), toml::Value::Table(b)) => merge_tables(a, b),
+            _ => {
+                into.insert(k.clone(), v.clone());
+            }
+        }
+    }
+}
+
+/// The field a message of [`overlay`] names (`unknown field `masss``), if any.
+pub fn field_named_in(message: &str) -> Option<String> {
+    field_in_message(message)
 }
 
 /// 1-based (line, column) of byte `offset` in `text`.

@@ -18,7 +18,8 @@
 //! Dependencies run one way, from the bottom: the input reader and its error ([`input`]) and
 //! [`atomic`] writes; [`vehicle`]; [`sim`] and [`world`]; [`control`] and [`nav`]; [`ocp`]; [`db`];
 //! [`guidance`]; [`batch`], seeded experiments over many runs; [`scenario`], the setup layer that turns a scenario file into the objects of
-//! the layers below and flies it; [`report`] (summaries, CSV, SVG). No module names one above
+//! the layers below and flies it; [`import`], missions from QGroundControl and UUV Simulator as
+//! scenarios; [`report`] (summaries, CSV, SVG). No module names one above
 //! it (`tests/architecture.rs` checks that the import graph has no cycle). The command line
 //! is the `rov-oc` binary's, not the library's: the library never prints.
 //!
@@ -33,6 +34,7 @@ pub mod batch;
 pub mod control;
 pub mod db;
 pub mod guidance;
+pub mod import;
 pub mod input;
 pub mod nav;
 pub mod ocp;

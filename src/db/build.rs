@@ -8,7 +8,7 @@
 use super::format::{case_seed, vehicle_hash, Database, Entry, EntryStatus, Header, RetryPolicy};
 use super::grid::Grid;
 use crate::control::AutopilotGains;
-use crate::input::InputError;
+use crate::input::{overlay, InputError};
 use crate::ocp::ga::GaSettings;
 use crate::ocp::problem::{Endpoint, OcpError, OcpSettings, Problem, Space};
 use crate::ocp::scp::ScpSettings;
@@ -182,30 +182,6 @@ fn optimizer_setting(table: &str, e: OptError) -> InputError {
             InputError::invalid(field, reason).within(table)
         }
         other => InputError::invalid(table, other.to_string()),
-    }
-}
-
-/// `base` with the fields of `table` replaced, through TOML: unknown fields are refused by the
-/// target type's `deny_unknown_fields`.
-fn overlay<T: serde::Serialize + serde::de::DeserializeOwned>(
-    base: &T,
-    table: &toml::Table,
-) -> Result<T, String> {
-    let mut merged = toml::Table::try_from(base).map_err(|e| e.to_string())?;
-    merge_tables(&mut merged, table);
-    merged
-        .try_into()
-        .map_err(|e: toml::de::Error| e.to_string())
-}
-
-fn merge_tables(into: &mut toml::Table, from: &toml::Table) {
-    for (k, v) in from {
-        match (into.get_mut(k), v) {
-            (Some(toml::Value::Table(a)), toml::Value::Table(b)) => merge_tables(a, b),
-            _ => {
-                into.insert(k.clone(), v.clone());
-            }
-        }
     }
 }
 

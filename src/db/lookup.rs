@@ -54,9 +54,10 @@
 //!   nearest initial-speed bin; if none is good, [`Selection::NoEntry`] and the guidance flies
 //!   LOS instead. A failed entry is never selected.
 
-use super::format::{Database, Entry, EntryStatus};
+use super::format::{vehicle_hash, Database, Entry, EntryStatus};
 use super::grid::Grid;
 use crate::vehicle::kinematics::wrap_pi;
+use crate::vehicle::VehicleParams;
 
 /// Errors of a look-up.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -75,6 +76,23 @@ pub enum LookupError {
     /// The database holds no usable entry at all.
     #[error("the database has no good entries")]
     Empty,
+    /// The database was built for another vehicle: its entries are optimal for that model, not
+    /// for the one flown.
+    #[error(
+        "the database was built for vehicle \"{built_for}\" (parameters SHA-256 {built_hash}), \
+         not for \"{flown}\" (SHA-256 {flown_hash}), whose coefficients differ; build a \
+         database for this vehicle"
+    )]
+    VehicleMismatch {
+        /// Name in the database header.
+        built_for: String,
+        /// Parameter hash in the database header.
+        built_hash: String,
+        /// Name of the vehicle flown.
+        flown: String,
+        /// Parameter hash of the vehicle flown.
+        flown_hash: String,
+    },
 }
 
 /// A look-up query: the vehicle's state and the active waypoint.
@@ -205,7 +223,24 @@ fn by_nearness(values: &[f64], v: f64) -> impl Iterator<Item = usize> + '_ {
 }
 
 impl<'a> Lookup<'a> {
-    /// Index a database (only good entries are ever selected).
+    /// Index a database for flying `vehicle`: refused with [`LookupError::VehicleMismatch`]
+    /// unless the header's vehicle is the same model (every coefficient equal; the name is not
+    /// compared, see [`VehicleParams::same_model`]).
+    pub fn for_vehicle(db: &'a Database, vehicle: &VehicleParams) -> Result<Self, LookupError> {
+        let built = &db.header.vehicle;
+        if !built.same_model(vehicle) {
+            return Err(LookupError::VehicleMismatch {
+                built_for: built.name.clone(),
+                built_hash: db.header.vehicle_hash.clone(),
+                flown: vehicle.name.clone(),
+                flown_hash: vehicle_hash(vehicle),
+            });
+        }
+        Self::new(db)
+    }
+
+    /// Index a database (only good entries are ever selected), whatever vehicle it was built
+    /// for ([`Self::for_vehicle`] checks).
     pub fn new(db: &'a Database) -> Result<Self, LookupError> {
         let grid = db.header.grid.clone();
         let mut slot = vec![None; grid.len()];

@@ -4,7 +4,10 @@
 //! simulator, autopilot, environment) and the run itself. docs/scenario-format.md documents
 //! every field; `scenarios/` holds the shipped ones. Nothing below this module names it.
 //!
-//! Every table denies unknown fields, so a typo is an error, not a silently ignored setting.
+//! Every table denies unknown fields, so a typo is an error, not a silently ignored setting
+//! (`[vehicle]` too: its overrides are checked against the parameter set's fields).
+//! `[vehicle]` ([`VehicleSection`]) names the vehicle flown: a parameter file, overrides of its
+//! fields, or both; without it the DST-R-100-4 preset flies.
 //! Optional tables for obstacle avoidance (`[[obstacle]]`, `[sonar]`, `[avoidance]`, Sec 5.5)
 //! and navigation (`[nav]`, the [`NavConfig`] of Chapter 6, and `[nav_sim]`) are optional
 //! fields of [`Scenario`]; a scenario without them flies as before.
@@ -26,7 +29,7 @@ use crate::nav::NavConfig;
 use crate::world::sonar::SonarConfig;
 use crate::world::{Obstacle, Shape};
 use serde::{Deserialize, Serialize};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// Deepest waypoint or start accepted (m). The thesis gives no depth rating; 100 m is a sanity
 /// bound (a mini ROV's tether and housings are rated for tens of metres, the sonar of Sec 5.5
@@ -77,6 +80,22 @@ pub struct Route {
     /// Heave speed limit of Algorithm 1, its `w_max` (m/s). Default 0.4.
     #[serde(default = "default_heave")]
     pub heave_speed: f64,
+}
+
+impl Route {
+    /// A route through `waypoints` (all `[x, y]` or all `[x, y, z]`, NED metres) with the
+    /// default settings of every other field.
+    pub fn new(waypoints: Vec<Vec<f64>>) -> Self {
+        Self {
+            waypoints,
+            plane: None,
+            acceptance_radius: default_rho(),
+            rho_max: None,
+            final_radius: None,
+            cruise_speed: default_cruise(),
+            heave_speed: default_heave(),
+        }
+    }
 }
 
 fn default_rho() -> f64 {
@@ -225,6 +244,31 @@ pub struct Scenario {
     /// How the navigation is simulated (noise seed, filter rate, initial estimate).
     #[serde(default)]
     pub nav_sim: NavSim,
+    /// The vehicle flown; absent: the DST-R-100-4 preset.
+    #[serde(default, skip_serializing_if = "VehicleSection::is_preset")]
+    pub vehicle: VehicleSection,
+}
+
+/// `[vehicle]`: the vehicle a scenario flies. `file` names a parameter set (TOML or JSON, as
+/// `rov-oc params` and `rov-oc params --json` print it; a relative path is relative to the
+/// scenario's directory); every other field overrides the file's (or, without a file, the
+/// DST-R-100-4 preset's), e.g. `mass = 16.2` or `thrusters = { t_max = 30.0 }`. The result is
+/// validated like any parameter file ([`VehicleParams`](crate::vehicle::VehicleParams)).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct VehicleSection {
+    /// A parameter file.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub file: Option<PathBuf>,
+    /// Fields of the parameter set to replace (unknown ones are an error).
+    #[serde(flatten)]
+    pub overrides: toml::Table,
+}
+
+impl VehicleSection {
+    /// No file and no override: the preset.
+    pub fn is_preset(&self) -> bool {
+        self.file.is_none() && self.overrides.is_empty()
+    }
 }
 
 /// `[[obstacle]]`: a circle (`center` and `radius`) or a polygon (`vertices`) in the
@@ -304,15 +348,53 @@ fn default_initial() -> Initial {
 }
 
 impl Scenario {
+    /// A scenario named `name` flying `route` from the start `initial`, every other table at
+    /// its default (not validated: [`crate::input::Validate::validate`] checks it).
+    pub fn new(name: &str, initial: Initial, route: Route) -> Self {
+        Self {
+            name: name.to_string(),
+            description: String::new(),
+            initial,
+            route,
+            final_values: Final::default(),
+            current: Current::default(),
+            autopilot: AutopilotSection::default(),
+            sim: SimSection::default(),
+            obstacles: Vec::new(),
+            sonar: SonarConfig::default(),
+            avoidance: AvoidConfig::default(),
+            nav: None,
+            nav_sim: NavSim::default(),
+            vehicle: VehicleSection::default(),
+        }
+    }
+
     /// Parse and validate a scenario; errors name `file`, the field and (for parse errors) the
     /// line.
     pub fn from_toml_str(text: &str, file: &str) -> Result<Self, InputError> {
         crate::input::from_toml_str(text, file)
     }
 
-    /// Load and validate a scenario file.
+    /// Load and validate a scenario file; a relative `[vehicle] file` is taken relative to the
+    /// scenario's directory.
     pub fn from_file(path: &Path) -> Result<Self, InputError> {
-        crate::input::from_file(path)
+        use crate::input::Validate;
+        let text = crate::input::read_text(path)?;
+        let file = path.display().to_string();
+        let mut s: Self = crate::input::parse(&text, Some(&file))?;
+        if let (Some(f), Some(dir)) = (&s.vehicle.file, path.parent()) {
+            if f.is_relative() {
+                s.vehicle.file = Some(dir.join(f));
+            }
+        }
+        s.validate().map_err(|e| e.in_file(&file))?;
+        Ok(s)
+    }
+
+    /// The scenario as TOML text, every table written out (round-trips through
+    /// [`Self::from_toml_str`]).
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("a scenario serializes to TOML")
     }
 
     /// The guidance plane (explicit, or inferred from the waypoints' dimension).

@@ -46,6 +46,22 @@ pub enum RunError {
 }
 
 impl Scenario {
+    /// The vehicle of `[vehicle]`: its file (or the DST-R-100-4 preset) with the overrides,
+    /// validated. Errors in the file name that file; errors of an override name
+    /// `vehicle.<field>`.
+    pub fn vehicle_params(&self) -> Result<VehicleParams, InputError> {
+        let v = &self.vehicle;
+        let base = match &v.file {
+            Some(f) => VehicleParams::from_file(f)?,
+            None => VehicleParams::dst_r100_4(),
+        };
+        if v.overrides.is_empty() {
+            return Ok(base);
+        }
+        base.with_overrides(&v.overrides)
+            .map_err(|e| e.within("vehicle"))
+    }
+
     /// The `[final]` values in SI units.
     pub fn final_values(&self) -> FinalValues {
         FinalValues {

@@ -36,11 +36,17 @@ impl Validate for Scenario {
         self.check_sim()?;
         self.check_obstacles()?;
         self.check_sensing()?;
-        self.check_nav()
+        self.check_nav()?;
+        self.check_vehicle()
     }
 }
 
 impl Scenario {
+    /// `[vehicle]`: the parameter file loads and the overrides give a valid parameter set.
+    fn check_vehicle(&self) -> Check {
+        self.vehicle_params().map(|_| ())
+    }
+
     /// `[initial]`: a finite start in the water, heading within a turn, speeds within Eq 4.15.
     fn check_initial(&self) -> Check {
         for (i, v) in self.initial.position.iter().enumerate() {

@@ -272,6 +272,47 @@ impl VehicleParams {
     pub fn to_toml(&self) -> String {
         toml::to_string(self).expect("VehicleParams serializes to TOML")
     }
+
+    /// Parse a parameter set in either form the command line prints it: JSON (`rov-oc params
+    /// --json`, text starting with `{`) or TOML (`rov-oc params`); validated, errors name
+    /// `file` and the field.
+    pub fn from_text(text: &str, file: &str) -> Result<Self, InputError> {
+        if text.trim_start().starts_with('{') {
+            crate::input::from_json_str(text, file)
+        } else {
+            Self::from_toml_str(text, file)
+        }
+    }
+
+    /// Load a parameter file, TOML or JSON ([`Self::from_text`]).
+    pub fn from_file(path: &Path) -> Result<Self, InputError> {
+        let text = crate::input::read_text(path)?;
+        Self::from_text(&text, &path.display().to_string())
+    }
+
+    /// The same set with the fields of `table` replaced (nested tables such as `thrusters`
+    /// merge field by field), validated. A field that does not exist is an error naming it.
+    pub fn with_overrides(&self, table: &toml::Table) -> Result<Self, InputError> {
+        let p: Self = crate::input::overlay(self, table).map_err(|m| {
+            let mut e = InputError::invalid("", m.as_str());
+            e.field = crate::input::field_named_in(&m);
+            e
+        })?;
+        p.validate()?;
+        Ok(p)
+    }
+
+    /// Whether `other` is the same model: every coefficient equal; the name is a label and is
+    /// not compared.
+    pub fn same_model(&self, other: &Self) -> bool {
+        Self {
+            name: String::new(),
+            ..self.clone()
+        } == Self {
+            name: String::new(),
+            ..other.clone()
+        }
+    }
 }
 
 impl Validate for VehicleParams {

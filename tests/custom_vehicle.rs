@@ -1,0 +1,140 @@
+//! Custom vehicles: the parameter set in either printed form (TOML of `rov-oc params`, JSON of
+//! `rov-oc params --json`), a scenario's `[vehicle]` table (a file, overrides, or both) flown
+//! for real, and a database refused for a vehicle it was not built for.
+
+mod common;
+
+use rov_oc::db::lookup::{Lookup, LookupError};
+use rov_oc::scenario::Scenario;
+use rov_oc::vehicle::VehicleParams;
+
+#[test]
+fn params_read_back_what_params_prints_in_toml_and_json() {
+    let p = VehicleParams::dst_r100_4_as_printed();
+    let json = serde_json::to_string_pretty(&p).unwrap();
+    assert_eq!(VehicleParams::from_text(&json, "p.json").unwrap(), p);
+    assert_eq!(VehicleParams::from_text(&p.to_toml(), "p.toml").unwrap(), p);
+    // A JSON error names the file, the line and the field.
+    let bad = json.replace("\"mass\": 15.5", "\"mass\": \"heavy\"");
+    let e = VehicleParams::from_text(&bad, "p.json")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with("p.json:3:") && e.contains("invalid type"),
+        "{e}"
+    );
+    let bad = json.replace("\"mass\": 15.5", "\"mass\": -15.5");
+    let e = VehicleParams::from_text(&bad, "p.json")
+        .unwrap_err()
+        .to_string();
+    assert_eq!(e, "p.json: field `mass`: must be positive");
+}
+
+fn with_vehicle(table: &str) -> Result<Scenario, String> {
+    let base =
+        std::fs::read_to_string(common::scenario_path("fig5_4_yaw_final_values.toml")).unwrap();
+    Scenario::from_toml_str(&format!("{base}\n[vehicle]\n{table}\n"), "custom.toml")
+        .map_err(|e| e.to_string())
+}
+
+#[test]
+fn a_scenario_with_its_own_vehicle_flies_that_vehicle() {
+    // Half the thrust of the DST-R-100-4 and a heavier hull.
+    let s = with_vehicle("name = \"weak\"\nmass = 18.0\nthrusters = { t_max = 11.0 }").unwrap();
+    let p = s.vehicle_params().unwrap();
+    assert_eq!(
+        (p.name.as_str(), p.mass, p.thrusters.t_max),
+        ("weak", 18.0, 11.0)
+    );
+    assert_eq!(
+        p.thrusters.d,
+        VehicleParams::dst_r100_4().thrusters.d,
+        "the rest is the preset's"
+    );
+    let r = rov_oc::scenario::run_scenario(&s, &p, &mut s.los_guidance()).unwrap();
+    common::all_reached("weak vehicle", &r);
+    let peak = r
+        .log
+        .iter()
+        .flat_map(|x| x.sample.thrust)
+        .fold(0.0f64, |m, t| m.max(t.abs()));
+    assert!(
+        peak <= 11.0 + 1e-9,
+        "thrust {peak} N beyond the custom limit"
+    );
+    // The preset's run on the same scenario uses more than 11 N at some point.
+    let preset = common::fly_los(&s);
+    let peak0 = preset
+        .log
+        .iter()
+        .flat_map(|x| x.sample.thrust)
+        .fold(0.0f64, |m, t| m.max(t.abs()));
+    assert!(peak0 > 11.5, "{peak0}");
+    assert_ne!(r.final_state.t, preset.final_state.t);
+}
+
+#[test]
+fn a_vehicle_file_is_found_next_to_the_scenario() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut p = VehicleParams::dst_r100_4();
+    p.name = "from file".into();
+    p.net_buoyancy = 1.5;
+    std::fs::write(
+        dir.path().join("rov.json"),
+        serde_json::to_string(&p).unwrap(),
+    )
+    .unwrap();
+    let base =
+        std::fs::read_to_string(common::scenario_path("fig5_4_yaw_final_values.toml")).unwrap();
+    let path = dir.path().join("run.toml");
+    std::fs::write(
+        &path,
+        format!("{base}\n[vehicle]\nfile = \"rov.json\"\nmass = 16.0\n"),
+    )
+    .unwrap();
+    let s = Scenario::from_file(&path).unwrap_or_else(|e| panic!("{e}"));
+    let got = s.vehicle_params().unwrap();
+    assert_eq!(
+        (got.name.as_str(), got.net_buoyancy, got.mass),
+        ("from file", 1.5, 16.0)
+    );
+}
+
+#[test]
+fn bad_vehicle_tables_name_the_field() {
+    let e = with_vehicle("masss = 1.0").unwrap_err();
+    assert!(
+        e.contains("field `vehicle.masss`") && e.contains("unknown field"),
+        "{e}"
+    );
+    let e = with_vehicle("mass = -2.0").unwrap_err();
+    assert_eq!(e, "custom.toml: field `vehicle.mass`: must be positive");
+    let e = with_vehicle("file = \"/nonexistent/rov.toml\"").unwrap_err();
+    assert!(e.starts_with("/nonexistent/rov.toml: cannot read"), "{e}");
+}
+
+#[test]
+fn a_database_is_refused_for_a_vehicle_it_was_not_built_for() {
+    let db = rov_oc::db::embedded::default_database().unwrap();
+    let preset = VehicleParams::dst_r100_4();
+    assert!(Lookup::for_vehicle(db, &preset).is_ok());
+    // The same coefficients under another name are the same vehicle.
+    let mut renamed = preset.clone();
+    renamed.name = "my copy".into();
+    assert!(Lookup::for_vehicle(db, &renamed).is_ok());
+    let mut heavier = preset.clone();
+    heavier.mass = 16.0;
+    match Lookup::for_vehicle(db, &heavier) {
+        Err(LookupError::VehicleMismatch {
+            built_for,
+            built_hash,
+            flown_hash,
+            ..
+        }) => {
+            assert_eq!(built_for, preset.name);
+            assert_eq!(built_hash, db.header.vehicle_hash);
+            assert_ne!(flown_hash, built_hash);
+        }
+        other => panic!("expected a mismatch, got {:?}", other.map(|_| ())),
+    }
+}
