@@ -230,29 +230,73 @@ pub fn from_file<T: DeserializeOwned + Validate>(path: &Path) -> Result<T, Input
     from_toml_str(&text, &path.display().to_string())
 }
 
+/// The version of the schema of the JSON documents the command line prints (and reads back,
+/// such as `rov-oc params --json`): their `schema_version` field.
+pub const SCHEMA_VERSION: u32 = 1;
+
 /// Parse and validate JSON `text` of `file` (e.g. what `rov-oc params --json` prints): an error
-/// names the line, the column and, where the parser's message does, the field.
+/// names the line, the column and, where the parser's message does, the field. A top-level
+/// `schema_version` is checked against [`SCHEMA_VERSION`] and is not part of `T`.
 pub fn from_json_str<T: DeserializeOwned + Validate>(
     text: &str,
     file: &str,
 ) -> Result<T, InputError> {
-    let value: T = serde_json::from_str(text).map_err(|e| {
-        let reason = e.to_string();
-        InputError {
-            kind: InputErrorKind::Parse,
-            file: Some(file.to_string()),
-            line: Some(e.line()),
-            column: Some(e.column()),
-            field: field_in_message(&reason),
-            reason: reason
-                .split(" at line ")
-                .next()
-                .unwrap_or(&reason)
-                .to_string(),
+    let doc: serde_json::Value = serde_json::from_str(text).map_err(|e| json_error(&e, file))?;
+    let text = match doc.get("schema_version") {
+        None => std::borrow::Cow::Borrowed(text),
+        Some(v) if v.as_u64() == Some(u64::from(SCHEMA_VERSION)) => {
+            std::borrow::Cow::Owned(blank_schema_version(text))
         }
-    })?;
+        Some(v) => {
+            let reason = format!("{v} is not this version's schema ({SCHEMA_VERSION})");
+            return Err(InputError::invalid("schema_version", reason).in_file(file));
+        }
+    };
+    let value: T = serde_json::from_str(&text).map_err(|e| json_error(&e, file))?;
     value.validate().map_err(|e| e.in_file(file))?;
     Ok(value)
+}
+
+/// `text` with its `"schema_version": N,` member replaced by as many spaces, so that the
+/// value parses as the type without it and every error keeps its line and column.
+fn blank_schema_version(text: &str) -> String {
+    let key = "\"schema_version\"";
+    let Some(start) = text.find(key) else {
+        return text.to_string();
+    };
+    let rest = &text[start + key.len()..];
+    let after_colon = rest.find(':').map_or(0, |i| i + 1);
+    let value_len = rest[after_colon..]
+        .find(|c: char| !(c.is_ascii_digit() || c.is_whitespace()))
+        .unwrap_or(rest.len() - after_colon);
+    let mut start = start;
+    let mut end = start + key.len() + after_colon + value_len;
+    if text[end..].starts_with(',') {
+        end += 1;
+    } else if let Some(comma) = text[..start].trim_end().strip_suffix(',') {
+        // The last member: its separating comma goes too.
+        start = comma.len();
+    }
+    let mut out = text.to_string();
+    out.replace_range(start..end, &" ".repeat(end - start));
+    out
+}
+
+/// The [`InputError`] of a JSON error `e` in `file`.
+fn json_error(e: &serde_json::Error, file: &str) -> InputError {
+    let reason = e.to_string();
+    InputError {
+        kind: InputErrorKind::Parse,
+        file: Some(file.to_string()),
+        line: (e.line() > 0).then_some(e.line()),
+        column: (e.column() > 0).then_some(e.column()),
+        field: field_in_message(&reason),
+        reason: reason
+            .split(" at line ")
+            .next()
+            .unwrap_or(&reason)
+            .to_string(),
+    }
 }
 
 /// `base` with the fields of `table` replaced, through TOML: nested tables merge, other values

@@ -149,7 +149,7 @@ fn guide_cli_reports_clearance_and_avoidance() {
     let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(j["stop"]["reason"], "completed");
     assert_eq!(j["obstacles"]["collided"], false);
-    assert!(j["obstacles"]["min_clearance"].as_f64().unwrap() > 0.0);
+    assert!(j["obstacles"]["min_clearance_m"].as_f64().unwrap() > 0.0);
     assert!(!j["obstacles"]["episodes"].as_array().unwrap().is_empty());
     // With avoidance switched off the run says it collided.
     let dir = tempfile::tempdir().unwrap();

@@ -338,7 +338,7 @@ fn show_and_info_print_text_and_json() {
         "plant",
         "from",
         "to",
-        "t_f",
+        "t_f_s",
         "objective",
         "bounds",
         "transcription",
@@ -347,14 +347,17 @@ fn show_and_info_print_text_and_json() {
     ] {
         assert!(!p[field].is_null(), "problem.{field} missing: {p}");
     }
-    assert_eq!(p["plant"], "Nonlinear");
+    assert_eq!(p["plant"], "nonlinear");
     let n = p["transcription"]["intervals"].as_u64().unwrap() as usize;
     assert_eq!(n, 40);
-    assert_eq!(v["solution"]["commands"].as_array().map(Vec::len), Some(n));
+    assert_eq!(
+        v["solution"]["commands_n"].as_array().map(Vec::len),
+        Some(n)
+    );
     // The heading box as solved, not [-pi, pi].
-    let psi = p["bounds"]["psi"].as_array().unwrap();
+    let psi = p["bounds"]["psi_deg"].as_array().unwrap();
     assert!(
-        psi[0].as_f64().unwrap() < -1.5 && psi[1].as_f64().unwrap() > 1.7,
+        psi[0].as_f64().unwrap() < -85.9 && psi[1].as_f64().unwrap() > 97.4,
         "{psi:?}"
     );
     for field in ["gains", "vehicle", "vehicle_hash", "ga", "scp"] {
@@ -363,7 +366,7 @@ fn show_and_info_print_text_and_json() {
             "built_with.{field} missing"
         );
     }
-    assert!((p["to"]["psi"].as_f64().unwrap() - 10f64.to_radians()).abs() < 1e-12);
+    assert!((p["to"]["psi_deg"].as_f64().unwrap() - 10.0).abs() < 1e-12);
 
     let o = ok(run(&["db", "info", &db, "--json"]));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("info --json is JSON");
@@ -374,7 +377,7 @@ fn show_and_info_print_text_and_json() {
     assert_eq!(v["ga"]["population_size"], 20);
     assert_eq!(v["checksum_sha256"].as_str().map(str::len), Some(64));
     assert_eq!(
-        v["file_size"].as_u64(),
+        v["file_size_bytes"].as_u64(),
         Some(read(&d.path("db.rovdb")).len() as u64)
     );
     for field in [

@@ -23,7 +23,7 @@ fn every_shipped_scenario_runs_and_its_csv_matches_the_summary() {
         let out = bin()
             .arg("guide")
             .arg(&sc)
-            .args(["--method", "los", "--json", "--out"])
+            .args(["--method", "los", "--json", "--csv"])
             .arg(&csv)
             .arg("--plot")
             .arg(&svg)
@@ -47,13 +47,13 @@ fn every_shipped_scenario_runs_and_its_csv_matches_the_summary() {
                 "{stem} {what}: csv {a} vs summary {b}"
             )
         };
-        close(f(0), num(&j, &["time"]), "time");
-        close(f(18), num(&j, &["energy"]), "energy");
-        close(f(1), j["position"][0].as_f64().unwrap(), "x");
-        close(f(7), num(&j, &["u", "reached"]), "u");
-        close(f(9), num(&j, &["w", "reached"]), "w");
-        let psi = rov_oc::vehicle::kinematics::wrap_pi(f(6)).to_degrees();
-        close(psi, num(&j, &["psi_deg", "reached"]), "psi");
+        close(f(0), num(&j, &["time_s"]), "time");
+        close(f(18), num(&j, &["energy_j"]), "energy");
+        close(f(1), j["position_m"][0].as_f64().unwrap(), "x");
+        close(f(7), num(&j, &["final_u_mps", "reached"]), "u");
+        close(f(9), num(&j, &["final_w_mps", "reached"]), "w");
+        let psi = rov_oc::vehicle::kinematics::wrap_pi(f(6).to_radians()).to_degrees();
+        close(psi, num(&j, &["final_psi_deg", "reached"]), "psi");
         assert_eq!(
             last[19], "",
             "{stem}: the last row is after the last waypoint"

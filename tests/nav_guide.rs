@@ -75,7 +75,7 @@ fn guide_cli_writes_estimate_columns_and_the_error_panel() {
     let out = common::bin()
         .arg("guide")
         .arg(common::scenario_path("fig5_4_yaw_final_values.toml"))
-        .args(["--nav", "ekf", "--json", "--out"])
+        .args(["--nav", "ekf", "--json", "--csv"])
         .arg(&csv)
         .arg("--plot")
         .arg(&svg)
@@ -88,7 +88,7 @@ fn guide_cli_writes_estimate_columns_and_the_error_panel() {
     );
     let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(j["stop"]["reason"], "completed");
-    assert!(j["nav"]["position_rmse"].as_f64().unwrap() < 1.0);
+    assert!(j["nav"]["position_rmse_m"].as_f64().unwrap() < 1.0);
     let text = std::fs::read_to_string(&csv).unwrap();
     let mut lines = text.lines();
     assert_eq!(
@@ -117,12 +117,16 @@ fn guide_cli_writes_estimate_columns_and_the_error_panel() {
         assert!(r[23..27].iter().all(|s| *s > 0.0));
     }
     let plot = std::fs::read_to_string(&svg).unwrap();
-    assert!(plot.contains("Estimation error") && plot.contains("3 sigma"));
+    assert!(
+        plot.contains("estimation error")
+            && plot.contains("3 sigma")
+            && plot.contains("EKF estimate")
+    );
     // Truth navigation keeps the plain CSV.
     let out = common::bin()
         .arg("guide")
         .arg(common::scenario_path("fig5_4_yaw_final_values.toml"))
-        .args(["--nav", "truth", "--out"])
+        .args(["--nav", "truth", "--csv"])
         .arg(&csv)
         .output()
         .unwrap();

@@ -89,17 +89,17 @@ fn compare_map(map: &str) {
     );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let (tl, to) = (
-        v["los"]["time"].as_f64().unwrap(),
-        v["oc"]["time"].as_f64().unwrap(),
+        v["los"]["time_s"].as_f64().unwrap(),
+        v["oc"]["time_s"].as_f64().unwrap(),
     );
-    let tm = v["los_time_matched"]["time"].as_f64().unwrap();
+    let tm = v["los_time_matched"]["time_s"].as_f64().unwrap();
     assert!(v["oc_entries"].as_u64().unwrap() > 3);
     assert!(
         (tm - to).abs() < 0.03 * to,
         "time-matched LOS {tm} s vs OC {to} s (LOS {tl} s)"
     );
     let saving = v["energy_saving_percent"].as_f64().unwrap();
-    let e = |k: &str| v[k]["energy"].as_f64().unwrap();
+    let e = |k: &str| v[k]["energy_j"].as_f64().unwrap();
     assert!((saving - 100.0 * (e("los") - e("oc")) / e("los")).abs() < 1e-9);
     // The database schedules, not only the slower flight, save energy: OC beats LOS flown at
     // OC's own mission time (measured 3.1 % on map 1 and 4.5 % on map 2).
@@ -168,7 +168,7 @@ fn oc_guidance_flies_through_obstacle_avoidance_and_the_ekf() {
         if nav == "truth" {
             assert_eq!(v["obstacles"]["collided"], false, "{scenario}");
             assert!(
-                v["obstacles"]["min_clearance"].as_f64().unwrap() > 0.0,
+                v["obstacles"]["min_clearance_m"].as_f64().unwrap() > 0.0,
                 "{scenario}"
             );
         }

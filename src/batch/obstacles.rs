@@ -35,19 +35,26 @@ pub struct BatchConfig {
     /// The autopilot gains.
     pub gains: AutopilotGains,
     /// LOS cruise speed (m/s).
+    #[serde(rename = "cruise_speed_mps")]
     pub cruise_speed: f64,
     /// LOS heave speed, Algorithm 1's `w_max` (m/s).
+    #[serde(rename = "heave_speed_mps")]
     pub heave_speed: f64,
     /// Radius `rho` of the circle of acceptance at the goal (m); `rho_max` and the final
     /// radius are `2 rho`.
+    #[serde(rename = "acceptance_radius_m")]
     pub acceptance_radius: f64,
     /// Depth of the run (m).
+    #[serde(rename = "depth_m")]
     pub depth: f64,
     /// Integration and control step (s).
+    #[serde(rename = "dt_s")]
     pub dt: f64,
     /// Time limit (s).
+    #[serde(rename = "t_max_s")]
     pub t_max: f64,
     /// Stuck time (s), as in the mission runner.
+    #[serde(rename = "stuck_time_s")]
     pub stuck_time: f64,
 }
 
@@ -116,10 +123,13 @@ pub struct FieldResult {
     /// How it ended.
     pub outcome: FieldOutcome,
     /// End time (s).
+    #[serde(rename = "time_s")]
     pub time: f64,
     /// Horizontal path length (m).
+    #[serde(rename = "path_length_m")]
     pub path_length: f64,
     /// Minimum clearance over the run (m).
+    #[serde(rename = "min_clearance_m")]
     pub min_clearance: Option<f64>,
     /// Avoidance episodes.
     pub episodes: usize,
@@ -141,6 +151,7 @@ pub struct BatchSummary {
     /// Fields per outcome.
     pub successes: usize,
     /// Successes / fields.
+    #[serde(rename = "success_fraction")]
     pub success_rate: f64,
     /// Collisions.
     pub collisions: usize,
@@ -155,14 +166,19 @@ pub struct BatchSummary {
     /// Fields in which plain LOS collides.
     pub los_collision_fields: usize,
     /// Path length of the obstacle-free LOS run (m).
+    #[serde(rename = "baseline_path_length_m")]
     pub baseline_path_length: f64,
     /// Mean of `path / baseline - 1` over the successes.
+    #[serde(rename = "mean_lengthening_fraction")]
     pub mean_lengthening: f64,
     /// Largest lengthening over the successes.
+    #[serde(rename = "max_lengthening_fraction")]
     pub max_lengthening: f64,
     /// Smallest minimum clearance over all fields (m).
+    #[serde(rename = "min_clearance_m")]
     pub min_clearance: Option<f64>,
     /// Mean of the per-field minimum clearances over the successes (m).
+    #[serde(rename = "mean_min_clearance_m")]
     pub mean_min_clearance: f64,
 }
 
@@ -238,9 +254,25 @@ pub fn run_batch(
     seed: u64,
     fields: usize,
 ) -> (BatchSummary, Vec<FieldResult>) {
+    run_batch_with(vehicle, cfg, seed, fields, |_| {})
+}
+
+/// [`run_batch`], calling `on_field` with each field's result as it finishes (in any order,
+/// from the worker threads), e.g. to show progress.
+pub fn run_batch_with(
+    vehicle: &VehicleParams,
+    cfg: &BatchConfig,
+    seed: u64,
+    fields: usize,
+    on_field: impl Fn(&FieldResult) + Sync,
+) -> (BatchSummary, Vec<FieldResult>) {
     let results: Vec<FieldResult> = (0..fields as u64)
         .into_par_iter()
-        .map(|i| run_field(vehicle, cfg, seed, i))
+        .map(|i| {
+            let r = run_field(vehicle, cfg, seed, i);
+            on_field(&r);
+            r
+        })
         .collect();
     let baseline = fly(vehicle, cfg, Vec::new(), &mut los(cfg, goal(cfg))).path_length;
     let summary = summarize(vehicle, cfg, seed, &results, baseline);

@@ -1,21 +1,39 @@
-//! `rov-oc obstacles-batch [--fields N] [--seed S] [--json]`: fly LOS wrapped in Algorithm 3
+//! `rov-oc obstacles-batch [--fields N] [--seed S] [--jobs N] [--quiet] [--json]`: fly LOS
+//! wrapped in Algorithm 3
 //! (Sec 5.5) through `N` seeded random obstacle fields ([`rov_oc::world::field`]) in parallel and
 //! report the success rate, collisions, stuck runs and time-outs, and the mean path lengthening
 //! against the obstacle-free LOS path. Deterministic for a seed, whatever the thread count.
 
+use super::common::{print_json, progress_bar, thread_pool, vehicle, DEFAULT_SEED};
 use super::CliResult;
-use rov_oc::batch::obstacles::{run_batch, BatchConfig, FieldOutcome};
-use rov_oc::vehicle::VehicleParams;
+use rov_oc::batch::obstacles::{run_batch_with, BatchConfig, FieldOutcome};
+use std::path::PathBuf;
 
 /// Arguments of `rov-oc obstacles-batch`.
 #[derive(Debug, clap::Args)]
+#[command(after_help = "Examples:
+  rov-oc obstacles-batch                          200 fields
+  rov-oc obstacles-batch --fields 1000 --seed 7 --jobs 4 --json > fields.json
+  rov-oc obstacles-batch --params my_rov.toml
+
+Each field is 3-8 circles of radius 2-8 m between a start and a goal 100 m apart; the results
+do not depend on --jobs.")]
 pub struct Args {
     /// Number of random fields.
     #[arg(long, default_value_t = 200)]
     pub fields: usize,
     /// Seed of the fields.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = DEFAULT_SEED)]
     pub seed: u64,
+    /// The vehicle: a parameter file (TOML or JSON); default the DST-R-100-4.
+    #[arg(long, value_name = "FILE")]
+    pub params: Option<PathBuf>,
+    /// Worker threads (default: all cores). The results do not depend on it.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
+    pub jobs: Option<u64>,
+    /// No progress bar (it is also off when stderr is not a terminal).
+    #[arg(long)]
+    pub quiet: bool,
     /// Print the summary and every field's result as JSON.
     #[arg(long)]
     pub json: bool,
@@ -27,11 +45,18 @@ pub fn run(a: Args) -> CliResult {
         return Err(format!("--fields {}: give 1 to 100000 fields", a.fields).into());
     }
     let cfg = BatchConfig::default();
-    let (sum, fields) = run_batch(&VehicleParams::dst_r100_4(), &cfg, a.seed, a.fields);
+    let p = vehicle(a.params.as_ref(), None)?;
+    let (pool, _) = thread_pool(a.jobs)?;
+    let bar = progress_bar(a.quiet, a.fields, "fields")?;
+    let (sum, fields) = pool.install(|| {
+        run_batch_with(&p, &cfg, a.seed, a.fields, |f| {
+            bar.inc(1);
+            bar.set_message(format!("field {}: {:?}", f.index, f.outcome));
+        })
+    });
+    bar.finish_and_clear();
     if a.json {
-        let v = serde_json::json!({ "summary": sum, "fields": fields });
-        println!("{}", serde_json::to_string_pretty(&v)?);
-        return Ok(());
+        return print_json(serde_json::json!({ "summary": sum, "fields": fields }));
     }
     let pct = |n: usize| 100.0 * n as f64 / sum.fields as f64;
     println!(

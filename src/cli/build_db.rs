@@ -1,12 +1,11 @@
 //! `rov-oc build-db`: solve every case of a grid (or of one shard of it) in parallel and write
 //! the database atomically.
 
+use super::common::{progress_bar, thread_pool, vehicle, DEFAULT_SEED};
 use super::CliResult;
-use indicatif::{ProgressBar, ProgressStyle};
 use rov_oc::db::build::{build, BuildConfig, BuildError};
 use rov_oc::db::format::{Database, Entry, EntryStatus};
 use rov_oc::db::grid::Grid;
-use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
@@ -16,25 +15,40 @@ pub const DEFAULT_OUT: &str = "database/default.rovdb";
 
 /// Arguments of `rov-oc build-db`.
 #[derive(Debug, clap::Args)]
+#[command(after_help = "Examples:
+  rov-oc build-db --out thesis.rovdb                           the thesis' 135 cases
+  rov-oc build-db --grid dense.toml --jobs 8 --out dense.rovdb
+  rov-oc build-db --params my_rov.toml --out my_rov.rovdb      for your own vehicle
+  rov-oc build-db --grid dense.toml --shard 3/16 --out part-3.rovdb   one shard (then db merge)
+
+A grid file lists distances_m, headings_deg, initial_speeds_mps and final_speeds_mps (TOML
+arrays); every combination is one case. A settings file holds [ocp], [ga], [scp] or [retry]
+tables naming only the fields to change (`rov-oc db info --json` shows them all).")]
 pub struct Args {
-    /// Grid file (TOML, see database/default-grid.toml); default: the thesis grid of Eq 5.30.
-    #[arg(long)]
+    /// Grid file (TOML: distances_m, headings_deg, initial_speeds_mps, final_speeds_mps);
+    /// default: the thesis grid of Eq 5.30.
+    #[arg(long, value_name = "FILE")]
     pub grid: Option<PathBuf>,
-    /// Output file; an existing one is replaced atomically, and only if the build succeeds.
-    #[arg(long, default_value = DEFAULT_OUT)]
+    /// Output database; an existing one is replaced atomically, and only if the build succeeds.
+    /// The default is relative to the working directory.
+    #[arg(long, value_name = "FILE", default_value = DEFAULT_OUT)]
     pub out: PathBuf,
+    /// The vehicle: a parameter file (TOML or JSON, as `rov-oc params` prints it); default the
+    /// DST-R-100-4. The database records it and refuses to guide another vehicle.
+    #[arg(long, value_name = "FILE")]
+    pub params: Option<PathBuf>,
     /// Worker threads (default: all cores). The file does not depend on it.
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
     pub jobs: Option<u64>,
-    /// Base seed of the per-case GA seeds (default 2013).
-    #[arg(long)]
-    pub seed: Option<u64>,
+    /// Base seed of the per-case GA seeds.
+    #[arg(long, default_value_t = DEFAULT_SEED)]
+    pub seed: u64,
     /// Build only shard K of N (cases with index % N == K), e.g. 0/4; join with `db merge`.
     #[arg(long, value_name = "K/N", value_parser = parse_shard)]
     pub shard: Option<(usize, usize)>,
-    /// Settings overrides (TOML with optional tables [ocp], [ga], [interior], [retry] naming
+    /// Settings overrides (TOML with optional tables [ocp], [ga], [scp], [retry] naming
     /// only the fields to change); default: the built-in defaults.
-    #[arg(long)]
+    #[arg(long, value_name = "FILE")]
     pub settings: Option<PathBuf>,
     /// Store cases that still miss their target after retries, marked failed, instead of
     /// failing the build.
@@ -109,15 +123,8 @@ pub fn run(a: Args) -> CliResult {
         )
         .into());
     }
-    let jobs = match a.jobs {
-        Some(j) => j as usize,
-        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
-    };
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs)
-        .build()
-        .map_err(|e| format!("cannot start {jobs} worker threads: {e}"))?;
-    let bar = progress_bar(a.quiet, total)?;
+    let (pool, jobs) = thread_pool(a.jobs)?;
+    let bar = progress_bar(a.quiet, total, "cases")?;
     eprintln!(
         "building {total} of {} cases{} with {jobs} thread(s) into {}",
         cfg.grid.len(),
@@ -154,27 +161,10 @@ fn config(a: &Args) -> Result<BuildConfig, Box<dyn std::error::Error>> {
         let text = rov_oc::input::read_text(path)?;
         cfg = cfg.with_settings_toml(&text, &path.display().to_string())?;
     }
-    if let Some(seed) = a.seed {
-        cfg.seed = seed;
-    }
+    cfg.seed = a.seed;
     cfg.shard = a.shard;
+    cfg.vehicle = vehicle(a.params.as_ref(), None)?;
     Ok(cfg)
-}
-
-/// The progress bar on stderr (hidden with `--quiet` or when stderr is not a terminal): the
-/// library reports each finished case through `build`'s callback, the bar shows it.
-fn progress_bar(quiet: bool, total: usize) -> Result<ProgressBar, Box<dyn std::error::Error>> {
-    if quiet || !std::io::stderr().is_terminal() {
-        return Ok(ProgressBar::hidden());
-    }
-    let b = ProgressBar::new(total as u64);
-    b.set_style(
-        ProgressStyle::with_template(
-            "{bar:30} {pos}/{len} cases  {per_sec}  ETA {eta}  last: {msg}",
-        )
-        .map_err(|e| format!("progress bar template: {e}"))?,
-    );
-    Ok(b)
 }
 
 /// Write the database if the build succeeded; otherwise say why nothing was written.

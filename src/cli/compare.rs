@@ -1,11 +1,12 @@
-//! `rov-oc compare SCENARIO [--db FILE] [--kappa K] [--json] [--plot FILE.svg]`: fly the same
-//! scenario with LOS and with OC guidance on the same plant and the same energy meter, and
-//! print one table side by side.
+//! `rov-oc compare SCENARIO [--params FILE] [--db FILE] [--kappa K] [--json] [--plot FILE.svg]`:
+//! fly the same scenario with LOS and with OC guidance on the same plant and the same energy
+//! meter, and print one table side by side.
 
-use super::guide::{fly_oc, load_database, DEFAULT_KAPPA};
+use super::common::{load_scenario, print_json, vehicle};
+use super::guide::{fly_oc, load_database, write_output, DEFAULT_KAPPA};
 use super::CliResult;
 use rov_oc::guidance::mission::MissionResult;
-use rov_oc::report::svg::{Figure, Panel, Series};
+use rov_oc::report::svg::{Figure, Mark, Panel, Series};
 use rov_oc::report::{FinalValue, MissionSummary};
 use rov_oc::scenario::{run_scenario, NavMode, Scenario};
 use rov_oc::vehicle::limits::U_MAX;
@@ -16,11 +17,22 @@ use std::path::PathBuf;
 
 /// Arguments of `rov-oc compare`.
 #[derive(Debug, clap::Args)]
+#[command(after_help = "Examples:
+  rov-oc compare mission.toml
+  rov-oc compare mission.toml --json --plot compare.svg
+  rov-oc compare mission.toml --params my_rov.toml --db my_rov.rovdb
+
+Three runs on the same plant and energy meter: LOS, OC, and LOS with its cruise speed scaled so
+that it takes as long as OC (which separates what OC saves by its path and schedule from what
+it saves by going slower).")]
 pub struct Args {
-    /// The scenario file (TOML, see docs/scenario-format.md).
+    /// The scenario file (TOML), or a QGroundControl / UUV Simulator mission file.
     pub scenario: PathBuf,
-    /// Database for the OC run (default: the embedded one).
-    #[arg(long)]
+    /// The vehicle: a parameter file (TOML or JSON) instead of the scenario's `[vehicle]`.
+    #[arg(long, value_name = "FILE")]
+    pub params: Option<PathBuf>,
+    /// Database for the OC run (default: the embedded one); built for the vehicle flown.
+    #[arg(long, value_name = "FILE")]
     pub db: Option<PathBuf>,
     /// Distance constant kappa of Algorithm 2 (> 1).
     #[arg(long, default_value_t = DEFAULT_KAPPA)]
@@ -28,8 +40,8 @@ pub struct Args {
     /// Print the comparison as JSON.
     #[arg(long)]
     pub json: bool,
-    /// Write an SVG with both paths (top view) and both energies over time.
-    #[arg(long)]
+    /// Write an SVG with the paths (top view), the energies and the surge speeds over time.
+    #[arg(long, value_name = "FILE")]
     pub plot: Option<PathBuf>,
 }
 
@@ -40,8 +52,13 @@ pub struct Comparison {
     pub los: MissionSummary,
     /// OC run.
     pub oc: MissionSummary,
+    /// The vehicle flown.
+    pub vehicle: String,
     /// Database entries the OC run flew.
     pub oc_entries: usize,
+    /// When each OC entry started (s).
+    #[serde(skip)]
+    pub oc_entry_starts: Vec<f64>,
     /// OC fallbacks to LOS.
     pub oc_fallbacks: Vec<String>,
     /// Energy saved by OC relative to LOS (%): `100 (E_los - E_oc) / E_los`.
@@ -75,7 +92,7 @@ impl Comparison {
     pub fn to_text(&self) -> String {
         let mut o = String::new();
         let (l, c) = (&self.los, &self.oc);
-        let _ = writeln!(o, "scenario {}", l.scenario);
+        let _ = writeln!(o, "scenario {}, vehicle {}", l.scenario, self.vehicle);
         let _ = writeln!(o, "{:<28}{:>14}{:>14}", "", "WPG-LOS", "WPG-OC");
         let row = |o: &mut String, name: &str, a: String, b: String| {
             let _ = writeln!(o, "{name:<28}{a:>14}{b:>14}");
@@ -167,45 +184,69 @@ pub fn compare(
         time_change_percent: 100.0 * (cs.time - ls.time) / ls.time,
         los: ls,
         oc: cs,
+        vehicle: params.name.clone(),
         oc_entries: uses.len(),
+        oc_entry_starts: uses.iter().map(|u| u.t).collect(),
         oc_fallbacks: fallbacks,
     };
     Ok((c, los, oc))
 }
 
-fn figure(s: &Scenario, los: &MissionResult, oc: &MissionResult) -> String {
+/// The comparison figure: both paths with the route, waypoints and acceptance circles and
+/// where OC entries started; both energies and surge speeds over time.
+fn figure(s: &Scenario, c: &Comparison, los: &MissionResult, oc: &MissionResult) -> String {
     let mut top = Panel::new("Top view", "y east (m)", "x north (m)").equal_aspect();
-    let mut energy = Panel::new("Energy", "t (s)", "J");
+    let mut energy = Panel::new("Energy", "t (s)", "energy (J)");
+    let mut speed = Panel::new("Surge speed", "t (s)", "u (m/s)");
     for (name, r) in [("WPG-LOS", los), ("WPG-OC", oc)] {
-        let ys = r.log.iter().map(|x| x.sample.eta[1]).collect();
-        let xs = r.log.iter().map(|x| x.sample.eta[0]).collect();
-        top.add(Series::line(name, ys, xs));
-        let t = r.log.iter().map(|x| x.sample.t).collect();
-        let e = r.log.iter().map(|x| x.sample.energy).collect();
-        energy.add(Series::line(name, t, e));
+        let col = |f: &dyn Fn(&rov_oc::sim::Sample) -> f64| -> Vec<f64> {
+            r.log.iter().map(|x| f(&x.sample)).collect()
+        };
+        let t = col(&|x| x.t);
+        top.add(Series::line(name, col(&|x| x.eta[1]), col(&|x| x.eta[0])));
+        energy.add(Series::line(name, t.clone(), col(&|x| x.energy)));
+        speed.add(Series::line(name, t, col(&|x| x.nu[0])));
     }
+    let start = s.initial.position;
+    top.marker(start[1], start[0], "start", Mark::Dot);
+    let rho = format!("acceptance circle (rho = {} m)", s.route.acceptance_radius);
     for w in s.waypoints_ned() {
-        top.circle(w[1], w[0], s.route.acceptance_radius, 2);
+        top.marker(w[1], w[0], "waypoint", Mark::Square);
+        top.circle(w[1], w[0], s.route.acceptance_radius, &rho);
+    }
+    for &t in &c.oc_entry_starts {
+        if let Some(x) = oc
+            .log
+            .iter()
+            .min_by(|a, b| (a.sample.t - t).abs().total_cmp(&(b.sample.t - t).abs()))
+        {
+            top.marker(
+                x.sample.eta[1],
+                x.sample.eta[0],
+                "OC entry start",
+                Mark::Triangle,
+            );
+        }
     }
     let mut fig = Figure::new(&format!("{}: WPG-LOS vs WPG-OC", s.name), 2);
     fig.add(top);
     fig.add(energy);
+    fig.add(speed);
     fig.render()
 }
 
 /// Run `rov-oc compare`.
 pub fn run(a: Args) -> CliResult {
-    let s = Scenario::from_file(&a.scenario)?;
+    let s = load_scenario(&a.scenario)?;
+    let params = vehicle(a.params.as_ref(), Some(&s))?;
     let db = load_database(a.db.as_ref())?;
-    let (c, los, oc) = compare(&s, &VehicleParams::dst_r100_4(), &db, a.kappa)?;
+    let (c, los, oc) = compare(&s, &params, &db, a.kappa)?;
     if let Some(p) = &a.plot {
-        rov_oc::atomic::write_atomic(p, figure(&s, &los, &oc).as_bytes())
-            .map_err(|e| format!("{}: cannot write SVG: {e}", p.display()))?;
+        write_output(p, &figure(&s, &c, &los, &oc), "the SVG")?;
     }
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&c)?);
-    } else {
-        print!("{}", c.to_text());
+        return print_json(&c);
     }
+    print!("{}", c.to_text());
     Ok(())
 }

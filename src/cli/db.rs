@@ -1,6 +1,7 @@
 //! `rov-oc db info|show|verify|merge`: inspect, check and join database files. `FILE` defaults
 //! to the database embedded in the binary.
 
+use super::common::print_json;
 use super::CliResult;
 use rov_oc::db::container::{self, MIN_FILE_LEN, PAYLOAD_LIMIT};
 use rov_oc::db::embedded::{DEFAULT_DB_BYTES, DEFAULT_DB_NAME};
@@ -9,6 +10,7 @@ use rov_oc::db::{merge, DbError};
 use rov_oc::ocp::describe::describe;
 use rov_oc::ocp::problem::OcpSettings;
 use rov_oc::ocp::solve::Solution;
+use rov_oc::report::ocp::{ProblemReport, SolutionReport};
 use serde_json::json;
 use std::borrow::Cow;
 use std::fmt::Write as _;
@@ -16,6 +18,12 @@ use std::path::{Path, PathBuf};
 
 /// Arguments of `rov-oc db`.
 #[derive(Debug, clap::Args)]
+#[command(after_help = "Examples:
+  rov-oc db info                                   the embedded database
+  rov-oc db info my_rov.rovdb --json
+  rov-oc db show --case d=40,psi=45,ui=0.65,uf=0   one entry (or --case 17, a flat index)
+  rov-oc db verify part-3.rovdb
+  rov-oc db merge --out dense.rovdb part-*.rovdb   join the shards of build-db --shard")]
 pub struct Args {
     /// What to do.
     #[command(subcommand)]
@@ -146,8 +154,7 @@ fn info(a: InfoArgs) -> CliResult {
     let summary = container::verify(&src.bytes, &src.name)?;
     let db = Database::from_bytes(&src.bytes, &src.name)?;
     if a.json {
-        let v = info_json(&src, &summary, &db);
-        println!("{}", serde_json::to_string_pretty(&v)?);
+        print_json(info_json(&src, &summary, &db))?;
     } else {
         print!("{}", info_text(&src, &summary, &db));
     }
@@ -160,9 +167,9 @@ fn info_json(src: &Source, summary: &container::Summary, db: &Database) -> serde
     let (good, failed, missing) = counts(db);
     json!({
         "file": src.name,
-        "file_size": src.bytes.len(),
+        "file_size_bytes": src.bytes.len(),
         "format_version": summary.version,
-        "payload_len": summary.payload_len,
+        "payload_bytes": summary.payload_len,
         "checksum_sha256": summary.checksum,
         "crate_version": h.crate_version,
         "grid": h.grid,
@@ -368,8 +375,7 @@ fn show(a: ShowArgs) -> CliResult {
     let db = Database::from_bytes(&src.bytes, &src.name)?;
     let e = find_entry(&db, &a.case, &src.name)?;
     if a.json {
-        let v = show_json(&src, &db.header, e);
-        println!("{}", serde_json::to_string_pretty(&v)?);
+        print_json(show_json(&src, &db.header, e))?;
     } else {
         let mut out = String::new();
         show_case(&mut out, &db.header, e);
@@ -393,13 +399,20 @@ fn show_json(src: &Source, h: &Header, e: &Entry) -> serde_json::Value {
         "case": {
             "distance_m": g.distances_m[e.key.distance],
             "heading_deg": g.headings_deg[e.key.heading],
-            "initial_speed": g.initial_speeds[e.key.initial_speed],
-            "final_speed": g.final_speeds[e.key.final_speed],
+            "initial_speed_mps": g.initial_speeds[e.key.initial_speed],
+            "final_speed_mps": g.final_speeds[e.key.final_speed],
         },
-        "status": e.status,
+        "status": match &e.status {
+            EntryStatus::Good => "good",
+            EntryStatus::Failed { .. } => "failed",
+        },
+        "failure_reason": match &e.status {
+            EntryStatus::Good => None,
+            EntryStatus::Failed { reason } => Some(reason.as_str()),
+        },
         "attempts": e.attempts,
         "seed": e.seed,
-        "problem": describe(o, h.vehicle.thrusters.t_max, s),
+        "problem": ProblemReport::from(&describe(o, h.vehicle.thrusters.t_max, s)),
         "built_with": {
             "gains": h.gains,
             "vehicle": h.vehicle,
@@ -408,14 +421,14 @@ fn show_json(src: &Source, h: &Header, e: &Entry) -> serde_json::Value {
             "scp": h.scp,
             "ga_schedule": {
                 "intervals": o.intervals,
-                "dt": o.dt,
+                "dt_s": o.dt,
                 "lambda": o.lambda,
                 "weights": o.weights,
                 "layout": "[u_1..u_n (m/s), psi_1..psi_n (rad)], linear between the interval centres",
             },
             "time_rule": o.time,
         },
-        "solution": s,
+        "solution": SolutionReport::from(s),
     })
 }
 

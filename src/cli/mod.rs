@@ -1,19 +1,38 @@
-//! The command line: one file per subcommand.
+//! The command line: one file per subcommand, the shared helpers in `common.rs`.
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 mod avoid_batch;
 mod build_db;
+mod common;
 mod compare;
+mod completions;
 mod db;
 mod guide;
+mod import;
 mod params;
 mod solve;
 
-/// rov-oc: energy-optimal guidance for the DST-R-100-4 mini ROV.
+/// rov-oc: energy-optimal guidance for the DST-R-100-4 mini ROV (or a vehicle of your own).
 #[derive(Debug, Parser)]
-#[command(name = "rov-oc", version, about, long_about = None)]
+#[command(
+    name = "rov-oc",
+    version,
+    about,
+    long_about = None,
+    after_help = "Examples:
+  rov-oc guide mission.toml --method oc --plot run.svg     fly a scenario with optimal-control guidance
+  rov-oc guide survey.plan                                  fly a QGroundControl mission directly
+  rov-oc import survey.plan --out survey.toml               turn it into a scenario file to edit
+  rov-oc compare mission.toml --json                        LOS against OC on the same scenario
+  rov-oc solve --from 0,0,0,0 --to 20,40,0.8,60             one energy-optimal manoeuvre
+  rov-oc params > my_rov.toml                               start a parameter file of your own vehicle
+  rov-oc completions bash > /etc/bash_completion.d/rov-oc   shell completions
+
+Every --json document carries schema_version; keys carry their unit (time_s, energy_j, psi_deg).
+Documentation: https://docs.rs/rov-oc"
+)]
 pub struct Cli {
     /// The subcommand.
     #[command(subcommand)]
@@ -23,20 +42,24 @@ pub struct Cli {
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Print the active vehicle parameter set (TOML, or JSON with --json).
+    /// Print the vehicle parameter set (TOML, or JSON with --json); both forms read back.
     Params(params::Args),
-    /// Fly a scenario with a guidance method and report the run (summary, CSV, SVG).
+    /// Fly a scenario (or a QGroundControl / UUV Simulator mission) and report the run.
     Guide(guide::Args),
     /// Fly a scenario with LOS and with OC guidance and compare time, energy and final values.
     Compare(compare::Args),
     /// Solve one energy-optimal control problem (GA, then interior point) and print Table 5.1's form.
     Solve(solve::Args),
-    /// Solve every case of a grid and write the database (Sec 5.3.2).
+    /// Solve every case of a grid in parallel and write the database (Sec 5.3.2).
     BuildDb(build_db::Args),
     /// Inspect, verify and merge database files.
     Db(db::Args),
     /// Fly LOS with obstacle avoidance (Algorithm 3) through seeded random obstacle fields.
     ObstaclesBatch(avoid_batch::Args),
+    /// Read a QGroundControl (.plan, QGC WPL) or UUV Simulator (YAML) mission as a scenario.
+    Import(import::Args),
+    /// Print a shell completion script (bash, zsh, fish, elvish, powershell).
+    Completions(completions::Args),
 }
 
 /// Parse the command line and run; errors are printed to stderr and give exit code 1.
@@ -50,6 +73,8 @@ pub fn run() -> ExitCode {
         Command::BuildDb(a) => build_db::run(a),
         Command::Db(a) => db::run(a),
         Command::ObstaclesBatch(a) => avoid_batch::run(a),
+        Command::Import(a) => import::run(a),
+        Command::Completions(a) => completions::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,14 +1,26 @@
-//! `rov-oc params [--file F] [--json]`: print the active vehicle parameter set.
+//! `rov-oc params [--file F] [--json]`: print the active vehicle parameter set, in either form
+//! that `--file` (and `--params` of the other commands, and a scenario's `[vehicle] file`)
+//! reads back.
 
+use super::common::print_json;
 use super::CliResult;
 use rov_oc::vehicle::VehicleParams;
 use std::path::PathBuf;
 
 /// Arguments of `rov-oc params`.
 #[derive(Debug, clap::Args)]
+#[command(after_help = "Examples:
+  rov-oc params > my_rov.toml                  the DST-R-100-4 as a file to edit
+  rov-oc params --file my_rov.toml             check an edited file
+  rov-oc params --file my_rov.toml --json > my_rov.json
+  rov-oc guide mission.toml --params my_rov.json
+
+Units are SI (kg, m, s, N); damping and added mass are SNAME derivatives (negative numbers);
+thrusters.xi is the power coefficient of P = xi |T|^1.5 (W/N^1.5).")]
 pub struct Args {
-    /// A parameter file (TOML) to load and validate instead of the DST-R-100-4 preset.
-    #[arg(long)]
+    /// A parameter file (TOML or JSON, as this command prints it) to load and validate instead
+    /// of the DST-R-100-4 preset.
+    #[arg(long, value_name = "FILE")]
     pub file: Option<PathBuf>,
     /// Print JSON instead of TOML.
     #[arg(long)]
@@ -21,14 +33,13 @@ pub struct Args {
 /// Run `rov-oc params`.
 pub fn run(a: Args) -> CliResult {
     let p = match (&a.file, a.as_printed) {
-        (Some(f), _) => VehicleParams::from_toml_file(f)?,
+        (Some(f), _) => VehicleParams::from_file(f)?,
         (None, true) => VehicleParams::dst_r100_4_as_printed(),
         (None, false) => VehicleParams::dst_r100_4(),
     };
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&p)?);
-    } else {
-        print!("{}", p.to_toml());
+        return print_json(&p);
     }
+    print!("{}", p.to_toml());
     Ok(())
 }

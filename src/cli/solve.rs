@@ -1,9 +1,11 @@
-//! `rov-oc solve --from X,Y,U,PSI_DEG --to X,Y,U,PSI_DEG [--plant nonlinear|lti] [--json]
-//! [--plot FILE.svg]`: solve one energy-optimal control problem (GA, then the SCP stage) and
+//! `rov-oc solve --from X,Y,U,PSI_DEG --to X,Y,U,PSI_DEG [--plant nonlinear|lti]
+//! [--params FILE] [--seed S] [--json] [--plot FILE.svg]`: solve one energy-optimal control problem (GA, then the SCP stage) and
 //! print the table the thesis prints (Tables 5.1-5.3). The 3D form takes `X,Y,Z,U,PSI_DEG,W`
 //! for both ends. Boundary conditions outside the documented ranges
 //! (`ocp::problem::ranges`, Eq 5.13, 5.25) are refused with the field named.
 
+use super::common::{print_json, vehicle, DEFAULT_SEED};
+use super::guide::write_output;
 use super::CliResult;
 use rov_oc::control::AutopilotGains;
 use rov_oc::ocp::describe::describe;
@@ -11,13 +13,19 @@ use rov_oc::ocp::ga::GaSettings;
 use rov_oc::ocp::problem::{Endpoint, OcpSettings, PlantKind, Problem, Space};
 use rov_oc::ocp::scp::ScpSettings;
 use rov_oc::ocp::solve::{default_ga_settings, solve, Solution};
-use rov_oc::report::svg::{Figure, Panel, Series};
-use rov_oc::vehicle::VehicleParams;
+use rov_oc::report::ocp::{solution_figure, ProblemReport, Rows, SolutionReport};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
 /// Arguments of `rov-oc solve`.
 #[derive(Debug, clap::Args)]
+#[command(after_help = "Examples:
+  rov-oc solve --from 0,0,0,0 --to 20,40,0.8,60                 Table 5.1's problem
+  rov-oc solve --from 0,0,0.4,10 --to 30,10,0.6,40 --plant lti   on the thesis' LTI model
+  rov-oc solve --from 0,0,0,0.6,10,0 --to 30,20,10,0,40,0.2 --plot 3d.svg   3D (Table 5.3)
+  rov-oc solve --from 0,0,0,0 --to 20,40,0.8,60 --params my_rov.toml --json
+
+Angles are degrees, speeds m/s, positions metres (x north, y east, z depth).")]
 pub struct Args {
     /// Start: `X,Y,U,PSI_DEG` (yaw plane) or `X,Y,Z,U,PSI_DEG,W` (3D), metres, m/s, degrees.
     #[arg(long, allow_hyphen_values = true)]
@@ -26,16 +34,21 @@ pub struct Args {
     #[arg(long, allow_hyphen_values = true)]
     pub to: String,
     /// GA seed.
-    #[arg(long, default_value_t = default_ga_settings().seed)]
+    #[arg(long, default_value_t = DEFAULT_SEED)]
     pub seed: u64,
     /// The plant: `nonlinear` (the vehicle that is flown) or `lti` (the thesis' LTI model).
     #[arg(long, default_value = "nonlinear", value_parser = parse_plant)]
     pub plant: PlantKind,
+    /// The vehicle: a parameter file (TOML or JSON, as `rov-oc params` prints it); default the
+    /// DST-R-100-4.
+    #[arg(long, value_name = "FILE")]
+    pub params: Option<PathBuf>,
     /// Print the problem and the solution as JSON.
     #[arg(long)]
     pub json: bool,
-    /// Write an SVG: GA and SCP paths, heading and speed over time.
-    #[arg(long)]
+    /// Write an SVG: GA and SCP paths with start and target, heading and speed over time
+    /// against their targets (3D: depth and heave speed too).
+    #[arg(long, value_name = "FILE")]
     pub plot: Option<PathBuf>,
 }
 
@@ -150,27 +163,19 @@ pub fn table(s: &Solution) -> String {
     o
 }
 
-fn figure(s: &Solution, ga_path: &[[f64; 5]]) -> String {
-    let mut top = Panel::new("Path", "y east (m)", "x north (m)").equal_aspect();
-    let mut psi = Panel::new("Heading", "t (s)", "deg");
-    let mut u = Panel::new("Surge speed", "t (s)", "m/s");
-    let col = |rows: &[[f64; 5]], i: usize| -> Vec<f64> { rows.iter().map(|r| r[i]).collect() };
-    let scp: Vec<[f64; 5]> = s
-        .trajectory
-        .iter()
-        .map(|x| [x.t, x.pose[0], x.pose[1], x.pose[3].to_degrees(), x.vel[0]])
-        .collect();
-    for (name, rows) in [("GA", ga_path), ("SCP", &scp[..])] {
-        top.add(Series::line(name, col(rows, 2), col(rows, 1)));
-        psi.add(Series::line(name, col(rows, 0), col(rows, 3)));
-        u.add(Series::line(name, col(rows, 0), col(rows, 4)));
-    }
-    top.circle(s.to.y, s.to.x, 0.5, 2);
-    let mut fig = Figure::new("Energy-optimal control problem: GA and SCP", 3);
-    fig.add(top);
-    fig.add(psi);
-    fig.add(u);
-    fig.render()
+/// The GA's best schedule flown in closed loop, as figure rows.
+fn ga_rows(problem: &Problem, s: &Solution) -> Rows {
+    let mut rows: Rows = Default::default();
+    problem.simulate(&s.ga.schedule, |st, _| {
+        let q = &st.q;
+        for (r, v) in rows
+            .iter_mut()
+            .zip([st.t, q[0], q[1], q[2], q[3].to_degrees(), q[4], q[6]])
+        {
+            r.push(v);
+        }
+    });
+    rows
 }
 
 /// Run `rov-oc solve`.
@@ -182,7 +187,7 @@ pub fn run(a: Args) -> CliResult {
             "--from and --to must both be yaw-plane (4 values) or both 3D (6 values)".into(),
         );
     }
-    let p = VehicleParams::dst_r100_4();
+    let p = vehicle(a.params.as_ref(), None)?;
     let settings = OcpSettings {
         plant: a.plant,
         ..OcpSettings::default()
@@ -194,22 +199,21 @@ pub fn run(a: Args) -> CliResult {
     };
     let s = solve(&problem, &ga_settings, &ScpSettings::default())?;
     if let Some(path) = &a.plot {
-        let mut ga_path = Vec::new();
-        problem.simulate(&s.ga.schedule, |st, _| {
-            let q = &st.q;
-            ga_path.push([st.t, q[0], q[1], q[3].to_degrees(), q[4]]);
-        });
-        rov_oc::atomic::write_atomic(path, figure(&s, &ga_path).as_bytes())
-            .map_err(|e| format!("{}: cannot write SVG: {e}", path.display()))?;
+        let tol = problem.settings.tolerance.position;
+        write_output(
+            path,
+            &solution_figure(&s, &ga_rows(&problem, &s), tol),
+            "the SVG",
+        )?;
     }
     if a.json {
-        let v = serde_json::json!({
-            "problem": describe(&problem.settings, p.thrusters.t_max, &s),
-            "solution": s,
-        });
-        println!("{}", serde_json::to_string_pretty(&v)?);
-    } else {
-        print!("{}", table(&s));
+        let d = describe(&problem.settings, p.thrusters.t_max, &s);
+        return print_json(serde_json::json!({
+            "vehicle": p.name,
+            "problem": ProblemReport::from(&d),
+            "solution": SolutionReport::from(&s),
+        }));
     }
+    print!("{}", table(&s));
     Ok(())
 }

@@ -40,9 +40,11 @@ pub struct Grid {
     pub distances_m: Vec<f64>,
     /// Relative headings `psi_db` (deg), largest first, each in (0, 180].
     pub headings_deg: Vec<f64>,
-    /// Initial speeds `u_i` (m/s).
+    /// Initial speeds `u_i` (m/s); `initial_speeds` is read too.
+    #[serde(rename = "initial_speeds_mps", alias = "initial_speeds")]
     pub initial_speeds: Vec<f64>,
-    /// Final speeds `u_f` (m/s).
+    /// Final speeds `u_f` (m/s); `final_speeds` is read too.
+    #[serde(rename = "final_speeds_mps", alias = "final_speeds")]
     pub final_speeds: Vec<f64>,
 }
 

@@ -87,14 +87,18 @@ pub struct GaSettings {
     pub crossover: Crossover,
 }
 
-/// The crossover operator (MATLAB's `CrossoverFcn`).
+/// The crossover operator (MATLAB's `CrossoverFcn`), spelled `scattered` and
+/// `{ intermediate = { ratio = ... } }` in files (the capitalized names are still read).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Crossover {
     /// Each gene from one parent or the other with probability 1/2 (`crossoverscattered`,
     /// MATLAB's default for bound-constrained problems). Creates no new gene values.
+    #[serde(alias = "Scattered")]
     Scattered,
     /// Each gene `p1 + u * ratio * (p2 - p1)` with `u` uniform in [0, 1]
     /// (`crossoverintermediate`); `ratio` in (0, 1] keeps children inside the box.
+    #[serde(alias = "Intermediate")]
     Intermediate {
         /// The `ratio` of `crossoverintermediate`, in (0, 1].
         ratio: f64,

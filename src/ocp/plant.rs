@@ -95,12 +95,17 @@ impl Space {
 }
 
 /// Which model the OCP is posed on (recorded in the database header).
+/// Spelled `nonlinear` and `lti` in files, as on the command line (the capitalized names of
+/// earlier versions are still read).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum PlantKind {
     /// The reduced nonlinear model of the vehicle that is flown (Case 1 drag), the default.
     #[default]
+    #[serde(alias = "Nonlinear")]
     Nonlinear,
     /// The thesis' LTI model (Case 2 drag), for Tables 5.1-5.3.
+    #[serde(alias = "Lti")]
     Lti,
 }
 

@@ -1,8 +1,22 @@
 //! Reports of a mission run: the summary ([`MissionSummary`], text or JSON), the CSV time series
 //! ([`write_csv`], with the estimate columns [`write_mission_csv`]) and the SVG figure ([`svg`],
 //! [`mission_figure`]).
+//!
+//! ## Output schema
+//!
+//! What the command line prints follows one schema (docs/output-schema.md lists every key):
+//! keys are snake_case with the unit in the name (`time_s`, `energy_j`, `distance_m`,
+//! `u_mps`, `psi_deg`, `r_deg_s`, `thrust_n`, `power_w`); angles are degrees, as on the
+//! command line and in scenario files; an enum is a snake_case string, and one that carries
+//! data is an object whose tag (`status`, `reason`) names the variant; every JSON document
+//! carries [`SCHEMA_VERSION`]. Times are rounded to the decimals of the simulation step
+//! ([`round_to_step`]), so that 131.5 s is printed as 131.5 and not 131.50000000002538.
 
+mod figure;
+pub mod ocp;
 pub mod svg;
+
+pub use figure::{mission_figure, Marks};
 
 use crate::guidance::avoid::Episode;
 use crate::guidance::mission::{MissionResult, NavTrace, Record, StopReason};
@@ -10,6 +24,123 @@ use crate::guidance::WaypointOutcome;
 use crate::scenario::Scenario;
 use serde::Serialize;
 use std::fmt::Write as _;
+
+/// The version of the output schema, `schema_version` in every JSON document the command line
+/// prints. Raised when a key is renamed or removed or its meaning or unit changes (adding a key
+/// does not raise it).
+pub use crate::input::SCHEMA_VERSION;
+
+/// Decimals that a step `step` (s) needs: the smallest `d <= 9` with `step * 10^d` whole.
+pub fn step_decimals(step: f64) -> usize {
+    (0..=9)
+        .find(|&d| {
+            let x = step * 10f64.powi(d as i32);
+            (x - x.round()).abs() < 1e-6
+        })
+        .unwrap_or(9)
+}
+
+/// `t` rounded to the decimals of `step` (a time accumulated in steps of 0.01 s drifts by
+/// rounding error; this gives back the multiple of the step).
+pub fn round_to_step(t: f64, step: f64) -> f64 {
+    let scale = 10f64.powi(step_decimals(step) as i32);
+    (t * scale).round() / scale
+}
+
+/// What happened to a waypoint, as reported.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct WaypointReport {
+    /// `pending`, `reached` or `missed`.
+    pub status: &'static str,
+    /// Time of acceptance or of the miss (s).
+    pub time_s: Option<f64>,
+    /// Distance when accepted, or the closest approach of a miss (m).
+    pub distance_m: Option<f64>,
+}
+
+impl WaypointReport {
+    /// The report of `o`, times rounded to `step`.
+    pub fn new(o: &WaypointOutcome, step: f64) -> Self {
+        let (status, t, d) = match *o {
+            WaypointOutcome::Pending => ("pending", None, None),
+            WaypointOutcome::Reached { t, distance } => ("reached", Some(t), Some(distance)),
+            WaypointOutcome::Missed { t, d_min } => ("missed", Some(t), Some(d_min)),
+        };
+        Self {
+            status,
+            time_s: t.map(|t| round_to_step(t, step)),
+            distance_m: d,
+        }
+    }
+}
+
+/// One database entry flown by the OC guidance, as reported.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct EntryReport {
+    /// When it started (s).
+    pub start_time_s: f64,
+    /// Grid index.
+    pub index: usize,
+    /// Key (`d=40,psi=45,ui=0.65,uf=0.65`).
+    pub key: String,
+    /// Mirrored (waypoint to port).
+    pub mirrored: bool,
+    /// The active waypoint.
+    pub waypoint: usize,
+    /// Distance to it at the selection (m).
+    pub distance_m: f64,
+    /// Heading error at the selection (deg, positive to starboard).
+    pub heading_error_deg: f64,
+}
+
+impl EntryReport {
+    /// The report of `u`, its time rounded to `step`.
+    pub fn new(u: &crate::guidance::oc::EntryUse, step: f64) -> Self {
+        Self {
+            start_time_s: round_to_step(u.t, step),
+            index: u.index,
+            key: u.key.clone(),
+            mirrored: u.mirrored,
+            waypoint: u.waypoint,
+            distance_m: u.distance,
+            heading_error_deg: u.heading_error_deg,
+        }
+    }
+}
+
+/// The header of [`entries_csv`].
+pub const ENTRIES_CSV_HEADER: &str =
+    "start_time_s,key,index,mirrored,waypoint,distance_m,heading_error_deg";
+
+/// The entries flown, as CSV ([`ENTRIES_CSV_HEADER`]).
+pub fn entries_csv(entries: &[EntryReport]) -> String {
+    let mut o = format!("{ENTRIES_CSV_HEADER}\n");
+    for u in entries {
+        let _ = writeln!(
+            o,
+            "{},\"{}\",{},{},{},{},{}",
+            u.start_time_s,
+            u.key,
+            u.index,
+            u.mirrored,
+            u.waypoint,
+            u.distance_m,
+            u.heading_error_deg
+        );
+    }
+    o
+}
+
+/// One avoidance episode of Algorithm 3, as reported.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct EpisodeReport {
+    /// First detection (s).
+    pub start_time_s: f64,
+    /// Hand-back (s); `None` if the run ended while avoiding.
+    pub end_time_s: Option<f64>,
+    /// The active waypoint at the first detection.
+    pub waypoint: usize,
+}
 
 /// A final value against the requested one.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -36,20 +167,27 @@ pub struct MissionSummary {
     /// Waypoints missed (Eq 5.4).
     pub missed: usize,
     /// Outcome per waypoint.
-    pub outcomes: Vec<WaypointOutcome>,
+    pub outcomes: Vec<WaypointReport>,
     /// Mission time (s).
+    #[serde(rename = "time_s")]
     pub time: f64,
     /// Energy from the simulator's energy meter (J), Eq 5.9-5.10.
+    #[serde(rename = "energy_j")]
     pub energy: f64,
     /// Final position `[x, y, z]` (m).
+    #[serde(rename = "position_m")]
     pub position: [f64; 3],
     /// Final surge speed `u` (m/s) against `u_f`.
+    #[serde(rename = "final_u_mps")]
     pub u: FinalValue,
     /// Final heave speed `w` (m/s) against `w_f`.
+    #[serde(rename = "final_w_mps")]
     pub w: FinalValue,
     /// Final heading `psi` (deg, in (-180, 180]) against `psi_f`.
+    #[serde(rename = "final_psi_deg")]
     pub psi_deg: FinalValue,
     /// Horizontal length of the true path (m).
+    #[serde(rename = "path_length_m")]
     pub path_length: f64,
     /// Obstacles and collisions, when the scenario has obstacles.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -57,6 +195,9 @@ pub struct MissionSummary {
     /// Navigation figures, when the run used the EKF.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub nav: Option<NavSummary>,
+    /// The simulation step (s) the times are rounded to.
+    #[serde(skip)]
+    pub step: f64,
 }
 
 /// Obstacle figures of a run (Sec 5.5).
@@ -67,14 +208,17 @@ pub struct ObstacleSummary {
     /// `true` if the vehicle touched an obstacle (the run then stopped, reason `collision`).
     pub collided: bool,
     /// Time of the first collision (s).
+    #[serde(rename = "first_collision_time_s")]
     pub first_collision_t: Option<f64>,
     /// Minimum clearance between the vehicle's 0.3 m circle and any obstacle at its depth (m);
     /// `None` if no obstacle was ever at the vehicle's depth.
+    #[serde(rename = "min_clearance_m")]
     pub min_clearance: Option<f64>,
     /// Time of the minimum clearance (s).
+    #[serde(rename = "min_clearance_time_s")]
     pub min_clearance_t: Option<f64>,
     /// Algorithm 3's avoidance episodes (empty if the guidance was not wrapped).
-    pub episodes: Vec<Episode>,
+    pub episodes: Vec<EpisodeReport>,
 }
 
 /// Time after the start from which the estimation error is judged (s): the EKF's settling
@@ -88,18 +232,23 @@ pub struct NavSummary {
     pub filter_errors: usize,
     /// Per component `[x, y, z, psi]`: the first time from which the error stays within
     /// 3 sigma for 10 s (s); `None` if never.
+    #[serde(rename = "settling_time_s")]
     pub settling_time: [Option<f64>; 4],
     /// Per component, the fraction of samples after [`NAV_SETTLE_S`] with the error inside
     /// 3 sigma.
+    #[serde(rename = "inside_3sigma_fraction")]
     pub inside_3sigma: [f64; 4],
     /// Horizontal position error RMS after [`NAV_SETTLE_S`] (m).
+    #[serde(rename = "position_rmse_m")]
     pub position_rmse: f64,
     /// Largest horizontal position error after [`NAV_SETTLE_S`] (m).
+    #[serde(rename = "position_error_max_m")]
     pub position_error_max: f64,
     /// Heading error RMS after [`NAV_SETTLE_S`] (deg).
     pub heading_rmse_deg: f64,
     /// Per waypoint, the true distance (waypoint metric) at the recorded sample nearest to
-    /// its acceptance; the guidance accepted on the estimate.
+    /// its acceptance; the guidance accepted on the estimate (m).
+    #[serde(rename = "true_distance_at_acceptance_m")]
     pub true_distance_at_acceptance: Vec<Option<f64>>,
 }
 
@@ -178,6 +327,8 @@ impl MissionSummary {
         let f = &r.final_state;
         let count =
             |pred: fn(&WaypointOutcome) -> bool| r.outcomes.iter().filter(|o| pred(o)).count();
+        let step = s.sim.dt;
+        let at = |t: Option<f64>| t.map(|t| round_to_step(t, step));
         Self {
             scenario: s.name.clone(),
             method: method.to_string(),
@@ -185,8 +336,12 @@ impl MissionSummary {
             waypoints: r.outcomes.len(),
             reached: count(|o| matches!(o, WaypointOutcome::Reached { .. })),
             missed: count(|o| matches!(o, WaypointOutcome::Missed { .. })),
-            outcomes: r.outcomes.clone(),
-            time: f.t,
+            outcomes: r
+                .outcomes
+                .iter()
+                .map(|o| WaypointReport::new(o, step))
+                .collect(),
+            time: round_to_step(f.t, step),
             energy: f.energy,
             position: [f.eta[0], f.eta[1], f.eta[2]],
             u: FinalValue {
@@ -205,19 +360,28 @@ impl MissionSummary {
             obstacles: (!s.obstacles.is_empty()).then(|| ObstacleSummary {
                 count: s.obstacles.len(),
                 collided: r.clearance.collided,
-                first_collision_t: r.clearance.first_collision_t,
+                first_collision_t: at(r.clearance.first_collision_t),
                 min_clearance: r.clearance.min_clearance,
-                min_clearance_t: r.clearance.min_clearance_t,
+                min_clearance_t: at(r.clearance.min_clearance_t),
                 episodes: Vec::new(),
             }),
             nav: NavSummary::new(s, r),
+            step,
         }
     }
 
     /// The same summary with Algorithm 3's avoidance episodes.
     pub fn with_episodes(mut self, episodes: &[Episode]) -> Self {
+        let at = |t: f64| round_to_step(t, self.step);
         if let Some(o) = self.obstacles.as_mut() {
-            o.episodes = episodes.to_vec();
+            o.episodes = episodes
+                .iter()
+                .map(|e| EpisodeReport {
+                    start_time_s: at(e.start),
+                    end_time_s: e.end.map(at),
+                    waypoint: e.waypoint,
+                })
+                .collect();
         }
         self
     }
@@ -250,14 +414,14 @@ impl MissionSummary {
             self.waypoints
         );
         for (k, w) in self.outcomes.iter().enumerate() {
-            let line = match w {
-                WaypointOutcome::Pending => "pending".to_string(),
-                WaypointOutcome::Reached { t, distance } => {
-                    format!("reached at t = {t:.2} s ({distance:.2} m)")
-                }
-                WaypointOutcome::Missed { t, d_min } => {
-                    format!("missed at t = {t:.2} s (closest {d_min:.2} m, Eq 5.4)")
-                }
+            let (t, d) = (
+                w.time_s.unwrap_or(f64::NAN),
+                w.distance_m.unwrap_or(f64::NAN),
+            );
+            let line = match w.status {
+                "reached" => format!("reached at t = {t:.2} s ({d:.2} m)"),
+                "missed" => format!("missed at t = {t:.2} s (closest {d:.2} m, Eq 5.4)"),
+                other => other.to_string(),
             };
             let _ = writeln!(o, "  wp {k:<3}   {line}");
         }
@@ -337,20 +501,27 @@ impl NavSummary {
     }
 }
 
-/// The CSV header of [`write_csv`].
-pub const CSV_HEADER: &str =
-    "t,x,y,z,phi,theta,psi,u,v,w,p,q,r,T1,T2,T3,T4,power,energy,active_waypoint";
+/// The CSV header of [`write_csv`]: the unit in every column name, angles in degrees.
+pub const CSV_HEADER: &str = "t_s,x_m,y_m,z_m,phi_deg,theta_deg,psi_deg,u_mps,v_mps,w_mps,\
+                              p_deg_s,q_deg_s,r_deg_s,t1_n,t2_n,t3_n,t4_n,power_w,energy_j,\
+                              active_waypoint";
 
-/// The mission log as CSV: time (s), eta (m, rad), nu (m/s, rad/s), actual thrusts (N), power (W),
-/// energy (J) and the active waypoint index (empty when done). Full `f64` precision.
-pub fn write_csv(log: &[Record]) -> String {
+/// The mission log as CSV: time (s, with the decimals of the simulation step `step`), eta (m,
+/// deg; `psi` continuous, not wrapped), nu (m/s, deg/s), actual thrusts (N), power (W), energy
+/// (J) and the active waypoint index (empty when done). Other values at full `f64` precision.
+pub fn write_csv(log: &[Record], step: f64) -> String {
+    let decimals = step_decimals(step);
     let mut o = String::with_capacity(log.len() * 200 + 100);
     o.push_str(CSV_HEADER);
     o.push('\n');
     for r in log {
         let s = &r.sample;
-        let _ = write!(o, "{}", s.t);
-        for v in s.eta.iter().chain(&s.nu).chain(&s.thrust) {
+        let _ = write!(o, "{:.decimals$}", s.t);
+        for (i, v) in s.eta.iter().chain(&s.nu).enumerate() {
+            let angle = matches!(i, 3..=5 | 9..=11);
+            let _ = write!(o, ",{}", if angle { v.to_degrees() } else { *v });
+        }
+        for v in &s.thrust {
             let _ = write!(o, ",{v}");
         }
         let _ = write!(o, ",{},{},", s.power, s.energy);
@@ -363,16 +534,17 @@ pub fn write_csv(log: &[Record]) -> String {
 }
 
 /// The extra CSV columns of a run with the EKF in the loop, after [`CSV_HEADER`]'s: the
-/// estimate (m, rad) and its 1-sigma standard deviations (m, rad).
-pub const CSV_NAV_COLUMNS: &str = "x_hat,y_hat,z_hat,psi_hat,sx,sy,sz,spsi";
+/// estimate (m, deg) and its 1-sigma standard deviations (m, deg).
+pub const CSV_NAV_COLUMNS: &str =
+    "x_hat_m,y_hat_m,z_hat_m,psi_hat_deg,sigma_x_m,sigma_y_m,sigma_z_m,sigma_psi_deg";
 
-/// The CSV of a run: [`write_csv`]'s columns, and with a navigation trace the
-/// [`CSV_NAV_COLUMNS`] after them.
-pub fn write_mission_csv(r: &MissionResult) -> String {
+/// The CSV of a run stepped at `step` (s): [`write_csv`]'s columns, and with a navigation
+/// trace the [`CSV_NAV_COLUMNS`] after them.
+pub fn write_mission_csv(r: &MissionResult, step: f64) -> String {
+    let base = write_csv(&r.log, step);
     let Some(nav) = &r.nav else {
-        return write_csv(&r.log);
+        return base;
     };
-    let base = write_csv(&r.log);
     let mut o = String::with_capacity(base.len() + r.log.len() * 160);
     for (k, line) in base.lines().enumerate() {
         o.push_str(line);
@@ -380,8 +552,12 @@ pub fn write_mission_csv(r: &MissionResult) -> String {
             o.push(',');
             o.push_str(CSV_NAV_COLUMNS);
         } else if let Some(n) = nav.records.get(k - 1) {
-            for v in n.estimate.iter().chain(&n.std) {
-                let _ = write!(o, ",{v}");
+            let deg = |i: usize, v: f64| if i == 3 { v.to_degrees() } else { v };
+            for (i, v) in n.estimate.iter().enumerate() {
+                let _ = write!(o, ",{}", deg(i, *v));
+            }
+            for (i, v) in n.std.iter().enumerate() {
+                let _ = write!(o, ",{}", deg(i, *v));
             }
         } else {
             o.push_str(",,,,,,,,");
@@ -389,124 +565,4 @@ pub fn write_mission_csv(r: &MissionResult) -> String {
         o.push('\n');
     }
     o
-}
-
-/// The mission figure: top view (trajectory, waypoints, acceptance and rho_max circles), depth
-/// profile, speeds and thrusts over time; with the EKF in the loop, its errors and bounds.
-pub fn mission_figure(s: &Scenario, method: &str, r: &MissionResult) -> String {
-    let t: Vec<f64> = r.log.iter().map(|x| x.sample.t).collect();
-    let mut fig = svg::Figure::new(&format!("{} - {}", s.name, method.to_uppercase()), 2);
-    fig.add(top_view(s, r));
-    for p in time_panels(r, &t) {
-        fig.add(p);
-    }
-    if let Some(nav) = &r.nav {
-        for p in nav_panels(r, nav, &t) {
-            fig.add(p);
-        }
-    }
-    fig.render()
-}
-
-/// One column of the log.
-fn column(r: &MissionResult, f: impl Fn(&Record) -> f64) -> Vec<f64> {
-    r.log.iter().map(f).collect()
-}
-
-/// Top view, east (y) to the right, north (x) up: the path, the route, the circles of
-/// acceptance and `rho_max`, and the obstacles.
-fn top_view(s: &Scenario, r: &MissionResult) -> svg::Panel {
-    use svg::{Panel, Series};
-    let wps = s.waypoints_ned();
-    let start = s.initial.position;
-    let mut top = Panel::new("Top view", "y east (m)", "x north (m)").equal_aspect();
-    top.add(Series::line(
-        "path",
-        column(r, |x| x.sample.eta[1]),
-        column(r, |x| x.sample.eta[0]),
-    ));
-    let mut route_y = vec![start[1]];
-    let mut route_x = vec![start[0]];
-    route_y.extend(wps.iter().map(|w| w[1]));
-    route_x.extend(wps.iter().map(|w| w[0]));
-    top.add(Series::line("route", route_y, route_x).dashed());
-    for (k, w) in wps.iter().enumerate() {
-        let missed = matches!(r.outcomes.get(k), Some(WaypointOutcome::Missed { .. }));
-        top.circle(
-            w[1],
-            w[0],
-            s.route.acceptance_radius,
-            if missed { 3 } else { 2 },
-        );
-        top.circle(w[1], w[0], s.rho_max(), 4);
-    }
-    for ob in s.obstacles() {
-        match &ob.shape {
-            crate::world::Shape::Circle { center, radius } => {
-                top.circle(center[1], center[0], *radius, 7);
-            }
-            crate::world::Shape::Polygon { vertices } => {
-                let mut ys: Vec<f64> = vertices.iter().map(|v| v[1]).collect();
-                let mut xs: Vec<f64> = vertices.iter().map(|v| v[0]).collect();
-                ys.push(vertices[0][1]);
-                xs.push(vertices[0][0]);
-                top.add(Series::line("obstacle", ys, xs));
-            }
-        }
-    }
-    top
-}
-
-/// Depth, speeds and thrusts against time `t`.
-fn time_panels(r: &MissionResult, t: &[f64]) -> [svg::Panel; 3] {
-    use svg::{Panel, Series};
-    let line =
-        |label: &str, f: &dyn Fn(&Record) -> f64| Series::line(label, t.to_vec(), column(r, f));
-    let mut depth = Panel::new("Depth", "t (s)", "z down (m)").inverted_y();
-    depth.add(line("z", &|x| x.sample.eta[2]));
-    let mut speeds = Panel::new("Speeds", "t (s)", "m/s, deg/s / 10");
-    speeds.add(line("u", &|x| x.sample.nu[0]));
-    speeds.add(line("v", &|x| x.sample.nu[1]));
-    speeds.add(line("w", &|x| x.sample.nu[2]));
-    speeds.add(line("r/10 (deg/s)", &|x| {
-        x.sample.nu[5].to_degrees() / 10.0
-    }));
-    let mut thrusts = Panel::new("Thrusts", "t (s)", "N");
-    for i in 0..4 {
-        thrusts.add(line(&format!("T{}", i + 1), &|x| x.sample.thrust[i]));
-    }
-    [depth, speeds, thrusts]
-}
-
-/// The EKF's estimation errors (true - estimate) with their 3-sigma bounds: x and y; z and psi.
-fn nav_panels(r: &MissionResult, nav: &NavTrace, t: &[f64]) -> [svg::Panel; 2] {
-    use svg::{Panel, Series};
-    let n = nav.records.len().min(r.log.len());
-    let t = &t[..n];
-    let e = |i: usize, scale: f64| -> Vec<f64> {
-        (0..n)
-            .map(|k| scale * nav_error(&r.log[k], nav, k, i))
-            .collect()
-    };
-    let b = |i: usize, sign: f64, scale: f64| -> Vec<f64> {
-        (0..n)
-            .map(|k| sign * 3.0 * scale * nav.records[k].std[i])
-            .collect()
-    };
-    let mut pos = Panel::new("Estimation error (true - EKF)", "t (s)", "m");
-    pos.add(Series::line("x error", t.to_vec(), e(0, 1.0)));
-    pos.add(Series::line("y error", t.to_vec(), e(1, 1.0)));
-    pos.add(Series::line("+3 sigma x", t.to_vec(), b(0, 1.0, 1.0)).dashed());
-    pos.add(Series::line("-3 sigma x", t.to_vec(), b(0, -1.0, 1.0)).dashed());
-    pos.add(Series::line("+3 sigma y", t.to_vec(), b(1, 1.0, 1.0)).dashed());
-    pos.add(Series::line("-3 sigma y", t.to_vec(), b(1, -1.0, 1.0)).dashed());
-    let mut hd = Panel::new("Depth and heading error (true - EKF)", "t (s)", "m, deg");
-    let deg = 180.0 / std::f64::consts::PI;
-    hd.add(Series::line("z error (m)", t.to_vec(), e(2, 1.0)));
-    hd.add(Series::line("psi error (deg)", t.to_vec(), e(3, deg)));
-    hd.add(Series::line("+3 sigma z", t.to_vec(), b(2, 1.0, 1.0)).dashed());
-    hd.add(Series::line("-3 sigma z", t.to_vec(), b(2, -1.0, 1.0)).dashed());
-    hd.add(Series::line("+3 sigma psi", t.to_vec(), b(3, 1.0, deg)).dashed());
-    hd.add(Series::line("-3 sigma psi", t.to_vec(), b(3, -1.0, deg)).dashed());
-    [pos, hd]
 }

@@ -1,17 +1,43 @@
 //! A small hand-written SVG plot builder: a [`Figure`] of [`Panel`]s in a grid, each with axes,
-//! "nice" ticks, a grid, polylines ([`Series`]), circles and a legend. No plotting crate.
+//! "nice" ticks, a grid, and layers of polylines ([`Series`]), circles and markers. No plotting
+//! crate.
+//!
+//! Every drawn object belongs to a labelled layer; layers with the same label are one layer
+//! (e.g. the `+3 sigma` and `-3 sigma` bounds, or every acceptance circle). Each layer gets its
+//! own colour and exactly one legend entry, and the legend sits to the right of the plot area,
+//! outside it, so that it never hides data. The axes are widened to whole ticks, so that both
+//! ends of every axis carry a tick label.
+//!
+//! The SVG is structured for tools and tests: the plot area is `<rect class="plot-area">`,
+//! each layer a `<g class="layer" data-label=... stroke=...>`, the legend a
+//! `<g class="legend">` of `<g class="legend-entry" data-label=...>`.
 
 use std::fmt::Write as _;
 
-/// Line colours (a colour-blind-safe palette, Wong 2011).
-pub const PALETTE: [&str; 8] = [
-    "#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#F0E442", "#000000",
+/// Layer colours: distinct, readable on white (Wong 2011's colour-blind-safe palette without
+/// its yellow, then Tol's muted wine, olive, purple and teal, and grey).
+pub const PALETTE: [&str; 12] = [
+    "#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000", "#882255",
+    "#999933", "#AA4499", "#44AA99", "#888888",
 ];
+
+/// A marker shape.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mark {
+    /// A filled dot.
+    Dot,
+    /// An open square.
+    Square,
+    /// A filled triangle.
+    Triangle,
+    /// A cross (`x`).
+    Cross,
+}
 
 /// One polyline.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Series {
-    /// Legend label.
+    /// Legend label (its layer).
     pub label: String,
     /// x values.
     pub x: Vec<f64>,
@@ -39,7 +65,7 @@ impl Series {
     }
 }
 
-/// A circle in data coordinates (`color` indexes [`PALETTE`]).
+/// A circle in data coordinates.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Circle {
     /// Centre x.
@@ -48,8 +74,23 @@ pub struct Circle {
     pub cy: f64,
     /// Radius (data units, x scale).
     pub r: f64,
-    /// Palette index.
-    pub color: usize,
+}
+
+/// The objects of one label: one colour, one legend entry.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Layer {
+    /// Legend label.
+    pub label: String,
+    /// Polylines `(x, y)`.
+    pub lines: Vec<(Vec<f64>, Vec<f64>)>,
+    /// Lines dashed.
+    pub dashed: bool,
+    /// Circles.
+    pub circles: Vec<Circle>,
+    /// Markers `(x, y)` and their shape.
+    pub points: Vec<(f64, f64)>,
+    /// The marker shape of `points`.
+    pub mark: Option<Mark>,
 }
 
 /// One plot panel.
@@ -61,10 +102,8 @@ pub struct Panel {
     pub xlabel: String,
     /// y-axis label.
     pub ylabel: String,
-    /// Lines.
-    pub series: Vec<Series>,
-    /// Circles.
-    pub circles: Vec<Circle>,
+    /// Layers, in drawing and legend order.
+    pub layers: Vec<Layer>,
     /// Same scale on both axes.
     pub equal: bool,
     /// y grows downwards (depth).
@@ -78,8 +117,7 @@ impl Panel {
             title: title.into(),
             xlabel: xlabel.into(),
             ylabel: ylabel.into(),
-            series: Vec::new(),
-            circles: Vec::new(),
+            layers: Vec::new(),
             equal: false,
             invert_y: false,
         }
@@ -97,81 +135,149 @@ impl Panel {
         self
     }
 
-    /// Add a line.
+    /// The layer `label`, created at the end if new.
+    fn layer(&mut self, label: &str) -> &mut Layer {
+        let i = match self.layers.iter().position(|l| l.label == label) {
+            Some(i) => i,
+            None => {
+                self.layers.push(Layer {
+                    label: label.to_string(),
+                    ..Layer::default()
+                });
+                self.layers.len() - 1
+            }
+        };
+        &mut self.layers[i]
+    }
+
+    /// Add a line to the layer of its label.
     pub fn add(&mut self, s: Series) {
-        self.series.push(s);
+        let l = self.layer(&s.label);
+        l.dashed |= s.dashed;
+        l.lines.push((s.x, s.y));
     }
 
-    /// Add a circle.
-    pub fn circle(&mut self, cx: f64, cy: f64, r: f64, color: usize) {
-        self.circles.push(Circle { cx, cy, r, color });
+    /// Add a circle to layer `label`.
+    pub fn circle(&mut self, cx: f64, cy: f64, r: f64, label: &str) {
+        self.layer(label).circles.push(Circle { cx, cy, r });
     }
 
-    fn bounds(&self) -> (f64, f64, f64, f64) {
-        let (mut x0, mut x1, mut y0, mut y1) = (
+    /// Add a marker of shape `mark` to layer `label`.
+    pub fn marker(&mut self, x: f64, y: f64, label: &str, mark: Mark) {
+        let l = self.layer(label);
+        l.mark = Some(mark);
+        l.points.push((x, y));
+    }
+
+    /// The data range `(x0, x1, y0, y1)` of every finite point, circle and marker.
+    fn extent(&self) -> Option<(f64, f64, f64, f64)> {
+        let mut b = (
             f64::INFINITY,
             f64::NEG_INFINITY,
             f64::INFINITY,
             f64::NEG_INFINITY,
         );
-        for s in &self.series {
-            for (x, y) in s.x.iter().zip(&s.y) {
-                if x.is_finite() && y.is_finite() {
-                    x0 = x0.min(*x);
-                    x1 = x1.max(*x);
-                    y0 = y0.min(*y);
-                    y1 = y1.max(*y);
-                }
-            }
-        }
-        for c in &self.circles {
-            if c.cx.is_finite() && c.cy.is_finite() && c.r.is_finite() {
-                x0 = x0.min(c.cx - c.r);
-                x1 = x1.max(c.cx + c.r);
-                y0 = y0.min(c.cy - c.r);
-                y1 = y1.max(c.cy + c.r);
-            }
-        }
-        if !x0.is_finite() {
-            return (0.0, 1.0, 0.0, 1.0);
-        }
-        // A range never narrower than MIN_SPAN of the values' magnitude (at least MIN_SPAN
-        // absolute): millimetre jitter of a held depth is not drawn as a full-height swing.
-        let pad = |a: f64, b: f64| {
-            let floor = MIN_SPAN * a.abs().max(b.abs()).max(1.0);
-            if (b - a) < floor {
-                let c = 0.5 * (a + b);
-                (c - 0.5 * floor, c + 0.5 * floor)
-            } else {
-                let p = 0.03 * (b - a);
-                (a - p, b + p)
+        let mut add = |x: f64, y: f64, r: f64| {
+            if x.is_finite() && y.is_finite() && r.is_finite() {
+                b = (
+                    b.0.min(x - r),
+                    b.1.max(x + r),
+                    b.2.min(y - r),
+                    b.3.max(y + r),
+                );
             }
         };
-        let (x0, x1) = pad(x0, x1);
-        let (y0, y1) = pad(y0, y1);
+        for l in &self.layers {
+            for (xs, ys) in &l.lines {
+                xs.iter().zip(ys).for_each(|(x, y)| add(*x, *y, 0.0));
+            }
+            l.circles.iter().for_each(|c| add(c.cx, c.cy, c.r));
+            l.points.iter().for_each(|p| add(p.0, p.1, 0.0));
+        }
+        b.0.is_finite().then_some(b)
+    }
+
+    fn bounds(&self) -> (f64, f64, f64, f64) {
+        let Some((x0, x1, y0, y1)) = self.extent() else {
+            return (0.0, 1.0, 0.0, 1.0);
+        };
+        // A range never narrower than MIN_SPAN of the values' magnitude (at least MIN_SPAN
+        // absolute): millimetre jitter of a held depth is not drawn as a full-height swing.
+        // Wider ranges are snapped to whole ticks by the frame, which leaves the margin.
+        let floor = |a: f64, b: f64| {
+            let min = MIN_SPAN * a.abs().max(b.abs()).max(1.0);
+            if (b - a) < min {
+                let c = 0.5 * (a + b);
+                (c - 0.5 * min, c + 0.5 * min)
+            } else {
+                (a, b)
+            }
+        };
+        let (x0, x1) = floor(x0, x1);
+        let (y0, y1) = floor(y0, y1);
         (x0, x1, y0, y1)
     }
+
+    /// Width (px) the legend needs: the longest label at about 7 px a character, the sample
+    /// and the padding.
+    fn legend_width(&self) -> f64 {
+        let longest = self
+            .layers
+            .iter()
+            .map(|l| l.label.chars().count())
+            .max()
+            .unwrap_or(0);
+        if longest == 0 {
+            0.0
+        } else {
+            (7.0 * longest as f64 + 40.0).min(260.0)
+        }
+    }
+}
+
+/// The tick step covering `[lo, hi]` with about `n` ticks (1, 2, 5 x 10^k).
+fn tick_step(lo: f64, hi: f64, n: usize) -> Option<f64> {
+    if !(lo.is_finite() && hi.is_finite()) || hi <= lo || n == 0 {
+        return None;
+    }
+    let raw = (hi - lo) / n as f64;
+    let mag = 10f64.powf(raw.log10().floor());
+    Some(
+        [1.0, 2.0, 5.0, 10.0]
+            .iter()
+            .map(|m| m * mag)
+            .find(|s| *s >= raw)
+            .unwrap_or(10.0 * mag),
+    )
 }
 
 /// "Nice" tick positions covering `[lo, hi]` with about `n` ticks (1, 2, 5 x 10^k steps).
 pub fn nice_ticks(lo: f64, hi: f64, n: usize) -> Vec<f64> {
-    if !(lo.is_finite() && hi.is_finite()) || hi <= lo || n == 0 {
+    let Some(step) = tick_step(lo, hi, n) else {
         return Vec::new();
-    }
-    let raw = (hi - lo) / n as f64;
-    let mag = 10f64.powf(raw.log10().floor());
-    let step = [1.0, 2.0, 5.0, 10.0]
-        .iter()
-        .map(|m| m * mag)
-        .find(|s| *s >= raw)
-        .unwrap_or(10.0 * mag);
+    };
     let first = (lo / step - 1e-9).ceil() as i64;
     let last = (hi / step + 1e-9).floor() as i64;
     (first..=last).map(|k| k as f64 * step).collect()
 }
 
+/// `[lo, hi]` widened to whole ticks, so that both ends carry a tick label.
+fn snap_to_ticks(lo: f64, hi: f64, n: usize) -> (f64, f64) {
+    match tick_step(lo, hi, n) {
+        Some(step) => (
+            (lo / step + 1e-9).floor() * step,
+            (hi / step - 1e-9).ceil() * step,
+        ),
+        None => (lo, hi),
+    }
+}
+
 /// Smallest axis span, relative to the magnitude of the values (see `Panel::bounds`).
 pub const MIN_SPAN: f64 = 0.02;
+
+/// Ticks on the x and y axes.
+const X_TICKS: usize = 6;
+const Y_TICKS: usize = 5;
 
 /// A tick label with as many decimals as the tick spacing `step` needs.
 fn fmt_tick(v: f64, step: f64) -> String {
@@ -197,6 +303,7 @@ fn esc(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
+        .replace('"', "&quot;")
 }
 
 /// A figure: a title and panels in a grid of `columns` columns.
@@ -208,7 +315,7 @@ pub struct Figure {
     pub panels: Vec<Panel>,
     /// Grid columns.
     pub columns: usize,
-    /// Size of one panel cell (px).
+    /// Size of the plot part of one panel cell (px); the legend's width is added.
     pub cell: (f64, f64),
 }
 
@@ -230,7 +337,12 @@ impl Figure {
 
     /// The SVG document.
     pub fn render(&self) -> String {
-        let (cw, ch) = self.cell;
+        let legend = self
+            .panels
+            .iter()
+            .map(Panel::legend_width)
+            .fold(0.0, f64::max);
+        let (cw, ch) = (self.cell.0 + legend, self.cell.1);
         let rows = self.panels.len().div_ceil(self.columns).max(1);
         let (w, h) = (cw * self.columns as f64, ch * rows as f64 + 40.0);
         let mut o = String::new();
@@ -248,7 +360,7 @@ impl Figure {
         for (i, p) in self.panels.iter().enumerate() {
             let ox = (i % self.columns) as f64 * cw;
             let oy = 40.0 + (i / self.columns) as f64 * ch;
-            render_panel(&mut o, p, ox, oy, cw, ch);
+            render_panel(&mut o, p, ox, oy, (cw, ch), legend);
         }
         o.push_str("</svg>\n");
         o
@@ -274,12 +386,15 @@ struct Frame {
 }
 
 impl Frame {
-    /// The frame of panel `p` in the cell at `(ox, oy)` of size `cw x ch`: margins for the
-    /// labels, the data bounds, widened on one axis for an equal aspect.
-    fn of(p: &Panel, ox: f64, oy: f64, cw: f64, ch: f64) -> Self {
-        let (ml, mr, mt, mb) = (64.0, 16.0, 28.0, 44.0);
-        let (px, py, pw, ph) = (ox + ml, oy + mt, cw - ml - mr, ch - mt - mb);
-        let (mut x0, mut x1, mut y0, mut y1) = p.bounds();
+    /// The frame of panel `p` in the cell at `(ox, oy)` of size `cell`, with `legend` px on
+    /// the right for the legend: margins for the labels, the data bounds snapped to ticks,
+    /// widened on one axis for an equal aspect.
+    fn of(p: &Panel, ox: f64, oy: f64, cell: (f64, f64), legend: f64) -> Self {
+        let (ml, mr, mt, mb) = (64.0, 16.0 + legend, 28.0, 44.0);
+        let (px, py, pw, ph) = (ox + ml, oy + mt, cell.0 - ml - mr, cell.1 - mt - mb);
+        let (x0, x1, y0, y1) = p.bounds();
+        let (mut x0, mut x1) = snap_to_ticks(x0, x1, X_TICKS);
+        let (mut y0, mut y1) = snap_to_ticks(y0, y1, Y_TICKS);
         if p.equal {
             // Same metres per pixel on both axes: widen the tighter range around its centre.
             let sx = (x1 - x0) / pw;
@@ -325,9 +440,9 @@ impl Frame {
     }
 }
 
-fn render_panel(o: &mut String, p: &Panel, ox: f64, oy: f64, cw: f64, ch: f64) {
-    let f = Frame::of(p, ox, oy, cw, ch);
-    let _ = writeln!(o, r#"<g>"#);
+fn render_panel(o: &mut String, p: &Panel, ox: f64, oy: f64, cell: (f64, f64), legend: f64) {
+    let f = Frame::of(p, ox, oy, cell, legend);
+    let _ = writeln!(o, r#"<g class="panel" data-title="{}">"#, esc(&p.title));
     render_frame(o, p, &f);
     render_ticks(o, &f);
     render_axis_labels(o, p, &f);
@@ -348,32 +463,32 @@ fn render_frame(o: &mut String, p: &Panel, f: &Frame) {
     );
     let _ = writeln!(
         o,
-        "<rect x=\"{px:.1}\" y=\"{py:.1}\" width=\"{pw:.1}\" height=\"{ph:.1}\" fill=\"none\" stroke=\"#444\"/>"
+        "<rect class=\"plot-area\" x=\"{px:.1}\" y=\"{py:.1}\" width=\"{pw:.1}\" height=\"{ph:.1}\" fill=\"none\" stroke=\"#444\"/>"
     );
 }
 
 /// Grid lines and tick labels on both axes.
 fn render_ticks(o: &mut String, f: &Frame) {
     let Frame { px, py, pw, ph, .. } = *f;
-    let xt = nice_ticks(f.x0, f.x1, 6);
+    let xt = nice_ticks(f.x0, f.x1, X_TICKS);
     let x_step = if xt.len() > 1 { xt[1] - xt[0] } else { 1.0 };
     for t in xt {
         let x = f.mx(t);
         let _ = writeln!(
             o,
-            "<line x1=\"{x:.1}\" y1=\"{py:.1}\" x2=\"{x:.1}\" y2=\"{:.1}\" stroke=\"#ddd\"/><text x=\"{x:.1}\" y=\"{:.1}\" text-anchor=\"middle\">{}</text>",
+            "<line x1=\"{x:.1}\" y1=\"{py:.1}\" x2=\"{x:.1}\" y2=\"{:.1}\" stroke=\"#ddd\"/><text class=\"tick\" x=\"{x:.1}\" y=\"{:.1}\" text-anchor=\"middle\">{}</text>",
             py + ph,
             py + ph + 15.0,
             fmt_tick(t, x_step)
         );
     }
-    let yt = nice_ticks(f.y0, f.y1, 5);
+    let yt = nice_ticks(f.y0, f.y1, Y_TICKS);
     let y_step = if yt.len() > 1 { yt[1] - yt[0] } else { 1.0 };
     for t in yt {
         let y = f.my(t);
         let _ = writeln!(
             o,
-            "<line x1=\"{px:.1}\" y1=\"{y:.1}\" x2=\"{:.1}\" y2=\"{y:.1}\" stroke=\"#ddd\"/><text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"end\">{}</text>",
+            "<line x1=\"{px:.1}\" y1=\"{y:.1}\" x2=\"{:.1}\" y2=\"{y:.1}\" stroke=\"#ddd\"/><text class=\"tick\" x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"end\">{}</text>",
             px + pw,
             px - 5.0,
             y + 4.0,
@@ -400,7 +515,18 @@ fn render_axis_labels(o: &mut String, p: &Panel, f: &Frame) {
     );
 }
 
-/// Circles and polylines, clipped to the plot area.
+/// The colour and dash pattern of layer `i`: a palette colour each, dashed on a second round.
+fn style(i: usize, dashed: bool) -> (&'static str, &'static str) {
+    let second_round = i >= PALETTE.len();
+    let dash = if dashed || second_round {
+        r#" stroke-dasharray="6,4""#
+    } else {
+        ""
+    };
+    (PALETTE[i % PALETTE.len()], dash)
+}
+
+/// Every layer, clipped to the plot area.
 fn render_data(o: &mut String, p: &Panel, f: &Frame) {
     let Frame {
         ox,
@@ -413,58 +539,120 @@ fn render_data(o: &mut String, p: &Panel, f: &Frame) {
     } = *f;
     let _ = writeln!(
         o,
-        "<clipPath id=\"c{ox:.0}_{oy:.0}\"><rect x=\"{px:.1}\" y=\"{py:.1}\" width=\"{pw:.1}\" height=\"{ph:.1}\"/></clipPath><g clip-path=\"url(#c{ox:.0}_{oy:.0})\">"
+        "<clipPath id=\"c{ox:.0}_{oy:.0}\"><rect x=\"{px:.1}\" y=\"{py:.1}\" width=\"{pw:.1}\" height=\"{ph:.1}\"/></clipPath><g class=\"data\" clip-path=\"url(#c{ox:.0}_{oy:.0})\">"
     );
-    for c in &p.circles {
-        let r = c.r / (f.x1 - f.x0) * pw;
+    for (i, l) in p.layers.iter().enumerate() {
+        let (color, dash) = style(i, l.dashed);
         let _ = writeln!(
             o,
-            r#"<circle cx="{:.2}" cy="{:.2}" r="{:.2}" fill="none" stroke="{}" stroke-width="1"/>"#,
-            f.mx(c.cx),
-            f.my(c.cy),
-            r,
-            PALETTE[c.color % PALETTE.len()]
+            r#"<g class="layer" data-label="{}" stroke="{color}" fill="none" stroke-width="1.5"{dash}>"#,
+            esc(&l.label)
         );
-    }
-    for (i, s) in p.series.iter().enumerate() {
-        let mut pts = String::with_capacity(s.x.len() * 14);
-        for (x, y) in s.x.iter().zip(&s.y) {
-            if x.is_finite() && y.is_finite() {
-                let _ = write!(pts, "{:.2},{:.2} ", f.mx(*x), f.my(*y));
-            }
-        }
-        let dash = if s.dashed {
-            r#" stroke-dasharray="5,4""#
-        } else {
-            ""
-        };
-        let _ = writeln!(
-            o,
-            r#"<polyline points="{}" fill="none" stroke="{}" stroke-width="1.5"{dash}/>"#,
-            pts.trim_end(),
-            PALETTE[i % PALETTE.len()]
-        );
+        render_layer(o, l, f, color);
+        o.push_str("</g>\n");
     }
     o.push_str("</g>\n");
 }
 
-/// The legend, top right inside the frame.
-fn render_legend(o: &mut String, p: &Panel, f: &Frame) {
-    for (i, s) in p.series.iter().enumerate() {
-        let y = f.py + 14.0 + 15.0 * i as f64;
-        let x = f.px + f.pw - 110.0;
+/// The lines, circles and markers of one layer.
+fn render_layer(o: &mut String, l: &Layer, f: &Frame, color: &str) {
+    for (xs, ys) in &l.lines {
+        let mut pts = String::with_capacity(xs.len() * 14);
+        for (x, y) in xs.iter().zip(ys) {
+            if x.is_finite() && y.is_finite() {
+                let _ = write!(pts, "{:.2},{:.2} ", f.mx(*x), f.my(*y));
+            }
+        }
+        let _ = writeln!(o, r#"<polyline points="{}"/>"#, pts.trim_end());
+    }
+    for c in &l.circles {
+        let r = c.r / (f.x1 - f.x0) * f.pw;
         let _ = writeln!(
             o,
-            "<rect x=\"{:.1}\" y=\"{:.1}\" width=\"106\" height=\"15\" fill=\"white\" fill-opacity=\"0.8\"/><line x1=\"{x:.1}\" y1=\"{y:.1}\" x2=\"{:.1}\" y2=\"{y:.1}\" stroke=\"{}\" stroke-width=\"2\"/><text x=\"{:.1}\" y=\"{:.1}\">{}</text>",
-            x - 4.0,
-            y - 10.0,
-            x + 18.0,
-            PALETTE[i % PALETTE.len()],
-            x + 22.0,
-            y + 4.0,
-            esc(&s.label)
+            r#"<circle cx="{:.2}" cy="{:.2}" r="{:.2}" stroke-width="1"/>"#,
+            f.mx(c.cx),
+            f.my(c.cy),
+            r
         );
     }
+    if let Some(mark) = l.mark {
+        for (x, y) in &l.points {
+            draw_mark(o, mark, f.mx(*x), f.my(*y), color);
+        }
+    }
+}
+
+/// Marker `mark` centred at pixel `(x, y)`.
+fn draw_mark(o: &mut String, mark: Mark, x: f64, y: f64, color: &str) {
+    let _ = match mark {
+        Mark::Dot => writeln!(
+            o,
+            r#"<circle cx="{x:.2}" cy="{y:.2}" r="3.5" fill="{color}"/>"#
+        ),
+        Mark::Square => writeln!(
+            o,
+            r#"<rect x="{:.2}" y="{:.2}" width="8" height="8" stroke-width="1.5"/>"#,
+            x - 4.0,
+            y - 4.0
+        ),
+        Mark::Triangle => writeln!(
+            o,
+            r#"<polygon points="{:.2},{:.2} {:.2},{:.2} {:.2},{:.2}" fill="{color}" stroke-width="1"/>"#,
+            x,
+            y - 5.0,
+            x - 4.5,
+            y + 3.5,
+            x + 4.5,
+            y + 3.5
+        ),
+        Mark::Cross => writeln!(
+            o,
+            r#"<path d="M{:.2},{:.2}L{:.2},{:.2}M{:.2},{:.2}L{:.2},{:.2}" stroke-width="2"/>"#,
+            x - 5.0,
+            y - 5.0,
+            x + 5.0,
+            y + 5.0,
+            x - 5.0,
+            y + 5.0,
+            x + 5.0,
+            y - 5.0
+        ),
+    };
+}
+
+/// The legend: one entry per layer, to the right of the plot area (outside it), each with a
+/// sample of what the layer draws.
+fn render_legend(o: &mut String, p: &Panel, f: &Frame) {
+    let x = f.px + f.pw + 12.0;
+    o.push_str("<g class=\"legend\">\n");
+    for (i, l) in p.layers.iter().enumerate() {
+        let (color, dash) = style(i, l.dashed);
+        let y = f.py + 10.0 + 18.0 * i as f64;
+        let _ = writeln!(
+            o,
+            r#"<g class="legend-entry" data-label="{}" stroke="{color}" fill="none" stroke-width="1.5"{dash}>"#,
+            esc(&l.label)
+        );
+        if let Some(mark) = l.mark {
+            draw_mark(o, mark, x + 10.0, y, color);
+        } else if l.lines.is_empty() {
+            let _ = writeln!(o, r#"<circle cx="{:.1}" cy="{y:.1}" r="6"/>"#, x + 10.0);
+        } else {
+            let _ = writeln!(
+                o,
+                r#"<line x1="{x:.1}" y1="{y:.1}" x2="{:.1}" y2="{y:.1}" stroke-width="2"/>"#,
+                x + 20.0
+            );
+        }
+        let _ = writeln!(
+            o,
+            r#"<text x="{:.1}" y="{:.1}" stroke="none" fill="black">{}</text></g>"#,
+            x + 26.0,
+            y + 4.0,
+            esc(&l.label)
+        );
+    }
+    o.push_str("</g>\n");
 }
 
 #[cfg(test)]
@@ -492,14 +680,29 @@ mod tests {
     }
 
     #[test]
-    fn figure_renders_panels_lines_and_circles() {
+    fn axes_are_snapped_to_whole_ticks() {
+        assert_eq!(snap_to_ticks(0.3, 9.7, 5), (0.0, 10.0));
+        let (lo, hi) = snap_to_ticks(4.95, 5.05, 5);
+        assert!(
+            (lo - 4.94).abs() < 1e-9 && (hi - 5.06).abs() < 1e-9,
+            "{lo} {hi}"
+        );
+    }
+
+    #[test]
+    fn objects_of_one_label_share_a_layer_and_a_colour() {
         let mut p = Panel::new("a<b", "x", "y").equal_aspect();
         p.add(Series::line("s", vec![0.0, 1.0], vec![0.0, 2.0]));
-        p.circle(1.0, 1.0, 0.5, 2);
+        p.circle(1.0, 1.0, 0.5, "circle");
+        p.circle(2.0, 1.0, 0.5, "circle");
+        p.marker(0.0, 0.0, "start", Mark::Dot);
+        assert_eq!(p.layers.len(), 3);
         let mut f = Figure::new("t", 2);
         f.add(p);
         let svg = f.render();
         assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
-        assert!(svg.contains("<polyline") && svg.contains("<circle") && svg.contains("a&lt;b"));
+        assert_eq!(svg.matches("class=\"legend-entry\"").count(), 3);
+        assert_eq!(svg.matches("class=\"layer\"").count(), 3);
+        assert!(svg.contains("a&lt;b"));
     }
 }

@@ -14,16 +14,21 @@ use serde::Serialize;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct FieldSpec {
     /// Start-goal distance (m); the start is at the origin, the goal at `(length, 0)`.
+    #[serde(rename = "length_m")]
     pub length: f64,
     /// Number of circles, inclusive range.
     pub count: (usize, usize),
     /// Circle radius range (m).
+    #[serde(rename = "radius_m")]
     pub radius: (f64, f64),
     /// Centres are drawn with `x` in `[along.0, along.1] * length`...
+    #[serde(rename = "along_fraction")]
     pub along: (f64, f64),
     /// ... and `|y| <= lateral` (m).
+    #[serde(rename = "lateral_m")]
     pub lateral: f64,
     /// Smallest distance between a circle's edge and the start or the goal (m).
+    #[serde(rename = "margin_m")]
     pub margin: f64,
 }
 
