@@ -15,6 +15,37 @@
 //!    algorithm and an interior-point stage, stored as a versioned binary database;
 //! 5. [`nav`]: EKF navigation (Chapter 6).
 //!
+//! ## A first run
+//!
+//! ```
+//! use rov_oc::report::MissionSummary;
+//! use rov_oc::scenario::{run_scenario, Scenario};
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! // A scenario: start 2 m deep heading north, two waypoints, stop at 0.2 m/s.
+//! let s = Scenario::from_toml_str(
+//!     "[initial]\nposition = [0.0, 0.0, 2.0]\n\
+//!      [route]\nwaypoints = [[15.0, 0.0], [25.0, 10.0]]\ncruise_speed = 0.6\n\
+//!      [final]\nu = 0.2\n",
+//!     "first.toml",
+//! )?;
+//! // Fly it with line-of-sight guidance on the scenario's vehicle (here the DST-R-100-4).
+//! let run = run_scenario(&s, &s.vehicle_params()?, &mut s.los_guidance())?;
+//! let summary = MissionSummary::new(&s, "los", &run);
+//! assert_eq!(summary.reached, 2);
+//! assert!((summary.u.reached - 0.2).abs() < 0.05);
+//! println!("{} s, {:.0} J", summary.time, summary.energy);
+//! // The same run as the command line would print it: `rov-oc guide first.toml --json`.
+//! let json = serde_json::to_value(&summary)?;
+//! assert!(json["energy_j"].as_f64().unwrap() > 0.0);
+//! # Ok(())
+//! # }
+//! ```
+//!
+//! `examples/` holds more: flying a scenario file, a database look-up, one optimal-control
+//! problem and a tiny database build (`cargo run --release --example solve_ocp`). Missions of
+//! QGroundControl and UUV Simulator come in through [`import`]; a vehicle of your own through a
+//! parameter file ([`vehicle::VehicleParams::from_file`]) or a scenario's `[vehicle]` table.
+//!
 //! Dependencies run one way, from the bottom: the input reader and its error ([`input`]) and
 //! [`atomic`] writes; [`vehicle`]; [`sim`] and [`world`]; [`control`] and [`nav`]; [`ocp`]; [`db`];
 //! [`guidance`]; [`batch`], seeded experiments over many runs; [`scenario`], the setup layer that turns a scenario file into the objects of

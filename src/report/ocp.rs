@@ -204,7 +204,7 @@ pub struct TrajectoryReport {
 /// The GA stage.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct GaStageReport {
-    /// Its best cost `J` (Eq 5.11, J).
+    /// Its best cost `J` (Eq 5.11: weighted energy and terminal errors).
     pub cost: f64,
     /// The energy of its best schedule flown in closed loop (J).
     pub energy_j: f64,
@@ -239,8 +239,8 @@ pub struct ScpStageReport {
     pub energy_j: f64,
     /// l1 dynamics defect of the result.
     pub defect: f64,
-    /// Cost after each accepted step (J).
-    pub cost_history_j: Vec<f64>,
+    /// The cost `J` (Eq 5.11) after each accepted step.
+    pub cost_history: Vec<f64>,
 }
 
 /// Terminal error of the solution.
@@ -298,11 +298,18 @@ pub struct SolutionReport {
 impl From<&Solution> for SolutionReport {
     fn from(s: &Solution) -> Self {
         let n = s.intervals;
+        // The GA's schedule has its own (coarser) intervals: u, psi (and w in 3D) blocks.
+        let blocks = if s.space == crate::ocp::problem::Space::ThreeD {
+            3
+        } else {
+            2
+        };
+        let n_ga = s.ga.schedule.len() / blocks;
         let sched = |k: usize, scale: f64| -> Vec<f64> {
             s.ga.schedule
                 .iter()
-                .skip(k * n)
-                .take(n)
+                .skip(k * n_ga)
+                .take(if k < blocks { n_ga } else { 0 })
                 .map(|v| v * scale)
                 .collect()
         };
@@ -341,7 +348,7 @@ impl From<&Solution> for SolutionReport {
                 qp_iterations: s.scp.qp_iterations,
                 energy_j: s.scp.energy,
                 defect: s.scp.defect,
-                cost_history_j: s.scp.history.clone(),
+                cost_history: s.scp.history.clone(),
             },
             solve_time_s: s.solve_seconds,
             ga_time_s: s.ga_seconds,
