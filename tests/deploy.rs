@@ -50,8 +50,9 @@ fn three_shards_merged_by_the_deploy_scripts_equal_a_single_build() {
         .output()
         .unwrap();
     ok(single, "single build");
+    let parts = p("parts");
     for k in ["0", "1", "2"] {
-        let mut args = vec![k, "3", &p("parts")[..]];
+        let mut args = vec![k, "3", parts.as_str()];
         args.extend(opts);
         ok(sh("shard.sh", &args), &format!("shard {k}"));
     }

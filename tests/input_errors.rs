@@ -71,7 +71,7 @@ fn case(
 
 fn corpus() -> Vec<Case> {
     let s = |extra: &str| format!("{ROUTE}{extra}");
-    let grid_ok = "distances_m = [3.0]\nheadings_deg = [10.0]\ninitial_speeds = [0.65]\n";
+    let grid_ok = "distances_m = [3.0]\nheadings_deg = [10.0]\ninitial_speeds_mps = [0.65]\n";
     vec![
         case("scenario syntax", scenario, "[route\n", "route", Some(1)),
         case("scenario type", scenario, s("acceptance_radius = \"x\"\n"), "route.acceptance_radius", Some(3)),
@@ -87,9 +87,9 @@ fn corpus() -> Vec<Case> {
         case("nav", scenario, s("[nav]\nposition = { std_m = -1.0, rate_hz = 1.0 }\n"), "nav.position.std_m", None),
         case("nav unknown", scenario, s("[nav]\ngps = 1.0\n"), "nav.gps", Some(4)),
         case("nav_sim", scenario, s("[nav_sim]\nfilter_rate_hz = 0.0\n"), "nav_sim.filter_rate_hz", None),
-        case("grid missing", grid, grid_ok, "final_speeds", Some(1)),
-        case("grid value", grid, format!("{grid_ok}final_speeds = [2.0]\n"), "final_speeds", None),
-        case("grid order", grid, "distances_m = [3.0, 20.0]\nheadings_deg = [10.0]\ninitial_speeds = [0.65]\nfinal_speeds = [0.65]\n", "distances_m", None),
+        case("grid missing", grid, grid_ok, "final_speeds_mps", Some(1)),
+        case("grid value", grid, format!("{grid_ok}final_speeds_mps = [2.0]\n"), "final_speeds_mps", None),
+        case("grid order", grid, "distances_m = [3.0, 20.0]\nheadings_deg = [10.0]\ninitial_speeds_mps = [0.65]\nfinal_speeds_mps = [0.65]\n", "distances_m", None),
         case("params value", params, params_with("mass", "-15.5"), "mass", None),
         case("params matrix", params, params_with("diagonal", "[20.0, -15.8, -43.2, -0.56, -0.25, -0.56]"), "added_mass", None),
         case("params unknown", params, format!("surprise = 1\n{}", VehicleParams::dst_r100_4().to_toml()), "surprise", Some(1)),

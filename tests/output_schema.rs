@@ -18,12 +18,12 @@ struct Doc {
     settings: bool,
 }
 
-/// The tables of the page: blocks by name and command sections by heading, as raw rows
-/// `(key, type, unit)`.
-fn tables() -> (
-    BTreeMap<String, Vec<[String; 3]>>,
-    BTreeMap<String, Vec<[String; 3]>>,
-) {
+/// Raw table rows `[key, type, unit]` by section name.
+type Sections = BTreeMap<String, Vec<[String; 3]>>;
+
+/// The tables of the page: blocks by name (a settings block's name ends in `!`) and command
+/// sections by heading.
+fn tables() -> (Sections, Sections) {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/output-schema.md");
     let text = std::fs::read_to_string(path).unwrap();
     let (mut blocks, mut commands) = (BTreeMap::new(), BTreeMap::new());
@@ -69,7 +69,7 @@ fn expand(
     rows: &[[String; 3]],
     prefix: &str,
     settings: bool,
-    blocks: &BTreeMap<String, Vec<[String; 3]>>,
+    blocks: &Sections,
     out: &mut Vec<Doc>,
 ) {
     for [key, ty, unit] in rows {

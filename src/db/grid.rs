@@ -266,8 +266,8 @@ impl Validate for Grid {
         let lists: [(&str, &Vec<f64>); 4] = [
             ("distances_m", &self.distances_m),
             ("headings_deg", &self.headings_deg),
-            ("initial_speeds", &self.initial_speeds),
-            ("final_speeds", &self.final_speeds),
+            ("initial_speeds_mps", &self.initial_speeds),
+            ("final_speeds_mps", &self.final_speeds),
         ];
         for (name, list) in lists {
             if list.is_empty() {
@@ -306,8 +306,8 @@ impl Validate for Grid {
         }
         let u_max = crate::vehicle::limits::U_MAX;
         for (name, list) in [
-            ("initial_speeds", &self.initial_speeds),
-            ("final_speeds", &self.final_speeds),
+            ("initial_speeds_mps", &self.initial_speeds),
+            ("final_speeds_mps", &self.final_speeds),
         ] {
             if let Some(v) = list.iter().find(|v| **v < 0.0 || **v > u_max) {
                 return Err(bad(name, format!("{v} m/s is outside [0, {u_max}]")));
