@@ -108,7 +108,22 @@ fn bad_vehicle_tables_name_the_field() {
         "{e}"
     );
     let e = with_vehicle("mass = -2.0").unwrap_err();
-    assert_eq!(e, "custom.toml: field `vehicle.mass`: must be positive");
+    // Located at the value: the line of `mass` (after the base scenario and `[vehicle]`).
+    let base =
+        std::fs::read_to_string(common::scenario_path("fig5_4_yaw_final_values.toml")).unwrap();
+    let line = base.lines().count() + 3;
+    assert_eq!(
+        e,
+        format!("custom.toml:{line}:8: field `vehicle.mass`: must be positive")
+    );
+    // Seven values for a 6-vector: refused, not cut to six.
+    let e =
+        with_vehicle("added_mass = { diagonal = [-43.0, -15.0, -43.0, -0.5, -0.2, -0.5, 9.0] }")
+            .unwrap_err();
+    assert!(
+        e.contains("field `vehicle.added_mass.diagonal`") && e.contains('7'),
+        "{e}"
+    );
     let e = with_vehicle("file = \"/nonexistent/rov.toml\"").unwrap_err();
     assert!(e.starts_with("/nonexistent/rov.toml: cannot read"), "{e}");
 }

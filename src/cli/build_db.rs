@@ -2,11 +2,15 @@
 //! the database atomically.
 
 use super::common::{progress_bar, thread_pool, vehicle, DEFAULT_SEED};
+use super::output::outln;
+use super::output::{claim_stdout, Output, Target};
 use super::CliResult;
 use rov_oc::db::build::{build, BuildConfig, BuildError};
 use rov_oc::db::format::{Database, Entry, EntryStatus};
 use rov_oc::db::grid::Grid;
-use std::path::PathBuf;
+use std::io::IsTerminal;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
@@ -29,22 +33,24 @@ pub struct Args {
     /// default: the thesis grid of Eq 5.30.
     #[arg(long, value_name = "FILE")]
     pub grid: Option<PathBuf>,
-    /// Output database; an existing one is replaced atomically, and only if the build succeeds.
-    /// The default is relative to the working directory.
-    #[arg(long, value_name = "FILE", default_value = DEFAULT_OUT)]
-    pub out: PathBuf,
+    /// Output database (`-`: stdout, not a terminal); an existing one is replaced atomically,
+    /// and only if the build succeeds. Default `database/default.rovdb`, which needs a
+    /// `database/` folder in the working directory (the repository root).
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<PathBuf>,
     /// The vehicle: a parameter file (TOML or JSON, as `rov-oc params` prints it); default the
     /// DST-R-100-4. The database records it and refuses to guide another vehicle.
     #[arg(long, value_name = "FILE")]
     pub params: Option<PathBuf>,
-    /// Worker threads (default: all cores). The file does not depend on it.
+    /// Worker threads (default: all cores), at most one per case and per core. The file does
+    /// not depend on it.
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
     pub jobs: Option<u64>,
     /// Base seed of the per-case GA seeds.
     #[arg(long, default_value_t = DEFAULT_SEED)]
     pub seed: u64,
     /// Build only shard K of N (cases with index % N == K), e.g. 0/4; join with `db merge`.
-    #[arg(long, value_name = "K/N", value_parser = parse_shard)]
+    #[arg(long, value_name = "K/N", value_parser = parse_shard, allow_hyphen_values = true)]
     pub shard: Option<(usize, usize)>,
     /// Settings overrides (TOML with optional tables [ocp], [ga], [scp], [retry] naming
     /// only the fields to change); default: the built-in defaults.
@@ -111,9 +117,32 @@ impl Done {
     }
 }
 
+/// The output of `--out`, checked before the build: the default only inside a folder that has
+/// `database/`, `-` only when stdout is not a terminal.
+fn output(a: &Args) -> Result<Output, String> {
+    let out = match &a.out {
+        Some(p) => Output::new("--out", p)?,
+        None if !Path::new(DEFAULT_OUT).parent().is_some_and(Path::is_dir) => {
+            let here =
+                std::env::current_dir().map_or_else(|_| ".".into(), |d| d.display().to_string());
+            return Err(format!(
+                "no --out given, and the default {DEFAULT_OUT} needs a database/ folder in the \
+                 working directory ({here}): run from the repository root or pass --out FILE.rovdb"
+            ));
+        }
+        None => Output::new("--out", Path::new(DEFAULT_OUT))?,
+    };
+    if out.is_stdout() && std::io::stdout().is_terminal() {
+        return Err("--out -: the database is binary; redirect stdout to a file or a pipe".into());
+    }
+    claim_stdout(&[Some(&out)], None)?;
+    Ok(out)
+}
+
 /// Run `rov-oc build-db`.
 pub fn run(a: Args) -> CliResult {
     let cfg = config(&a)?;
+    let out = output(&a)?;
     let total = cfg.indices().len();
     if total == 0 {
         return Err(format!(
@@ -123,16 +152,20 @@ pub fn run(a: Args) -> CliResult {
         )
         .into());
     }
-    let (pool, jobs) = thread_pool(a.jobs)?;
+    if let Target::File(p) = &out.target {
+        rov_oc::atomic::remove_stale(p);
+    }
+    let (pool, jobs) = thread_pool(a.jobs, total, "case(s)")?;
     let bar = progress_bar(a.quiet, total, "cases")?;
-    eprintln!(
+    let _ = writeln!(
+        std::io::stderr(),
         "building {total} of {} cases{} with {jobs} thread(s) into {}",
         cfg.grid.len(),
         match cfg.shard {
             Some(_) => format!(" (shard {})", shard_text(cfg.shard)),
             None => String::new(),
         },
-        a.out.display()
+        out.name()
     );
     let done: Mutex<Vec<Done>> = Mutex::new(Vec::with_capacity(total));
     let on_case = |e: &Entry, t: Duration| {
@@ -147,8 +180,10 @@ pub fn run(a: Args) -> CliResult {
     let wall = t0.elapsed().as_secs_f64();
     bar.finish_and_clear();
     let done = done.into_inner().unwrap_or_else(|p| p.into_inner());
-    print_summary(&done, total, wall);
-    write(result, &a, &cfg)
+    // The database is written even if the summary cannot be (a closed stdout).
+    let printed = print_summary(&done, total, wall);
+    write(result, &out, &cfg)?;
+    Ok(printed?)
 }
 
 /// The build configuration: the thesis' with `--grid`, `--settings`, `--seed` and `--shard`.
@@ -168,16 +203,16 @@ fn config(a: &Args) -> Result<BuildConfig, Box<dyn std::error::Error>> {
 }
 
 /// Write the database if the build succeeded; otherwise say why nothing was written.
-fn write(result: Result<Database, BuildError>, a: &Args, cfg: &BuildConfig) -> CliResult {
+fn write(result: Result<Database, BuildError>, out: &Output, cfg: &BuildConfig) -> CliResult {
     match result {
         Ok(db) => {
-            db.write(&a.out)?;
-            println!(
+            out.write(&db.to_bytes()?, "the database")?;
+            outln!(
                 "wrote {} ({} entries, {} good)",
-                a.out.display(),
+                out.name(),
                 db.entries.len(),
                 db.good_count()
-            );
+            )?;
             Ok(())
         }
         Err(BuildError::Failed(list)) => Err(format!(
@@ -185,11 +220,11 @@ fn write(result: Result<Database, BuildError>, a: &Args, cfg: &BuildConfig) -> C
              (use --allow-partial to store them marked failed):\n  {}",
             list.len(),
             cfg.retry.attempts,
-            a.out.display(),
+            out.name(),
             list.join("\n  ")
         )
         .into()),
-        Err(e) => Err(format!("{e}; {} not written", a.out.display()).into()),
+        Err(e) => Err(format!("{e}; {} not written", out.name()).into()),
     }
 }
 
@@ -198,14 +233,14 @@ fn shard_text(s: Option<(usize, usize)>) -> String {
 }
 
 /// Cases by status, worst terminal errors of the good cases, wall and median solve time.
-fn print_summary(done: &[Done], total: usize, wall: f64) {
+fn print_summary(done: &[Done], total: usize, wall: f64) -> std::io::Result<()> {
     let good = done.iter().filter(|d| d.good).count();
     let retried = done.iter().filter(|d| d.good && d.attempts > 1).count();
-    println!(
+    outln!(
         "cases: {} of {total} solved: {good} good ({retried} after a retry), {} failed",
         done.len(),
         done.len() - good
-    );
+    )?;
     let worst = |f: fn(&Done) -> f64| {
         done.iter()
             .filter(|d| d.good)
@@ -217,11 +252,16 @@ fn print_summary(done: &[Done], total: usize, wall: f64) {
         worst(|d| d.heading_deg),
         worst(|d| d.surge),
     ) {
-        println!(
+        outln!(
             "worst terminal error of the good cases: position {:.4} m ({}), heading {:.4} deg \
              ({}), speed {:.4} m/s ({})",
-            p.0, p.1, h.0, h.1, s.0, s.1
-        );
+            p.0,
+            p.1,
+            h.0,
+            h.1,
+            s.0,
+            s.1
+        )?;
     }
     let mut times: Vec<f64> = done.iter().map(|d| d.seconds).collect();
     times.sort_by(f64::total_cmp);
@@ -230,10 +270,10 @@ fn print_summary(done: &[Done], total: usize, wall: f64) {
         n if n % 2 == 1 => times[n / 2],
         n => 0.5 * (times[n / 2 - 1] + times[n / 2]),
     };
-    println!(
+    outln!(
         "time: {wall:.1} s wall, median {median:.2} s per case (all attempts; not stored in \
          the file)"
-    );
+    )
 }
 
 #[cfg(test)]

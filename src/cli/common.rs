@@ -1,11 +1,12 @@
 //! What several commands share: the JSON printer (every document carries `schema_version`),
 //! scenario and mission loading, the vehicle of `--params`, worker threads and progress bars.
 
+use super::output::outln;
 use indicatif::{ProgressBar, ProgressStyle};
 use rov_oc::import::{read_mission, ImportOptions};
 use rov_oc::scenario::Scenario;
 use rov_oc::vehicle::VehicleParams;
-use std::io::IsTerminal;
+use std::io::{IsTerminal, Write as _};
 use std::path::{Path, PathBuf};
 
 /// The default seed of every seeded command (`solve`'s GA, `build-db`'s base seed,
@@ -15,7 +16,8 @@ pub const DEFAULT_SEED: u64 = 2013;
 /// The error type of a command step.
 pub type Error = Box<dyn std::error::Error>;
 
-/// `value` (a JSON object) with `schema_version` first, pretty-printed on stdout.
+/// `value` (a JSON object) with `schema_version` first, pretty-printed as the summary
+/// ([`super::output::summary`]).
 pub fn print_json(value: impl serde::Serialize) -> Result<(), Error> {
     let v = serde_json::to_value(value)?;
     let mut out = serde_json::Map::new();
@@ -29,7 +31,7 @@ pub fn print_json(value: impl serde::Serialize) -> Result<(), Error> {
             out.insert("value".into(), other);
         }
     }
-    println!("{}", serde_json::to_string_pretty(&out)?);
+    outln!("{}", serde_json::to_string_pretty(&out)?)?;
     Ok(())
 }
 
@@ -79,12 +81,28 @@ pub fn vehicle(
     })
 }
 
-/// A pool of `jobs` worker threads (default: one per core).
-pub fn thread_pool(jobs: Option<u64>) -> Result<(rayon::ThreadPool, usize), Error> {
-    let jobs = match jobs {
-        Some(j) => j as usize,
-        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
-    };
+/// The worker count: `--jobs` (default: the cores), at most one per item and one per core
+/// (more threads than either only contend for them); a cap is said on stderr.
+fn workers(requested: Option<u64>, items: usize, unit: &str) -> usize {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let wanted = requested.map_or(cores, |j| j as usize);
+    let jobs = wanted.min(items).min(cores).max(1);
+    if jobs < wanted && requested.is_some() {
+        let _ = writeln!(
+            std::io::stderr(),
+            "--jobs {wanted} capped at {jobs} ({items} {unit}, {cores} core(s))"
+        );
+    }
+    jobs
+}
+
+/// A pool of worker threads for `items` parallel `unit`s ([`workers`]) and its size.
+pub fn thread_pool(
+    jobs: Option<u64>,
+    items: usize,
+    unit: &str,
+) -> Result<(rayon::ThreadPool, usize), Error> {
+    let jobs = workers(jobs, items, unit);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs)
         .build()

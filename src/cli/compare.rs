@@ -3,7 +3,9 @@
 //! meter, and print one table side by side.
 
 use super::common::{load_scenario, print_json, vehicle};
-use super::guide::{fly_oc, load_database, write_output, DEFAULT_KAPPA};
+use super::guide::{check_kappa, fly_oc, load_database, DEFAULT_KAPPA};
+use super::output::out;
+use super::output::{claim_stdout, Output};
 use super::CliResult;
 use rov_oc::guidance::mission::MissionResult;
 use rov_oc::report::svg::{Figure, Mark, Panel, Series};
@@ -237,16 +239,19 @@ fn figure(s: &Scenario, c: &Comparison, los: &MissionResult, oc: &MissionResult)
 
 /// Run `rov-oc compare`.
 pub fn run(a: Args) -> CliResult {
+    let plot = Output::optional("--plot", a.plot.as_ref())?;
+    claim_stdout(&[plot.as_ref()], a.json.then_some("--json"))?;
+    check_kappa(a.kappa)?;
     let s = load_scenario(&a.scenario)?;
     let params = vehicle(a.params.as_ref(), Some(&s))?;
     let db = load_database(a.db.as_ref())?;
     let (c, los, oc) = compare(&s, &params, &db, a.kappa)?;
-    if let Some(p) = &a.plot {
-        write_output(p, &figure(&s, &c, &los, &oc), "the SVG")?;
+    if let Some(o) = &plot {
+        o.write(figure(&s, &c, &los, &oc).as_bytes(), "SVG")?;
     }
     if a.json {
         return print_json(&c);
     }
-    print!("{}", c.to_text());
+    out!("{}", c.to_text())?;
     Ok(())
 }

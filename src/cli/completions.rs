@@ -1,6 +1,7 @@
 //! `rov-oc completions SHELL`: a completion script for the shell, generated from the command
 //! line's definition by `clap_complete`.
 
+use super::output::out;
 use super::CliResult;
 use clap::CommandFactory;
 
@@ -19,6 +20,8 @@ pub struct Args {
 /// Run `rov-oc completions`.
 pub fn run(a: Args) -> CliResult {
     let mut cmd = super::Cli::command();
-    clap_complete::generate(a.shell, &mut cmd, "rov-oc", &mut std::io::stdout());
+    let mut script = Vec::new();
+    clap_complete::generate(a.shell, &mut cmd, "rov-oc", &mut script);
+    out!("{}", String::from_utf8_lossy(&script))?;
     Ok(())
 }

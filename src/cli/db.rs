@@ -2,8 +2,10 @@
 //! to the database embedded in the binary.
 
 use super::common::print_json;
+use super::output::{claim_stdout, Output};
+use super::output::{out, outln};
 use super::CliResult;
-use rov_oc::db::container::{self, MIN_FILE_LEN, PAYLOAD_LIMIT};
+use rov_oc::db::container;
 use rov_oc::db::embedded::{DEFAULT_DB_BYTES, DEFAULT_DB_NAME};
 use rov_oc::db::format::{Database, Entry, EntryStatus, Header};
 use rov_oc::db::{merge, DbError};
@@ -76,7 +78,7 @@ pub struct VerifyArgs {
 /// Arguments of `rov-oc db merge`.
 #[derive(Debug, clap::Args)]
 pub struct MergeArgs {
-    /// Output file (written atomically).
+    /// Output file (written atomically; `-`: stdout).
     #[arg(long)]
     pub out: PathBuf,
     /// The shard files.
@@ -107,25 +109,9 @@ fn source(file: Option<&Path>) -> Result<Source, DbError> {
             bytes: Cow::Borrowed(DEFAULT_DB_BYTES),
         });
     };
-    let name = path.display().to_string();
-    let io = |e| DbError::Io {
-        file: name.clone(),
-        source: e,
-    };
-    // Refuse an impossible size before reading it into memory.
-    let size = std::fs::metadata(path).map_err(io)?.len();
-    let max = (MIN_FILE_LEN + PAYLOAD_LIMIT) as u64;
-    if size > max {
-        return Err(DbError::TooLarge {
-            file: name,
-            length: size,
-            limit: max,
-        });
-    }
-    let bytes = std::fs::read(path).map_err(io)?;
     Ok(Source {
-        name,
-        bytes: Cow::Owned(bytes),
+        name: path.display().to_string(),
+        bytes: Cow::Owned(container::read_file_bytes(path)?),
     })
 }
 
@@ -156,7 +142,7 @@ fn info(a: InfoArgs) -> CliResult {
     if a.json {
         print_json(info_json(&src, &summary, &db))?;
     } else {
-        print!("{}", info_text(&src, &summary, &db));
+        out!("{}", info_text(&src, &summary, &db))?;
     }
     Ok(())
 }
@@ -381,7 +367,7 @@ fn show(a: ShowArgs) -> CliResult {
         show_case(&mut out, &db.header, e);
         show_schedule(&mut out, &e.solution);
         show_result(&mut out, &db.header, &e.solution);
-        print!("{out}");
+        out!("{out}")?;
     }
     Ok(())
 }
@@ -532,7 +518,7 @@ fn verify(a: VerifyArgs) -> CliResult {
     let summary = container::verify(&src.bytes, &src.name)?;
     let db = Database::from_bytes(&src.bytes, &src.name)?;
     let (good, failed, missing) = counts(&db);
-    println!(
+    outln!(
         "OK {}: format version {}, SHA-256 {}, {} entries ({good} good, {failed} failed, \
          {missing} missing) of a {}-case grid, shard {}",
         src.name,
@@ -541,23 +527,25 @@ fn verify(a: VerifyArgs) -> CliResult {
         db.entries.len(),
         db.header.grid.len(),
         shard_text(db.header.shard)
-    );
+    )?;
     Ok(())
 }
 
 fn merge_files(a: MergeArgs) -> CliResult {
+    let out = Output::new("--out", &a.out)?;
+    claim_stdout(&[Some(&out)], None)?;
     let mut parts = Vec::with_capacity(a.shards.len());
     for p in &a.shards {
         parts.push((p.display().to_string(), Database::read(p)?));
     }
     let db = merge::merge(&parts)?;
-    db.write(&a.out)?;
+    out.write(&db.to_bytes()?, "the database")?;
     let (good, failed, _) = counts(&db);
-    println!(
+    outln!(
         "merged {} file(s) into {}: {} entries ({good} good, {failed} failed)",
         parts.len(),
-        a.out.display(),
+        out.name(),
         db.entries.len()
-    );
+    )?;
     Ok(())
 }

@@ -9,6 +9,8 @@
 //! ([`rov_oc::guidance::mission`], "Navigation in the loop").
 
 use super::common::{load_scenario, print_json, vehicle};
+use super::output::{claim_stdout, Output};
+use super::output::{out, outln};
 use super::CliResult;
 use rov_oc::db::format::Database;
 use rov_oc::db::lookup::Lookup;
@@ -81,10 +83,10 @@ pub struct Args {
     /// must have been built for the vehicle flown.
     #[arg(long, value_name = "FILE")]
     pub db: Option<PathBuf>,
-    /// Distance constant kappa of Algorithm 2 (> 1).
-    #[arg(long, default_value_t = DEFAULT_KAPPA)]
-    pub kappa: f64,
-    /// Write the database entries used by `--method oc` as CSV to this file.
+    /// Distance constant kappa of Algorithm 2 (> 1; default 2.2, Sec 5.3.4), for `--method oc`.
+    #[arg(long, value_name = "K")]
+    pub kappa: Option<f64>,
+    /// Write the database entries used by `--method oc` (start time, key) as CSV to this file.
     #[arg(long, value_name = "FILE", alias = "entries")]
     pub entries_csv: Option<PathBuf>,
     /// Navigation: the true state, or the EKF of Chapter 6 on the scenario's `[nav]` sensors.
@@ -185,10 +187,78 @@ pub fn fly_oc(
     })
 }
 
-/// Write `text` to `path` atomically; the error names the file and what it was.
-pub fn write_output(path: &std::path::Path, text: &str, what: &str) -> CliResult {
-    rov_oc::atomic::write_atomic(path, text.as_bytes())
-        .map_err(|e| format!("{}: cannot write {what}: {e}", path.display()).into())
+/// The flags that apply to `--method oc` only, refused with any other method.
+fn check_method_flags(a: &Args) -> Result<(), String> {
+    if a.method == Method::Oc {
+        return Ok(());
+    }
+    let given: Vec<&str> = [
+        ("--db", a.db.is_some()),
+        ("--kappa", a.kappa.is_some()),
+        ("--entries-csv", a.entries_csv.is_some()),
+    ]
+    .iter()
+    .filter(|(_, on)| *on)
+    .map(|(f, _)| *f)
+    .collect();
+    if given.is_empty() {
+        return Ok(());
+    }
+    let (verb, them) = if given.len() == 1 {
+        ("applies", "it")
+    } else {
+        ("apply", "them")
+    };
+    Err(format!(
+        "{} {verb} to --method oc only (the method is {}): drop {them} or use --method oc",
+        given.join(", "),
+        a.method.name(),
+    ))
+}
+
+/// The output flags, checked before the run (`-` is stdout, [`super::output`]).
+struct Outputs {
+    csv: Option<Output>,
+    plot: Option<Output>,
+    entries_csv: Option<Output>,
+}
+
+impl Outputs {
+    fn of(a: &Args) -> Result<Self, String> {
+        let o = Self {
+            csv: Output::optional("--csv", a.csv.as_ref())?,
+            plot: Output::optional("--plot", a.plot.as_ref())?,
+            entries_csv: Output::optional("--entries-csv", a.entries_csv.as_ref())?,
+        };
+        claim_stdout(
+            &[o.csv.as_ref(), o.plot.as_ref(), o.entries_csv.as_ref()],
+            a.json.then_some("--json"),
+        )?;
+        Ok(o)
+    }
+
+    /// Write every requested output of the run on `s`; the first error, after trying them all.
+    fn write(&self, s: &Scenario, method: Method, run: &OcRun) -> std::io::Result<()> {
+        let step = s.sim.dt;
+        let mut first = Ok(());
+        if let Some(o) = &self.entries_csv {
+            let entries: Vec<EntryReport> =
+                run.uses.iter().map(|u| EntryReport::new(u, step)).collect();
+            first = first.and(o.write(entries_csv(&entries).as_bytes(), "CSV"));
+        }
+        if let Some(o) = &self.csv {
+            let csv = write_mission_csv(&run.result, step);
+            first = first.and(o.write(csv.as_bytes(), "CSV"));
+        }
+        if let Some(o) = &self.plot {
+            let marks = Marks {
+                entry_starts: run.uses.iter().map(|u| u.t).collect(),
+            };
+            let svg = mission_figure(s, method.name(), &run.result, &marks);
+            first = first.and(o.write(svg.as_bytes(), "SVG"));
+        }
+        first
+    }
 }
 
 /// Fly the method of `a` on `s` with vehicle `params`.
@@ -209,53 +279,57 @@ fn fly_method(
             }
         }
         Method::Oc => {
+            let kappa = check_kappa(a.kappa.unwrap_or(DEFAULT_KAPPA))?;
             let db = load_database(a.db.as_ref())?;
-            fly_oc(s, params, &db, a.kappa, nav)?
+            fly_oc(s, params, &db, kappa, nav)?
         }
     })
 }
 
-/// Run `rov-oc guide`.
-pub fn run(a: Args) -> CliResult {
-    let s = load_scenario(&a.scenario)?;
-    let params = vehicle(a.params.as_ref(), Some(&s))?;
-    let run = fly_method(&a, &s, &params)?;
-    let step = s.sim.dt;
-    let summary =
-        MissionSummary::new(&s, a.method.name(), &run.result).with_episodes(&run.episodes);
-    let entries: Vec<EntryReport> = run.uses.iter().map(|u| EntryReport::new(u, step)).collect();
-    if let Some(p) = &a.entries_csv {
-        write_output(p, &entries_csv(&entries), "the entries CSV")?;
-    }
-    if let Some(p) = &a.csv {
-        write_output(p, &write_mission_csv(&run.result, step), "the CSV")?;
-    }
-    if let Some(p) = &a.plot {
-        let marks = Marks {
-            entry_starts: run.uses.iter().map(|u| u.t).collect(),
-        };
-        write_output(
-            p,
-            &mission_figure(&s, a.method.name(), &run.result, &marks),
-            "the SVG",
-        )?;
-    }
-    if a.json {
+/// Print the summary of `run` of `s` with the vehicle `params` (text, or JSON with `json`).
+fn print_summary(
+    s: &Scenario,
+    params: &VehicleParams,
+    method: Method,
+    run: &OcRun,
+    json: bool,
+) -> CliResult {
+    let summary = MissionSummary::new(s, method.name(), &run.result).with_episodes(&run.episodes);
+    if json {
         let mut v = serde_json::to_value(&summary)?;
         v["vehicle"] = params.name.clone().into();
-        if a.method == Method::Oc {
+        if method == Method::Oc {
+            let entries: Vec<EntryReport> = run
+                .uses
+                .iter()
+                .map(|u| EntryReport::new(u, s.sim.dt))
+                .collect();
             v["entries_used"] = serde_json::to_value(&entries)?;
             v["fallbacks"] = serde_json::to_value(&run.fallbacks)?;
         }
         return print_json(v);
     }
-    print!("{}", summary.to_text());
-    println!("vehicle    {}", params.name);
-    if a.method == Method::Oc {
-        println!("entries    {} flown from the database", entries.len());
+    out!("{}", summary.to_text())?;
+    outln!("vehicle    {}", params.name)?;
+    if method == Method::Oc {
+        outln!("entries    {} flown from the database", run.uses.len())?;
         for f in &run.fallbacks {
-            println!("fallback   {f}");
+            outln!("fallback   {f}")?;
         }
     }
     Ok(())
+}
+
+/// Run `rov-oc guide`: arguments and outputs are checked before the run; the outputs are
+/// written before the summary is printed, so a closed stdout cannot lose them.
+pub fn run(a: Args) -> CliResult {
+    check_method_flags(&a)?;
+    let outputs = Outputs::of(&a)?;
+    let s = load_scenario(&a.scenario)?;
+    let params = vehicle(a.params.as_ref(), Some(&s))?;
+    let run = fly_method(&a, &s, &params)?;
+    let written = outputs.write(&s, a.method, &run);
+    let printed = print_summary(&s, &params, a.method, &run, a.json);
+    written?;
+    printed
 }

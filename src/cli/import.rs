@@ -1,12 +1,16 @@
 //! `rov-oc import FILE [--format plan|wpl|uuv] [--origin LAT,LON] [--start X,Y,Z]
 //! [--cruise-speed U] [--skip-unsupported] [--out SCENARIO.toml] [--json]`: read a mission of
 //! QGroundControl or UUV Simulator ([`rov_oc::import`]) and write it as a scenario (to stdout
-//! without `--out`); with `--json`, print what was read instead. What cannot be flown is listed
-//! by its place in the file and its command id, and refused unless `--skip-unsupported`.
+//! without `--out`); with `--json`, print what was read (and write the scenario only to
+//! `--out`). What cannot be flown is listed by its place in the file and its command id, and
+//! refused unless `--skip-unsupported`.
 
 use super::common::{print_json, unsupported_error, Error};
+use super::output::out;
+use super::output::{claim_stdout, Output};
 use super::CliResult;
 use rov_oc::import::{geodetic, read_mission, Format, ImportOptions};
+use std::io::Write as _;
 use std::path::PathBuf;
 
 /// The file formats, by name.
@@ -50,10 +54,11 @@ pub struct Args {
     /// Write the scenario without the items that cannot be flown (listed on stderr).
     #[arg(long)]
     pub skip_unsupported: bool,
-    /// Write the scenario to this file (default: stdout).
+    /// Write the scenario to this file (`-` or none: stdout; with `--json`, only to a file).
     #[arg(long, short)]
     pub out: Option<PathBuf>,
-    /// Print what was read (waypoints in NED, origin, items not flown, notes) as JSON.
+    /// Print what was read (waypoints in NED, origin, items not flown, notes) as JSON instead
+    /// of the scenario.
     #[arg(long)]
     pub json: bool,
 }
@@ -84,6 +89,8 @@ fn options(a: &Args) -> Result<ImportOptions, Error> {
 
 /// Run `rov-oc import`.
 pub fn run(a: Args) -> CliResult {
+    let out = Output::optional("--out", a.out.as_ref())?;
+    claim_stdout(&[out.as_ref()], a.json.then_some("--json"))?;
     let format = a.format.map(|f| match f {
         FormatArg::Plan => Format::QgcPlan,
         FormatArg::Wpl => Format::QgcWpl,
@@ -98,32 +105,35 @@ pub fn run(a: Args) -> CliResult {
             let cmd = u
                 .command
                 .map_or(String::new(), |c| format!(" (command {c})"));
-            eprintln!("skipped {}{cmd}: {}", u.item, u.reason);
+            let _ = writeln!(std::io::stderr(), "skipped {}{cmd}: {}", u.item, u.reason);
         }
     }
     for n in &m.notes {
-        eprintln!("note: {n}");
+        let _ = writeln!(std::io::stderr(), "note: {n}");
     }
     let scenario = m.to_scenario()?;
-    if a.json {
-        return print_json(&m);
-    }
     let text = format!(
         "# {}\n# Scenario format: rov-oc guide --help; every table is written out.\n{}",
         scenario.description,
         scenario.to_toml()
     );
-    match &a.out {
-        Some(p) => {
-            rov_oc::atomic::write_atomic(p, text.as_bytes())
-                .map_err(|e| format!("{}: cannot write the scenario: {e}", p.display()))?;
-            eprintln!(
-                "wrote {} ({} waypoints)",
-                p.display(),
-                scenario.route.waypoints.len()
-            );
+    match &out {
+        Some(o) => {
+            o.write(text.as_bytes(), "the scenario")?;
+            if !o.is_stdout() {
+                let _ = writeln!(
+                    std::io::stderr(),
+                    "wrote {} ({} waypoints)",
+                    o.name(),
+                    scenario.route.waypoints.len()
+                );
+            }
         }
-        None => print!("{text}"),
+        None if a.json => {}
+        None => out!("{text}")?,
+    }
+    if a.json {
+        return print_json(&m);
     }
     Ok(())
 }

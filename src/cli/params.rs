@@ -3,6 +3,7 @@
 //! reads back.
 
 use super::common::print_json;
+use super::output::out;
 use super::CliResult;
 use rov_oc::vehicle::VehicleParams;
 use std::path::PathBuf;
@@ -40,6 +41,6 @@ pub fn run(a: Args) -> CliResult {
     if a.json {
         return print_json(&p);
     }
-    print!("{}", p.to_toml());
+    out!("{}", p.to_toml())?;
     Ok(())
 }

@@ -5,7 +5,8 @@
 //! (`ocp::problem::ranges`, Eq 5.13, 5.25) are refused with the field named.
 
 use super::common::{print_json, vehicle, DEFAULT_SEED};
-use super::guide::write_output;
+use super::output::out;
+use super::output::{claim_stdout, Output};
 use super::CliResult;
 use rov_oc::control::AutopilotGains;
 use rov_oc::ocp::describe::describe;
@@ -180,6 +181,8 @@ fn ga_rows(problem: &Problem, s: &Solution) -> Rows {
 
 /// Run `rov-oc solve`.
 pub fn run(a: Args) -> CliResult {
+    let plot = Output::optional("--plot", a.plot.as_ref())?;
+    claim_stdout(&[plot.as_ref()], a.json.then_some("--json"))?;
     let (from, s1) = parse_endpoint("--from", &a.from)?;
     let (to, s2) = parse_endpoint("--to", &a.to)?;
     if s1 != s2 {
@@ -198,13 +201,10 @@ pub fn run(a: Args) -> CliResult {
         ..default_ga_settings()
     };
     let s = solve(&problem, &ga_settings, &ScpSettings::default())?;
-    if let Some(path) = &a.plot {
+    if let Some(o) = &plot {
         let tol = problem.settings.tolerance.position;
-        write_output(
-            path,
-            &solution_figure(&s, &ga_rows(&problem, &s), tol),
-            "the SVG",
-        )?;
+        let svg = solution_figure(&s, &ga_rows(&problem, &s), tol);
+        o.write(svg.as_bytes(), "SVG")?;
     }
     if a.json {
         let d = describe(&problem.settings, p.thrusters.t_max, &s);
@@ -214,6 +214,6 @@ pub fn run(a: Args) -> CliResult {
             "solution": SolutionReport::from(&s),
         }));
     }
-    print!("{}", table(&s));
+    out!("{}", table(&s))?;
     Ok(())
 }

@@ -291,10 +291,12 @@ impl VehicleParams {
     }
 
     /// The same set with the fields of `table` replaced (nested tables such as `thrusters`
-    /// merge field by field), validated. A field that does not exist is an error naming it.
+    /// merge field by field), validated. A field that does not exist, or an array of another
+    /// length than its field's, is an error naming it.
     pub fn with_overrides(&self, table: &toml::Table) -> Result<Self, InputError> {
         let p: Self = crate::input::overlay(self, table).map_err(|m| {
-            let mut e = InputError::invalid("", m.as_str());
+            let reason = m.split("\nin `").next().unwrap_or(&m);
+            let mut e = InputError::invalid("", reason);
             e.field = crate::input::field_named_in(&m);
             e
         })?;
