@@ -40,9 +40,11 @@ pub struct Grid {
     pub distances_m: Vec<f64>,
     /// Relative headings `psi_db` (deg), largest first, each in (0, 180].
     pub headings_deg: Vec<f64>,
-    /// Initial speeds `u_i` (m/s).
+    /// Initial speeds `u_i` (m/s); `initial_speeds` is read too.
+    #[serde(rename = "initial_speeds_mps", alias = "initial_speeds")]
     pub initial_speeds: Vec<f64>,
-    /// Final speeds `u_f` (m/s).
+    /// Final speeds `u_f` (m/s); `final_speeds` is read too.
+    #[serde(rename = "final_speeds_mps", alias = "final_speeds")]
     pub final_speeds: Vec<f64>,
 }
 
@@ -266,8 +268,8 @@ impl Validate for Grid {
         let lists: [(&str, &Vec<f64>); 4] = [
             ("distances_m", &self.distances_m),
             ("headings_deg", &self.headings_deg),
-            ("initial_speeds", &self.initial_speeds),
-            ("final_speeds", &self.final_speeds),
+            ("initial_speeds_mps", &self.initial_speeds),
+            ("final_speeds_mps", &self.final_speeds),
         ];
         for (name, list) in lists {
             if list.is_empty() {
@@ -319,8 +321,8 @@ impl Validate for Grid {
         }
         let u_max = crate::vehicle::limits::U_MAX;
         for (name, list) in [
-            ("initial_speeds", &self.initial_speeds),
-            ("final_speeds", &self.final_speeds),
+            ("initial_speeds_mps", &self.initial_speeds),
+            ("final_speeds_mps", &self.final_speeds),
         ] {
             if let Some(i) = list.iter().position(|v| *v < 0.0 || *v > u_max) {
                 return Err(bad(
