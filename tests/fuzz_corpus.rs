@@ -160,6 +160,9 @@ fn write_seeds() {
     };
     for e in std::fs::read_dir(root.join("scenarios")).unwrap() {
         let p = e.unwrap().path();
+        if p.extension().is_none_or(|x| x != "toml") {
+            continue;
+        }
         put(
             "scenario",
             &p.file_name().unwrap().to_string_lossy(),

@@ -40,9 +40,11 @@ pub struct Grid {
     pub distances_m: Vec<f64>,
     /// Relative headings `psi_db` (deg), largest first, each in (0, 180].
     pub headings_deg: Vec<f64>,
-    /// Initial speeds `u_i` (m/s).
+    /// Initial speeds `u_i` (m/s); `initial_speeds` is read too.
+    #[serde(rename = "initial_speeds_mps", alias = "initial_speeds")]
     pub initial_speeds: Vec<f64>,
-    /// Final speeds `u_f` (m/s).
+    /// Final speeds `u_f` (m/s); `final_speeds` is read too.
+    #[serde(rename = "final_speeds_mps", alias = "final_speeds")]
     pub final_speeds: Vec<f64>,
 }
 
@@ -287,8 +289,13 @@ impl Validate for Grid {
                 &|v| v > 0.0 && v <= 180.0,
                 "deg is outside (0, 180]: negative errors are mirrored and 0 is a straight run",
             ),
-            ("initial_speeds", &self.initial_speeds, &speed, &speed_why),
-            ("final_speeds", &self.final_speeds, &speed, &speed_why),
+            (
+                "initial_speeds_mps",
+                &self.initial_speeds,
+                &speed,
+                &speed_why,
+            ),
+            ("final_speeds_mps", &self.final_speeds, &speed, &speed_why),
         ];
         for (name, list, ok, why) in checks {
             if let Some(i) = list.iter().position(|v| !ok(*v)) {
@@ -325,8 +332,8 @@ impl Grid {
         [
             ("distances_m", &self.distances_m),
             ("headings_deg", &self.headings_deg),
-            ("initial_speeds", &self.initial_speeds),
-            ("final_speeds", &self.final_speeds),
+            ("initial_speeds_mps", &self.initial_speeds),
+            ("final_speeds_mps", &self.final_speeds),
         ]
     }
 }
