@@ -40,7 +40,7 @@
 //! read: guidance does not use it.
 
 use super::build::BuildConfig;
-use super::container::DbError;
+use super::container::{self, DbError};
 use super::format::{case_seed, vehicle_hash, Database, Entry, EntryStatus, Header};
 use super::grid::Grid;
 use super::walk;
@@ -49,6 +49,7 @@ use crate::ocp::plant::Space;
 use crate::ocp::problem::horizon;
 use crate::ocp::solve::{solution_of, Outcome, Solution};
 use rayon::prelude::*;
+use std::path::Path;
 
 /// Relative (and absolute, near zero) tolerance of values recomputed in closed form: times,
 /// boundary conditions, terminal errors.
@@ -95,6 +96,28 @@ fn non_negative(field: &str, v: f64) -> Check {
         Ok(())
     } else {
         bad(field, format!("{v} is negative"))
+    }
+}
+
+impl Database {
+    /// Decode and check a file's bytes ([`check`]); `source` names it in errors.
+    pub fn from_bytes(bytes: &[u8], source: &str) -> Result<Self, DbError> {
+        let db: bincode::serde::Compat<Database> = container::decode(bytes, source)?;
+        let db = db.0;
+        db.check(source)?;
+        Ok(db)
+    }
+
+    /// Read a database file: a regular file of bounded size, decoded and checked.
+    pub fn read(path: &Path) -> Result<Self, DbError> {
+        let bytes = container::read_file_bytes(path)?;
+        Self::from_bytes(&bytes, &path.display().to_string())
+    }
+
+    /// The semantic checks of this module: a file that decodes must also make sense (every
+    /// number finite, every entry in its grid cell and consistent with the header, replayed).
+    pub fn check(&self, source: &str) -> Result<(), DbError> {
+        check(self, source)
     }
 }
 

@@ -127,24 +127,12 @@ fn hex(bytes: &[u8]) -> String {
     bytes.iter().map(|b| format!("{b:02x}")).collect()
 }
 
+/// Reading (`Database::from_bytes`, `Database::read`) decodes and then checks: it lives with
+/// the checks, in `super::check`.
 impl Database {
     /// Encode to the file format (framing, checksum).
     pub fn to_bytes(&self) -> Result<Vec<u8>, DbError> {
         container::encode(&bincode::serde::Compat(self))
-    }
-
-    /// Decode and check a file's bytes; `source` names it in errors.
-    pub fn from_bytes(bytes: &[u8], source: &str) -> Result<Self, DbError> {
-        let db: bincode::serde::Compat<Database> = container::decode(bytes, source)?;
-        let db = db.0;
-        db.check(source)?;
-        Ok(db)
-    }
-
-    /// Read a database file.
-    pub fn read(path: &Path) -> Result<Self, DbError> {
-        let bytes = container::read_file_bytes(path)?;
-        Self::from_bytes(&bytes, &path.display().to_string())
     }
 
     /// Write atomically (a failure leaves any previous file intact).
@@ -154,12 +142,6 @@ impl Database {
             file: path.display().to_string(),
             source: e,
         })
-    }
-
-    /// The semantic checks of [`super::check`]: a file that decodes must also make sense
-    /// (every number finite, every entry in its grid cell and consistent with the header).
-    pub fn check(&self, source: &str) -> Result<(), DbError> {
-        super::check::check(self, source)
     }
 
     /// Entry of a grid index, if stored.
