@@ -387,12 +387,14 @@ impl Scenario {
         let text = crate::input::read_text(path)?;
         let file = path.display().to_string();
         let mut s: Self = crate::input::parse(&text, Some(&file))?;
+        // As `crate::input::from_toml_str` reads: exact array lengths, errors at their line.
+        crate::input::check_shapes(&text, &s).map_err(|e| e.in_file(&file))?;
         if let (Some(f), Some(dir)) = (&s.vehicle.file, path.parent()) {
             if f.is_relative() {
                 s.vehicle.file = Some(dir.join(f));
             }
         }
-        s.validate().map_err(|e| e.in_file(&file))?;
+        s.validate().map_err(|e| e.located(&text).in_file(&file))?;
         Ok(s)
     }
 
