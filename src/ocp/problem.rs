@@ -390,6 +390,56 @@ pub mod ranges {
     pub const DEPTH: f64 = 100.0;
     /// Largest `|psi|` (deg).
     pub const HEADING_DEG: f64 = 360.0;
+    /// Most shooting intervals `n` of a horizon (the largest `shooting.min_intervals`).
+    pub const INTERVALS: f64 = 2000.0;
+    /// Most RK4 substeps per shooting interval.
+    pub const SUBSTEPS: f64 = 1000.0;
+    /// Most stored trajectory samples of a solution.
+    pub const SAMPLES: f64 = 100_000.0;
+    /// Most closed-loop GA steps `t_f / dt` of one evaluation.
+    pub const GA_STEPS: f64 = 1_000_000.0;
+}
+
+/// The work a horizon `t_f` makes is bounded ([`ranges`]): settings valid one by one can still
+/// combine into a horizon of `1e300` intervals (a tiny `time.cruise_min`) or samples (a tiny
+/// `sample_interval`), which would exhaust memory. The error names the setting that sets the
+/// count.
+fn check_work(settings: &OcpSettings, t_f: f64) -> Result<(), OcpError> {
+    let sh = &settings.shooting;
+    let n = (t_f / sh.max_interval).ceil().max(sh.min_intervals as f64);
+    let h = t_f / n;
+    let counts = [
+        (
+            "shooting.max_interval",
+            n,
+            ranges::INTERVALS,
+            "shooting intervals",
+        ),
+        (
+            "shooting.max_substep",
+            (h / sh.max_substep).ceil(),
+            ranges::SUBSTEPS,
+            "RK4 substeps per interval",
+        ),
+        (
+            "sample_interval",
+            n * (h / settings.sample_interval).ceil(),
+            ranges::SAMPLES,
+            "trajectory samples",
+        ),
+        ("dt", t_f / settings.dt, ranges::GA_STEPS, "GA steps"),
+    ];
+    for (field, count, limit, what) in counts {
+        if count.is_nan() || count > limit {
+            let reason = format!(
+                "t_f = {} s gives {} {what}, above {limit} (check time.cruise_min, time.turn_rate and {field})",
+                num(t_f),
+                num(count)
+            );
+            return Err(OcpError::Setting { field, reason });
+        }
+    }
+    Ok(())
 }
 
 /// A number for an error message: plain, or in scientific notation when huge (`1e308`).
@@ -483,6 +533,7 @@ impl Problem {
             ],
         };
         let t_f = horizon(&settings, &from, &to, space);
+        check_work(&settings, t_f)?;
         let steps = (t_f / settings.dt).round() as usize;
         Ok(Self {
             from,
