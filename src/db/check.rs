@@ -30,8 +30,8 @@
 //!
 //! The replay is what makes a changed number in a trajectory or an energy detectable at all:
 //! no closed-form relation ties a sampled state to its neighbours exactly. Its cost is one
-//! simulation per entry at load time (the 135-entry default database: about 0.3 s on one
-//! core). Its consequence: a change of the plant's numerics beyond [`REPLAY`] makes every
+//! simulation per entry at load time (`cargo bench --bench lookup -- db_load` measures it on
+//! the default database). Its consequence: a change of the plant's numerics beyond [`REPLAY`] makes every
 //! database built before it refused, with a message that says to rebuild it; a database
 //! whose guidance would differ from what its plant now does is exactly what must not load.
 //!
