@@ -188,6 +188,157 @@ impl<const N: usize> Scalar for Dual<N> {
     }
 }
 
+/// A value with `P` partial derivatives and its `P x P` second derivatives (a hyper-dual
+/// number, truncated Taylor arithmetic of order two): the local Hessians of the plant's rate
+/// function ([`super::sensitivity`]). Every operation applies the second-order chain rule
+/// `(f o a)'' = f'(a) a'' + f''(a) a' a'^T`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HyperDual<const P: usize> {
+    /// The value.
+    pub v: f64,
+    /// The partial derivatives.
+    pub d: [f64; P],
+    /// The second partial derivatives (symmetric).
+    pub h: [[f64; P]; P],
+}
+
+impl<const P: usize> HyperDual<P> {
+    /// The input variable number `i` with value `v`.
+    pub fn var(v: f64, i: usize) -> Self {
+        let mut d = [0.0; P];
+        d[i] = 1.0;
+        Self {
+            v,
+            d,
+            h: [[0.0; P]; P],
+        }
+    }
+
+    /// `f(v)` with derivatives `df(v)`, `d2f(v)`.
+    fn chain(self, f: f64, df: f64, d2f: f64) -> Self {
+        let a = &self;
+        Self {
+            v: f,
+            d: a.d.map(|x| df * x),
+            h: std::array::from_fn(|i| {
+                std::array::from_fn(|j| df * a.h[i][j] + d2f * a.d[i] * a.d[j])
+            }),
+        }
+    }
+
+    /// `1 / self`.
+    fn recip(self) -> Self {
+        let inv = 1.0 / self.v;
+        self.chain(inv, -inv * inv, 2.0 * inv * inv * inv)
+    }
+}
+
+impl<const P: usize> Add for HyperDual<P> {
+    type Output = Self;
+    fn add(self, o: Self) -> Self {
+        Self {
+            v: self.v + o.v,
+            d: std::array::from_fn(|i| self.d[i] + o.d[i]),
+            h: std::array::from_fn(|i| std::array::from_fn(|j| self.h[i][j] + o.h[i][j])),
+        }
+    }
+}
+
+impl<const P: usize> Sub for HyperDual<P> {
+    type Output = Self;
+    fn sub(self, o: Self) -> Self {
+        self + (-o)
+    }
+}
+
+#[allow(clippy::suspicious_arithmetic_impl)] // the product rule to second order
+impl<const P: usize> Mul for HyperDual<P> {
+    type Output = Self;
+    fn mul(self, o: Self) -> Self {
+        let (a, b) = (&self, &o);
+        Self {
+            v: a.v * b.v,
+            d: std::array::from_fn(|i| a.d[i] * b.v + a.v * b.d[i]),
+            h: std::array::from_fn(|i| {
+                std::array::from_fn(|j| {
+                    a.h[i][j] * b.v + a.v * b.h[i][j] + a.d[i] * b.d[j] + a.d[j] * b.d[i]
+                })
+            }),
+        }
+    }
+}
+
+#[allow(clippy::suspicious_arithmetic_impl)] // a / b = a * (1 / b)
+impl<const P: usize> Div for HyperDual<P> {
+    type Output = Self;
+    fn div(self, o: Self) -> Self {
+        self * o.recip()
+    }
+}
+
+impl<const P: usize> Neg for HyperDual<P> {
+    type Output = Self;
+    fn neg(self) -> Self {
+        self * -1.0
+    }
+}
+
+impl<const P: usize> Add<f64> for HyperDual<P> {
+    type Output = Self;
+    fn add(self, o: f64) -> Self {
+        Self {
+            v: self.v + o,
+            ..self
+        }
+    }
+}
+
+impl<const P: usize> Mul<f64> for HyperDual<P> {
+    type Output = Self;
+    fn mul(self, o: f64) -> Self {
+        Self {
+            v: self.v * o,
+            d: self.d.map(|x| x * o),
+            h: self.h.map(|r| r.map(|x| x * o)),
+        }
+    }
+}
+
+impl<const P: usize> Scalar for HyperDual<P> {
+    fn cst(v: f64) -> Self {
+        Self {
+            v,
+            d: [0.0; P],
+            h: [[0.0; P]; P],
+        }
+    }
+    fn re(self) -> f64 {
+        self.v
+    }
+    fn sin(self) -> Self {
+        let (s, c) = self.v.sin_cos();
+        self.chain(s, c, -s)
+    }
+    fn cos(self) -> Self {
+        let (s, c) = self.v.sin_cos();
+        self.chain(c, -s, -c)
+    }
+    fn exp(self) -> Self {
+        let e = self.v.exp();
+        self.chain(e, e, e)
+    }
+    fn abs(self) -> Self {
+        let sign = if self.v > 0.0 {
+            1.0
+        } else if self.v < 0.0 {
+            -1.0
+        } else {
+            0.0
+        };
+        self.chain(self.v.abs(), sign, 0.0)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -209,6 +360,34 @@ mod tests {
             let fy = (f(x, y + h) - f(x, y - h)) / (2.0 * h);
             assert!((d.d[0] - fx).abs() < 1e-7 * (1.0 + fx.abs()), "{d:?} {fx}");
             assert!((d.d[1] - fy).abs() < 1e-7 * (1.0 + fy.abs()), "{d:?} {fy}");
+        }
+    }
+
+    #[test]
+    fn hyper_dual_second_derivatives_match_central_differences() {
+        for &(x, y) in &[(0.7, -1.3), (-2.1, 0.4), (1.9, 2.5)] {
+            let d = f(HyperDual::<2>::var(x, 0), HyperDual::<2>::var(y, 1));
+            let first = f(Dual::<2>::var(x, 0), Dual::<2>::var(y, 1));
+            assert!((d.v - f(x, y)).abs() < 1e-14 * (1.0 + d.v.abs()));
+            for i in 0..2 {
+                assert!((d.d[i] - first.d[i]).abs() < 1e-12 * (1.0 + first.d[i].abs()));
+            }
+            let e = 1e-5;
+            let grad = |x: f64, y: f64| f(Dual::<2>::var(x, 0), Dual::<2>::var(y, 1)).d;
+            let (gxp, gxm) = (grad(x + e, y), grad(x - e, y));
+            let (gyp, gym) = (grad(x, y + e), grad(x, y - e));
+            for j in 0..2 {
+                let fx = (gxp[j] - gxm[j]) / (2.0 * e);
+                let fy = (gyp[j] - gym[j]) / (2.0 * e);
+                assert!(
+                    (d.h[0][j] - fx).abs() < 1e-6 * (1.0 + fx.abs()),
+                    "{d:?} {fx}"
+                );
+                assert!(
+                    (d.h[1][j] - fy).abs() < 1e-6 * (1.0 + fy.abs()),
+                    "{d:?} {fy}"
+                );
+            }
         }
     }
 }

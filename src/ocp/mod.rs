@@ -34,6 +34,7 @@ pub mod plant;
 pub mod problem;
 pub mod scp;
 pub mod seed;
+pub mod sensitivity;
 pub mod solve;
 pub mod sparse;
 pub mod transcription;

@@ -85,6 +85,16 @@ impl Space {
         }
     }
 
+    /// The states the rate `q_dot` depends on nonlinearly (its *rate inputs*): heading, surge,
+    /// sway and yaw rate, in 3D also heave. Positions never enter it, and the thrusts enter it
+    /// linearly ([`super::sensitivity`]).
+    pub fn rate_inputs(self) -> &'static [usize] {
+        match self {
+            Space::YawPlane => &[idx::PSI, idx::U, idx::V, idx::R],
+            Space::ThreeD => &[idx::PSI, idx::U, idx::V, idx::W, idx::R],
+        }
+    }
+
     /// The thrusters in use: T1..T3 in the yaw plane, T1..T4 in 3D.
     pub fn thrusters(self) -> usize {
         match self {

@@ -599,21 +599,27 @@ impl<'a> Scp<'a> {
         m
     }
 
-    /// The Lagrangian Hessians at the reference from the last subproblem's multipliers
-    /// (clarabel's `P x + q + A' z = 0`: the dynamics rows carry `-Phi`, so `lam = -z`).
-    fn update_hessians(&mut self, lin: &[Linearization]) {
-        if self.duals.is_empty() {
-            return;
-        }
-        let l = self.layout;
+    /// The exact linearization of every interval at the reference and, once a subproblem has
+    /// given multipliers, the Lagrangian Hessian blocks there (clarabel's `P x + q + A' z = 0`:
+    /// the dynamics rows carry `-Phi`, so `lam = -z`).
+    fn linearize(&mut self) -> Vec<Linearization> {
+        let (l, z) = (self.layout, &self.reference);
         let per = l.nqa + l.nt;
-        let z = &self.reference;
-        for (k, lk) in lin.iter().enumerate() {
-            let lam: Vec<f64> = (0..l.nqa).map(|a| -self.duals[per + k * per + a]).collect();
-            self.hessians[k] = self
-                .tr
-                .lagrangian_hessian((&z.q[k], &z.t[k], &z.c[k]), &lam, lk);
+        if self.duals.is_empty() {
+            return (0..l.n)
+                .map(|k| self.tr.linearize(&z.q[k], &z.t[k], &z.c[k]))
+                .collect();
         }
+        let mut lin = Vec::with_capacity(l.n);
+        for k in 0..l.n {
+            let lam: Vec<f64> = (0..l.nqa).map(|a| -self.duals[per + k * per + a]).collect();
+            let (lk, hk) = self
+                .tr
+                .linearize_with_hessian((&z.q[k], &z.t[k], &z.c[k]), &lam);
+            self.hessians[k] = hk;
+            lin.push(lk);
+        }
+        lin
     }
 
     /// The iterate in clarabel's solution vector.
@@ -641,11 +647,7 @@ impl<'a> Scp<'a> {
         if self.report.iterations >= self.settings.max_iterations {
             return Some(ScpStatus::IterationLimit);
         }
-        let z = &self.reference;
-        let lin: Vec<Linearization> = (0..self.tr.n)
-            .map(|k| self.tr.linearize(&z.q[k], &z.t[k], &z.c[k]))
-            .collect();
-        self.update_hessians(&lin);
+        let lin = self.linearize();
         self.assemble(&lin);
         self.report.iterations += 1;
         let x = match self.solve_subproblem() {

@@ -29,8 +29,9 @@
 //!   `0 <= w_k <= w_max`; every command within `|c| <= T_max`;
 //! - the terminal state inside [`TerminalBox`], tighter than the acceptance tolerance.
 
-use super::dual::{Dual, Scalar};
 use super::plant::{idx, ReducedModel, Space, NQ, NT};
+pub use super::sensitivity::Linearization;
+use super::sensitivity::{interval_derivatives, Block};
 use serde::{Deserialize, Serialize};
 
 /// Gauss-Legendre nodes on [0, 1] (two points); each has weight 1/2.
@@ -117,15 +118,6 @@ pub struct StateBox {
     pub lo: f64,
     /// Upper bound.
     pub hi: f64,
-}
-
-/// The value and exact Jacobian of the mechanical part of one interval map.
-#[derive(Debug, Clone, Copy)]
-pub struct Linearization {
-    /// `Phi_q(X_k, c_k)`, the active states at the end of the interval.
-    pub phi: [f64; NQ],
-    /// `d Phi_q[a] / d [q_active, T, c][j]`, row `a` over the active states.
-    pub jac: [[f64; 16]; NQ],
 }
 
 /// The transcribed problem (module docs).
@@ -217,99 +209,24 @@ impl Transcription {
         self.defect_by_state(z).iter().sum()
     }
 
-    /// Value and exact Jacobian of the interval map at `(q, t, c)` (module docs).
+    /// Value and exact Jacobian of the interval map at `(q, t, c)` ([`super::sensitivity`]).
     pub fn linearize(&self, q: &[f64; NQ], t: &[f64; NT], c: &[f64; NT]) -> Linearization {
-        match self.space() {
-            Space::YawPlane => self.linearize_n::<12>(q, t, c),
-            Space::ThreeD => self.linearize_n::<16>(q, t, c),
-        }
+        interval_derivatives(&self.model, (q, t, c), (self.h, self.substeps), None).0
     }
 
-    fn linearize_n<const N: usize>(
-        &self,
-        q: &[f64; NQ],
-        t: &[f64; NT],
-        c: &[f64; NT],
-    ) -> Linearization {
-        let act = self.space().active_states();
-        let (nqa, nt) = (act.len(), self.nt());
-        debug_assert_eq!(N, nqa + 2 * nt);
-        let mut qd: [Dual<N>; NQ] = q.map(Dual::cst);
-        for (a, &s) in act.iter().enumerate() {
-            qd[s] = Dual::var(q[s], a);
-        }
-        let td: [Dual<N>; NT] = std::array::from_fn(|i| {
-            if i < nt {
-                Dual::var(t[i], nqa + i)
-            } else {
-                Dual::cst(t[i])
-            }
-        });
-        let cd: [Dual<N>; NT] = std::array::from_fn(|i| {
-            if i < nt {
-                Dual::var(c[i], nqa + nt + i)
-            } else {
-                Dual::cst(c[i])
-            }
-        });
-        let (qn, _) = self.model.advance(&qd, &td, &cd, self.h, self.substeps);
-        let mut out = Linearization {
-            phi: qn.map(|v| v.v),
-            jac: [[0.0; 16]; NQ],
-        };
-        for (a, &s) in act.iter().enumerate() {
-            out.jac[a][..N].copy_from_slice(&qn[s].d);
-        }
-        out
-    }
-
-    /// The Hessian of `lam' Phi_q` over `[q_active, T, c]` at `(q, t, c)` (`lam[a]` weighs
-    /// active state `a`), by forward differences of the exact Jacobian, symmetrized and projected
-    /// onto the positive semidefinite cone (negative curvature is left to the trust region).
-    /// `base` is the linearization at the point itself.
-    pub fn lagrangian_hessian(
+    /// Value and exact Jacobian of the interval map at `(q, t, c)`, and the exact Hessian of
+    /// `lam' Phi_q` over `[q_active, T, c]` (`lam[a]` weighs active state `a`;
+    /// [`super::sensitivity`]), symmetrized and projected onto the positive semidefinite cone
+    /// (negative curvature is left to the trust region).
+    pub fn linearize_with_hessian(
         &self,
         (q, t, c): (&[f64; NQ], &[f64; NT], &[f64; NT]),
         lam: &[f64],
-        base: &Linearization,
-    ) -> [[f64; 16]; 16] {
-        let act = self.space().active_states();
-        let (nqa, nt) = (act.len(), self.nt());
-        let nd = nqa + 2 * nt;
-        let grad = |l: &Linearization| -> [f64; 16] {
-            std::array::from_fn(|j| (0..nqa).map(|a| lam[a] * l.jac[a][j]).sum())
-        };
-        let g0 = grad(base);
-        let mut h = nalgebra::DMatrix::<f64>::zeros(nd, nd);
-        for j in 0..nd {
-            let (mut qp, mut tp, mut cp) = (*q, *t, *c);
-            let v = if j < nqa {
-                &mut qp[act[j]]
-            } else if j < nqa + nt {
-                &mut tp[j - nqa]
-            } else {
-                &mut cp[j - nqa - nt]
-            };
-            let eps = 1e-6 * (1.0 + v.abs());
-            *v += eps;
-            let g = grad(&self.linearize(&qp, &tp, &cp));
-            for i in 0..nd {
-                h[(i, j)] = (g[i] - g0[i]) / eps;
-            }
-        }
-        let sym = (&h + h.transpose()) * 0.5;
-        let eig = sym.symmetric_eigen();
-        let clipped = eig.eigenvalues.map(|v| v.max(0.0));
-        let psd = &eig.eigenvectors
-            * nalgebra::DMatrix::from_diagonal(&clipped)
-            * eig.eigenvectors.transpose();
-        let mut out = [[0.0; 16]; 16];
-        for (i, row) in out.iter_mut().enumerate().take(nd) {
-            for (j, v) in row.iter_mut().enumerate().take(nd) {
-                *v = psd[(i, j)];
-            }
-        }
-        out
+    ) -> (Linearization, Block) {
+        let (lin, h) =
+            interval_derivatives(&self.model, (q, t, c), (self.h, self.substeps), Some(lam));
+        let nd = self.nqa() + 2 * self.nt();
+        (lin, psd_part(&h.expect("asked for"), nd))
     }
 
     /// Single shooting: the iterate that commands `c` produce from the start state (no defects).
@@ -344,6 +261,24 @@ impl Transcription {
             .find(|b| b.state == idx::PSI)
             .map(|b| (b.lo, b.hi))
     }
+}
+
+/// The positive semidefinite part of the symmetric part of the leading `nd x nd` block of `h`
+/// (its eigenvalues clipped at zero).
+fn psd_part(h: &Block, nd: usize) -> Block {
+    let m = nalgebra::DMatrix::<f64>::from_fn(nd, nd, |i, j| 0.5 * (h[i][j] + h[j][i]));
+    let eig = m.symmetric_eigen();
+    let clipped = eig.eigenvalues.map(|v| v.max(0.0));
+    let psd = &eig.eigenvectors
+        * nalgebra::DMatrix::from_diagonal(&clipped)
+        * eig.eigenvectors.transpose();
+    let mut out = [[0.0; 16]; 16];
+    for (i, row) in out.iter_mut().enumerate().take(nd) {
+        for (j, v) in row.iter_mut().enumerate().take(nd) {
+            *v = psd[(i, j)];
+        }
+    }
+    out
 }
 
 #[cfg(test)]
@@ -427,5 +362,63 @@ mod tests {
         // the lag transient from T_0.
         let steady = tr.xi * 3.2 * (12f64.powf(1.5) + 10f64.powf(1.5) + 1.0);
         assert!((tr.energy(&z) - steady).abs() < 0.05 * steady);
+    }
+
+    /// The exact Hessian of `lam' Phi_q` (before the PSD projection) equals central differences
+    /// of the exact Jacobian, in both spaces and on both plants.
+    #[test]
+    fn lagrangian_hessian_matches_differences_of_the_jacobian() {
+        use crate::ocp::sensitivity::interval_derivatives;
+        for (space, kind) in [
+            (Space::YawPlane, PlantKind::Nonlinear),
+            (Space::ThreeD, PlantKind::Nonlinear),
+            (Space::YawPlane, PlantKind::Lti),
+        ] {
+            let mut tr = transcription(space);
+            tr.model.kind = kind;
+            let act = space.active_states();
+            let (nqa, nt) = (act.len(), tr.nt());
+            let nd = nqa + 2 * nt;
+            let mut q = tr.q0;
+            q[idx::V] = -0.05;
+            q[idx::R] = 0.1;
+            q[idx::W] = 0.1;
+            let (t, c) = ([10.0, 4.0, -2.0, 3.0], [15.0, 2.0, 3.0, -4.0]);
+            let lam: Vec<f64> = (0..nqa)
+                .map(|a| 1.0 + 0.7 * a as f64 - 0.3 * (a * a) as f64)
+                .collect();
+            let step = (tr.h, tr.substeps);
+            let (_, h) = interval_derivatives(&tr.model, (&q, &t, &c), step, Some(&lam));
+            let h = h.unwrap();
+            let grad = |q: &[f64; NQ], t: &[f64; NT], c: &[f64; NT]| -> Vec<f64> {
+                let l = tr.linearize(q, t, c);
+                (0..nd)
+                    .map(|j| (0..nqa).map(|a| lam[a] * l.jac[a][j]).sum())
+                    .collect()
+            };
+            for j in 0..nd {
+                let (mut qp, mut tp, mut cp) = (q, t, c);
+                let (mut qm, mut tm, mut cm) = (q, t, c);
+                let e = 1e-5;
+                let (vp, vm) = if j < nqa {
+                    (&mut qp[act[j]], &mut qm[act[j]])
+                } else if j < nqa + nt {
+                    (&mut tp[j - nqa], &mut tm[j - nqa])
+                } else {
+                    (&mut cp[j - nqa - nt], &mut cm[j - nqa - nt])
+                };
+                *vp += e;
+                *vm -= e;
+                let (gp, gm) = (grad(&qp, &tp, &cp), grad(&qm, &tm, &cm));
+                for i in 0..nd {
+                    let fd = (gp[i] - gm[i]) / (2.0 * e);
+                    assert!(
+                        (h[i][j] - fd).abs() < 1e-6 * (1.0 + fd.abs()),
+                        "{space:?} {kind:?} H[{i}][{j}]: exact {} fd {fd}",
+                        h[i][j]
+                    );
+                }
+            }
+        }
     }
 }
