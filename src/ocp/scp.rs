@@ -35,7 +35,9 @@
 //!
 //! Converged when the predicted decrease is below `tolerance * max(1, J(z_ref))` and the defects
 //! are below `defect_tolerance`; `Infeasible` when the prediction has converged but defects
-//! remain (the penalty could not remove the virtual control); `TrustRegionCollapsed` when
+//! remain and the subproblem still needed virtual control (the penalty could not remove it);
+//! while the subproblem meets its linearized dynamics without virtual control the iterations go
+//! on, each step removing the defects left by the last; `TrustRegionCollapsed` when
 //! `Delta < min_radius`; `IterationLimit`; `SubproblemFailed` with clarabel's status.
 //!
 //! # Setup once, update after
@@ -84,11 +86,16 @@ pub struct ScpSettings {
     pub shrink: f64,
     /// Growth factor, >= 1. Default 2.
     pub grow: f64,
-    /// Relative predicted decrease below which the run has converged, > 0. Default 1e-5.
+    /// Relative predicted decrease below which the run has converged, > 0. Default 1e-3: the
+    /// iterations converge linearly near the optimum (the Lagrangian Hessian is projected onto
+    /// the positive semidefinite cone), so the energy left is about the last predicted decrease;
+    /// measured on the grid, the energies are within 0.2 % of those at 1e-5 in 35 % fewer
+    /// subproblems (docs/optimal-control.md).
     pub tolerance: f64,
     /// Largest l1 dynamics defect of a converged solution (summed over states and intervals),
-    /// positive. Default 1e-4 (units of the states: a tenth of a millimetre, 0.006 deg); the stored
-    /// solution is the commands re-simulated without defects, checked against the tolerance.
+    /// positive. Default 1e-3 (units of the states: a millimetre, 0.06 deg); the stored solution
+    /// is the commands re-simulated without defects, checked against the tolerance (measured:
+    /// its terminal errors stay within 4 mm and 0.05 deg of the terminal box).
     pub defect_tolerance: f64,
     /// clarabel's iteration limit per subproblem, >= 1. Default 60.
     pub qp_max_iterations: u32,
@@ -106,8 +113,8 @@ impl Default for ScpSettings {
             rho_high: 0.7,
             shrink: 0.5,
             grow: 2.0,
-            tolerance: 1e-5,
-            defect_tolerance: 1e-4,
+            tolerance: 1e-3,
+            defect_tolerance: 1e-3,
             qp_max_iterations: 60,
         }
     }
@@ -309,6 +316,8 @@ pub struct Scp<'a> {
     p_triplets: Triplets,
     /// Consecutive subproblems clarabel failed on.
     failures: u32,
+    /// The l1 norm of the virtual control in the last subproblem's solution.
+    virtual_control: f64,
     report: ScpReport,
 }
 
@@ -351,6 +360,7 @@ impl<'a> Scp<'a> {
             p_pattern: None,
             p_triplets: Triplets::default(),
             failures: 0,
+            virtual_control: 0.0,
             report: ScpReport {
                 status: ScpStatus::IterationLimit,
                 iterations: 0,
@@ -463,7 +473,10 @@ impl<'a> Scp<'a> {
 
     /// clarabel's settings: presolve and zero-dropping off (data updates need them off), the
     /// gap and feasibility tolerances at 1e-7 (the default 1e-8 costs about a third more
-    /// iterations for no change of the stored energy at 1e-6).
+    /// iterations for no change of the stored energy at 1e-6), and no iterative refinement of
+    /// the KKT solves: it took a fifth of a case's time on the grid, and without it the
+    /// subproblems need the same number of interior-point iterations and the stored energies
+    /// do not change (docs/optimal-control.md).
     fn clarabel_settings(&self) -> DefaultSettings<f64> {
         DefaultSettingsBuilder::default()
             .verbose(false)
@@ -473,6 +486,7 @@ impl<'a> Scp<'a> {
             .tol_gap_abs(1e-7)
             .tol_gap_rel(1e-7)
             .tol_feas(1e-7)
+            .iterative_refinement_enable(false)
             .build()
             .expect("valid clarabel settings")
     }
@@ -658,6 +672,7 @@ impl<'a> Scp<'a> {
             Err(clarabel_status) => return self.subproblem_failed(clarabel_status),
         };
         let predicted = self.j_ref - self.model_value(&x);
+        self.virtual_control = x[self.layout.v0..].iter().map(|v| v.abs()).sum();
         let mut trial = self.extract(&x);
         let mut j_new = self.merit(&trial);
         let accepted = self.j_ref - j_new >= self.settings.rho_accept * predicted;
@@ -701,12 +716,7 @@ impl<'a> Scp<'a> {
             if actual >= 0.0 {
                 self.accept(trial, j_new);
             }
-            let defect = self.tr.defects(&self.reference);
-            Some(if defect <= self.settings.defect_tolerance {
-                ScpStatus::Converged
-            } else {
-                ScpStatus::Infeasible { defect }
-            })
+            self.converged_or_not(actual)
         } else {
             self.update_radius(actual / predicted, trial, j_new)
         };
@@ -721,6 +731,24 @@ impl<'a> Scp<'a> {
                 None
             }
             other => other,
+        }
+    }
+
+    /// The end once the prediction has converged: `Converged` if the defects are below their
+    /// tolerance, `Infeasible` if the subproblem still needed virtual control, else `None` (go
+    /// on; a step that raised the merit shrinks the region, as a rejected one).
+    fn converged_or_not(&mut self, actual: f64) -> Option<ScpStatus> {
+        let tol = self.settings.defect_tolerance;
+        let defect = self.tr.defects(&self.reference);
+        if defect <= tol {
+            Some(ScpStatus::Converged)
+        } else if self.virtual_control > tol {
+            Some(ScpStatus::Infeasible { defect })
+        } else {
+            if actual < 0.0 {
+                self.radius *= self.settings.shrink;
+            }
+            (self.radius < self.settings.min_radius).then_some(ScpStatus::TrustRegionCollapsed)
         }
     }
 
