@@ -1,12 +1,14 @@
-//! `rov-oc guide SCENARIO --method los|oc [--db FILE] [--kappa K] [--nav truth|ekf]
-//! [--out FILE.csv] [--entries FILE.csv] [--plot FILE.svg] [--json]`: fly a scenario with the
-//! nonlinear 6-DOF model as the plant and report the run.
+//! `rov-oc guide SCENARIO --method los|oc [--params FILE] [--db FILE] [--kappa K]
+//! [--nav truth|ekf] [--csv FILE] [--entries-csv FILE] [--plot FILE.svg] [--json]`: fly a
+//! scenario (or a QGroundControl / UUV Simulator mission file) with the nonlinear 6-DOF model of
+//! the vehicle as the plant and report the run.
 //!
 //! A scenario with `[[obstacle]]` tables is flown with the method wrapped in Algorithm 3
 //! ([`rov_oc::guidance::avoid::Avoid`], unless `avoidance.enabled = false`); collisions end the
 //! run. `--nav ekf` runs guidance and autopilots on the EKF estimate
 //! ([`rov_oc::guidance::mission`], "Navigation in the loop").
 
+use super::common::{load_scenario, print_json, vehicle};
 use super::output::{claim_stdout, Output};
 use super::output::{out, outln};
 use super::CliResult;
@@ -16,7 +18,9 @@ use rov_oc::guidance::avoid::Episode;
 use rov_oc::guidance::mission::MissionResult;
 use rov_oc::guidance::oc::{EntryUse, OcGuidance};
 use rov_oc::guidance::Guidance;
-use rov_oc::report::{mission_figure, write_mission_csv, MissionSummary};
+use rov_oc::report::{
+    entries_csv, mission_figure, write_mission_csv, EntryReport, Marks, MissionSummary,
+};
 use rov_oc::scenario::{run_scenario_with, NavMode, Scenario};
 use rov_oc::vehicle::VehicleParams;
 use std::path::PathBuf;
@@ -42,30 +46,49 @@ impl Method {
 
 /// Arguments of `rov-oc guide`.
 #[derive(Debug, clap::Args)]
+#[command(after_help = "Examples:
+  rov-oc guide mission.toml                                  LOS, text summary
+  rov-oc guide mission.toml --method oc --plot run.svg --csv run.csv
+  rov-oc guide mission.toml --method oc --params my_rov.toml --db my_rov.rovdb
+  rov-oc guide mission.toml --nav ekf --json                 on the EKF estimate, JSON summary
+  rov-oc guide survey.plan --method oc                       a QGroundControl mission as it is
+
+A scenario is a TOML file: [initial] position = [x, y, z] (m, NED, z = depth), heading_deg;
+[route] waypoints = [[x, y], ...] or [[x, y, z], ...], cruise_speed (m/s), acceptance_radius
+(m); optional [final] u, w, psi_deg, [current] velocity, [[obstacle]] center/radius or
+vertices, [nav], [vehicle] (file = \"my_rov.toml\" and/or fields to change). `rov-oc import`
+writes one with every table. The CSV has one row per record step; its header names the unit of
+every column (t_s, x_m, psi_deg, u_mps, t1_n, energy_j, ...).")]
 pub struct Args {
-    /// The scenario file (TOML, see docs/scenario-format.md).
+    /// The scenario file (TOML), or a mission file: QGroundControl `.plan` or `QGC WPL`, UUV
+    /// Simulator `.yaml` (imported as `rov-oc import` does).
     pub scenario: PathBuf,
     /// Guidance method.
     #[arg(long, value_enum, default_value = "los")]
     pub method: Method,
+    /// The vehicle: a parameter file (TOML or JSON, as `rov-oc params` prints it) instead of
+    /// the scenario's `[vehicle]` (default: the DST-R-100-4).
+    #[arg(long, value_name = "FILE")]
+    pub params: Option<PathBuf>,
     /// Write the time series as CSV to this file.
-    #[arg(long)]
-    pub out: Option<PathBuf>,
-    /// Write an SVG figure (top view, depth, speeds, thrusts) to this file.
-    #[arg(long)]
+    #[arg(long, value_name = "FILE", alias = "out")]
+    pub csv: Option<PathBuf>,
+    /// Write an SVG figure (top view, depth, speeds, heading, yaw rate, thrusts) to this file.
+    #[arg(long, value_name = "FILE")]
     pub plot: Option<PathBuf>,
     /// Print the summary as JSON.
     #[arg(long)]
     pub json: bool,
-    /// Database for `--method oc` (default: the embedded one).
-    #[arg(long)]
+    /// Database for `--method oc` (default: the embedded one, built for the DST-R-100-4); it
+    /// must have been built for the vehicle flown.
+    #[arg(long, value_name = "FILE")]
     pub db: Option<PathBuf>,
     /// Distance constant kappa of Algorithm 2 (> 1; default 2.2, Sec 5.3.4), for `--method oc`.
-    #[arg(long)]
+    #[arg(long, value_name = "K")]
     pub kappa: Option<f64>,
     /// Write the database entries used by `--method oc` (start time, key) as CSV to this file.
-    #[arg(long)]
-    pub entries: Option<PathBuf>,
+    #[arg(long, value_name = "FILE", alias = "entries")]
+    pub entries_csv: Option<PathBuf>,
     /// Navigation: the true state, or the EKF of Chapter 6 on the scenario's `[nav]` sensors.
     #[arg(long, value_enum, default_value = "truth")]
     pub nav: Nav,
@@ -154,7 +177,7 @@ pub fn fly_oc(
     kappa: f64,
     nav: NavMode,
 ) -> Result<OcRun, Box<dyn std::error::Error>> {
-    let g: OcGuidance = s.oc_guidance(Lookup::new(db)?, check_kappa(kappa)?);
+    let g: OcGuidance = s.oc_guidance(Lookup::for_vehicle(db, params)?, check_kappa(kappa)?);
     let (result, episodes, g) = fly(s, params, g, nav)?;
     Ok(OcRun {
         result,
@@ -162,18 +185,6 @@ pub fn fly_oc(
         uses: g.uses().to_vec(),
         fallbacks: g.fallbacks().to_vec(),
     })
-}
-
-/// The entries used, as CSV: `t,key,index,mirrored,waypoint,distance,heading_error_deg`.
-pub fn entries_csv(uses: &[EntryUse]) -> String {
-    let mut o = String::from("t,key,index,mirrored,waypoint,distance,heading_error_deg\n");
-    for u in uses {
-        o.push_str(&format!(
-            "{},\"{}\",{},{},{},{},{}\n",
-            u.t, u.key, u.index, u.mirrored, u.waypoint, u.distance, u.heading_error_deg
-        ));
-    }
-    o
 }
 
 /// The flags that apply to `--method oc` only, refused with any other method.
@@ -184,7 +195,7 @@ fn check_method_flags(a: &Args) -> Result<(), String> {
     let given: Vec<&str> = [
         ("--db", a.db.is_some()),
         ("--kappa", a.kappa.is_some()),
-        ("--entries", a.entries.is_some()),
+        ("--entries-csv", a.entries_csv.is_some()),
     ]
     .iter()
     .filter(|(_, on)| *on)
@@ -207,75 +218,59 @@ fn check_method_flags(a: &Args) -> Result<(), String> {
 
 /// The output flags, checked before the run (`-` is stdout, [`super::output`]).
 struct Outputs {
-    out: Option<Output>,
+    csv: Option<Output>,
     plot: Option<Output>,
-    entries: Option<Output>,
+    entries_csv: Option<Output>,
 }
 
 impl Outputs {
     fn of(a: &Args) -> Result<Self, String> {
         let o = Self {
-            out: Output::optional("--out", a.out.as_ref())?,
+            csv: Output::optional("--csv", a.csv.as_ref())?,
             plot: Output::optional("--plot", a.plot.as_ref())?,
-            entries: Output::optional("--entries", a.entries.as_ref())?,
+            entries_csv: Output::optional("--entries-csv", a.entries_csv.as_ref())?,
         };
         claim_stdout(
-            &[o.out.as_ref(), o.plot.as_ref(), o.entries.as_ref()],
+            &[o.csv.as_ref(), o.plot.as_ref(), o.entries_csv.as_ref()],
             a.json.then_some("--json"),
         )?;
         Ok(o)
     }
 
-    /// Write every requested output; the first error, after trying them all.
+    /// Write every requested output of the run on `s`; the first error, after trying them all.
     fn write(&self, s: &Scenario, method: Method, run: &OcRun) -> std::io::Result<()> {
+        let step = s.sim.dt;
         let mut first = Ok(());
-        if let Some(o) = &self.entries {
-            first = first.and(o.write(entries_csv(&run.uses).as_bytes(), "CSV"));
+        if let Some(o) = &self.entries_csv {
+            let entries: Vec<EntryReport> =
+                run.uses.iter().map(|u| EntryReport::new(u, step)).collect();
+            first = first.and(o.write(entries_csv(&entries).as_bytes(), "CSV"));
         }
-        if let Some(o) = &self.out {
-            first = first.and(o.write(write_mission_csv(&run.result).as_bytes(), "CSV"));
+        if let Some(o) = &self.csv {
+            let csv = write_mission_csv(&run.result, step);
+            first = first.and(o.write(csv.as_bytes(), "CSV"));
         }
         if let Some(o) = &self.plot {
-            let svg = mission_figure(s, method.name(), &run.result);
+            let marks = Marks {
+                entry_starts: run.uses.iter().map(|u| u.t).collect(),
+            };
+            let svg = mission_figure(s, method.name(), &run.result, &marks);
             first = first.and(o.write(svg.as_bytes(), "SVG"));
         }
         first
     }
 }
 
-/// Print the summary of `run` (text, or JSON with `json`).
-fn print_summary(s: &Scenario, method: Method, run: &OcRun, json: bool) -> CliResult {
-    let summary = MissionSummary::new(s, method.name(), &run.result).with_episodes(&run.episodes);
-    if json {
-        let mut v = serde_json::to_value(&summary)?;
-        if method == Method::Oc {
-            v["entries_used"] = serde_json::to_value(&run.uses)?;
-            v["fallbacks"] = serde_json::to_value(&run.fallbacks)?;
-        }
-        outln!("{}", serde_json::to_string_pretty(&v)?)?;
-    } else {
-        out!("{}", summary.to_text())?;
-        if method == Method::Oc {
-            outln!("entries    {} flown from the database", run.uses.len())?;
-            for f in &run.fallbacks {
-                outln!("fallback   {f}")?;
-            }
-        }
-    }
-    Ok(())
-}
-
-/// Run `rov-oc guide`: arguments and outputs are checked before the run; the outputs are
-/// written before the summary is printed, so a closed stdout cannot lose them.
-pub fn run(a: Args) -> CliResult {
-    check_method_flags(&a)?;
-    let outputs = Outputs::of(&a)?;
-    let s = Scenario::from_file(&a.scenario)?;
-    let params = VehicleParams::dst_r100_4();
+/// Fly the method of `a` on `s` with vehicle `params`.
+fn fly_method(
+    a: &Args,
+    s: &Scenario,
+    params: &VehicleParams,
+) -> Result<OcRun, Box<dyn std::error::Error>> {
     let nav = NavMode::from(a.nav);
-    let run = match a.method {
+    Ok(match a.method {
         Method::Los => {
-            let (result, episodes, _) = fly(&s, &params, s.los_guidance(), nav)?;
+            let (result, episodes, _) = fly(s, params, s.los_guidance(), nav)?;
             OcRun {
                 result,
                 episodes,
@@ -286,11 +281,55 @@ pub fn run(a: Args) -> CliResult {
         Method::Oc => {
             let kappa = check_kappa(a.kappa.unwrap_or(DEFAULT_KAPPA))?;
             let db = load_database(a.db.as_ref())?;
-            fly_oc(&s, &params, &db, kappa, nav)?
+            fly_oc(s, params, &db, kappa, nav)?
         }
-    };
+    })
+}
+
+/// Print the summary of `run` of `s` with the vehicle `params` (text, or JSON with `json`).
+fn print_summary(
+    s: &Scenario,
+    params: &VehicleParams,
+    method: Method,
+    run: &OcRun,
+    json: bool,
+) -> CliResult {
+    let summary = MissionSummary::new(s, method.name(), &run.result).with_episodes(&run.episodes);
+    if json {
+        let mut v = serde_json::to_value(&summary)?;
+        v["vehicle"] = params.name.clone().into();
+        if method == Method::Oc {
+            let entries: Vec<EntryReport> = run
+                .uses
+                .iter()
+                .map(|u| EntryReport::new(u, s.sim.dt))
+                .collect();
+            v["entries_used"] = serde_json::to_value(&entries)?;
+            v["fallbacks"] = serde_json::to_value(&run.fallbacks)?;
+        }
+        return print_json(v);
+    }
+    out!("{}", summary.to_text())?;
+    outln!("vehicle    {}", params.name)?;
+    if method == Method::Oc {
+        outln!("entries    {} flown from the database", run.uses.len())?;
+        for f in &run.fallbacks {
+            outln!("fallback   {f}")?;
+        }
+    }
+    Ok(())
+}
+
+/// Run `rov-oc guide`: arguments and outputs are checked before the run; the outputs are
+/// written before the summary is printed, so a closed stdout cannot lose them.
+pub fn run(a: Args) -> CliResult {
+    check_method_flags(&a)?;
+    let outputs = Outputs::of(&a)?;
+    let s = load_scenario(&a.scenario)?;
+    let params = vehicle(a.params.as_ref(), Some(&s))?;
+    let run = fly_method(&a, &s, &params)?;
     let written = outputs.write(&s, a.method, &run);
-    let printed = print_summary(&s, a.method, &run, a.json);
+    let printed = print_summary(&s, &params, a.method, &run, a.json);
     written?;
     printed
 }
