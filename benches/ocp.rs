@@ -1,5 +1,7 @@
-//! The Table 5.1 case on the nonlinear plant: one full solve (GA, then SCP), each stage alone,
-//! and the exact linearization of every interval (one SCP iteration's derivative work).
+//! The Table 5.1 case on the nonlinear plant: one full solve (GA, then SCP), each stage alone
+//! (the SCP stage from the straight line, as `solve` runs it first, and from the GA's seed), and
+//! one SCP iteration's derivative work: the exact linearization of every interval, alone and
+//! with the exact Lagrangian Hessian blocks.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use rov_oc::control::AutopilotGains;
@@ -52,6 +54,10 @@ fn bench(c: &mut Criterion) {
     grp.bench_function("ga", |b| {
         b.iter(|| ga::minimize(&p, &gs, &seeds).unwrap().f)
     });
+    let line = p.straight_line_seed(&tr);
+    grp.bench_function("scp_from_straight_line", |b| {
+        b.iter(|| Scp::new(&tr, line.clone(), &ss).unwrap().run().1.energy)
+    });
     grp.bench_function("scp_from_ga_seed", |b| {
         b.iter(|| Scp::new(&tr, seed.clone(), &ss).unwrap().run().1.energy)
     });
@@ -59,6 +65,17 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             (0..tr.n)
                 .map(|k| tr.linearize(&seed.q[k], &seed.t[k], &seed.c[k]).phi[0])
+                .sum::<f64>()
+        })
+    });
+    let lam = vec![1.0; tr.nqa()];
+    grp.bench_function("linearize_with_hessian_every_interval", |b| {
+        b.iter(|| {
+            (0..tr.n)
+                .map(|k| {
+                    let z = (&seed.q[k], &seed.t[k], &seed.c[k]);
+                    tr.linearize_with_hessian(z, &lam).1[0][0]
+                })
                 .sum::<f64>()
         })
     });
