@@ -15,6 +15,24 @@ struct Panel {
     layers: Vec<(String, String, usize)>,
     /// Legend entries: label, colour, leftmost x of what the entry draws (px).
     legend: Vec<(String, String, f64)>,
+    /// Tick labels: x (px) of those under the plot, y (px) of those left of it.
+    ticks: (Vec<f64>, Vec<f64>),
+    /// Metres per pixel equal on both axes (one axis is widened, not snapped to ticks).
+    equal_aspect: bool,
+}
+
+/// The tick labels of a panel: `(x of the x-axis labels, y of the y-axis labels)`, the
+/// y-axis ones moved back from their baseline (4 px below the tick line).
+fn ticks(chunk: &str) -> (Vec<f64>, Vec<f64>) {
+    let (mut xs, mut ys) = (Vec::new(), Vec::new());
+    for t in chunk.split("<text class=\"tick\"").skip(1) {
+        if attr(t, "text-anchor") == Some("end") {
+            ys.push(num(t, "y") - 4.0);
+        } else {
+            xs.push(num(t, "x"));
+        }
+    }
+    (xs, ys)
 }
 
 fn attr<'a>(text: &'a str, name: &str) -> Option<&'a str> {
@@ -96,9 +114,38 @@ fn panels(svg: &str) -> Vec<Panel> {
                     .into_iter()
                     .map(|(l, c, g)| (l, c, leftmost(g)))
                     .collect(),
+                ticks: ticks(chunk),
+                equal_aspect: chunk[..chunk.find('>').unwrap()].contains("data-aspect=\"equal\""),
             }
         })
         .collect()
+}
+
+/// Whether both ends of the axis from `lo` to `hi` (px) carry a tick label at `at`.
+fn ends_labelled(at: &[f64], lo: f64, hi: f64) -> bool {
+    let has = |v: f64| at.iter().any(|a| (a - v).abs() < 0.2);
+    has(lo) && has(hi)
+}
+
+/// Both axes (one of an equal-aspect panel) are labelled at both ends.
+fn check_axis_ends(at: &str, p: &Panel) {
+    let [x, y, w, h] = p.area;
+    let x_ok = ends_labelled(&p.ticks.0, x, x + w);
+    let y_ok = ends_labelled(&p.ticks.1, y, y + h);
+    let ok = if p.equal_aspect {
+        x_ok || y_ok
+    } else {
+        x_ok && y_ok
+    };
+    assert!(
+        ok,
+        "{at}: an axis end without a tick label (x ticks {:?} on {x}..{}, y ticks {:?} on \
+         {y}..{})",
+        p.ticks.0,
+        x + w,
+        p.ticks.1,
+        y + h
+    );
 }
 
 /// The structural checks of every panel of `svg`; returns the panels.
@@ -107,6 +154,7 @@ fn check(name: &str, svg: &str) -> Vec<Panel> {
     assert!(!ps.is_empty(), "{name}: no panel");
     for p in &ps {
         let at = format!("{name}, panel {:?}", p.title);
+        check_axis_ends(&at, p);
         let labels: Vec<&str> = p.layers.iter().map(|l| l.0.as_str()).collect();
         let entries: Vec<&str> = p.legend.iter().map(|l| l.0.as_str()).collect();
         assert_eq!(labels, entries, "{at}: one legend entry per drawn object");
@@ -174,7 +222,9 @@ fn mission_figures_have_their_legends_outside_and_every_object_in_them() {
         "waypoint",
         "acceptance circle",
         "miss circle",
-        "obstacle",
+        // Each obstacle its own entry (the circular rock, the polygonal reef with its depths).
+        "obstacle rock",
+        "obstacle reef, z 2-30 m",
     ] {
         assert!(has_layer(&ps, "Top view", label), "{label}");
     }

@@ -97,21 +97,36 @@ fn top_view(s: &Scenario, r: &MissionResult, marks: &Marks) -> Panel {
     top
 }
 
-/// The `[[obstacle]]` circles and polygons, one layer.
+/// The `[[obstacle]]` circles and polygons, a layer (legend entry, colour) each.
 fn obstacles(top: &mut Panel, s: &Scenario) {
-    for ob in s.obstacles() {
+    for (i, (spec, ob)) in s.obstacles.iter().zip(s.obstacles()).enumerate() {
+        let label = obstacle_label(i, &spec.name, spec.depth);
         match &ob.shape {
             crate::world::Shape::Circle { center, radius } => {
-                top.circle(center[1], center[0], *radius, "obstacle");
+                top.circle(center[1], center[0], *radius, &label);
             }
             crate::world::Shape::Polygon { vertices } => {
                 let mut ys: Vec<f64> = vertices.iter().map(|v| v[1]).collect();
                 let mut xs: Vec<f64> = vertices.iter().map(|v| v[0]).collect();
                 ys.push(vertices[0][1]);
                 xs.push(vertices[0][0]);
-                top.add(Series::line("obstacle", ys, xs));
+                top.add(Series::line(&label, ys, xs));
             }
         }
+    }
+}
+
+/// The legend label of obstacle `i` (0-based): `obstacle rock`, or `obstacle 2` without a
+/// name, with its depth range if it has one (`obstacle reef, z 2-30 m`).
+fn obstacle_label(i: usize, name: &str, depth: Option<[f64; 2]>) -> String {
+    let name = if name.is_empty() {
+        format!("obstacle {}", i + 1)
+    } else {
+        format!("obstacle {name}")
+    };
+    match depth {
+        Some([top, bottom]) => format!("{name}, z {top}-{bottom} m"),
+        None => name,
     }
 }
 

@@ -433,7 +433,15 @@ pub fn solution_figure(s: &Solution, ga: &Rows, tolerance_m: f64) -> String {
     ] {
         p.marker(t_f, v, name, Mark::Cross);
     }
-    let mut fig = Figure::new("Energy-optimal control problem: GA and SCP", 3);
+    let title = format!(
+        "Energy-optimal manoeuvre on the {} plant, t_f = {:.1} s: GA closed loop {:.0} J, SCP \
+         optimum {:.0} J",
+        s.plant.name(),
+        s.t_f,
+        s.ga.energy,
+        s.energy
+    );
+    let mut fig = Figure::new(&title, 3);
     fig.add(top);
     fig.add(psi);
     fig.add(u);

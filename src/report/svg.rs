@@ -204,17 +204,26 @@ impl Panel {
         // A range never narrower than MIN_SPAN of the values' magnitude (at least MIN_SPAN
         // absolute): millimetre jitter of a held depth is not drawn as a full-height swing.
         // Wider ranges are snapped to whole ticks by the frame, which leaves the margin.
-        let floor = |a: f64, b: f64| {
+        // Such a range is centred on a tick and ends on ticks (whole steps each side, the
+        // floor met to 1 %), so that the data sit in its middle.
+        let floor = |a: f64, b: f64, n: usize| {
             let min = MIN_SPAN * a.abs().max(b.abs()).max(1.0);
-            if (b - a) < min {
-                let c = 0.5 * (a + b);
-                (c - 0.5 * min, c + 0.5 * min)
-            } else {
-                (a, b)
+            if (b - a) >= min {
+                return (a, b);
+            }
+            let c = 0.5 * (a + b);
+            match tick_step(c - 0.5 * min, c + 0.5 * min, n) {
+                Some(step) => {
+                    let c = (c / step).round() * step;
+                    let data = (b - c).max(c - a) / step;
+                    let half = (0.5 * min / step - 0.01).ceil().max((data - 1e-9).ceil());
+                    (c - half.max(1.0) * step, c + half.max(1.0) * step)
+                }
+                None => (c - 0.5 * min, c + 0.5 * min),
             }
         };
-        let (x0, x1) = floor(x0, x1);
-        let (y0, y1) = floor(y0, y1);
+        let (x0, x1) = floor(x0, x1, X_TICKS);
+        let (y0, y1) = floor(y0, y1, Y_TICKS);
         (x0, x1, y0, y1)
     }
 
@@ -253,22 +262,30 @@ fn tick_step(lo: f64, hi: f64, n: usize) -> Option<f64> {
 
 /// "Nice" tick positions covering `[lo, hi]` with about `n` ticks (1, 2, 5 x 10^k steps).
 pub fn nice_ticks(lo: f64, hi: f64, n: usize) -> Vec<f64> {
-    let Some(step) = tick_step(lo, hi, n) else {
+    tick_step(lo, hi, n).map_or_else(Vec::new, |step| ticks_every(lo, hi, step))
+}
+
+/// The multiples of `step` in `[lo, hi]`.
+fn ticks_every(lo: f64, hi: f64, step: f64) -> Vec<f64> {
+    if !(step > 0.0 && lo.is_finite() && hi.is_finite()) {
         return Vec::new();
-    };
+    }
     let first = (lo / step - 1e-9).ceil() as i64;
     let last = (hi / step + 1e-9).floor() as i64;
     (first..=last).map(|k| k as f64 * step).collect()
 }
 
-/// `[lo, hi]` widened to whole ticks, so that both ends carry a tick label.
-fn snap_to_ticks(lo: f64, hi: f64, n: usize) -> (f64, f64) {
+/// `[lo, hi]` widened to whole ticks, and the tick step: both ends carry a tick label. The
+/// ticks keep the step of the data's range (the wider range could ask for a coarser step
+/// whose multiples miss the ends).
+fn snap_to_ticks(lo: f64, hi: f64, n: usize) -> (f64, f64, Option<f64>) {
     match tick_step(lo, hi, n) {
         Some(step) => (
             (lo / step + 1e-9).floor() * step,
             (hi / step - 1e-9).ceil() * step,
+            Some(step),
         ),
-        None => (lo, hi),
+        None => (lo, hi, None),
     }
 }
 
@@ -382,6 +399,9 @@ struct Frame {
     x1: f64,
     y0: f64,
     y1: f64,
+    /// Tick steps (`None`: an empty range, no ticks).
+    x_step: Option<f64>,
+    y_step: Option<f64>,
     invert_y: bool,
 }
 
@@ -393,20 +413,23 @@ impl Frame {
         let (ml, mr, mt, mb) = (64.0, 16.0 + legend, 28.0, 44.0);
         let (px, py, pw, ph) = (ox + ml, oy + mt, cell.0 - ml - mr, cell.1 - mt - mb);
         let (x0, x1, y0, y1) = p.bounds();
-        let (mut x0, mut x1) = snap_to_ticks(x0, x1, X_TICKS);
-        let (mut y0, mut y1) = snap_to_ticks(y0, y1, Y_TICKS);
+        let (mut x0, mut x1, mut x_step) = snap_to_ticks(x0, x1, X_TICKS);
+        let (mut y0, mut y1, mut y_step) = snap_to_ticks(y0, y1, Y_TICKS);
         if p.equal {
-            // Same metres per pixel on both axes: widen the tighter range around its centre.
+            // Same metres per pixel on both axes: widen the tighter range around its centre,
+            // with a tick step for its new width (its ends are not ticks).
             let sx = (x1 - x0) / pw;
             let sy = (y1 - y0) / ph;
             if sx > sy {
                 let c = 0.5 * (y0 + y1);
                 let half = 0.5 * sx * ph;
                 (y0, y1) = (c - half, c + half);
+                y_step = tick_step(y0, y1, Y_TICKS);
             } else {
                 let c = 0.5 * (x0 + x1);
                 let half = 0.5 * sy * pw;
                 (x0, x1) = (c - half, c + half);
+                x_step = tick_step(x0, x1, X_TICKS);
             }
         }
         Self {
@@ -420,6 +443,8 @@ impl Frame {
             x1,
             y0,
             y1,
+            x_step,
+            y_step,
             invert_y: p.invert_y,
         }
     }
@@ -442,7 +467,16 @@ impl Frame {
 
 fn render_panel(o: &mut String, p: &Panel, ox: f64, oy: f64, cell: (f64, f64), legend: f64) {
     let f = Frame::of(p, ox, oy, cell, legend);
-    let _ = writeln!(o, r#"<g class="panel" data-title="{}">"#, esc(&p.title));
+    let aspect = if p.equal {
+        " data-aspect=\"equal\""
+    } else {
+        ""
+    };
+    let _ = writeln!(
+        o,
+        r#"<g class="panel" data-title="{}"{aspect}>"#,
+        esc(&p.title)
+    );
     render_frame(o, p, &f);
     render_ticks(o, &f);
     render_axis_labels(o, p, &f);
@@ -470,9 +504,11 @@ fn render_frame(o: &mut String, p: &Panel, f: &Frame) {
 /// Grid lines and tick labels on both axes.
 fn render_ticks(o: &mut String, f: &Frame) {
     let Frame { px, py, pw, ph, .. } = *f;
-    let xt = nice_ticks(f.x0, f.x1, X_TICKS);
-    let x_step = if xt.len() > 1 { xt[1] - xt[0] } else { 1.0 };
-    for t in xt {
+    let x_step = f.x_step.unwrap_or(1.0);
+    for t in f
+        .x_step
+        .map_or_else(Vec::new, |s| ticks_every(f.x0, f.x1, s))
+    {
         let x = f.mx(t);
         let _ = writeln!(
             o,
@@ -482,9 +518,11 @@ fn render_ticks(o: &mut String, f: &Frame) {
             fmt_tick(t, x_step)
         );
     }
-    let yt = nice_ticks(f.y0, f.y1, Y_TICKS);
-    let y_step = if yt.len() > 1 { yt[1] - yt[0] } else { 1.0 };
-    for t in yt {
+    let y_step = f.y_step.unwrap_or(1.0);
+    for t in f
+        .y_step
+        .map_or_else(Vec::new, |s| ticks_every(f.y0, f.y1, s))
+    {
         let y = f.my(t);
         let _ = writeln!(
             o,
@@ -681,12 +719,45 @@ mod tests {
 
     #[test]
     fn axes_are_snapped_to_whole_ticks() {
-        assert_eq!(snap_to_ticks(0.3, 9.7, 5), (0.0, 10.0));
-        let (lo, hi) = snap_to_ticks(4.95, 5.05, 5);
+        assert_eq!(snap_to_ticks(0.3, 9.7, 5), (0.0, 10.0, Some(2.0)));
+        let (lo, hi, _) = snap_to_ticks(4.95, 5.05, 5);
         assert!(
             (lo - 4.94).abs() < 1e-9 && (hi - 5.06).abs() < 1e-9,
             "{lo} {hi}"
         );
+        // Data on 0.05..1.05 (step 0.2) snap to 0..1.2, which alone would ask for a step of
+        // 0.5 (ticks 0, 0.5, 1: the top end unlabelled); the data's step labels both ends.
+        let (lo, hi, step) = snap_to_ticks(0.05, 1.05, 5);
+        assert_eq!(nice_ticks(lo, hi, 5), vec![0.0, 0.5, 1.0]);
+        let t = ticks_every(lo, hi, step.unwrap());
+        assert!(
+            (t[0] - lo).abs() < 1e-12 && (t[t.len() - 1] - hi).abs() < 1e-12,
+            "{lo} {hi} {t:?}"
+        );
+        assert_eq!(t.len(), 7);
+    }
+
+    #[test]
+    fn a_held_value_sits_in_the_middle_of_its_axis() {
+        // A depth held at 5 m with sub-millimetre jitter: the 2 % floor centred on a tick.
+        let mut p = Panel::new("Depth", "t (s)", "z (m)");
+        p.add(Series::line(
+            "z",
+            vec![0.0, 1.0, 2.0],
+            vec![4.9998, 5.0001, 5.0],
+        ));
+        let (_, _, y0, y1) = p.bounds();
+        let (lo, hi, _) = snap_to_ticks(y0, y1, Y_TICKS);
+        assert!(
+            (0.5 * (lo + hi) - 5.0).abs() < 1e-9 && hi - lo < 0.15,
+            "{lo} {hi}"
+        );
+        // Jitter off a tick, as wide as the floor: still inside the axis.
+        let mut p = Panel::new("Depth", "t (s)", "z (m)");
+        p.add(Series::line("z", vec![0.0, 1.0], vec![5.01, 5.1]));
+        let (_, _, y0, y1) = p.bounds();
+        let (lo, hi, _) = snap_to_ticks(y0, y1, Y_TICKS);
+        assert!(lo <= 5.01 && hi >= 5.1, "{lo} {hi}");
     }
 
     #[test]
