@@ -1,6 +1,9 @@
-//! The cluster recipes of deploy/: the shard and merge scripts that the Slurm job array and the
-//! Kubernetes Indexed Job both run, run here locally on a tiny grid in three shards; the merged
-//! file must be byte-identical to a single build. The recipes' shard counts must agree.
+//! The cluster recipes of deploy/, run locally on a tiny grid in three shards; the merged file
+//! must be byte-identical to a single build. The shard and merge scripts are run directly;
+//! the Slurm recipe through `submit.sh` with a stand-in `sbatch` that runs each array task and
+//! then the dependent merge job; the Kubernetes Indexed Job and merge Job by reading their
+//! manifests (as YAML) and running each container's command with the variables Kubernetes
+//! sets (`JOB_COMPLETION_INDEX`, the `env` list) and its volumes mapped to local folders.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -37,19 +40,41 @@ fn ok(o: std::process::Output, what: &str) {
     );
 }
 
+/// Write the grid and settings into `dir` and build `dir/single.rovdb` in one go.
+fn single_build(dir: &Path) {
+    std::fs::write(dir.join("grid.toml"), GRID).unwrap();
+    std::fs::write(dir.join("small.toml"), SMALL).unwrap();
+    let o = Command::new(BIN)
+        .args(["build-db", "--quiet", "--out"])
+        .arg(dir.join("single.rovdb"))
+        .arg("--grid")
+        .arg(dir.join("grid.toml"))
+        .arg("--settings")
+        .arg(dir.join("small.toml"))
+        .output()
+        .unwrap();
+    ok(o, "single build");
+}
+
+/// `merged` is byte-identical to `dir/single.rovdb`.
+fn same_as_single(dir: &Path, merged: &Path) {
+    let a = std::fs::read(dir.join("single.rovdb")).unwrap();
+    let b = std::fs::read(merged).unwrap_or_else(|e| panic!("{}: {e}", merged.display()));
+    assert!(
+        a == b,
+        "{} ({} bytes) differs from the single build ({} bytes)",
+        merged.display(),
+        b.len(),
+        a.len()
+    );
+}
+
 #[test]
 fn three_shards_merged_by_the_deploy_scripts_equal_a_single_build() {
     let dir = tempfile::tempdir().unwrap();
     let p = |n: &str| dir.path().join(n).display().to_string();
-    std::fs::write(p("grid.toml"), GRID).unwrap();
-    std::fs::write(p("small.toml"), SMALL).unwrap();
+    single_build(dir.path());
     let opts = ["--grid", &p("grid.toml"), "--settings", &p("small.toml")];
-    let single = Command::new(BIN)
-        .args(["build-db", "--quiet", "--out", &p("single.rovdb")])
-        .args(opts)
-        .output()
-        .unwrap();
-    ok(single, "single build");
     let parts = p("parts");
     for k in ["0", "1", "2"] {
         let mut args = vec![k, "3", parts.as_str()];
@@ -60,16 +85,7 @@ fn three_shards_merged_by_the_deploy_scripts_equal_a_single_build() {
         sh("merge.sh", &["3", &p("parts"), &p("merged.rovdb")]),
         "merge",
     );
-    let (a, b) = (
-        std::fs::read(p("single.rovdb")).unwrap(),
-        std::fs::read(p("merged.rovdb")).unwrap(),
-    );
-    assert!(
-        a == b,
-        "merged file ({} bytes) differs from the single build ({} bytes)",
-        b.len(),
-        a.len()
-    );
+    same_as_single(dir.path(), &dir.path().join("merged.rovdb"));
     // A missing shard is named and nothing is written.
     std::fs::remove_file(dir.path().join("parts/part-1.rovdb")).unwrap();
     let o = sh("merge.sh", &["3", &p("parts"), &p("partial.rovdb")]);
@@ -78,43 +94,221 @@ fn three_shards_merged_by_the_deploy_scripts_equal_a_single_build() {
     assert!(!dir.path().join("partial.rovdb").exists());
 }
 
-/// The value of `key: value` or `- name: KEY / value: "V"` lines in a manifest.
-fn yaml_value(text: &str, key: &str) -> Option<String> {
-    text.lines()
-        .map(str::trim)
-        .find_map(|l| l.strip_prefix(&format!("{key}:")))
-        .map(|v| v.trim().trim_matches('"').to_string())
+/// A stand-in for Slurm's `sbatch`: logs its arguments, refuses an `afterok` dependency on a
+/// job that did not succeed, runs an `--array=A-B` script once per index with
+/// `SLURM_ARRAY_TASK_ID` (and `SLURM_CPUS_PER_TASK` from the script's `#SBATCH` line), and
+/// prints the job id (`--parsable`).
+const FAKE_SBATCH: &str = r#"#!/bin/sh
+set -eu
+echo "$*" >> "$SBATCH_LOG"
+array= dep= script=
+for a in "$@"; do
+    case $a in
+        --array=*) array=${a#--array=} ;;
+        --dependency=*) dep=${a#--dependency=} ;;
+        --*) ;;
+        *) script=$a ;;
+    esac
+done
+id=$((1000 + $(wc -l < "$SBATCH_LOG")))
+if [ -n "$dep" ] && ! grep -qx "ok ${dep#afterok:}" "$SBATCH_DONE"; then
+    echo "sbatch: dependency $dep not satisfied" >&2
+    exit 1
+fi
+SLURM_CPUS_PER_TASK=$(sed -n 's/^#SBATCH --cpus-per-task=//p' "$script")
+export SLURM_CPUS_PER_TASK
+if [ -n "$array" ]; then
+    i=${array%-*}
+    while [ "$i" -le "${array#*-}" ]; do
+        SLURM_ARRAY_TASK_ID=$i sh "$script" > /dev/null
+        i=$((i + 1))
+    done
+else
+    sh "$script" > /dev/null
+fi
+echo "ok $id" >> "$SBATCH_DONE"
+echo "$id"
+"#;
+
+#[test]
+fn the_slurm_array_and_its_merge_job_equal_a_single_build() {
+    let dir = tempfile::tempdir().unwrap();
+    single_build(dir.path());
+    let bin = dir.path().join("bin");
+    std::fs::create_dir(&bin).unwrap();
+    std::fs::write(bin.join("sbatch"), FAKE_SBATCH).unwrap();
+    let mut perm = std::fs::metadata(bin.join("sbatch")).unwrap().permissions();
+    std::os::unix::fs::PermissionsExt::set_mode(&mut perm, 0o755);
+    std::fs::set_permissions(bin.join("sbatch"), perm).unwrap();
+    let path = format!(
+        "{}:{}",
+        bin.display(),
+        std::env::var("PATH").unwrap_or_default()
+    );
+    let log = dir.path().join("sbatch.log");
+    let o = Command::new("sh")
+        .arg(deploy("slurm/submit.sh"))
+        .arg(dir.path().join("grid.toml"))
+        .arg("3")
+        .arg(dir.path().join("work"))
+        .arg("db.rovdb")
+        .arg(dir.path().join("small.toml"))
+        .env("PATH", path)
+        .env("ROV_OC", BIN)
+        .env("SBATCH_LOG", &log)
+        .env("SBATCH_DONE", dir.path().join("sbatch.done"))
+        .output()
+        .unwrap();
+    ok(o, "submit.sh");
+    same_as_single(dir.path(), &dir.path().join("work/db.rovdb"));
+    let calls = std::fs::read_to_string(&log).unwrap();
+    let calls: Vec<&str> = calls.lines().collect();
+    assert_eq!(calls.len(), 2, "{calls:?}");
+    assert!(calls[0].contains("--array=0-2"), "{calls:?}");
+    assert!(calls[1].contains("--dependency=afterok:1001"), "{calls:?}");
+    // A shard count that is not a number is refused before anything is queued.
+    let o = Command::new("sh")
+        .arg(deploy("slurm/submit.sh"))
+        .args(["grid.toml", "x", "work"])
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("SHARDS must be a positive integer"));
+}
+
+/// A manifest (one YAML document).
+fn manifest(name: &str) -> serde_json::Value {
+    let text = std::fs::read_to_string(deploy(name)).unwrap();
+    serde_saphyr::from_str(&text).unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
+/// `s` with every `$(NAME)` of `vars` replaced, as Kubernetes expands a container's
+/// command and arguments.
+fn expand(s: &str, vars: &[(String, String)]) -> String {
+    vars.iter()
+        .fold(s.to_string(), |s, (k, v)| s.replace(&format!("$({k})"), v))
+}
+
+/// Run the one container of Job manifest `job` as completion `index` would: its `env` (with
+/// `SHARDS` set to `shards`) and `JOB_COMPLETION_INDEX` expanded in its command and
+/// arguments, each volume's mount path replaced by the local folder `local` gives for the
+/// volume's source (a ConfigMap or a claim name). `extra` is appended to the arguments.
+fn run_container(
+    job: &serde_json::Value,
+    index: Option<usize>,
+    shards: usize,
+    local: &dyn Fn(&str) -> PathBuf,
+    extra: &[String],
+) -> std::process::Output {
+    let pod = &job["spec"]["template"]["spec"];
+    let c = &pod["containers"][0];
+    let mut vars: Vec<(String, String)> = c["env"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| {
+            let name = e["name"].as_str().unwrap().to_string();
+            let value = if name == "SHARDS" {
+                shards.to_string()
+            } else {
+                e["value"].as_str().unwrap().to_string()
+            };
+            (name, value)
+        })
+        .collect();
+    if let Some(i) = index {
+        vars.push(("JOB_COMPLETION_INDEX".into(), i.to_string()));
+    }
+    let source = |volume: &str| -> String {
+        let v = pod["volumes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|v| v["name"] == volume)
+            .unwrap_or_else(|| panic!("no volume {volume}"));
+        let cm = v["configMap"]["name"].as_str();
+        let pvc = v["persistentVolumeClaim"]["claimName"].as_str();
+        cm.or(pvc).unwrap().to_string()
+    };
+    let mounts: Vec<(String, PathBuf)> = c["volumeMounts"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| {
+            let from = m["mountPath"].as_str().unwrap().to_string();
+            (from, local(&source(m["name"].as_str().unwrap())))
+        })
+        .collect();
+    let localise = |s: &str| -> String {
+        let s = expand(s, &vars);
+        for (from, to) in &mounts {
+            if let Some(rest) = s.strip_prefix(from.as_str()) {
+                return format!("{}{rest}", to.display());
+            }
+        }
+        s
+    };
+    let words: Vec<String> = c["command"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .chain(c["args"].as_array().unwrap())
+        .map(|w| localise(w.as_str().unwrap()))
+        .chain(extra.iter().cloned())
+        .collect();
+    Command::new(&words[0])
+        .args(&words[1..])
+        .env("ROV_OC", BIN)
+        .output()
+        .unwrap()
 }
 
 #[test]
-fn the_recipes_agree_on_the_shard_count_and_call_the_scripts() {
-    let job = std::fs::read_to_string(deploy("kubernetes/build-db.yaml")).unwrap();
-    let merge = std::fs::read_to_string(deploy("kubernetes/merge.yaml")).unwrap();
-    assert_eq!(
-        yaml_value(&job, "completionMode").as_deref(),
-        Some("Indexed")
-    );
-    let completions = yaml_value(&job, "completions").unwrap();
-    let env = |t: &str| {
-        let i = t.find("name: SHARDS").expect("a SHARDS variable");
-        yaml_value(&t[i..], "value").unwrap()
+fn the_kubernetes_indexed_job_and_its_merge_job_equal_a_single_build() {
+    let job = manifest("kubernetes/build-db.yaml");
+    let merge = manifest("kubernetes/merge.yaml");
+    let pvc = manifest("kubernetes/pvc.yaml");
+    assert_eq!(job["spec"]["completionMode"], "Indexed");
+    let completions = job["spec"]["completions"].as_u64().unwrap();
+    let shards_of = |j: &serde_json::Value| -> u64 {
+        let env = j["spec"]["template"]["spec"]["containers"][0]["env"]
+            .as_array()
+            .unwrap();
+        let e = env.iter().find(|e| e["name"] == "SHARDS").expect("SHARDS");
+        e["value"].as_str().unwrap().parse().unwrap()
     };
-    assert_eq!(
-        env(&job),
-        completions,
-        "SHARDS and completions of the Indexed Job"
-    );
-    assert_eq!(env(&merge), completions, "the merge Job's SHARDS");
-    assert!(job.contains("/deploy/shard.sh") && job.contains("$(JOB_COMPLETION_INDEX)"));
-    assert!(merge.contains("/deploy/merge.sh"));
-    let submit = std::fs::read_to_string(deploy("slurm/submit.sh")).unwrap();
-    assert!(
-        submit.contains("--array=\"0-$((SHARDS - 1))\""),
-        "the array covers 0..N-1"
-    );
-    assert!(submit.contains("--dependency=\"afterok:$array\""));
-    let task = std::fs::read_to_string(deploy("slurm/build-db.sbatch")).unwrap();
-    assert!(task.contains("shard.sh\" \"$SLURM_ARRAY_TASK_ID\" \"$SHARDS\""));
-    let m = std::fs::read_to_string(deploy("slurm/merge.sbatch")).unwrap();
-    assert!(m.contains("merge.sh\" \"$SHARDS\""));
+    assert_eq!(shards_of(&job), completions, "SHARDS of the Indexed Job");
+    assert_eq!(shards_of(&merge), completions, "SHARDS of the merge Job");
+    assert_eq!(pvc["spec"]["accessModes"][0], "ReadWriteMany");
+    for j in [&job, &merge] {
+        assert_eq!(j["spec"]["template"]["spec"]["restartPolicy"], "Never");
+    }
+
+    // Three completions here (SHARDS and completions changed together, as the manifest says),
+    // with the small settings appended to the shards' build-db options.
+    let dir = tempfile::tempdir().unwrap();
+    single_build(dir.path());
+    let grid_cm = dir.path().join("configmap-grid");
+    std::fs::create_dir(&grid_cm).unwrap();
+    std::fs::copy(dir.path().join("grid.toml"), grid_cm.join("grid.toml")).unwrap();
+    let data = dir.path().join("pvc");
+    std::fs::create_dir(&data).unwrap();
+    let local = |source: &str| -> PathBuf {
+        match source {
+            "rov-oc-deploy" => deploy(""),
+            "rov-oc-grid" => grid_cm.clone(),
+            s if s == pvc["metadata"]["name"] => data.clone(),
+            other => panic!("no local folder for the volume source {other}"),
+        }
+    };
+    let extra = vec![
+        "--settings".to_string(),
+        dir.path().join("small.toml").display().to_string(),
+    ];
+    for i in 0..3 {
+        let o = run_container(&job, Some(i), 3, &local, &extra);
+        ok(o, &format!("completion index {i}"));
+    }
+    ok(run_container(&merge, None, 3, &local, &[]), "merge Job");
+    same_as_single(dir.path(), &data.join("database.rovdb"));
 }

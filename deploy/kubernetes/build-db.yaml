@@ -8,7 +8,8 @@
 #
 # The image needs rov-oc on its PATH (e.g. `cargo install rov-oc` in a Rust image). Each pod
 # builds shard $(JOB_COMPLETION_INDEX) of 16 into the shared volume; a failed pod is retried
-# alone (its shard depends on nothing else). Change SHARDS and `completions` together.
+# alone (its shard depends on nothing else; `backoffLimitPerIndex` needs Kubernetes 1.29 or
+# later). Change SHARDS and `completions` together.
 apiVersion: batch/v1
 kind: Job
 metadata:
