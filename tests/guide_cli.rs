@@ -135,3 +135,44 @@ fn an_unknown_method_is_rejected() {
         .unwrap();
     assert!(!out.status.success());
 }
+
+/// The subcommands listed under `Commands:` in `help` (without `help` itself).
+fn subcommands(help: &str) -> Vec<String> {
+    help.lines()
+        .skip_while(|l| !l.starts_with("Commands:"))
+        .skip(1)
+        .take_while(|l| !l.trim().is_empty())
+        .filter_map(|l| l.split_whitespace().next().map(str::to_string))
+        .filter(|c| c != "help")
+        .collect()
+}
+
+#[test]
+fn every_subcommand_help_shows_examples_and_no_repository_paths() {
+    let help = |args: &[String]| {
+        let out = bin().args(args).arg("--help").output().unwrap();
+        assert!(out.status.success(), "{args:?}");
+        String::from_utf8(out.stdout).unwrap()
+    };
+    let mut todo: Vec<Vec<String>> = vec![Vec::new()];
+    let mut seen = 0;
+    while let Some(args) = todo.pop() {
+        let text = help(&args);
+        assert!(
+            text.contains("Examples:\n  rov-oc"),
+            "{args:?}: no examples"
+        );
+        // An installed binary has no repository beside it.
+        for path in ["docs/", "src/", "tests/", "scenarios/"] {
+            assert!(!text.contains(path), "{args:?}: help points to {path}");
+        }
+        for sub in subcommands(&text) {
+            let mut next = args.clone();
+            next.push(sub);
+            todo.push(next);
+        }
+        seen += 1;
+    }
+    // rov-oc, its nine commands, and db's four.
+    assert_eq!(seen, 14);
+}

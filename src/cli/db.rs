@@ -47,6 +47,9 @@ pub enum DbCommand {
 
 /// Arguments of `rov-oc db info`.
 #[derive(Debug, clap::Args)]
+#[command(after_help = "Examples:
+  rov-oc db info                       the embedded database
+  rov-oc db info my_rov.rovdb --json   settings, grid and vehicle as JSON")]
 pub struct InfoArgs {
     /// Database file (default: the embedded one).
     pub file: Option<PathBuf>,
@@ -57,6 +60,9 @@ pub struct InfoArgs {
 
 /// Arguments of `rov-oc db show`.
 #[derive(Debug, clap::Args)]
+#[command(after_help = "Examples:
+  rov-oc db show --case d=40,psi=45,ui=0.65,uf=0          by its grid values
+  rov-oc db show my_rov.rovdb --case 17 --json            by its flat index, as JSON")]
 pub struct ShowArgs {
     /// Database file (default: the embedded one).
     pub file: Option<PathBuf>,
@@ -70,6 +76,9 @@ pub struct ShowArgs {
 
 /// Arguments of `rov-oc db verify`.
 #[derive(Debug, clap::Args)]
+#[command(after_help = "Examples:
+  rov-oc db verify                     the embedded database
+  rov-oc db verify part-3.rovdb        a shard before merging it")]
 pub struct VerifyArgs {
     /// Database file (default: the embedded one).
     pub file: Option<PathBuf>,
@@ -77,9 +86,14 @@ pub struct VerifyArgs {
 
 /// Arguments of `rov-oc db merge`.
 #[derive(Debug, clap::Args)]
+#[command(after_help = "Examples:
+  rov-oc db merge --out dense.rovdb part-*.rovdb     the shards of build-db --shard K/N
+
+The shards must come from the same grid, settings, seed and vehicle and not overlap; the
+result is byte-identical to a single build.")]
 pub struct MergeArgs {
     /// Output file (written atomically; `-`: stdout).
-    #[arg(long)]
+    #[arg(long, value_name = "FILE")]
     pub out: PathBuf,
     /// The shard files.
     #[arg(required = true, value_name = "SHARD")]
