@@ -11,6 +11,18 @@
 //! The SVG is structured for tools and tests: the plot area is `<rect class="plot-area">`,
 //! each layer a `<g class="layer" data-label=... stroke=...>`, the legend a
 //! `<g class="legend">` of `<g class="legend-entry" data-label=...>`.
+//!
+//! ```
+//! use rov_oc::report::svg::{Figure, Mark, Panel, Series};
+//! let mut p = Panel::new("Top view", "y east (m)", "x north (m)").equal_aspect();
+//! p.add(Series::line("path", vec![0.0, 5.0, 10.0], vec![0.0, 8.0, 20.0]));
+//! p.circle(10.0, 20.0, 3.0, "acceptance circle");
+//! p.marker(0.0, 0.0, "start", Mark::Dot);
+//! let mut fig = Figure::new("A run", 1);
+//! fig.add(p);
+//! let svg = fig.render();
+//! assert_eq!(svg.matches("class=\"legend-entry\"").count(), 3);
+//! ```
 
 use std::fmt::Write as _;
 

@@ -276,6 +276,17 @@ impl VehicleParams {
     /// Parse a parameter set in either form the command line prints it: JSON (`rov-oc params
     /// --json`, text starting with `{`) or TOML (`rov-oc params`); validated, errors name
     /// `file` and the field.
+    ///
+    /// ```
+    /// use rov_oc::vehicle::VehicleParams;
+    /// let p = VehicleParams::dst_r100_4();
+    /// let json = serde_json::to_string(&p).unwrap();
+    /// assert_eq!(VehicleParams::from_text(&json, "p.json").unwrap(), p);
+    /// assert_eq!(VehicleParams::from_text(&p.to_toml(), "p.toml").unwrap(), p);
+    /// let bad = json.replace("\"mass\":15.5", "\"mass\":-1.0");
+    /// let e = VehicleParams::from_text(&bad, "p.json").unwrap_err();
+    /// assert_eq!(e.to_string(), "p.json: field `mass`: must be positive");
+    /// ```
     pub fn from_text(text: &str, file: &str) -> Result<Self, InputError> {
         if text.trim_start().starts_with('{') {
             crate::input::from_json_str(text, file)
@@ -293,6 +304,18 @@ impl VehicleParams {
     /// The same set with the fields of `table` replaced (nested tables such as `thrusters`
     /// merge field by field), validated. A field that does not exist, or an array of another
     /// length than its field's, is an error naming it.
+    ///
+    /// ```
+    /// use rov_oc::vehicle::VehicleParams;
+    /// let base = VehicleParams::dst_r100_4();
+    /// let table: toml::Table = toml::from_str("mass = 18.0\nthrusters = { t_max = 11.0 }").unwrap();
+    /// let p = base.with_overrides(&table).unwrap();
+    /// assert_eq!((p.mass, p.thrusters.t_max, p.thrusters.d), (18.0, 11.0, base.thrusters.d));
+    /// assert!(!p.same_model(&base));
+    /// let typo: toml::Table = toml::from_str("masss = 18.0").unwrap();
+    /// let e = base.with_overrides(&typo).unwrap_err();
+    /// assert_eq!(e.field.as_deref(), Some("masss"));
+    /// ```
     pub fn with_overrides(&self, table: &toml::Table) -> Result<Self, InputError> {
         let p: Self = crate::input::overlay(self, table).map_err(|m| {
             let reason = m.split("\nin `").next().unwrap_or(&m);
