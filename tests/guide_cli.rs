@@ -176,3 +176,67 @@ fn every_subcommand_help_shows_examples_and_no_repository_paths() {
     // rov-oc, its nine commands, and db's four.
     assert_eq!(seen, 14);
 }
+
+#[test]
+fn outputs_are_checked_first_and_dash_is_stdout() {
+    let sc = common::scenario_path("fig5_4_yaw_final_values.toml");
+    let run = |args: &[&str]| bin().arg("guide").arg(&sc).args(args).output().unwrap();
+    let err = |o: &std::process::Output| String::from_utf8_lossy(&o.stderr).to_string();
+    // Flags of --method oc refused with LOS, under their names.
+    let o = run(&["--kappa", "3", "--entries-csv", "e.csv"]);
+    assert!(!o.status.success());
+    assert!(
+        err(&o).contains("--kappa, --entries-csv apply to --method oc only"),
+        "{}",
+        err(&o)
+    );
+    // A folder that does not exist: refused at once, nothing flown.
+    let o = run(&["--plot", "/nonexistent/dir/run.svg"]);
+    assert!(!o.status.success());
+    assert!(
+        err(&o).contains(
+            "--plot /nonexistent/dir/run.svg: the folder /nonexistent/dir does not exist"
+        ),
+        "{}",
+        err(&o)
+    );
+    // `--csv -`: the CSV alone on stdout, the summary on stderr.
+    let o = run(&["--csv", "-"]);
+    assert!(o.status.success(), "{}", err(&o));
+    let csv = String::from_utf8(o.stdout.clone()).unwrap();
+    assert!(csv.starts_with("t_s,x_m,y_m,z_m,"), "{}", &csv[..80]);
+    assert!(err(&o).contains("stopped    completed"), "{}", err(&o));
+    let o = run(&["--csv", "-", "--json"]);
+    assert!(err(&o).contains("--csv - and --json both write to stdout"));
+}
+
+#[test]
+fn a_closed_stdout_ends_the_command_with_status_141() {
+    use std::io::Read;
+    let sc = common::scenario_path("fig5_4_yaw_final_values.toml");
+    // The CSV (about 400 kB) is more than a pipe holds: the write meets the closed end.
+    let mut child = bin()
+        .arg("guide")
+        .arg(&sc)
+        .args(["--csv", "-"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut first = [0u8; 16];
+    child.stdout.take().unwrap().read_exact(&mut first).unwrap();
+    // The read end is dropped here.
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(&first[..4], b"t_s,");
+    assert_eq!(
+        out.status.code(),
+        Some(141),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        !String::from_utf8_lossy(&out.stderr).contains("panicked"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
