@@ -127,24 +127,12 @@ fn hex(bytes: &[u8]) -> String {
     bytes.iter().map(|b| format!("{b:02x}")).collect()
 }
 
+/// Reading (`Database::from_bytes`, `Database::read`) decodes and then checks: it lives with
+/// the checks, in `super::check`.
 impl Database {
     /// Encode to the file format (framing, checksum).
     pub fn to_bytes(&self) -> Result<Vec<u8>, DbError> {
         container::encode(&bincode::serde::Compat(self))
-    }
-
-    /// Decode and check a file's bytes; `source` names it in errors.
-    pub fn from_bytes(bytes: &[u8], source: &str) -> Result<Self, DbError> {
-        let db: bincode::serde::Compat<Database> = container::decode(bytes, source)?;
-        let db = db.0;
-        db.check(source)?;
-        Ok(db)
-    }
-
-    /// Read a database file.
-    pub fn read(path: &Path) -> Result<Self, DbError> {
-        let bytes = container::read_file_bytes(path)?;
-        Self::from_bytes(&bytes, &path.display().to_string())
     }
 
     /// Write atomically (a failure leaves any previous file intact).
@@ -154,70 +142,6 @@ impl Database {
             file: path.display().to_string(),
             source: e,
         })
-    }
-
-    /// Consistency checks beyond the framing: the stored hash matches the stored parameters,
-    /// entries are sorted, unique, inside the grid (and inside the shard, for a shard file),
-    /// their keys match their indices, and every entry marked good reached its target within
-    /// the header's tolerance (a failed case is never accepted as good).
-    pub fn check(&self, source: &str) -> Result<(), DbError> {
-        let bad = |message: String| DbError::Decode {
-            file: source.to_string(),
-            message,
-        };
-        if vehicle_hash(&self.header.vehicle) != self.header.vehicle_hash {
-            return Err(bad(
-                "the vehicle-parameter hash does not match the stored parameters".into(),
-            ));
-        }
-        let g = &self.header.grid;
-        if let Some((k, n)) = self.header.shard {
-            if n == 0 || k >= n {
-                return Err(bad(format!("shard {k}/{n} is not a valid shard")));
-            }
-        }
-        let tol = &self.header.ocp.tolerance;
-        for (k, e) in self.entries.iter().enumerate() {
-            if e.index >= g.len() || g.key_of(e.index) != e.key {
-                return Err(bad(format!(
-                    "entry {k}: index {} does not match its key",
-                    e.index
-                )));
-            }
-            if k > 0 && self.entries[k - 1].index >= e.index {
-                return Err(bad(format!("entry {k}: entries are not sorted and unique")));
-            }
-            let sol = &e.solution;
-            if sol.commands.len() != sol.intervals
-                || sol.intervals == 0
-                || sol.trajectory.is_empty()
-            {
-                return Err(bad(format!(
-                    "entry {k}: commands or trajectory do not match n"
-                )));
-            }
-            if let Some((s, n)) = self.header.shard {
-                if e.index % n != s {
-                    return Err(bad(format!(
-                        "entry {k}: case {} is not in shard {s}/{n}",
-                        e.index
-                    )));
-                }
-            }
-            let err = &e.solution.error;
-            let within = e.solution.outcome == crate::ocp::solve::Outcome::Reached
-                && err.position <= tol.position
-                && err.heading_deg.abs() <= tol.heading_deg
-                && err.surge.abs() <= tol.speed
-                && err.heave.abs() <= tol.speed;
-            if e.status == EntryStatus::Good && !within {
-                return Err(bad(format!(
-                    "entry {k} ({}) is marked good but misses its target tolerance",
-                    g.key_text(&e.key)
-                )));
-            }
-        }
-        Ok(())
     }
 
     /// Entry of a grid index, if stored.
