@@ -20,6 +20,7 @@
 //! and radians everywhere inside the library.
 
 pub mod atomic;
+pub mod batch;
 pub mod cli;
 pub mod control;
 pub mod db;

@@ -4,6 +4,7 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 mod avoid_batch;
+mod batch_missions;
 mod build_db;
 mod compare;
 mod db;
@@ -37,6 +38,8 @@ pub enum Command {
     Db(db::Args),
     /// Fly LOS with obstacle avoidance (Algorithm 3) through seeded random obstacle fields.
     ObstaclesBatch(avoid_batch::Args),
+    /// Fly seeded random missions with each guidance method and tally how they end.
+    BatchMissions(batch_missions::Args),
 }
 
 /// Parse the command line and run; errors are printed to stderr and give exit code 1.
@@ -50,6 +53,7 @@ pub fn run() -> ExitCode {
         Command::BuildDb(a) => build_db::run(a),
         Command::Db(a) => db::run(a),
         Command::ObstaclesBatch(a) => avoid_batch::run(a),
+        Command::BatchMissions(a) => batch_missions::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

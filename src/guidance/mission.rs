@@ -428,7 +428,8 @@ pub fn initial_state(s: &crate::scenario::Scenario) -> State {
 }
 
 /// How guidance and autopilots learn the vehicle's state.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "lowercase")]
 pub enum NavMode {
     /// The true state.
     #[default]
@@ -481,15 +482,29 @@ pub fn run_scenario_with<G: Guidance>(
     guidance: &mut G,
     mode: NavMode,
 ) -> Result<MissionResult, crate::nav::NavError> {
-    let params = crate::vehicle::VehicleParams::dst_r100_4();
+    run_scenario_on(
+        &crate::vehicle::VehicleParams::dst_r100_4(),
+        s,
+        guidance,
+        mode,
+    )
+}
+
+/// [`run_scenario_with`] on the vehicle `params` instead of the DST-R-100-4.
+pub fn run_scenario_on<G: Guidance>(
+    params: &crate::vehicle::VehicleParams,
+    s: &crate::scenario::Scenario,
+    guidance: &mut G,
+    mode: NavMode,
+) -> Result<MissionResult, crate::nav::NavError> {
     let mut sim = Simulator::new(
         crate::vehicle::NonlinearModel::new(params.clone()),
         s.sim.dt,
     );
     sim.current = nalgebra::Vector3::from(s.current.velocity);
-    let mut ap = Autopilot::new(&params, s.autopilot.gains)
+    let mut ap = Autopilot::new(params, s.autopilot.gains)
         .with_thruster_weight(s.autopilot.thruster_weight)
-        .unwrap_or_else(|| Autopilot::new(&params, s.autopilot.gains));
+        .unwrap_or_else(|| Autopilot::new(params, s.autopilot.gains));
     let limits = MissionLimits {
         t_max: s.sim.t_max,
         stuck_time: s.sim.stuck_time,

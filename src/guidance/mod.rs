@@ -10,6 +10,7 @@
 
 pub mod avoid;
 pub mod los;
+pub mod method;
 pub mod mission;
 pub mod oc;
 

@@ -1,0 +1,89 @@
+//! `rov-oc batch-missions [--missions N] [--seed S] [--methods los,ilos,alos,oc]
+//! [--nav truth|ekf] [--json]`: fly seeded random missions ([`crate::batch::random_mission`])
+//! with each method in parallel and report the endings, the final values and the diagnostics
+//! of every failure ([`crate::batch::missions`]). Deterministic for a seed, whatever the
+//! thread count.
+
+use super::guide::{load_database, Nav};
+use super::CliResult;
+use crate::batch::missions::{run_batch, MissionSettings};
+use crate::guidance::method::Method;
+use indicatif::{ProgressBar, ProgressStyle};
+use std::io::IsTerminal;
+
+/// Arguments of `rov-oc batch-missions`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Number of random missions.
+    #[arg(long, default_value_t = 200)]
+    pub missions: usize,
+    /// Seed of the missions.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Methods, comma-separated: los, ilos, alos, oc.
+    #[arg(long, value_delimiter = ',', default_value = "los,ilos,alos,oc")]
+    pub methods: Vec<Method>,
+    /// Navigation of every run.
+    #[arg(long, value_enum, default_value = "truth")]
+    pub nav: Nav,
+    /// Print the settings, tallies and every run as JSON.
+    #[arg(long)]
+    pub json: bool,
+    /// Print mission N of the seed as a scenario file (TOML) instead, to fly it with
+    /// `rov-oc guide`.
+    #[arg(long, value_name = "N")]
+    pub scenario: Option<u64>,
+}
+
+/// Run `rov-oc batch-missions`.
+pub fn run(a: Args) -> CliResult {
+    if a.missions == 0 || a.missions > 100_000 {
+        return Err(format!("--missions {}: give 1 to 100000 missions", a.missions).into());
+    }
+    if let Some(i) = a.scenario {
+        let s = crate::batch::random_mission::mission(&Default::default(), a.seed, i);
+        print!("{}", toml::to_string(&s)?);
+        return Ok(());
+    }
+    let mut methods: Vec<Method> = Vec::new();
+    for m in a.methods {
+        if !methods.contains(&m) {
+            methods.push(m);
+        }
+    }
+    let db = if methods.contains(&Method::Oc) {
+        Some(load_database(None)?)
+    } else {
+        None
+    };
+    let settings = MissionSettings {
+        nav: a.nav.into(),
+        ..MissionSettings::default()
+    };
+    let total = (a.missions * methods.len()) as u64;
+    let bar = if std::io::stderr().is_terminal() {
+        let b = ProgressBar::new(total);
+        b.set_style(
+            ProgressStyle::with_template("{bar:30} {pos}/{len} runs  {per_sec}  ETA {eta}")
+                .map_err(|e| format!("progress bar template: {e}"))?,
+        );
+        b
+    } else {
+        ProgressBar::hidden()
+    };
+    let report = run_batch(
+        &settings,
+        a.seed,
+        a.missions,
+        &methods,
+        db.as_deref(),
+        &|| bar.inc(1),
+    );
+    bar.finish_and_clear();
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        print!("{}", report.to_text());
+    }
+    Ok(())
+}
