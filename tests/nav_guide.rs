@@ -214,3 +214,40 @@ fn bad_nav_fields_name_file_and_field() {
         rov_oc::nav::NavConfig::default().position
     );
 }
+
+/// Flying on the estimate costs what flying on the truth costs: the autopilots act on the
+/// model-aided speed observer and the gyro-propagated estimate, not on the raw readings
+/// (`docs/navigation.md`, "Control on the estimate").
+#[test]
+fn maps_flown_on_the_ekf_cost_within_3_percent_of_the_true_state() {
+    for name in ["fig5_20_map1.toml", "fig5_21_map2.toml"] {
+        let s = Scenario::from_file(&path(name)).unwrap();
+        let truth =
+            run_scenario_with(&s, &mut LosGuidance::from_scenario(&s), NavMode::Truth).unwrap();
+        let n = check(name, &s);
+        let ekf = fly(&s);
+        let rel = ekf.final_state.energy / truth.final_state.energy - 1.0;
+        println!(
+            "{name}: truth {:.1} J, EKF {:.1} J ({:+.2} %)",
+            truth.final_state.energy,
+            ekf.final_state.energy,
+            100.0 * rel
+        );
+        assert!(
+            rel.abs() < 0.03,
+            "{name}: EKF energy {:+.2} % off the truth's",
+            100.0 * rel
+        );
+        // Consistency kept: the NEES of a consistent filter averages 4 and 95 % of its
+        // samples fall in the per-sample band.
+        assert!(
+            (3.0..=6.0).contains(&n.nees_mean),
+            "{name}: NEES mean {}",
+            n.nees_mean
+        );
+        assert!(n.nees_inside_95 >= 0.9, "{name}: {}", n.nees_inside_95);
+        // The vertical thruster, idle on the truth in the yaw plane, is not worked by noise.
+        let a = MissionSummary::new(&s, "los", &ekf).thrust_activity;
+        assert!(a[3] < 2.0, "{name}: T4 activity {} N/s", a[3]);
+    }
+}

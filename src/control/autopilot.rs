@@ -69,7 +69,7 @@ pub struct AutopilotGains {
 
 impl Default for AutopilotGains {
     /// The tuned gains (procedure: [`super::tuning`]; figures: docs/autopilots.md), rounded to
-    /// four significant digits.
+    /// four significant digits; the depth loop's at its bound [`super::tuning::DEPTH_KP_MAX`].
     fn default() -> Self {
         Self {
             surge: PidGains::pi(86.72, 97.05),
@@ -77,7 +77,7 @@ impl Default for AutopilotGains {
             heave: PidGains::pi(145.4, 161.1),
             yaw_rate: PidGains::pid(33.61, 221.6, 1.115, 0.02).with_setpoint_weight(0.0),
             heading: PidGains::pid(15.76, 0.01255, 3.618, 0.05),
-            depth: PidGains::pi(1.217, 0.0),
+            depth: PidGains::pi(0.4, 0.0),
             depth_w_max: 0.4,
         }
     }

@@ -24,7 +24,9 @@
 //!    LTI model alone overshoot on the nonlinear one (heave 8.5 %, yaw rate 35 %, heading 4.1 %:
 //!    the nonlinear damping is mostly quadratic and nearly vanishes at low speed, where the Case 2
 //!    fit is strongly damped); and `Kp <= 2 range / |step|` ([`kp_bound`]), so no loop degenerates
-//!    into a bang-bang controller (unbounded, the search drives surge to `Kp ~ 1000 N s/m`).
+//!    into a bang-bang controller (unbounded, the search drives surge to `Kp ~ 1000 N s/m`);
+//!    the depth loop's gain at most the bandwidth of the navigation's depth estimate
+//!    ([`DEPTH_KP_MAX`]), so that flown on the EKF it does not chase the estimate's error.
 //!
 //! The result is committed as [`super::AutopilotGains::default`]; docs/autopilots.md lists the
 //! numbers and the measured step responses on both models.
@@ -297,10 +299,18 @@ pub fn start_point(lp: Loop) -> Vec<f64> {
     }
 }
 
+/// Largest gain of the outer depth loop (1/s): the bandwidth of the navigation filter's depth
+/// estimate with the default `[nav]` ([`crate::nav::NavConfig::depth_bandwidth`], 0.42 rad/s
+/// at 10 Hz). The depth estimate wanders by about 1 cm within that bandwidth; a faster loop
+/// follows the wander instead of the depth (measured on map 1 flown on the EKF: 1.217 1/s,
+/// the gain the settling-time search picks without this bound, costs 4.4 % more energy than
+/// on the true state, 0.4 1/s 1.2 %; docs/autopilots.md).
+pub const DEPTH_KP_MAX: f64 = 0.4;
+
 /// Largest proportional gain the search accepts without penalty: the P action alone just spans
 /// the loop's output range at the test step, `range / |step|`. Above it the loop behaves as a
-/// bang-bang controller, which would amplify sensor noise on the real vehicle. `None` for the
-/// depth loop, whose output limit is hit on any large step anyway.
+/// bang-bang controller, which would amplify sensor noise on the real vehicle. For the depth
+/// loop, whose output limit is hit on any large step anyway, [`DEPTH_KP_MAX`].
 pub fn kp_bound(lp: Loop, p: &crate::vehicle::VehicleParams, depth_w_max: f64) -> Option<f64> {
     let t = p.thrusters.t_max;
     let n = 2.0 * p.thrusters.d * t;
@@ -311,7 +321,7 @@ pub fn kp_bound(lp: Loop, p: &crate::vehicle::VehicleParams, depth_w_max: f64) -
         Loop::YawRate | Loop::Heading => n,
         Loop::Depth => {
             let _ = depth_w_max;
-            return None;
+            return Some(DEPTH_KP_MAX);
         }
     };
     Some(2.0 * range / target.abs())
@@ -407,6 +417,14 @@ mod tests {
         assert!((m.settling_time - 3.91).abs() < 0.02, "{m:?}");
         assert_eq!(m.overshoot, 0.0);
         assert!((m.rise_time - (0.9f64.ln() - 0.1f64.ln())).abs() < 0.02);
+    }
+
+    #[test]
+    fn the_depth_loop_is_no_faster_than_the_depth_estimate() {
+        let bw = crate::nav::NavConfig::default().depth_bandwidth(0.1);
+        assert!((bw - 0.42).abs() < 0.01, "{bw}");
+        assert!(DEPTH_KP_MAX <= bw);
+        assert!(AutopilotGains::default().depth.kp <= DEPTH_KP_MAX);
     }
 
     #[test]

@@ -476,6 +476,7 @@ pub mod batch {
             log: Vec::new(),
             clearance: Default::default(),
             path_length: f64::NAN,
+            thrust_variation: [f64::NAN; 4],
             nav: None,
         }
     }

@@ -147,7 +147,7 @@ impl LosGuidance {
 impl Guidance for LosGuidance {
     fn update(&mut self, t: f64, m: &Measurement) -> GuidanceStep {
         let pos = [m.eta[0], m.eta[1], m.eta[2]];
-        let distance = self.tracker.update(t, &pos);
+        let distance = self.tracker.advance(t, m);
         let Some(k) = self.tracker.active() else {
             return GuidanceStep::finished(m);
         };

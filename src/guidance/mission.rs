@@ -24,31 +24,30 @@
 //!
 //! ## Navigation in the loop (Chapter 6)
 //!
-//! With a [`NavSetup`], an [`Ekf`] runs at the filter rate (a whole number of control steps):
-//! at every filter tick it predicts over the last tick with the DVL/IMU inputs read at the
-//! previous tick (Eq 6.5), then applies the position, depth and heading measurements due
-//! ([`SensorSuite`], each at its own rate), then reads the inputs anew. Guidance and
-//! autopilots then see, held until the next tick:
-//!
-//! * `eta = [x_hat, y_hat, z_hat, phi_imu, theta_imu, psi_hat]`: the estimate, with roll and
-//!   pitch from the AHRS readings (the filter does not estimate them);
-//! * `nu = [u_dvl, v_dvl, w_dvl, 0, q_imu, r_imu]`: the DVL speeds and the gyro rates as read
-//!   (the suite has no roll-rate reading; no autopilot uses `p`).
-//!
-//! The waypoint bookkeeping therefore accepts a waypoint when the *estimate* is inside the
-//! circle of acceptance. A filter error (a non-finite reading, a non-positive-definite
-//! innovation covariance) leaves the estimate unchanged and is counted in
+//! With a [`NavSetup`], guidance and autopilots fly on the onboard navigation
+//! ([`crate::nav::onboard`]): the EKF at the filter rate (a whole number of control steps) on the
+//! simulated sensors, the estimate propagated between filter ticks with the gyro and the
+//! model-aided speed observer ([`crate::nav::velocity`]), which runs at the control rate on the
+//! thrust commands of each step. The waypoint bookkeeping therefore accepts a waypoint when the
+//! *estimate* is inside the circle of acceptance. A filter error (a non-finite reading, a
+//! non-positive-definite innovation covariance) leaves the estimate unchanged and is counted in
 //! [`NavTrace::errors`]. Collisions and the sonar always use the truth.
+//!
+//! ## Thrust activity
+//!
+//! [`MissionResult::thrust_variation`] sums `|T_i(k+1) - T_i(k)|` of the actual thrusts over
+//! every step: a quiet autopilot on the true state moves its thrusters slowly; one that answers
+//! sensor noise shows it here.
 
 use super::{Guidance, WaypointOutcome};
 use crate::control::{Autopilot, Measurement};
-use crate::nav::sensors::SensorSuite;
-use crate::nav::{Ekf, NavConfig};
+use crate::nav::onboard::Onboard;
+pub use crate::nav::onboard::{NavRecord, NavSetup, NavTrace};
 use crate::sim::{Sample, Simulator, State};
 use crate::vehicle::Plant;
 use crate::world::sonar::{Scan, Sonar};
 use crate::world::{Clearance, Obstacle};
-use nalgebra::{Vector4, Vector6};
+use nalgebra::Vector4;
 use serde::Serialize;
 
 /// Progress (m) the distance to the active waypoint must make within `stuck_time`.
@@ -127,39 +126,12 @@ pub struct MissionResult {
     pub clearance: Clearance,
     /// Horizontal path length of the true trajectory (m).
     pub path_length: f64,
+    /// Total variation of each actual thrust over the run, `sum_k |T_i(k+1) - T_i(k)|` (N):
+    /// how much the thrusters were worked back and forth (divided by the time, the thrust
+    /// activity of the summary).
+    pub thrust_variation: [f64; 4],
     /// The navigation record, when the run used a [`NavSetup`].
     pub nav: Option<NavTrace>,
-}
-
-/// One navigation sample, recorded with each [`Record`] of the log.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct NavRecord {
-    /// Estimate `[x_hat, y_hat, z_hat, psi_hat]` (m, rad).
-    pub estimate: [f64; 4],
-    /// Standard deviations `sqrt(diag P)` `[sx, sy, sz, spsi]` (m, rad).
-    pub std: [f64; 4],
-}
-
-/// The navigation record of a run.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct NavTrace {
-    /// One entry per [`MissionResult::log`] record, same index.
-    pub records: Vec<NavRecord>,
-    /// Filter errors (skipped predictions/updates).
-    pub errors: usize,
-}
-
-/// The EKF in the loop: configuration, noise seed, initial estimate and filter period.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct NavSetup {
-    /// Sensors and filter.
-    pub config: NavConfig,
-    /// Sensor noise seed.
-    pub seed: u64,
-    /// Initial estimate `[x, y, z, psi]`.
-    pub x0: Vector4<f64>,
-    /// Filter period (s), rounded to a whole number of control steps.
-    pub period: f64,
 }
 
 /// What surrounds the vehicle in a run: obstacles (collision detection), the sonar and the
@@ -172,68 +144,6 @@ pub struct MissionEnv {
     pub sonar: Option<(Sonar, f64)>,
     /// EKF navigation; `None`: guidance and autopilots see the true state.
     pub nav: Option<NavSetup>,
-}
-
-/// The EKF with its sensors, and the measurement it currently gives guidance.
-struct NavLoop {
-    ekf: Ekf,
-    sensors: SensorSuite,
-    every: usize,
-    dt: f64,
-    inputs: Option<crate::nav::Inputs>,
-    meas: Measurement,
-    trace: NavTrace,
-}
-
-impl NavLoop {
-    fn new(setup: &NavSetup, sim_dt: f64) -> Result<Self, crate::nav::NavError> {
-        let every = ((setup.period / sim_dt).round() as usize).max(1);
-        Ok(Self {
-            ekf: Ekf::new(&setup.config, setup.x0)?,
-            sensors: SensorSuite::new(&setup.config, setup.seed)?,
-            every,
-            dt: every as f64 * sim_dt,
-            inputs: None,
-            meas: Measurement {
-                eta: Vector6::zeros(),
-                nu: Vector6::zeros(),
-            },
-            trace: NavTrace {
-                records: Vec::new(),
-                errors: 0,
-            },
-        })
-    }
-
-    /// A filter tick at the true state `s`.
-    fn tick(&mut self, s: &State) {
-        if let Some(i) = &self.inputs {
-            if self.ekf.predict(i, self.dt).is_err() {
-                self.trace.errors += 1;
-            }
-        }
-        for m in self.sensors.measurements(s.t, &s.eta).iter().flatten() {
-            if self.ekf.update(m).is_err() {
-                self.trace.errors += 1;
-            }
-        }
-        let i = self.sensors.inputs(&s.eta, &s.nu);
-        let x = self.ekf.estimate();
-        self.meas = Measurement {
-            eta: Vector6::new(x[0], x[1], x[2], i.phi, i.theta, x[3]),
-            nu: Vector6::new(i.u, i.v, i.w, 0.0, i.q, i.r),
-        };
-        self.inputs = Some(i);
-    }
-
-    fn record(&mut self) {
-        let x = self.ekf.estimate();
-        let sd = self.ekf.std_devs();
-        self.trace.records.push(NavRecord {
-            estimate: [x[0], x[1], x[2], x[3]],
-            std: [sd[0], sd[1], sd[2], sd[3]],
-        });
-    }
 }
 
 /// Fly `guidance` with `autopilot` on `sim` from `state0` until one of the stop reasons of the
@@ -258,7 +168,7 @@ pub fn run_mission<P: Plant, G: Guidance>(
 }
 
 /// [`run_mission`] in the environment `env`: obstacles, sonar and navigation (module docs).
-/// Fails only if `env.nav` holds an invalid [`NavConfig`].
+/// Fails only if `env.nav` holds an invalid [`crate::nav::NavConfig`].
 pub fn run_mission_in<P: Plant, G: Guidance>(
     sim: &Simulator<P>,
     autopilot: &mut Autopilot,
@@ -274,7 +184,11 @@ pub fn run_mission_in<P: Plant, G: Guidance>(
     } else {
         usize::MAX
     };
-    let mut nav = env.nav.as_ref().map(|n| NavLoop::new(n, dt)).transpose()?;
+    let mut nav = env
+        .nav
+        .as_ref()
+        .map(|n| Onboard::new(n, sim.plant.params(), dt))
+        .transpose()?;
     let ping_every = env
         .sonar
         .as_ref()
@@ -282,6 +196,7 @@ pub fn run_mission_in<P: Plant, G: Guidance>(
     let mut scan = Scan::default();
     let mut clearance = Clearance::default();
     let mut path_length = 0.0;
+    let mut variation = [0.0; 4];
     let max_steps = (limits.t_max / dt).ceil().max(0.0) as usize;
     let mut log = Vec::with_capacity((max_steps / every.max(1)).min(1 << 20) + 2);
     let mut s = state0;
@@ -290,13 +205,13 @@ pub fn run_mission_in<P: Plant, G: Guidance>(
     let mut last_active = None;
     let stop;
     let mut step = 0usize;
-    let push = |log: &mut Vec<Record>, nav: &mut Option<NavLoop>, s: &State, active| {
+    let push = |log: &mut Vec<Record>, nav: &mut Option<Onboard>, s: &State, active| {
         log.push(Record {
             sample: Sample::of(sim, s),
             active,
         });
         if let Some(n) = nav.as_mut() {
-            n.record();
+            n.record(&s.eta);
         }
     };
     if clearance.observe(&env.obstacles, s.t, pos(&s)) {
@@ -308,7 +223,7 @@ pub fn run_mission_in<P: Plant, G: Guidance>(
             guidance,
             log,
             clearance,
-            path_length,
+            (path_length, variation),
             nav,
         ));
     }
@@ -322,10 +237,10 @@ pub fn run_mission_in<P: Plant, G: Guidance>(
         }
         let m = match nav.as_mut() {
             Some(n) => {
-                if step % n.every == 0 {
-                    n.tick(&s);
+                if n.is_tick(step) {
+                    n.tick(s.t, &s.eta, &s.nu);
                 }
-                n.meas
+                n.measurement()
             }
             None => Measurement {
                 eta: s.eta,
@@ -366,8 +281,14 @@ pub fn run_mission_in<P: Plant, G: Guidance>(
             break;
         }
         let cmd = autopilot.update(&g.refs, &m, dt);
-        let (x0, y0) = (s.eta[0], s.eta[1]);
+        if let Some(n) = nav.as_mut() {
+            n.commanded(&cmd, dt);
+        }
+        let (x0, y0, t0) = (s.eta[0], s.eta[1], s.thrust);
         sim.step(&mut s, &cmd);
+        for (v, (a, b)) in variation.iter_mut().zip(s.thrust.iter().zip(t0)) {
+            *v += (a - b).abs();
+        }
         step += 1;
         if !(s.eta.iter().chain(s.nu.iter()).all(|v| v.is_finite())) {
             stop = StopReason::Diverged;
@@ -383,7 +304,15 @@ pub fn run_mission_in<P: Plant, G: Guidance>(
             break;
         }
     }
-    Ok(finish(stop, s, guidance, log, clearance, path_length, nav))
+    Ok(finish(
+        stop,
+        s,
+        guidance,
+        log,
+        clearance,
+        (path_length, variation),
+        nav,
+    ))
 }
 
 fn pos(s: &State) -> [f64; 3] {
@@ -396,8 +325,8 @@ fn finish<G: Guidance>(
     guidance: &G,
     log: Vec<Record>,
     clearance: Clearance,
-    path_length: f64,
-    nav: Option<NavLoop>,
+    (path_length, thrust_variation): (f64, [f64; 4]),
+    nav: Option<Onboard>,
 ) -> MissionResult {
     MissionResult {
         stop,
@@ -406,7 +335,8 @@ fn finish<G: Guidance>(
         log,
         clearance,
         path_length,
-        nav: nav.map(|n| n.trace),
+        thrust_variation,
+        nav: nav.map(Onboard::into_trace),
     }
 }
 

@@ -157,14 +157,43 @@ impl WaypointTracker {
     /// miss (Eq 5.4), possibly several waypoints in one call if they overlap. Returns the
     /// distance to the (new) active waypoint, 0 if done.
     pub fn update(&mut self, t: f64, pos: &[f64; 3]) -> f64 {
+        self.step(t, pos, None)
+    }
+
+    /// [`WaypointTracker::update`] for the measurement `m`, whose velocity also decides the
+    /// miss: Eq 5.4's `d_k > d_min` must hold *and* the vehicle must be moving away from the
+    /// waypoint (positive range rate from `m`'s body speeds). On the EKF's estimate the 1 Hz
+    /// position fixes move the estimate by centimetres at a time; without the range rate such
+    /// a correction away from the waypoint, while the vehicle still approaches it, would count
+    /// as a miss.
+    pub fn advance(&mut self, t: f64, m: &crate::control::Measurement) -> f64 {
+        let v = crate::vehicle::kinematics::eta_dot(&m.eta, &m.nu);
+        self.step(t, &[m.eta[0], m.eta[1], m.eta[2]], Some([v[0], v[1], v[2]]))
+    }
+
+    /// `true` if the velocity `vel` takes `pos` away from `wp` in the plane's metric.
+    fn receding(&self, pos: &[f64; 3], wp: &[f64; 3], vel: &[f64; 3]) -> bool {
+        let (dx, dy, dz) = (wp[0] - pos[0], wp[1] - pos[1], wp[2] - pos[2]);
+        let closing = match self.plane {
+            Plane::Yaw => dx * vel[0] + dy * vel[1],
+            Plane::Pitch | Plane::ThreeD => dx * vel[0] + dy * vel[1] + dz * vel[2],
+        };
+        closing < 0.0
+    }
+
+    fn step(&mut self, t: f64, pos: &[f64; 3], vel: Option<[f64; 3]>) -> f64 {
         while let Some(k) = self.active() {
-            let d = self.distance(pos, &self.waypoints[k]);
+            let wp = self.waypoints[k];
+            let d = self.distance(pos, &wp);
             if !d.is_finite() {
                 return f64::INFINITY;
             }
+            let passed = d < self.rho_max
+                && d > self.d_min + MISS_HYSTERESIS
+                && vel.is_none_or(|v| self.receding(pos, &wp, &v));
             if d <= self.rho {
                 self.outcomes[k] = WaypointOutcome::Reached { t, distance: d };
-            } else if d < self.rho_max && d > self.d_min + MISS_HYSTERESIS {
+            } else if passed {
                 self.outcomes[k] = WaypointOutcome::Missed {
                     t,
                     d_min: self.d_min,

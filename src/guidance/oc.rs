@@ -257,7 +257,7 @@ impl<'a> OcGuidance<'a> {
 impl Guidance for OcGuidance<'_> {
     fn update(&mut self, t: f64, m: &Measurement) -> GuidanceStep {
         let pos = [m.eta[0], m.eta[1], m.eta[2]];
-        let distance = self.tracker.update(t, &pos);
+        let distance = self.tracker.advance(t, m);
         let active = self.tracker.active();
         self.new_waypoint(active);
         let Some(k) = active else {

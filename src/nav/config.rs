@@ -115,6 +115,8 @@ pub struct NavConfig {
     pub initial: Initial,
     /// Adaptive `R`.
     pub adaptive: Adaptive,
+    /// The model-aided speed observer that feeds the autopilots.
+    pub velocity: super::velocity::VelocityObserverConfig,
 }
 
 impl Default for Dvl {
@@ -204,6 +206,7 @@ impl Default for NavConfig {
             process: Process::default(),
             initial: Initial::default(),
             adaptive: Adaptive::default(),
+            velocity: Default::default(),
         }
     }
 }
@@ -213,6 +216,21 @@ impl NavConfig {
     pub fn adaptive(mut self) -> Self {
         self.adaptive.enabled = true;
         self
+    }
+
+    /// Bandwidth (rad/s) of the depth estimate at filter period `period` (s): the steady-state
+    /// Kalman gain `K` of the depth channel, a random walk of the DVL's heave noise and the
+    /// vertical process noise observed by the pressure sensor, as the rate `-ln(1 - K) / T`
+    /// of the sensor's period `T`. Depth-estimate errors slower than this pass to a depth
+    /// loop; an autopilot faster than this follows them.
+    pub fn depth_bandwidth(&self, period: f64) -> f64 {
+        let t = 1.0 / self.depth.rate_hz;
+        let q = t * self.process.vertical_m_per_sqrt_s.powi(2)
+            + t / period * (period * self.dvl.std_mps).powi(2);
+        let r = self.depth.std_m.powi(2);
+        let p_prior = 0.5 * (q + (q * q + 4.0 * q * r).sqrt());
+        let k = p_prior / (p_prior + r);
+        -(1.0 - k).ln() / t
     }
 
     /// Heading measurement standard deviation (rad).
@@ -294,6 +312,7 @@ impl NavConfig {
                 return Err(bad(f, format!("must be a finite number >= 0, got {v}")));
             }
         }
+        self.velocity.validate()?;
         let a = &self.adaptive;
         if !a.window_s.is_finite() || a.window_s <= 0.0 {
             return Err(bad(

@@ -25,8 +25,10 @@ pub mod config;
 pub mod consistency;
 pub mod ekf;
 pub mod model;
+pub mod onboard;
 pub mod replay;
 pub mod sensors;
+pub mod velocity;
 
 pub use config::NavConfig;
 pub use ekf::{Ekf, Measurement, Sensor, UpdateReport};

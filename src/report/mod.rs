@@ -51,6 +51,10 @@ pub struct MissionSummary {
     pub psi_deg: FinalValue,
     /// Horizontal length of the true path (m).
     pub path_length: f64,
+    /// Thrust activity of `T1..T4` (N/s): each actual thrust's total variation over the run
+    /// divided by the mission time. Noise the autopilots answer shows here first; the energy
+    /// meter charges it as well, since `|T|^1.5` is convex.
+    pub thrust_activity: [f64; 4],
     /// Obstacles and collisions, when the scenario has obstacles.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub obstacles: Option<ObstacleSummary>,
@@ -98,6 +102,12 @@ pub struct NavSummary {
     pub position_error_max: f64,
     /// Heading error RMS after [`NAV_SETTLE_S`] (deg).
     pub heading_rmse_deg: f64,
+    /// Mean NEES of the full state (4 degrees of freedom) after [`NAV_SETTLE_S`]; 4 for a
+    /// consistent filter.
+    pub nees_mean: f64,
+    /// Fraction of the samples after [`NAV_SETTLE_S`] whose NEES is inside the two-sided 95 %
+    /// chi-square band of 4 degrees of freedom, `[0.48, 11.1]`; 0.95 for a consistent filter.
+    pub nees_inside_95: f64,
     /// Per waypoint, the true distance (waypoint metric) at the recorded sample nearest to
     /// its acceptance; the guidance accepted on the estimate.
     pub true_distance_at_acceptance: Vec<Option<f64>>,
@@ -131,6 +141,7 @@ impl NavSummary {
         let position_error_max = after.iter().map(|&k| pe(k)).fold(f64::NAN, f64::max);
         let heading_rmse_deg =
             crate::nav::consistency::rms(after.iter().map(|&k| err(k, 3))).to_degrees();
+        let (nees_mean, nees_inside_95) = nees_figures(after.iter().map(|&k| nav.records[k].nees));
         let wps = s.waypoints_ned();
         let tracker = crate::guidance::WaypointTracker::new(wps.clone(), s.plane(), 1.0, 2.0);
         let true_distance_at_acceptance = r
@@ -154,9 +165,25 @@ impl NavSummary {
             position_rmse,
             position_error_max,
             heading_rmse_deg,
+            nees_mean,
+            nees_inside_95,
             true_distance_at_acceptance,
         })
     }
+}
+
+/// Mean NEES and the fraction inside the per-sample 95 % band of chi-square with 4 degrees of
+/// freedom; NaN for no samples.
+fn nees_figures(nees: impl Iterator<Item = f64>) -> (f64, f64) {
+    use crate::nav::consistency::chi2_quantile;
+    let (lo, hi) = (chi2_quantile(0.025, 4.0), chi2_quantile(0.975, 4.0));
+    let (mut sum, mut inside, mut n) = (0.0, 0usize, 0usize);
+    for v in nees {
+        sum += v;
+        inside += usize::from((lo..=hi).contains(&v));
+        n += 1;
+    }
+    (sum / n as f64, inside as f64 / n as f64)
 }
 
 /// Estimation error `truth - estimate` of component `i` (`x, y, z, psi`; heading wrapped) at
@@ -202,6 +229,7 @@ impl MissionSummary {
                 requested: s.final_values.psi_deg,
             },
             path_length: r.path_length,
+            thrust_activity: r.thrust_variation.map(|v| v / f.t.max(1e-9)),
             obstacles: (!s.obstacles.is_empty()).then(|| ObstacleSummary {
                 count: s.obstacles.len(),
                 collided: r.clearance.collided,
@@ -275,6 +303,12 @@ impl MissionSummary {
             req(self.psi_deg.requested)
         );
         let _ = writeln!(o, "path       {:.3} m", self.path_length);
+        let a = self.thrust_activity;
+        let _ = writeln!(
+            o,
+            "activity   T1 {:.3}  T2 {:.3}  T3 {:.3}  T4 {:.3} N/s (total variation per second)",
+            a[0], a[1], a[2], a[3]
+        );
         if let Some(ob) = &self.obstacles {
             let opt =
                 |v: Option<f64>, unit: &str| v.map_or("-".into(), |v| format!("{v:.3} {unit}"));
@@ -299,6 +333,12 @@ impl MissionSummary {
                 o,
                 "nav        EKF; after {NAV_SETTLE_S} s: position RMSE {:.3} m (max {:.3} m), heading RMSE {:.3} deg",
                 n.position_rmse, n.position_error_max, n.heading_rmse_deg
+            );
+            let _ = writeln!(
+                o,
+                "           NEES mean {:.2} (4 if consistent), {:.1}% of samples inside its 95% band",
+                n.nees_mean,
+                100.0 * n.nees_inside_95
             );
             let _ = writeln!(
                 o,
