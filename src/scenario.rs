@@ -448,9 +448,16 @@ impl Scenario {
             .unwrap_or(2.0 * self.route.acceptance_radius)
     }
 
-    /// The final-values radius (explicit or `rho_max`).
+    /// The final-values radius: explicit, or `rho_max` or, when larger, the acceptance radius
+    /// plus [`crate::guidance::approach::SETTLE_TIME`] at the cruise speed, so that the surge
+    /// loop has settled on `u_f` when the waypoint is accepted (Sec 5.2.1 asks for a radius
+    /// "the same or greater than rho_max").
     pub fn final_radius(&self) -> f64 {
-        self.route.final_radius.unwrap_or(self.rho_max())
+        let settle = self.route.acceptance_radius
+            + crate::guidance::approach::SETTLE_TIME * self.route.cruise_speed;
+        self.route
+            .final_radius
+            .unwrap_or(self.rho_max().max(settle))
     }
 
     /// Check every field; `Err((field, reason))`.

@@ -52,7 +52,14 @@ fn every_shipped_scenario_runs_and_its_csv_matches_the_summary() {
         assert_eq!(j["stop"]["reason"], "completed", "{stem}: {j}");
         let text = std::fs::read_to_string(&csv).unwrap();
         let mut lines = text.lines();
-        assert_eq!(lines.next().unwrap(), rov_oc::report::CSV_HEADER);
+        assert_eq!(
+            lines.next().unwrap(),
+            format!(
+                "{},{}",
+                rov_oc::report::CSV_HEADER,
+                rov_oc::report::CSV_TRACK_COLUMNS
+            )
+        );
         let last: Vec<&str> = text.lines().last().unwrap().split(',').collect();
         let f = |i: usize| last[i].parse::<f64>().unwrap();
         let close = |a: f64, b: f64, what: &str| {

@@ -139,8 +139,9 @@ thruster_weight = 0.3
 
 #[test]
 fn an_unreachable_waypoint_stops_the_run_with_a_reason() {
-    // Gamma = 0.05 gives a yaw authority too small to turn onto a waypoint just abeam: the
-    // vehicle circles it outside rho_max and the run must stop (stuck or time limit).
+    // Gamma = 0.02 gives a yaw authority too small to turn onto a waypoint just abeam: the
+    // vehicle circles it outside rho_max. The run must end with a reason: it crosses the
+    // waypoint's normal and counts it missed, or it stops (stuck or time limit).
     let text = r#"
 [route]
 waypoints = [[0.0, 6.0]]
@@ -157,8 +158,10 @@ stuck_time = 30.0
     let r = run_scenario(&s, &mut LosGuidance::from_scenario(&s));
     assert!(
         matches!(
-            r.stop,
-            StopReason::Stuck { waypoint: 0 } | StopReason::TimeLimit
+            (r.stop, r.outcomes[0]),
+            (StopReason::Completed, WaypointOutcome::Missed { .. })
+                | (StopReason::Stuck { waypoint: 0 }, _)
+                | (StopReason::TimeLimit, _)
         ),
         "{:?} {:?}",
         r.stop,

@@ -5,7 +5,7 @@
 use rov_oc::guidance::los::LosGuidance;
 use rov_oc::guidance::mission::{run_scenario_with, MissionResult, NavMode, StopReason};
 use rov_oc::guidance::WaypointOutcome;
-use rov_oc::report::{MissionSummary, NavSummary, CSV_HEADER, CSV_NAV_COLUMNS};
+use rov_oc::report::{MissionSummary, NavSummary, CSV_HEADER, CSV_NAV_COLUMNS, CSV_TRACK_COLUMNS};
 use rov_oc::scenario::Scenario;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -103,13 +103,14 @@ fn guide_cli_writes_estimate_columns_and_the_error_panel() {
     let mut lines = text.lines();
     assert_eq!(
         lines.next().unwrap(),
-        format!("{CSV_HEADER},{CSV_NAV_COLUMNS}")
+        format!("{CSV_HEADER},{CSV_NAV_COLUMNS},{CSV_TRACK_COLUMNS}")
     );
+    // Every column but the active waypoint's, and the track errors (empty once done).
     let rows: Vec<Vec<f64>> = lines
         .map(|l| {
             l.split(',')
                 .enumerate()
-                .filter(|(i, _)| *i != 19)
+                .filter(|(i, _)| *i != 19 && *i < 28)
                 .map(|(_, v)| v.parse::<f64>().unwrap())
                 .collect()
         })
@@ -134,7 +135,10 @@ fn guide_cli_writes_estimate_columns_and_the_error_panel() {
         .unwrap();
     assert!(out.status.success());
     let text = std::fs::read_to_string(&csv).unwrap();
-    assert_eq!(text.lines().next().unwrap(), CSV_HEADER);
+    assert_eq!(
+        text.lines().next().unwrap(),
+        format!("{CSV_HEADER},{CSV_TRACK_COLUMNS}")
+    );
 }
 
 fn err(text: &str) -> String {

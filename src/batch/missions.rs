@@ -26,8 +26,9 @@
 use super::random_mission::{mission, MissionSpec};
 use crate::db::format::Database;
 use crate::db::lookup::Lookup;
+use crate::guidance::approach::ApproachStatus;
 use crate::guidance::avoid::Avoid;
-use crate::guidance::los::LosGuidance;
+use crate::guidance::ilos::{PathGuidance, Steering};
 use crate::guidance::method::Method;
 use crate::guidance::mission::{run_scenario_on, MissionResult, NavMode, StopReason};
 use crate::guidance::oc::{OcConfig, OcGuidance};
@@ -200,6 +201,8 @@ pub struct RunOutcome {
     pub leg_entry_deg: Vec<Option<f64>>,
     /// The final values, when any was requested.
     pub final_check: Option<FinalCheck>,
+    /// How the final approach went (LOS, ILOS, ALOS with `psi_f`).
+    pub approach: Option<ApproachStatus>,
 }
 
 /// Per-method counts over a batch.
@@ -294,19 +297,31 @@ pub struct BatchReport {
 }
 
 /// Fly `g` through `s` as `rov-oc guide` does: wrapped in Algorithm 3 when `s` has obstacles.
+/// Returns the run and the guidance.
 fn fly_wrapped<G: Guidance>(
     settings: &MissionSettings,
     s: &Scenario,
     g: G,
-) -> Result<MissionResult, String> {
+) -> Result<(MissionResult, G), String> {
     let nav = settings.nav;
-    let r = if !s.obstacles.is_empty() && s.avoidance.enabled {
-        run_scenario_on(&settings.vehicle, s, &mut Avoid::from_scenario(g, s), nav)
+    let v = &settings.vehicle;
+    if !s.obstacles.is_empty() && s.avoidance.enabled {
+        let mut w = Avoid::from_scenario(g, s);
+        let r = run_scenario_on(v, s, &mut w, nav).map_err(|e| e.to_string())?;
+        Ok((r, w.into_inner()))
     } else {
         let mut g = g;
-        run_scenario_on(&settings.vehicle, s, &mut g, nav)
-    };
-    r.map_err(|e| e.to_string())
+        let r = run_scenario_on(v, s, &mut g, nav).map_err(|e| e.to_string())?;
+        Ok((r, g))
+    }
+}
+
+/// A flown mission: the run and, for the LOS family, how its final approach went.
+pub struct Flown {
+    /// The run.
+    pub result: MissionResult,
+    /// The final approach's status (LOS, ILOS, ALOS with `psi_f`).
+    pub approach: Option<ApproachStatus>,
 }
 
 /// Fly mission `s` with `method`; `db` is needed for OC.
@@ -315,17 +330,25 @@ pub fn fly(
     s: &Scenario,
     method: Method,
     db: Option<&Database>,
-) -> Result<MissionResult, String> {
-    match method {
-        Method::Los | Method::Ilos | Method::Alos => {
-            fly_wrapped(settings, s, LosGuidance::from_scenario(s))
+) -> Result<Flown, String> {
+    match Steering::of(method) {
+        Some(steering) => {
+            let (result, g) = fly_wrapped(settings, s, PathGuidance::from_scenario(s, steering))?;
+            Ok(Flown {
+                result,
+                approach: g.approach_status(),
+            })
         }
-        Method::Oc => {
+        None => {
             let db = db.ok_or("OC needs a database")?;
             let lookup = Lookup::new(db).map_err(|e| e.to_string())?;
             let cfg = OcConfig::from_scenario(s, settings.kappa);
             let g = OcGuidance::new(cfg, lookup, s.waypoints_ned(), s.initial.position[2]);
-            fly_wrapped(settings, s, g)
+            let (result, _) = fly_wrapped(settings, s, g)?;
+            Ok(Flown {
+                result,
+                approach: None,
+            })
         }
     }
 }
@@ -394,7 +417,7 @@ fn outcome(
     s: &Scenario,
     index: u64,
     method: Method,
-    flown: Result<MissionResult, Ending>,
+    flown: Result<Flown, Ending>,
 ) -> RunOutcome {
     let (a, b) = last_leg(s);
     let last = (b[0] - a[0]).hypot(b[1] - a[1]).hypot(b[2] - a[2]);
@@ -405,7 +428,7 @@ fn outcome(
         wrap_pi(p.to_radians() - dir).to_degrees()
     });
     let (ending, time, energy, entries, fc) = match &flown {
-        Ok(r) => (
+        Ok(Flown { result: r, .. }) => (
             Ending::of(r),
             r.final_state.t,
             r.final_state.energy,
@@ -414,6 +437,7 @@ fn outcome(
         ),
         Err(e) => (e.clone(), f64::NAN, f64::NAN, Vec::new(), None),
     };
+    let approach = flown.as_ref().ok().and_then(|f| f.approach);
     RunOutcome {
         mission: index,
         method,
@@ -430,6 +454,7 @@ fn outcome(
         psi_f_gap_deg: gap,
         leg_entry_deg: entries,
         final_check: fc,
+        approach,
     }
 }
 

@@ -19,8 +19,10 @@
 //! * **obstacles**: in the yaw plane, with probability [`MissionSpec::obstacle_probability`],
 //!   1-3 circles of radius 2-6 m on legs longer than 40 m, centred near the leg, clear of every
 //!   waypoint and of the start by 8 m plus the radius;
-//! * **final values**: `u_f` (0.2-0.8 m/s) and `psi_f` (uniform; yaw plane and 3D), each with
-//!   probability [`MissionSpec::final_probability`];
+//! * **final values**: `u_f` (0.2-0.8 m/s; in the pitch plane with the sign of the last leg's
+//!   direction along the held heading, since Algorithm 1 reverses on a leg that runs back) and
+//!   `psi_f` (uniform; yaw plane and 3D), each with probability
+//!   [`MissionSpec::final_probability`];
 //! * **limits**: `t_max` is three times the route length over the slowest ground speed plus
 //!   300 s, `stuck_time` the scenario default (60 s).
 
@@ -181,8 +183,12 @@ fn current(rng: &mut ChaCha8Rng, spec: &MissionSpec, cruise: f64) -> Current {
     }
 }
 
-fn final_values(rng: &mut ChaCha8Rng, spec: &MissionSpec, plane: Plane) -> Final {
-    let u = (rng.random::<f64>() < spec.final_probability).then(|| rng.random_range(0.2..=0.8));
+/// The final values; `backwards` (a pitch-plane route whose last leg runs against the held
+/// heading) gives `u_f` the sign of that leg, as Algorithm 1 does.
+fn final_values(rng: &mut ChaCha8Rng, spec: &MissionSpec, plane: Plane, backwards: bool) -> Final {
+    let sign = if backwards { -1.0 } else { 1.0 };
+    let u =
+        (rng.random::<f64>() < spec.final_probability).then(|| sign * rng.random_range(0.2..=0.8));
     let psi =
         (rng.random::<f64>() < spec.final_probability).then(|| rng.random_range(-180.0..180.0));
     Final {
@@ -236,7 +242,15 @@ pub fn mission(spec: &MissionSpec, seed: u64, index: u64) -> Scenario {
     } else {
         Vec::new()
     };
-    let final_values = final_values(&mut rng, spec, plane);
+    let backwards = plane == Plane::Pitch && {
+        let (a, b) = match wps.len() {
+            1 => (start, wps[0]),
+            n => (wps[n - 2], wps[n - 1]),
+        };
+        let psi0 = heading_deg.to_radians();
+        psi0.cos() * (b[0] - a[0]) + psi0.sin() * (b[1] - a[1]) < 0.0
+    };
+    let final_values = final_values(&mut rng, spec, plane, backwards);
     let c = current.velocity;
     let slowest = (cruise - c[0].hypot(c[1])).min(heave).max(0.05);
     let t_max = (3.0 * route_length(start, &wps) / slowest + 300.0).ceil();

@@ -11,6 +11,7 @@ use super::CliResult;
 use crate::db::format::Database;
 use crate::db::lookup::Lookup;
 use crate::guidance::avoid::{Avoid, Episode};
+use crate::guidance::ilos::{PathGuidance, Steering};
 use crate::guidance::los::LosGuidance;
 use crate::guidance::mission::{run_scenario_with, MissionResult, NavMode};
 use crate::guidance::oc::{EntryUse, OcConfig, OcGuidance};
@@ -24,17 +25,29 @@ use std::path::PathBuf;
 pub enum Method {
     /// Line-of-sight waypoint guidance (Sec 5.2).
     Los,
+    /// Integral line-of-sight path following along the legs.
+    Ilos,
+    /// Adaptive line-of-sight path following along the legs.
+    Alos,
     /// Optimal-control waypoint guidance on database look-ups (Sec 5.3.3-5.3.5, Algorithm 2).
     Oc,
 }
 
 impl Method {
+    /// The library's method.
+    pub fn method(self) -> crate::guidance::method::Method {
+        use crate::guidance::method::Method as M;
+        match self {
+            Method::Los => M::Los,
+            Method::Ilos => M::Ilos,
+            Method::Alos => M::Alos,
+            Method::Oc => M::Oc,
+        }
+    }
+
     /// The method's name as printed.
     pub fn name(self) -> &'static str {
-        match self {
-            Method::Los => "los",
-            Method::Oc => "oc",
-        }
+        self.method().name()
     }
 }
 
@@ -197,6 +210,16 @@ pub fn run(a: Args) -> CliResult {
                 fallbacks: Vec::new(),
             }
         }
+        Method::Ilos | Method::Alos => {
+            let steering = Steering::of(a.method.method()).expect("a path-following method");
+            let (result, episodes, _) = fly(&s, PathGuidance::from_scenario(&s, steering), nav)?;
+            OcRun {
+                result,
+                episodes,
+                uses: Vec::new(),
+                fallbacks: Vec::new(),
+            }
+        }
         Method::Oc => {
             let db = load_database(a.db.as_ref())?;
             fly_oc(&s, &db, a.kappa, nav)?
@@ -208,7 +231,7 @@ pub fn run(a: Args) -> CliResult {
             .map_err(|e| format!("{}: cannot write CSV: {e}", p.display()))?;
     }
     if let Some(p) = &a.out {
-        crate::atomic::write_atomic(p, write_mission_csv(&result).as_bytes())
+        crate::atomic::write_atomic(p, write_mission_csv(&s, &result).as_bytes())
             .map_err(|e| format!("{}: cannot write CSV: {e}", p.display()))?;
     }
     if let Some(p) = &a.plot {

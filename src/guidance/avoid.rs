@@ -67,6 +67,11 @@ pub struct AvoidConfig {
     pub ahead_deg: f64,
     /// Ignore returns farther than the active waypoint (see the module docs).
     pub ignore_beyond_waypoint: bool,
+    /// Half-width of the corridor along the line of sight to the active waypoint in which a
+    /// return is in the way (m; module docs).
+    pub corridor_m: f64,
+    /// Range within which any return in the beam is in the way (m; module docs).
+    pub near_m: f64,
 }
 
 impl Default for AvoidConfig {
@@ -79,13 +84,16 @@ impl Default for AvoidConfig {
             period_s: 1.0,
             ahead_deg: 0.5,
             ignore_beyond_waypoint: true,
+            corridor_m: 3.0,
+            near_m: 8.0,
         }
     }
 }
 
 impl AvoidConfig {
     /// Check the fields: `0 < step_deg <= 90`, `0.01 <= period_s <= 60`,
-    /// `0 <= ahead_deg <= 90`. `Err((field, reason))`, the field relative to the table.
+    /// `0 <= ahead_deg <= 90`, `0 <= corridor_m, near_m <= 1000`. `Err((field, reason))`, the
+    /// field relative to the table.
     pub fn validate(&self) -> Result<(), (String, String)> {
         let check = |f: &str, v: f64, lo: f64, hi: f64| {
             if v.is_finite() && v >= lo && v <= hi {
@@ -97,6 +105,8 @@ impl AvoidConfig {
         check("step_deg", self.step_deg, 1e-3, 90.0)?;
         check("period_s", self.period_s, 0.01, 60.0)?;
         check("ahead_deg", self.ahead_deg, 0.0, 90.0)?;
+        check("corridor_m", self.corridor_m, 0.0, 1000.0)?;
+        check("near_m", self.near_m, 0.0, 1000.0)?;
         Ok(())
     }
 }
@@ -190,27 +200,35 @@ impl<G: Guidance> Avoid<G> {
         self.decisions
     }
 
-    /// The nearest return that is in the way: every return, or with
-    /// [`AvoidConfig::ignore_beyond_waypoint`] those nearer than `limit`.
-    fn threat(&self, limit: f64) -> Option<Return> {
+    /// The nearest return (nearer than `limit` with [`AvoidConfig::ignore_beyond_waypoint`]),
+    /// when any such return is in the way (module docs, "What counts as detected"): within
+    /// [`AvoidConfig::near_m`] of the vehicle, or within [`AvoidConfig::corridor_m`] of the
+    /// line ahead along the heading `psi` or along the line of sight `alpha`.
+    fn threat(&self, limit: f64, psi: f64, alpha: f64) -> Option<Return> {
         let limit = if self.cfg.ignore_beyond_waypoint {
             limit
         } else {
             f64::INFINITY
         };
-        self.scan
-            .returns
-            .iter()
-            .filter(|r| r.range < limit)
-            .min_by(|a, b| a.range.total_cmp(&b.range))
-            .copied()
+        let w = self.cfg.corridor_m;
+        // In the corridor of half-width w along the direction `dir`, ahead of the vehicle.
+        let ahead = |r: &Return, dir: f64| {
+            let off = psi + r.bearing - dir;
+            r.range * off.cos() > 0.0 && (r.range * off.sin()).abs() < w
+        };
+        let in_way = |r: &Return| r.range < self.cfg.near_m || ahead(r, psi) || ahead(r, alpha);
+        let seen = self.scan.returns.iter().filter(|r| r.range < limit);
+        if !seen.clone().any(in_way) {
+            return None;
+        }
+        seen.min_by(|a, b| a.range.total_cmp(&b.range)).copied()
     }
 
     /// One decision of Algorithm 3 at time `t`, measured heading `psi`, LOS angle `alpha` and
     /// distance `dist` to the active waypoint `k`.
     fn decide(&mut self, t: f64, psi: f64, alpha: f64, dist: f64, k: usize) {
         let step = self.cfg.step_deg.to_radians();
-        if let Some(r) = self.threat(dist) {
+        if let Some(r) = self.threat(dist, psi, alpha) {
             if self.mode == AvoidMode::Following {
                 self.psi_ref = psi;
                 self.episodes.push(Episode {
@@ -254,6 +272,8 @@ impl<G: Guidance> Avoid<G> {
 
 impl<G: Guidance> Guidance for Avoid<G> {
     fn update(&mut self, t: f64, m: &Measurement) -> GuidanceStep {
+        self.inner
+            .avoiding(self.cfg.enabled && self.mode != AvoidMode::Following);
         let mut g = self.inner.update(t, m);
         let fresh = std::mem::take(&mut self.fresh);
         let Some(k) = g.active else {
@@ -281,6 +301,10 @@ impl<G: Guidance> Guidance for Avoid<G> {
 
     fn outcomes(&self) -> &[WaypointOutcome] {
         self.inner.outcomes()
+    }
+
+    fn detouring(&self) -> bool {
+        self.cfg.enabled && self.mode != AvoidMode::Following
     }
 
     fn sense(&mut self, scan: &Scan) {
@@ -442,7 +466,7 @@ pub mod batch {
             final_values: FinalValues::default(),
         };
         let wps = vec![[cfg.spec.length, 0.0, cfg.depth]];
-        let los = LosGuidance::new(los_cfg, wps.clone(), 0.0, cfg.depth);
+        let los = LosGuidance::new(los_cfg, wps.clone(), [0.0, 0.0, cfg.depth], 0.0);
         let limits = MissionLimits {
             t_max: cfg.t_max,
             stuck_time: cfg.stuck_time,
@@ -634,7 +658,7 @@ mod tests {
 
     #[test]
     fn right_turns_left_left_turns_right_ahead_turns_left() {
-        for (bearing, expect) in [(20.0, -5.0), (-20.0, 5.0), (0.0, -5.0)] {
+        for (bearing, expect) in [(10.0, -5.0), (-10.0, 5.0), (0.0, -5.0)] {
             let mut a = wrapper();
             a.sense(&scan(bearing, 10.0));
             let g = a.update(0.0, &at(0.0));
@@ -681,6 +705,25 @@ mod tests {
         }
         b.sense(&Scan::default());
         assert!((heading(&b.update(1.0, &at(-20.0))) + 15.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn only_returns_in_the_way_start_an_avoidance() {
+        // 20 m out at the beam's edge: 14 m off the line ahead and off the line of sight.
+        let mut a = wrapper();
+        a.sense(&scan(45.0, 20.0));
+        a.update(0.0, &at(0.0));
+        assert_eq!(a.mode(), AvoidMode::Following);
+        // The same bearing within the near range is in the way.
+        a.sense(&scan(45.0, 7.0));
+        a.update(1.0, &at(0.0));
+        assert_eq!(a.mode(), AvoidMode::Avoiding);
+        // Off the heading but on the line of sight to the waypoint (heading 40 deg, the
+        // waypoint due north): in the way.
+        let mut b = wrapper();
+        b.sense(&scan(-40.0, 20.0));
+        b.update(0.0, &at(40.0));
+        assert_eq!(b.mode(), AvoidMode::Avoiding);
     }
 
     #[test]

@@ -20,6 +20,7 @@
 //! Algorithm 1 for a leg with `dx = dz = 0` (the vehicle on the waypoint) gives `0/0`; we return
 //! zero speeds there (the waypoint is then accepted anyway).
 
+use super::ilos::{PathConfig, PathGuidance, Steering, DEFAULT_LOOKAHEAD};
 use super::{Guidance, GuidanceStep, WaypointOutcome, WaypointTracker};
 use crate::control::{Measurement, References, VerticalRef, YawRef};
 use crate::scenario::{Plane, Scenario};
@@ -92,25 +93,32 @@ pub fn algorithm1(dx: f64, dz: f64, u_max: f64, w_max: f64) -> (f64, f64) {
     (dx / t, dz / t)
 }
 
-/// LOS waypoint guidance (see the module docs).
+/// LOS waypoint guidance (see the module docs): the path-following machinery of
+/// [`super::ilos`] with [`Steering::Pursuit`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct LosGuidance {
     cfg: LosConfig,
-    tracker: WaypointTracker,
-    hold_heading: f64,
-    hold_depth: f64,
+    inner: PathGuidance,
 }
 
 impl LosGuidance {
-    /// LOS guidance over `waypoints` (NED) starting from heading `psi0` (rad) and depth `z0` (m),
-    /// which the pitch plane and the yaw plane hold.
-    pub fn new(cfg: LosConfig, waypoints: Vec<[f64; 3]>, psi0: f64, z0: f64) -> Self {
-        let tracker = WaypointTracker::new(waypoints, cfg.plane, cfg.rho, cfg.rho_max);
+    /// LOS guidance over `waypoints` (NED) from the start position `start` and heading `psi0`
+    /// (rad); the pitch plane holds that heading, the yaw plane the start depth.
+    pub fn new(cfg: LosConfig, waypoints: Vec<[f64; 3]>, start: [f64; 3], psi0: f64) -> Self {
+        let path = PathConfig {
+            plane: cfg.plane,
+            rho: cfg.rho,
+            rho_max: cfg.rho_max,
+            final_radius: cfg.final_radius,
+            cruise_speed: cfg.cruise_speed,
+            heave_speed: cfg.heave_speed,
+            final_values: cfg.final_values,
+            steering: Steering::Pursuit,
+            lookahead: DEFAULT_LOOKAHEAD,
+        };
         Self {
+            inner: PathGuidance::new(path, waypoints, start, psi0),
             cfg,
-            tracker,
-            hold_heading: psi0,
-            hold_depth: z0,
         }
     }
 
@@ -128,8 +136,8 @@ impl LosGuidance {
         Self::new(
             cfg,
             s.waypoints_ned(),
+            s.initial.position,
             s.initial.heading_deg.to_radians(),
-            s.initial.position[2],
         )
     }
 
@@ -140,62 +148,31 @@ impl LosGuidance {
 
     /// The waypoint tracker.
     pub fn tracker(&self) -> &WaypointTracker {
-        &self.tracker
+        self.inner.tracker()
+    }
+
+    /// The final approach, once planned.
+    pub fn approach(&self) -> Option<&super::approach::Approach> {
+        self.inner.approach()
+    }
+
+    /// How the final approach went.
+    pub fn approach_status(&self) -> Option<super::approach::ApproachStatus> {
+        self.inner.approach_status()
     }
 }
 
 impl Guidance for LosGuidance {
     fn update(&mut self, t: f64, m: &Measurement) -> GuidanceStep {
-        let pos = [m.eta[0], m.eta[1], m.eta[2]];
-        let distance = self.tracker.advance(t, m);
-        let Some(k) = self.tracker.active() else {
-            return GuidanceStep::finished(m);
-        };
-        let wp = self.tracker.waypoints()[k];
-        let (dx, dy, dz) = (wp[0] - pos[0], wp[1] - pos[1], wp[2] - pos[2]);
-        let c = &self.cfg;
-        let fin = self.tracker.on_last() && distance < c.final_radius;
-        let fv = c.final_values;
-        let mut refs = match c.plane {
-            Plane::Yaw => References {
-                surge: c.cruise_speed,
-                sway: None,
-                yaw: YawRef::Heading(dy.atan2(dx)),
-                vertical: VerticalRef::Depth(self.hold_depth),
-            },
-            Plane::Pitch => {
-                let (s, co) = self.hold_heading.sin_cos();
-                let along = co * dx + s * dy;
-                let (u, w) = algorithm1(along, dz, c.cruise_speed, c.heave_speed);
-                References {
-                    surge: u,
-                    sway: None,
-                    yaw: YawRef::Heading(self.hold_heading),
-                    vertical: VerticalRef::Heave(w),
-                }
-            }
-            Plane::ThreeD => {
-                let (u, w) = algorithm1(dx.hypot(dy), dz, c.cruise_speed, c.heave_speed);
-                References {
-                    surge: u,
-                    sway: None,
-                    yaw: YawRef::Heading(dy.atan2(dx)),
-                    vertical: VerticalRef::Heave(w),
-                }
-            }
-        };
-        if fin {
-            fv.apply(&mut refs, c.plane);
-        }
-        GuidanceStep {
-            refs,
-            active: Some(k),
-            distance,
-        }
+        self.inner.update(t, m)
     }
 
     fn outcomes(&self) -> &[WaypointOutcome] {
-        self.tracker.outcomes()
+        self.inner.outcomes()
+    }
+
+    fn avoiding(&mut self, active: bool) {
+        self.inner.avoiding(active);
     }
 }
 

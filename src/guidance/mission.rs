@@ -7,7 +7,9 @@
 //! * [`StopReason::Completed`]: every waypoint reached or missed;
 //! * [`StopReason::TimeLimit`]: `t_max` elapsed;
 //! * [`StopReason::Stuck`]: the distance to the active waypoint has not dropped by
-//!   [`PROGRESS_EPS`] for `stuck_time` seconds (e.g. circling a waypoint it cannot enter);
+//!   [`PROGRESS_EPS`] for `stuck_time` seconds (e.g. circling a waypoint it cannot enter); the
+//!   clock restarts with every new waypoint and every new plan ([`RETARGET_JUMP`]), and stands
+//!   still while the guidance detours around an obstacle ([`Guidance::detouring`]);
 //! * [`StopReason::Diverged`]: the state became non-finite;
 //! * [`StopReason::Collision`]: the vehicle touched an obstacle (below).
 //!
@@ -52,6 +54,12 @@ use serde::Serialize;
 
 /// Progress (m) the distance to the active waypoint must make within `stuck_time`.
 pub const PROGRESS_EPS: f64 = 0.1;
+
+/// A rise of the guidance's distance by more than this within one control step (m) is a new
+/// target, not a lack of progress: the vehicle cannot move that far in a step, so the guidance
+/// has changed what it measures to (a final approach planned anew, [`super::approach`]). The
+/// progress reference restarts as it does for a new waypoint.
+pub const RETARGET_JUMP: f64 = 1.0;
 
 /// Limits of a mission run.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -203,6 +211,7 @@ pub fn run_mission_in<P: Plant, G: Guidance>(
     let mut best = f64::INFINITY;
     let mut best_t = s.t;
     let mut last_active = None;
+    let mut last_distance = f64::INFINITY;
     let stop;
     let mut step = 0usize;
     let push = |log: &mut Vec<Record>, nav: &mut Option<Onboard>, s: &State, active| {
@@ -257,7 +266,11 @@ pub fn run_mission_in<P: Plant, G: Guidance>(
         if record {
             push(&mut log, &mut nav, &s, g.active);
         }
-        if g.active != last_active {
+        let new_target = g.active != last_active
+            || g.distance > last_distance + RETARGET_JUMP
+            || guidance.detouring();
+        last_distance = g.distance;
+        if new_target {
             last_active = g.active;
             best = g.distance;
             best_t = s.t;

@@ -8,11 +8,14 @@
 //! * [`mission::run_mission`] flies any [`Guidance`] with the autopilots on a simulated plant and
 //!   always ends: all waypoints done, or a stated [`mission::StopReason`].
 
+pub mod approach;
 pub mod avoid;
+pub mod ilos;
 pub mod los;
 pub mod method;
 pub mod mission;
 pub mod oc;
+pub mod path;
 
 use crate::control::Measurement;
 pub use crate::control::References;
@@ -64,6 +67,19 @@ pub trait Guidance {
     /// next [`Guidance::update`]. Guidance laws that do not avoid obstacles ignore it (the
     /// default); [`avoid::Avoid`] (Algorithm 3) decides on it.
     fn sense(&mut self, _scan: &crate::world::sonar::Scan) {}
+
+    /// Called by [`avoid::Avoid`] before each [`Guidance::update`]: `true` while Algorithm 3
+    /// steers (the heading this guidance returns is overridden), `false` once it has handed
+    /// back. A path-following law freezes its integral state while avoiding and, on the
+    /// hand-back, rejoins from where the vehicle is ([`ilos`]); the default ignores it.
+    fn avoiding(&mut self, _active: bool) {}
+
+    /// `true` while the guidance steers around an obstacle rather than towards the waypoint
+    /// ([`avoid::Avoid`] avoiding or returning): the mission runner does not expect progress
+    /// then, and measures it afresh from the end of the detour. The default is `false`.
+    fn detouring(&self) -> bool {
+        false
+    }
 }
 
 /// What happened to a waypoint.
@@ -104,6 +120,7 @@ pub struct WaypointTracker {
     k: usize,
     d_min: f64,
     outcomes: Vec<WaypointOutcome>,
+    hold_last: bool,
 }
 
 impl WaypointTracker {
@@ -119,6 +136,37 @@ impl WaypointTracker {
             k: 0,
             d_min: f64::INFINITY,
             outcomes: vec![WaypointOutcome::Pending; n],
+            hold_last: false,
+        }
+    }
+
+    /// Hold (`true`) or release the last waypoint: while held it is neither accepted nor
+    /// missed, whatever the distance. A final approach holds it until the vehicle is on the
+    /// final straight, so that crossing its circle on the way to the turn-in point is not an
+    /// arrival ([`approach`]). Releasing restarts Eq 5.4's closest approach.
+    pub fn hold_last(&mut self, hold: bool) {
+        if self.hold_last && !hold && self.on_last() {
+            self.d_min = f64::INFINITY;
+        }
+        self.hold_last = hold;
+    }
+
+    /// `true` while the active waypoint is the last one and held.
+    pub fn held(&self) -> bool {
+        self.hold_last && self.on_last()
+    }
+
+    /// Count the active waypoint as missed at time `t` (a path-following law passed its
+    /// normal outside the circle of acceptance) and make the next one active. Does nothing
+    /// when done.
+    pub fn pass(&mut self, t: f64) {
+        if let Some(k) = self.active() {
+            self.outcomes[k] = WaypointOutcome::Missed {
+                t,
+                d_min: self.d_min,
+            };
+            self.k += 1;
+            self.d_min = f64::INFINITY;
         }
     }
 
@@ -187,6 +235,9 @@ impl WaypointTracker {
             let d = self.distance(pos, &wp);
             if !d.is_finite() {
                 return f64::INFINITY;
+            }
+            if self.held() {
+                return d;
             }
             let passed = d < self.rho_max
                 && d > self.d_min + MISS_HYSTERESIS

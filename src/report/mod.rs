@@ -3,6 +3,7 @@
 //! [`mission_figure`]).
 
 pub mod svg;
+pub mod track;
 
 use crate::guidance::avoid::Episode;
 use crate::guidance::mission::{MissionResult, NavTrace, Record, StopReason};
@@ -55,6 +56,8 @@ pub struct MissionSummary {
     /// divided by the mission time. Noise the autopilots answer shows here first; the energy
     /// meter charges it as well, since `|T|^1.5` is convex.
     pub thrust_activity: [f64; 4],
+    /// Cross-track and vertical-track errors against the route ([`track`]).
+    pub track: track::TrackErrors,
     /// Obstacles and collisions, when the scenario has obstacles.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub obstacles: Option<ObstacleSummary>,
@@ -230,6 +233,7 @@ impl MissionSummary {
             },
             path_length: r.path_length,
             thrust_activity: r.thrust_variation.map(|v| v / f.t.max(1e-9)),
+            track: track::track_errors(s, r),
             obstacles: (!s.obstacles.is_empty()).then(|| ObstacleSummary {
                 count: s.obstacles.len(),
                 collided: r.clearance.collided,
@@ -303,6 +307,23 @@ impl MissionSummary {
             req(self.psi_deg.requested)
         );
         let _ = writeln!(o, "path       {:.3} m", self.path_length);
+        let tr = &self.track;
+        let _ = writeln!(
+            o,
+            "track      cross-track RMS {:.3} m, max {:.3} m; vertical-track RMS {:.3} m, max {:.3} m",
+            tr.cross_track_rms, tr.cross_track_max, tr.vertical_track_rms, tr.vertical_track_max
+        );
+        let ends: Vec<String> = tr
+            .leg_ends
+            .iter()
+            .map(|l| {
+                format!(
+                    "{}: {:+.3}/{:+.3}",
+                    l.waypoint, l.cross_track, l.vertical_track
+                )
+            })
+            .collect();
+        let _ = writeln!(o, "leg ends   cross/vertical-track (m) {}", ends.join("  "));
         let a = self.thrust_activity;
         let _ = writeln!(
             o,
@@ -383,25 +404,41 @@ pub fn write_csv(log: &[Record]) -> String {
 /// estimate (m, rad) and its 1-sigma standard deviations (m, rad).
 pub const CSV_NAV_COLUMNS: &str = "x_hat,y_hat,z_hat,psi_hat,sx,sy,sz,spsi";
 
-/// The CSV of a run: [`write_csv`]'s columns, and with a navigation trace the
-/// [`CSV_NAV_COLUMNS`] after them.
-pub fn write_mission_csv(r: &MissionResult) -> String {
-    let Some(nav) = &r.nav else {
-        return write_csv(&r.log);
-    };
+/// The last CSV columns of every run: the cross-track and vertical-track errors against the
+/// route (m, [`track`]), empty where no leg is active.
+pub const CSV_TRACK_COLUMNS: &str = "cross_track,vertical_track";
+
+/// The CSV of a run of `s`: [`write_csv`]'s columns, with a navigation trace the
+/// [`CSV_NAV_COLUMNS`], then the [`CSV_TRACK_COLUMNS`].
+pub fn write_mission_csv(s: &Scenario, r: &MissionResult) -> String {
     let base = write_csv(&r.log);
-    let mut o = String::with_capacity(base.len() + r.log.len() * 160);
+    let errors = track::sample_errors(s, r);
+    let mut o = String::with_capacity(base.len() + r.log.len() * 200);
     for (k, line) in base.lines().enumerate() {
         o.push_str(line);
         if k == 0 {
-            o.push(',');
-            o.push_str(CSV_NAV_COLUMNS);
-        } else if let Some(n) = nav.records.get(k - 1) {
-            for v in n.estimate.iter().chain(&n.std) {
-                let _ = write!(o, ",{v}");
+            if r.nav.is_some() {
+                o.push(',');
+                o.push_str(CSV_NAV_COLUMNS);
             }
-        } else {
-            o.push_str(",,,,,,,,");
+            o.push(',');
+            o.push_str(CSV_TRACK_COLUMNS);
+            o.push('\n');
+            continue;
+        }
+        if let Some(nav) = &r.nav {
+            match nav.records.get(k - 1) {
+                Some(n) => n.estimate.iter().chain(&n.std).for_each(|v| {
+                    let _ = write!(o, ",{v}");
+                }),
+                None => o.push_str(",,,,,,,,"),
+            }
+        }
+        match errors.get(k - 1).copied().flatten() {
+            Some((c, v)) => {
+                let _ = write!(o, ",{c},{v}");
+            }
+            None => o.push_str(",,"),
         }
         o.push('\n');
     }
