@@ -12,24 +12,33 @@
 //!    (Sec 5.2), optimal-control waypoint guidance (Algorithm 2) and obstacle avoidance
 //!    (Algorithm 3);
 //! 4. [`ocp`] and [`db`]: the energy-optimal control problem (Eq 5.11-5.14) solved by a genetic
-//!    algorithm and an interior-point stage, stored as a versioned binary database;
+//!    algorithm and an interior-point stage (sequential convex programming on clarabel), stored
+//!    as a versioned binary database;
 //! 5. [`nav`]: EKF navigation (Chapter 6).
+//!
+//! Dependencies run one way, from the bottom: the input reader and its error ([`input`]) and
+//! [`atomic`] writes; [`vehicle`]; [`sim`] and [`world`]; [`control`] and [`nav`]; [`ocp`]; [`db`];
+//! [`guidance`]; [`batch`], seeded experiments over many runs; [`scenario`], the setup layer that turns a scenario file into the objects of
+//! the layers below and flies it; [`report`] (summaries, CSV, SVG). No module names one above
+//! it (`tests/architecture.rs` checks that the import graph has no cycle). The command line
+//! is the `rov-oc` binary's, not the library's: the library never prints.
 //!
 //! Frames and units: NED earth frame, body frame x forward / y starboard / z down, SNAME
 //! notation `eta = [x y z phi theta psi]`, `nu = [u v w p q r]`, `tau = [X Y Z K M N]`; SI units
 //! and radians everywhere inside the library.
 
+#![warn(missing_docs)]
+
 pub mod atomic;
 pub mod batch;
-pub mod cli;
 pub mod control;
 pub mod db;
 pub mod guidance;
+pub mod input;
 pub mod nav;
 pub mod ocp;
 pub mod report;
 pub mod scenario;
 pub mod sim;
-pub mod toml_file;
 pub mod vehicle;
 pub mod world;

@@ -2,39 +2,24 @@
 //! final point with a positive clearance (and collide without avoidance), a seeded batch of
 //! random fields meets its floors, and bad obstacle tables give file+field errors.
 
-use rov_oc::guidance::avoid::batch::{run_batch, run_field, BatchConfig, FieldOutcome};
-use rov_oc::guidance::avoid::Avoid;
-use rov_oc::guidance::los::LosGuidance;
-use rov_oc::guidance::mission::{run_scenario, MissionResult, StopReason};
-use rov_oc::guidance::WaypointOutcome;
-use rov_oc::scenario::Scenario;
-use std::path::Path;
-use std::process::Command;
+mod common;
 
-fn scenario(name: &str) -> Scenario {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("scenarios")
-        .join(name);
-    Scenario::from_file(&p).unwrap_or_else(|e| panic!("{e}"))
-}
+use common::{all_reached, fly_los, scenario, scenario_error as err};
+use rov_oc::batch::obstacles::{run_batch, run_field, BatchConfig, FieldOutcome};
+use rov_oc::guidance::mission::{MissionResult, StopReason};
+use rov_oc::scenario::Scenario;
+use rov_oc::vehicle::VehicleParams;
 
 fn fly(s: &Scenario) -> (MissionResult, usize) {
-    let mut g = Avoid::from_scenario(LosGuidance::from_scenario(s), s);
-    let r = run_scenario(s, &mut g);
+    let mut g = s.avoid(s.los_guidance());
+    let r = common::fly(s, &mut g);
     (r, g.episodes().len())
 }
 
 fn assert_reaches_with_clearance(name: &str, episodes_min: usize) -> f64 {
     let s = scenario(name);
     let (r, episodes) = fly(&s);
-    assert_eq!(r.stop, StopReason::Completed, "{name}");
-    assert!(
-        r.outcomes
-            .iter()
-            .all(|o| matches!(o, WaypointOutcome::Reached { .. })),
-        "{name}: {:?}",
-        r.outcomes
-    );
+    all_reached(name, &r);
     assert!(!r.clearance.collided, "{name}");
     let c = r.clearance.min_clearance.expect("obstacles at depth");
     assert!(c > 0.0, "{name}: min clearance {c}");
@@ -46,8 +31,7 @@ fn assert_reaches_with_clearance(name: &str, episodes_min: usize) -> f64 {
         r.final_state.t
     );
     // Without avoidance the same route hits an obstacle: the scenario tests something.
-    let mut plain = LosGuidance::from_scenario(&s);
-    let p = run_scenario(&s, &mut plain);
+    let p = fly_los(&s);
     assert!(
         matches!(p.stop, StopReason::Collision { .. }) && p.clearance.collided,
         "{name}: plain LOS {:?}",
@@ -70,7 +54,8 @@ fn fig5_37_two_obstacles_are_avoided_in_sequence() {
 fn random_field_batch_meets_its_floors() {
     // Measured (seed 1, 40 fields): 40/40 successes, 0 collisions, mean lengthening 21.0%,
     // smallest minimum clearance 3.12 m. Floors below with margin.
-    let (sum, fields) = run_batch(&BatchConfig::default(), 1, 40);
+    let vehicle = VehicleParams::dst_r100_4();
+    let (sum, fields) = run_batch(&vehicle, &BatchConfig::default(), 1, 40);
     println!("{sum:#?}");
     assert!(sum.success_rate >= 0.9, "{sum:#?}");
     assert_eq!(sum.collisions, 0, "{sum:#?}");
@@ -82,17 +67,13 @@ fn random_field_batch_meets_its_floors() {
     // The fields are hard: most of them block the straight line.
     assert!(sum.los_collision_fields >= 30, "{sum:#?}");
     // Deterministic: a field flown on its own gives the batch's result.
-    assert_eq!(run_field(&BatchConfig::default(), 1, 7), fields[7]);
+    assert_eq!(
+        run_field(&vehicle, &BatchConfig::default(), 1, 7),
+        fields[7]
+    );
     assert!(fields
         .iter()
         .all(|f| f.outcome != FieldOutcome::Collision || f.min_clearance.unwrap() <= 0.0));
-}
-
-fn err(text: &str) -> String {
-    match Scenario::from_toml_str(text, "bad.toml") {
-        Ok(_) => panic!("accepted:\n{text}"),
-        Err(e) => e.to_string(),
-    }
 }
 
 const ROUTE: &str = "[route]\nwaypoints = [[50.0, 0.0]]\n";
@@ -150,10 +131,11 @@ fn bad_obstacle_tables_name_file_and_field() {
     .unwrap();
 }
 
+#[cfg(feature = "cli")]
 #[test]
 fn guide_cli_reports_clearance_and_avoidance() {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/fig5_36_one_obstacle.toml");
-    let out = Command::new(env!("CARGO_BIN_EXE_rov-oc"))
+    let p = common::scenario_path("fig5_36_one_obstacle.toml");
+    let out = common::bin()
         .arg("guide")
         .arg(&p)
         .arg("--json")
@@ -176,11 +158,7 @@ fn guide_cli_reports_clearance_and_avoidance() {
         .unwrap()
         .replace("step_deg = 5.0", "step_deg = 5.0\nenabled = false");
     std::fs::write(&off, text).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_rov-oc"))
-        .arg("guide")
-        .arg(&off)
-        .output()
-        .unwrap();
+    let out = common::bin().arg("guide").arg(&off).output().unwrap();
     assert!(out.status.success());
     let s = String::from_utf8(out.stdout).unwrap();
     assert!(
@@ -189,10 +167,11 @@ fn guide_cli_reports_clearance_and_avoidance() {
     );
 }
 
+#[cfg(feature = "cli")]
 #[test]
 fn obstacles_batch_command_runs_and_is_deterministic() {
     let run = || {
-        Command::new(env!("CARGO_BIN_EXE_rov-oc"))
+        common::bin()
             .args(["obstacles-batch", "--fields", "6", "--seed", "3", "--json"])
             .output()
             .unwrap()
@@ -203,7 +182,7 @@ fn obstacles_batch_command_runs_and_is_deterministic() {
     let j: serde_json::Value = serde_json::from_slice(&a.stdout).unwrap();
     assert_eq!(j["summary"]["fields"], 6);
     assert_eq!(j["fields"].as_array().unwrap().len(), 6);
-    let out = Command::new(env!("CARGO_BIN_EXE_rov-oc"))
+    let out = common::bin()
         .args(["obstacles-batch", "--fields", "0"])
         .output()
         .unwrap();

@@ -1,52 +1,26 @@
-//! WPG-OC on the shipped scenarios (issue 6): every waypoint reached, final values reported,
+//! WPG-OC on the shipped scenarios: every waypoint reached, final values reported,
 //! and on both maps less energy than WPG-LOS at a mission time within 10 % of LOS's.
 
+mod common;
+
+use common::{all_reached, fly_los, scenario};
 use rov_oc::db::embedded::default_database;
 use rov_oc::db::lookup::Lookup;
-use rov_oc::guidance::los::LosGuidance;
-use rov_oc::guidance::mission::{run_scenario, MissionResult, StopReason};
-use rov_oc::guidance::oc::{OcConfig, OcGuidance};
-use rov_oc::guidance::WaypointOutcome;
+use rov_oc::guidance::mission::MissionResult;
 use rov_oc::scenario::Scenario;
-use std::path::Path;
-
-fn scenario(name: &str) -> Scenario {
-    Scenario::from_file(
-        &Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("scenarios")
-            .join(name),
-    )
-    .unwrap()
-}
 
 fn fly_oc(s: &Scenario) -> (MissionResult, usize, Vec<String>) {
     let db = default_database().unwrap();
-    let cfg = OcConfig::from_scenario(s, 2.2);
-    let mut g = OcGuidance::new(
-        cfg,
-        Lookup::new(db).unwrap(),
-        s.waypoints_ned(),
-        s.initial.position[2],
-    );
-    let r = run_scenario(s, &mut g);
+    let mut g = s.oc_guidance(Lookup::new(db).unwrap(), 2.2);
+    let r = common::fly(s, &mut g);
     (r, g.uses().len(), g.fallbacks().to_vec())
-}
-
-fn all_reached(name: &str, r: &MissionResult) {
-    assert_eq!(r.stop, StopReason::Completed, "{name}: {:?}", r.stop);
-    for (k, o) in r.outcomes.iter().enumerate() {
-        assert!(
-            matches!(o, WaypointOutcome::Reached { .. }),
-            "{name}: waypoint {k} {o:?}"
-        );
-    }
 }
 
 #[test]
 fn oc_uses_less_energy_than_los_on_both_maps_at_a_similar_mission_time() {
     for name in ["fig5_20_map1.toml", "fig5_21_map2.toml"] {
         let s = scenario(name);
-        let los = run_scenario(&s, &mut LosGuidance::from_scenario(&s));
+        let los = fly_los(&s);
         let (oc, entries, fallbacks) = fly_oc(&s);
         all_reached(name, &los);
         all_reached(name, &oc);
@@ -93,6 +67,7 @@ fn oc_reaches_every_waypoint_in_3d_and_under_currents() {
     }
 }
 
+#[cfg(feature = "cli")]
 #[test]
 fn compare_command_reports_both_runs_and_a_time_matched_los() {
     for map in ["scenarios/fig5_20_map1.toml", "scenarios/fig5_21_map2.toml"] {
@@ -100,8 +75,9 @@ fn compare_command_reports_both_runs_and_a_time_matched_los() {
     }
 }
 
+#[cfg(feature = "cli")]
 fn compare_map(map: &str) {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_rov-oc"))
+    let out = common::bin()
         .args(["compare", map, "--json"])
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
@@ -125,21 +101,23 @@ fn compare_map(map: &str) {
     let saving = v["energy_saving_percent"].as_f64().unwrap();
     let e = |k: &str| v[k]["energy"].as_f64().unwrap();
     assert!((saving - 100.0 * (e("los") - e("oc")) / e("los")).abs() < 1e-9);
-    // The database schedules, not only the slower flight, save energy: OC beats LOS flown at
-    // OC's own mission time (measured 3.1 % on map 1 and 4.5 % on map 2).
+    // The optimal trajectories, not only the slower flight, save energy: OC beats LOS flown at
+    // OC's own mission time (measured 7.4 % on map 1 and 7.9 % on map 2; with schedules
+    // optimized on the LTI model it was 3.1 % and 4.5 %).
     let matched = v["energy_saving_time_matched_percent"].as_f64().unwrap();
     assert!(
-        matched > 1.0,
+        matched > 6.0,
         "{map}: {matched:.2} % against the time-matched LOS"
     );
 }
 
+#[cfg(feature = "cli")]
 #[test]
 fn guide_oc_with_a_bad_database_file_names_it() {
     let dir = tempfile::tempdir().unwrap();
     let bad = dir.path().join("bad.rovdb");
     std::fs::write(&bad, b"not a database at all, just text").unwrap();
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_rov-oc"))
+    let out = common::bin()
         .args([
             "guide",
             "scenarios/fig5_20_map1.toml",
@@ -159,6 +137,7 @@ fn guide_oc_with_a_bad_database_file_names_it() {
     );
 }
 
+#[cfg(feature = "cli")]
 #[test]
 fn oc_guidance_flies_through_obstacle_avoidance_and_the_ekf() {
     for (scenario, nav) in [
@@ -166,7 +145,7 @@ fn oc_guidance_flies_through_obstacle_avoidance_and_the_ekf() {
         ("scenarios/fig5_37_two_obstacles.toml", "truth"),
         ("scenarios/fig5_20_map1.toml", "ekf"),
     ] {
-        let out = std::process::Command::new(env!("CARGO_BIN_EXE_rov-oc"))
+        let out = common::bin()
             .args(["guide", scenario, "--method", "oc", "--nav", nav, "--json"])
             .current_dir(env!("CARGO_MANIFEST_DIR"))
             .output()

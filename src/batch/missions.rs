@@ -27,13 +27,12 @@ use super::random_mission::{mission, MissionSpec};
 use crate::db::format::Database;
 use crate::db::lookup::Lookup;
 use crate::guidance::approach::ApproachStatus;
-use crate::guidance::avoid::Avoid;
-use crate::guidance::ilos::{PathGuidance, Steering};
+use crate::guidance::ilos::Steering;
 use crate::guidance::method::Method;
-use crate::guidance::mission::{run_scenario_on, MissionResult, NavMode, StopReason};
-use crate::guidance::oc::{OcConfig, OcGuidance};
-use crate::guidance::{Guidance, WaypointOutcome};
-use crate::scenario::{Plane, Scenario};
+use crate::guidance::mission::{MissionResult, StopReason};
+use crate::guidance::Plane;
+use crate::guidance::WaypointOutcome;
+use crate::scenario::{NavMode, Scenario};
 use crate::vehicle::kinematics::wrap_pi;
 use crate::vehicle::VehicleParams;
 use rayon::prelude::*;
@@ -296,26 +295,6 @@ pub struct BatchReport {
     pub runs: Vec<RunOutcome>,
 }
 
-/// Fly `g` through `s` as `rov-oc guide` does: wrapped in Algorithm 3 when `s` has obstacles.
-/// Returns the run and the guidance.
-fn fly_wrapped<G: Guidance>(
-    settings: &MissionSettings,
-    s: &Scenario,
-    g: G,
-) -> Result<(MissionResult, G), String> {
-    let nav = settings.nav;
-    let v = &settings.vehicle;
-    if !s.obstacles.is_empty() && s.avoidance.enabled {
-        let mut w = Avoid::from_scenario(g, s);
-        let r = run_scenario_on(v, s, &mut w, nav).map_err(|e| e.to_string())?;
-        Ok((r, w.into_inner()))
-    } else {
-        let mut g = g;
-        let r = run_scenario_on(v, s, &mut g, nav).map_err(|e| e.to_string())?;
-        Ok((r, g))
-    }
-}
-
 /// A flown mission: the run and, for the LOS family, how its final approach went.
 pub struct Flown {
     /// The run.
@@ -324,29 +303,31 @@ pub struct Flown {
     pub approach: Option<ApproachStatus>,
 }
 
-/// Fly mission `s` with `method`; `db` is needed for OC.
+/// Fly mission `s` with `method`, as `rov-oc guide` does ([`crate::scenario::fly`]); `db` is
+/// needed for OC.
 pub fn fly(
     settings: &MissionSettings,
     s: &Scenario,
     method: Method,
     db: Option<&Database>,
 ) -> Result<Flown, String> {
+    let (v, nav) = (&settings.vehicle, settings.nav);
     match Steering::of(method) {
         Some(steering) => {
-            let (result, g) = fly_wrapped(settings, s, PathGuidance::from_scenario(s, steering))?;
+            let f = crate::scenario::fly(s, v, s.path_guidance(steering), nav)
+                .map_err(|e| e.to_string())?;
             Ok(Flown {
-                result,
-                approach: g.approach_status(),
+                approach: f.guidance.approach_status(),
+                result: f.result,
             })
         }
         None => {
             let db = db.ok_or("OC needs a database")?;
             let lookup = Lookup::new(db).map_err(|e| e.to_string())?;
-            let cfg = OcConfig::from_scenario(s, settings.kappa);
-            let g = OcGuidance::new(cfg, lookup, s.waypoints_ned(), s.initial.position[2]);
-            let (result, _) = fly_wrapped(settings, s, g)?;
+            let f = crate::scenario::fly(s, v, s.oc_guidance(lookup, settings.kappa), nav)
+                .map_err(|e| e.to_string())?;
             Ok(Flown {
-                result,
+                result: f.result,
                 approach: None,
             })
         }

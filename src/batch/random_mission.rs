@@ -26,7 +26,8 @@
 //! * **limits**: `t_max` is three times the route length over the slowest ground speed plus
 //!   300 s, `stuck_time` the scenario default (60 s).
 
-use crate::scenario::{Current, Final, Initial, ObstacleSpec, Plane, Route, Scenario, SimSection};
+use crate::guidance::Plane;
+use crate::scenario::{Current, Final, Initial, ObstacleSpec, Route, Scenario, SimSection};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
@@ -79,7 +80,7 @@ impl Default for MissionSpec {
 
 /// The acceptance radii a mission draws from (m): the default two vehicle lengths, 2 m and the
 /// 3 m of the thesis' OC maps.
-pub const ACCEPTANCE_RADII: [f64; 3] = [crate::scenario::DEFAULT_ACCEPTANCE_RADIUS, 2.0, 3.0];
+pub const ACCEPTANCE_RADII: [f64; 3] = [crate::guidance::DEFAULT_ACCEPTANCE_RADIUS, 2.0, 3.0];
 
 /// The stream of mission `index` of `seed`.
 fn rng_for(seed: u64, index: u64) -> ChaCha8Rng {
@@ -306,8 +307,8 @@ mod tests {
         for i in 0..200 {
             let s = mission(&spec, 3, i);
             assert_eq!(s, mission(&spec, 3, i));
-            if let Err((f, r)) = s.validate() {
-                panic!("mission {i}: {f}: {r}");
+            if let Err(e) = crate::input::Validate::validate(&s) {
+                panic!("mission {i}: {e}");
             }
             let n = s.route.waypoints.len();
             assert!((2..=10).contains(&n), "{n} waypoints");

@@ -1,14 +1,14 @@
 //! `rov-oc batch-missions [--missions N] [--seed S] [--methods los,ilos,alos,oc]
-//! [--nav truth|ekf] [--json]`: fly seeded random missions ([`crate::batch::random_mission`])
+//! [--nav truth|ekf] [--json]`: fly seeded random missions ([`rov_oc::batch::random_mission`])
 //! with each method in parallel and report the endings, the final values and the diagnostics
-//! of every failure ([`crate::batch::missions`]). Deterministic for a seed, whatever the
+//! of every failure ([`rov_oc::batch::missions`]). Deterministic for a seed, whatever the
 //! thread count.
 
 use super::guide::{load_database, Nav};
 use super::CliResult;
-use crate::batch::missions::{run_batch, MissionSettings};
-use crate::guidance::method::Method;
 use indicatif::{ProgressBar, ProgressStyle};
+use rov_oc::batch::missions::{run_batch, MissionSettings};
+use rov_oc::guidance::method::Method;
 use std::io::IsTerminal;
 
 /// Arguments of `rov-oc batch-missions`.
@@ -41,7 +41,7 @@ pub fn run(a: Args) -> CliResult {
         return Err(format!("--missions {}: give 1 to 100000 missions", a.missions).into());
     }
     if let Some(i) = a.scenario {
-        let s = crate::batch::random_mission::mission(&Default::default(), a.seed, i);
+        let s = rov_oc::batch::random_mission::mission(&Default::default(), a.seed, i);
         print!("{}", toml::to_string(&s)?);
         return Ok(());
     }

@@ -4,11 +4,12 @@
 
 use super::guide::{fly_oc, load_database, DEFAULT_KAPPA};
 use super::CliResult;
-use crate::guidance::los::LosGuidance;
-use crate::guidance::mission::{run_scenario, MissionResult, NavMode};
-use crate::report::svg::{Figure, Panel, Series};
-use crate::report::{FinalValue, MissionSummary};
-use crate::scenario::Scenario;
+use rov_oc::guidance::mission::MissionResult;
+use rov_oc::report::svg::{Figure, Panel, Series};
+use rov_oc::report::{FinalValue, MissionSummary};
+use rov_oc::scenario::{run_scenario, NavMode, Scenario};
+use rov_oc::vehicle::limits::U_MAX;
+use rov_oc::vehicle::VehicleParams;
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -64,7 +65,7 @@ fn heading_err(v: &FinalValue) -> String {
     v.requested.map_or("-".into(), |r| {
         format!(
             "{:+.2}",
-            crate::vehicle::kinematics::wrap_pi((v.reached - r).to_radians()).to_degrees()
+            rov_oc::vehicle::kinematics::wrap_pi((v.reached - r).to_radians()).to_degrees()
         )
     })
 }
@@ -127,36 +128,37 @@ impl Comparison {
     }
 }
 
-fn short(s: &crate::guidance::mission::StopReason) -> String {
+fn short(s: &rov_oc::guidance::mission::StopReason) -> String {
     serde_json::to_value(s)
         .ok()
         .and_then(|v| v["reason"].as_str().map(String::from))
         .unwrap_or_default()
 }
 
-/// Fly both methods on `s`.
+/// Fly both methods on `s` with the vehicle `params`.
 pub fn compare(
     s: &Scenario,
-    db: &crate::db::format::Database,
+    params: &VehicleParams,
+    db: &rov_oc::db::format::Database,
     kappa: f64,
 ) -> Result<(Comparison, MissionResult, MissionResult), Box<dyn std::error::Error>> {
-    let los = run_scenario(s, &mut LosGuidance::from_scenario(s));
+    let los = run_scenario(s, params, &mut s.los_guidance())?;
     let super::guide::OcRun {
         result: oc,
         uses,
         fallbacks,
         ..
-    } = fly_oc(s, db, kappa, NavMode::Truth)?;
+    } = fly_oc(s, params, db, kappa, NavMode::Truth)?;
     let (ls, cs) = (
         MissionSummary::new(s, "los", &los),
         MissionSummary::new(s, "oc", &oc),
     );
     let mut slower = s.clone();
-    slower.route.cruise_speed = (s.route.cruise_speed * ls.time / cs.time).clamp(0.05, 1.3);
+    slower.route.cruise_speed = (s.route.cruise_speed * ls.time / cs.time).clamp(0.05, U_MAX);
     let matched = MissionSummary::new(
         &slower,
         "los (time-matched)",
-        &run_scenario(&slower, &mut LosGuidance::from_scenario(&slower)),
+        &run_scenario(&slower, params, &mut slower.los_guidance())?,
     );
     let c = Comparison {
         energy_saving_time_matched_percent: 100.0 * (matched.energy - cs.energy) / matched.energy,
@@ -195,9 +197,9 @@ fn figure(s: &Scenario, los: &MissionResult, oc: &MissionResult) -> String {
 pub fn run(a: Args) -> CliResult {
     let s = Scenario::from_file(&a.scenario)?;
     let db = load_database(a.db.as_ref())?;
-    let (c, los, oc) = compare(&s, &db, a.kappa)?;
+    let (c, los, oc) = compare(&s, &VehicleParams::dst_r100_4(), &db, a.kappa)?;
     if let Some(p) = &a.plot {
-        crate::atomic::write_atomic(p, figure(&s, &los, &oc).as_bytes())
+        rov_oc::atomic::write_atomic(p, figure(&s, &los, &oc).as_bytes())
             .map_err(|e| format!("{}: cannot write SVG: {e}", p.display()))?;
     }
     if a.json {

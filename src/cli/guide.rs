@@ -3,21 +3,21 @@
 //! nonlinear 6-DOF model as the plant and report the run.
 //!
 //! A scenario with `[[obstacle]]` tables is flown with the method wrapped in Algorithm 3
-//! ([`crate::guidance::avoid::Avoid`], unless `avoidance.enabled = false`); collisions end the
+//! ([`rov_oc::guidance::avoid::Avoid`], unless `avoidance.enabled = false`); collisions end the
 //! run. `--nav ekf` runs guidance and autopilots on the EKF estimate
-//! ([`crate::guidance::mission`], "Navigation in the loop").
+//! ([`rov_oc::guidance::mission`], "Navigation in the loop").
 
 use super::CliResult;
-use crate::db::format::Database;
-use crate::db::lookup::Lookup;
-use crate::guidance::avoid::{Avoid, Episode};
-use crate::guidance::ilos::{PathGuidance, Steering};
-use crate::guidance::los::LosGuidance;
-use crate::guidance::mission::{run_scenario_with, MissionResult, NavMode};
-use crate::guidance::oc::{EntryUse, OcConfig, OcGuidance};
-use crate::guidance::Guidance;
-use crate::report::{mission_figure, write_mission_csv, MissionSummary};
-use crate::scenario::Scenario;
+use rov_oc::db::format::Database;
+use rov_oc::db::lookup::Lookup;
+use rov_oc::guidance::avoid::Episode;
+use rov_oc::guidance::ilos::Steering;
+use rov_oc::guidance::mission::MissionResult;
+use rov_oc::guidance::oc::{EntryUse, OcGuidance};
+use rov_oc::guidance::Guidance;
+use rov_oc::report::{mission_figure, write_mission_csv, MissionSummary};
+use rov_oc::scenario::{NavMode, Scenario};
+use rov_oc::vehicle::VehicleParams;
 use std::path::PathBuf;
 
 /// The guidance method.
@@ -35,8 +35,8 @@ pub enum Method {
 
 impl Method {
     /// The library's method.
-    pub fn method(self) -> crate::guidance::method::Method {
-        use crate::guidance::method::Method as M;
+    pub fn method(self) -> rov_oc::guidance::method::Method {
+        use rov_oc::guidance::method::Method as M;
         match self {
             Method::Los => M::Los,
             Method::Ilos => M::Ilos,
@@ -100,24 +100,17 @@ impl From<Nav> for NavMode {
     }
 }
 
-/// Fly guidance `g` through scenario `s` on the navigation `nav`: wrapped in Algorithm 3 when
-/// the scenario has obstacles (unless `avoidance.enabled = false`). Returns the run, Algorithm
-/// 3's episodes and the guidance (to read what it logged).
+/// Fly guidance `g` through scenario `s` with the vehicle `params` on the navigation `nav`:
+/// wrapped in Algorithm 3 when the scenario has obstacles (unless `avoidance.enabled = false`).
+/// Returns the run, Algorithm 3's episodes and the guidance (to read what it logged).
 pub fn fly<G: Guidance>(
     s: &Scenario,
+    params: &VehicleParams,
     g: G,
     nav: NavMode,
 ) -> Result<(MissionResult, Vec<Episode>, G), Box<dyn std::error::Error>> {
-    if !s.obstacles.is_empty() && s.avoidance.enabled {
-        let mut w = Avoid::from_scenario(g, s);
-        let r = run_scenario_with(s, &mut w, nav)?;
-        let episodes = w.episodes().to_vec();
-        Ok((r, episodes, w.into_inner()))
-    } else {
-        let mut g = g;
-        let r = run_scenario_with(s, &mut g, nav)?;
-        Ok((r, Vec::new(), g))
-    }
+    let f = rov_oc::scenario::fly(s, params, g, nav)?;
+    Ok((f.result, f.episodes, f.guidance))
 }
 
 /// Sec 5.3.4's kappa.
@@ -129,18 +122,18 @@ pub fn load_database(
 ) -> Result<std::borrow::Cow<'static, Database>, Box<dyn std::error::Error>> {
     Ok(match path {
         Some(p) => std::borrow::Cow::Owned(Database::read(p)?),
-        None => std::borrow::Cow::Borrowed(crate::db::embedded::default_database()?),
+        None => std::borrow::Cow::Borrowed(rov_oc::db::embedded::default_database()?),
     })
 }
 
-/// The OC guidance settings for a scenario, with `--kappa` checked.
-pub fn oc_config(s: &Scenario, kappa: f64) -> Result<OcConfig, Box<dyn std::error::Error>> {
+/// `--kappa`, checked: Algorithm 2's distance constant must exceed 1.
+pub fn check_kappa(kappa: f64) -> Result<f64, Box<dyn std::error::Error>> {
     if !(kappa.is_finite() && kappa > 1.0) {
         return Err(
             format!("--kappa {kappa}: must be a number greater than 1 (Algorithm 2)").into(),
         );
     }
-    Ok(OcConfig::from_scenario(s, kappa))
+    Ok(kappa)
 }
 
 /// An OC run: the mission, Algorithm 3's episodes, the database entries used and the fallbacks
@@ -156,21 +149,16 @@ pub struct OcRun {
     pub fallbacks: Vec<String>,
 }
 
-/// Fly `s` with OC guidance on `db` and navigation `nav`.
+/// Fly `s` with the vehicle `params`, OC guidance on `db` and navigation `nav`.
 pub fn fly_oc(
     s: &Scenario,
+    params: &VehicleParams,
     db: &Database,
     kappa: f64,
     nav: NavMode,
 ) -> Result<OcRun, Box<dyn std::error::Error>> {
-    let lookup = Lookup::new(db)?;
-    let g = OcGuidance::new(
-        oc_config(s, kappa)?,
-        lookup,
-        s.waypoints_ned(),
-        s.initial.position[2],
-    );
-    let (result, episodes, g) = fly(s, g, nav)?;
+    let g: OcGuidance = s.oc_guidance(Lookup::new(db)?, check_kappa(kappa)?);
+    let (result, episodes, g) = fly(s, params, g, nav)?;
     Ok(OcRun {
         result,
         episodes,
@@ -194,6 +182,7 @@ pub fn entries_csv(uses: &[EntryUse]) -> String {
 /// Run `rov-oc guide`.
 pub fn run(a: Args) -> CliResult {
     let s = Scenario::from_file(&a.scenario)?;
+    let params = VehicleParams::dst_r100_4();
     let nav = NavMode::from(a.nav);
     let OcRun {
         result,
@@ -201,18 +190,9 @@ pub fn run(a: Args) -> CliResult {
         uses,
         fallbacks,
     } = match a.method {
-        Method::Los => {
-            let (result, episodes, _) = fly(&s, LosGuidance::from_scenario(&s), nav)?;
-            OcRun {
-                result,
-                episodes,
-                uses: Vec::new(),
-                fallbacks: Vec::new(),
-            }
-        }
-        Method::Ilos | Method::Alos => {
+        Method::Los | Method::Ilos | Method::Alos => {
             let steering = Steering::of(a.method.method()).expect("a path-following method");
-            let (result, episodes, _) = fly(&s, PathGuidance::from_scenario(&s, steering), nav)?;
+            let (result, episodes, _) = fly(&s, &params, s.path_guidance(steering), nav)?;
             OcRun {
                 result,
                 episodes,
@@ -222,20 +202,20 @@ pub fn run(a: Args) -> CliResult {
         }
         Method::Oc => {
             let db = load_database(a.db.as_ref())?;
-            fly_oc(&s, &db, a.kappa, nav)?
+            fly_oc(&s, &params, &db, a.kappa, nav)?
         }
     };
     let summary = MissionSummary::new(&s, a.method.name(), &result).with_episodes(&episodes);
     if let Some(p) = &a.entries {
-        crate::atomic::write_atomic(p, entries_csv(&uses).as_bytes())
+        rov_oc::atomic::write_atomic(p, entries_csv(&uses).as_bytes())
             .map_err(|e| format!("{}: cannot write CSV: {e}", p.display()))?;
     }
     if let Some(p) = &a.out {
-        crate::atomic::write_atomic(p, write_mission_csv(&s, &result).as_bytes())
+        rov_oc::atomic::write_atomic(p, write_mission_csv(&s, &result).as_bytes())
             .map_err(|e| format!("{}: cannot write CSV: {e}", p.display()))?;
     }
     if let Some(p) = &a.plot {
-        crate::atomic::write_atomic(p, mission_figure(&s, a.method.name(), &result).as_bytes())
+        rov_oc::atomic::write_atomic(p, mission_figure(&s, a.method.name(), &result).as_bytes())
             .map_err(|e| format!("{}: cannot write SVG: {e}", p.display()))?;
     }
     if a.json {

@@ -8,9 +8,10 @@
 use super::format::{case_seed, vehicle_hash, Database, Entry, EntryStatus, Header, RetryPolicy};
 use super::grid::Grid;
 use crate::control::AutopilotGains;
+use crate::input::InputError;
 use crate::ocp::ga::GaSettings;
-use crate::ocp::interior::InteriorSettings;
-use crate::ocp::problem::{Endpoint, OcpSettings, Problem, Space};
+use crate::ocp::problem::{Endpoint, OcpError, OcpSettings, Problem, Space};
+use crate::ocp::scp::ScpSettings;
 use crate::ocp::solve::{default_ga_settings, solve, Outcome, Solution};
 use crate::ocp::OptError;
 use crate::vehicle::VehicleParams;
@@ -28,8 +29,8 @@ pub struct BuildConfig {
     pub ocp: OcpSettings,
     /// GA settings (the seed is set per case).
     pub ga: GaSettings,
-    /// Interior-point settings.
-    pub interior: InteriorSettings,
+    /// Settings of the SCP stage (the interior-point stage).
+    pub scp: ScpSettings,
     /// Base seed.
     pub seed: u64,
     /// Retries.
@@ -48,7 +49,7 @@ impl BuildConfig {
             shard: None,
             ocp: OcpSettings::default(),
             ga: default_ga_settings(),
-            interior: InteriorSettings::default(),
+            scp: ScpSettings::default(),
             seed: 2013,
             retry: RetryPolicy::default(),
             gains: AutopilotGains::default(),
@@ -64,7 +65,7 @@ impl BuildConfig {
             shard: self.shard,
             ocp: self.ocp.clone(),
             ga: self.ga.clone(),
-            interior: self.interior.clone(),
+            scp: self.scp.clone(),
             seed: self.seed,
             retry: self.retry.clone(),
             gains: self.gains,
@@ -81,7 +82,7 @@ impl BuildConfig {
             shard: None,
             ocp: h.ocp.clone(),
             ga: h.ga.clone(),
-            interior: h.interior.clone(),
+            scp: h.scp.clone(),
             seed: h.seed,
             retry: h.retry.clone(),
             gains: h.gains,
@@ -90,16 +91,12 @@ impl BuildConfig {
     }
 
     /// Override settings from a TOML text (`build-db --settings FILE`): optional tables
-    /// `[ocp]`, `[ga]`, `[interior]` and `[retry]`, each naming only the fields to change,
+    /// `[ocp]`, `[ga]`, `[scp]` and `[retry]`, each naming only the fields to change,
     /// e.g. `[ga]\nmax_generations = 5`. Unknown tables or fields and invalid values are
     /// refused; errors name `file` and the field.
-    pub fn with_settings_toml(mut self, text: &str, file: &str) -> Result<Self, SettingsError> {
-        let bad = |field: &str, message: String| SettingsError {
-            file: file.to_string(),
-            field: field.to_string(),
-            message,
-        };
-        let overrides: toml::Table = toml::from_str(text).map_err(|e| bad("-", e.to_string()))?;
+    pub fn with_settings_toml(mut self, text: &str, file: &str) -> Result<Self, InputError> {
+        let bad = |field: &str, message: String| InputError::invalid(field, message).in_file(file);
+        let overrides: toml::Table = crate::input::parse(text, Some(file))?;
         for (section, value) in &overrides {
             let Some(table) = value.as_table() else {
                 return Err(bad(section, "must be a table, e.g. [ga]".into()));
@@ -107,39 +104,43 @@ impl BuildConfig {
             match section.as_str() {
                 "ocp" => self.ocp = overlay(&self.ocp, table).map_err(|m| bad("ocp", m))?,
                 "ga" => self.ga = overlay(&self.ga, table).map_err(|m| bad("ga", m))?,
-                "interior" => {
-                    self.interior =
-                        overlay(&self.interior, table).map_err(|m| bad("interior", m))?
-                }
+                "scp" => self.scp = overlay(&self.scp, table).map_err(|m| bad("scp", m))?,
                 "retry" => self.retry = overlay(&self.retry, table).map_err(|m| bad("retry", m))?,
-                other => {
-                    return Err(bad(
-                        other,
-                        "unknown table (use ocp, ga, interior, retry)".into(),
-                    ))
-                }
+                other => return Err(bad(other, "unknown table (use ocp, ga, scp, retry)".into())),
             }
         }
-        self.validate().map_err(|e| bad("-", e))?;
+        self.validate().map_err(|e| e.in_file(file))?;
         Ok(self)
     }
 
-    /// Check the settings (OCP, GA, interior point, retry policy); the message names the field.
-    pub fn validate(&self) -> Result<(), String> {
-        self.ocp.validate().map_err(|e| format!("ocp: {e}"))?;
-        self.ga.validate().map_err(|e| format!("ga: {e}"))?;
-        self.interior
+    /// Check the settings (OCP, GA, SCP, retry policy); the error names the field as a
+    /// settings file does (`ga.population_size`).
+    pub fn validate(&self) -> Result<(), InputError> {
+        self.ocp.validate().map_err(|e| match e {
+            OcpError::Setting { field, reason } => {
+                InputError::invalid(format!("ocp.{field}"), reason)
+            }
+            other => InputError::invalid("ocp", other.to_string()),
+        })?;
+        self.ga.validate().map_err(|e| optimizer_setting("ga", e))?;
+        self.scp
             .validate()
-            .map_err(|e| format!("interior: {e}"))?;
+            .map_err(|e| optimizer_setting("scp", e))?;
         if self.retry.attempts == 0 {
-            return Err("retry.attempts: must be at least 1".into());
+            return Err(InputError::invalid("retry.attempts", "must be at least 1"));
         }
         if self.retry.budget_growth == 0 {
-            return Err("retry.budget_growth: must be at least 1".into());
+            return Err(InputError::invalid(
+                "retry.budget_growth",
+                "must be at least 1",
+            ));
         }
         if let Some((k, n)) = self.shard {
             if n == 0 || k >= n {
-                return Err(format!("shard {k}/{n}: need K < N and N >= 1"));
+                return Err(InputError::invalid(
+                    "shard",
+                    format!("{k}/{n}: need K < N and N >= 1"),
+                ));
             }
         }
         Ok(())
@@ -174,16 +175,14 @@ impl BuildConfig {
     }
 }
 
-/// A settings override file that cannot be applied ([`BuildConfig::with_settings_toml`]).
-#[derive(Debug, thiserror::Error)]
-#[error("{file}: {field}: {message}")]
-pub struct SettingsError {
-    /// The file.
-    pub file: String,
-    /// The table or field (`-` when the whole file is at fault).
-    pub field: String,
-    /// What is wrong.
-    pub message: String,
+/// An optimizer's settings error as the field of table `table` of a settings file.
+fn optimizer_setting(table: &str, e: OptError) -> InputError {
+    match e {
+        OptError::InvalidSetting { field, reason } => {
+            InputError::invalid(field, reason).within(table)
+        }
+        other => InputError::invalid(table, other.to_string()),
+    }
 }
 
 /// `base` with the fields of `table` replaced, through TOML: unknown fields are refused by the
@@ -221,9 +220,9 @@ pub enum BuildError {
         /// What went wrong.
         message: String,
     },
-    /// The configuration is invalid (the message names the field).
+    /// The configuration is invalid (the error names the field).
     #[error("invalid build settings: {0}")]
-    Settings(String),
+    Settings(InputError),
     /// Cases still missing their target after all retries (without `--allow-partial`).
     #[error("{} case(s) still fail after retries: {}", .0.len(), .0.join("; "))]
     Failed(Vec<String>),
@@ -238,54 +237,85 @@ impl From<OptError> for BuildError {
     }
 }
 
-/// Solve one case with retries: attempt `a` uses seed `case_seed(base, index, a)` and a GA
-/// budget grown by `budget_growth^a`.
+/// Solve one case with retries. Attempt `a` uses the GA seed `case_seed(base, index, a)` and a
+/// GA budget grown by `budget_growth^a`; from the second attempt on the terminal box is widened
+/// to [`crate::ocp::problem::Tolerance::relaxed_box`] (a case whose tight box is out of reach, e.g. a 45 deg turn
+/// into a point 3 m away at top speed, may still be flown within the tolerance). The first
+/// attempt whose SCP stage converged to a solution within the tolerance is stored good;
+/// failing that, the reached one of least energy; failing that, the last attempt, marked failed.
 pub fn solve_case(cfg: &BuildConfig, index: usize) -> Result<Entry, BuildError> {
-    let problem = cfg.problem(index).map_err(|e| BuildError::Case {
+    let case_err = |e: &dyn std::fmt::Display| BuildError::Case {
         index,
         message: e.to_string(),
-    })?;
+    };
+    let mut best: Option<(Solution, u64, u32)> = None;
     let mut last: Option<(Solution, u64)> = None;
     for attempt in 0..cfg.retry.attempts.max(1) {
+        let mut c = cfg.clone();
+        if attempt > 0 {
+            c.ocp.terminal = cfg.ocp.tolerance.relaxed_box();
+        }
+        let problem = c.problem(index).map_err(|e| case_err(&e))?;
         let mut ga = cfg.ga.clone();
         ga.seed = case_seed(cfg.seed, index, attempt);
         let growth = cfg.retry.budget_growth.max(1).pow(attempt);
         ga.max_generations *= growth;
         ga.stall_generations *= growth;
-        let mut sol = solve(&problem, &ga, &cfg.interior).map_err(|e| BuildError::Case {
-            index,
-            message: e.to_string(),
-        })?;
+        let mut sol = solve(&problem, &ga, &cfg.scp).map_err(|e| case_err(&e))?;
         sol.solve_seconds = 0.0;
+        sol.ga_seconds = 0.0;
         let reached = sol.outcome == Outcome::Reached;
-        last = Some((sol, ga.seed));
-        if reached {
-            let (solution, seed) = last.expect("just set");
-            return Ok(Entry {
+        if reached && sol.scp.status.is_converged() {
+            return Ok(entry(
+                cfg,
                 index,
-                key: cfg.grid.key_of(index),
-                status: EntryStatus::Good,
-                attempts: attempt + 1,
-                seed,
-                solution,
-            });
+                EntryStatus::Good,
+                attempt + 1,
+                ga.seed,
+                sol,
+            ));
         }
+        if reached && best.as_ref().is_none_or(|b| sol.energy < b.0.energy) {
+            best = Some((sol.clone(), ga.seed, attempt + 1));
+        }
+        last = Some((sol, ga.seed));
+    }
+    let attempts = cfg.retry.attempts.max(1);
+    if let Some((sol, seed, _)) = best {
+        return Ok(entry(cfg, index, EntryStatus::Good, attempts, seed, sol));
     }
     let (solution, seed) = last.expect("at least one attempt");
     let e = &solution.error;
-    Ok(Entry {
+    let reason = format!(
+        "missed its target: position error {:.3} m, heading {:.2} deg, speed {:.3} m/s ({})",
+        e.position, e.heading_deg, e.surge, solution.scp.status
+    );
+    Ok(entry(
+        cfg,
         index,
-        key: cfg.grid.key_of(index),
-        status: EntryStatus::Failed {
-            reason: format!(
-                "missed its target: position error {:.3} m, heading {:.2} deg, speed {:.3} m/s",
-                e.position, e.heading_deg, e.surge
-            ),
-        },
-        attempts: cfg.retry.attempts.max(1),
+        EntryStatus::Failed { reason },
+        attempts,
         seed,
         solution,
-    })
+    ))
+}
+
+fn entry(
+    cfg: &BuildConfig,
+    index: usize,
+    status: EntryStatus,
+    attempts: u32,
+    seed: u64,
+    solution: Solution,
+) -> Entry {
+    Entry {
+        index,
+        key: cfg.grid.key_of(index),
+        status,
+        attempts,
+        seed,
+        solution,
+    }
 }
 
 /// Build the database: all cases of the configuration in parallel (in the current rayon

@@ -32,9 +32,38 @@
 //! over the crab angle.
 
 use super::path::{wrap_two_pi, Segment, TrackPoint};
+use super::Plane;
+use crate::control::{References, VerticalRef, YawRef};
 use crate::vehicle::kinematics::wrap_pi;
 use serde::Serialize;
 use std::f64::consts::FRAC_PI_2;
+
+/// Final values at the last waypoint (SI units, radians).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct FinalValues {
+    /// `u_f` (m/s).
+    pub u: Option<f64>,
+    /// `w_f` (m/s).
+    pub w: Option<f64>,
+    /// `psi_f` (rad).
+    pub psi: Option<f64>,
+}
+
+impl FinalValues {
+    /// Replace the references by the final values that apply in `plane` (Sec 5.2.1-5.2.3): `u_f`
+    /// always, `psi_f` in the yaw plane and 3D, `w_f` in the pitch plane and 3D.
+    pub fn apply(&self, refs: &mut References, plane: Plane) {
+        if let Some(u) = self.u {
+            refs.surge = u;
+        }
+        if let (Some(psi), Plane::Yaw | Plane::ThreeD) = (self.psi, plane) {
+            refs.yaw = YawRef::Heading(psi);
+        }
+        if let (Some(w), Plane::Pitch | Plane::ThreeD) = (self.w, plane) {
+            refs.vertical = VerticalRef::Heave(w);
+        }
+    }
+}
 
 /// Yaw rate of the planned turns (rad/s): 10 deg/s, half of `r_max` (Eq 4.15).
 pub const TURN_RATE: f64 = 10.0 * std::f64::consts::PI / 180.0;

@@ -37,12 +37,10 @@
 //!    approach keeps its plan, which the law returns to after the detour, and is given up after
 //!    [`MAX_APPROACH_DETOURS`] detours.
 
-use super::approach::{Approach, ApproachConfig, ApproachStatus, Pose};
-use super::los::FinalValues;
+use super::approach::{Approach, ApproachConfig, ApproachStatus, FinalValues, Pose};
 use super::path::{speeds_along, CrossTrackLaw, LawKind, Segment, VerticalLaw};
-use super::{Guidance, GuidanceStep, WaypointOutcome, WaypointTracker};
+use super::{Guidance, GuidanceStep, Plane, WaypointOutcome, WaypointTracker};
 use crate::control::{Measurement, References, VerticalRef, YawRef};
-use crate::scenario::Plane;
 
 /// How the heading is chosen on a leg.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -132,23 +130,6 @@ pub struct PathGuidance {
     abandoned: bool,
 }
 
-impl PathConfig {
-    /// The settings of a validated scenario with `steering` and the default lookahead.
-    pub fn from_scenario(s: &crate::scenario::Scenario, steering: Steering) -> Self {
-        Self {
-            plane: s.plane(),
-            rho: s.route.acceptance_radius,
-            rho_max: s.rho_max(),
-            final_radius: s.final_radius(),
-            cruise_speed: s.route.cruise_speed,
-            heave_speed: s.route.heave_speed,
-            final_values: FinalValues::from_scenario(s),
-            steering,
-            lookahead: DEFAULT_LOOKAHEAD,
-        }
-    }
-}
-
 impl Steering {
     /// The steering of `method` with the default gains; `None` for OC.
     pub fn of(method: super::method::Method) -> Option<Self> {
@@ -167,16 +148,6 @@ impl Steering {
 }
 
 impl PathGuidance {
-    /// Path-following guidance for a validated scenario.
-    pub fn from_scenario(s: &crate::scenario::Scenario, steering: Steering) -> Self {
-        Self::new(
-            PathConfig::from_scenario(s, steering),
-            s.waypoints_ned(),
-            s.initial.position,
-            s.initial.heading_deg.to_radians(),
-        )
-    }
-
     /// Guidance over `waypoints` (NED) from the start position `start` and heading `psi0`
     /// (rad), which the pitch plane holds.
     pub fn new(cfg: PathConfig, waypoints: Vec<[f64; 3]>, start: [f64; 3], psi0: f64) -> Self {
@@ -463,6 +434,7 @@ impl Guidance for PathGuidance {
             refs,
             active: Some(k),
             distance,
+            feedforward: crate::control::Feedforward::default(),
         }
     }
 

@@ -1,65 +1,33 @@
-//! Waypoint guidance by line of sight (Sec 5.2).
-//!
-//! The lateral thruster stays idle (`References::sway = None`): the thesis' LOS steers with the
-//! forward pair only, and ocean currents make the vehicle drift (Figs 5.24-5.28).
+//! Waypoint guidance by line of sight (Sec 5.2), flown on the path-following machinery of
+//! [`super::ilos`] with [`Steering::Pursuit`]: the heading points at the active waypoint.
 //!
 //! * **Yaw plane** (Sec 5.2.1): heading reference = LOS angle `alpha = atan2(dy, dx)` (Eq 5.1-5.2,
 //!   four-quadrant), surge reference = cruise speed, depth held at the start depth by the depth
-//!   autopilot; next waypoint when `d_k <= rho` (Eq 5.3) or when missed (Eq 5.4).
+//!   autopilot; next waypoint when `d_k <= rho` (Eq 5.3), when missed (Eq 5.4), or when the
+//!   vehicle has passed the waypoint's normal outside `rho_max` (counted missed).
 //! * **Pitch plane** (Sec 5.2.2): heading held at the start heading; surge and heave speeds by
 //!   Algorithm 1 with `u_max` = cruise speed and `w_max` = the route's heave speed (the thesis
 //!   does not say which maxima; running Algorithm 1 at the vehicle's `u_max = 1.3 m/s` would fly
 //!   every leg at full thrust). `dx` is the along-heading offset (with heading 0 it is Eq 5.6's
-//!   `x_d - x`), so a waypoint behind gives a negative surge speed, as in Algorithm 1.
+//!   `x_d - x`), so a waypoint behind gives a negative surge speed, as in Algorithm 1. The
+//!   lateral thruster holds the vehicle on the plane ([`super::ilos::lateral_hold`]); the
+//!   thesis' pitch plane has none, and any side drift carries the vehicle past its waypoints.
 //! * **3D** (Sec 5.2.3): heading from Eq 5.1, Algorithm 1 with the horizontal distance as `dx`
 //!   (always ahead after the turn) and `dz`, sphere of acceptance (Eq 5.8).
-//! * **Final values** (Sec 5.2.1-5.2.3): when the last waypoint is active and closer than the final
-//!   radius (default `rho_max`: "the same or greater than rho_max"), the references become `u_f`,
-//!   `psi_f` (yaw plane, 3D) and `w_f` (pitch plane, 3D), each where given.
+//! * **Final values** (Sec 5.2.1-5.2.3): `u_f` (and `w_f` in the pitch plane and 3D) when the
+//!   last waypoint is active and closer than the final radius ("the same or greater than
+//!   rho_max"); `psi_f` by a planned final approach ([`super::approach`]) that arrives on it.
 //!
+//! Otherwise the lateral thruster stays idle (`References::sway = None`): the thesis' LOS steers
+//! with the forward pair only, and ocean currents make the vehicle drift (Figs 5.24-5.28).
 //! Algorithm 1 for a leg with `dx = dz = 0` (the vehicle on the waypoint) gives `0/0`; we return
 //! zero speeds there (the waypoint is then accepted anyway).
 
 use super::ilos::{PathConfig, PathGuidance, Steering, DEFAULT_LOOKAHEAD};
-use super::{Guidance, GuidanceStep, WaypointOutcome, WaypointTracker};
-use crate::control::{Measurement, References, VerticalRef, YawRef};
-use crate::scenario::{Plane, Scenario};
+use super::{Guidance, GuidanceStep, Plane, WaypointOutcome, WaypointTracker};
+use crate::control::Measurement;
 
-/// Final values at the last waypoint (SI units, radians).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct FinalValues {
-    /// `u_f` (m/s).
-    pub u: Option<f64>,
-    /// `w_f` (m/s).
-    pub w: Option<f64>,
-    /// `psi_f` (rad).
-    pub psi: Option<f64>,
-}
-
-impl FinalValues {
-    /// The scenario's `[final]` values in SI units.
-    pub fn from_scenario(s: &Scenario) -> Self {
-        Self {
-            u: s.final_values.u,
-            w: s.final_values.w,
-            psi: s.final_values.psi_deg.map(f64::to_radians),
-        }
-    }
-
-    /// Replace the references by the final values that apply in `plane` (Sec 5.2.1-5.2.3): `u_f`
-    /// always, `psi_f` in the yaw plane and 3D, `w_f` in the pitch plane and 3D.
-    pub fn apply(&self, refs: &mut References, plane: Plane) {
-        if let Some(u) = self.u {
-            refs.surge = u;
-        }
-        if let (Some(psi), Plane::Yaw | Plane::ThreeD) = (self.psi, plane) {
-            refs.yaw = YawRef::Heading(psi);
-        }
-        if let (Some(w), Plane::Pitch | Plane::ThreeD) = (self.w, plane) {
-            refs.vertical = VerticalRef::Heave(w);
-        }
-    }
-}
+pub use super::approach::FinalValues;
 
 /// Settings of the LOS guidance.
 #[derive(Debug, Clone, PartialEq)]
@@ -120,25 +88,6 @@ impl LosGuidance {
             inner: PathGuidance::new(path, waypoints, start, psi0),
             cfg,
         }
-    }
-
-    /// LOS guidance for a validated scenario.
-    pub fn from_scenario(s: &Scenario) -> Self {
-        let cfg = LosConfig {
-            plane: s.plane(),
-            rho: s.route.acceptance_radius,
-            rho_max: s.rho_max(),
-            final_radius: s.final_radius(),
-            cruise_speed: s.route.cruise_speed,
-            heave_speed: s.route.heave_speed,
-            final_values: FinalValues::from_scenario(s),
-        };
-        Self::new(
-            cfg,
-            s.waypoints_ned(),
-            s.initial.position,
-            s.initial.heading_deg.to_radians(),
-        )
     }
 
     /// The settings.

@@ -41,7 +41,7 @@
 //! every step: a quiet autopilot on the true state moves its thrusters slowly; one that answers
 //! sensor noise shows it here.
 
-use super::{Guidance, WaypointOutcome};
+use super::{Guidance, GuidanceStep, WaypointOutcome};
 use crate::control::{Autopilot, Measurement};
 use crate::nav::onboard::Onboard;
 pub use crate::nav::onboard::{NavRecord, NavSetup, NavTrace};
@@ -49,7 +49,6 @@ use crate::sim::{Sample, Simulator, State};
 use crate::vehicle::Plant;
 use crate::world::sonar::{Scan, Sonar};
 use crate::world::{Clearance, Obstacle};
-use nalgebra::Vector4;
 use serde::Serialize;
 
 /// Progress (m) the distance to the active waypoint must make within `stuck_time`.
@@ -57,8 +56,8 @@ pub const PROGRESS_EPS: f64 = 0.1;
 
 /// A rise of the guidance's distance by more than this within one control step (m) is a new
 /// target, not a lack of progress: the vehicle cannot move that far in a step, so the guidance
-/// has changed what it measures to (a final approach planned anew, [`super::approach`]). The
-/// progress reference restarts as it does for a new waypoint.
+/// has changed what it measures to (a final approach planned anew,
+/// [`super::approach`]). The progress reference restarts as it does for a new waypoint.
 pub const RETARGET_JUMP: f64 = 1.0;
 
 /// Limits of a mission run.
@@ -176,7 +175,7 @@ pub fn run_mission<P: Plant, G: Guidance>(
 }
 
 /// [`run_mission`] in the environment `env`: obstacles, sonar and navigation (module docs).
-/// Fails only if `env.nav` holds an invalid [`crate::nav::NavConfig`].
+/// Fails only if `env.nav` holds an invalid [`NavConfig`].
 pub fn run_mission_in<P: Plant, G: Guidance>(
     sim: &Simulator<P>,
     autopilot: &mut Autopilot,
@@ -186,67 +185,167 @@ pub fn run_mission_in<P: Plant, G: Guidance>(
     env: &MissionEnv,
 ) -> Result<MissionResult, crate::nav::NavError> {
     autopilot.reset();
-    let dt = sim.dt;
-    let every = if limits.record_dt.is_finite() {
-        ((limits.record_dt / dt).round() as usize).max(1)
-    } else {
-        usize::MAX
-    };
-    let mut nav = env
-        .nav
-        .as_ref()
-        .map(|n| Onboard::new(n, sim.plant.params(), dt))
-        .transpose()?;
-    let ping_every = env
-        .sonar
-        .as_ref()
-        .map(|(_, period)| ((period / dt).round() as usize).max(1));
-    let mut scan = Scan::default();
-    let mut clearance = Clearance::default();
-    let mut path_length = 0.0;
-    let mut variation = [0.0; 4];
-    let max_steps = (limits.t_max / dt).ceil().max(0.0) as usize;
-    let mut log = Vec::with_capacity((max_steps / every.max(1)).min(1 << 20) + 2);
+    let mut run = Run::new(sim, limits, env)?;
     let mut s = state0;
-    let mut best = f64::INFINITY;
-    let mut best_t = s.t;
-    let mut last_active = None;
-    let mut last_distance = f64::INFINITY;
-    let stop;
-    let mut step = 0usize;
-    let push = |log: &mut Vec<Record>, nav: &mut Option<Onboard>, s: &State, active| {
-        log.push(Record {
-            sample: Sample::of(sim, s),
-            active,
-        });
-        if let Some(n) = nav.as_mut() {
-            n.record(&s.eta);
-        }
+    let stop = if run.collides(&s) {
+        run.push(&s, None);
+        run.collision()
+    } else {
+        run.fly(autopilot, guidance, &mut s)
     };
-    if clearance.observe(&env.obstacles, s.t, pos(&s)) {
-        let obstacle = clearance.first_collision_obstacle.unwrap_or(0);
-        push(&mut log, &mut nav, &s, None);
-        return Ok(finish(
-            StopReason::Collision { obstacle },
-            s,
-            guidance,
-            log,
-            clearance,
-            (path_length, variation),
-            nav,
-        ));
+    Ok(run.finish(stop, s, guidance))
+}
+
+/// Progress towards the active waypoint, for stuck detection.
+struct Progress {
+    best: f64,
+    best_t: f64,
+    last_active: Option<usize>,
+    last_distance: f64,
+}
+
+impl Progress {
+    /// Note the guidance step `g` at time `t`; `true` if the distance has not dropped by
+    /// [`PROGRESS_EPS`] for `stuck_time` on the same target. A new waypoint, a jump of the
+    /// distance ([`RETARGET_JUMP`]) or a detour (`detouring`) restarts the reference.
+    fn stuck(&mut self, g: &GuidanceStep, t: f64, stuck_time: f64, detouring: bool) -> bool {
+        let new_target = g.active != self.last_active
+            || g.distance > self.last_distance + RETARGET_JUMP
+            || detouring;
+        self.last_distance = g.distance;
+        if new_target {
+            self.last_active = g.active;
+            self.best = g.distance;
+            self.best_t = t;
+        } else if g.distance < self.best - PROGRESS_EPS {
+            self.best = g.distance;
+            self.best_t = t;
+        } else if t - self.best_t >= stuck_time {
+            return true;
+        }
+        false
     }
-    loop {
-        if let (Some((sonar, _)), Some(k)) = (&env.sonar, ping_every) {
-            if step % k == 0 {
-                sonar.scan_into(&env.obstacles, pos(&s), s.eta[5], &mut scan);
-                scan.t = s.t;
-                guidance.sense(&scan);
+}
+
+/// One mission run in progress: what it records and how often it senses.
+struct Run<'a, P: Plant> {
+    sim: &'a Simulator<P>,
+    limits: &'a MissionLimits,
+    env: &'a MissionEnv,
+    record_every: usize,
+    ping_every: Option<usize>,
+    max_steps: usize,
+    nav: Option<Onboard>,
+    scan: Scan,
+    clearance: Clearance,
+    path_length: f64,
+    variation: [f64; 4],
+    log: Vec<Record>,
+    step: usize,
+}
+
+impl<'a, P: Plant> Run<'a, P> {
+    fn new(
+        sim: &'a Simulator<P>,
+        limits: &'a MissionLimits,
+        env: &'a MissionEnv,
+    ) -> Result<Self, crate::nav::NavError> {
+        let dt = sim.dt;
+        let record_every = if limits.record_dt.is_finite() {
+            ((limits.record_dt / dt).round() as usize).max(1)
+        } else {
+            usize::MAX
+        };
+        let max_steps = (limits.t_max / dt).ceil().max(0.0) as usize;
+        Ok(Self {
+            sim,
+            limits,
+            env,
+            record_every,
+            ping_every: env
+                .sonar
+                .as_ref()
+                .map(|(_, period)| ((period / dt).round() as usize).max(1)),
+            max_steps,
+            nav: env
+                .nav
+                .as_ref()
+                .map(|n| Onboard::new(n, sim.plant.params(), dt))
+                .transpose()?,
+            scan: Scan::default(),
+            clearance: Clearance::default(),
+            path_length: 0.0,
+            variation: [0.0; 4],
+            log: Vec::with_capacity((max_steps / record_every.max(1)).min(1 << 20) + 2),
+            step: 0,
+        })
+    }
+
+    /// Step until a stop reason; `s` is left at the final state.
+    fn fly<G: Guidance>(
+        &mut self,
+        autopilot: &mut Autopilot,
+        guidance: &mut G,
+        s: &mut State,
+    ) -> StopReason {
+        let mut progress = Progress {
+            best: f64::INFINITY,
+            best_t: s.t,
+            last_active: None,
+            last_distance: f64::INFINITY,
+        };
+        loop {
+            self.ping(guidance, s);
+            let m = self.measure(s);
+            let g = guidance.update(s.t, &m);
+            let recorded = self.step % self.record_every == 0;
+            if g.done() {
+                self.push(s, None);
+                return StopReason::Completed;
+            }
+            if recorded {
+                self.push(s, g.active);
+            }
+            let stuck = progress.stuck(&g, s.t, self.limits.stuck_time, guidance.detouring());
+            let stop = if stuck {
+                Some(StopReason::Stuck {
+                    waypoint: g.active.unwrap_or(0),
+                })
+            } else {
+                (self.step >= self.max_steps).then_some(StopReason::TimeLimit)
+            };
+            if let Some(stop) = stop {
+                if !recorded {
+                    self.push(s, g.active);
+                }
+                return stop;
+            }
+            let cmd = autopilot.update_with_feedforward(&g.refs, &m, self.sim.dt, &g.feedforward);
+            if let Some(n) = self.nav.as_mut() {
+                n.commanded(&cmd, self.sim.dt);
+            }
+            if let Some(stop) = self.advance(s, &cmd, g.active) {
+                return stop;
             }
         }
-        let m = match nav.as_mut() {
+    }
+
+    /// A sonar scan from the true pose when one is due, handed to the guidance.
+    fn ping<G: Guidance>(&mut self, guidance: &mut G, s: &State) {
+        if let (Some((sonar, _)), Some(k)) = (&self.env.sonar, self.ping_every) {
+            if self.step % k == 0 {
+                sonar.scan_into(&self.env.obstacles, pos(s), s.eta[5], &mut self.scan);
+                self.scan.t = s.t;
+                guidance.sense(&self.scan);
+            }
+        }
+    }
+
+    /// What guidance and autopilots see: the truth, or the onboard navigation's measurement.
+    fn measure(&mut self, s: &State) -> Measurement {
+        match self.nav.as_mut() {
             Some(n) => {
-                if n.is_tick(step) {
+                if n.is_tick(self.step) {
                     n.tick(s.t, &s.eta, &s.nu);
                 }
                 n.measurement()
@@ -255,204 +354,70 @@ pub fn run_mission_in<P: Plant, G: Guidance>(
                 eta: s.eta,
                 nu: s.nu,
             },
-        };
-        let g = guidance.update(s.t, &m);
-        let record = step % every == 0;
-        if g.done() {
-            stop = StopReason::Completed;
-            push(&mut log, &mut nav, &s, None);
-            break;
-        }
-        if record {
-            push(&mut log, &mut nav, &s, g.active);
-        }
-        let new_target = g.active != last_active
-            || g.distance > last_distance + RETARGET_JUMP
-            || guidance.detouring();
-        last_distance = g.distance;
-        if new_target {
-            last_active = g.active;
-            best = g.distance;
-            best_t = s.t;
-        } else if g.distance < best - PROGRESS_EPS {
-            best = g.distance;
-            best_t = s.t;
-        } else if s.t - best_t >= limits.stuck_time {
-            stop = StopReason::Stuck {
-                waypoint: g.active.unwrap_or(0),
-            };
-            if !record {
-                push(&mut log, &mut nav, &s, g.active);
-            }
-            break;
-        }
-        if step >= max_steps {
-            stop = StopReason::TimeLimit;
-            if !record {
-                push(&mut log, &mut nav, &s, g.active);
-            }
-            break;
-        }
-        let cmd = autopilot.update(&g.refs, &m, dt);
-        if let Some(n) = nav.as_mut() {
-            n.commanded(&cmd, dt);
-        }
-        let (x0, y0, t0) = (s.eta[0], s.eta[1], s.thrust);
-        sim.step(&mut s, &cmd);
-        for (v, (a, b)) in variation.iter_mut().zip(s.thrust.iter().zip(t0)) {
-            *v += (a - b).abs();
-        }
-        step += 1;
-        if !(s.eta.iter().chain(s.nu.iter()).all(|v| v.is_finite())) {
-            stop = StopReason::Diverged;
-            push(&mut log, &mut nav, &s, g.active);
-            break;
-        }
-        path_length += (s.eta[0] - x0).hypot(s.eta[1] - y0);
-        if clearance.observe(&env.obstacles, s.t, pos(&s)) {
-            stop = StopReason::Collision {
-                obstacle: clearance.first_collision_obstacle.unwrap_or(0),
-            };
-            push(&mut log, &mut nav, &s, g.active);
-            break;
         }
     }
-    Ok(finish(
-        stop,
-        s,
-        guidance,
-        log,
-        clearance,
-        (path_length, variation),
-        nav,
-    ))
+
+    /// One simulator step with `cmd`; a stop reason if the state diverged or collided.
+    fn advance(
+        &mut self,
+        s: &mut State,
+        cmd: &[f64; 4],
+        active: Option<usize>,
+    ) -> Option<StopReason> {
+        let (x0, y0, t0) = (s.eta[0], s.eta[1], s.thrust);
+        self.sim.step(s, cmd);
+        self.step += 1;
+        for (v, (a, b)) in self.variation.iter_mut().zip(s.thrust.iter().zip(t0)) {
+            *v += (a - b).abs();
+        }
+        if !(s.eta.iter().chain(s.nu.iter()).all(|v| v.is_finite())) {
+            self.push(s, active);
+            return Some(StopReason::Diverged);
+        }
+        self.path_length += (s.eta[0] - x0).hypot(s.eta[1] - y0);
+        if self.collides(s) {
+            self.push(s, active);
+            return Some(self.collision());
+        }
+        None
+    }
+
+    /// Update the clearance at `s`; `true` on a collision.
+    fn collides(&mut self, s: &State) -> bool {
+        self.clearance.observe(&self.env.obstacles, s.t, pos(s))
+    }
+
+    fn collision(&self) -> StopReason {
+        StopReason::Collision {
+            obstacle: self.clearance.first_collision_obstacle.unwrap_or(0),
+        }
+    }
+
+    /// Record `s` (and the navigation sample) with the active waypoint.
+    fn push(&mut self, s: &State, active: Option<usize>) {
+        self.log.push(Record {
+            sample: Sample::of(self.sim, s),
+            active,
+        });
+        if let Some(n) = self.nav.as_mut() {
+            n.record(&s.eta);
+        }
+    }
+
+    fn finish<G: Guidance>(self, stop: StopReason, s: State, guidance: &G) -> MissionResult {
+        MissionResult {
+            stop,
+            final_state: s,
+            outcomes: guidance.outcomes().to_vec(),
+            log: self.log,
+            clearance: self.clearance,
+            path_length: self.path_length,
+            thrust_variation: self.variation,
+            nav: self.nav.map(Onboard::into_trace),
+        }
+    }
 }
 
 fn pos(s: &State) -> [f64; 3] {
     [s.eta[0], s.eta[1], s.eta[2]]
-}
-
-fn finish<G: Guidance>(
-    stop: StopReason,
-    s: State,
-    guidance: &G,
-    log: Vec<Record>,
-    clearance: Clearance,
-    (path_length, thrust_variation): (f64, [f64; 4]),
-    nav: Option<Onboard>,
-) -> MissionResult {
-    MissionResult {
-        stop,
-        final_state: s,
-        outcomes: guidance.outcomes().to_vec(),
-        log,
-        clearance,
-        path_length,
-        thrust_variation,
-        nav: nav.map(Onboard::into_trace),
-    }
-}
-
-/// The initial state of a scenario: its position, heading and body speeds, thrusters off.
-pub fn initial_state(s: &crate::scenario::Scenario) -> State {
-    let p = s.initial.position;
-    let mut st = State::at_rest(nalgebra::Vector6::new(
-        p[0],
-        p[1],
-        p[2],
-        0.0,
-        0.0,
-        s.initial.heading_deg.to_radians(),
-    ));
-    st.nu[0] = s.initial.speeds[0];
-    st.nu[1] = s.initial.speeds[1];
-    st.nu[2] = s.initial.speeds[2];
-    st
-}
-
-/// How guidance and autopilots learn the vehicle's state.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum NavMode {
-    /// The true state.
-    #[default]
-    Truth,
-    /// The EKF of Chapter 6 on the scenario's `[nav]` sensors (`[nav_sim]` seed and rate).
-    Ekf,
-}
-
-/// The environment of a validated scenario: its obstacles, the sonar (when there are
-/// obstacles) with Algorithm 3's decision period, and the navigation for `mode`.
-pub fn scenario_env(s: &crate::scenario::Scenario, mode: NavMode) -> MissionEnv {
-    let obstacles = s.obstacles();
-    let sonar = (!obstacles.is_empty()).then(|| (Sonar::new(s.sonar), s.avoidance.period_s));
-    let nav = (mode == NavMode::Ekf).then(|| {
-        let p = s.initial.position;
-        let e = s.nav_sim.initial_error;
-        NavSetup {
-            config: s.nav_config(),
-            seed: s.nav_sim.seed,
-            x0: Vector4::new(
-                p[0] + e[0],
-                p[1] + e[1],
-                p[2] + e[2],
-                s.initial.heading_deg.to_radians() + e[3].to_radians(),
-            ),
-            period: 1.0 / s.nav_sim.filter_rate_hz,
-        }
-    });
-    MissionEnv {
-        obstacles,
-        sonar,
-        nav,
-    }
-}
-
-/// Fly a validated scenario with `guidance` on the nonlinear 6-DOF model of the DST-R-100-4
-/// (neutral trim), with the scenario's current, autopilot gains, thruster weight and limits,
-/// and its obstacles (collision detection; sonar scans for a guidance that uses them, such as
-/// [`super::avoid::Avoid`]). Guidance and autopilots see the true state.
-pub fn run_scenario<G: Guidance>(s: &crate::scenario::Scenario, guidance: &mut G) -> MissionResult {
-    // Truth navigation cannot fail.
-    run_scenario_with(s, guidance, NavMode::Truth)
-        .unwrap_or_else(|_| unreachable!("no navigation, no navigation error"))
-}
-
-/// [`run_scenario`] with the navigation `mode`; fails only on an invalid `[nav]` (which
-/// scenario validation already rejects).
-pub fn run_scenario_with<G: Guidance>(
-    s: &crate::scenario::Scenario,
-    guidance: &mut G,
-    mode: NavMode,
-) -> Result<MissionResult, crate::nav::NavError> {
-    run_scenario_on(
-        &crate::vehicle::VehicleParams::dst_r100_4(),
-        s,
-        guidance,
-        mode,
-    )
-}
-
-/// [`run_scenario_with`] on the vehicle `params` instead of the DST-R-100-4.
-pub fn run_scenario_on<G: Guidance>(
-    params: &crate::vehicle::VehicleParams,
-    s: &crate::scenario::Scenario,
-    guidance: &mut G,
-    mode: NavMode,
-) -> Result<MissionResult, crate::nav::NavError> {
-    let mut sim = Simulator::new(
-        crate::vehicle::NonlinearModel::new(params.clone()),
-        s.sim.dt,
-    );
-    sim.current = nalgebra::Vector3::from(s.current.velocity);
-    let mut ap = Autopilot::new(params, s.autopilot.gains)
-        .with_thruster_weight(s.autopilot.thruster_weight)
-        .unwrap_or_else(|| Autopilot::new(params, s.autopilot.gains));
-    let limits = MissionLimits {
-        t_max: s.sim.t_max,
-        stuck_time: s.sim.stuck_time,
-        record_dt: s.sim.record_dt,
-    };
-    let env = scenario_env(s, mode);
-    run_mission_in(&sim, &mut ap, guidance, initial_state(s), &limits, &env)
 }

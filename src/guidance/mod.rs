@@ -19,8 +19,26 @@ pub mod path;
 
 use crate::control::Measurement;
 pub use crate::control::References;
-use crate::scenario::Plane;
-use serde::Serialize;
+use crate::vehicle::limits::VEHICLE_LENGTH;
+use serde::{Deserialize, Serialize};
+
+/// Which plane the guidance works in (Sec 5.2.1-5.2.3).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Plane {
+    /// Yaw plane (Sec 5.2.1): heading from the LOS angle (Eq 5.1), depth held at the start depth.
+    Yaw,
+    /// Pitch plane (Sec 5.2.2): heading held, surge and heave speeds by Algorithm 1.
+    Pitch,
+    /// 3D (Sec 5.2.3): heading from Eq 5.1, surge and heave speeds by Algorithm 1, sphere of
+    /// acceptance (Eq 5.8).
+    #[serde(rename = "3d")]
+    ThreeD,
+}
+
+/// Default radius `rho` of the circle (sphere) of acceptance (m): two vehicle lengths
+/// (Sec 5.2.1, after the thesis' reference 21).
+pub const DEFAULT_ACCEPTANCE_RADIUS: f64 = 2.0 * VEHICLE_LENGTH;
 
 /// What a guidance law returns at each control step.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -31,6 +49,9 @@ pub struct GuidanceStep {
     pub active: Option<usize>,
     /// Distance to the active waypoint in the guidance plane's metric (m); 0 when done.
     pub distance: f64,
+    /// Feed-forward forces for the autopilots (a planned thrust trajectory; zero for
+    /// feedback-only guidance), see [`crate::control::Autopilot::update_with_feedforward`].
+    pub feedforward: crate::control::Feedforward,
 }
 
 impl GuidanceStep {
@@ -45,6 +66,7 @@ impl GuidanceStep {
             },
             active: None,
             distance: 0.0,
+            feedforward: crate::control::Feedforward::default(),
         }
     }
 
@@ -105,7 +127,8 @@ pub enum WaypointOutcome {
 }
 
 /// Hysteresis of the missed-waypoint test (m): Eq 5.4's `d_k > d_min` is read as
-/// `d_k > d_min + 0.01 m`, so numerical jitter at the closest approach is not a miss.
+/// `d_k > d_min + 0.01 m`, so numerical jitter at the closest approach is not a miss
+/// (docs/decisions.md, D19).
 pub const MISS_HYSTERESIS: f64 = 0.01;
 
 /// Waypoint bookkeeping shared by guidance laws: acceptance (Eq 5.3/5.7/5.8) and missed-waypoint

@@ -5,9 +5,11 @@
 //!
 //! 1. the waypoint bookkeeping ([`WaypointTracker`]: circle of acceptance, `rho = 3 m` by default
 //!    as in Sec 5.3.4, and missed-waypoint detection, Eq 5.4) advances;
-//! 2. while an entry is active (for its `t_f`), its reference schedule is played as the OCP
-//!    played it ([`crate::ocp::problem::schedule_at`]), the heading transformed to the world
-//!    ([`Frame::heading`]);
+//! 2. while an entry is active (for its `t_f`), its optimal trajectory is played as
+//!    time-indexed references `u(t)`, `psi(t)` (transformed to the world, [`Frame::heading`])
+//!    and `v(t)`, with its optimal commands as feed-forward forces through the autopilots
+//!    ([`crate::control::Autopilot::update_with_feedforward`], planned-heading mode); mirrored
+//!    entries flip the sway speed, the sway force and the yaw moment (docs/decisions.md, D26);
 //! 3. when it ends, or the waypoint changes, Algorithm 2 selects again ([`Lookup::select`]); a
 //!    straight run (`psi_com = 0`) or a missing entry flies the line of sight at the cruise speed;
 //! 4. near the last waypoint the final values `u_f`, `psi_f` replace the references, as in LOS
@@ -17,7 +19,7 @@
 //! horizontal and vertical distances. In the pitch plane there is nothing for a yaw-plane
 //! database to do, and the guidance is LOS.
 //!
-//! ## Termination (DESIGN.md item 8)
+//! ## Termination (docs/decisions.md, D8)
 //!
 //! A run always ends. Per waypoint, at most `max_entries` entries are flown, and if the distance
 //! at three successive selections has not dropped by `stall_progress`, the guidance stops using
@@ -25,10 +27,12 @@
 //! The mission runner's time limit and stuck detection stay in force on top.
 
 use super::los::{algorithm1, FinalValues};
-use super::{Guidance, GuidanceStep, WaypointOutcome, WaypointTracker};
-use crate::control::{Measurement, References, VerticalRef, YawRef};
+use super::{Guidance, GuidanceStep, Plane, WaypointOutcome, WaypointTracker};
+use crate::control::distribution::Geometry;
+use crate::control::{Feedforward, Forces, Measurement, References, VerticalRef, YawRef};
 use crate::db::lookup::{Frame, Lookup, Query, Selection};
-use crate::scenario::{Plane, Scenario};
+use crate::ocp::problem::{Endpoint, Problem};
+use crate::ocp::solve::{default_ga_settings, solve, Outcome, Solution};
 use serde::Serialize;
 
 /// Settings of the OC guidance.
@@ -54,7 +58,14 @@ pub struct OcConfig {
     pub max_entries: usize,
     /// Progress (m) three successive selections must make before falling back to LOS.
     pub stall_progress: f64,
+    /// Distance to the last waypoint (m) at which the final leg is solved as its own OCP
+    /// (module docs); 0 turns it off.
+    pub final_approach: f64,
 }
+
+/// Distance to the last waypoint at which the final leg is solved, by default (m): the grid's
+/// middle distance, long enough to turn to any final heading at cruise speed.
+pub const DEFAULT_FINAL_APPROACH: f64 = 20.0;
 
 /// One use of a database entry.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -75,8 +86,18 @@ pub struct EntryUse {
     pub heading_error_deg: f64,
 }
 
+/// The references (and feed-forward) of one control step.
+#[derive(Debug, Clone, Copy)]
+struct Played {
+    surge: f64,
+    heading: f64,
+    sway: Option<f64>,
+    feedforward: Forces,
+}
+
 struct Active {
-    index: usize,
+    /// Grid index of a database entry, or `None` for the final leg's own solution.
+    index: Option<usize>,
     frame: Frame,
     t_start: f64,
     t_f: f64,
@@ -94,35 +115,24 @@ pub struct OcGuidance<'a> {
     los_only: bool,
     uses: Vec<EntryUse>,
     fallbacks: Vec<String>,
+    geometry: Geometry,
+    /// The final leg solved as its own OCP, once tried.
+    final_leg: Option<Box<Solution>>,
+    final_tried: bool,
 }
 
 /// Entries flown per waypoint before falling back to LOS, by default.
 pub const DEFAULT_MAX_ENTRIES: usize = 50;
 
-impl OcConfig {
-    /// The settings for a validated scenario with distance constant `kappa` (Sec 5.3.4: 2.2);
-    /// the circle of acceptance is the scenario's (`rho = 3 m` in the shipped OC scenarios).
-    pub fn from_scenario(s: &Scenario, kappa: f64) -> Self {
-        Self {
-            plane: s.plane(),
-            kappa,
-            rho: s.route.acceptance_radius,
-            rho_max: s.rho_max(),
-            final_radius: s.final_radius(),
-            cruise_speed: s.route.cruise_speed,
-            heave_speed: s.route.heave_speed,
-            final_values: FinalValues::from_scenario(s),
-            max_entries: DEFAULT_MAX_ENTRIES,
-            stall_progress: 1.0,
-        }
-    }
-}
+/// Progress (m) three successive selections must make before falling back to LOS, by default.
+pub const DEFAULT_STALL_PROGRESS: f64 = 1.0;
 
 impl<'a> OcGuidance<'a> {
     /// OC guidance over `waypoints` (NED) with the look-up `lookup`, holding depth `z0` in the
     /// yaw plane.
     pub fn new(cfg: OcConfig, lookup: Lookup<'a>, waypoints: Vec<[f64; 3]>, z0: f64) -> Self {
         let tracker = WaypointTracker::new(waypoints, cfg.plane, cfg.rho, cfg.rho_max);
+        let geometry = Geometry::from(&lookup.vehicle().thrusters);
         Self {
             cfg,
             lookup,
@@ -134,6 +144,9 @@ impl<'a> OcGuidance<'a> {
             los_only: false,
             uses: Vec::new(),
             fallbacks: Vec::new(),
+            geometry,
+            final_leg: None,
+            final_tried: false,
         }
     }
 
@@ -145,6 +158,11 @@ impl<'a> OcGuidance<'a> {
     /// Why and where the guidance fell back to LOS.
     pub fn fallbacks(&self) -> &[String] {
         &self.fallbacks
+    }
+
+    /// The final leg's own solution, if it was solved and reached its target.
+    pub fn final_leg(&self) -> Option<&Solution> {
+        self.final_leg.as_deref()
     }
 
     /// The waypoint tracker.
@@ -161,17 +179,32 @@ impl<'a> OcGuidance<'a> {
         }
     }
 
-    /// Entry schedule references at time `t`, or `None` when the entry is over.
-    fn play(&self, t: f64) -> Option<(f64, f64)> {
+    /// The active entry's references at time `t` (module docs), or `None` when it is over.
+    fn play(&self, t: f64) -> Option<Played> {
         let a = self.active.as_ref()?;
         let elapsed = t - a.t_start;
         if elapsed >= a.t_f {
             return None;
         }
-        let sol = &self.lookup.entry(a.index)?.solution;
-        let n = sol.intervals;
-        let [u, psi, _] = crate::ocp::problem::schedule_at(&sol.schedule, n, elapsed / a.t_f);
-        Some((u, a.frame.heading(psi)))
+        let sol = match a.index {
+            Some(i) => &self.lookup.entry(i)?.solution,
+            None => self.final_leg.as_deref()?,
+        };
+        let s = sol.sample_at(elapsed);
+        // Mirroring (waypoint to port) flips the sway speed, the sway force and the yaw moment.
+        let sign = if a.frame.mirrored { -1.0 } else { 1.0 };
+        let c = s.command;
+        Some(Played {
+            surge: s.vel[0],
+            heading: a.frame.heading(s.pose[3]),
+            sway: Some(sign * s.vel[1]),
+            feedforward: Forces {
+                x: c[0] + c[1],
+                y: sign * c[2],
+                z: 0.0,
+                n: sign * (self.geometry.d * (c[0] - c[1]) + self.geometry.h * c[2]),
+            },
+        })
     }
 
     fn select(&mut self, t: f64, m: &Measurement, k: usize, wp: &[f64; 3], distance: f64) {
@@ -235,7 +268,7 @@ impl<'a> OcGuidance<'a> {
                 heading_error_deg: e.heading_error.to_degrees(),
             });
             self.active = Some(Active {
-                index: e.index,
+                index: Some(e.index),
                 frame: e.frame,
                 t_start: t,
                 t_f: entry.solution.t_f,
@@ -254,6 +287,61 @@ impl<'a> OcGuidance<'a> {
     }
 }
 
+impl OcGuidance<'_> {
+    /// Solve the final leg as its own OCP (module docs): from the present state to the point
+    /// where the vehicle enters the circle of acceptance along `psi_f`, there at `psi_f` and
+    /// `u_f`. On success it becomes the active entry; otherwise the guidance goes on as before.
+    fn solve_final_leg(&mut self, t: f64, m: &Measurement, wp: &[f64; 3]) {
+        self.final_tried = true;
+        let (fv, h) = (self.cfg.final_values, self.lookup.header());
+        let psi_f = crate::vehicle::kinematics::wrap_pi(fv.psi.unwrap_or(m.eta[5]));
+        let back = 0.9 * self.cfg.rho;
+        let to = Endpoint {
+            x: wp[0] - back * psi_f.cos(),
+            y: wp[1] - back * psi_f.sin(),
+            u: fv.u.unwrap_or(self.cfg.cruise_speed),
+            psi: psi_f,
+            ..Endpoint::default()
+        };
+        let from = Endpoint {
+            x: m.eta[0],
+            y: m.eta[1],
+            u: m.nu[0].clamp(0.0, crate::vehicle::limits::U_MAX),
+            psi: crate::vehicle::kinematics::wrap_pi(m.eta[5]),
+            ..Endpoint::default()
+        };
+        let space = crate::ocp::problem::Space::YawPlane;
+        let solved = Problem::new(from, to, space, h.ocp.clone(), &h.vehicle, h.gains)
+            .map_err(|e| e.to_string())
+            .and_then(|p| solve(&p, &default_ga_settings(), &h.scp).map_err(|e| e.to_string()));
+        let s = match solved {
+            Ok(s) => s,
+            Err(e) => {
+                self.fallbacks
+                    .push(format!("t = {t:.1} s: the final leg's OCP: {e}"));
+                return;
+            }
+        };
+        if s.outcome != Outcome::Reached {
+            self.fallbacks.push(format!(
+                "t = {t:.1} s: the final leg's OCP missed its target"
+            ));
+            return;
+        }
+        self.active = Some(Active {
+            index: None,
+            frame: Frame {
+                origin: [0.0, 0.0],
+                psi0: 0.0,
+                mirrored: false,
+            },
+            t_start: t,
+            t_f: s.t_f,
+        });
+        self.final_leg = Some(Box::new(s));
+    }
+}
+
 impl Guidance for OcGuidance<'_> {
     fn update(&mut self, t: f64, m: &Measurement) -> GuidanceStep {
         let pos = [m.eta[0], m.eta[1], m.eta[2]];
@@ -266,8 +354,20 @@ impl Guidance for OcGuidance<'_> {
         let wp = self.tracker.waypoints()[k];
         let (dx, dy, dz) = (wp[0] - pos[0], wp[1] - pos[1], wp[2] - pos[2]);
         let c = self.cfg;
-        let los = (c.cruise_speed, dy.atan2(dx));
-        let (mut surge, heading) = if self.los_only {
+        let los = Played {
+            surge: c.cruise_speed,
+            heading: dy.atan2(dx),
+            sway: None,
+            feedforward: Forces::default(),
+        };
+        let final_leg = self.cfg.plane == Plane::Yaw
+            && self.tracker.on_last()
+            && !self.final_tried
+            && distance < self.cfg.final_approach;
+        if final_leg {
+            self.solve_final_leg(t, m, &wp);
+        }
+        let played = if self.los_only && self.final_leg.is_none() {
             los
         } else {
             match self.play(t) {
@@ -279,6 +379,7 @@ impl Guidance for OcGuidance<'_> {
                 }
             }
         };
+        let (mut surge, heading) = (played.surge, played.heading);
         let vertical = match c.plane {
             Plane::Yaw => VerticalRef::Depth(self.hold_depth),
             Plane::Pitch | Plane::ThreeD => {
@@ -291,17 +392,28 @@ impl Guidance for OcGuidance<'_> {
         };
         let mut refs = References {
             surge,
-            sway: None,
+            sway: played.sway,
             yaw: YawRef::Heading(heading),
             vertical,
         };
-        if self.tracker.on_last() && distance < c.final_radius {
+        let mut feedforward = Feedforward {
+            forces: played.feedforward,
+            planned: played.sway.is_some(),
+        };
+        // An entry on the final approach already ends at the final speed's bin: playing it to
+        // its end brings the vehicle into the circle of acceptance; the final values would stop
+        // it short (u_f = 0 inside final_radius > rho) and leave it stuck.
+        let entry_active = self.active.is_some() && (!self.los_only || self.final_leg.is_some());
+        if self.tracker.on_last() && distance < c.final_radius && !entry_active {
             c.final_values.apply(&mut refs, c.plane);
+            feedforward = Feedforward::default();
+            refs.sway = None;
         }
         GuidanceStep {
             refs,
             active: Some(k),
             distance,
+            feedforward,
         }
     }
 

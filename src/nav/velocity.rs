@@ -35,7 +35,7 @@
 //! model's error, at the Kalman bandwidth that [`VelocityObserverConfig`] sets (measured
 //! figures in `docs/navigation.md`).
 
-use super::NavError;
+use crate::input::{InputError, Validate};
 use crate::vehicle::dynamics::NonlinearModel;
 use crate::vehicle::thrusters::{allocation, saturate};
 use crate::vehicle::VehicleParams;
@@ -74,19 +74,17 @@ impl Default for VelocityObserverConfig {
     }
 }
 
-impl VelocityObserverConfig {
-    /// Check the fields (finite, `>= 0`); errors name the field as in a scenario file.
-    pub fn validate(&self) -> Result<(), NavError> {
+impl Validate for VelocityObserverConfig {
+    /// Check the fields (finite, `>= 0`); the field is relative to the table.
+    fn validate(&self) -> Result<(), InputError> {
         for (f, v) in [
             ("speed_m_per_s_sqrt_s", self.speed_m_per_s_sqrt_s),
             ("current_m_per_s_sqrt_s", self.current_m_per_s_sqrt_s),
             ("initial_current_std_mps", self.initial_current_std_mps),
         ] {
             if !v.is_finite() || v < 0.0 {
-                return Err(NavError::Invalid {
-                    field: format!("nav.velocity.{f}"),
-                    reason: format!("must be a finite number >= 0, got {v}"),
-                });
+                let reason = format!("must be a finite number >= 0, got {v}");
+                return Err(InputError::invalid(f, reason));
             }
         }
         Ok(())

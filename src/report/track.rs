@@ -18,7 +18,8 @@
 
 use crate::guidance::mission::{MissionResult, Record};
 use crate::guidance::path::Segment;
-use crate::scenario::{Plane, Scenario};
+use crate::guidance::Plane;
+use crate::scenario::Scenario;
 use serde::Serialize;
 
 /// The errors at the end of a leg.
