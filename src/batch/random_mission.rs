@@ -19,8 +19,8 @@
 //! * **obstacles**: in the yaw plane, with probability [`MissionSpec::obstacle_probability`],
 //!   1-3 circles of radius 2-6 m on legs longer than 40 m, centred near the leg, clear of every
 //!   waypoint and of the start by 8 m plus the radius;
-//! * **final values**: `u_f` (0.2-0.8 m/s; in the pitch plane with the sign of the last leg's
-//!   direction along the held heading, since Algorithm 1 reverses on a leg that runs back) and
+//! * **final values**: `u_f` (0.2-0.8 m/s; none in the pitch plane when the last leg runs back
+//!   along the held heading, since Algorithm 1 flies it in reverse and `u_f >= 0`) and
 //!   `psi_f` (uniform; yaw plane and 3D), each with probability
 //!   [`MissionSpec::final_probability`];
 //! * **limits**: `t_max` is three times the route length over the slowest ground speed plus
@@ -185,11 +185,12 @@ fn current(rng: &mut ChaCha8Rng, spec: &MissionSpec, cruise: f64) -> Current {
 }
 
 /// The final values; `backwards` (a pitch-plane route whose last leg runs against the held
-/// heading) gives `u_f` the sign of that leg, as Algorithm 1 does.
+/// heading) has no `u_f`: Algorithm 1 flies that leg in reverse, and scenarios refuse a
+/// negative `u_f`.
 fn final_values(rng: &mut ChaCha8Rng, spec: &MissionSpec, plane: Plane, backwards: bool) -> Final {
-    let sign = if backwards { -1.0 } else { 1.0 };
-    let u =
-        (rng.random::<f64>() < spec.final_probability).then(|| sign * rng.random_range(0.2..=0.8));
+    let u = (rng.random::<f64>() < spec.final_probability)
+        .then(|| rng.random_range(0.2..=0.8))
+        .filter(|_| !backwards);
     let psi =
         (rng.random::<f64>() < spec.final_probability).then(|| rng.random_range(-180.0..180.0));
     Final {
