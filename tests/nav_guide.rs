@@ -211,26 +211,40 @@ fn bad_nav_fields_name_file_and_field() {
     );
 }
 
+/// `name` flown by LOS or, with `oc`, by WPG-OC on the embedded database, on navigation `mode`.
+fn fly_map(s: &Scenario, oc: bool, mode: NavMode) -> MissionResult {
+    let params = VehicleParams::dst_r100_4();
+    if oc {
+        let db = rov_oc::db::embedded::default_database().unwrap();
+        let lookup = rov_oc::db::lookup::Lookup::new(db).unwrap();
+        run_scenario_with(s, &params, &mut s.oc_guidance(lookup, 2.2), mode).unwrap()
+    } else {
+        run_scenario_with(s, &params, &mut s.los_guidance(), mode).unwrap()
+    }
+}
+
 /// Flying on the estimate costs what flying on the truth costs: the autopilots act on the
 /// model-aided speed observer and the gyro-propagated estimate, not on the raw readings
-/// (`docs/navigation.md`, "Control on the estimate").
-#[test]
-fn maps_flown_on_the_ekf_cost_within_3_percent_of_the_true_state() {
+/// (`docs/navigation.md`, "Control on the estimate"). Measured: LOS +1.2 % / +1.1 %, OC
+/// +1.9 % / +1.9 % on maps 1 / 2.
+fn maps_on_the_ekf_within_3_percent(oc: bool) {
+    let method = if oc { "oc" } else { "los" };
     for name in ["fig5_20_map1.toml", "fig5_21_map2.toml"] {
         let s = scenario(name);
-        let truth = common::fly_los(&s);
-        let ekf = fly(&s);
+        let truth = fly_map(&s, oc, NavMode::Truth);
+        let ekf = fly_map(&s, oc, NavMode::Ekf);
+        all_reached(name, &truth);
         all_reached(name, &ekf);
         let rel = ekf.final_state.energy / truth.final_state.energy - 1.0;
         println!(
-            "{name}: truth {:.1} J, EKF {:.1} J ({:+.2} %)",
+            "{name} {method}: truth {:.1} J, EKF {:.1} J ({:+.2} %)",
             truth.final_state.energy,
             ekf.final_state.energy,
             100.0 * rel
         );
         assert!(
             rel.abs() < 0.03,
-            "{name}: EKF energy {:+.2} % off the truth's",
+            "{name} {method}: EKF energy {:+.2} % off the truth's",
             100.0 * rel
         );
         // Consistency kept: the NEES of a consistent filter averages 4 and 95 % of its
@@ -238,12 +252,22 @@ fn maps_flown_on_the_ekf_cost_within_3_percent_of_the_true_state() {
         let n = NavSummary::new(&s, &ekf).unwrap();
         assert!(
             (3.0..=6.0).contains(&n.nees_mean),
-            "{name}: NEES mean {}",
+            "{name} {method}: NEES mean {}",
             n.nees_mean
         );
         assert!(n.nees_inside_95 >= 0.9, "{name}: {}", n.nees_inside_95);
         // The vertical thruster, idle on the truth in the yaw plane, is not worked by noise.
-        let a = MissionSummary::new(&s, "los", &ekf).thrust_activity;
-        assert!(a[3] < 2.0, "{name}: T4 activity {} N/s", a[3]);
+        let a = MissionSummary::new(&s, method, &ekf).thrust_activity;
+        assert!(a[3] < 2.0, "{name} {method}: T4 activity {} N/s", a[3]);
     }
+}
+
+#[test]
+fn maps_flown_by_los_on_the_ekf_cost_within_3_percent_of_the_true_state() {
+    maps_on_the_ekf_within_3_percent(false);
+}
+
+#[test]
+fn maps_flown_by_oc_on_the_ekf_cost_within_3_percent_of_the_true_state() {
+    maps_on_the_ekf_within_3_percent(true);
 }

@@ -74,11 +74,13 @@ pub struct PathConfig {
     pub lookahead: f64,
 }
 
-/// Lookahead distance `Delta` by default (m): about 6 s of travel at the 0.7 m/s cruise speed,
-/// several times the heading loop's 2.2 s settling (docs/autopilots.md), so the commanded
-/// course changes slower than the autopilot follows; measured on the Sec 5.4.2 current scenarios
-/// (docs/guidance.md), 3-6 m converge within a leg.
-pub const DEFAULT_LOOKAHEAD: f64 = 3.0;
+/// Lookahead distance `Delta` by default (m): about 3 s of travel at the 0.7 m/s cruise speed,
+/// above the heading loop's 2.2 s settling (docs/autopilots.md), so the commanded course
+/// changes no faster than the autopilot follows, and short enough that the crab state converges
+/// within the 28 m legs of the Sec 5.4.2 current scenarios. Chosen with [`DEFAULT_KAPPA`] and
+/// [`DEFAULT_GAMMA`] by the sweep in docs/guidance.md: with 3 m the cross-track error at a leg's
+/// end reached 0.16 m after the out-and-back turn of Fig 5.28; with 2 m it stays below 0.05 m.
+pub const DEFAULT_LOOKAHEAD: f64 = 2.0;
 
 /// A final approach not flown within `APPROACH_TIME_FACTOR` times its planned duration at the
 /// cruise speed plus [`APPROACH_TIME_MARGIN`] is given up ([`ApproachStatus::Abandoned`]):
@@ -89,11 +91,13 @@ pub const APPROACH_TIME_FACTOR: f64 = 3.0;
 /// See [`APPROACH_TIME_FACTOR`] (s): the scenario default stuck time.
 pub const APPROACH_TIME_MARGIN: f64 = 60.0;
 
-/// ILOS integral gain `kappa` by default (dimensionless).
-pub const DEFAULT_KAPPA: f64 = 0.2;
+/// ILOS integral gain `kappa` by default (dimensionless; docs/guidance.md, the sweep): 0.2-0.3
+/// converge on every shipped current scenario with `Delta = 2 m`, 0.7 overshoots.
+pub const DEFAULT_KAPPA: f64 = 0.3;
 
-/// ALOS adaptation gain `gamma` by default (1/(m s)).
-pub const DEFAULT_GAMMA: f64 = 0.02;
+/// ALOS adaptation gain `gamma` by default (1/(m s); docs/guidance.md, the sweep): 0.03 leaves
+/// 0.11 m after the turn of Fig 5.28 with `Delta = 2 m`, 0.05 0.03 m.
+pub const DEFAULT_GAMMA: f64 = 0.05;
 
 /// Largest lateral speed the lateral thruster is asked for to hold a line (m/s), about half
 /// `v_max = 0.55 m/s` (Eq 4.15), and the distance over which it ramps to it (m).
