@@ -88,23 +88,25 @@ fn compare_map(map: &str) {
         String::from_utf8_lossy(&out.stderr)
     );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    let (tl, to) = (
-        v["los"]["time"].as_f64().unwrap(),
-        v["oc"]["time"].as_f64().unwrap(),
-    );
-    let tm = v["los_time_matched"]["time"].as_f64().unwrap();
-    assert!(v["oc_entries"].as_u64().unwrap() > 3);
+    let run = |i: usize, k: &str| v["runs"][i][k].as_f64().unwrap();
+    let (tl, to) = (run(0, "time"), run(1, "time"));
+    assert_eq!(v["runs"][0]["method"], "los");
+    assert_eq!(v["runs"][1]["method"], "oc");
+    assert!(v["endings"]["mismatch"].is_null(), "{}", v["endings"]);
+    let oc = &v["oc"];
+    let tm = oc["los_time_matched"]["time"].as_f64().unwrap();
+    assert!(oc["entries"].as_u64().unwrap() > 3);
     assert!(
         (tm - to).abs() < 0.03 * to,
         "time-matched LOS {tm} s vs OC {to} s (LOS {tl} s)"
     );
-    let saving = v["energy_saving_percent"].as_f64().unwrap();
-    let e = |k: &str| v[k]["energy"].as_f64().unwrap();
-    assert!((saving - 100.0 * (e("los") - e("oc")) / e("los")).abs() < 1e-9);
+    let change = v["energy_change_percent"]["oc"].as_f64().unwrap();
+    let (el, eo) = (run(0, "energy"), run(1, "energy"));
+    assert!((change - 100.0 * (eo - el) / el).abs() < 1e-9);
     // The optimal trajectories, not only the slower flight, save energy: OC beats LOS flown at
     // OC's own mission time (measured 7.4 % on map 1 and 7.9 % on map 2; with schedules
     // optimized on the LTI model it was 3.1 % and 4.5 %).
-    let matched = v["energy_saving_time_matched_percent"].as_f64().unwrap();
+    let matched = oc["energy_saving_time_matched_percent"].as_f64().unwrap();
     assert!(
         matched > 6.0,
         "{map}: {matched:.2} % against the time-matched LOS"

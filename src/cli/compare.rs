@@ -1,18 +1,28 @@
-//! `rov-oc compare SCENARIO [--db FILE] [--kappa K] [--json] [--plot FILE.svg]`: fly the same
-//! scenario with LOS and with OC guidance on the same plant and the same energy meter, and
-//! print one table side by side.
+//! `rov-oc compare SCENARIO [--methods los,ilos,alos,oc] [--nav truth|ekf] [--db FILE]
+//! [--kappa K] [--json] [--plot FILE.svg]`: fly the same scenario with several methods on the
+//! same plant, energy meter, navigation and current, each wrapped in Algorithm 3 where the
+//! scenario has obstacles (as `rov-oc guide` flies them), and print one table side by side.
+//!
+//! Percentages against the first method are printed only when the runs ended alike
+//! ([`rov_oc::report::comparison`]); otherwise the report says how each ended. With LOS and OC
+//! both in the list, LOS is flown again at OC's mission time (its cruise speed scaled), which
+//! separates what OC saves by its path and schedule from what it saves by going slower.
 
-use super::guide::{fly_oc, load_database, DEFAULT_KAPPA};
+use super::guide::{fly_method, load_database, Nav, DEFAULT_KAPPA};
 use super::output::{claim_stdout, Output};
 use super::output::{out, outln};
 use super::CliResult;
+use rov_oc::db::format::Database;
+use rov_oc::guidance::method::Method;
 use rov_oc::guidance::mission::MissionResult;
+use rov_oc::report::comparison::{relative_change, Endings};
 use rov_oc::report::svg::{Figure, Panel, Series};
 use rov_oc::report::{FinalValue, MissionSummary};
-use rov_oc::scenario::{run_scenario, NavMode, Scenario};
+use rov_oc::scenario::{NavMode, Scenario};
 use rov_oc::vehicle::limits::U_MAX;
 use rov_oc::vehicle::VehicleParams;
 use serde::Serialize;
+use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -21,6 +31,13 @@ use std::path::PathBuf;
 pub struct Args {
     /// The scenario file (TOML, see docs/scenario-format.md).
     pub scenario: PathBuf,
+    /// Methods, comma-separated (los, ilos, alos, oc); the first is the reference of the
+    /// percentages.
+    #[arg(long, value_delimiter = ',', default_value = "los,oc")]
+    pub methods: Vec<Method>,
+    /// Navigation of every run: the true state, or the EKF on the scenario's `[nav]` sensors.
+    #[arg(long, value_enum, default_value = "truth")]
+    pub nav: Nav,
     /// Database for the OC run (default: the embedded one).
     #[arg(long)]
     pub db: Option<PathBuf>,
@@ -30,32 +47,49 @@ pub struct Args {
     /// Print the comparison as JSON.
     #[arg(long)]
     pub json: bool,
-    /// Write an SVG with both paths (top view) and both energies over time.
+    /// Write an SVG with every path (top view) and every energy over time.
     #[arg(long)]
     pub plot: Option<PathBuf>,
 }
 
-/// The comparison of the two runs.
+/// What the OC run flew, and LOS flown at its mission time.
+#[derive(Debug, Clone, Serialize)]
+pub struct OcDetail {
+    /// Database entries the OC run flew.
+    pub entries: usize,
+    /// OC fallbacks to LOS.
+    pub fallbacks: Vec<String>,
+    /// LOS flown again with its cruise speed scaled by `t_los / t_oc` (when LOS is compared).
+    pub los_time_matched: Option<MissionSummary>,
+    /// How the time-matched LOS run and the OC run ended.
+    pub time_matched_endings: Option<Endings>,
+    /// Energy saved by OC relative to the time-matched LOS run (%), `None` when they ended
+    /// differently.
+    pub energy_saving_time_matched_percent: Option<f64>,
+}
+
+/// The comparison of the runs.
 #[derive(Debug, Clone, Serialize)]
 pub struct Comparison {
-    /// LOS run.
-    pub los: MissionSummary,
-    /// OC run.
-    pub oc: MissionSummary,
-    /// Database entries the OC run flew.
-    pub oc_entries: usize,
-    /// OC fallbacks to LOS.
-    pub oc_fallbacks: Vec<String>,
-    /// Energy saved by OC relative to LOS (%): `100 (E_los - E_oc) / E_los`.
-    pub energy_saving_percent: f64,
-    /// Mission time of OC relative to LOS (%): `100 (t_oc - t_los) / t_los`.
-    pub time_change_percent: f64,
-    /// LOS flown again with its cruise speed scaled by `t_los / t_oc`, so that it takes about
-    /// as long as OC: separates what OC saves by its path and schedule from what it saves by
-    /// simply going slower.
-    pub los_time_matched: MissionSummary,
-    /// Energy saved by OC relative to the time-matched LOS run (%).
-    pub energy_saving_time_matched_percent: f64,
+    /// The scenario.
+    pub scenario: String,
+    /// Navigation of every run (`truth` or `ekf`).
+    pub nav: &'static str,
+    /// `true` when every run was wrapped in Algorithm 3 (the scenario has obstacles).
+    pub obstacle_avoidance: bool,
+    /// The runs, in the order of `--methods`.
+    pub runs: Vec<MissionSummary>,
+    /// How the runs ended, and why they are not comparable when they are not.
+    pub endings: Endings,
+    /// The reference method of the percentages (the first).
+    pub reference: String,
+    /// Energy of each other method relative to the reference (%): `100 (E - E_ref) / E_ref`;
+    /// `None` when the runs ended differently.
+    pub energy_change_percent: BTreeMap<String, Option<f64>>,
+    /// Mission time of each other method relative to the reference (%); `None` likewise.
+    pub time_change_percent: BTreeMap<String, Option<f64>>,
+    /// The OC run's details, when OC is compared.
+    pub oc: Option<OcDetail>,
 }
 
 fn err(v: &FinalValue) -> String {
@@ -76,57 +110,102 @@ impl Comparison {
     /// The table.
     pub fn to_text(&self) -> String {
         let mut o = String::new();
-        let (l, c) = (&self.los, &self.oc);
-        let _ = writeln!(o, "scenario {}", l.scenario);
-        let _ = writeln!(o, "{:<28}{:>14}{:>14}", "", "WPG-LOS", "WPG-OC");
-        let row = |o: &mut String, name: &str, a: String, b: String| {
-            let _ = writeln!(o, "{name:<28}{a:>14}{b:>14}");
+        let _ = writeln!(
+            o,
+            "scenario {}, navigation {}{}",
+            self.scenario,
+            self.nav,
+            if self.obstacle_avoidance {
+                ", every method wrapped in Algorithm 3"
+            } else {
+                ""
+            }
+        );
+        let cell = |f: &dyn Fn(&MissionSummary) -> String| -> String {
+            self.runs.iter().map(|r| format!("{:>14}", f(r))).collect()
         };
-        let m = &self.los_time_matched;
-        row(&mut o, "stopped", short(&l.stop), short(&c.stop));
+        let row = |o: &mut String, name: &str, cells: String| {
+            let _ = writeln!(o, "{name:<28}{cells}");
+        };
+        row(
+            &mut o,
+            "",
+            cell(&|r| format!("WPG-{}", r.method.to_uppercase())),
+        );
+        row(&mut o, "stopped", cell(&|r| short(&r.stop)));
         row(
             &mut o,
             "mission time (s)",
-            format!("{:.1}", l.time),
-            format!("{:.1}", c.time),
+            cell(&|r| format!("{:.1}", r.time)),
         );
-        row(
-            &mut o,
-            "energy (J)",
-            format!("{:.0}", l.energy),
-            format!("{:.0}", c.energy),
-        );
+        row(&mut o, "energy (J)", cell(&|r| format!("{:.0}", r.energy)));
         row(
             &mut o,
             "waypoints reached / missed",
-            format!("{} / {}", l.reached, l.missed),
-            format!("{} / {}", c.reached, c.missed),
+            cell(&|r| format!("{} / {}", r.reached, r.missed)),
         );
-        row(&mut o, "final u error (m/s)", err(&l.u), err(&c.u));
-        row(&mut o, "final w error (m/s)", err(&l.w), err(&c.w));
+        row(&mut o, "final u error (m/s)", cell(&|r| err(&r.u)));
+        row(&mut o, "final w error (m/s)", cell(&|r| err(&r.w)));
         row(
             &mut o,
             "final psi error (deg)",
-            heading_err(&l.psi_deg),
-            heading_err(&c.psi_deg),
+            cell(&|r| heading_err(&r.psi_deg)),
         );
-        let _ = writeln!(
-            o,
-            "OC: {} database entries flown; energy {:+.2} % vs LOS (saving {:.2} %), time {:+.2} %",
-            self.oc_entries,
-            -self.energy_saving_percent,
-            self.energy_saving_percent,
-            self.time_change_percent
+        row(
+            &mut o,
+            "cross-track RMS (m)",
+            cell(&|r| format!("{:.2}", r.track.cross_track_rms)),
         );
-        let _ = writeln!(
-            o,
-            "LOS at OC's mission time (cruise scaled): {:.1} s, {:.0} J; OC saves {:.2} % against it",
-            m.time, m.energy, self.energy_saving_time_matched_percent
-        );
-        for f in &self.oc_fallbacks {
-            let _ = writeln!(o, "OC fallback: {f}");
+        self.relative_lines(&mut o);
+        if let Some(d) = &self.oc {
+            oc_lines(&mut o, d);
         }
         o
+    }
+
+    /// The percentages against the reference, or why there are none.
+    fn relative_lines(&self, o: &mut String) {
+        if let Some(why) = &self.endings.mismatch {
+            let _ = writeln!(o, "not comparable: {why}");
+            return;
+        }
+        for (m, e) in &self.energy_change_percent {
+            let t = self.time_change_percent.get(m).copied().flatten();
+            if let (Some(e), Some(t)) = (e, t) {
+                let _ = writeln!(
+                    o,
+                    "{m} vs {}: energy {e:+.2} % (saving {:.2} %), time {t:+.2} %",
+                    self.reference, -e
+                );
+            }
+        }
+    }
+}
+
+/// The OC lines of the table.
+fn oc_lines(o: &mut String, d: &OcDetail) {
+    let _ = writeln!(o, "OC: {} database entries flown", d.entries);
+    if let Some(m) = &d.los_time_matched {
+        match (
+            d.energy_saving_time_matched_percent,
+            &d.time_matched_endings,
+        ) {
+            (Some(p), _) => {
+                let _ = writeln!(
+                    o,
+                    "LOS at OC's mission time (cruise scaled): {:.1} s, {:.0} J; OC saves {p:.2} % against it",
+                    m.time, m.energy
+                );
+            }
+            (None, Some(e)) => {
+                let why = e.mismatch.as_deref().unwrap_or("");
+                let _ = writeln!(o, "LOS at OC's mission time: not comparable: {why}");
+            }
+            (None, None) => {}
+        }
+    }
+    for f in &d.fallbacks {
+        let _ = writeln!(o, "OC fallback: {f}");
     }
 }
 
@@ -137,59 +216,119 @@ fn short(s: &rov_oc::guidance::mission::StopReason) -> String {
         .unwrap_or_default()
 }
 
-/// Fly both methods on `s` with the vehicle `params`.
+/// What a comparison flies: the methods, the navigation, OC's database and kappa.
+pub struct Setup<'a> {
+    /// The methods, the first the reference.
+    pub methods: &'a [Method],
+    /// Navigation of every run.
+    pub nav: NavMode,
+    /// OC's database (needed when OC is compared).
+    pub db: Option<&'a Database>,
+    /// Algorithm 2's kappa.
+    pub kappa: f64,
+}
+
+/// Fly every method of `setup` on `s` with the vehicle `params`, alike (module docs).
 pub fn compare(
     s: &Scenario,
     params: &VehicleParams,
-    db: &rov_oc::db::format::Database,
-    kappa: f64,
-) -> Result<(Comparison, MissionResult, MissionResult), Box<dyn std::error::Error>> {
-    let los = run_scenario(s, params, &mut s.los_guidance())?;
-    let super::guide::OcRun {
-        result: oc,
-        uses,
-        fallbacks,
-        ..
-    } = fly_oc(s, params, db, kappa, NavMode::Truth)?;
-    let (ls, cs) = (
-        MissionSummary::new(s, "los", &los),
-        MissionSummary::new(s, "oc", &oc),
-    );
-    let mut slower = s.clone();
-    slower.route.cruise_speed = (s.route.cruise_speed * ls.time / cs.time).clamp(0.05, U_MAX);
-    let matched = MissionSummary::new(
-        &slower,
-        "los (time-matched)",
-        &run_scenario(&slower, params, &mut slower.los_guidance())?,
-    );
-    let c = Comparison {
-        energy_saving_time_matched_percent: 100.0 * (matched.energy - cs.energy) / matched.energy,
-        los_time_matched: matched,
-        energy_saving_percent: 100.0 * (ls.energy - cs.energy) / ls.energy,
-        time_change_percent: 100.0 * (cs.time - ls.time) / ls.time,
-        los: ls,
-        oc: cs,
-        oc_entries: uses.len(),
-        oc_fallbacks: fallbacks,
+    setup: &Setup,
+) -> Result<(Comparison, Vec<MissionResult>), Box<dyn std::error::Error>> {
+    let mut runs = Vec::new();
+    let (mut summaries, mut oc) = (Vec::new(), None);
+    for &m in setup.methods {
+        let r = fly_method(s, params, m, setup.db, setup.kappa, setup.nav)?;
+        let summary = MissionSummary::new(s, m.name(), &r.result).with_episodes(&r.episodes);
+        if m == Method::Oc {
+            oc = Some((summary.clone(), r.uses.len(), r.fallbacks.clone()));
+        }
+        summaries.push(summary);
+        runs.push(r.result);
+    }
+    let endings = Endings::of(&summaries);
+    let base = &summaries[0];
+    let los_time = summaries.iter().find(|r| r.method == "los").map(|r| r.time);
+    let change = |f: fn(&MissionSummary) -> f64| -> BTreeMap<String, Option<f64>> {
+        summaries[1..]
+            .iter()
+            .map(|r| (r.method.clone(), relative_change(&endings, f(base), f(r))))
+            .collect()
     };
-    Ok((c, los, oc))
+    let c = Comparison {
+        scenario: s.name.clone(),
+        nav: nav_name(setup.nav),
+        obstacle_avoidance: !s.obstacles.is_empty() && s.avoidance.enabled,
+        energy_change_percent: change(|r| r.energy),
+        time_change_percent: change(|r| r.time),
+        reference: base.method.clone(),
+        oc: oc
+            .map(|(cs, entries, fallbacks)| {
+                oc_detail(s, params, setup, &cs, los_time, (entries, fallbacks))
+            })
+            .transpose()?,
+        runs: summaries,
+        endings,
+    };
+    Ok((c, runs))
 }
 
-fn figure(s: &Scenario, los: &MissionResult, oc: &MissionResult) -> String {
+fn nav_name(n: NavMode) -> &'static str {
+    match n {
+        NavMode::Truth => "truth",
+        NavMode::Ekf => "ekf",
+    }
+}
+
+/// The OC details, with LOS flown at OC's mission time when LOS is compared (`los_time`, its
+/// mission time).
+fn oc_detail(
+    s: &Scenario,
+    params: &VehicleParams,
+    setup: &Setup,
+    oc: &MissionSummary,
+    los_time: Option<f64>,
+    (entries, fallbacks): (usize, Vec<String>),
+) -> Result<OcDetail, Box<dyn std::error::Error>> {
+    let mut d = OcDetail {
+        entries,
+        fallbacks,
+        los_time_matched: None,
+        time_matched_endings: None,
+        energy_saving_time_matched_percent: None,
+    };
+    let Some(los_time) = los_time.filter(|_| oc.time > 0.0) else {
+        return Ok(d);
+    };
+    let mut slower = s.clone();
+    slower.route.cruise_speed = (s.route.cruise_speed * los_time / oc.time).clamp(0.05, U_MAX);
+    let r = fly_method(&slower, params, Method::Los, None, setup.kappa, setup.nav)?;
+    let matched =
+        MissionSummary::new(&slower, "los (time-matched)", &r.result).with_episodes(&r.episodes);
+    let e = Endings::of(&[matched.clone(), oc.clone()]);
+    d.energy_saving_time_matched_percent =
+        relative_change(&e, matched.energy, oc.energy).map(|p| -p);
+    d.los_time_matched = Some(matched);
+    d.time_matched_endings = Some(e);
+    Ok(d)
+}
+
+fn figure(s: &Scenario, c: &Comparison, runs: &[MissionResult]) -> String {
     let mut top = Panel::new("Top view", "y east (m)", "x north (m)").equal_aspect();
     let mut energy = Panel::new("Energy", "t (s)", "J");
-    for (name, r) in [("WPG-LOS", los), ("WPG-OC", oc)] {
+    for (summary, r) in c.runs.iter().zip(runs) {
+        let name = format!("WPG-{}", summary.method.to_uppercase());
         let ys = r.log.iter().map(|x| x.sample.eta[1]).collect();
         let xs = r.log.iter().map(|x| x.sample.eta[0]).collect();
-        top.add(Series::line(name, ys, xs));
+        top.add(Series::line(&name, ys, xs));
         let t = r.log.iter().map(|x| x.sample.t).collect();
         let e = r.log.iter().map(|x| x.sample.energy).collect();
-        energy.add(Series::line(name, t, e));
+        energy.add(Series::line(&name, t, e));
     }
     for w in s.waypoints_ned() {
         top.circle(w[1], w[0], s.route.acceptance_radius, 2);
     }
-    let mut fig = Figure::new(&format!("{}: WPG-LOS vs WPG-OC", s.name), 2);
+    let names: Vec<String> = c.runs.iter().map(|r| r.method.to_uppercase()).collect();
+    let mut fig = Figure::new(&format!("{}: {}", s.name, names.join(" vs ")), 2);
     fig.add(top);
     fig.add(energy);
     fig.render()
@@ -199,11 +338,31 @@ fn figure(s: &Scenario, los: &MissionResult, oc: &MissionResult) -> String {
 pub fn run(a: Args) -> CliResult {
     let plot = Output::optional("--plot", a.plot.as_ref())?;
     claim_stdout(&[plot.as_ref()], a.json.then_some("--json"))?;
+    let mut methods: Vec<Method> = Vec::new();
+    for m in a.methods {
+        if !methods.contains(&m) {
+            methods.push(m);
+        }
+    }
+    if methods.len() < 2 {
+        return Err("--methods: give at least two different methods to compare".into());
+    }
     let s = Scenario::from_file(&a.scenario)?;
-    let db = load_database(a.db.as_ref())?;
-    let (c, los, oc) = compare(&s, &VehicleParams::dst_r100_4(), &db, a.kappa)?;
+    let db = if methods.contains(&Method::Oc) {
+        super::guide::check_kappa(a.kappa)?;
+        Some(load_database(a.db.as_ref())?)
+    } else {
+        None
+    };
+    let setup = Setup {
+        methods: &methods,
+        nav: a.nav.into(),
+        db: db.as_deref(),
+        kappa: a.kappa,
+    };
+    let (c, runs) = compare(&s, &VehicleParams::dst_r100_4(), &setup)?;
     if let Some(o) = &plot {
-        o.write(figure(&s, &los, &oc).as_bytes(), "SVG")?;
+        o.write(figure(&s, &c, &runs).as_bytes(), "SVG")?;
     }
     if a.json {
         outln!("{}", serde_json::to_string_pretty(&c)?)?;

@@ -169,6 +169,29 @@ pub fn fly_oc(
     })
 }
 
+/// Fly `s` with `method` as `rov-oc guide` does (wrapped in Algorithm 3 where the scenario has
+/// obstacles, on navigation `nav`); OC flies the database `db` with distance constant `kappa`.
+pub fn fly_method(
+    s: &Scenario,
+    params: &VehicleParams,
+    method: rov_oc::guidance::method::Method,
+    db: Option<&Database>,
+    kappa: f64,
+    nav: NavMode,
+) -> Result<OcRun, Box<dyn std::error::Error>> {
+    if let Some(steering) = Steering::of(method) {
+        let (result, episodes, _) = fly(s, params, s.path_guidance(steering), nav)?;
+        return Ok(OcRun {
+            result,
+            episodes,
+            uses: Vec::new(),
+            fallbacks: Vec::new(),
+        });
+    }
+    let db = db.ok_or("the OC method needs a database")?;
+    fly_oc(s, params, db, kappa, nav)
+}
+
 /// The entries used, as CSV: `t,key,index,mirrored,waypoint,distance,heading_error_deg`.
 pub fn entries_csv(uses: &[EntryUse]) -> String {
     let mut o = String::from("t,key,index,mirrored,waypoint,distance,heading_error_deg\n");
@@ -278,23 +301,12 @@ pub fn run(a: Args) -> CliResult {
     let s = Scenario::from_file(&a.scenario)?;
     let params = VehicleParams::dst_r100_4();
     let nav = NavMode::from(a.nav);
-    let run = match a.method {
-        Method::Los | Method::Ilos | Method::Alos => {
-            let steering = Steering::of(a.method.method()).expect("a path-following method");
-            let (result, episodes, _) = fly(&s, &params, s.path_guidance(steering), nav)?;
-            OcRun {
-                result,
-                episodes,
-                uses: Vec::new(),
-                fallbacks: Vec::new(),
-            }
-        }
-        Method::Oc => {
-            let kappa = check_kappa(a.kappa.unwrap_or(DEFAULT_KAPPA))?;
-            let db = load_database(a.db.as_ref())?;
-            fly_oc(&s, &params, &db, kappa, nav)?
-        }
+    let kappa = a.kappa.unwrap_or(DEFAULT_KAPPA);
+    let db = match a.method {
+        Method::Oc => Some(check_kappa(kappa).and_then(|_| load_database(a.db.as_ref()))?),
+        _ => None,
     };
+    let run = fly_method(&s, &params, a.method.method(), db.as_deref(), kappa, nav)?;
     let written = outputs.write(&s, a.method, &run);
     let printed = print_summary(&s, a.method, &run, a.json);
     written?;

@@ -2,6 +2,7 @@
 //! ([`write_csv`], with the estimate columns [`write_mission_csv`]) and the SVG figure ([`svg`],
 //! [`mission_figure`]).
 
+pub mod comparison;
 pub mod svg;
 pub mod track;
 
