@@ -151,6 +151,7 @@ impl Comparison {
             "final psi error (deg)",
             cell(&|r| heading_err(&r.psi_deg)),
         );
+        row(&mut o, "final values met", cell(&|r| arrived(r)));
         row(
             &mut o,
             "cross-track RMS (m)",
@@ -163,8 +164,14 @@ impl Comparison {
         o
     }
 
-    /// The percentages against the reference, or why there are none.
+    /// The percentages against the reference, or why there are none; why final values were
+    /// not met.
     fn relative_lines(&self, o: &mut String) {
+        for r in &self.runs {
+            if let Some(why) = r.arrival.as_ref().and_then(|a| a.why.as_ref()) {
+                let _ = writeln!(o, "{}: final values not met: {why}", r.method);
+            }
+        }
         if let Some(why) = &self.endings.mismatch {
             let _ = writeln!(o, "not comparable: {why}");
             return;
@@ -209,6 +216,14 @@ fn oc_lines(o: &mut String, d: &OcDetail) {
     }
 }
 
+/// `yes`, `no` or `-` (none requested).
+fn arrived(r: &MissionSummary) -> String {
+    r.arrival
+        .as_ref()
+        .map_or("-", |a| if a.met { "yes" } else { "no" })
+        .to_string()
+}
+
 fn short(s: &rov_oc::guidance::mission::StopReason) -> String {
     serde_json::to_value(s)
         .ok()
@@ -238,7 +253,9 @@ pub fn compare(
     let (mut summaries, mut oc) = (Vec::new(), None);
     for &m in setup.methods {
         let r = fly_method(s, params, m, setup.db, setup.kappa, setup.nav)?;
-        let summary = MissionSummary::new(s, m.name(), &r.result).with_episodes(&r.episodes);
+        let summary = MissionSummary::new(s, m.name(), &r.result)
+            .with_episodes(&r.episodes)
+            .with_approach(s, r.approach);
         if m == Method::Oc {
             oc = Some((summary.clone(), r.uses.len(), r.fallbacks.clone()));
         }

@@ -12,6 +12,7 @@ use super::output::{out, outln};
 use super::CliResult;
 use rov_oc::db::format::Database;
 use rov_oc::db::lookup::Lookup;
+use rov_oc::guidance::approach::ApproachStatus;
 use rov_oc::guidance::avoid::Episode;
 use rov_oc::guidance::ilos::Steering;
 use rov_oc::guidance::mission::MissionResult;
@@ -149,6 +150,8 @@ pub struct OcRun {
     pub uses: Vec<EntryUse>,
     /// Fallbacks to LOS.
     pub fallbacks: Vec<String>,
+    /// The final approach's status (path-following methods with `psi_f`).
+    pub approach: Option<ApproachStatus>,
 }
 
 /// Fly `s` with the vehicle `params`, OC guidance on `db` and navigation `nav`.
@@ -166,6 +169,7 @@ pub fn fly_oc(
         episodes,
         uses: g.uses().to_vec(),
         fallbacks: g.fallbacks().to_vec(),
+        approach: None,
     })
 }
 
@@ -180,12 +184,13 @@ pub fn fly_method(
     nav: NavMode,
 ) -> Result<OcRun, Box<dyn std::error::Error>> {
     if let Some(steering) = Steering::of(method) {
-        let (result, episodes, _) = fly(s, params, s.path_guidance(steering), nav)?;
+        let (result, episodes, g) = fly(s, params, s.path_guidance(steering), nav)?;
         return Ok(OcRun {
             result,
             episodes,
             uses: Vec::new(),
             fallbacks: Vec::new(),
+            approach: g.approach_status(),
         });
     }
     let db = db.ok_or("the OC method needs a database")?;
@@ -273,7 +278,9 @@ impl Outputs {
 
 /// Print the summary of `run` (text, or JSON with `json`).
 fn print_summary(s: &Scenario, method: Method, run: &OcRun, json: bool) -> CliResult {
-    let summary = MissionSummary::new(s, method.name(), &run.result).with_episodes(&run.episodes);
+    let summary = MissionSummary::new(s, method.name(), &run.result)
+        .with_episodes(&run.episodes)
+        .with_approach(s, run.approach);
     if json {
         let mut v = serde_json::to_value(&summary)?;
         if method == Method::Oc {

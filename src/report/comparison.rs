@@ -7,7 +7,8 @@
 //! gives percentages:
 //!
 //! * every run stopped [`StopReason::Completed`], and
-//! * every waypoint has the same status in every run (reached in all, or missed in all).
+//! * every waypoint has the same status in every run (reached in all, or missed in all), and
+//! * the requested final values ([`super::arrival`]) were met in all runs or in none.
 //!
 //! Otherwise [`Endings::mismatch`] is a sentence naming how each run ended (a collision with
 //! its time, a stop, the waypoints missed), and [`relative_change`] gives `None`: a run that
@@ -53,16 +54,22 @@ impl Endings {
     }
 }
 
-/// The status of each waypoint: `'r'` reached, `'m'` missed, `'p'` pending.
+/// The status of each waypoint: `'r'` reached, `'m'` missed, `'p'` pending; then `'f'` when
+/// the final values were not met.
 fn statuses(r: &MissionSummary) -> Vec<char> {
-    r.outcomes
+    let mut v: Vec<char> = r
+        .outcomes
         .iter()
         .map(|o| match o {
             WaypointOutcome::Reached { .. } => 'r',
             WaypointOutcome::Missed { .. } => 'm',
             WaypointOutcome::Pending => 'p',
         })
-        .collect()
+        .collect();
+    if r.arrival.as_ref().is_some_and(|a| !a.met) {
+        v.push('f');
+    }
+    v
 }
 
 /// How run `r` ended, in words: "completed, 5 of 5 waypoints reached", "collision with
@@ -80,7 +87,7 @@ pub fn ending(r: &MissionSummary) -> String {
             format!("collision with obstacle {obstacle} at {:.1} s", r.time)
         }
     };
-    let missed: Vec<String> = statuses(r)
+    let missed: Vec<String> = statuses(r)[..r.outcomes.len()]
         .iter()
         .enumerate()
         .filter(|(_, s)| **s == 'm')
@@ -89,6 +96,9 @@ pub fn ending(r: &MissionSummary) -> String {
     let mut o = format!("{what}, {} of {} waypoints reached", r.reached, r.waypoints);
     if !missed.is_empty() {
         o.push_str(&format!(", missed: {}", missed.join(", ")));
+    }
+    if r.arrival.as_ref().is_some_and(|a| !a.met) {
+        o.push_str(", final values not met");
     }
     o
 }
@@ -100,12 +110,17 @@ pub fn relative_change(endings: &Endings, base: f64, x: f64) -> Option<f64> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use crate::report::track::TrackErrors;
     use crate::report::FinalValue;
 
-    fn summary(method: &str, stop: StopReason, outcomes: Vec<WaypointOutcome>) -> MissionSummary {
+    /// A summary of a run by `method` that stopped `stop` with `outcomes`.
+    pub(in crate::report) fn summary(
+        method: &str,
+        stop: StopReason,
+        outcomes: Vec<WaypointOutcome>,
+    ) -> MissionSummary {
         let reached = outcomes
             .iter()
             .filter(|o| matches!(o, WaypointOutcome::Reached { .. }))
@@ -143,14 +158,15 @@ mod tests {
             },
             obstacles: None,
             nav: None,
+            arrival: None,
         }
     }
 
-    const R: WaypointOutcome = WaypointOutcome::Reached {
+    pub(in crate::report) const R: WaypointOutcome = WaypointOutcome::Reached {
         t: 1.0,
         distance: 1.0,
     };
-    const M: WaypointOutcome = WaypointOutcome::Missed { t: 1.0, d_min: 2.0 };
+    pub(in crate::report) const M: WaypointOutcome = WaypointOutcome::Missed { t: 1.0, d_min: 2.0 };
 
     #[test]
     fn runs_that_arrived_alike_are_compared() {
@@ -186,6 +202,20 @@ mod tests {
         assert_eq!(relative_change(&e, 1000.0, 900.0), None);
         let a = summary("los", StopReason::Completed, vec![R, R]);
         let b = summary("ilos", StopReason::Completed, vec![R, M]);
-        assert!(!Endings::of(&[a, b]).comparable());
+        assert!(!Endings::of(&[a.clone(), b]).comparable());
+        // Arriving without the requested final values is a different ending too.
+        let mut c = a.clone();
+        c.arrival = Some(crate::report::arrival::Arrival {
+            met: false,
+            approach: None,
+            why: Some("psi_f missed".into()),
+        });
+        let e = Endings::of(&[a, c]);
+        assert!(!e.comparable());
+        assert!(
+            e.endings[1].ends_with("final values not met"),
+            "{}",
+            e.endings[1]
+        );
     }
 }

@@ -2,10 +2,12 @@
 //! ([`write_csv`], with the estimate columns [`write_mission_csv`]) and the SVG figure ([`svg`],
 //! [`mission_figure`]).
 
+pub mod arrival;
 pub mod comparison;
 pub mod svg;
 pub mod track;
 
+use crate::guidance::approach::ApproachStatus;
 use crate::guidance::avoid::Episode;
 use crate::guidance::mission::{MissionResult, NavTrace, Record, StopReason};
 use crate::guidance::WaypointOutcome;
@@ -65,6 +67,10 @@ pub struct MissionSummary {
     /// Navigation figures, when the run used the EKF.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub nav: Option<NavSummary>,
+    /// The final values (`psi_f`, `u_f`): met or why not ([`arrival`]); absent when none was
+    /// requested.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub arrival: Option<arrival::Arrival>,
 }
 
 /// Obstacle figures of a run (Sec 5.5).
@@ -244,7 +250,21 @@ impl MissionSummary {
                 episodes: Vec::new(),
             }),
             nav: NavSummary::new(s, r),
+            arrival: None,
         }
+        .arrived(s, None)
+    }
+
+    /// The verdict on the final values, with the guidance's final-approach status.
+    fn arrived(mut self, s: &Scenario, approach: Option<ApproachStatus>) -> Self {
+        self.arrival = arrival::arrival(s, &self, approach);
+        self
+    }
+
+    /// The same summary with the guidance's final-approach status (path-following methods
+    /// with `psi_f`), which the verdict on the final values names.
+    pub fn with_approach(self, s: &Scenario, approach: Option<ApproachStatus>) -> Self {
+        self.arrived(s, approach)
     }
 
     /// The same summary with Algorithm 3's avoidance episodes.
@@ -263,6 +283,12 @@ impl MissionSummary {
         let _ = writeln!(o, "stopped    {}", self.stop);
         self.waypoints_text(&mut o);
         self.final_text(&mut o);
+        if let Some(a) = &self.arrival {
+            let _ = match &a.why {
+                None => writeln!(o, "arrival    final values met at the last waypoint"),
+                Some(why) => writeln!(o, "arrival    final values not met: {why}"),
+            };
+        }
         self.track_text(&mut o);
         if let Some(ob) = &self.obstacles {
             ob.write_text(&mut o);
