@@ -35,7 +35,7 @@
 //!    leg restarts from where the vehicle is (Algorithm 3 hands back when the line of sight to
 //!    the waypoint is clear, whereas the old leg still runs through the obstacle). A final
 //!    approach keeps its plan, which the law returns to after the detour, and is given up after
-//!    [`MAX_APPROACH_DETOURS`] detours.
+//!    [`APPROACH_TIME_FACTOR`] times its planned duration (plus [`APPROACH_TIME_MARGIN`]) has passed.
 
 use super::approach::{Approach, ApproachConfig, ApproachStatus, FinalValues, Pose};
 use super::path::{speeds_along, CrossTrackLaw, LawKind, Segment, VerticalLaw};
