@@ -56,7 +56,7 @@ fn every_method_flies_through_algorithm_3_and_alike_endings_get_percentages() {
         assert_eq!(r["stop"]["reason"], "completed");
     }
     assert!(v["endings"]["mismatch"].is_null());
-    let e = |i: usize| v["runs"][i]["energy"].as_f64().unwrap();
+    let e = |i: usize| v["runs"][i]["energy_j"].as_f64().unwrap();
     let change = v["energy_change_percent"]["oc"].as_f64().unwrap();
     assert!((change - 100.0 * (e(1) - e(0)) / e(0)).abs() < 1e-9);
     assert!(

@@ -23,7 +23,7 @@ fn every_shipped_scenario_runs_and_its_csv_matches_the_summary() {
         let out = bin()
             .arg("guide")
             .arg(&sc)
-            .args(["--method", "los", "--json", "--out"])
+            .args(["--method", "los", "--json", "--csv"])
             .arg(&csv)
             .arg("--plot")
             .arg(&svg)
@@ -54,13 +54,13 @@ fn every_shipped_scenario_runs_and_its_csv_matches_the_summary() {
                 "{stem} {what}: csv {a} vs summary {b}"
             )
         };
-        close(f(0), num(&j, &["time"]), "time");
-        close(f(18), num(&j, &["energy"]), "energy");
-        close(f(1), j["position"][0].as_f64().unwrap(), "x");
-        close(f(7), num(&j, &["u", "reached"]), "u");
-        close(f(9), num(&j, &["w", "reached"]), "w");
-        let psi = rov_oc::vehicle::kinematics::wrap_pi(f(6)).to_degrees();
-        close(psi, num(&j, &["psi_deg", "reached"]), "psi");
+        close(f(0), num(&j, &["time_s"]), "time");
+        close(f(18), num(&j, &["energy_j"]), "energy");
+        close(f(1), j["position_m"][0].as_f64().unwrap(), "x");
+        close(f(7), num(&j, &["final_u_mps", "reached"]), "u");
+        close(f(9), num(&j, &["final_w_mps", "reached"]), "w");
+        let psi = rov_oc::vehicle::kinematics::wrap_pi(f(6).to_radians()).to_degrees();
+        close(psi, num(&j, &["final_psi_deg", "reached"]), "psi");
         assert_eq!(
             last[19], "",
             "{stem}: the last row is after the last waypoint"
@@ -141,4 +141,45 @@ fn an_unknown_method_is_rejected() {
         .output()
         .unwrap();
     assert!(!out.status.success());
+}
+
+/// The subcommands listed under `Commands:` in `help` (without `help` itself).
+fn subcommands(help: &str) -> Vec<String> {
+    help.lines()
+        .skip_while(|l| !l.starts_with("Commands:"))
+        .skip(1)
+        .take_while(|l| !l.trim().is_empty())
+        .filter_map(|l| l.split_whitespace().next().map(str::to_string))
+        .filter(|c| c != "help")
+        .collect()
+}
+
+#[test]
+fn every_subcommand_help_shows_examples_and_no_repository_paths() {
+    let help = |args: &[String]| {
+        let out = bin().args(args).arg("--help").output().unwrap();
+        assert!(out.status.success(), "{args:?}");
+        String::from_utf8(out.stdout).unwrap()
+    };
+    let mut todo: Vec<Vec<String>> = vec![Vec::new()];
+    let mut seen = 0;
+    while let Some(args) = todo.pop() {
+        let text = help(&args);
+        assert!(
+            text.contains("Examples:\n  rov-oc"),
+            "{args:?}: no examples"
+        );
+        // An installed binary has no repository beside it.
+        for path in ["docs/", "src/", "tests/", "scenarios/"] {
+            assert!(!text.contains(path), "{args:?}: help points to {path}");
+        }
+        for sub in subcommands(&text) {
+            let mut next = args.clone();
+            next.push(sub);
+            todo.push(next);
+        }
+        seen += 1;
+    }
+    // rov-oc, its ten commands, and db's four.
+    assert_eq!(seen, 15);
 }

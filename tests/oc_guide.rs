@@ -89,19 +89,19 @@ fn compare_map(map: &str) {
     );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let run = |i: usize, k: &str| v["runs"][i][k].as_f64().unwrap();
-    let (tl, to) = (run(0, "time"), run(1, "time"));
+    let (tl, to) = (run(0, "time_s"), run(1, "time_s"));
     assert_eq!(v["runs"][0]["method"], "los");
     assert_eq!(v["runs"][1]["method"], "oc");
     assert!(v["endings"]["mismatch"].is_null(), "{}", v["endings"]);
     let oc = &v["oc"];
-    let tm = oc["los_time_matched"]["time"].as_f64().unwrap();
+    let tm = oc["los_time_matched"]["time_s"].as_f64().unwrap();
     assert!(oc["entries"].as_u64().unwrap() > 3);
     assert!(
         (tm - to).abs() < 0.03 * to,
         "time-matched LOS {tm} s vs OC {to} s (LOS {tl} s)"
     );
     let change = v["energy_change_percent"]["oc"].as_f64().unwrap();
-    let (el, eo) = (run(0, "energy"), run(1, "energy"));
+    let (el, eo) = (run(0, "energy_j"), run(1, "energy_j"));
     assert!((change - 100.0 * (eo - el) / el).abs() < 1e-9);
     // The optimal trajectories, not only the slower flight, save energy: OC beats LOS flown at
     // OC's own mission time (measured 7.4 % on map 1 and 7.9 % on map 2; with schedules
@@ -171,7 +171,7 @@ fn oc_guidance_flies_through_obstacle_avoidance_and_the_ekf() {
         if nav == "truth" {
             assert_eq!(v["obstacles"]["collided"], false, "{scenario}");
             assert!(
-                v["obstacles"]["min_clearance"].as_f64().unwrap() > 0.0,
+                v["obstacles"]["min_clearance_m"].as_f64().unwrap() > 0.0,
                 "{scenario}"
             );
         }

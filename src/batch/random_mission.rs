@@ -293,6 +293,7 @@ pub fn mission(spec: &MissionSpec, seed: u64, index: u64) -> Scenario {
         avoidance: Default::default(),
         nav: None,
         nav_sim: Default::default(),
+        vehicle: Default::default(),
     }
 }
 

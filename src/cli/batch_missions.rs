@@ -13,6 +13,10 @@ use std::io::IsTerminal;
 
 /// Arguments of `rov-oc batch-missions`.
 #[derive(Debug, clap::Args)]
+#[command(after_help = "Examples:
+  rov-oc batch-missions --missions 200 --seed 1 --methods los,ilos,alos
+  rov-oc batch-missions --missions 50 --methods los,oc --nav ekf --json
+  rov-oc batch-missions --seed 1 --scenario 12 > mission12.toml")]
 pub struct Args {
     /// Number of random missions.
     #[arg(long, default_value_t = 200)]

@@ -1,5 +1,5 @@
-//! `rov-oc compare SCENARIO [--methods los,ilos,alos,oc] [--nav truth|ekf] [--db FILE]
-//! [--kappa K] [--json] [--plot FILE.svg]`: fly the same scenario with several methods on the
+//! `rov-oc compare SCENARIO [--methods los,ilos,alos,oc] [--nav truth|ekf] [--params FILE]
+//! [--db FILE] [--kappa K] [--json] [--plot FILE.svg]`: fly the same scenario with several methods on the
 //! same plant, energy meter, navigation and current, each wrapped in Algorithm 3 where the
 //! scenario has obstacles (as `rov-oc guide` flies them), and print one table side by side.
 //!
@@ -8,15 +8,16 @@
 //! both in the list, LOS is flown again at OC's mission time (its cruise speed scaled), which
 //! separates what OC saves by its path and schedule from what it saves by going slower.
 
-use super::guide::{fly_method, load_database, Nav, DEFAULT_KAPPA};
+use super::common::{load_scenario, print_json, vehicle};
+use super::guide::{check_kappa, fly_method, load_database, Nav, DEFAULT_KAPPA};
+use super::output::out;
 use super::output::{claim_stdout, Output};
-use super::output::{out, outln};
 use super::CliResult;
 use rov_oc::db::format::Database;
 use rov_oc::guidance::method::Method;
 use rov_oc::guidance::mission::MissionResult;
 use rov_oc::report::comparison::{relative_change, Endings};
-use rov_oc::report::svg::{Figure, Panel, Series};
+use rov_oc::report::svg::{Figure, Mark, Panel, Series};
 use rov_oc::report::{FinalValue, MissionSummary};
 use rov_oc::scenario::{NavMode, Scenario};
 use rov_oc::vehicle::limits::U_MAX;
@@ -28,8 +29,19 @@ use std::path::PathBuf;
 
 /// Arguments of `rov-oc compare`.
 #[derive(Debug, clap::Args)]
+#[command(after_help = "Examples:
+  rov-oc compare mission.toml
+  rov-oc compare mission.toml --methods los,ilos,oc --nav ekf
+  rov-oc compare mission.toml --json --plot compare.svg
+  rov-oc compare mission.toml --params my_rov.toml --db my_rov.rovdb
+
+Every method flies the same plant, energy meter, navigation and current, wrapped in Algorithm 3
+where the scenario has obstacles. Percentages against the first method are printed only when the
+runs ended alike; otherwise the report says how each ended. With LOS and OC, LOS is flown again
+at OC's mission time (its cruise speed scaled), which separates what OC saves by its path and
+schedule from what it saves by going slower.")]
 pub struct Args {
-    /// The scenario file (TOML, see docs/scenario-format.md).
+    /// The scenario file (TOML), or a QGroundControl / UUV Simulator mission file.
     pub scenario: PathBuf,
     /// Methods, comma-separated (los, ilos, alos, oc); the first is the reference of the
     /// percentages.
@@ -38,8 +50,11 @@ pub struct Args {
     /// Navigation of every run: the true state, or the EKF on the scenario's `[nav]` sensors.
     #[arg(long, value_enum, default_value = "truth")]
     pub nav: Nav,
-    /// Database for the OC run (default: the embedded one).
-    #[arg(long)]
+    /// The vehicle: a parameter file (TOML or JSON) instead of the scenario's `[vehicle]`.
+    #[arg(long, value_name = "FILE")]
+    pub params: Option<PathBuf>,
+    /// Database for the OC run (default: the embedded one); built for the vehicle flown.
+    #[arg(long, value_name = "FILE")]
     pub db: Option<PathBuf>,
     /// Distance constant kappa of Algorithm 2 (> 1).
     #[arg(long, default_value_t = DEFAULT_KAPPA)]
@@ -47,8 +62,8 @@ pub struct Args {
     /// Print the comparison as JSON.
     #[arg(long)]
     pub json: bool,
-    /// Write an SVG with every path (top view) and every energy over time.
-    #[arg(long)]
+    /// Write an SVG with the paths (top view), the energies and the surge speeds over time.
+    #[arg(long, value_name = "FILE")]
     pub plot: Option<PathBuf>,
 }
 
@@ -57,6 +72,9 @@ pub struct Args {
 pub struct OcDetail {
     /// Database entries the OC run flew.
     pub entries: usize,
+    /// When each OC entry started (s).
+    #[serde(skip)]
+    pub entry_starts: Vec<f64>,
     /// OC fallbacks to LOS.
     pub fallbacks: Vec<String>,
     /// LOS flown again with its cruise speed scaled by `t_los / t_oc` (when LOS is compared).
@@ -73,6 +91,8 @@ pub struct OcDetail {
 pub struct Comparison {
     /// The scenario.
     pub scenario: String,
+    /// The vehicle flown.
+    pub vehicle: String,
     /// Navigation of every run (`truth` or `ekf`).
     pub nav: &'static str,
     /// `true` when every run was wrapped in Algorithm 3 (the scenario has obstacles).
@@ -112,8 +132,9 @@ impl Comparison {
         let mut o = String::new();
         let _ = writeln!(
             o,
-            "scenario {}, navigation {}{}",
+            "scenario {}, vehicle {}, navigation {}{}",
             self.scenario,
+            self.vehicle,
             self.nav,
             if self.obstacle_avoidance {
                 ", every method wrapped in Algorithm 3"
@@ -257,7 +278,11 @@ pub fn compare(
             .with_episodes(&r.episodes)
             .with_approach(s, r.approach);
         if m == Method::Oc {
-            oc = Some((summary.clone(), r.uses.len(), r.fallbacks.clone()));
+            oc = Some((
+                summary.clone(),
+                r.uses.iter().map(|u| u.t).collect(),
+                r.fallbacks.clone(),
+            ));
         }
         summaries.push(summary);
         runs.push(r.result);
@@ -273,14 +298,15 @@ pub fn compare(
     };
     let c = Comparison {
         scenario: s.name.clone(),
+        vehicle: params.name.clone(),
         nav: nav_name(setup.nav),
         obstacle_avoidance: !s.obstacles.is_empty() && s.avoidance.enabled,
         energy_change_percent: change(|r| r.energy),
         time_change_percent: change(|r| r.time),
         reference: base.method.clone(),
         oc: oc
-            .map(|(cs, entries, fallbacks)| {
-                oc_detail(s, params, setup, &cs, los_time, (entries, fallbacks))
+            .map(|(cs, starts, fallbacks)| {
+                oc_detail(s, params, setup, &cs, los_time, (starts, fallbacks))
             })
             .transpose()?,
         runs: summaries,
@@ -304,10 +330,11 @@ fn oc_detail(
     setup: &Setup,
     oc: &MissionSummary,
     los_time: Option<f64>,
-    (entries, fallbacks): (usize, Vec<String>),
+    (entry_starts, fallbacks): (Vec<f64>, Vec<String>),
 ) -> Result<OcDetail, Box<dyn std::error::Error>> {
     let mut d = OcDetail {
-        entries,
+        entries: entry_starts.len(),
+        entry_starts,
         fallbacks,
         los_time_matched: None,
         time_matched_endings: None,
@@ -329,25 +356,51 @@ fn oc_detail(
     Ok(d)
 }
 
+/// The comparison figure: every path with the route, waypoints and acceptance circles and
+/// where OC entries started; every energy and surge speed over time.
 fn figure(s: &Scenario, c: &Comparison, runs: &[MissionResult]) -> String {
     let mut top = Panel::new("Top view", "y east (m)", "x north (m)").equal_aspect();
-    let mut energy = Panel::new("Energy", "t (s)", "J");
+    let mut energy = Panel::new("Energy", "t (s)", "energy (J)");
+    let mut speed = Panel::new("Surge speed", "t (s)", "u (m/s)");
     for (summary, r) in c.runs.iter().zip(runs) {
         let name = format!("WPG-{}", summary.method.to_uppercase());
-        let ys = r.log.iter().map(|x| x.sample.eta[1]).collect();
-        let xs = r.log.iter().map(|x| x.sample.eta[0]).collect();
-        top.add(Series::line(&name, ys, xs));
-        let t = r.log.iter().map(|x| x.sample.t).collect();
-        let e = r.log.iter().map(|x| x.sample.energy).collect();
-        energy.add(Series::line(&name, t, e));
+        let col = |f: &dyn Fn(&rov_oc::sim::Sample) -> f64| -> Vec<f64> {
+            r.log.iter().map(|x| f(&x.sample)).collect()
+        };
+        let t = col(&|x| x.t);
+        top.add(Series::line(&name, col(&|x| x.eta[1]), col(&|x| x.eta[0])));
+        energy.add(Series::line(&name, t.clone(), col(&|x| x.energy)));
+        speed.add(Series::line(&name, t, col(&|x| x.nu[0])));
     }
+    let start = s.initial.position;
+    top.marker(start[1], start[0], "start", Mark::Dot);
+    let rho = format!("acceptance circle (rho = {} m)", s.route.acceptance_radius);
     for w in s.waypoints_ned() {
-        top.circle(w[1], w[0], s.route.acceptance_radius, 2);
+        top.marker(w[1], w[0], "waypoint", Mark::Square);
+        top.circle(w[1], w[0], s.route.acceptance_radius, &rho);
+    }
+    let oc = c.runs.iter().position(|r| r.method == "oc");
+    if let (Some(d), Some(k)) = (&c.oc, oc) {
+        for &t in &d.entry_starts {
+            let near = runs[k]
+                .log
+                .iter()
+                .min_by(|a, b| (a.sample.t - t).abs().total_cmp(&(b.sample.t - t).abs()));
+            if let Some(x) = near {
+                top.marker(
+                    x.sample.eta[1],
+                    x.sample.eta[0],
+                    "OC entry start",
+                    Mark::Triangle,
+                );
+            }
+        }
     }
     let names: Vec<String> = c.runs.iter().map(|r| r.method.to_uppercase()).collect();
     let mut fig = Figure::new(&format!("{}: {}", s.name, names.join(" vs ")), 2);
     fig.add(top);
     fig.add(energy);
+    fig.add(speed);
     fig.render()
 }
 
@@ -364,9 +417,10 @@ pub fn run(a: Args) -> CliResult {
     if methods.len() < 2 {
         return Err("--methods: give at least two different methods to compare".into());
     }
-    let s = Scenario::from_file(&a.scenario)?;
+    let s = load_scenario(&a.scenario)?;
+    let params = vehicle(a.params.as_ref(), Some(&s))?;
     let db = if methods.contains(&Method::Oc) {
-        super::guide::check_kappa(a.kappa)?;
+        check_kappa(a.kappa)?;
         Some(load_database(a.db.as_ref())?)
     } else {
         None
@@ -377,14 +431,13 @@ pub fn run(a: Args) -> CliResult {
         db: db.as_deref(),
         kappa: a.kappa,
     };
-    let (c, runs) = compare(&s, &VehicleParams::dst_r100_4(), &setup)?;
+    let (c, runs) = compare(&s, &params, &setup)?;
     if let Some(o) = &plot {
         o.write(figure(&s, &c, &runs).as_bytes(), "SVG")?;
     }
     if a.json {
-        outln!("{}", serde_json::to_string_pretty(&c)?)?;
-    } else {
-        out!("{}", c.to_text())?;
+        return print_json(&c);
     }
+    out!("{}", c.to_text())?;
     Ok(())
 }

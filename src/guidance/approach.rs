@@ -203,8 +203,10 @@ pub enum ApproachStatus {
         /// Obstacle detours on the approach.
         detours: usize,
         /// Length of the plan (m).
+        #[serde(rename = "length_m")]
         length: f64,
         /// Its turn-in point `[x, y]` (m).
+        #[serde(rename = "turn_in_m")]
         turn_in: [f64; 2],
     },
     /// Given up after `detours` obstacle detours took the vehicle off the plan: the last leg

@@ -11,7 +11,6 @@
 use super::MissionSummary;
 use crate::batch::missions::FinalTolerance;
 use crate::guidance::approach::ApproachStatus;
-use crate::guidance::WaypointOutcome;
 use crate::scenario::Scenario;
 use crate::vehicle::kinematics::wrap_pi;
 use serde::Serialize;
@@ -65,19 +64,20 @@ fn reason(s: &Scenario, r: &MissionSummary, approach: Option<ApproachStatus>) ->
         ));
     }
     let rho = s.route.acceptance_radius;
-    match r.outcomes.last() {
-        Some(WaypointOutcome::Missed { d_min, .. }) => {
+    match r.outcomes.last().map(|o| (o.status, o.distance_m)) {
+        Some(("missed", d_min)) => {
             return Some(format!(
-                "the last waypoint was missed (closest approach {d_min:.2} m, acceptance radius {rho} m)"
+                "the last waypoint was missed (closest approach {:.2} m, acceptance radius {rho} m)",
+                d_min.unwrap_or(f64::NAN)
             ));
         }
-        Some(WaypointOutcome::Pending) | None => {
+        Some(("reached", _)) => {}
+        _ => {
             return Some(format!(
                 "the run stopped ({}) before the last waypoint",
                 r.stop
             ));
         }
-        Some(WaypointOutcome::Reached { .. }) => {}
     }
     let tol = FinalTolerance::default();
     let mut off = Vec::new();
@@ -118,6 +118,7 @@ fn reason(s: &Scenario, r: &MissionSummary, approach: Option<ApproachStatus>) ->
 mod tests {
     use super::*;
     use crate::guidance::mission::StopReason;
+    use crate::guidance::WaypointOutcome;
     use crate::report::comparison::tests::{summary, M, R};
 
     /// A 10 m leg (below four acceptance radii of 3 m) to a waypoint with psi_f = 90 deg.

@@ -16,7 +16,6 @@
 
 use super::MissionSummary;
 use crate::guidance::mission::StopReason;
-use crate::guidance::WaypointOutcome;
 use serde::Serialize;
 
 /// How the runs of a comparison ended.
@@ -60,10 +59,10 @@ fn statuses(r: &MissionSummary) -> Vec<char> {
     let mut v: Vec<char> = r
         .outcomes
         .iter()
-        .map(|o| match o {
-            WaypointOutcome::Reached { .. } => 'r',
-            WaypointOutcome::Missed { .. } => 'm',
-            WaypointOutcome::Pending => 'p',
+        .map(|o| match o.status {
+            "reached" => 'r',
+            "missed" => 'm',
+            _ => 'p',
         })
         .collect();
     if r.arrival.as_ref().is_some_and(|a| !a.met) {
@@ -112,6 +111,7 @@ pub fn relative_change(endings: &Endings, base: f64, x: f64) -> Option<f64> {
 #[cfg(test)]
 pub(super) mod tests {
     use super::*;
+    use crate::guidance::WaypointOutcome;
     use crate::report::track::TrackErrors;
     use crate::report::FinalValue;
 
@@ -140,7 +140,10 @@ pub(super) mod tests {
             waypoints: outcomes.len(),
             reached,
             missed,
-            outcomes,
+            outcomes: outcomes
+                .iter()
+                .map(|o| crate::report::WaypointReport::new(o, 0.01))
+                .collect(),
             time: 43.25,
             energy: 1000.0,
             position: [0.0; 3],
@@ -159,6 +162,7 @@ pub(super) mod tests {
             obstacles: None,
             nav: None,
             arrival: None,
+            step: 0.01,
         }
     }
 

@@ -28,8 +28,10 @@ pub struct LegEnd {
     /// The leg's waypoint.
     pub waypoint: usize,
     /// Cross-track error at the leg's last sample (m).
+    #[serde(rename = "cross_track_m")]
     pub cross_track: f64,
     /// Vertical-track error there (m).
+    #[serde(rename = "vertical_track_m")]
     pub vertical_track: f64,
 }
 
@@ -37,12 +39,16 @@ pub struct LegEnd {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TrackErrors {
     /// RMS of the cross-track error over the legs (m).
+    #[serde(rename = "cross_track_rms_m")]
     pub cross_track_rms: f64,
     /// Largest absolute cross-track error over the legs (m).
+    #[serde(rename = "cross_track_max_m")]
     pub cross_track_max: f64,
     /// RMS of the vertical-track error (m).
+    #[serde(rename = "vertical_track_rms_m")]
     pub vertical_track_rms: f64,
     /// Largest absolute vertical-track error (m).
+    #[serde(rename = "vertical_track_max_m")]
     pub vertical_track_max: f64,
     /// The errors at the end of every leg flown.
     pub leg_ends: Vec<LegEnd>,
