@@ -158,6 +158,7 @@ fn suffix(unit: &str) -> Option<&'static str> {
         "deg/s" => "_deg_s",
         "J" => "_j",
         "N" => "_n",
+        "N/s" => "_n_per_s",
         "W" => "_w",
         "%" => "_percent",
         "fraction" => "_fraction",

@@ -4,9 +4,15 @@
 //! random stream and the results come back in index order.
 //!
 //! * [`obstacles`]: LOS wrapped in Algorithm 3 through random obstacle fields
-//!   ([`crate::world::field`]), as `rov-oc obstacles-batch` reports it.
+//!   ([`crate::world::field`]), as `rov-oc obstacles-batch` reports it;
+//! * [`random_mission`]: the seeded generator of random missions (yaw plane, pitch plane, 3D,
+//!   currents, obstacles, final values);
+//! * [`missions`]: those missions flown by each guidance method, with outcomes, tallies and
+//!   diagnostics (`rov-oc batch-missions`).
 
+pub mod missions;
 pub mod obstacles;
+pub mod random_mission;
 
 /// The mean of `values`, NaN for none.
 pub(crate) fn mean(values: impl Iterator<Item = f64>) -> f64 {

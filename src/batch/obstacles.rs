@@ -194,7 +194,7 @@ fn los(cfg: &BatchConfig, goal: [f64; 3]) -> LosGuidance {
         heave_speed: cfg.heave_speed,
         final_values: FinalValues::default(),
     };
-    LosGuidance::new(los_cfg, vec![goal], 0.0, cfg.depth)
+    LosGuidance::new(los_cfg, vec![goal], [0.0, 0.0, cfg.depth], 0.0)
 }
 
 /// Fly `guidance` through `obstacles` on `vehicle`.

@@ -1,4 +1,4 @@
-//! `rov-oc guide SCENARIO --method los|oc [--params FILE] [--db FILE] [--kappa K]
+//! `rov-oc guide SCENARIO --method los|ilos|alos|oc [--params FILE] [--db FILE] [--kappa K]
 //! [--nav truth|ekf] [--csv FILE] [--entries-csv FILE] [--plot FILE.svg] [--json]`: fly a
 //! scenario (or a QGroundControl / UUV Simulator mission file) with the nonlinear 6-DOF model of
 //! the vehicle as the plant and report the run.
@@ -14,14 +14,16 @@ use super::output::{out, outln};
 use super::CliResult;
 use rov_oc::db::format::Database;
 use rov_oc::db::lookup::Lookup;
+use rov_oc::guidance::approach::ApproachStatus;
 use rov_oc::guidance::avoid::Episode;
+use rov_oc::guidance::ilos::Steering;
 use rov_oc::guidance::mission::MissionResult;
 use rov_oc::guidance::oc::{EntryUse, OcGuidance};
 use rov_oc::guidance::Guidance;
 use rov_oc::report::{
     entries_csv, mission_figure, write_mission_csv, EntryReport, Marks, MissionSummary,
 };
-use rov_oc::scenario::{run_scenario_with, NavMode, Scenario};
+use rov_oc::scenario::{NavMode, Scenario};
 use rov_oc::vehicle::VehicleParams;
 use std::path::PathBuf;
 
@@ -30,17 +32,29 @@ use std::path::PathBuf;
 pub enum Method {
     /// Line-of-sight waypoint guidance (Sec 5.2).
     Los,
+    /// Integral line-of-sight path following along the legs.
+    Ilos,
+    /// Adaptive line-of-sight path following along the legs.
+    Alos,
     /// Optimal-control waypoint guidance on database look-ups (Sec 5.3.3-5.3.5, Algorithm 2).
     Oc,
 }
 
 impl Method {
+    /// The library's method.
+    pub fn method(self) -> rov_oc::guidance::method::Method {
+        use rov_oc::guidance::method::Method as M;
+        match self {
+            Method::Los => M::Los,
+            Method::Ilos => M::Ilos,
+            Method::Alos => M::Alos,
+            Method::Oc => M::Oc,
+        }
+    }
+
     /// The method's name as printed.
     pub fn name(self) -> &'static str {
-        match self {
-            Method::Los => "los",
-            Method::Oc => "oc",
-        }
+        self.method().name()
     }
 }
 
@@ -121,16 +135,8 @@ pub fn fly<G: Guidance>(
     g: G,
     nav: NavMode,
 ) -> Result<(MissionResult, Vec<Episode>, G), Box<dyn std::error::Error>> {
-    if !s.obstacles.is_empty() && s.avoidance.enabled {
-        let mut w = s.avoid(g);
-        let r = run_scenario_with(s, params, &mut w, nav)?;
-        let episodes = w.episodes().to_vec();
-        Ok((r, episodes, w.into_inner()))
-    } else {
-        let mut g = g;
-        let r = run_scenario_with(s, params, &mut g, nav)?;
-        Ok((r, Vec::new(), g))
-    }
+    let f = rov_oc::scenario::fly(s, params, g, nav)?;
+    Ok((f.result, f.episodes, f.guidance))
 }
 
 /// Sec 5.3.4's kappa.
@@ -167,6 +173,8 @@ pub struct OcRun {
     pub uses: Vec<EntryUse>,
     /// Fallbacks to LOS.
     pub fallbacks: Vec<String>,
+    /// The final approach's status (path-following methods with `psi_f`).
+    pub approach: Option<ApproachStatus>,
 }
 
 /// Fly `s` with the vehicle `params`, OC guidance on `db` and navigation `nav`.
@@ -184,7 +192,32 @@ pub fn fly_oc(
         episodes,
         uses: g.uses().to_vec(),
         fallbacks: g.fallbacks().to_vec(),
+        approach: None,
     })
+}
+
+/// Fly `s` with `method` as `rov-oc guide` does (wrapped in Algorithm 3 where the scenario has
+/// obstacles, on navigation `nav`); OC flies the database `db` with distance constant `kappa`.
+pub fn fly_method(
+    s: &Scenario,
+    params: &VehicleParams,
+    method: rov_oc::guidance::method::Method,
+    db: Option<&Database>,
+    kappa: f64,
+    nav: NavMode,
+) -> Result<OcRun, Box<dyn std::error::Error>> {
+    if let Some(steering) = Steering::of(method) {
+        let (result, episodes, g) = fly(s, params, s.path_guidance(steering), nav)?;
+        return Ok(OcRun {
+            result,
+            episodes,
+            uses: Vec::new(),
+            fallbacks: Vec::new(),
+            approach: g.approach_status(),
+        });
+    }
+    let db = db.ok_or("the OC method needs a database")?;
+    fly_oc(s, params, db, kappa, nav)
 }
 
 /// The flags that apply to `--method oc` only, refused with any other method.
@@ -247,7 +280,7 @@ impl Outputs {
             first = first.and(o.write(entries_csv(&entries).as_bytes(), "CSV"));
         }
         if let Some(o) = &self.csv {
-            let csv = write_mission_csv(&run.result, step);
+            let csv = write_mission_csv(s, &run.result, step);
             first = first.and(o.write(csv.as_bytes(), "CSV"));
         }
         if let Some(o) = &self.plot {
@@ -261,31 +294,6 @@ impl Outputs {
     }
 }
 
-/// Fly the method of `a` on `s` with vehicle `params`.
-fn fly_method(
-    a: &Args,
-    s: &Scenario,
-    params: &VehicleParams,
-) -> Result<OcRun, Box<dyn std::error::Error>> {
-    let nav = NavMode::from(a.nav);
-    Ok(match a.method {
-        Method::Los => {
-            let (result, episodes, _) = fly(s, params, s.los_guidance(), nav)?;
-            OcRun {
-                result,
-                episodes,
-                uses: Vec::new(),
-                fallbacks: Vec::new(),
-            }
-        }
-        Method::Oc => {
-            let kappa = check_kappa(a.kappa.unwrap_or(DEFAULT_KAPPA))?;
-            let db = load_database(a.db.as_ref())?;
-            fly_oc(s, params, &db, kappa, nav)?
-        }
-    })
-}
-
 /// Print the summary of `run` of `s` with the vehicle `params` (text, or JSON with `json`).
 fn print_summary(
     s: &Scenario,
@@ -294,7 +302,9 @@ fn print_summary(
     run: &OcRun,
     json: bool,
 ) -> CliResult {
-    let summary = MissionSummary::new(s, method.name(), &run.result).with_episodes(&run.episodes);
+    let summary = MissionSummary::new(s, method.name(), &run.result)
+        .with_episodes(&run.episodes)
+        .with_approach(s, run.approach);
     if json {
         let mut v = serde_json::to_value(&summary)?;
         v["vehicle"] = params.name.clone().into();
@@ -327,7 +337,13 @@ pub fn run(a: Args) -> CliResult {
     let outputs = Outputs::of(&a)?;
     let s = load_scenario(&a.scenario)?;
     let params = vehicle(a.params.as_ref(), Some(&s))?;
-    let run = fly_method(&a, &s, &params)?;
+    let nav = NavMode::from(a.nav);
+    let kappa = a.kappa.unwrap_or(DEFAULT_KAPPA);
+    let db = match a.method {
+        Method::Oc => Some(check_kappa(kappa).and_then(|_| load_database(a.db.as_ref()))?),
+        _ => None,
+    };
+    let run = fly_method(&s, &params, a.method.method(), db.as_deref(), kappa, nav)?;
     let written = outputs.write(&s, a.method, &run);
     let printed = print_summary(&s, &params, a.method, &run, a.json);
     written?;

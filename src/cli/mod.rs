@@ -4,6 +4,7 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 mod avoid_batch;
+mod batch_missions;
 mod build_db;
 mod common;
 mod compare;
@@ -57,6 +58,8 @@ pub enum Command {
     Db(db::Args),
     /// Fly LOS with obstacle avoidance (Algorithm 3) through seeded random obstacle fields.
     ObstaclesBatch(avoid_batch::Args),
+    /// Fly seeded random missions with each guidance method and tally how they end.
+    BatchMissions(batch_missions::Args),
     /// Read a QGroundControl (.plan, QGC WPL) or UUV Simulator (YAML) mission as a scenario.
     Import(import::Args),
     /// Print a shell completion script (bash, zsh, fish, elvish, powershell).
@@ -86,6 +89,7 @@ pub fn run() -> ExitCode {
         Command::BuildDb(a) => build_db::run(a),
         Command::Db(a) => db::run(a),
         Command::ObstaclesBatch(a) => avoid_batch::run(a),
+        Command::BatchMissions(a) => batch_missions::run(a),
         Command::Import(a) => import::run(a),
         Command::Completions(a) => completions::run(a),
     };

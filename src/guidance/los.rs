@@ -1,54 +1,33 @@
-//! Waypoint guidance by line of sight (Sec 5.2).
-//!
-//! The lateral thruster stays idle (`References::sway = None`): the thesis' LOS steers with the
-//! forward pair only, and ocean currents make the vehicle drift (Figs 5.24-5.28).
+//! Waypoint guidance by line of sight (Sec 5.2), flown on the path-following machinery of
+//! [`super::ilos`] with [`Steering::Pursuit`]: the heading points at the active waypoint.
 //!
 //! * **Yaw plane** (Sec 5.2.1): heading reference = LOS angle `alpha = atan2(dy, dx)` (Eq 5.1-5.2,
 //!   four-quadrant), surge reference = cruise speed, depth held at the start depth by the depth
-//!   autopilot; next waypoint when `d_k <= rho` (Eq 5.3) or when missed (Eq 5.4).
+//!   autopilot; next waypoint when `d_k <= rho` (Eq 5.3), when missed (Eq 5.4), or when the
+//!   vehicle has passed the waypoint's normal outside `rho_max` (counted missed).
 //! * **Pitch plane** (Sec 5.2.2): heading held at the start heading; surge and heave speeds by
 //!   Algorithm 1 with `u_max` = cruise speed and `w_max` = the route's heave speed (the thesis
 //!   does not say which maxima; running Algorithm 1 at the vehicle's `u_max = 1.3 m/s` would fly
 //!   every leg at full thrust). `dx` is the along-heading offset (with heading 0 it is Eq 5.6's
-//!   `x_d - x`), so a waypoint behind gives a negative surge speed, as in Algorithm 1.
+//!   `x_d - x`), so a waypoint behind gives a negative surge speed, as in Algorithm 1. The
+//!   lateral thruster holds the vehicle on the plane ([`super::ilos::lateral_hold`]); the
+//!   thesis' pitch plane has none, and any side drift carries the vehicle past its waypoints.
 //! * **3D** (Sec 5.2.3): heading from Eq 5.1, Algorithm 1 with the horizontal distance as `dx`
 //!   (always ahead after the turn) and `dz`, sphere of acceptance (Eq 5.8).
-//! * **Final values** (Sec 5.2.1-5.2.3): when the last waypoint is active and closer than the final
-//!   radius (default `rho_max`: "the same or greater than rho_max"), the references become `u_f`,
-//!   `psi_f` (yaw plane, 3D) and `w_f` (pitch plane, 3D), each where given.
+//! * **Final values** (Sec 5.2.1-5.2.3): `u_f` (and `w_f` in the pitch plane and 3D) when the
+//!   last waypoint is active and closer than the final radius ("the same or greater than
+//!   rho_max"); `psi_f` by a planned final approach ([`super::approach`]) that arrives on it.
 //!
+//! Otherwise the lateral thruster stays idle (`References::sway = None`): the thesis' LOS steers
+//! with the forward pair only, and ocean currents make the vehicle drift (Figs 5.24-5.28).
 //! Algorithm 1 for a leg with `dx = dz = 0` (the vehicle on the waypoint) gives `0/0`; we return
 //! zero speeds there (the waypoint is then accepted anyway).
 
+use super::ilos::{PathConfig, PathGuidance, Steering, DEFAULT_LOOKAHEAD};
 use super::{Guidance, GuidanceStep, Plane, WaypointOutcome, WaypointTracker};
-use crate::control::{Measurement, References, VerticalRef, YawRef};
+use crate::control::Measurement;
 
-/// Final values at the last waypoint (SI units, radians).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct FinalValues {
-    /// `u_f` (m/s).
-    pub u: Option<f64>,
-    /// `w_f` (m/s).
-    pub w: Option<f64>,
-    /// `psi_f` (rad).
-    pub psi: Option<f64>,
-}
-
-impl FinalValues {
-    /// Replace the references by the final values that apply in `plane` (Sec 5.2.1-5.2.3): `u_f`
-    /// always, `psi_f` in the yaw plane and 3D, `w_f` in the pitch plane and 3D.
-    pub fn apply(&self, refs: &mut References, plane: Plane) {
-        if let Some(u) = self.u {
-            refs.surge = u;
-        }
-        if let (Some(psi), Plane::Yaw | Plane::ThreeD) = (self.psi, plane) {
-            refs.yaw = YawRef::Heading(psi);
-        }
-        if let (Some(w), Plane::Pitch | Plane::ThreeD) = (self.w, plane) {
-            refs.vertical = VerticalRef::Heave(w);
-        }
-    }
-}
+pub use super::approach::FinalValues;
 
 /// Settings of the LOS guidance.
 #[derive(Debug, Clone, PartialEq)]
@@ -82,25 +61,32 @@ pub fn algorithm1(dx: f64, dz: f64, u_max: f64, w_max: f64) -> (f64, f64) {
     (dx / t, dz / t)
 }
 
-/// LOS waypoint guidance (see the module docs).
+/// LOS waypoint guidance (see the module docs): the path-following machinery of
+/// [`super::ilos`] with [`Steering::Pursuit`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct LosGuidance {
     cfg: LosConfig,
-    tracker: WaypointTracker,
-    hold_heading: f64,
-    hold_depth: f64,
+    inner: PathGuidance,
 }
 
 impl LosGuidance {
-    /// LOS guidance over `waypoints` (NED) starting from heading `psi0` (rad) and depth `z0` (m),
-    /// which the pitch plane and the yaw plane hold.
-    pub fn new(cfg: LosConfig, waypoints: Vec<[f64; 3]>, psi0: f64, z0: f64) -> Self {
-        let tracker = WaypointTracker::new(waypoints, cfg.plane, cfg.rho, cfg.rho_max);
+    /// LOS guidance over `waypoints` (NED) from the start position `start` and heading `psi0`
+    /// (rad); the pitch plane holds that heading, the yaw plane the start depth.
+    pub fn new(cfg: LosConfig, waypoints: Vec<[f64; 3]>, start: [f64; 3], psi0: f64) -> Self {
+        let path = PathConfig {
+            plane: cfg.plane,
+            rho: cfg.rho,
+            rho_max: cfg.rho_max,
+            final_radius: cfg.final_radius,
+            cruise_speed: cfg.cruise_speed,
+            heave_speed: cfg.heave_speed,
+            final_values: cfg.final_values,
+            steering: Steering::Pursuit,
+            lookahead: DEFAULT_LOOKAHEAD,
+        };
         Self {
+            inner: PathGuidance::new(path, waypoints, start, psi0),
             cfg,
-            tracker,
-            hold_heading: psi0,
-            hold_depth: z0,
         }
     }
 
@@ -111,63 +97,31 @@ impl LosGuidance {
 
     /// The waypoint tracker.
     pub fn tracker(&self) -> &WaypointTracker {
-        &self.tracker
+        self.inner.tracker()
+    }
+
+    /// The final approach, once planned.
+    pub fn approach(&self) -> Option<&super::approach::Approach> {
+        self.inner.approach()
+    }
+
+    /// How the final approach went.
+    pub fn approach_status(&self) -> Option<super::approach::ApproachStatus> {
+        self.inner.approach_status()
     }
 }
 
 impl Guidance for LosGuidance {
     fn update(&mut self, t: f64, m: &Measurement) -> GuidanceStep {
-        let pos = [m.eta[0], m.eta[1], m.eta[2]];
-        let distance = self.tracker.update(t, &pos);
-        let Some(k) = self.tracker.active() else {
-            return GuidanceStep::finished(m);
-        };
-        let wp = self.tracker.waypoints()[k];
-        let (dx, dy, dz) = (wp[0] - pos[0], wp[1] - pos[1], wp[2] - pos[2]);
-        let c = &self.cfg;
-        let fin = self.tracker.on_last() && distance < c.final_radius;
-        let fv = c.final_values;
-        let mut refs = match c.plane {
-            Plane::Yaw => References {
-                surge: c.cruise_speed,
-                sway: None,
-                yaw: YawRef::Heading(dy.atan2(dx)),
-                vertical: VerticalRef::Depth(self.hold_depth),
-            },
-            Plane::Pitch => {
-                let (s, co) = self.hold_heading.sin_cos();
-                let along = co * dx + s * dy;
-                let (u, w) = algorithm1(along, dz, c.cruise_speed, c.heave_speed);
-                References {
-                    surge: u,
-                    sway: None,
-                    yaw: YawRef::Heading(self.hold_heading),
-                    vertical: VerticalRef::Heave(w),
-                }
-            }
-            Plane::ThreeD => {
-                let (u, w) = algorithm1(dx.hypot(dy), dz, c.cruise_speed, c.heave_speed);
-                References {
-                    surge: u,
-                    sway: None,
-                    yaw: YawRef::Heading(dy.atan2(dx)),
-                    vertical: VerticalRef::Heave(w),
-                }
-            }
-        };
-        if fin {
-            fv.apply(&mut refs, c.plane);
-        }
-        GuidanceStep {
-            refs,
-            active: Some(k),
-            distance,
-            feedforward: crate::control::Feedforward::default(),
-        }
+        self.inner.update(t, m)
     }
 
     fn outcomes(&self) -> &[WaypointOutcome] {
-        self.tracker.outcomes()
+        self.inner.outcomes()
+    }
+
+    fn avoiding(&mut self, active: bool) {
+        self.inner.avoiding(active);
     }
 }
 

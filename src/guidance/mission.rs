@@ -7,7 +7,9 @@
 //! * [`StopReason::Completed`]: every waypoint reached or missed;
 //! * [`StopReason::TimeLimit`]: `t_max` elapsed;
 //! * [`StopReason::Stuck`]: the distance to the active waypoint has not dropped by
-//!   [`PROGRESS_EPS`] for `stuck_time` seconds (e.g. circling a waypoint it cannot enter);
+//!   [`PROGRESS_EPS`] for `stuck_time` seconds (e.g. circling a waypoint it cannot enter); the
+//!   clock restarts with every new waypoint and every new plan ([`RETARGET_JUMP`]), and stands
+//!   still while the guidance detours around an obstacle ([`Guidance::detouring`]);
 //! * [`StopReason::Diverged`]: the state became non-finite;
 //! * [`StopReason::Collision`]: the vehicle touched an obstacle (below).
 //!
@@ -24,35 +26,39 @@
 //!
 //! ## Navigation in the loop (Chapter 6)
 //!
-//! With a [`NavSetup`], an [`Ekf`] runs at the filter rate (a whole number of control steps):
-//! at every filter tick it predicts over the last tick with the DVL/IMU inputs read at the
-//! previous tick (Eq 6.5), then applies the position, depth and heading measurements due
-//! ([`SensorSuite`], each at its own rate), then reads the inputs anew. Guidance and
-//! autopilots then see, held until the next tick:
-//!
-//! * `eta = [x_hat, y_hat, z_hat, phi_imu, theta_imu, psi_hat]`: the estimate, with roll and
-//!   pitch from the AHRS readings (the filter does not estimate them);
-//! * `nu = [u_dvl, v_dvl, w_dvl, 0, q_imu, r_imu]`: the DVL speeds and the gyro rates as read
-//!   (the suite has no roll-rate reading; no autopilot uses `p`).
-//!
-//! The waypoint bookkeeping therefore accepts a waypoint when the *estimate* is inside the
-//! circle of acceptance. A filter error (a non-finite reading, a non-positive-definite
-//! innovation covariance) leaves the estimate unchanged and is counted in
+//! With a [`NavSetup`], guidance and autopilots fly on the onboard navigation
+//! ([`crate::nav::onboard`]): the EKF at the filter rate (a whole number of control steps) on the
+//! simulated sensors, the estimate propagated between filter ticks with the gyro and the
+//! model-aided speed observer ([`crate::nav::velocity`]), which runs at the control rate on the
+//! thrust commands of each step. The waypoint bookkeeping therefore accepts a waypoint when the
+//! *estimate* is inside the circle of acceptance. A filter error (a non-finite reading, a
+//! non-positive-definite innovation covariance) leaves the estimate unchanged and is counted in
 //! [`NavTrace::errors`]. Collisions and the sonar always use the truth.
+//!
+//! ## Thrust activity
+//!
+//! [`MissionResult::thrust_variation`] sums `|T_i(k+1) - T_i(k)|` of the actual thrusts over
+//! every step: a quiet autopilot on the true state moves its thrusters slowly; one that answers
+//! sensor noise shows it here.
 
 use super::{Guidance, GuidanceStep, WaypointOutcome};
 use crate::control::{Autopilot, Measurement};
-use crate::nav::sensors::SensorSuite;
-use crate::nav::{Ekf, NavConfig};
+use crate::nav::onboard::Onboard;
+pub use crate::nav::onboard::{NavRecord, NavSetup, NavTrace};
 use crate::sim::{Sample, Simulator, State};
 use crate::vehicle::Plant;
 use crate::world::sonar::{Scan, Sonar};
 use crate::world::{Clearance, Obstacle};
-use nalgebra::{Vector4, Vector6};
 use serde::Serialize;
 
 /// Progress (m) the distance to the active waypoint must make within `stuck_time`.
 pub const PROGRESS_EPS: f64 = 0.1;
+
+/// A rise of the guidance's distance by more than this within one control step (m) is a new
+/// target, not a lack of progress: the vehicle cannot move that far in a step, so the guidance
+/// has changed what it measures to (a final approach planned anew,
+/// [`super::approach`]). The progress reference restarts as it does for a new waypoint.
+pub const RETARGET_JUMP: f64 = 1.0;
 
 /// Limits of a mission run.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -127,39 +133,12 @@ pub struct MissionResult {
     pub clearance: Clearance,
     /// Horizontal path length of the true trajectory (m).
     pub path_length: f64,
+    /// Total variation of each actual thrust over the run, `sum_k |T_i(k+1) - T_i(k)|` (N):
+    /// how much the thrusters were worked back and forth (divided by the time, the thrust
+    /// activity of the summary).
+    pub thrust_variation: [f64; 4],
     /// The navigation record, when the run used a [`NavSetup`].
     pub nav: Option<NavTrace>,
-}
-
-/// One navigation sample, recorded with each [`Record`] of the log.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct NavRecord {
-    /// Estimate `[x_hat, y_hat, z_hat, psi_hat]` (m, rad).
-    pub estimate: [f64; 4],
-    /// Standard deviations `sqrt(diag P)` `[sx, sy, sz, spsi]` (m, rad).
-    pub std: [f64; 4],
-}
-
-/// The navigation record of a run.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct NavTrace {
-    /// One entry per [`MissionResult::log`] record, same index.
-    pub records: Vec<NavRecord>,
-    /// Filter errors (skipped predictions/updates).
-    pub errors: usize,
-}
-
-/// The EKF in the loop: configuration, noise seed, initial estimate and filter period.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct NavSetup {
-    /// Sensors and filter.
-    pub config: NavConfig,
-    /// Sensor noise seed.
-    pub seed: u64,
-    /// Initial estimate `[x, y, z, psi]`.
-    pub x0: Vector4<f64>,
-    /// Filter period (s), rounded to a whole number of control steps.
-    pub period: f64,
 }
 
 /// What surrounds the vehicle in a run: obstacles (collision detection), the sonar and the
@@ -172,68 +151,6 @@ pub struct MissionEnv {
     pub sonar: Option<(Sonar, f64)>,
     /// EKF navigation; `None`: guidance and autopilots see the true state.
     pub nav: Option<NavSetup>,
-}
-
-/// The EKF with its sensors, and the measurement it currently gives guidance.
-struct NavLoop {
-    ekf: Ekf,
-    sensors: SensorSuite,
-    every: usize,
-    dt: f64,
-    inputs: Option<crate::nav::Inputs>,
-    meas: Measurement,
-    trace: NavTrace,
-}
-
-impl NavLoop {
-    fn new(setup: &NavSetup, sim_dt: f64) -> Result<Self, crate::nav::NavError> {
-        let every = ((setup.period / sim_dt).round() as usize).max(1);
-        Ok(Self {
-            ekf: Ekf::new(&setup.config, setup.x0)?,
-            sensors: SensorSuite::new(&setup.config, setup.seed)?,
-            every,
-            dt: every as f64 * sim_dt,
-            inputs: None,
-            meas: Measurement {
-                eta: Vector6::zeros(),
-                nu: Vector6::zeros(),
-            },
-            trace: NavTrace {
-                records: Vec::new(),
-                errors: 0,
-            },
-        })
-    }
-
-    /// A filter tick at the true state `s`.
-    fn tick(&mut self, s: &State) {
-        if let Some(i) = &self.inputs {
-            if self.ekf.predict(i, self.dt).is_err() {
-                self.trace.errors += 1;
-            }
-        }
-        for m in self.sensors.measurements(s.t, &s.eta).iter().flatten() {
-            if self.ekf.update(m).is_err() {
-                self.trace.errors += 1;
-            }
-        }
-        let i = self.sensors.inputs(&s.eta, &s.nu);
-        let x = self.ekf.estimate();
-        self.meas = Measurement {
-            eta: Vector6::new(x[0], x[1], x[2], i.phi, i.theta, x[3]),
-            nu: Vector6::new(i.u, i.v, i.w, 0.0, i.q, i.r),
-        };
-        self.inputs = Some(i);
-    }
-
-    fn record(&mut self) {
-        let x = self.ekf.estimate();
-        let sd = self.ekf.std_devs();
-        self.trace.records.push(NavRecord {
-            estimate: [x[0], x[1], x[2], x[3]],
-            std: [sd[0], sd[1], sd[2], sd[3]],
-        });
-    }
 }
 
 /// Fly `guidance` with `autopilot` on `sim` from `state0` until one of the stop reasons of the
@@ -284,13 +201,19 @@ struct Progress {
     best: f64,
     best_t: f64,
     last_active: Option<usize>,
+    last_distance: f64,
 }
 
 impl Progress {
     /// Note the guidance step `g` at time `t`; `true` if the distance has not dropped by
-    /// [`PROGRESS_EPS`] for `stuck_time` on the same waypoint.
-    fn stuck(&mut self, g: &GuidanceStep, t: f64, stuck_time: f64) -> bool {
-        if g.active != self.last_active {
+    /// [`PROGRESS_EPS`] for `stuck_time` on the same target. A new waypoint, a jump of the
+    /// distance ([`RETARGET_JUMP`]) or a detour (`detouring`) restarts the reference.
+    fn stuck(&mut self, g: &GuidanceStep, t: f64, stuck_time: f64, detouring: bool) -> bool {
+        let new_target = g.active != self.last_active
+            || g.distance > self.last_distance + RETARGET_JUMP
+            || detouring;
+        self.last_distance = g.distance;
+        if new_target {
             self.last_active = g.active;
             self.best = g.distance;
             self.best_t = t;
@@ -312,10 +235,11 @@ struct Run<'a, P: Plant> {
     record_every: usize,
     ping_every: Option<usize>,
     max_steps: usize,
-    nav: Option<NavLoop>,
+    nav: Option<Onboard>,
     scan: Scan,
     clearance: Clearance,
     path_length: f64,
+    variation: [f64; 4],
     log: Vec<Record>,
     step: usize,
 }
@@ -343,10 +267,15 @@ impl<'a, P: Plant> Run<'a, P> {
                 .as_ref()
                 .map(|(_, period)| ((period / dt).round() as usize).max(1)),
             max_steps,
-            nav: env.nav.as_ref().map(|n| NavLoop::new(n, dt)).transpose()?,
+            nav: env
+                .nav
+                .as_ref()
+                .map(|n| Onboard::new(n, sim.plant.params(), dt))
+                .transpose()?,
             scan: Scan::default(),
             clearance: Clearance::default(),
             path_length: 0.0,
+            variation: [0.0; 4],
             log: Vec::with_capacity((max_steps / record_every.max(1)).min(1 << 20) + 2),
             step: 0,
         })
@@ -363,6 +292,7 @@ impl<'a, P: Plant> Run<'a, P> {
             best: f64::INFINITY,
             best_t: s.t,
             last_active: None,
+            last_distance: f64::INFINITY,
         };
         loop {
             self.ping(guidance, s);
@@ -376,7 +306,8 @@ impl<'a, P: Plant> Run<'a, P> {
             if recorded {
                 self.push(s, g.active);
             }
-            let stop = if progress.stuck(&g, s.t, self.limits.stuck_time) {
+            let stuck = progress.stuck(&g, s.t, self.limits.stuck_time, guidance.detouring());
+            let stop = if stuck {
                 Some(StopReason::Stuck {
                     waypoint: g.active.unwrap_or(0),
                 })
@@ -390,6 +321,9 @@ impl<'a, P: Plant> Run<'a, P> {
                 return stop;
             }
             let cmd = autopilot.update_with_feedforward(&g.refs, &m, self.sim.dt, &g.feedforward);
+            if let Some(n) = self.nav.as_mut() {
+                n.commanded(&cmd, self.sim.dt);
+            }
             if let Some(stop) = self.advance(s, &cmd, g.active) {
                 return stop;
             }
@@ -407,14 +341,14 @@ impl<'a, P: Plant> Run<'a, P> {
         }
     }
 
-    /// What guidance and autopilots see: the truth, or the EKF's (held) measurement.
+    /// What guidance and autopilots see: the truth, or the onboard navigation's measurement.
     fn measure(&mut self, s: &State) -> Measurement {
         match self.nav.as_mut() {
             Some(n) => {
-                if self.step % n.every == 0 {
-                    n.tick(s);
+                if n.is_tick(self.step) {
+                    n.tick(s.t, &s.eta, &s.nu);
                 }
-                n.meas
+                n.measurement()
             }
             None => Measurement {
                 eta: s.eta,
@@ -430,9 +364,12 @@ impl<'a, P: Plant> Run<'a, P> {
         cmd: &[f64; 4],
         active: Option<usize>,
     ) -> Option<StopReason> {
-        let (x0, y0) = (s.eta[0], s.eta[1]);
+        let (x0, y0, t0) = (s.eta[0], s.eta[1], s.thrust);
         self.sim.step(s, cmd);
         self.step += 1;
+        for (v, (a, b)) in self.variation.iter_mut().zip(s.thrust.iter().zip(t0)) {
+            *v += (a - b).abs();
+        }
         if !(s.eta.iter().chain(s.nu.iter()).all(|v| v.is_finite())) {
             self.push(s, active);
             return Some(StopReason::Diverged);
@@ -463,7 +400,7 @@ impl<'a, P: Plant> Run<'a, P> {
             active,
         });
         if let Some(n) = self.nav.as_mut() {
-            n.record();
+            n.record(&s.eta);
         }
     }
 
@@ -475,7 +412,8 @@ impl<'a, P: Plant> Run<'a, P> {
             log: self.log,
             clearance: self.clearance,
             path_length: self.path_length,
-            nav: self.nav.map(|n| n.trace),
+            thrust_variation: self.variation,
+            nav: self.nav.map(Onboard::into_trace),
         }
     }
 }

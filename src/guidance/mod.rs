@@ -8,10 +8,14 @@
 //! * [`mission::run_mission`] flies any [`Guidance`] with the autopilots on a simulated plant and
 //!   always ends: all waypoints done, or a stated [`mission::StopReason`].
 
+pub mod approach;
 pub mod avoid;
+pub mod ilos;
 pub mod los;
+pub mod method;
 pub mod mission;
 pub mod oc;
+pub mod path;
 
 use crate::control::Measurement;
 pub use crate::control::References;
@@ -85,6 +89,19 @@ pub trait Guidance {
     /// next [`Guidance::update`]. Guidance laws that do not avoid obstacles ignore it (the
     /// default); [`avoid::Avoid`] (Algorithm 3) decides on it.
     fn sense(&mut self, _scan: &crate::world::sonar::Scan) {}
+
+    /// Called by [`avoid::Avoid`] before each [`Guidance::update`]: `true` while Algorithm 3
+    /// steers (the heading this guidance returns is overridden), `false` once it has handed
+    /// back. A path-following law freezes its integral state while avoiding and, on the
+    /// hand-back, rejoins from where the vehicle is ([`ilos`]); the default ignores it.
+    fn avoiding(&mut self, _active: bool) {}
+
+    /// `true` while the guidance steers around an obstacle rather than towards the waypoint
+    /// ([`avoid::Avoid`] avoiding or returning): the mission runner does not expect progress
+    /// then, and measures it afresh from the end of the detour. The default is `false`.
+    fn detouring(&self) -> bool {
+        false
+    }
 }
 
 /// What happened to a waypoint.
@@ -126,6 +143,7 @@ pub struct WaypointTracker {
     k: usize,
     d_min: f64,
     outcomes: Vec<WaypointOutcome>,
+    hold_last: bool,
 }
 
 impl WaypointTracker {
@@ -141,6 +159,37 @@ impl WaypointTracker {
             k: 0,
             d_min: f64::INFINITY,
             outcomes: vec![WaypointOutcome::Pending; n],
+            hold_last: false,
+        }
+    }
+
+    /// Hold (`true`) or release the last waypoint: while held it is neither accepted nor
+    /// missed, whatever the distance. A final approach holds it until the vehicle is on the
+    /// final straight, so that crossing its circle on the way to the turn-in point is not an
+    /// arrival ([`approach`]). Releasing restarts Eq 5.4's closest approach.
+    pub fn hold_last(&mut self, hold: bool) {
+        if self.hold_last && !hold && self.on_last() {
+            self.d_min = f64::INFINITY;
+        }
+        self.hold_last = hold;
+    }
+
+    /// `true` while the active waypoint is the last one and held.
+    pub fn held(&self) -> bool {
+        self.hold_last && self.on_last()
+    }
+
+    /// Count the active waypoint as missed at time `t` (a path-following law passed its
+    /// normal outside the circle of acceptance) and make the next one active. Does nothing
+    /// when done.
+    pub fn pass(&mut self, t: f64) {
+        if let Some(k) = self.active() {
+            self.outcomes[k] = WaypointOutcome::Missed {
+                t,
+                d_min: self.d_min,
+            };
+            self.k += 1;
+            self.d_min = f64::INFINITY;
         }
     }
 
@@ -179,14 +228,46 @@ impl WaypointTracker {
     /// miss (Eq 5.4), possibly several waypoints in one call if they overlap. Returns the
     /// distance to the (new) active waypoint, 0 if done.
     pub fn update(&mut self, t: f64, pos: &[f64; 3]) -> f64 {
+        self.step(t, pos, None)
+    }
+
+    /// [`WaypointTracker::update`] for the measurement `m`, whose velocity also decides the
+    /// miss: Eq 5.4's `d_k > d_min` must hold *and* the vehicle must be moving away from the
+    /// waypoint (positive range rate from `m`'s body speeds). On the EKF's estimate the 1 Hz
+    /// position fixes move the estimate by centimetres at a time; without the range rate such
+    /// a correction away from the waypoint, while the vehicle still approaches it, would count
+    /// as a miss.
+    pub fn advance(&mut self, t: f64, m: &crate::control::Measurement) -> f64 {
+        let v = crate::vehicle::kinematics::eta_dot(&m.eta, &m.nu);
+        self.step(t, &[m.eta[0], m.eta[1], m.eta[2]], Some([v[0], v[1], v[2]]))
+    }
+
+    /// `true` if the velocity `vel` takes `pos` away from `wp` in the plane's metric.
+    fn receding(&self, pos: &[f64; 3], wp: &[f64; 3], vel: &[f64; 3]) -> bool {
+        let (dx, dy, dz) = (wp[0] - pos[0], wp[1] - pos[1], wp[2] - pos[2]);
+        let closing = match self.plane {
+            Plane::Yaw => dx * vel[0] + dy * vel[1],
+            Plane::Pitch | Plane::ThreeD => dx * vel[0] + dy * vel[1] + dz * vel[2],
+        };
+        closing < 0.0
+    }
+
+    fn step(&mut self, t: f64, pos: &[f64; 3], vel: Option<[f64; 3]>) -> f64 {
         while let Some(k) = self.active() {
-            let d = self.distance(pos, &self.waypoints[k]);
+            let wp = self.waypoints[k];
+            let d = self.distance(pos, &wp);
             if !d.is_finite() {
                 return f64::INFINITY;
             }
+            if self.held() {
+                return d;
+            }
+            let passed = d < self.rho_max
+                && d > self.d_min + MISS_HYSTERESIS
+                && vel.is_none_or(|v| self.receding(pos, &wp, &v));
             if d <= self.rho {
                 self.outcomes[k] = WaypointOutcome::Reached { t, distance: d };
-            } else if d < self.rho_max && d > self.d_min + MISS_HYSTERESIS {
+            } else if passed {
                 self.outcomes[k] = WaypointOutcome::Missed {
                     t,
                     d_min: self.d_min,

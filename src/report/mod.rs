@@ -12,10 +12,14 @@
 //! carries [`SCHEMA_VERSION`]. Times are rounded to the decimals of the simulation step
 //! ([`round_to_step`]), so that 131.5 s is printed as 131.5 and not 131.50000000002538.
 
+pub mod arrival;
+pub mod comparison;
 mod figure;
 pub mod ocp;
 pub mod svg;
+pub mod track;
 
+use crate::guidance::approach::ApproachStatus;
 pub use figure::{mission_figure, Marks};
 
 use crate::guidance::avoid::Episode;
@@ -189,12 +193,23 @@ pub struct MissionSummary {
     /// Horizontal length of the true path (m).
     #[serde(rename = "path_length_m")]
     pub path_length: f64,
+    /// Thrust activity of `T1..T4` (N/s): each actual thrust's total variation over the run
+    /// divided by the mission time. Noise the autopilots answer shows here first; the energy
+    /// meter charges it as well, since `|T|^1.5` is convex.
+    #[serde(rename = "thrust_activity_n_per_s")]
+    pub thrust_activity: [f64; 4],
+    /// Cross-track and vertical-track errors against the route ([`track`]).
+    pub track: track::TrackErrors,
     /// Obstacles and collisions, when the scenario has obstacles.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub obstacles: Option<ObstacleSummary>,
     /// Navigation figures, when the run used the EKF.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub nav: Option<NavSummary>,
+    /// The final values (`psi_f`, `u_f`): met or why not ([`arrival`]); absent when none was
+    /// requested.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub arrival: Option<arrival::Arrival>,
     /// The simulation step (s) the times are rounded to.
     #[serde(skip)]
     pub step: f64,
@@ -246,6 +261,13 @@ pub struct NavSummary {
     pub position_error_max: f64,
     /// Heading error RMS after [`NAV_SETTLE_S`] (deg).
     pub heading_rmse_deg: f64,
+    /// Mean NEES of the full state (4 degrees of freedom) after [`NAV_SETTLE_S`]; 4 for a
+    /// consistent filter.
+    pub nees_mean: f64,
+    /// Fraction of the samples after [`NAV_SETTLE_S`] whose NEES is inside the two-sided 95 %
+    /// chi-square band of 4 degrees of freedom, `[0.48, 11.1]`; 0.95 for a consistent filter.
+    #[serde(rename = "nees_inside_95_fraction")]
+    pub nees_inside_95: f64,
     /// Per waypoint, the true distance (waypoint metric) at the recorded sample nearest to
     /// its acceptance; the guidance accepted on the estimate (m).
     #[serde(rename = "true_distance_at_acceptance_m")]
@@ -280,6 +302,7 @@ impl NavSummary {
         let position_error_max = after.iter().map(|&k| pe(k)).fold(f64::NAN, f64::max);
         let heading_rmse_deg =
             crate::nav::consistency::rms(after.iter().map(|&k| err(k, 3))).to_degrees();
+        let (nees_mean, nees_inside_95) = nees_figures(after.iter().map(|&k| nav.records[k].nees));
         let wps = s.waypoints_ned();
         let tracker = crate::guidance::WaypointTracker::new(wps.clone(), s.plane(), 1.0, 2.0);
         let true_distance_at_acceptance = r
@@ -303,9 +326,25 @@ impl NavSummary {
             position_rmse,
             position_error_max,
             heading_rmse_deg,
+            nees_mean,
+            nees_inside_95,
             true_distance_at_acceptance,
         })
     }
+}
+
+/// Mean NEES and the fraction inside the per-sample 95 % band of chi-square with 4 degrees of
+/// freedom; NaN for no samples.
+fn nees_figures(nees: impl Iterator<Item = f64>) -> (f64, f64) {
+    use crate::nav::consistency::chi2_quantile;
+    let (lo, hi) = (chi2_quantile(0.025, 4.0), chi2_quantile(0.975, 4.0));
+    let (mut sum, mut inside, mut n) = (0.0, 0usize, 0usize);
+    for v in nees {
+        sum += v;
+        inside += usize::from((lo..=hi).contains(&v));
+        n += 1;
+    }
+    (sum / n as f64, inside as f64 / n as f64)
 }
 
 /// Estimation error `truth - estimate` of component `i` (`x, y, z, psi`; heading wrapped) at
@@ -357,6 +396,8 @@ impl MissionSummary {
                 requested: s.final_values.psi_deg,
             },
             path_length: r.path_length,
+            thrust_activity: r.thrust_variation.map(|v| v / f.t.max(1e-9)),
+            track: track::track_errors(s, r),
             obstacles: (!s.obstacles.is_empty()).then(|| ObstacleSummary {
                 count: s.obstacles.len(),
                 collided: r.clearance.collided,
@@ -366,8 +407,22 @@ impl MissionSummary {
                 episodes: Vec::new(),
             }),
             nav: NavSummary::new(s, r),
+            arrival: None,
             step,
         }
+        .arrived(s, None)
+    }
+
+    /// The verdict on the final values, with the guidance's final-approach status.
+    fn arrived(mut self, s: &Scenario, approach: Option<ApproachStatus>) -> Self {
+        self.arrival = arrival::arrival(s, &self, approach);
+        self
+    }
+
+    /// The same summary with the guidance's final-approach status (path-following methods
+    /// with `psi_f`), which the verdict on the final values names.
+    pub fn with_approach(self, s: &Scenario, approach: Option<ApproachStatus>) -> Self {
+        self.arrived(s, approach)
     }
 
     /// The same summary with Algorithm 3's avoidance episodes.
@@ -394,6 +449,13 @@ impl MissionSummary {
         let _ = writeln!(o, "stopped    {}", self.stop);
         self.waypoints_text(&mut o);
         self.final_text(&mut o);
+        if let Some(a) = &self.arrival {
+            let _ = match &a.why {
+                None => writeln!(o, "arrival    final values met at the last waypoint"),
+                Some(why) => writeln!(o, "arrival    final values not met: {why}"),
+            };
+        }
+        self.track_text(&mut o);
         if let Some(ob) = &self.obstacles {
             ob.write_text(&mut o);
         }
@@ -457,6 +519,33 @@ impl MissionSummary {
         );
         let _ = writeln!(o, "path       {:.3} m", self.path_length);
     }
+
+    /// Cross-track and vertical-track errors, leg ends and thrust activity.
+    fn track_text(&self, o: &mut String) {
+        let tr = &self.track;
+        let _ = writeln!(
+            o,
+            "track      cross-track RMS {:.3} m, max {:.3} m; vertical-track RMS {:.3} m, max {:.3} m",
+            tr.cross_track_rms, tr.cross_track_max, tr.vertical_track_rms, tr.vertical_track_max
+        );
+        let ends: Vec<String> = tr
+            .leg_ends
+            .iter()
+            .map(|l| {
+                format!(
+                    "{}: {:+.3}/{:+.3}",
+                    l.waypoint, l.cross_track, l.vertical_track
+                )
+            })
+            .collect();
+        let _ = writeln!(o, "leg ends   cross/vertical-track (m) {}", ends.join("  "));
+        let a = self.thrust_activity;
+        let _ = writeln!(
+            o,
+            "activity   T1 {:.3}  T2 {:.3}  T3 {:.3}  T4 {:.3} N/s (total variation per second)",
+            a[0], a[1], a[2], a[3]
+        );
+    }
 }
 
 impl ObstacleSummary {
@@ -488,6 +577,12 @@ impl NavSummary {
             o,
             "nav        EKF; after {NAV_SETTLE_S} s: position RMSE {:.3} m (max {:.3} m), heading RMSE {:.3} deg",
             self.position_rmse, self.position_error_max, self.heading_rmse_deg
+        );
+        let _ = writeln!(
+            o,
+            "           NEES mean {:.2} (4 if consistent), {:.1}% of samples inside its 95% band",
+            self.nees_mean,
+            100.0 * self.nees_inside_95
         );
         let _ = writeln!(
             o,
@@ -538,29 +633,47 @@ pub fn write_csv(log: &[Record], step: f64) -> String {
 pub const CSV_NAV_COLUMNS: &str =
     "x_hat_m,y_hat_m,z_hat_m,psi_hat_deg,sigma_x_m,sigma_y_m,sigma_z_m,sigma_psi_deg";
 
-/// The CSV of a run stepped at `step` (s): [`write_csv`]'s columns, and with a navigation
-/// trace the [`CSV_NAV_COLUMNS`] after them.
-pub fn write_mission_csv(r: &MissionResult, step: f64) -> String {
+/// The last CSV columns of every run: the cross-track and vertical-track errors against the
+/// route (m, [`track`]), empty where no leg is active.
+pub const CSV_TRACK_COLUMNS: &str = "cross_track_m,vertical_track_m";
+
+/// The CSV of a run of `s` stepped at `step` (s): [`write_csv`]'s columns, with a navigation
+/// trace the [`CSV_NAV_COLUMNS`], then the [`CSV_TRACK_COLUMNS`].
+pub fn write_mission_csv(s: &Scenario, r: &MissionResult, step: f64) -> String {
     let base = write_csv(&r.log, step);
-    let Some(nav) = &r.nav else {
-        return base;
-    };
-    let mut o = String::with_capacity(base.len() + r.log.len() * 160);
+    let errors = track::sample_errors(s, r);
+    let mut o = String::with_capacity(base.len() + r.log.len() * 200);
     for (k, line) in base.lines().enumerate() {
         o.push_str(line);
         if k == 0 {
+            if r.nav.is_some() {
+                o.push(',');
+                o.push_str(CSV_NAV_COLUMNS);
+            }
             o.push(',');
-            o.push_str(CSV_NAV_COLUMNS);
-        } else if let Some(n) = nav.records.get(k - 1) {
-            let deg = |i: usize, v: f64| if i == 3 { v.to_degrees() } else { v };
-            for (i, v) in n.estimate.iter().enumerate() {
-                let _ = write!(o, ",{}", deg(i, *v));
+            o.push_str(CSV_TRACK_COLUMNS);
+            o.push('\n');
+            continue;
+        }
+        if let Some(nav) = &r.nav {
+            match nav.records.get(k - 1) {
+                Some(n) => {
+                    let deg = |i: usize, v: f64| if i == 3 { v.to_degrees() } else { v };
+                    for (i, v) in n.estimate.iter().enumerate() {
+                        let _ = write!(o, ",{}", deg(i, *v));
+                    }
+                    for (i, v) in n.std.iter().enumerate() {
+                        let _ = write!(o, ",{}", deg(i, *v));
+                    }
+                }
+                None => o.push_str(",,,,,,,,"),
             }
-            for (i, v) in n.std.iter().enumerate() {
-                let _ = write!(o, ",{}", deg(i, *v));
+        }
+        match errors.get(k - 1).copied().flatten() {
+            Some((c, v)) => {
+                let _ = write!(o, ",{c},{v}");
             }
-        } else {
-            o.push_str(",,,,,,,,");
+            None => o.push_str(",,"),
         }
         o.push('\n');
     }

@@ -1,5 +1,5 @@
 //! From a validated [`Scenario`] to the objects the lower layers take: guidance settings
-//! ([`LosConfig`], [`OcConfig`], [`FinalValues`]), Algorithm 3's wrapper ([`Avoid`]), the
+//! ([`LosConfig`], [`PathConfig`], [`OcConfig`], [`FinalValues`]), Algorithm 3's wrapper ([`Avoid`]), the
 //! simulator, autopilot, limits and environment of a run, and the run itself
 //! ([`run_scenario`], [`run_scenario_with`]).
 //!
@@ -9,7 +9,8 @@
 use super::Scenario;
 use crate::control::Autopilot;
 use crate::db::lookup::Lookup;
-use crate::guidance::avoid::Avoid;
+use crate::guidance::avoid::{Avoid, Episode};
+use crate::guidance::ilos::{PathConfig, PathGuidance, Steering, DEFAULT_LOOKAHEAD};
 use crate::guidance::los::{FinalValues, LosConfig, LosGuidance};
 use crate::guidance::mission::{
     run_mission_in, MissionEnv, MissionLimits, MissionResult, NavSetup,
@@ -26,7 +27,8 @@ use crate::world::sonar::Sonar;
 use nalgebra::{Vector3, Vector4, Vector6};
 
 /// How guidance and autopilots learn the vehicle's state.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
 pub enum NavMode {
     /// The true state.
     #[default]
@@ -92,8 +94,34 @@ impl Scenario {
         LosGuidance::new(
             self.los_config(),
             self.waypoints_ned(),
+            self.initial.position,
             self.initial.heading_deg.to_radians(),
-            self.initial.position[2],
+        )
+    }
+
+    /// The path-following settings with `steering` and the default lookahead.
+    pub fn path_config(&self, steering: Steering) -> PathConfig {
+        let c = self.los_config();
+        PathConfig {
+            plane: c.plane,
+            rho: c.rho,
+            rho_max: c.rho_max,
+            final_radius: c.final_radius,
+            cruise_speed: c.cruise_speed,
+            heave_speed: c.heave_speed,
+            final_values: c.final_values,
+            steering,
+            lookahead: DEFAULT_LOOKAHEAD,
+        }
+    }
+
+    /// Path following (ILOS, ALOS, or LOS by pursuit) over the route from the start.
+    pub fn path_guidance(&self, steering: Steering) -> PathGuidance {
+        PathGuidance::new(
+            self.path_config(steering),
+            self.waypoints_ned(),
+            self.initial.position,
+            self.initial.heading_deg.to_radians(),
         )
     }
 
@@ -240,4 +268,43 @@ pub fn run_scenario_with<G: Guidance>(
         NavError::Invalid(e) => RunError::Invalid(e.within("nav")),
         other => RunError::Nav(other),
     })
+}
+
+/// A flown scenario: the run, Algorithm 3's avoidance episodes (none without obstacles) and the
+/// guidance, to read what it logged.
+pub struct Flight<G> {
+    /// The run.
+    pub result: MissionResult,
+    /// Algorithm 3's episodes.
+    pub episodes: Vec<Episode>,
+    /// The guidance after the run.
+    pub guidance: G,
+}
+
+/// Fly guidance `g` through `s` with the vehicle `params` on the navigation `mode`, as
+/// `rov-oc guide` does: wrapped in Algorithm 3 when the scenario has obstacles (unless
+/// `avoidance.enabled = false`).
+pub fn fly<G: Guidance>(
+    s: &Scenario,
+    params: &VehicleParams,
+    g: G,
+    mode: NavMode,
+) -> Result<Flight<G>, RunError> {
+    if !s.obstacles.is_empty() && s.avoidance.enabled {
+        let mut w = s.avoid(g);
+        let result = run_scenario_with(s, params, &mut w, mode)?;
+        Ok(Flight {
+            result,
+            episodes: w.episodes().to_vec(),
+            guidance: w.into_inner(),
+        })
+    } else {
+        let mut guidance = g;
+        let result = run_scenario_with(s, params, &mut guidance, mode)?;
+        Ok(Flight {
+            result,
+            episodes: Vec::new(),
+            guidance,
+        })
+    }
 }
