@@ -135,6 +135,14 @@ fn short(s: &rov_oc::guidance::mission::StopReason) -> String {
         .unwrap_or_default()
 }
 
+/// The scenario LOS flies to take about `oc_time` instead of `los_time`: its cruise speed
+/// scaled by `los_time / oc_time`.
+pub fn time_matched(s: &Scenario, los_time: f64, oc_time: f64) -> Scenario {
+    let mut slower = s.clone();
+    slower.route.cruise_speed = (s.route.cruise_speed * los_time / oc_time).clamp(0.05, U_MAX);
+    slower
+}
+
 /// Fly both methods on `s` with the vehicle `params`.
 pub fn compare(
     s: &Scenario,
@@ -153,8 +161,7 @@ pub fn compare(
         MissionSummary::new(s, "los", &los),
         MissionSummary::new(s, "oc", &oc),
     );
-    let mut slower = s.clone();
-    slower.route.cruise_speed = (s.route.cruise_speed * ls.time / cs.time).clamp(0.05, U_MAX);
+    let slower = time_matched(s, ls.time, cs.time);
     let matched = MissionSummary::new(
         &slower,
         "los (time-matched)",

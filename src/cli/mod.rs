@@ -4,6 +4,7 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 mod avoid_batch;
+mod bound;
 mod build_db;
 mod compare;
 mod db;
@@ -33,6 +34,8 @@ pub enum Command {
     Solve(solve::Args),
     /// Solve every case of a grid and write the database (Sec 5.3.2).
     BuildDb(build_db::Args),
+    /// The mission's minimum energy through its circles of acceptance, and each method against it.
+    Bound(bound::Args),
     /// Inspect, verify and merge database files.
     Db(db::Args),
     /// Fly LOS with obstacle avoidance (Algorithm 3) through seeded random obstacle fields.
@@ -49,6 +52,7 @@ pub fn run() -> ExitCode {
         Command::Solve(a) => solve::run(a),
         Command::BuildDb(a) => build_db::run(a),
         Command::Db(a) => db::run(a),
+        Command::Bound(a) => bound::run(a),
         Command::ObstaclesBatch(a) => avoid_batch::run(a),
     };
     match result {

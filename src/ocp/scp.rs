@@ -15,7 +15,12 @@
 //!      (s_{k,i,g}, 1, a_g T_{k,i} + (1 - a_g) c_{k,i}) in PowerCone(2/3)  i.e. s >= |T(t_g)|^1.5
 //!      Eq 5.13 boxes at every node, terminal box at node n,
 //!      |c_k| <= T_max and |c_k - c_k,ref| <= Delta                         (trust region)
+//!      |(x_k, y_k) - p_j| <= r_j at the pass nodes k_j, if any              (second-order cones)
 //! ```
+//!
+//! The pass constraints ([`PassConstraint`], [`Scp::with_passes`]) are convex in the node
+//! positions and kept exactly; a problem posed through several circles of acceptance (the
+//! mission bound, [`super::mission_bound`]) uses them, a database entry has none.
 //!
 //! The virtual control `nu` (split as `nu+ - nu-`, both `>= 0`) makes every subproblem feasible
 //! whatever the reference: the terminal box can always be met through it. Its l1 penalty
@@ -310,6 +315,20 @@ pub struct Scp<'a> {
     /// Consecutive subproblems clarabel failed on.
     failures: u32,
     report: ScpReport,
+    /// Second-order cone constraints on node positions (module docs).
+    passes: Vec<PassConstraint>,
+}
+
+/// A node's horizontal position inside a circle: `|(x_k, y_k) - center| <= radius`, a
+/// second-order cone (module docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PassConstraint {
+    /// The node `k` (1 to `n`).
+    pub node: usize,
+    /// The circle's centre `[north, east]` (m).
+    pub center: [f64; 2],
+    /// Its radius (m), > 0.
+    pub radius: f64,
 }
 
 impl<'a> Scp<'a> {
@@ -351,6 +370,7 @@ impl<'a> Scp<'a> {
             p_pattern: None,
             p_triplets: Triplets::default(),
             failures: 0,
+            passes: Vec::new(),
             report: ScpReport {
                 status: ScpStatus::IterationLimit,
                 iterations: 0,
@@ -363,6 +383,25 @@ impl<'a> Scp<'a> {
             settings: settings.clone(),
             layout,
         })
+    }
+
+    /// The same solver with the position of node `k` of each pass constrained to its circle
+    /// (module docs); before the first [`Scp::step`].
+    pub fn with_passes(mut self, passes: &[PassConstraint]) -> Result<Self, OptError> {
+        for p in passes {
+            let ok = (1..=self.tr.n).contains(&p.node)
+                && p.radius.is_finite()
+                && p.radius > 0.0
+                && p.center.iter().all(|c| c.is_finite());
+            if !ok {
+                return Err(OptError::InvalidProblem(format!(
+                    "pass constraint {p:?} on a transcription of {} intervals",
+                    self.tr.n
+                )));
+            }
+        }
+        self.passes = passes.to_vec();
+        Ok(self)
     }
 
     /// The true penalized cost `J` of an iterate.
@@ -453,11 +492,17 @@ impl<'a> Scp<'a> {
                 }
             }
         }
+        pass_rows(&mut rows, &l, act, &self.passes);
         if self.cones.is_empty() {
             self.cones.push(SupportedConeT::ZeroConeT(n_zero));
             self.cones.push(SupportedConeT::NonnegativeConeT(n_nonneg));
             self.cones
                 .extend((0..2 * l.n * l.nt).map(|_| SupportedConeT::PowerConeT(2.0 / 3.0)));
+            let socs = self
+                .passes
+                .iter()
+                .map(|_| SupportedConeT::SecondOrderConeT(3));
+            self.cones.extend(socs);
         }
     }
 
@@ -788,7 +833,15 @@ impl<'a> Scp<'a> {
     }
 
     /// Step until the run ends; the last accepted iterate and the report.
-    pub fn run(mut self) -> (Iterate, ScpReport) {
+    pub fn run(self) -> (Iterate, ScpReport) {
+        let (z, report, _) = self.run_with_pass_multipliers();
+        (z, report)
+    }
+
+    /// [`Scp::run`], with the last subproblem's multiplier `(z_0, z_x, z_y)` of each pass
+    /// constraint's cone: moving pass `j`'s circle by `dw` changes the optimal energy by
+    /// `z_x dw_x + z_y dw_y` to first order (`z_0 = |(z_x, z_y)|` where the constraint holds).
+    pub fn run_with_pass_multipliers(mut self) -> (Iterate, ScpReport, Vec<[f64; 3]>) {
         let status = loop {
             if let Some(s) = self.step() {
                 break s;
@@ -797,7 +850,13 @@ impl<'a> Scp<'a> {
         self.report.status = status;
         self.report.energy = self.tr.energy(&self.reference);
         self.report.defect = self.tr.defects(&self.reference);
-        (self.reference, self.report)
+        let np = self.passes.len();
+        let tail = self.duals.len().saturating_sub(3 * np);
+        let multipliers = self.duals[tail..]
+            .chunks_exact(3)
+            .map(|z| [z[0], z[1], z[2]])
+            .collect();
+        (self.reference, self.report, multipliers)
     }
 }
 
@@ -867,6 +926,20 @@ fn dynamics_rows(
             ],
             0.0,
         );
+    }
+}
+
+/// The second-order cones `(r, x_k - p_x, y_k - p_y)` of the pass constraints (module docs).
+fn pass_rows(rows: &mut Rows, l: &Layout, act: &[usize], passes: &[PassConstraint]) {
+    use super::plant::idx;
+    let col = |k: usize, state: usize| {
+        let a = act.iter().position(|&s| s == state);
+        l.x(k, a.expect("x and y are active in every space"))
+    };
+    for p in passes {
+        rows.row(&[], p.radius);
+        rows.row(&[(col(p.node, idx::X), -1.0)], -p.center[0]);
+        rows.row(&[(col(p.node, idx::Y), -1.0)], -p.center[1]);
     }
 }
 

@@ -2,6 +2,7 @@
 //! ([`write_csv`], with the estimate columns [`write_mission_csv`]) and the SVG figure ([`svg`],
 //! [`mission_figure`]).
 
+pub mod energy;
 pub mod svg;
 
 use crate::guidance::avoid::Episode;

@@ -1,0 +1,191 @@
+//! `rov-oc bound SCENARIO [--time T] [--db FILE] [--kappa K] [--json]`: the mission's minimum
+//! energy (`rov_oc::ocp::mission_bound`) and how far each guidance method is above it.
+//!
+//! With `--time T` only the bound in `T` seconds is computed. Without it, LOS, OC and LOS at
+//! OC's mission time are flown as `rov-oc compare` flies them, the bound is computed at each
+//! run's own mission time, and each run is broken down by leg (`rov_oc::report::energy`).
+
+use super::compare::{compare, time_matched, Comparison};
+use super::guide::{load_database, DEFAULT_KAPPA};
+use super::CliResult;
+use rov_oc::ocp::mission_bound::{mission_bound, BoundSettings, MissionBound};
+use rov_oc::report::energy::{bound_problem, EnergyBreakdown};
+use rov_oc::scenario::Scenario;
+use rov_oc::vehicle::VehicleParams;
+use serde::Serialize;
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+/// Arguments of `rov-oc bound`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The scenario file (TOML, see docs/scenario-format.md); yaw plane only.
+    pub scenario: PathBuf,
+    /// Mission time (s): compute only the bound in this time.
+    #[arg(long)]
+    pub time: Option<f64>,
+    /// Database for the OC run (default: the embedded one).
+    #[arg(long)]
+    pub db: Option<PathBuf>,
+    /// Distance constant kappa of Algorithm 2 (> 1).
+    #[arg(long, default_value_t = DEFAULT_KAPPA)]
+    pub kappa: f64,
+    /// Print the result as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// One flown run against the bound at its mission time.
+#[derive(Debug, Clone, Serialize)]
+pub struct MethodGap {
+    /// Method.
+    pub method: String,
+    /// Mission time (s) and energy (J) as flown.
+    pub time: f64,
+    /// Energy (J).
+    pub energy: f64,
+    /// The bound at this mission time.
+    pub bound: MissionBound,
+    /// `100 (E - E_bound) / E_bound`.
+    pub above_bound_percent: f64,
+    /// Where the run's energy went.
+    pub breakdown: EnergyBreakdown,
+}
+
+/// The report.
+#[derive(Debug, Clone, Serialize)]
+pub struct Report {
+    /// Scenario name.
+    pub scenario: String,
+    /// The bound at `--time`, if given.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bound: Option<MissionBound>,
+    /// Each method against the bound at its own time.
+    pub methods: Vec<MethodGap>,
+}
+
+fn solve_bound(s: &Scenario, time: f64) -> Result<MissionBound, Box<dyn std::error::Error>> {
+    let p = bound_problem(s, time).ok_or_else(|| {
+        format!(
+            "{}: the mission bound is posed in the yaw plane only",
+            s.name
+        )
+    })?;
+    let b = mission_bound(&p, &VehicleParams::dst_r100_4(), &BoundSettings::default())?;
+    Ok(b)
+}
+
+/// Fly the methods (as `compare`) and measure each against the bound at its time.
+fn methods(s: &Scenario, a: &Args) -> Result<Vec<MethodGap>, Box<dyn std::error::Error>> {
+    let params = VehicleParams::dst_r100_4();
+    let db = load_database(a.db.as_ref())?;
+    let (c, los, oc): (Comparison, _, _) = compare(s, &params, &db, a.kappa)?;
+    let slower = time_matched(s, c.los.time, c.oc.time);
+    let matched = rov_oc::scenario::run_scenario(&slower, &params, &mut slower.los_guidance())?;
+    let runs = [
+        ("los", &c.los, &los),
+        ("los (time-matched)", &c.los_time_matched, &matched),
+        ("oc", &c.oc, &oc),
+    ];
+    let mut out = Vec::new();
+    for (name, summary, run) in runs {
+        let bound = solve_bound(s, summary.time)?;
+        out.push(MethodGap {
+            method: name.into(),
+            time: summary.time,
+            energy: summary.energy,
+            above_bound_percent: 100.0 * (summary.energy - bound.energy) / bound.energy,
+            bound,
+            breakdown: EnergyBreakdown::of(run, &params),
+        });
+    }
+    Ok(out)
+}
+
+fn bound_text(o: &mut String, b: &MissionBound) {
+    let _ = writeln!(
+        o,
+        "minimum energy in {:.1} s: {:.0} J (path {:.1} m, {} intervals, {} solves, {} subproblems)",
+        b.time, b.energy, b.path_length, b.intervals, b.solves, b.scp.iterations
+    );
+    let g: Vec<String> = b
+        .pass_time_gradient
+        .iter()
+        .map(|g| format!("{g:+.2}"))
+        .collect();
+    let _ = writeln!(o, "  dE/dt of the pass times (J/s): [{}]", g.join(", "));
+    for (p, l) in b.passes.iter().zip(&b.legs) {
+        let _ = writeln!(
+            o,
+            "  leg to wp {}: {:6.1} s {:6.1} m {:7.1} J, passes at {:6.1} s, {:.2} m off",
+            p.waypoint, l.time, l.path, l.energy, p.t, p.distance
+        );
+    }
+}
+
+fn method_text(o: &mut String, m: &MethodGap) {
+    let b = &m.breakdown;
+    let _ = writeln!(
+        o,
+        "{}: {:.1} s, {:.0} J, {:+.1} % above the bound ({:.0} J); path {:.1} m; cruise at the \
+         mean speed {:.0} J, by leg {:.0} J",
+        m.method,
+        m.time,
+        m.energy,
+        m.above_bound_percent,
+        m.bound.energy,
+        b.path,
+        b.cruise_at_mean,
+        b.cruise_by_leg()
+    );
+    let _ = writeln!(
+        o,
+        "  leg   time(s)  path(m)  energy(J)  cruise(J)  excess(J)  differential(J)  lateral(J)  bound(J)"
+    );
+    for (k, l) in b.legs.iter().enumerate() {
+        let bound = m.bound.legs.get(k).map_or(f64::NAN, |x| x.energy);
+        let _ = writeln!(
+            o,
+            "  {k:3} {:9.1} {:8.1} {:10.1} {:10.1} {:10.1} {:16.1} {:11.1} {:9.1}",
+            l.time,
+            l.path,
+            l.energy,
+            l.cruise,
+            l.energy - l.cruise,
+            l.differential,
+            l.lateral,
+            bound
+        );
+    }
+}
+
+/// Run `rov-oc bound`.
+pub fn run(a: Args) -> CliResult {
+    let s = Scenario::from_file(&a.scenario)?;
+    let report = match a.time {
+        Some(t) => Report {
+            scenario: s.name.clone(),
+            bound: Some(solve_bound(&s, t)?),
+            methods: Vec::new(),
+        },
+        None => Report {
+            scenario: s.name.clone(),
+            bound: None,
+            methods: methods(&s, &a)?,
+        },
+    };
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+        return Ok(());
+    }
+    let mut o = format!("scenario {}\n", report.scenario);
+    if let Some(b) = &report.bound {
+        bound_text(&mut o, b);
+    }
+    for m in &report.methods {
+        method_text(&mut o, m);
+        bound_text(&mut o, &m.bound);
+    }
+    print!("{o}");
+    Ok(())
+}

@@ -1,0 +1,138 @@
+//! Where a mission's energy goes: a flown run split by leg and by what the thrust did, against
+//! steady cruise and the mission's minimum energy ([`crate::ocp::mission_bound`]).
+//!
+//! For a leg (from one waypoint's acceptance to the next; the first from the start) of
+//! duration `t` and horizontal path `s`:
+//!
+//! * **cruise** `P(s / t) t`: steady straight cruise at the leg's mean speed
+//!   ([`cruise_power`]), what the leg would cost at an even speed on the path it flew;
+//! * **excess** `E - cruise`: what speed changes and turning cost on top;
+//! * **differential** `xi int (|T1|^1.5 + |T2|^1.5 - 2 |(T1 + T2) / 2|^1.5) dt`: the share of the
+//!   forward pair's energy that comes from steering with a thrust difference (zero when both
+//!   push alike);
+//! * **lateral and vertical** `xi int (|T3|^1.5 + |T4|^1.5) dt`.
+//!
+//! Over the mission, [`EnergyBreakdown::cruise_at_mean`] is the cruise energy at the mission's
+//! mean speed on its own path; its difference to the sum of the legs' cruise energies is what
+//! an uneven speed from leg to leg costs, and its difference to the bound's energy is mostly
+//! the path's length (the bound is within a few percent of steady cruise on its own, shorter
+//! path).
+
+use crate::guidance::mission::MissionResult;
+use crate::guidance::Plane;
+use crate::ocp::mission_bound::{cruise_power, MissionBoundProblem};
+use crate::ocp::problem::OcpSettings;
+use crate::scenario::Scenario;
+use crate::vehicle::VehicleParams;
+use serde::Serialize;
+
+/// One leg of a flown mission (module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct LegEnergy {
+    /// Duration (s).
+    pub time: f64,
+    /// Horizontal path (m).
+    pub path: f64,
+    /// Energy (J).
+    pub energy: f64,
+    /// Steady cruise at the leg's mean speed (J).
+    pub cruise: f64,
+    /// Steering by a thrust difference of the forward pair (J).
+    pub differential: f64,
+    /// Lateral and vertical thrusters (J).
+    pub lateral: f64,
+}
+
+/// A flown mission's energy, leg by leg (module docs).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct EnergyBreakdown {
+    /// Mission time (s).
+    pub time: f64,
+    /// Horizontal path (m).
+    pub path: f64,
+    /// Energy (J).
+    pub energy: f64,
+    /// Steady cruise at the mission's mean speed on its path (J).
+    pub cruise_at_mean: f64,
+    /// The legs.
+    pub legs: Vec<LegEnergy>,
+}
+
+impl EnergyBreakdown {
+    /// The breakdown of a run of the vehicle `params`.
+    pub fn of(run: &MissionResult, params: &VehicleParams) -> Self {
+        let log = &run.log;
+        let mut legs = Vec::new();
+        let mut start = 0;
+        for i in 1..log.len() {
+            if log[i].active != log[i - 1].active || i + 1 == log.len() {
+                legs.push(leg(run, params, start, i));
+                start = i;
+            }
+        }
+        let (time, path, energy) = legs.iter().fold((0.0, 0.0, 0.0), |(t, p, e), l| {
+            (t + l.time, p + l.path, e + l.energy)
+        });
+        let mean = if time > 0.0 { path / time } else { 0.0 };
+        Self {
+            time,
+            path,
+            energy,
+            cruise_at_mean: cruise_power(params, mean) * time,
+            legs,
+        }
+    }
+
+    /// The sum of the legs' cruise energies (J).
+    pub fn cruise_by_leg(&self) -> f64 {
+        self.legs.iter().map(|l| l.cruise).sum()
+    }
+}
+
+/// The leg between log records `a` and `b`.
+fn leg(run: &MissionResult, params: &VehicleParams, a: usize, b: usize) -> LegEnergy {
+    let xi = params.thrusters.xi;
+    let p15 = |t: f64| t.abs().powf(1.5);
+    let (mut path, mut differential, mut lateral) = (0.0, 0.0, 0.0);
+    for w in run.log[a..=b].windows(2) {
+        let (s0, s1) = (&w[0].sample, &w[1].sample);
+        let dt = s1.t - s0.t;
+        path += (s1.eta[0] - s0.eta[0]).hypot(s1.eta[1] - s0.eta[1]);
+        let t = &s1.thrust;
+        differential += xi * dt * (p15(t[0]) + p15(t[1]) - 2.0 * p15(0.5 * (t[0] + t[1])));
+        lateral += xi * dt * (p15(t[2]) + p15(t[3]));
+    }
+    let (s0, s1) = (&run.log[a].sample, &run.log[b].sample);
+    let time = s1.t - s0.t;
+    let mean = if time > 0.0 { path / time } else { 0.0 };
+    LegEnergy {
+        time,
+        path,
+        energy: s1.energy - s0.energy,
+        cruise: cruise_power(params, mean) * time,
+        differential,
+        lateral,
+    }
+}
+
+/// The mission bound's problem for a yaw-plane scenario flown in `time` seconds, with the final
+/// values judged within the database's tolerance (0.05 m/s, 1 deg); `None` outside the yaw
+/// plane.
+pub fn bound_problem(s: &Scenario, time: f64) -> Option<MissionBoundProblem> {
+    if s.plane() != Plane::Yaw {
+        return None;
+    }
+    let i = &s.initial;
+    Some(MissionBoundProblem {
+        start: [i.position[0], i.position[1]],
+        heading: i.heading_deg.to_radians(),
+        speed: i.speeds[0],
+        waypoints: s.waypoints_ned().iter().map(|w| [w[0], w[1]]).collect(),
+        rho: s.route.acceptance_radius,
+        final_speed: s.final_values.u,
+        final_heading: s.final_values.psi_deg.map(f64::to_radians),
+        tolerance: OcpSettings::default().tolerance,
+        time,
+        current: s.current.velocity,
+    })
+}
