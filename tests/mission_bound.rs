@@ -85,3 +85,25 @@ fn map_1_bound_is_mesh_converged() {
     println!("map 1 bound in 423.01 s: h = 2 s {e2:.1} J, h = 1 s {e1:.1} J");
     assert!((e2 - e1).abs() < 0.005 * e1);
 }
+
+/// `--db` and `--kappa` set up the flown OC run that `--time` skips: refused with it, naming
+/// both flags, before any work.
+#[cfg(feature = "cli")]
+#[test]
+fn bound_refuses_oc_flags_with_time() {
+    let out = common::bin()
+        .args([
+            "bound",
+            "scenarios/fig5_20_map1.toml",
+            "--time",
+            "423",
+            "--kappa",
+            "2.2",
+        ])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--kappa") && err.contains("--time"), "{err}");
+}

@@ -6,7 +6,8 @@
 //! run's own mission time, and each run is broken down by leg (`rov_oc::report::energy`).
 
 use super::compare::{compare, time_matched, Comparison};
-use super::guide::{load_database, DEFAULT_KAPPA};
+use super::guide::{check_kappa, load_database, DEFAULT_KAPPA};
+use super::output::{out, outln};
 use super::CliResult;
 use rov_oc::ocp::mission_bound::{mission_bound, BoundSettings, MissionBound};
 use rov_oc::report::energy::{bound_problem, EnergyBreakdown};
@@ -27,9 +28,9 @@ pub struct Args {
     /// Database for the OC run (default: the embedded one).
     #[arg(long)]
     pub db: Option<PathBuf>,
-    /// Distance constant kappa of Algorithm 2 (> 1).
-    #[arg(long, default_value_t = DEFAULT_KAPPA)]
-    pub kappa: f64,
+    /// Distance constant kappa of Algorithm 2 (> 1; default 2.2).
+    #[arg(long)]
+    pub kappa: Option<f64>,
     /// Print the result as JSON.
     #[arg(long)]
     pub json: bool,
@@ -79,7 +80,8 @@ fn solve_bound(s: &Scenario, time: f64) -> Result<MissionBound, Box<dyn std::err
 fn methods(s: &Scenario, a: &Args) -> Result<Vec<MethodGap>, Box<dyn std::error::Error>> {
     let params = VehicleParams::dst_r100_4();
     let db = load_database(a.db.as_ref())?;
-    let (c, los, oc): (Comparison, _, _) = compare(s, &params, &db, a.kappa)?;
+    let kappa = check_kappa(a.kappa.unwrap_or(DEFAULT_KAPPA))?;
+    let (c, los, oc): (Comparison, _, _) = compare(s, &params, &db, kappa)?;
     let slower = time_matched(s, c.los.time, c.oc.time);
     let matched = rov_oc::scenario::run_scenario(&slower, &params, &mut slower.los_guidance())?;
     let runs = [
@@ -159,8 +161,26 @@ fn method_text(o: &mut String, m: &MethodGap) {
     }
 }
 
+/// `--db` and `--kappa` set up the OC run, which `--time` skips: refused with it.
+fn check_flags(a: &Args) -> Result<(), String> {
+    let given: Vec<&str> = [("--db", a.db.is_some()), ("--kappa", a.kappa.is_some())]
+        .iter()
+        .filter(|(_, on)| *on)
+        .map(|(f, _)| *f)
+        .collect();
+    if a.time.is_none() || given.is_empty() {
+        return Ok(());
+    }
+    Err(format!(
+        "{} set up the flown OC run, which --time skips: drop --time or {}",
+        given.join(", "),
+        given.join(" and ")
+    ))
+}
+
 /// Run `rov-oc bound`.
 pub fn run(a: Args) -> CliResult {
+    check_flags(&a)?;
     let s = Scenario::from_file(&a.scenario)?;
     let report = match a.time {
         Some(t) => Report {
@@ -175,7 +195,7 @@ pub fn run(a: Args) -> CliResult {
         },
     };
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        outln!("{}", serde_json::to_string_pretty(&report)?)?;
         return Ok(());
     }
     let mut o = format!("scenario {}\n", report.scenario);
@@ -186,6 +206,6 @@ pub fn run(a: Args) -> CliResult {
         method_text(&mut o, m);
         bound_text(&mut o, &m.bound);
     }
-    print!("{o}");
+    out!("{o}")?;
     Ok(())
 }
