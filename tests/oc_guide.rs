@@ -102,11 +102,12 @@ fn compare_map(map: &str) {
     let e = |k: &str| v[k]["energy"].as_f64().unwrap();
     assert!((saving - 100.0 * (e("los") - e("oc")) / e("los")).abs() < 1e-9);
     // The optimal trajectories, not only the slower flight, save energy: OC beats LOS flown at
-    // OC's own mission time (measured 7.4 % on map 1 and 7.9 % on map 2; with schedules
-    // optimized on the LTI model it was 3.1 % and 4.5 %).
+    // OC's own mission time by at least 10 % (measured 12.7 % on map 1 and 10.05 % on map 2
+    // with aim points and the start on the line of sight; 7.4 % and 7.9 % without them; with
+    // schedules optimized on the LTI model 3.1 % and 4.5 %).
     let matched = v["energy_saving_time_matched_percent"].as_f64().unwrap();
     assert!(
-        matched > 6.0,
+        matched >= 10.0,
         "{map}: {matched:.2} % against the time-matched LOS"
     );
 }

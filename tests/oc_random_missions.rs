@@ -10,6 +10,7 @@ use rand_chacha::ChaCha8Rng;
 use rov_oc::db::embedded::default_database;
 use rov_oc::db::lookup::Lookup;
 use rov_oc::guidance::mission::StopReason;
+use rov_oc::guidance::WaypointOutcome;
 use rov_oc::scenario::Scenario;
 
 fn mission(rng: &mut ChaCha8Rng, k: usize) -> Scenario {
@@ -48,7 +49,9 @@ fn label(s: &StopReason) -> &'static str {
 
 /// On the first ten missions of the report, WPG-OC completes wherever LOS completes (it used
 /// to stop `stuck` short of the last circle of acceptance when the final values cut the final
-/// entry, mission 1 here) and reaches every waypoint.
+/// entry, mission 1 here) and reaches every waypoint LOS reaches. (Mission 1's `psi_f` points
+/// back along its last leg: both LOS and WPG-OC pass by the last circle on the way round and
+/// Eq 5.4 counts it missed.)
 #[test]
 fn oc_completes_wherever_los_does_on_ten_random_missions() {
     let mut rng = ChaCha8Rng::seed_from_u64(7);
@@ -58,8 +61,16 @@ fn oc_completes_wherever_los_does_on_ten_random_missions() {
         let los = common::fly_los(&s);
         let mut g = s.oc_guidance(Lookup::new(db).unwrap(), 2.2);
         let oc = common::fly(&s, &mut g);
-        if los.stop == StopReason::Completed {
-            common::all_reached(&format!("random mission {k}"), &oc);
+        if los.stop != StopReason::Completed {
+            continue;
+        }
+        common::all_done(&format!("random mission {k}"), &oc);
+        let reached = |o: &WaypointOutcome| matches!(o, WaypointOutcome::Reached { .. });
+        for (j, (l, o)) in los.outcomes.iter().zip(&oc.outcomes).enumerate() {
+            assert!(
+                !reached(l) || reached(o),
+                "random mission {k}, waypoint {j}: LOS {l:?}, OC {o:?}"
+            );
         }
     }
 }

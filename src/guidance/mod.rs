@@ -8,6 +8,7 @@
 //! * [`mission::run_mission`] flies any [`Guidance`] with the autopilots on a simulated plant and
 //!   always ends: all waypoints done, or a stated [`mission::StopReason`].
 
+pub mod aim;
 pub mod avoid;
 pub mod los;
 pub mod mission;

@@ -12,7 +12,18 @@
 //!    entries flip the sway speed, the sway force and the yaw moment (docs/decisions.md, D26);
 //! 3. when it ends, or the waypoint changes, Algorithm 2 selects again ([`Lookup::select`]); a
 //!    straight run (`psi_com = 0`) or a missing entry flies the line of sight at the cruise speed;
-//! 4. near the last waypoint the final values `u_f`, `psi_f` replace the references, as in LOS
+//! 4. entries and the line of sight steer at the waypoint's aim point ([`super::aim`]: the
+//!    vertex of the shortest path through circles of `r_aim < rho` around the waypoints, in
+//!    the yaw plane; the waypoint itself elsewhere and for the last waypoint), while the circle
+//!    of acceptance stays the waypoint's;
+//! 5. before the first entry, while the surge speed is in a lower initial-speed bin than the
+//!    cruise speed (a start from rest) and the heading error is below [`ACCELERATE_TURN_MAX`],
+//!    the line of sight is flown at the cruise speed instead of an entry (docs/decisions.md,
+//!    D31): an entry from a lower bin is solved for the `t_f` of its mean
+//!    speed (`ocp::problem::final_time`), far below the cruise speed (52 s for 20 m from rest
+//!    against 31 s at 0.65 m/s), and the time it loses costs more energy on every later leg
+//!    than the acceleration saves;
+//! 6. near the last waypoint the final values `u_f`, `psi_f` replace the references, as in LOS
 //!    guidance (Sec 5.2.1, "u_f and psi_f can be also inserted", Sec 5.3.4).
 //!
 //! In 3D (Sec 5.3.5) the yaw-plane database steers and Algorithm 1 sets the heave speed from the
@@ -61,7 +72,19 @@ pub struct OcConfig {
     /// Distance to the last waypoint (m) at which the final leg is solved as its own OCP
     /// (module docs); 0 turns it off.
     pub final_approach: f64,
+    /// `r_aim / rho`: the radius, as a fraction of `rho`, of the circles the aim points lie on
+    /// ([`super::aim`]); 0 steers at the waypoints themselves.
+    pub aim_fraction: f64,
+    /// Start on the line of sight at the cruise speed instead of an entry, while the surge speed
+    /// is nearer a lower initial-speed bin of the database than the cruise speed's (module docs).
+    pub accelerate_on_los: bool,
 }
+
+/// Heading errors (rad) up to which a slow vehicle accelerates on the line of sight instead of
+/// flying an entry (module docs): below the largest heading bin's midpoint to the next, 67.5 deg
+/// on the default grid, where the nearest bin is a turn of 45 deg or less; larger turns from
+/// rest are what the entries from rest are for (they turn on the spot).
+pub const ACCELERATE_TURN_MAX: f64 = 67.5 * std::f64::consts::PI / 180.0;
 
 /// Distance to the last waypoint at which the final leg is solved, by default (m): the grid's
 /// middle distance, long enough to turn to any final heading at cruise speed.
@@ -119,6 +142,8 @@ pub struct OcGuidance<'a> {
     /// The final leg solved as its own OCP, once tried.
     final_leg: Option<Box<Solution>>,
     final_tried: bool,
+    /// The aim point of each waypoint, set at the first update (module docs).
+    aims: Vec<[f64; 3]>,
 }
 
 /// Entries flown per waypoint before falling back to LOS, by default.
@@ -147,7 +172,30 @@ impl<'a> OcGuidance<'a> {
             geometry,
             final_leg: None,
             final_tried: false,
+            aims: Vec::new(),
         }
+    }
+
+    /// The aim point of each waypoint (module docs), once the guidance has started.
+    pub fn aims(&self) -> &[[f64; 3]] {
+        &self.aims
+    }
+
+    /// Set the aim points from the start position `start` (module docs).
+    fn set_aims(&mut self, start: [f64; 2]) {
+        let wps = self.tracker.waypoints();
+        let fraction = if self.cfg.plane == Plane::Yaw {
+            self.cfg.aim_fraction
+        } else {
+            0.0
+        };
+        let horizontal: Vec<[f64; 2]> = wps.iter().map(|w| [w[0], w[1]]).collect();
+        let aims = super::aim::aim_points(start, &horizontal, fraction * self.cfg.rho);
+        self.aims = wps
+            .iter()
+            .zip(aims)
+            .map(|(w, a)| [a[0], a[1], w[2]])
+            .collect();
     }
 
     /// Every entry flown, in order.
@@ -207,7 +255,31 @@ impl<'a> OcGuidance<'a> {
         })
     }
 
-    fn select(&mut self, t: f64, m: &Measurement, k: usize, wp: &[f64; 3], distance: f64) {
+    /// Whether the mission starts on the line of sight instead of an entry (module docs):
+    /// before the first entry, the surge speed `u` in a lower initial-speed bin than the cruise
+    /// speed and the heading error below [`ACCELERATE_TURN_MAX`].
+    fn accelerates_on_los(&self, u: f64, heading_error: f64) -> bool {
+        self.cfg.accelerate_on_los
+            && self.uses.is_empty()
+            && heading_error.abs() < ACCELERATE_TURN_MAX
+            && self.below_cruise_bin(u)
+    }
+
+    /// Whether the surge speed `u` is in a lower initial-speed bin than the cruise speed.
+    fn below_cruise_bin(&self, u: f64) -> bool {
+        let bins = &self.lookup.grid().initial_speeds;
+        let bin = |v: f64| {
+            bins.iter()
+                .copied()
+                .min_by(|a, b| (a - v).abs().total_cmp(&(b - v).abs()))
+                .unwrap_or(v)
+        };
+        bin(u) < bin(self.cfg.cruise_speed)
+    }
+
+    /// Algorithm 2's query from the measurement towards `wp`, `distance` from the waypoint: the
+    /// final speed is `u_f` on the final approach, the cruise speed elsewhere.
+    fn query(&self, m: &Measurement, wp: &[f64; 3], distance: f64) -> Query {
         let d_min = self
             .lookup
             .grid()
@@ -220,7 +292,7 @@ impl<'a> OcGuidance<'a> {
             (true, Some(u)) => u,
             _ => self.cfg.cruise_speed,
         };
-        let q = Query {
+        Query {
             x: m.eta[0],
             y: m.eta[1],
             psi: m.eta[5],
@@ -229,8 +301,11 @@ impl<'a> OcGuidance<'a> {
             final_speed,
             kappa: self.cfg.kappa,
             rho: self.cfg.rho,
-        };
-        let Ok(sel) = self.lookup.select(&q) else {
+        }
+    }
+
+    fn select(&mut self, t: f64, m: &Measurement, k: usize, wp: &[f64; 3], distance: f64) {
+        let Ok(sel) = self.lookup.select(&self.query(m, wp, distance)) else {
             self.los_only = true;
             self.fallbacks.push(format!(
                 "t = {t:.1} s, waypoint {k}: non-finite look-up query, flying LOS"
@@ -238,6 +313,9 @@ impl<'a> OcGuidance<'a> {
             return;
         };
         if let Selection::Entry(e) = sel {
+            if self.accelerates_on_los(m.nu[0], e.heading_error) {
+                return;
+            }
             self.selections.push(distance);
             let n = self.selections.len();
             if n > self.cfg.max_entries {
@@ -345,13 +423,16 @@ impl OcGuidance<'_> {
 impl Guidance for OcGuidance<'_> {
     fn update(&mut self, t: f64, m: &Measurement) -> GuidanceStep {
         let pos = [m.eta[0], m.eta[1], m.eta[2]];
+        if self.aims.is_empty() {
+            self.set_aims([pos[0], pos[1]]);
+        }
         let distance = self.tracker.update(t, &pos);
         let active = self.tracker.active();
         self.new_waypoint(active);
         let Some(k) = active else {
             return GuidanceStep::finished(m);
         };
-        let wp = self.tracker.waypoints()[k];
+        let wp = self.aims[k];
         let (dx, dy, dz) = (wp[0] - pos[0], wp[1] - pos[1], wp[2] - pos[2]);
         let c = self.cfg;
         let los = Played {

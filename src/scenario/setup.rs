@@ -9,6 +9,7 @@
 use super::Scenario;
 use crate::control::Autopilot;
 use crate::db::lookup::Lookup;
+use crate::guidance::aim::DEFAULT_AIM_FRACTION;
 use crate::guidance::avoid::Avoid;
 use crate::guidance::los::{FinalValues, LosConfig, LosGuidance};
 use crate::guidance::mission::{
@@ -96,6 +97,8 @@ impl Scenario {
             max_entries: DEFAULT_MAX_ENTRIES,
             stall_progress: DEFAULT_STALL_PROGRESS,
             final_approach: DEFAULT_FINAL_APPROACH,
+            aim_fraction: DEFAULT_AIM_FRACTION,
+            accelerate_on_los: true,
         }
     }
 
