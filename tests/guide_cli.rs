@@ -23,7 +23,7 @@ fn every_shipped_scenario_runs_and_its_csv_matches_the_summary() {
         let out = bin()
             .arg("guide")
             .arg(&sc)
-            .args(["--method", "los", "--json", "--out"])
+            .args(["--method", "los", "--json", "--csv"])
             .arg(&csv)
             .arg("--plot")
             .arg(&svg)
@@ -47,13 +47,13 @@ fn every_shipped_scenario_runs_and_its_csv_matches_the_summary() {
                 "{stem} {what}: csv {a} vs summary {b}"
             )
         };
-        close(f(0), num(&j, &["time"]), "time");
-        close(f(18), num(&j, &["energy"]), "energy");
-        close(f(1), j["position"][0].as_f64().unwrap(), "x");
-        close(f(7), num(&j, &["u", "reached"]), "u");
-        close(f(9), num(&j, &["w", "reached"]), "w");
-        let psi = rov_oc::vehicle::kinematics::wrap_pi(f(6)).to_degrees();
-        close(psi, num(&j, &["psi_deg", "reached"]), "psi");
+        close(f(0), num(&j, &["time_s"]), "time");
+        close(f(18), num(&j, &["energy_j"]), "energy");
+        close(f(1), j["position_m"][0].as_f64().unwrap(), "x");
+        close(f(7), num(&j, &["final_u_mps", "reached"]), "u");
+        close(f(9), num(&j, &["final_w_mps", "reached"]), "w");
+        let psi = rov_oc::vehicle::kinematics::wrap_pi(f(6).to_radians()).to_degrees();
+        close(psi, num(&j, &["final_psi_deg", "reached"]), "psi");
         assert_eq!(
             last[19], "",
             "{stem}: the last row is after the last waypoint"
@@ -134,4 +134,109 @@ fn an_unknown_method_is_rejected() {
         .output()
         .unwrap();
     assert!(!out.status.success());
+}
+
+/// The subcommands listed under `Commands:` in `help` (without `help` itself).
+fn subcommands(help: &str) -> Vec<String> {
+    help.lines()
+        .skip_while(|l| !l.starts_with("Commands:"))
+        .skip(1)
+        .take_while(|l| !l.trim().is_empty())
+        .filter_map(|l| l.split_whitespace().next().map(str::to_string))
+        .filter(|c| c != "help")
+        .collect()
+}
+
+#[test]
+fn every_subcommand_help_shows_examples_and_no_repository_paths() {
+    let help = |args: &[String]| {
+        let out = bin().args(args).arg("--help").output().unwrap();
+        assert!(out.status.success(), "{args:?}");
+        String::from_utf8(out.stdout).unwrap()
+    };
+    let mut todo: Vec<Vec<String>> = vec![Vec::new()];
+    let mut seen = 0;
+    while let Some(args) = todo.pop() {
+        let text = help(&args);
+        assert!(
+            text.contains("Examples:\n  rov-oc"),
+            "{args:?}: no examples"
+        );
+        // An installed binary has no repository beside it.
+        for path in ["docs/", "src/", "tests/", "scenarios/"] {
+            assert!(!text.contains(path), "{args:?}: help points to {path}");
+        }
+        for sub in subcommands(&text) {
+            let mut next = args.clone();
+            next.push(sub);
+            todo.push(next);
+        }
+        seen += 1;
+    }
+    // rov-oc, its nine commands, and db's four.
+    assert_eq!(seen, 14);
+}
+
+#[test]
+fn outputs_are_checked_first_and_dash_is_stdout() {
+    let sc = common::scenario_path("fig5_4_yaw_final_values.toml");
+    let run = |args: &[&str]| bin().arg("guide").arg(&sc).args(args).output().unwrap();
+    let err = |o: &std::process::Output| String::from_utf8_lossy(&o.stderr).to_string();
+    // Flags of --method oc refused with LOS, under their names.
+    let o = run(&["--kappa", "3", "--entries-csv", "e.csv"]);
+    assert!(!o.status.success());
+    assert!(
+        err(&o).contains("--kappa, --entries-csv apply to --method oc only"),
+        "{}",
+        err(&o)
+    );
+    // A folder that does not exist: refused at once, nothing flown.
+    let o = run(&["--plot", "/nonexistent/dir/run.svg"]);
+    assert!(!o.status.success());
+    assert!(
+        err(&o).contains(
+            "--plot /nonexistent/dir/run.svg: the folder /nonexistent/dir does not exist"
+        ),
+        "{}",
+        err(&o)
+    );
+    // `--csv -`: the CSV alone on stdout, the summary on stderr.
+    let o = run(&["--csv", "-"]);
+    assert!(o.status.success(), "{}", err(&o));
+    let csv = String::from_utf8(o.stdout.clone()).unwrap();
+    assert!(csv.starts_with("t_s,x_m,y_m,z_m,"), "{}", &csv[..80]);
+    assert!(err(&o).contains("stopped    completed"), "{}", err(&o));
+    let o = run(&["--csv", "-", "--json"]);
+    assert!(err(&o).contains("--csv - and --json both write to stdout"));
+}
+
+#[test]
+fn a_closed_stdout_ends_the_command_with_status_141() {
+    use std::io::Read;
+    let sc = common::scenario_path("fig5_4_yaw_final_values.toml");
+    // The CSV (about 400 kB) is more than a pipe holds: the write meets the closed end.
+    let mut child = bin()
+        .arg("guide")
+        .arg(&sc)
+        .args(["--csv", "-"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut first = [0u8; 16];
+    child.stdout.take().unwrap().read_exact(&mut first).unwrap();
+    // The read end is dropped here.
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(&first[..4], b"t_s,");
+    assert_eq!(
+        out.status.code(),
+        Some(141),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        !String::from_utf8_lossy(&out.stderr).contains("panicked"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
 }

@@ -19,7 +19,7 @@
 //! 5. before the first entry, while the surge speed is in a lower initial-speed bin than the
 //!    cruise speed (a start from rest) and the heading error is below [`ACCELERATE_TURN_MAX`],
 //!    the line of sight is flown at the cruise speed instead of an entry (docs/decisions.md,
-//!    D31): an entry from a lower bin is solved for the `t_f` of its mean
+//!    D36): an entry from a lower bin is solved for the `t_f` of its mean
 //!    speed (`ocp::problem::final_time`), far below the cruise speed (52 s for 20 m from rest
 //!    against 31 s at 0.65 m/s), and the time it loses costs more energy on every later leg
 //!    than the acceleration saves;

@@ -1,6 +1,8 @@
 //! Input files and their errors: the one reader of TOML inputs (scenarios, vehicle parameters,
-//! grids, build settings) and the one error type, [`InputError`], of every input that can be
-//! wrong: file, line and column where known, the dotted field, and the reason.
+//! grids, build settings) and of the JSON that the command line prints back
+//! ([`from_json_str`]), the overlay of a partial table on defaults ([`overlay`]), and the one
+//! error type, [`InputError`], of every input that can be wrong: file, line and column where
+//! known, the dotted field, and the reason.
 //!
 //! Validation of values in memory ([`Validate::validate`]) knows no file: its errors have
 //! `file: None` and name the field relative to the value (`radius`, `position.std_m`). The
@@ -77,6 +79,18 @@ impl InputError {
             column: None,
             field: None,
             reason: format!("cannot read file: {e}"),
+        }
+    }
+
+    /// The file `file` as a whole is at fault (no field), e.g. its format is unknown.
+    pub fn whole(file: &str, reason: impl Into<String>) -> Self {
+        Self {
+            kind: InputErrorKind::Invalid,
+            file: Some(file.to_string()),
+            line: None,
+            column: None,
+            field: None,
+            reason: reason.into(),
         }
     }
 
@@ -240,6 +254,110 @@ pub fn from_file<T: DeserializeOwned + serde::Serialize + Validate>(
 ) -> Result<T, InputError> {
     let text = read_text(path)?;
     from_toml_str(&text, &path.display().to_string())
+}
+
+/// The version of the schema of the JSON documents the command line prints (and reads back,
+/// such as `rov-oc params --json`): their `schema_version` field.
+pub const SCHEMA_VERSION: u32 = 1;
+
+/// Parse and validate JSON `text` of `file` (e.g. what `rov-oc params --json` prints): an error
+/// names the line, the column and, where the parser's message does, the field. A top-level
+/// `schema_version` is checked against [`SCHEMA_VERSION`] and is not part of `T`.
+pub fn from_json_str<T: DeserializeOwned + Validate>(
+    text: &str,
+    file: &str,
+) -> Result<T, InputError> {
+    let doc: serde_json::Value = serde_json::from_str(text).map_err(|e| json_error(&e, file))?;
+    let text = match doc.get("schema_version") {
+        None => std::borrow::Cow::Borrowed(text),
+        Some(v) if v.as_u64() == Some(u64::from(SCHEMA_VERSION)) => {
+            std::borrow::Cow::Owned(blank_schema_version(text))
+        }
+        Some(v) => {
+            let reason = format!("{v} is not this version's schema ({SCHEMA_VERSION})");
+            return Err(InputError::invalid("schema_version", reason).in_file(file));
+        }
+    };
+    let value: T = serde_json::from_str(&text).map_err(|e| json_error(&e, file))?;
+    value.validate().map_err(|e| e.in_file(file))?;
+    Ok(value)
+}
+
+/// `text` with its `"schema_version": N,` member replaced by as many spaces, so that the
+/// value parses as the type without it and every error keeps its line and column.
+fn blank_schema_version(text: &str) -> String {
+    let key = "\"schema_version\"";
+    let Some(start) = text.find(key) else {
+        return text.to_string();
+    };
+    let rest = &text[start + key.len()..];
+    let after_colon = rest.find(':').map_or(0, |i| i + 1);
+    let value_len = rest[after_colon..]
+        .find(|c: char| !(c.is_ascii_digit() || c.is_whitespace()))
+        .unwrap_or(rest.len() - after_colon);
+    let mut start = start;
+    let mut end = start + key.len() + after_colon + value_len;
+    if text[end..].starts_with(',') {
+        end += 1;
+    } else if let Some(comma) = text[..start].trim_end().strip_suffix(',') {
+        // The last member: its separating comma goes too.
+        start = comma.len();
+    }
+    let mut out = text.to_string();
+    out.replace_range(start..end, &" ".repeat(end - start));
+    out
+}
+
+/// The [`InputError`] of a JSON error `e` in `file`.
+fn json_error(e: &serde_json::Error, file: &str) -> InputError {
+    let reason = e.to_string();
+    InputError {
+        kind: InputErrorKind::Parse,
+        file: Some(file.to_string()),
+        line: (e.line() > 0).then_some(e.line()),
+        column: (e.column() > 0).then_some(e.column()),
+        field: field_in_message(&reason),
+        reason: reason
+            .split(" at line ")
+            .next()
+            .unwrap_or(&reason)
+            .to_string(),
+    }
+}
+
+/// `base` with the fields of `table` replaced, through TOML: nested tables merge, other values
+/// replace, and a field the target type does not have is refused by its
+/// `deny_unknown_fields` (the message names it).
+pub fn overlay<T: serde::Serialize + DeserializeOwned>(
+    base: &T,
+    table: &toml::Table,
+) -> Result<T, String> {
+    let mut merged = toml::Table::try_from(base).map_err(|e| e.to_string())?;
+    merge_tables(&mut merged, table);
+    merged
+        .try_into()
+        .map_err(|e: toml::de::Error| e.to_string())
+}
+
+/// Merge `from` into `into`: tables recursively, other values replaced.
+fn merge_tables(into: &mut toml::Table, from: &toml::Table) {
+    for (k, v) in from {
+        match (into.get_mut(k), v) {
+            (Some(toml::Value::Table(a)), toml::Value::Table(b)) => merge_tables(a, b),
+            _ => {
+                into.insert(k.clone(), v.clone());
+            }
+        }
+    }
+}
+
+/// The field a message of [`overlay`] names, if any: the path of the value at fault
+/// (`...\nin `added_mass.diagonal``), else a field it names (`unknown field `masss``).
+pub fn field_named_in(message: &str) -> Option<String> {
+    match message.rsplit_once("\nin `") {
+        Some((_, path)) => Some(path.trim_end().trim_end_matches('`').to_string()),
+        None => field_in_message(message),
+    }
 }
 
 /// The largest character boundary of `text` at or below byte `offset`.
