@@ -19,8 +19,16 @@ use std::path::PathBuf;
 
 /// Arguments of `rov-oc bound`.
 #[derive(Debug, clap::Args)]
+#[command(after_help = "Examples:
+  rov-oc bound mission.toml
+  rov-oc bound mission.toml --time 423
+  rov-oc bound mission.toml --json
+
+Without --time: LOS, OC and LOS at OC's mission time are flown as by `rov-oc compare`, and each
+is set against the minimum energy through the same circles of acceptance in its own time, leg by
+leg. With --time: only that minimum, in that time. Yaw plane, the DST-R-100-4.")]
 pub struct Args {
-    /// The scenario file (TOML, see docs/scenario-format.md); yaw plane only.
+    /// The scenario file (TOML); yaw plane only.
     pub scenario: PathBuf,
     /// Mission time (s): compute only the bound in this time.
     #[arg(long)]
