@@ -1,4 +1,4 @@
-//! Aim points: where WPG-OC steers inside each circle of acceptance (docs/decisions.md, D35).
+//! Aim points: where WPG-OC steers inside each circle of acceptance (docs/decisions.md, D36).
 //!
 //! A waypoint is done when the vehicle enters its circle of acceptance of radius `rho`
 //! (Eq 5.3), anywhere on it. Steering at the centres flies the polyline of the waypoints; the
@@ -25,7 +25,7 @@
 //! approach steers to the final values there).
 
 /// `r_aim / rho` by default: the aim points lie on circles of half the radius of acceptance,
-/// which leaves half the radius for tracking errors (docs/decisions.md, D35).
+/// which leaves half the radius for tracking errors (docs/decisions.md, D36).
 pub const DEFAULT_AIM_FRACTION: f64 = 0.5;
 
 /// Sweeps of the coordinate descent at most.

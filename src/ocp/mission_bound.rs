@@ -1,6 +1,6 @@
 //! The minimum energy of a whole mission: the energy-optimal trajectory through the circles of
 //! acceptance of every waypoint, in order, in a given mission time, on the nonlinear yaw-plane
-//! plant (docs/decisions.md, D34). It is the reference a waypoint guidance is measured against:
+//! plant (docs/decisions.md, D35). It is the reference a waypoint guidance is measured against:
 //! no guidance that reaches the same waypoints in the same time, with the same final values,
 //! can use less energy (up to the mesh and the local optimality of the solver, below).
 //!
