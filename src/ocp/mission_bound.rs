@@ -112,7 +112,8 @@ pub struct BoundSettings {
 impl Default for BoundSettings {
     /// `h <= 2 s`, 0.1 s substeps (as the database's entries), at most 12 solves, and 150
     /// subproblems per solve (a mission has several hundred intervals, against 40-60 for an
-    /// entry).
+    /// entry), converged to a relative decrease of 1e-5 and defects of 1e-4 per 40 intervals:
+    /// at the entries' looser 1e-3 the re-simulated commands drift 3 cm out of a circle.
     fn default() -> Self {
         Self {
             max_interval: 2.0,
@@ -120,6 +121,8 @@ impl Default for BoundSettings {
             pass_iterations: 12,
             scp: ScpSettings {
                 max_iterations: 150,
+                tolerance: 1e-5,
+                defect_tolerance: 1e-4,
                 ..ScpSettings::default()
             },
         }
