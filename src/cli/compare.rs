@@ -252,6 +252,14 @@ fn short(s: &rov_oc::guidance::mission::StopReason) -> String {
         .unwrap_or_default()
 }
 
+/// The scenario LOS flies to take about `oc_time` instead of `los_time`: its cruise speed
+/// scaled by `los_time / oc_time`.
+pub fn time_matched(s: &Scenario, los_time: f64, oc_time: f64) -> Scenario {
+    let mut slower = s.clone();
+    slower.route.cruise_speed = (s.route.cruise_speed * los_time / oc_time).clamp(0.05, U_MAX);
+    slower
+}
+
 /// What a comparison flies: the methods, the navigation, OC's database and kappa.
 pub struct Setup<'a> {
     /// The methods, the first the reference.
@@ -343,8 +351,7 @@ fn oc_detail(
     let Some(los_time) = los_time.filter(|_| oc.time > 0.0) else {
         return Ok(d);
     };
-    let mut slower = s.clone();
-    slower.route.cruise_speed = (s.route.cruise_speed * los_time / oc.time).clamp(0.05, U_MAX);
+    let slower = time_matched(s, los_time, oc.time);
     let r = fly_method(&slower, params, Method::Los, None, setup.kappa, setup.nav)?;
     let matched =
         MissionSummary::new(&slower, "los (time-matched)", &r.result).with_episodes(&r.episodes);

@@ -14,6 +14,7 @@
 
 pub mod arrival;
 pub mod comparison;
+pub mod energy;
 mod figure;
 pub mod ocp;
 pub mod svg;
