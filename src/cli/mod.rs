@@ -49,7 +49,7 @@ pub enum Command {
     Params(params::Args),
     /// Fly a scenario (or a QGroundControl / UUV Simulator mission) and report the run.
     Guide(guide::Args),
-    /// Fly a scenario with LOS and with OC guidance and compare time, energy and final values.
+    /// Fly a scenario with several guidance methods (LOS and OC by default) and compare how they end, time and energy.
     Compare(compare::Args),
     /// Solve one energy-optimal control problem (GA, then the SCP stage) and print Table 5.1's form.
     Solve(solve::Args),
