@@ -296,6 +296,18 @@ fn batch_params_and_import_print_the_documented_keys() {
             "--json",
         ])],
     );
+    check(
+        "rov-oc batch-missions --json",
+        &[args(&[
+            "batch-missions",
+            "--missions",
+            "3",
+            "--methods",
+            "los,ilos",
+            "--quiet",
+            "--json",
+        ])],
+    );
     check("rov-oc params --json", &[args(&["params", "--json"])]);
     let plan = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/imported");
     let uuv = plan.join("uuv_inspection.yaml").display().to_string();

@@ -44,6 +44,7 @@ pub struct FinalTolerance {
     /// Heading (deg).
     pub psi_deg: f64,
     /// Surge speed (m/s).
+    #[serde(rename = "u_mps")]
     pub u: f64,
 }
 
@@ -161,6 +162,7 @@ pub struct FinalCheck {
     /// Heading error at the end (deg), when `psi_f` was requested.
     pub psi_error_deg: Option<f64>,
     /// Surge speed error at the end (m/s), when `u_f` was requested.
+    #[serde(rename = "u_error_mps")]
     pub u_error: Option<f64>,
     /// Reached, and every requested value within the tolerance.
     pub ok: bool,
@@ -176,6 +178,7 @@ pub struct RunOutcome {
     /// Guidance plane.
     pub plane: Plane,
     /// Current speed (m/s).
+    #[serde(rename = "current_mps")]
     pub current: f64,
     /// Number of obstacles.
     pub obstacles: usize,
@@ -184,12 +187,16 @@ pub struct RunOutcome {
     /// How it ended.
     pub ending: Ending,
     /// End time (s).
+    #[serde(rename = "time_s")]
     pub time: f64,
     /// Energy (J).
+    #[serde(rename = "energy_j")]
     pub energy: f64,
     /// Acceptance radius `rho` (m).
+    #[serde(rename = "rho_m")]
     pub rho: f64,
     /// Length of the last leg (m), from the second-last waypoint (or the start).
+    #[serde(rename = "last_leg_m")]
     pub last_leg: f64,
     /// `true` if the last leg is longer than four acceptance radii.
     pub long_last_leg: bool,
@@ -280,6 +287,23 @@ impl Tally {
     }
 }
 
+/// The tallies as records `{ method, runs, completed, .. }` (one per method, in order).
+fn tallies_as_records<S: serde::Serializer>(
+    t: &[(Method, Tally)],
+    s: S,
+) -> Result<S::Ok, S::Error> {
+    #[derive(Serialize)]
+    struct Record<'a> {
+        method: Method,
+        #[serde(flatten)]
+        tally: &'a Tally,
+    }
+    s.collect_seq(t.iter().map(|(method, tally)| Record {
+        method: *method,
+        tally,
+    }))
+}
+
 /// A batch: its settings, every run and the tallies per method.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct BatchReport {
@@ -290,6 +314,7 @@ pub struct BatchReport {
     /// Settings.
     pub settings: MissionSettings,
     /// Tallies, one per method in the order asked.
+    #[serde(serialize_with = "tallies_as_records")]
     pub tallies: Vec<(Method, Tally)>,
     /// Every run, by mission then method.
     pub runs: Vec<RunOutcome>,

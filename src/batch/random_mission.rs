@@ -41,16 +41,21 @@ pub struct MissionSpec {
     /// Number of waypoints, inclusive range.
     pub waypoints: (usize, usize),
     /// Leg length range (m).
+    #[serde(rename = "leg_m")]
     pub leg: (f64, f64),
     /// Largest horizontal distance of a waypoint from the start (m).
+    #[serde(rename = "extent_m")]
     pub extent: f64,
     /// Depth range in the pitch plane and 3D (m).
+    #[serde(rename = "depth_m")]
     pub depth: (f64, f64),
     /// Cruise speed range (m/s).
+    #[serde(rename = "cruise_mps")]
     pub cruise: (f64, f64),
     /// Probability of a current.
     pub current_probability: f64,
     /// Largest current speed (m/s).
+    #[serde(rename = "current_max_mps")]
     pub current_max: f64,
     /// Probability of obstacles (yaw plane only).
     pub obstacle_probability: f64,

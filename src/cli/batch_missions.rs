@@ -1,28 +1,28 @@
 //! `rov-oc batch-missions [--missions N] [--seed S] [--methods los,ilos,alos,oc]
-//! [--nav truth|ekf] [--json]`: fly seeded random missions ([`rov_oc::batch::random_mission`])
+//! [--nav truth|ekf] [--jobs N] [--quiet] [--json]`: fly seeded random missions ([`rov_oc::batch::random_mission`])
 //! with each method in parallel and report the endings, the final values and the diagnostics
 //! of every failure ([`rov_oc::batch::missions`]). Deterministic for a seed, whatever the
 //! thread count.
 
+use super::common::{print_json, progress_bar, thread_pool, DEFAULT_SEED};
 use super::guide::{load_database, Nav};
+use super::output::out;
 use super::CliResult;
-use indicatif::{ProgressBar, ProgressStyle};
 use rov_oc::batch::missions::{run_batch, MissionSettings};
 use rov_oc::guidance::method::Method;
-use std::io::IsTerminal;
 
 /// Arguments of `rov-oc batch-missions`.
 #[derive(Debug, clap::Args)]
 #[command(after_help = "Examples:
   rov-oc batch-missions --missions 200 --seed 1 --methods los,ilos,alos
-  rov-oc batch-missions --missions 50 --methods los,oc --nav ekf --json
+  rov-oc batch-missions --missions 50 --methods los,oc --nav ekf --jobs 2 --json
   rov-oc batch-missions --seed 1 --scenario 12 > mission12.toml")]
 pub struct Args {
     /// Number of random missions.
     #[arg(long, default_value_t = 200)]
     pub missions: usize,
     /// Seed of the missions.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = DEFAULT_SEED)]
     pub seed: u64,
     /// Methods, comma-separated: los, ilos, alos, oc.
     #[arg(long, value_delimiter = ',', default_value = "los,ilos,alos,oc")]
@@ -30,6 +30,12 @@ pub struct Args {
     /// Navigation of every run.
     #[arg(long, value_enum, default_value = "truth")]
     pub nav: Nav,
+    /// Worker threads (default: all cores). The results do not depend on it.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
+    pub jobs: Option<u64>,
+    /// No progress bar (it is also off when stderr is not a terminal).
+    #[arg(long)]
+    pub quiet: bool,
     /// Print the settings, tallies and every run as JSON.
     #[arg(long)]
     pub json: bool,
@@ -46,7 +52,7 @@ pub fn run(a: Args) -> CliResult {
     }
     if let Some(i) = a.scenario {
         let s = rov_oc::batch::random_mission::mission(&Default::default(), a.seed, i);
-        print!("{}", toml::to_string(&s)?);
+        out!("{}", toml::to_string(&s)?)?;
         return Ok(());
     }
     let mut methods: Vec<Method> = Vec::new();
@@ -64,30 +70,28 @@ pub fn run(a: Args) -> CliResult {
         nav: a.nav.into(),
         ..MissionSettings::default()
     };
-    let total = (a.missions * methods.len()) as u64;
-    let bar = if std::io::stderr().is_terminal() {
-        let b = ProgressBar::new(total);
-        b.set_style(
-            ProgressStyle::with_template("{bar:30} {pos}/{len} runs  {per_sec}  ETA {eta}")
-                .map_err(|e| format!("progress bar template: {e}"))?,
-        );
-        b
-    } else {
-        ProgressBar::hidden()
-    };
-    let report = run_batch(
-        &settings,
-        a.seed,
-        a.missions,
-        &methods,
-        db.as_deref(),
-        &|| bar.inc(1),
-    );
+    let total = a.missions * methods.len();
+    let (pool, _) = thread_pool(a.jobs, total, "run(s)")?;
+    let bar = progress_bar(a.quiet, total, "runs")?;
+    let mut report = pool.install(|| {
+        run_batch(
+            &settings,
+            a.seed,
+            a.missions,
+            &methods,
+            db.as_deref(),
+            &|| bar.inc(1),
+        )
+    });
     bar.finish_and_clear();
-    if a.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
-    } else {
-        print!("{}", report.to_text());
+    // The random missions fly with the default step; times printed to its decimals.
+    let dt = rov_oc::scenario::SimSection::default().dt;
+    for r in &mut report.runs {
+        r.time = rov_oc::report::round_to_step(r.time, dt);
     }
+    if a.json {
+        return print_json(&report);
+    }
+    out!("{}", report.to_text())?;
     Ok(())
 }
