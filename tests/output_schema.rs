@@ -159,6 +159,7 @@ fn suffix(unit: &str) -> Option<&'static str> {
         "J" => "_j",
         "N" => "_n",
         "N/s" => "_n_per_s",
+        "J/s" => "_j_per_s",
         "W" => "_w",
         "%" => "_percent",
         "fraction" => "_fraction",
@@ -307,6 +308,14 @@ fn batch_params_and_import_print_the_documented_keys() {
             "--quiet",
             "--json",
         ])],
+    );
+    let map1 = scenario("fig5_20_map1.toml");
+    check(
+        "rov-oc bound --json",
+        &[
+            args(&["bound", &map1, "--time", "430", "--json"]),
+            args(&["bound", &map1, "--json"]),
+        ],
     );
     check("rov-oc params --json", &[args(&["params", "--json"])]);
     let plan = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/imported");

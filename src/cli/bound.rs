@@ -5,13 +5,15 @@
 //! OC's mission time are flown as `rov-oc compare` flies them, the bound is computed at each
 //! run's own mission time, and each run is broken down by leg (`rov_oc::report::energy`).
 
+use super::common::print_json;
 use super::compare::{compare, time_matched, Setup};
 use super::guide::{check_kappa, fly_method, load_database, DEFAULT_KAPPA};
-use super::output::{out, outln};
+use super::output::out;
 use super::CliResult;
 use rov_oc::guidance::method::Method;
 use rov_oc::ocp::mission_bound::{mission_bound, BoundSettings, MissionBound};
 use rov_oc::report::energy::{bound_problem, EnergyBreakdown};
+use rov_oc::report::ocp::ScpStageReport;
 use rov_oc::report::MissionSummary;
 use rov_oc::scenario::{NavMode, Scenario};
 use rov_oc::vehicle::VehicleParams;
@@ -51,11 +53,14 @@ pub struct Args {
 pub struct MethodGap {
     /// Method.
     pub method: String,
-    /// Mission time (s) and energy (J) as flown.
+    /// Mission time (s) as flown.
+    #[serde(rename = "time_s")]
     pub time: f64,
-    /// Energy (J).
+    /// Energy (J) as flown.
+    #[serde(rename = "energy_j")]
     pub energy: f64,
     /// The bound at this mission time.
+    #[serde(serialize_with = "bound_json")]
     pub bound: MissionBound,
     /// `100 (E - E_bound) / E_bound`.
     pub above_bound_percent: f64,
@@ -69,10 +74,38 @@ pub struct Report {
     /// Scenario name.
     pub scenario: String,
     /// The bound at `--time`, if given.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(
+        skip_serializing_if = "Option::is_none",
+        serialize_with = "maybe_bound_json"
+    )]
     pub bound: Option<MissionBound>,
     /// Each method against the bound at its own time.
     pub methods: Vec<MethodGap>,
+}
+
+/// A bound as JSON: its own keys and the last solve's SCP report in the `solve` schema.
+fn bound_json<S: serde::Serializer>(b: &MissionBound, s: S) -> Result<S::Ok, S::Error> {
+    #[derive(Serialize)]
+    struct Json<'a> {
+        #[serde(flatten)]
+        bound: &'a MissionBound,
+        scp: ScpStageReport,
+    }
+    Json {
+        bound: b,
+        scp: ScpStageReport::from(&b.scp),
+    }
+    .serialize(s)
+}
+
+fn maybe_bound_json<S: serde::Serializer>(
+    b: &Option<MissionBound>,
+    s: S,
+) -> Result<S::Ok, S::Error> {
+    match b {
+        Some(b) => bound_json(b, s),
+        None => s.serialize_none(),
+    }
 }
 
 fn solve_bound(s: &Scenario, time: f64) -> Result<MissionBound, Box<dyn std::error::Error>> {
@@ -213,8 +246,7 @@ pub fn run(a: Args) -> CliResult {
         },
     };
     if a.json {
-        outln!("{}", serde_json::to_string_pretty(&report)?)?;
-        return Ok(());
+        return print_json(&report);
     }
     let mut o = format!("scenario {}\n", report.scenario);
     if let Some(b) = &report.bound {

@@ -138,8 +138,10 @@ pub struct Pass {
     /// Waypoint index.
     pub waypoint: usize,
     /// Pass time (s).
+    #[serde(rename = "t_s")]
     pub t: f64,
     /// Distance to the waypoint then (m), at most `rho`.
+    #[serde(rename = "distance_m")]
     pub distance: f64,
 }
 
@@ -147,38 +149,53 @@ pub struct Pass {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct BoundLeg {
     /// Duration (s).
+    #[serde(rename = "time_s")]
     pub time: f64,
     /// Horizontal path length (m).
+    #[serde(rename = "path_m")]
     pub path: f64,
     /// Energy (J).
+    #[serde(rename = "energy_j")]
     pub energy: f64,
 }
 
-/// The minimum-energy mission.
+/// An angle in radians written in degrees, as the command line gives angles.
+fn degrees<S: serde::Serializer>(rad: &f64, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_f64(rad.to_degrees())
+}
+
+/// The minimum-energy mission (its JSON keys carry their units; `scp` is left to the caller).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct MissionBound {
     /// Minimum energy (J), of the optimal commands re-simulated without defects.
+    #[serde(rename = "energy_j")]
     pub energy: f64,
     /// Mission time `T` (s).
+    #[serde(rename = "time_s")]
     pub time: f64,
     /// Shooting intervals.
     pub intervals: usize,
     /// Path length of the optimal trajectory (m).
+    #[serde(rename = "path_length_m")]
     pub path_length: f64,
     /// Pass of each waypoint.
     pub passes: Vec<Pass>,
     /// Each leg.
     pub legs: Vec<BoundLeg>,
     /// Final surge speed (m/s) and heading (rad, wrapped).
+    #[serde(rename = "final_speed_mps")]
     pub final_speed: f64,
     /// Final heading (rad, wrapped).
+    #[serde(rename = "final_heading_deg", serialize_with = "degrees")]
     pub final_heading: f64,
     /// Solves while the pass nodes moved.
     pub solves: usize,
     /// `dE / dt_j` at the last solve for each pass but the last (J/s): how far the pass times
     /// are from stationary (module docs).
+    #[serde(rename = "pass_time_gradient_j_per_s")]
     pub pass_time_gradient: Vec<f64>,
     /// The last solve's SCP report.
+    #[serde(skip)]
     pub scp: ScpReport,
     /// Node states `[t, x, y, psi, u, v, r]` of the optimal trajectory.
     #[serde(skip)]

@@ -30,16 +30,22 @@ use serde::Serialize;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct LegEnergy {
     /// Duration (s).
+    #[serde(rename = "time_s")]
     pub time: f64,
     /// Horizontal path (m).
+    #[serde(rename = "path_m")]
     pub path: f64,
     /// Energy (J).
+    #[serde(rename = "energy_j")]
     pub energy: f64,
     /// Steady cruise at the leg's mean speed (J).
+    #[serde(rename = "cruise_j")]
     pub cruise: f64,
     /// Steering by a thrust difference of the forward pair (J).
+    #[serde(rename = "differential_j")]
     pub differential: f64,
     /// Lateral and vertical thrusters (J).
+    #[serde(rename = "lateral_j")]
     pub lateral: f64,
 }
 
@@ -47,12 +53,16 @@ pub struct LegEnergy {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct EnergyBreakdown {
     /// Mission time (s).
+    #[serde(rename = "time_s")]
     pub time: f64,
     /// Horizontal path (m).
+    #[serde(rename = "path_m")]
     pub path: f64,
     /// Energy (J).
+    #[serde(rename = "energy_j")]
     pub energy: f64,
     /// Steady cruise at the mission's mean speed on its path (J).
+    #[serde(rename = "cruise_at_mean_j")]
     pub cruise_at_mean: f64,
     /// The legs.
     pub legs: Vec<LegEnergy>,

@@ -6,6 +6,7 @@
 use super::svg::{Figure, Mark, Panel, Series};
 use crate::ocp::describe::ProblemDescription;
 use crate::ocp::problem::Endpoint;
+use crate::ocp::scp::ScpReport;
 use crate::ocp::solve::Solution;
 use serde::Serialize;
 
@@ -243,6 +244,20 @@ pub struct ScpStageReport {
     pub cost_history: Vec<f64>,
 }
 
+impl From<&ScpReport> for ScpStageReport {
+    fn from(r: &ScpReport) -> Self {
+        ScpStageReport {
+            status: snake_name(&r.status),
+            iterations: r.iterations,
+            accepted: r.accepted,
+            qp_iterations: r.qp_iterations,
+            energy_j: r.energy,
+            defect: r.defect,
+            cost_history: r.history.clone(),
+        }
+    }
+}
+
 /// Terminal error of the solution.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ErrorReport {
@@ -341,15 +356,7 @@ impl From<&Solution> for SolutionReport {
                 schedule_psi_deg: sched(1, 180.0 / std::f64::consts::PI),
                 schedule_w_mps: sched(2, 1.0),
             },
-            scp: ScpStageReport {
-                status: snake_name(&s.scp.status),
-                iterations: s.scp.iterations,
-                accepted: s.scp.accepted,
-                qp_iterations: s.scp.qp_iterations,
-                energy_j: s.scp.energy,
-                defect: s.scp.defect,
-                cost_history: s.scp.history.clone(),
-            },
+            scp: ScpStageReport::from(&s.scp),
             solve_time_s: s.solve_seconds,
             ga_time_s: s.ga_seconds,
             commands_n: s.commands.clone(),
