@@ -4,7 +4,7 @@
 //! report the success rate, collisions, stuck runs and time-outs, and the mean path lengthening
 //! against the obstacle-free LOS path. Deterministic for a seed, whatever the thread count.
 
-use super::common::{print_json, progress_bar, thread_pool, vehicle, DEFAULT_SEED};
+use super::common::{print_json, progress_bar, thread_pool, vehicle, Workers, DEFAULT_SEED};
 use super::output::outln;
 use super::CliResult;
 use rov_oc::batch::obstacles::{run_batch_with, BatchConfig, FieldOutcome};
@@ -29,12 +29,8 @@ pub struct Args {
     /// The vehicle: a parameter file (TOML or JSON); default the DST-R-100-4.
     #[arg(long, value_name = "FILE")]
     pub params: Option<PathBuf>,
-    /// Worker threads (default: all cores). The results do not depend on it.
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
-    pub jobs: Option<u64>,
-    /// No progress bar (it is also off when stderr is not a terminal).
-    #[arg(long)]
-    pub quiet: bool,
+    #[command(flatten)]
+    pub workers: Workers,
     /// Print the summary and every field's result as JSON.
     #[arg(long)]
     pub json: bool,
@@ -47,8 +43,8 @@ pub fn run(a: Args) -> CliResult {
     }
     let cfg = BatchConfig::default();
     let p = vehicle(a.params.as_ref(), None)?;
-    let (pool, _) = thread_pool(a.jobs, a.fields, "field(s)")?;
-    let bar = progress_bar(a.quiet, a.fields, "fields")?;
+    let (pool, _) = thread_pool(a.workers.jobs, a.fields, "field(s)")?;
+    let bar = progress_bar(a.workers.quiet, a.fields, "fields")?;
     let (sum, fields) = pool.install(|| {
         run_batch_with(&p, &cfg, a.seed, a.fields, |f| {
             bar.inc(1);

@@ -4,7 +4,7 @@
 //! of every failure ([`rov_oc::batch::missions`]). Deterministic for a seed, whatever the
 //! thread count.
 
-use super::common::{print_json, progress_bar, thread_pool, DEFAULT_SEED};
+use super::common::{print_json, progress_bar, thread_pool, Workers, DEFAULT_SEED};
 use super::guide::{load_database, Nav};
 use super::output::out;
 use super::CliResult;
@@ -30,12 +30,8 @@ pub struct Args {
     /// Navigation of every run.
     #[arg(long, value_enum, default_value = "truth")]
     pub nav: Nav,
-    /// Worker threads (default: all cores). The results do not depend on it.
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
-    pub jobs: Option<u64>,
-    /// No progress bar (it is also off when stderr is not a terminal).
-    #[arg(long)]
-    pub quiet: bool,
+    #[command(flatten)]
+    pub workers: Workers,
     /// Print the settings, tallies and every run as JSON.
     #[arg(long)]
     pub json: bool,
@@ -71,8 +67,8 @@ pub fn run(a: Args) -> CliResult {
         ..MissionSettings::default()
     };
     let total = a.missions * methods.len();
-    let (pool, _) = thread_pool(a.jobs, total, "run(s)")?;
-    let bar = progress_bar(a.quiet, total, "runs")?;
+    let (pool, _) = thread_pool(a.workers.jobs, total, "run(s)")?;
+    let bar = progress_bar(a.workers.quiet, total, "runs")?;
     let mut report = pool.install(|| {
         run_batch(
             &settings,

@@ -1,7 +1,7 @@
 //! `rov-oc build-db`: solve every case of a grid (or of one shard of it) in parallel and write
 //! the database atomically.
 
-use super::common::{progress_bar, thread_pool, vehicle, DEFAULT_SEED};
+use super::common::{progress_bar, thread_pool, vehicle, Workers, DEFAULT_SEED};
 use super::output::outln;
 use super::output::{claim_stdout, Output, Target};
 use super::CliResult;
@@ -42,10 +42,8 @@ pub struct Args {
     /// DST-R-100-4. The database records it and refuses to guide another vehicle.
     #[arg(long, value_name = "FILE")]
     pub params: Option<PathBuf>,
-    /// Worker threads (default: all cores), at most one per case and per core. The file does
-    /// not depend on it.
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
-    pub jobs: Option<u64>,
+    #[command(flatten)]
+    pub workers: Workers,
     /// Base seed of the per-case GA seeds.
     #[arg(long, default_value_t = DEFAULT_SEED)]
     pub seed: u64,
@@ -60,9 +58,6 @@ pub struct Args {
     /// failing the build.
     #[arg(long)]
     pub allow_partial: bool,
-    /// No progress bar (it is also off when stderr is not a terminal).
-    #[arg(long)]
-    pub quiet: bool,
 }
 
 /// Parse `K/N` with `K < N`, `N >= 1`.
@@ -155,8 +150,8 @@ pub fn run(a: Args) -> CliResult {
     if let Target::File(p) = &out.target {
         rov_oc::atomic::remove_stale(p);
     }
-    let (pool, jobs) = thread_pool(a.jobs, total, "case(s)")?;
-    let bar = progress_bar(a.quiet, total, "cases")?;
+    let (pool, jobs) = thread_pool(a.workers.jobs, total, "case(s)")?;
+    let bar = progress_bar(a.workers.quiet, total, "cases")?;
     let _ = writeln!(
         std::io::stderr(),
         "building {total} of {} cases{} with {jobs} thread(s) into {}",

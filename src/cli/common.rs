@@ -81,6 +81,18 @@ pub fn vehicle(
     })
 }
 
+/// `--jobs` and `--quiet` of every parallel command.
+#[derive(Debug, Clone, clap::Args)]
+pub struct Workers {
+    /// Worker threads (default: all cores), at most one per item and per core. The results do
+    /// not depend on it.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
+    pub jobs: Option<u64>,
+    /// No progress bar (it is also off when stderr is not a terminal).
+    #[arg(long)]
+    pub quiet: bool,
+}
+
 /// The worker count: `--jobs` (default: the cores), at most one per item and one per core
 /// (more threads than either only contend for them); a cap is said on stderr.
 fn workers(requested: Option<u64>, items: usize, unit: &str) -> usize {

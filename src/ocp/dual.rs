@@ -177,13 +177,7 @@ impl<const N: usize> Scalar for Dual<N> {
         self.chain(e, e)
     }
     fn abs(self) -> Self {
-        let sign = if self.v > 0.0 {
-            1.0
-        } else if self.v < 0.0 {
-            -1.0
-        } else {
-            0.0
-        };
+        let sign = sign(self.v);
         self.chain(self.v.abs(), sign)
     }
 }
@@ -328,14 +322,19 @@ impl<const P: usize> Scalar for HyperDual<P> {
         self.chain(e, e, e)
     }
     fn abs(self) -> Self {
-        let sign = if self.v > 0.0 {
-            1.0
-        } else if self.v < 0.0 {
-            -1.0
-        } else {
-            0.0
-        };
+        let sign = sign(self.v);
         self.chain(self.v.abs(), sign, 0.0)
+    }
+}
+
+/// The derivative of `|v|`: `sign(v)`, 0 at 0 (unlike `f64::signum`, which gives +-1 there).
+fn sign(v: f64) -> f64 {
+    if v > 0.0 {
+        1.0
+    } else if v < 0.0 {
+        -1.0
+    } else {
+        0.0
     }
 }
 
