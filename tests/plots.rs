@@ -255,6 +255,12 @@ fn compare_and_solve_figures_too() {
     let s = plot(&["compare", &scenario("fig5_4_yaw_final_values.toml")]);
     let ps = check("compare", &s);
     assert!(has_layer(&ps, "Energy", "WPG-LOS") && has_layer(&ps, "Energy", "WPG-OC"));
+    // Every method flies through the obstacles, which are drawn with them.
+    let s = plot(&["compare", &scenario("fig5_37_two_obstacles.toml")]);
+    let ps = check("compare obstacles", &s);
+    for label in ["obstacle rock", "obstacle reef, z 2-30 m", "WPG-OC"] {
+        assert!(has_layer(&ps, "Top view", label), "{label}");
+    }
     let s = plot(&["solve", "--from", "0,0,0,0.3,0,0", "--to", "8,2,1,0.3,10,0"]);
     let ps = check("solve 3d", &s);
     assert!(has_layer(&ps, "Path", "target") && has_layer(&ps, "Path", "tolerance"));

@@ -363,8 +363,8 @@ fn oc_detail(
     Ok(d)
 }
 
-/// The comparison figure: every path with the route, waypoints and acceptance circles and
-/// where OC entries started; every energy and surge speed over time.
+/// The comparison figure: every path with the route, waypoints, acceptance circles, obstacles
+/// and where OC entries started; every energy and surge speed over time.
 fn figure(s: &Scenario, c: &Comparison, runs: &[MissionResult]) -> String {
     let mut top = Panel::new("Top view", "y east (m)", "x north (m)").equal_aspect();
     let mut energy = Panel::new("Energy", "t (s)", "energy (J)");
@@ -386,6 +386,7 @@ fn figure(s: &Scenario, c: &Comparison, runs: &[MissionResult]) -> String {
         top.marker(w[1], w[0], "waypoint", Mark::Square);
         top.circle(w[1], w[0], s.route.acceptance_radius, &rho);
     }
+    rov_oc::report::draw_obstacles(&mut top, s);
     let oc = c.runs.iter().position(|r| r.method == "oc");
     if let (Some(d), Some(k)) = (&c.oc, oc) {
         for &t in &d.entry_starts {

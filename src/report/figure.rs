@@ -83,7 +83,7 @@ fn top_view(s: &Scenario, r: &MissionResult, marks: &Marks) -> Panel {
             top.marker(w[1], w[0], "missed waypoint", Mark::Cross);
         }
     }
-    obstacles(&mut top, s);
+    draw_obstacles(&mut top, s);
     for &t in &marks.entry_starts {
         if let Some(rec) = r
             .log
@@ -97,8 +97,9 @@ fn top_view(s: &Scenario, r: &MissionResult, marks: &Marks) -> Panel {
     top
 }
 
-/// The `[[obstacle]]` circles and polygons, a layer (legend entry, colour) each.
-fn obstacles(top: &mut Panel, s: &Scenario) {
+/// The `[[obstacle]]` circles and polygons of `s` on a top view, a layer (legend entry,
+/// colour) each.
+pub fn draw_obstacles(top: &mut Panel, s: &Scenario) {
     for (i, (spec, ob)) in s.obstacles.iter().zip(s.obstacles()).enumerate() {
         let label = obstacle_label(i, &spec.name, spec.depth);
         match &ob.shape {

@@ -21,7 +21,7 @@ pub mod svg;
 pub mod track;
 
 use crate::guidance::approach::ApproachStatus;
-pub use figure::{mission_figure, Marks};
+pub use figure::{draw_obstacles, mission_figure, Marks};
 
 use crate::guidance::avoid::Episode;
 use crate::guidance::mission::{MissionResult, NavTrace, Record, StopReason};
