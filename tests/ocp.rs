@@ -234,7 +234,8 @@ fn out_of_range_boundary_conditions_are_refused_with_the_field() {
     );
     assert!(e.contains("from.x"), "{e}");
     let e = refused(rest, yaw(0.0, 0.0, 0.5, 1e6), Space::YawPlane);
-    assert!(e.contains("to.psi"), "{e}");
+    // The heading given in degrees is quoted as given, not after a round trip through radians.
+    assert!(e.contains("to.psi") && e.contains(" 1e6 deg "), "{e}");
     let e = refused(rest, yaw(300.0, 0.0, 0.5, 0.0), Space::YawPlane);
     assert!(e.contains("to") && e.contains("200"), "{e}");
     let above = Endpoint { z: -1.0, ..rest };

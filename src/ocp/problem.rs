@@ -443,7 +443,10 @@ fn check_work(settings: &OcpSettings, t_f: f64) -> Result<(), OcpError> {
 }
 
 /// A number for an error message: plain, or in scientific notation when huge (`1e308`).
+/// `v` for an error message: 12 significant digits, so that a value converted between degrees
+/// and radians prints as it was given (`1e6`, not `999999.9999999999`).
 fn num(v: f64) -> String {
+    let v = format!("{v:.11e}").parse::<f64>().unwrap_or(v);
     if v.abs() >= 1e6 {
         format!("{v:e}")
     } else {
