@@ -158,13 +158,17 @@ fn compare(
     }
 }
 
+/// `n` elements in words: "1 element", "3 elements".
+pub fn elements(n: usize) -> String {
+    if n == 1 {
+        "1 element".to_owned()
+    } else {
+        format!("{n} elements")
+    }
+}
+
 fn shape_error(text: &str, path: &str, at: usize, given: usize, read: usize) -> InputError {
-    let s = |n: usize| if n == 1 { "" } else { "s" };
-    let reason = format!(
-        "has {given} element{}; expected {read} element{}",
-        s(given),
-        s(read)
-    );
+    let reason = format!("has {}; expected {}", elements(given), elements(read));
     error_at(text, path, at, reason)
 }
 

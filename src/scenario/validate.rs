@@ -94,8 +94,8 @@ impl Scenario {
 
     fn check_waypoint(&self, f: &str, wp: &[f64], dim: usize) -> Check {
         if wp.len() != 2 && wp.len() != 3 {
-            let n = wp.len();
-            return bad(f, format!("has {n} components; give [x, y] or [x, y, z]"));
+            let n = crate::input::shape::elements(wp.len());
+            return bad(f, format!("has {n}; give [x, y] or [x, y, z]"));
         }
         if wp.len() != dim {
             return bad(
