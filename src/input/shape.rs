@@ -56,14 +56,22 @@ fn steps(field: &str) -> Vec<Step> {
     out
 }
 
-/// The span of the deepest value along `path` that the document holds.
+/// Unit suffixes of the keys that the readers also accept without them (`initial_speeds` for
+/// `initial_speeds_mps`): a key not in the text is looked up under its short name too.
+const UNIT_SUFFIXES: [&str; 4] = ["_mps", "_deg", "_m", "_s"];
+
+/// The span of the deepest value along `path` that the document holds (a unit-suffixed key
+/// also under its short name, [`UNIT_SUFFIXES`]).
 fn deepest_span(root: &Spanned<DeTable<'_>>, path: &[Step]) -> Option<std::ops::Range<usize>> {
     let mut table = Some(root.get_ref());
     let mut array: Option<&[Spanned<DeValue<'_>>]> = None;
     let mut span = None;
     for step in path {
         let next = match (step, table, array) {
-            (Step::Key(k), Some(t), _) => t.get(k.as_str()),
+            (Step::Key(k), Some(t), _) => t.get(k.as_str()).or_else(|| {
+                let short = UNIT_SUFFIXES.iter().find_map(|u| k.strip_suffix(u))?;
+                t.get(short)
+            }),
             (Step::Index(i), _, Some(a)) => a.get(*i),
             _ => None,
         };
@@ -242,6 +250,12 @@ mod tests {
         assert_eq!((e.field.as_deref(), e.line), (Some("list[1]"), Some(2)));
         let e = check("a = [1.0, 2.0, 3.0]\nlist = []\ninner = [[0.0, 1.0], 5]\n").unwrap_err();
         assert_eq!((e.field.as_deref(), e.line), (Some("inner"), Some(3)));
+    }
+
+    #[test]
+    fn a_field_given_under_its_short_name_is_located() {
+        let text = "distances_m = [3.0]\ninitial_speeds = [0.0, 5.0]\n";
+        assert_eq!(locate(text, "initial_speeds_mps[1]"), Some((2, 24)));
     }
 
     #[test]
