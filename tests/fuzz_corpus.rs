@@ -14,8 +14,9 @@ use std::path::{Path, PathBuf};
 /// A fuzz target: its name and its body.
 type Target = (&'static str, fn(&[u8]));
 
-const TARGETS: [Target; 6] = [
+const TARGETS: [Target; 7] = [
     ("scenario", harness::scenario),
+    ("import", harness::import),
     ("grid", harness::grid),
     ("params", harness::params),
     ("settings", harness::settings),
@@ -59,6 +60,9 @@ fn every_shipped_seed_is_accepted() {
             let text = || std::str::from_utf8(&data).unwrap();
             let ok = match name {
                 "scenario" => rov_oc::scenario::Scenario::from_toml_str(text(), "s").is_ok(),
+                "import" => rov_oc::import::read_mission(&f, None, &Default::default())
+                    .and_then(|m| m.to_scenario())
+                    .is_ok(),
                 "grid" => rov_oc::db::grid::Grid::from_toml_str(text(), "g").is_ok(),
                 "params" => rov_oc::vehicle::VehicleParams::from_toml_str(text(), "p").is_ok(),
                 "settings" => rov_oc::db::build::BuildConfig::thesis()
@@ -146,7 +150,8 @@ proptest! {
     }
 }
 
-/// Write `fuzz/seeds/` from the shipped files: the scenarios, the default grid, the vehicle
+/// Write `fuzz/seeds/` from the shipped files: the scenarios, the imported missions' examples,
+/// the default grid, the vehicle
 /// presets, settings that touch every table, and small databases cut from the default one
 /// (one entry each, so that a fuzz run is fast).
 #[test]
@@ -168,6 +173,14 @@ fn write_seeds() {
             &p.file_name().unwrap().to_string_lossy(),
             &std::fs::read(&p).unwrap(),
         );
+    }
+    for e in std::fs::read_dir(root.join("scenarios/imported")).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_none_or(|x| x == "md") {
+            continue;
+        }
+        let name = p.file_name().unwrap().to_string_lossy().to_string();
+        put("import", &name, &std::fs::read(&p).unwrap());
     }
     put(
         "grid",

@@ -4,7 +4,8 @@
 //! * the reader never panics, and refuses with an error that names the file and gives a
 //!   reason (parse and encoding errors also the line);
 //! * what it accepts is usable: a scenario flies (a few steps, on the EKF), a parameter set
-//!   builds a model that steps, a grid's keys round-trip, a settings file poses a problem, a
+//!   builds a model that steps, an imported mission is a scenario that flies, a grid's keys
+//!   round-trip, a settings file poses a problem, a
 //!   database indexes for look-ups and answers them;
 //! * what it accepts round-trips: written back as TOML and read again, it is the same value.
 //!
@@ -16,6 +17,7 @@ use rov_oc::db::build::BuildConfig;
 use rov_oc::db::format::{Database, EntryStatus};
 use rov_oc::db::grid::Grid;
 use rov_oc::db::lookup::{Lookup, Query};
+use rov_oc::import::{parse_mission, Format, ImportOptions};
 use rov_oc::input::{InputError, InputErrorKind};
 use rov_oc::scenario::{run_scenario_with, NavMode, Scenario};
 use rov_oc::sim::{Simulator, State};
@@ -72,6 +74,24 @@ fn fly_briefly(s: &Scenario) {
     let r = run_scenario_with(&s, &params, &mut g, NavMode::Ekf)
         .unwrap_or_else(|e| panic!("an accepted scenario does not start: {e}"));
     assert!(!r.log.is_empty());
+}
+
+/// A mission file of another tool (`rov-oc import`), read as each of the three formats: what
+/// an importer accepts becomes a scenario or is refused, and an accepted scenario round-trips
+/// and flies like a scenario file.
+pub fn import(data: &[u8]) {
+    let Some(t) = text(data) else { return };
+    for format in [Format::QgcPlan, Format::QgcWpl, Format::UuvYaml] {
+        let scenario =
+            parse_mission(t, FILE, format, &ImportOptions::default()).and_then(|m| m.to_scenario());
+        match scenario {
+            Err(e) => check_refusal(&e),
+            Ok(s) => {
+                round_trip(&s, |t| Scenario::from_toml_str(t, FILE));
+                fly_briefly(&s);
+            }
+        }
+    }
 }
 
 /// A grid file.
