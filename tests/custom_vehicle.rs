@@ -153,3 +153,58 @@ fn a_database_is_refused_for_a_vehicle_it_was_not_built_for() {
         other => panic!("expected a mismatch, got {:?}", other.map(|_| ())),
     }
 }
+
+/// `rov-oc bound --time` for the scenario `path` (and `extra` arguments): the bound's energy (J).
+#[cfg(feature = "cli")]
+fn bound_energy(path: &std::path::Path, extra: &[&str]) -> f64 {
+    let out = common::bin()
+        .arg("bound")
+        .arg(path)
+        .args(["--time", "150", "--json"])
+        .args(extra)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    v["bound"]["energy_j"].as_f64().unwrap()
+}
+
+/// The mission bound is the minimum for the vehicle flown: a scenario's `[vehicle]` with twice
+/// the quadratic drag needs more than twice the energy of the DST-R-100-4 in the same time
+/// (drag power grows with the speed cubed; the linear drag is unchanged), and `--params` with
+/// that vehicle gives the same bound as the table.
+#[cfg(feature = "cli")]
+#[test]
+fn the_mission_bound_is_for_the_vehicle_flown() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = common::scenario_path("fig5_4_yaw_final_values.toml");
+    let drag = "name = \"draggy\"\n\
+                damping = { quadratic = [-49.4, -106.76, -148.18, 0.0, 0.0, -65.4] }\n";
+    let with = dir.path().join("draggy.toml");
+    let text = std::fs::read_to_string(&base).unwrap();
+    std::fs::write(&with, format!("{text}\n[vehicle]\n{drag}")).unwrap();
+    let mut p = VehicleParams::dst_r100_4();
+    p.name = "draggy".into();
+    for (q, k) in p
+        .damping
+        .quadratic
+        .iter_mut()
+        .zip([2.0, 2.0, 2.0, 1.0, 1.0, 2.0])
+    {
+        *q *= k;
+    }
+    let file = dir.path().join("draggy-params.toml");
+    std::fs::write(&file, p.to_toml()).unwrap();
+    let preset = bound_energy(&base, &[]);
+    let table = bound_energy(&with, &[]);
+    let flag = bound_energy(&base, &["--params", file.to_str().unwrap()]);
+    assert!(table > 2.0 * preset, "{table:.1} J against {preset:.1} J");
+    assert!(
+        (flag - table).abs() < 1e-3 * table,
+        "{flag:.1} J against {table:.1} J"
+    );
+}

@@ -1,11 +1,13 @@
-//! `rov-oc bound SCENARIO [--time T] [--db FILE] [--kappa K] [--json]`: the mission's minimum
-//! energy (`rov_oc::ocp::mission_bound`) and how far each guidance method is above it.
+//! `rov-oc bound SCENARIO [--time T] [--params FILE] [--db FILE] [--kappa K] [--json]`: the
+//! mission's minimum energy (`rov_oc::ocp::mission_bound`) and how far each guidance method is
+//! above it, for the vehicle flown (`--params`, else the scenario's `[vehicle]`, else the
+//! DST-R-100-4).
 //!
 //! With `--time T` only the bound in `T` seconds is computed. Without it, LOS, OC and LOS at
 //! OC's mission time are flown as `rov-oc compare` flies them, the bound is computed at each
 //! run's own mission time, and each run is broken down by leg (`rov_oc::report::energy`).
 
-use super::common::print_json;
+use super::common::{print_json, vehicle};
 use super::compare::{compare, time_matched, Setup};
 use super::guide::{check_kappa, fly_method, load_database, DEFAULT_KAPPA};
 use super::output::out;
@@ -27,16 +29,21 @@ use std::path::PathBuf;
   rov-oc bound mission.toml
   rov-oc bound mission.toml --time 423
   rov-oc bound mission.toml --json
+  rov-oc bound mission.toml --params my_rov.toml --db my_rov.rovdb
 
 Without --time: LOS, OC and LOS at OC's mission time are flown as by `rov-oc compare`, and each
 is set against the minimum energy through the same circles of acceptance in its own time, leg by
-leg. With --time: only that minimum, in that time. Yaw plane, the DST-R-100-4.")]
+leg. With --time: only that minimum, in that time. Yaw plane; the vehicle of --params, else the
+scenario's [vehicle], else the DST-R-100-4.")]
 pub struct Args {
     /// The scenario file (TOML); yaw plane only.
     pub scenario: PathBuf,
     /// Mission time (s): compute only the bound in this time.
     #[arg(long)]
     pub time: Option<f64>,
+    /// The vehicle: a parameter file (TOML or JSON) instead of the scenario's `[vehicle]`.
+    #[arg(long, value_name = "FILE")]
+    pub params: Option<PathBuf>,
     /// Database for the OC run (default: the embedded one).
     #[arg(long)]
     pub db: Option<PathBuf>,
@@ -108,20 +115,27 @@ fn maybe_bound_json<S: serde::Serializer>(
     }
 }
 
-fn solve_bound(s: &Scenario, time: f64) -> Result<MissionBound, Box<dyn std::error::Error>> {
+fn solve_bound(
+    s: &Scenario,
+    params: &VehicleParams,
+    time: f64,
+) -> Result<MissionBound, Box<dyn std::error::Error>> {
     let p = bound_problem(s, time).ok_or_else(|| {
         format!(
             "{}: the mission bound is posed in the yaw plane only",
             s.name
         )
     })?;
-    let b = mission_bound(&p, &VehicleParams::dst_r100_4(), &BoundSettings::default())?;
+    let b = mission_bound(&p, params, &BoundSettings::default())?;
     Ok(b)
 }
 
 /// Fly the methods (as `compare`) and measure each against the bound at its time.
-fn methods(s: &Scenario, a: &Args) -> Result<Vec<MethodGap>, Box<dyn std::error::Error>> {
-    let params = VehicleParams::dst_r100_4();
+fn methods(
+    s: &Scenario,
+    params: &VehicleParams,
+    a: &Args,
+) -> Result<Vec<MethodGap>, Box<dyn std::error::Error>> {
     let db = load_database(a.db.as_ref())?;
     let kappa = check_kappa(a.kappa.unwrap_or(DEFAULT_KAPPA))?;
     let setup = Setup {
@@ -130,10 +144,10 @@ fn methods(s: &Scenario, a: &Args) -> Result<Vec<MethodGap>, Box<dyn std::error:
         db: Some(&db),
         kappa,
     };
-    let (c, flown) = compare(s, &params, &setup)?;
+    let (c, flown) = compare(s, params, &setup)?;
     let (los, oc) = (&c.runs[0], &c.runs[1]);
     let slower = time_matched(s, los.time, oc.time);
-    let matched = fly_method(&slower, &params, Method::Los, None, kappa, NavMode::Truth)?.result;
+    let matched = fly_method(&slower, params, Method::Los, None, kappa, NavMode::Truth)?.result;
     let matched_summary = MissionSummary::new(&slower, "los (time-matched)", &matched);
     let runs = [
         ("los", los, &flown[0]),
@@ -142,14 +156,14 @@ fn methods(s: &Scenario, a: &Args) -> Result<Vec<MethodGap>, Box<dyn std::error:
     ];
     let mut out = Vec::new();
     for (name, summary, run) in runs {
-        let bound = solve_bound(s, summary.time)?;
+        let bound = solve_bound(s, params, summary.time)?;
         out.push(MethodGap {
             method: name.into(),
             time: summary.time,
             energy: summary.energy,
             above_bound_percent: 100.0 * (summary.energy - bound.energy) / bound.energy,
             bound,
-            breakdown: EnergyBreakdown::of(run, &params),
+            breakdown: EnergyBreakdown::of(run, params),
         });
     }
     Ok(out)
@@ -233,16 +247,17 @@ fn check_flags(a: &Args) -> Result<(), String> {
 pub fn run(a: Args) -> CliResult {
     check_flags(&a)?;
     let s = Scenario::from_file(&a.scenario)?;
+    let params = vehicle(a.params.as_ref(), Some(&s))?;
     let report = match a.time {
         Some(t) => Report {
             scenario: s.name.clone(),
-            bound: Some(solve_bound(&s, t)?),
+            bound: Some(solve_bound(&s, &params, t)?),
             methods: Vec::new(),
         },
         None => Report {
             scenario: s.name.clone(),
             bound: None,
-            methods: methods(&s, &a)?,
+            methods: methods(&s, &params, &a)?,
         },
     };
     if a.json {
