@@ -162,6 +162,24 @@ impl BuildConfig {
                 ));
             }
         }
+        self.check_horizons()
+    }
+
+    /// Settings valid one by one can still give some case of the grid a horizon whose work is
+    /// beyond [`crate::ocp::problem::ranges`] (a tiny `sample_interval` on the longest leg):
+    /// refused here, when the settings are read, naming the setting and the case, rather than
+    /// case by case during the build. A case the grid itself makes unsolvable (a boundary
+    /// condition out of range) is the build's to report.
+    fn check_horizons(&self) -> Result<(), InputError> {
+        for i in 0..self.grid.len() {
+            if let Err(OcpError::Setting { field, reason }) = self.problem(i) {
+                let key = self.grid.key_text(&self.grid.key_of(i));
+                return Err(InputError::invalid(
+                    format!("ocp.{field}"),
+                    format!("grid case {key}: {reason}"),
+                ));
+            }
+        }
         Ok(())
     }
 
