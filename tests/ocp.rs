@@ -269,3 +269,34 @@ fn out_of_range_boundary_conditions_are_refused_with_the_field() {
     .to_string();
     assert!(e.contains("intervals"), "{e}");
 }
+
+/// `max_horizon` bounds the horizon of every problem up to its distance (the settings check of
+/// a whole grid relies on it): starts and targets all round the compass, at every speed.
+#[test]
+fn max_horizon_bounds_every_horizon_up_to_its_distance() {
+    use rov_oc::ocp::problem::{horizon, max_horizon};
+    let s = OcpSettings::default();
+    let bound = max_horizon(&s, 40.0);
+    // d (1 + 2 * 0.25) / 0.4 m/s + 4 s at the defaults, a whole number of 0.05 s steps.
+    assert!((bound - 154.0).abs() < 1e-9, "{bound}");
+    let mut longest: f64 = 0.0;
+    for d in [0.5, 3.0, 20.0, 40.0] {
+        for k in 0..16 {
+            let bearing = k as f64 * std::f64::consts::PI / 8.0;
+            for psi in [-179.0, -90.0, 0.0, 45.0, 180.0] {
+                for (ui, uf) in [(0.0, 0.0), (0.0, 1.3), (1.3, 0.0), (0.65, 0.65)] {
+                    let from = yaw(0.0, 0.0, ui, psi);
+                    let to = yaw(d * bearing.cos(), d * bearing.sin(), uf, -psi);
+                    let t = horizon(&s, &from, &to, Space::YawPlane);
+                    assert!(
+                        t <= bound + 1e-9,
+                        "{t} s above {bound} s: {from:?} -> {to:?}"
+                    );
+                    longest = longest.max(t);
+                }
+            }
+        }
+    }
+    // Not loose either: the slowest of these cases is within 20 % of the bound.
+    assert!(longest > 0.8 * bound, "{longest} s against {bound} s");
+}

@@ -165,22 +165,20 @@ impl BuildConfig {
         self.check_horizons()
     }
 
-    /// Settings valid one by one can still give some case of the grid a horizon whose work is
-    /// beyond [`crate::ocp::problem::ranges`] (a tiny `sample_interval` on the longest leg):
-    /// refused here, when the settings are read, naming the setting and the case, rather than
-    /// case by case during the build. A case the grid itself makes unsolvable (a boundary
-    /// condition out of range) is the build's to report.
+    /// Settings valid one by one can still combine into a horizon whose work is beyond
+    /// [`crate::ocp::problem::ranges`] (a tiny `sample_interval`): refused here, when the
+    /// settings are read, naming the setting, rather than case by case during the build. Checked
+    /// at the longest horizon the time rule gives for the grid's longest distance
+    /// ([`crate::ocp::problem::max_horizon`]), in constant time whatever the grid's size.
     fn check_horizons(&self) -> Result<(), InputError> {
-        for i in 0..self.grid.len() {
-            if let Err(OcpError::Setting { field, reason }) = self.problem(i) {
-                let key = self.grid.key_text(&self.grid.key_of(i));
-                return Err(InputError::invalid(
-                    format!("ocp.{field}"),
-                    format!("grid case {key}: {reason}"),
-                ));
-            }
+        let d_max = self.grid.distances_m.iter().copied().fold(0.0, f64::max);
+        match crate::ocp::problem::check_max_work(&self.ocp, d_max) {
+            Err(OcpError::Setting { field, reason }) => Err(InputError::invalid(
+                format!("ocp.{field}"),
+                format!("on this grid (distances up to {d_max} m): {reason}"),
+            )),
+            _ => Ok(()),
         }
-        Ok(())
     }
 
     /// The indices this build solves.

@@ -869,6 +869,24 @@ pub fn horizon(settings: &OcpSettings, from: &Endpoint, to: &Endpoint, space: Sp
     (t / settings.dt).round().max(1.0) * settings.dt
 }
 
+/// An upper bound of [`horizon`] over every problem whose start and target are at most `d_max`
+/// apart: [`final_time`] at its slowest, the mean speed at `time.cruise_min`, turns of `2 pi`
+/// (two headings changes of at most `pi` each) and a speed change of `u_max`, rounded up to a
+/// whole GA step.
+pub fn max_horizon(settings: &OcpSettings, d_max: f64) -> f64 {
+    let r = &settings.time;
+    let path_time = d_max * (1.0 + 2.0 * r.turn_allowance) / r.cruise_min;
+    let t = path_time.max(2.0 * PI / r.turn_rate) + r.accel_time;
+    (t / settings.dt).ceil().max(1.0) * settings.dt
+}
+
+/// Whether every problem at most `d_max` long has bounded work ([`ranges`]) under `settings`,
+/// checked at [`max_horizon`], in constant time: the check of a settings file against a whole
+/// grid, before any case is posed. The error names the setting, as [`Problem::new`]'s does.
+pub fn check_max_work(settings: &OcpSettings, d_max: f64) -> Result<(), OcpError> {
+    check_work(settings, max_horizon(settings, d_max))
+}
+
 impl Objective for Problem {
     fn dim(&self) -> usize {
         self.lb.len()
