@@ -30,6 +30,7 @@
 pub mod describe;
 pub mod dual;
 pub mod ga;
+pub mod level;
 pub mod mission_bound;
 pub mod plant;
 pub mod problem;

@@ -15,7 +15,9 @@
 //!   6-DOF right-hand side with the same mass, added mass, Coriolis (the project's Munk
 //!   cancellation included), Case 1 damping and trim, and the current `nu_c = R^T v_c` of a
 //!   constant earth-fixed current `v_c`. This is the full model's `nu_dot` at every instant the
-//!   vehicle is level; a test checks trajectories against the full simulator.
+//!   vehicle is level, evaluated as [`LevelKinetics`]: a short sum of terms whose coefficients
+//!   are read off the 6-DOF model's force functions once ([`super::level`]; a test checks it
+//!   against the 6-DOF `nu_dot`, another trajectories against the full simulator).
 //!
 //! In the yaw plane the heave is held (`w = 0`, `z` constant: the depth autopilot's job) and the
 //! vertical thruster idles.
@@ -35,11 +37,11 @@
 //! integrated exactly and only `q` is integrated numerically (RK4).
 
 use super::dual::Scalar;
-use crate::vehicle::dynamics::{restoring, MUNK_ENTRIES};
+use super::level::LevelKinetics;
 use crate::vehicle::linear::LinearModel;
 use crate::vehicle::params::ThrusterParams;
 use crate::vehicle::VehicleParams;
-use nalgebra::{Matrix4, Matrix6, Vector6};
+use nalgebra::{Matrix4, Vector6};
 use serde::{Deserialize, Serialize};
 
 /// Number of mechanical states `[x, y, z, psi, u, v, w, r]`.
@@ -140,86 +142,17 @@ pub struct ReducedModel {
     pub thrusters: ThrusterParams,
     /// Constant earth-fixed current `[north, east, down]` (m/s).
     pub current: [f64; 3],
-    m_inv: Matrix6<f64>,
-    m_rb: Matrix6<f64>,
-    m_a: Matrix6<f64>,
-    munk: bool,
+    level: LevelKinetics,
     linear: [f64; 6],
     quadratic: [f64; 6],
-    coupling: [f64; 4],
-    g0: Vector6<f64>,
     lti_a: Matrix4<f64>,
     lti_b: Matrix4<f64>,
     x_u_lti: f64,
 }
 
-/// `m v` for a constant matrix and a generic vector, skipping structural zeros.
-fn mat_vec<S: Scalar>(m: &Matrix6<f64>, v: &[S; 6]) -> [S; 6] {
-    std::array::from_fn(|i| {
-        let mut acc = S::cst(0.0);
-        for (j, vj) in v.iter().enumerate() {
-            let a = m[(i, j)];
-            if a != 0.0 {
-                acc = acc + *vj * a;
-            }
-        }
-        acc
-    })
-}
-
-/// `a x b` of the first or second triple of 6-vectors.
-fn cross<S: Scalar>(a: [S; 3], b: [S; 3]) -> [S; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-fn triples<S: Scalar>(v: &[S; 6]) -> ([S; 3], [S; 3]) {
-    ([v[0], v[1], v[2]], [v[3], v[4], v[5]])
-}
-
-/// The Coriolis matrix of Eq 2.15 / 2.22-2.23 for a symmetric mass matrix (generic form of
-/// [`crate::vehicle::dynamics::coriolis`]).
-fn coriolis_matrix<S: Scalar>(m: &Matrix6<f64>, nu: &[S; 6]) -> [[S; 6]; 6] {
-    let a = mat_vec(m, nu);
-    let z = S::cst(0.0);
-    // -S(a) for a triple a.
-    let ms = |a: [S; 3]| [[z, a[2], -a[1]], [-a[2], z, a[0]], [a[1], -a[0], z]];
-    let (a1, a2) = triples(&a);
-    let (s1, s2) = (ms(a1), ms(a2));
-    let mut c = [[z; 6]; 6];
-    for i in 0..3 {
-        for j in 0..3 {
-            c[i][3 + j] = s1[i][j];
-            c[3 + i][j] = s1[i][j];
-            c[3 + i][3 + j] = s2[i][j];
-        }
-    }
-    c
-}
-
-/// `C(nu) nu = [nu2 x a1; nu1 x a1 + nu2 x a2]`, `a = M nu`.
-fn coriolis_force<S: Scalar>(m: &Matrix6<f64>, nu: &[S; 6]) -> [S; 6] {
-    let (a1, a2) = triples(&mat_vec(m, nu));
-    let (n1, n2) = triples(nu);
-    let f1 = cross(n2, a1);
-    let (g1, g2) = (cross(n1, a1), cross(n2, a2));
-    [
-        f1[0],
-        f1[1],
-        f1[2],
-        g1[0] + g2[0],
-        g1[1] + g2[1],
-        g1[2] + g2[2],
-    ]
-}
-
 impl ReducedModel {
     /// The reduced `kind` model of `params` in `space` with a constant current (NED, m/s).
     pub fn new(kind: PlantKind, space: Space, params: &VehicleParams, current: [f64; 3]) -> Self {
-        let m = params.mass_matrix();
         let lin = LinearModel::thesis(params.clone());
         let a11 = -(lin.m_inv * lin.cd);
         const DOFS: [usize; 4] = [0, 1, 2, 5];
@@ -229,16 +162,9 @@ impl ReducedModel {
             space,
             thrusters: params.thrusters.clone(),
             current,
-            m_inv: m
-                .try_inverse()
-                .expect("validated parameters: M is invertible"),
-            m_rb: params.rigid_body_mass_matrix(),
-            m_a: params.added_mass_matrix(),
-            munk: params.added_mass.munk_moments,
+            level: LevelKinetics::new(params),
             linear: d.linear,
             quadratic: d.quadratic,
-            coupling: d.coupling,
-            g0: restoring(params, &Vector6::zeros()),
             lti_a: Matrix4::from_fn(|i, j| a11[(DOFS[i], DOFS[j])]),
             lti_b: Matrix4::from_fn(|i, j| lin.m_inv[(DOFS[i], DOFS[j])]),
             x_u_lti: d.lti[0],
@@ -274,49 +200,9 @@ impl ReducedModel {
         [c * n + s * e, c * e - s * n, S::cst(d)]
     }
 
-    /// `nu_dot` rows `[u, v, w, r]` of the nonlinear model (module docs).
-    fn kinetics_nonlinear<S: Scalar>(&self, nu: &[S; 6], nu_c: &[S; 3], t: &[S; NT]) -> [S; 4] {
-        let z = S::cst(0.0);
-        let nu_r = [
-            nu[0] - nu_c[0],
-            nu[1] - nu_c[1],
-            nu[2] - nu_c[2],
-            z,
-            z,
-            nu[5],
-        ];
-        let c_rb = coriolis_force(&self.m_rb, nu);
-        let c_a = if self.munk {
-            coriolis_force(&self.m_a, &nu_r)
-        } else {
-            let mut c = coriolis_matrix(&self.m_a, &nu_r);
-            for (i, j) in MUNK_ENTRIES {
-                c[i][j] = z;
-            }
-            std::array::from_fn(|i| (0..6).fold(z, |acc, j| acc + c[i][j] * nu_r[j]))
-        };
-        // d/dt of the constant NED current in the rotating body: -omega x v_c.
-        let r = nu[5];
-        let vc_dot = [r * nu_c[1], -(r * nu_c[0]), z, z, z, z];
-        let ma_vc = mat_vec(&self.m_a, &vc_dot);
-        let tau = self.tau(t);
-        let rhs: [S; 6] = std::array::from_fn(|i| {
-            let damp = nu_r[i] * (nu_r[i].abs() * self.quadratic[i] + self.linear[i]);
-            tau[i] - c_rb[i] - c_a[i] + ma_vc[i] + damp + (-self.g0[i])
-        });
-        let [y_r, n_v, z_q, m_w] = self.coupling;
-        let mut rhs = rhs;
-        rhs[1] = rhs[1] + nu_r[5] * y_r;
-        rhs[5] = rhs[5] + nu_r[1] * n_v;
-        rhs[2] = rhs[2] + nu_r[4] * z_q;
-        rhs[4] = rhs[4] + nu_r[2] * m_w;
-        let nu_dot = mat_vec(&self.m_inv, &rhs);
-        [nu_dot[0], nu_dot[1], nu_dot[2], nu_dot[5]]
-    }
-
     /// `nu_dot` rows `[u, v, w, r]` of the LTI model.
-    fn kinetics_lti<S: Scalar>(&self, nu: &[S; 6], nu_c: &[S; 3], t: &[S; NT]) -> [S; 4] {
-        let vr = [nu[0] - nu_c[0], nu[1] - nu_c[1], nu[2] - nu_c[2], nu[5]];
+    fn kinetics_lti<S: Scalar>(&self, v: &[S; 4], nu_c: &[S; 3], t: &[S; NT]) -> [S; 4] {
+        let vr = [v[0] - nu_c[0], v[1] - nu_c[1], v[2] - nu_c[2], v[3]];
         let tau = self.tau(t);
         let tr = [tau[0], tau[1], tau[2], tau[5]];
         std::array::from_fn(|i| {
@@ -331,11 +217,10 @@ impl ReducedModel {
         let (s, c) = (q[idx::PSI].sin(), q[idx::PSI].cos());
         let (u, v, w, r) = (q[idx::U], q[idx::V], q[idx::W], q[idx::R]);
         let z = S::cst(0.0);
-        let nu = [u, v, w, z, z, r];
         let nu_c = self.body_current(s, c);
         let [du, dv, dw, dr] = match self.kind {
-            PlantKind::Nonlinear => self.kinetics_nonlinear(&nu, &nu_c, t),
-            PlantKind::Lti => self.kinetics_lti(&nu, &nu_c, t),
+            PlantKind::Nonlinear => self.level.rates(&[u, v, w, r], &nu_c, t),
+            PlantKind::Lti => self.kinetics_lti(&[u, v, w, r], &nu_c, t),
         };
         let three_d = self.space == Space::ThreeD;
         [

@@ -1,0 +1,246 @@
+//! The kinetics of the level vehicle (`phi = theta = p = q = 0`) as a short sum of terms whose
+//! coefficients are read off the 6-DOF model's own force functions, so that the OCP's plant
+//! has no second copy of the physics and costs a fraction of the generic 6-DOF form.
+//!
+//! At zero roll and pitch only the velocities `v = [u, v, w, r]` move, and Eq 2.11 with
+//! Fossen's current split (Eq 5.33) becomes, with `v_r = v - nu_c` the velocity through the water,
+//!
+//! `v_dot = M4^-1 (tau(T) - C_RB(v) v - C_A(v_r) v_r + M_A nu_c_dot - D(v_r) v_r - g(0))`,
+//!
+//! where `M4^-1` is the rows `u, v, w, r` of the 6-DOF `M^-1` (all six force rows enter: the
+//! mass matrix couples surge with pitch and sway with roll). Each term has a fixed form:
+//!
+//! - `C(v) v` is a quadratic form in the four velocities (Eq 2.15, 2.22-2.23): its coefficient
+//!   on each monomial `v_j v_k` is found by polarization of
+//!   [`crate::vehicle::dynamics::coriolis_force`] (and of the added-mass matrix with the Munk
+//!   entries cancelled, [`crate::vehicle::dynamics::added_mass_coriolis`]):
+//!   `F(e_j)` for `j = k`, `F(e_j + e_k) - F(e_j) - F(e_k)` otherwise. Exact for a quadratic form.
+//! - `D(v_r) v_r` (Eq 2.40) is separable by axis, `a_j x + b_j |x| x` along each velocity with
+//!   linear couplings into other rows: from [`crate::vehicle::dynamics::damping_force`] at
+//!   `x = 1` and `x = 2`, `b_j = (F(2 e_j) - 2 F(e_j)) / 2` and `a_j = F(e_j) - b_j`.
+//! - `tau(T)` is linear in the thrusts (Eq 4.12); `nu_c_dot = [r nu_c,y, -r nu_c,x, 0]` for a
+//!   constant earth-fixed current (`-omega x nu_c` with `omega = [0, 0, r]`); `g(0)` is constant.
+//!
+//! Every term is then premultiplied by `-M4^-1` (or `M4^-1`) once. Terms whose coefficients are
+//! all zero (for a vehicle symmetric about its centre plane, most of them) are dropped. A test
+//! checks the rates against [`crate::vehicle::dynamics::NonlinearModel::nu_dot`] at random level
+//! states in a current.
+
+use super::dual::Scalar;
+use super::plant::NT;
+use crate::vehicle::dynamics::{added_mass_coriolis, coriolis_force, damping_force, restoring};
+use crate::vehicle::VehicleParams;
+use nalgebra::Vector6;
+
+/// The 6-DOF indices of the level velocities `[u, v, w, r]`.
+const DOFS: [usize; 4] = [0, 1, 2, 5];
+
+/// One term of the level kinetics, a scalar function of the velocities and thrusts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Term {
+    /// `v_j v_k` of the velocities over ground (rigid-body Coriolis).
+    Rigid(usize, usize),
+    /// `v_r,j v_r,k` of the velocities through the water (added-mass Coriolis).
+    Added(usize, usize),
+    /// `v_r,j` (linear damping and couplings).
+    Linear(usize),
+    /// `|v_r,j| v_r,j` (quadratic damping).
+    Quadratic(usize),
+    /// The thrust `T_i`.
+    Thrust(usize),
+    /// Component `j` (x or y) of `nu_c_dot` of a constant current.
+    Current(usize),
+}
+
+/// The monomial pairs `(j, k)`, `j <= k`, of four variables.
+fn pairs() -> impl Iterator<Item = (usize, usize)> {
+    (0..4).flat_map(|j| (j..4).map(move |k| (j, k)))
+}
+
+/// The rates `[u_dot, v_dot, w_dot, r_dot]` of the level vehicle: a constant plus a sum of
+/// [`Term`]s, each with its coefficients on the four rates (module docs).
+#[derive(Debug, Clone)]
+pub struct LevelKinetics {
+    bias: [f64; 4],
+    terms: Vec<(Term, [f64; 4])>,
+}
+
+impl LevelKinetics {
+    /// The level kinetics of `params` (module docs for how each coefficient is found).
+    pub fn new(params: &VehicleParams) -> Self {
+        let m_rb = params.rigid_body_mass_matrix();
+        let m_a = params.added_mass_matrix();
+        let m_inv = (m_rb + m_a)
+            .try_inverse()
+            .expect("validated parameters: M is invertible");
+        // The rates of a 6-DOF force vector: rows u, v, w, r of M^-1 f.
+        let rates = |f: Vector6<f64>| -> [f64; 4] {
+            let a = m_inv * f;
+            DOFS.map(|d| a[d])
+        };
+        let embed = |x: [f64; 4]| {
+            let mut nu = Vector6::zeros();
+            for (d, v) in DOFS.iter().zip(x) {
+                nu[*d] = v;
+            }
+            nu
+        };
+        let unit = |j: usize, s: f64| embed(std::array::from_fn(|i| if i == j { s } else { 0.0 }));
+        let mut terms = Vec::new();
+        let mut push = |term: Term, f: Vector6<f64>| {
+            let c = rates(f);
+            if c.iter().any(|v| *v != 0.0) {
+                terms.push((term, c));
+            }
+        };
+        let rigid = |nu: &Vector6<f64>| -coriolis_force(&m_rb, nu);
+        let added = |nu: &Vector6<f64>| -(added_mass_coriolis(params, &m_a, nu) * nu);
+        for (j, k) in pairs() {
+            push(Term::Rigid(j, k), polarize(&rigid, &unit, j, k));
+            push(Term::Added(j, k), polarize(&added, &unit, j, k));
+        }
+        let damp = |nu: &Vector6<f64>| -damping_force(params, nu);
+        for j in 0..4 {
+            let (one, two) = (damp(&unit(j, 1.0)), damp(&unit(j, 2.0)));
+            let quadratic = (two - 2.0 * one) / 2.0;
+            push(Term::Linear(j), one - quadratic);
+            push(Term::Quadratic(j), quadratic);
+        }
+        let p = &params.thrusters;
+        let tau = [
+            Vector6::new(1.0, 0.0, 0.0, 0.0, 0.0, p.d),
+            Vector6::new(1.0, 0.0, 0.0, 0.0, 0.0, -p.d),
+            Vector6::new(0.0, 1.0, 0.0, 0.0, 0.0, p.h),
+            Vector6::new(0.0, 0.0, 1.0, 0.0, 0.0, 0.0),
+        ];
+        for (i, f) in tau.into_iter().enumerate() {
+            push(Term::Thrust(i), f);
+        }
+        for j in 0..2 {
+            push(Term::Current(j), m_a * unit(j, 1.0));
+        }
+        Self {
+            bias: rates(-restoring(params, &Vector6::zeros())),
+            terms,
+        }
+    }
+
+    /// The rates `[u_dot, v_dot, w_dot, r_dot]` at velocities over ground `v = [u, v, w, r]`,
+    /// body current `nu_c` (m/s) and thrusts `t` (N).
+    pub fn rates<S: Scalar>(&self, v: &[S; 4], nu_c: &[S; 3], t: &[S; NT]) -> [S; 4] {
+        let vr = [v[0] - nu_c[0], v[1] - nu_c[1], v[2] - nu_c[2], v[3]];
+        let r = v[3];
+        let current = [r * nu_c[1], -(r * nu_c[0])];
+        let mut acc = self.bias.map(S::cst);
+        for (term, c) in &self.terms {
+            let x = match *term {
+                Term::Rigid(j, k) => v[j] * v[k],
+                Term::Added(j, k) => vr[j] * vr[k],
+                Term::Linear(j) => vr[j],
+                Term::Quadratic(j) => vr[j].abs() * vr[j],
+                Term::Thrust(i) => t[i],
+                Term::Current(j) => current[j],
+            };
+            for (a, ci) in acc.iter_mut().zip(c) {
+                if *ci != 0.0 {
+                    *a = *a + x * *ci;
+                }
+            }
+        }
+        acc
+    }
+}
+
+/// The coefficient of `x_j x_k` in the quadratic form `f` of the level velocities (`unit(j, 1)`
+/// is the unit velocity `j` in 6-DOF form): `f(e_j)` on the diagonal,
+/// `f(e_j + e_k) - f(e_j) - f(e_k)` off it.
+fn polarize(
+    f: &impl Fn(&Vector6<f64>) -> Vector6<f64>,
+    unit: &impl Fn(usize, f64) -> Vector6<f64>,
+    j: usize,
+    k: usize,
+) -> Vector6<f64> {
+    let (ej, ek) = (unit(j, 1.0), unit(k, 1.0));
+    if j == k {
+        f(&ej)
+    } else {
+        f(&(ej + ek)) - f(&ej) - f(&ek)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::vehicle::kinematics::Trig;
+    use crate::vehicle::NonlinearModel;
+    use nalgebra::Vector3;
+    use rand::{Rng, SeedableRng};
+
+    /// The 6-DOF rates at a level state, rows u, v, w, r.
+    fn full_rates(
+        model: &NonlinearModel,
+        psi: f64,
+        v: [f64; 4],
+        t: [f64; 4],
+        current: Vector3<f64>,
+    ) -> [f64; 4] {
+        let eta = Vector6::new(0.0, 0.0, 0.0, 0.0, 0.0, psi);
+        let nu = Vector6::new(v[0], v[1], v[2], 0.0, 0.0, v[3]);
+        let p = &model.params.thrusters;
+        let tau = Vector6::new(
+            t[0] + t[1],
+            t[2],
+            t[3],
+            0.0,
+            0.0,
+            (t[0] - t[1]) * p.d + t[2] * p.h,
+        );
+        let a = model.nu_dot_trig(&Trig::of(&eta), &nu, &tau, &current);
+        DOFS.map(|d| a[d])
+    }
+
+    fn check(params: VehicleParams) {
+        let level = LevelKinetics::new(&params);
+        let model = NonlinearModel::new(params);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        for _ in 0..200 {
+            let psi = rng.random_range(-3.2..3.2);
+            let v = [
+                rng.random_range(-0.5..1.4),
+                rng.random_range(-0.5..0.5),
+                rng.random_range(-0.3..0.6),
+                rng.random_range(-0.6..0.6),
+            ];
+            let t = std::array::from_fn(|_| rng.random_range(-22.0..22.0));
+            let vc = Vector3::new(
+                rng.random_range(-0.3..0.3),
+                rng.random_range(-0.3..0.3),
+                rng.random_range(-0.1..0.1),
+            );
+            let (s, c) = (psi.sin(), psi.cos());
+            let nu_c = [c * vc[0] + s * vc[1], c * vc[1] - s * vc[0], vc[2]];
+            let got = level.rates(&v, &nu_c, &t);
+            let want = full_rates(&model, psi, v, t, vc);
+            for (g, w) in got.iter().zip(want) {
+                assert!((g - w).abs() <= 1e-12 * (1.0 + w.abs()), "{got:?} vs {want:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn level_rates_equal_the_six_dof_model_at_level_states() {
+        check(VehicleParams::dst_r100_4());
+    }
+
+    #[test]
+    fn level_rates_equal_the_six_dof_model_with_munk_moments_and_an_offset_centre() {
+        let mut p = VehicleParams::dst_r100_4();
+        p.added_mass.munk_moments = true;
+        p.r_g = [0.01, 0.004, 0.02];
+        p.added_mass.z_qdot = 0.8;
+        let m = p.rigid_body_mass_matrix() + p.added_mass_matrix();
+        let m_inv = m.try_inverse().expect("invertible");
+        assert!(m_inv[(0, 4)] != 0.0, "surge couples with pitch");
+        check(p);
+    }
+}
