@@ -35,9 +35,14 @@ pub trait Scalar:
     fn exp(self) -> Self;
     /// Absolute value (derivative `sign(x)`, 0 at 0).
     fn abs(self) -> Self;
+    /// Whether a product with a constant zero is worth skipping: true where a product costs
+    /// a derivative vector (dual numbers), false for `f64`, whose dense loops vectorize. Adding
+    /// `x * 0.0` leaves a sum unchanged, so the values are the same either way.
+    const SKIP_ZEROS: bool = true;
 }
 
 impl Scalar for f64 {
+    const SKIP_ZEROS: bool = false;
     fn cst(v: f64) -> Self {
         v
     }

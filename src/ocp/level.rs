@@ -21,8 +21,9 @@
 //! - `tau(T)` is linear in the thrusts (Eq 4.12); `nu_c_dot = [r nu_c,y, -r nu_c,x, 0]` for a
 //!   constant earth-fixed current (`-omega x nu_c` with `omega = [0, 0, r]`); `g(0)` is constant.
 //!
-//! Every term is then premultiplied by `-M4^-1` (or `M4^-1`) once. Terms whose coefficients are
-//! all zero (for a vehicle symmetric about its centre plane, most of them) are dropped. A test
+//! Every term is then premultiplied by `-M4^-1` (or `M4^-1`) once. Monomials whose coefficients
+//! are all zero (for a vehicle symmetric about its centre plane, most of them) are dropped, and
+//! dual numbers skip zero coefficients ([`Scalar::SKIP_ZEROS`]). A test
 //! checks the rates against [`crate::vehicle::dynamics::NonlinearModel::nu_dot`] at random level
 //! states in a current.
 
@@ -35,34 +36,40 @@ use nalgebra::Vector6;
 /// The 6-DOF indices of the level velocities `[u, v, w, r]`.
 const DOFS: [usize; 4] = [0, 1, 2, 5];
 
-/// One term of the level kinetics, a scalar function of the velocities and thrusts.
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Term {
-    /// `v_j v_k` of the velocities over ground (rigid-body Coriolis).
-    Rigid(usize, usize),
-    /// `v_r,j v_r,k` of the velocities through the water (added-mass Coriolis).
-    Added(usize, usize),
-    /// `v_r,j` (linear damping and couplings).
-    Linear(usize),
-    /// `|v_r,j| v_r,j` (quadratic damping).
-    Quadratic(usize),
-    /// The thrust `T_i`.
-    Thrust(usize),
-    /// Component `j` (x or y) of `nu_c_dot` of a constant current.
-    Current(usize),
-}
-
 /// The monomial pairs `(j, k)`, `j <= k`, of four variables.
 fn pairs() -> impl Iterator<Item = (usize, usize)> {
     (0..4).flat_map(|j| (j..4).map(move |k| (j, k)))
 }
 
-/// The rates `[u_dot, v_dot, w_dot, r_dot]` of the level vehicle: a constant plus a sum of
-/// [`Term`]s, each with its coefficients on the four rates (module docs).
+/// Coefficients on the four rates `[u_dot, v_dot, w_dot, r_dot]`.
+type Gains = [f64; 4];
+
+/// The rates `[u_dot, v_dot, w_dot, r_dot]` of the level vehicle: a constant plus terms, each a
+/// scalar function of the velocities or thrusts times its [`Gains`] (module docs).
 #[derive(Debug, Clone)]
 pub struct LevelKinetics {
-    bias: [f64; 4],
-    terms: Vec<(Term, [f64; 4])>,
+    bias: Gains,
+    /// `v_j v_k` of the velocities over ground (rigid-body Coriolis), nonzero terms only.
+    rigid: Vec<(usize, usize, Gains)>,
+    /// `v_r,j v_r,k` of the velocities through the water (added-mass Coriolis), nonzero only.
+    added: Vec<(usize, usize, Gains)>,
+    /// On `v_r,j` (linear damping and couplings).
+    linear: [Gains; 4],
+    /// On `|v_r,j| v_r,j` (quadratic damping).
+    quadratic: [Gains; 4],
+    /// On the thrust `T_i`.
+    thrust: [Gains; NT],
+    /// On `nu_c_dot = [r nu_c,y, -r nu_c,x]` of a constant current.
+    current: [Gains; 2],
+}
+
+/// `acc += x c`, skipping zero coefficients where that pays ([`Scalar::SKIP_ZEROS`]).
+fn add<S: Scalar>(acc: &mut [S; 4], x: S, c: &Gains) {
+    for (a, ci) in acc.iter_mut().zip(c) {
+        if !(S::SKIP_ZEROS && *ci == 0.0) {
+            *a = *a + x * *ci;
+        }
+    }
 }
 
 impl LevelKinetics {
@@ -74,38 +81,24 @@ impl LevelKinetics {
             .try_inverse()
             .expect("validated parameters: M is invertible");
         // The rates of a 6-DOF force vector: rows u, v, w, r of M^-1 f.
-        let rates = |f: Vector6<f64>| -> [f64; 4] {
+        let rates = |f: Vector6<f64>| -> Gains {
             let a = m_inv * f;
             DOFS.map(|d| a[d])
         };
-        let embed = |x: [f64; 4]| {
+        let unit = |j: usize, s: f64| {
             let mut nu = Vector6::zeros();
-            for (d, v) in DOFS.iter().zip(x) {
-                nu[*d] = v;
-            }
+            nu[DOFS[j]] = s;
             nu
         };
-        let unit = |j: usize, s: f64| embed(std::array::from_fn(|i| if i == j { s } else { 0.0 }));
-        let mut terms = Vec::new();
-        let mut push = |term: Term, f: Vector6<f64>| {
-            let c = rates(f);
-            if c.iter().any(|v| *v != 0.0) {
-                terms.push((term, c));
-            }
+        let quadratic_form = |f: &dyn Fn(&Vector6<f64>) -> Vector6<f64>| {
+            pairs()
+                .map(|(j, k)| (j, k, rates(polarize(f, &unit, j, k))))
+                .filter(|(_, _, c)| c.iter().any(|v| *v != 0.0))
+                .collect()
         };
-        let rigid = |nu: &Vector6<f64>| -coriolis_force(&m_rb, nu);
-        let added = |nu: &Vector6<f64>| -(added_mass_coriolis(params, &m_a, nu) * nu);
-        for (j, k) in pairs() {
-            push(Term::Rigid(j, k), polarize(&rigid, &unit, j, k));
-            push(Term::Added(j, k), polarize(&added, &unit, j, k));
-        }
-        let damp = |nu: &Vector6<f64>| -damping_force(params, nu);
-        for j in 0..4 {
-            let (one, two) = (damp(&unit(j, 1.0)), damp(&unit(j, 2.0)));
-            let quadratic = (two - 2.0 * one) / 2.0;
-            push(Term::Linear(j), one - quadratic);
-            push(Term::Quadratic(j), quadratic);
-        }
+        let damp = |j: usize, s: f64| -damping_force(params, &unit(j, s));
+        // Along each axis: F(x) = a x + b |x| x, so F(2) - 2 F(1) = 2 b.
+        let quad = |j: usize| (damp(j, 2.0) - 2.0 * damp(j, 1.0)) / 2.0;
         let p = &params.thrusters;
         let tau = [
             Vector6::new(1.0, 0.0, 0.0, 0.0, 0.0, p.d),
@@ -113,15 +106,14 @@ impl LevelKinetics {
             Vector6::new(0.0, 1.0, 0.0, 0.0, 0.0, p.h),
             Vector6::new(0.0, 0.0, 1.0, 0.0, 0.0, 0.0),
         ];
-        for (i, f) in tau.into_iter().enumerate() {
-            push(Term::Thrust(i), f);
-        }
-        for j in 0..2 {
-            push(Term::Current(j), m_a * unit(j, 1.0));
-        }
         Self {
             bias: rates(-restoring(params, &Vector6::zeros())),
-            terms,
+            rigid: quadratic_form(&|nu| -coriolis_force(&m_rb, nu)),
+            added: quadratic_form(&|nu| -(added_mass_coriolis(params, &m_a, nu) * nu)),
+            linear: std::array::from_fn(|j| rates(damp(j, 1.0) - quad(j))),
+            quadratic: std::array::from_fn(|j| rates(quad(j))),
+            thrust: tau.map(rates),
+            current: std::array::from_fn(|j| rates(m_a * unit(j, 1.0))),
         }
     }
 
@@ -129,24 +121,23 @@ impl LevelKinetics {
     /// body current `nu_c` (m/s) and thrusts `t` (N).
     pub fn rates<S: Scalar>(&self, v: &[S; 4], nu_c: &[S; 3], t: &[S; NT]) -> [S; 4] {
         let vr = [v[0] - nu_c[0], v[1] - nu_c[1], v[2] - nu_c[2], v[3]];
-        let r = v[3];
-        let current = [r * nu_c[1], -(r * nu_c[0])];
         let mut acc = self.bias.map(S::cst);
-        for (term, c) in &self.terms {
-            let x = match *term {
-                Term::Rigid(j, k) => v[j] * v[k],
-                Term::Added(j, k) => vr[j] * vr[k],
-                Term::Linear(j) => vr[j],
-                Term::Quadratic(j) => vr[j].abs() * vr[j],
-                Term::Thrust(i) => t[i],
-                Term::Current(j) => current[j],
-            };
-            for (a, ci) in acc.iter_mut().zip(c) {
-                if *ci != 0.0 {
-                    *a = *a + x * *ci;
-                }
-            }
+        for (j, k, c) in &self.rigid {
+            add(&mut acc, v[*j] * v[*k], c);
         }
+        for (j, k, c) in &self.added {
+            add(&mut acc, vr[*j] * vr[*k], c);
+        }
+        for j in 0..4 {
+            add(&mut acc, vr[j], &self.linear[j]);
+            add(&mut acc, vr[j].abs() * vr[j], &self.quadratic[j]);
+        }
+        for (ti, c) in t.iter().zip(&self.thrust) {
+            add(&mut acc, *ti, c);
+        }
+        let r = v[3];
+        add(&mut acc, r * nu_c[1], &self.current[0]);
+        add(&mut acc, -(r * nu_c[0]), &self.current[1]);
         acc
     }
 }
@@ -155,7 +146,7 @@ impl LevelKinetics {
 /// is the unit velocity `j` in 6-DOF form): `f(e_j)` on the diagonal,
 /// `f(e_j + e_k) - f(e_j) - f(e_k)` off it.
 fn polarize(
-    f: &impl Fn(&Vector6<f64>) -> Vector6<f64>,
+    f: &dyn Fn(&Vector6<f64>) -> Vector6<f64>,
     unit: &impl Fn(usize, f64) -> Vector6<f64>,
     j: usize,
     k: usize,
@@ -222,7 +213,10 @@ mod tests {
             let got = level.rates(&v, &nu_c, &t);
             let want = full_rates(&model, psi, v, t, vc);
             for (g, w) in got.iter().zip(want) {
-                assert!((g - w).abs() <= 1e-12 * (1.0 + w.abs()), "{got:?} vs {want:?}");
+                assert!(
+                    (g - w).abs() <= 1e-12 * (1.0 + w.abs()),
+                    "{got:?} vs {want:?}"
+                );
             }
         }
     }

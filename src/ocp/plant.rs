@@ -41,7 +41,7 @@ use super::level::LevelKinetics;
 use crate::vehicle::linear::LinearModel;
 use crate::vehicle::params::ThrusterParams;
 use crate::vehicle::VehicleParams;
-use nalgebra::{Matrix4, Vector6};
+use nalgebra::Matrix4;
 use serde::{Deserialize, Serialize};
 
 /// Number of mechanical states `[x, y, z, psi, u, v, w, r]`.

@@ -62,6 +62,13 @@ use clarabel::solver::{
 };
 use serde::{Deserialize, Serialize};
 
+/// clarabel's gap and feasibility tolerances (absolute and relative) in every subproblem:
+/// 1e-6 (clarabel's default is 1e-8; docs/decisions.md, D44). Measured on the thesis grid
+/// against 1e-7: 18 % fewer interior-point iterations, the stored energies within 0.012 %
+/// (median 0); 1e-5 saves 29 % but moves one energy by 0.10 %. The SCP's own tolerance
+/// ([`ScpSettings::tolerance`], 1e-3 of the cost) is far coarser than either.
+pub const QP_TOLERANCE: f64 = 1e-6;
+
 /// Settings of the SCP stage (serializable; stored in the database header).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -517,20 +524,20 @@ impl<'a> Scp<'a> {
     }
 
     /// clarabel's settings: presolve and zero-dropping off (data updates need them off), the
-    /// gap and feasibility tolerances at 1e-7 (the default 1e-8 costs about a third more
-    /// iterations for no change of the stored energy at 1e-6), and no iterative refinement of
+    /// gap and feasibility tolerances at [`QP_TOLERANCE`], and no iterative refinement of
     /// the KKT solves: it took a fifth of a case's time on the grid, and without it the
     /// subproblems need the same number of interior-point iterations and the stored energies
     /// do not change (docs/optimal-control.md).
     fn clarabel_settings(&self) -> DefaultSettings<f64> {
+        let tol = QP_TOLERANCE;
         DefaultSettingsBuilder::default()
             .verbose(false)
             .presolve_enable(false)
             .input_sparse_dropzeros(false)
             .max_iter(self.settings.qp_max_iterations)
-            .tol_gap_abs(1e-7)
-            .tol_gap_rel(1e-7)
-            .tol_feas(1e-7)
+            .tol_gap_abs(tol)
+            .tol_gap_rel(tol)
+            .tol_feas(tol)
             .iterative_refinement_enable(false)
             .build()
             .expect("valid clarabel settings")
