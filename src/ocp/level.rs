@@ -28,10 +28,12 @@
 //! states in a current.
 
 use super::dual::Scalar;
-use super::plant::NT;
 use crate::vehicle::dynamics::{added_mass_coriolis, coriolis_force, damping_force, restoring};
 use crate::vehicle::VehicleParams;
 use nalgebra::Vector6;
+
+/// The thrusters `T1..T4` (Eq 4.12).
+const NT: usize = 4;
 
 /// The 6-DOF indices of the level velocities `[u, v, w, r]`.
 const DOFS: [usize; 4] = [0, 1, 2, 5];
@@ -128,9 +130,9 @@ impl LevelKinetics {
         for (j, k, c) in &self.added {
             add(&mut acc, vr[*j] * vr[*k], c);
         }
-        for j in 0..4 {
-            add(&mut acc, vr[j], &self.linear[j]);
-            add(&mut acc, vr[j].abs() * vr[j], &self.quadratic[j]);
+        for ((x, lin), quad) in vr.iter().zip(&self.linear).zip(&self.quadratic) {
+            add(&mut acc, *x, lin);
+            add(&mut acc, x.abs() * *x, quad);
         }
         for (ti, c) in t.iter().zip(&self.thrust) {
             add(&mut acc, *ti, c);

@@ -10,8 +10,8 @@
 //!    operators on a cut budget ([`solve::default_ga_settings`]). It gives the fallback seed and
 //!    an upper bound on the energy.
 //! 2. The interior-point stage: the OCP transcribed by direct multiple shooting over the thrust
-//!    commands ([`transcription`], on the reduced model of [`plant`] with exact dual-number
-//!    Jacobians, [`dual`]), solved by sequential convex programming ([`scp`]) whose conic
+//!    commands ([`transcription`], on the reduced model of [`plant`], whose rates [`level`]
+//!    reads off the 6-DOF model, with exact dual-number Jacobians, [`dual`]), solved by sequential convex programming ([`scp`]) whose conic
 //!    subproblems `clarabel` solves. [`solve::solve`] runs both and returns a
 //!    [`solve::Solution`]: the optimal commands and trajectory.
 //!

@@ -283,7 +283,7 @@ mod tests {
     use super::*;
     use crate::sim::{Simulator, State};
     use crate::vehicle::NonlinearModel;
-    use nalgebra::Vector3;
+    use nalgebra::{Vector3, Vector6};
 
     /// A manoeuvre with surge, sway, yaw and a large heading change, in a current.
     fn cmd_at(t: f64) -> [f64; 4] {
