@@ -242,3 +242,29 @@ fn entries_replayed_on_the_nonlinear_plant_use_their_energy_and_reach_their_targ
         &worst[..5.min(worst.len())]
     );
 }
+
+/// A waypoint behind the largest heading bin (90 deg) gets that bin's entry at the smallest
+/// distance, the grid's turn, whatever the distance; at or inside the bin, the printed distance
+/// rule (the largest `d_db` with `d >= kappa d_db`) holds.
+#[test]
+fn a_waypoint_behind_the_largest_heading_bin_gets_the_shortest_turn() {
+    let lk = Lookup::new(default_database().unwrap()).unwrap();
+    let g = lk.grid().clone();
+    let psi_max = g.headings_deg.iter().copied().fold(0.0, f64::max);
+    let d_min = g.distances_m.iter().copied().fold(f64::INFINITY, f64::min);
+    let d_max = g.distances_m.iter().copied().fold(0.0, f64::max);
+    let key = |e: f64, d: f64| match lk.select(&query(e, d, 0.65)).unwrap() {
+        Selection::Entry(s) => g.key_of(s.index),
+        other => panic!("{e} deg at {d} m: {other:?}"),
+    };
+    for d in [10.0, 50.0, 111.5, 370.0] {
+        for e in [90.5, 120.0, 158.3, 179.6, -100.0, -175.0] {
+            let k = key(e, d);
+            assert_eq!(g.headings_deg[k.heading], psi_max, "{e} deg at {d} m");
+            assert_eq!(g.distances_m[k.distance], d_min, "{e} deg at {d} m");
+        }
+    }
+    let k = key(85.0, 111.5);
+    assert_eq!(g.headings_deg[k.heading], psi_max);
+    assert_eq!(g.distances_m[k.distance], d_max);
+}

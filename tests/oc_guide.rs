@@ -206,3 +206,33 @@ fn oc_guidance_flies_through_obstacle_avoidance_and_the_ekf() {
         }
     }
 }
+
+/// A waypoint 110 m behind the vehicle at 100-180 deg off the bow, then one further on: WPG-OC
+/// turns back and completes as LOS does. It used to fly the 40 m entry of the 90 deg bin, which
+/// ran beam-on to the waypoint for a minute without progress and stopped `stuck`.
+#[test]
+fn oc_turns_back_to_waypoints_behind_it() {
+    for off in [100.0f64, 135.0, 158.0, 170.0, 178.0, -150.0, -179.0] {
+        let (s, c) = off.to_radians().sin_cos();
+        let wp = [110.0 * c, 110.0 * s];
+        let text = format!(
+            "name = \"behind_{off}\"\ndescription = \"a waypoint behind\"\n[initial]\n\
+             position = [0.0, 0.0, 5.0]\nheading_deg = 0.0\nspeeds = [0.65, 0.0, 0.0]\n[route]\n\
+             waypoints = [[{:.2}, {:.2}], [{:.2}, {:.2}]]\nacceptance_radius = 3.0\n\
+             cruise_speed = 0.65\n[sim]\nt_max = 1500.0\n",
+            wp[0],
+            wp[1],
+            wp[0] + 40.0,
+            wp[1]
+        );
+        let sc = Scenario::from_toml_str(&text, "behind.toml").unwrap();
+        let los = fly_los(&sc);
+        let (oc, entries, fallbacks) = fly_oc(&sc);
+        all_reached(&sc.name, &los);
+        all_reached(&sc.name, &oc);
+        let (tl, to) = (los.final_state.t, oc.final_state.t);
+        println!("{off} deg: LOS {tl:.1} s, OC {to:.1} s, {entries} entries, {fallbacks:?}");
+        assert!(to < 1.25 * tl, "{off} deg: OC {to:.1} s against LOS {tl:.1} s");
+        assert!(fallbacks.is_empty(), "{off} deg: {fallbacks:?}");
+    }
+}

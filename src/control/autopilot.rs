@@ -197,6 +197,8 @@ pub struct Autopilot {
     yaw_mode: Option<YawMode>,
     depth_active: bool,
     forces: Forces,
+    /// The yaw moment of the last update's feed-forward (N m): not the yaw loop's own output.
+    feedforward_n: f64,
     w_ref: f64,
 }
 
@@ -220,6 +222,7 @@ impl Autopilot {
             yaw_mode: None,
             depth_active: false,
             forces: Forces::default(),
+            feedforward_n: 0.0,
             w_ref: 0.0,
         }
     }
@@ -277,6 +280,7 @@ impl Autopilot {
         self.yaw_mode = None;
         self.depth_active = false;
         self.forces = Forces::default();
+        self.feedforward_n = 0.0;
         self.w_ref = 0.0;
     }
 
@@ -342,9 +346,13 @@ impl Autopilot {
             YawRef::Rate(rr) => (YawMode::Rate, &mut self.yaw_rate, rr, nu[5]),
         };
         pid.set_limits(n_t3 - auth - ff.n, n_t3 + auth - ff.n);
+        // A change of yaw mode is bumpless for the loop's own output: the feed-forward of a
+        // planned trajectory that starts or ends is not loaded into the integrator, which
+        // (heading `ki` about 0.01) would hold it as a heading offset for many minutes (an
+        // entry ending with a 2 N m yaw moment left 7 deg on the final heading).
         if self.yaw_mode != Some(mode) {
             if self.yaw_mode.is_some() {
-                pid.initialize(sp, meas, self.forces.n - ff.n);
+                pid.initialize(sp, meas, self.forces.n - self.feedforward_n);
             } else {
                 pid.reset();
             }
@@ -358,6 +366,7 @@ impl Autopilot {
             .set_limits(-2.0 * s_max - ff.x, 2.0 * s_max - ff.x);
         let x = self.surge.update(r.surge, nu[0], dt) + ff.x;
         self.forces = Forces { x, y, z, n };
+        self.feedforward_n = ff.n;
         distribute(&g, self.gamma, &self.forces)
     }
 }

@@ -40,6 +40,15 @@
 //!   which under-turns by up to half the gap between bins (89 deg gets the 45 deg entry). We take
 //!   the *nearest* bin (ties to the smaller), which is also monotone in `|psi_err|`; errors
 //!   beyond the largest bin take the largest.
+//! * **Waypoints behind the largest bin** (`|psi_err| > psi_max`, 90 deg on the thesis grid):
+//!   no entry ends anywhere near the waypoint. The entry of `psi_max` at distance `d_db` turns
+//!   the vehicle by `psi_max` and then runs `d_db` metres across the bearing, so for a waypoint
+//!   behind the beam it ends about as far away as it started, `d_db` off to the side, and a
+//!   40 m entry spends a minute on it (a 158 deg error: 70 s beam-on to the waypoint, no
+//!   progress). Such an error takes the `psi_max` entry of the *smallest* distance bin
+//!   instead: the grid's own turn (3 m, 9 s on the thesis grid), after which the error is
+//!   `|psi_err| - psi_max`, inside the grid, and the printed distance rule applies again
+//!   (docs/decisions.md, D50).
 //! * **`psi_com <- 0`** (error below half the smallest bin, 0.5 deg for the thesis grid): no
 //!   manoeuvre is needed, and the answer is [`Selection::StraightRun`]: hold the line-of-sight
 //!   heading at the cruise speed (the guidance flies it as LOS until the next look-up).
@@ -309,11 +318,7 @@ impl<'a> Lookup<'a> {
             });
         }
         let heading = nearest(&self.headings, abs_err);
-        let d = &self.grid.distances_m;
-        let distance_bin = d
-            .iter()
-            .position(|db| distance >= q.kappa * db)
-            .unwrap_or(d.len() - 1);
+        let distance_bin = self.distance_bin(distance, abs_err, q.kappa);
         let Some(index) = self.stored_entry(distance_bin, heading, q) else {
             return Ok(Selection::NoEntry {
                 heading_error,
@@ -330,6 +335,23 @@ impl<'a> Lookup<'a> {
             heading_error,
             distance,
         }))
+    }
+
+    /// Algorithm 2's distance bin for `distance` and `|psi_err|` `abs_err` (module docs): the
+    /// largest `d_db` with `distance >= kappa d_db`, the smallest below `kappa d_min`, and the
+    /// smallest for a waypoint behind the largest heading bin.
+    fn distance_bin(&self, distance: f64, abs_err: f64, kappa: f64) -> usize {
+        let d = &self.grid.distances_m;
+        let smallest = (0..d.len())
+            .min_by(|&a, &b| d[a].total_cmp(&d[b]))
+            .unwrap_or(0);
+        let psi_max = self.headings.iter().copied().fold(0.0, f64::max);
+        if abs_err > psi_max {
+            return smallest;
+        }
+        d.iter()
+            .position(|db| distance >= kappa * db)
+            .unwrap_or(smallest)
     }
 
     /// The index of a good entry in distance bin `distance_bin` and heading bin `heading`: the

@@ -31,6 +31,7 @@
 //! docs/autopilots.md), for the surge loop to reach `u_f` and for the lateral thruster to take
 //! over the crab angle.
 
+use super::ilos::lateral_hold;
 use super::path::{wrap_two_pi, Segment, TrackPoint};
 use super::Plane;
 use crate::control::{References, VerticalRef, YawRef};
@@ -266,6 +267,52 @@ impl Approach {
     pub fn length(&self) -> f64 {
         total(&self.segments)
     }
+
+    /// The final straight: from the turn-in point to the waypoint.
+    pub fn final_straight(&self) -> Segment {
+        *self.segments.last().expect("a plan ends on its final straight")
+    }
+
+    /// Go on the final straight now, whatever part of the plan the vehicle was on: a guidance
+    /// that brings the vehicle to the turn-in point on course `psi_f` by other means (the
+    /// optimal-control guidance's final-leg OCP) flies the final straight after it.
+    pub fn skip_to_final(&mut self) {
+        self.active = self.segments.len() - 1;
+    }
+
+    /// The horizontal references at `at` (module docs): on the final straight the heading held
+    /// at `psi_f`, the lateral thruster holding the line ([`lateral_hold`]) and the surge speed
+    /// at `u_f` when requested; before it, `cruise` along the plan's course less the cross-track
+    /// law's `correction`.
+    pub fn steer(&self, at: &ApproachPoint, correction: f64, cruise: f64, u_f: Option<f64>) -> Steer {
+        if at.on_final {
+            Steer {
+                surge: u_f.unwrap_or(cruise),
+                heading: self.psi_f,
+                sway: Some(lateral_hold(at.track.cross)),
+            }
+        } else {
+            Steer {
+                surge: cruise,
+                heading: at.track.course - correction,
+                sway: None,
+            }
+        }
+    }
+}
+
+/// The horizontal references of a step on an [`Approach`] ([`Approach::steer`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Steer {
+    /// Surge speed (m/s).
+    pub surge: f64,
+    /// Heading (rad).
+    pub heading: f64,
+    /// Sway speed, on the final straight (m/s).
+    pub sway: Option<f64>,
+}
+
+impl Approach {
 
     /// Advance to the segment the vehicle at `p` is on and project it there: a segment is left
     /// once its along-track distance reaches its length (the final straight never is).

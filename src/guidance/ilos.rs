@@ -91,6 +91,12 @@ pub const APPROACH_TIME_FACTOR: f64 = 3.0;
 /// See [`APPROACH_TIME_FACTOR`] (s): the scenario default stuck time.
 pub const APPROACH_TIME_MARGIN: f64 = 60.0;
 
+/// When an approach `plan` made at time `t` and flown at `speed` is given up (s): after
+/// [`APPROACH_TIME_FACTOR`] times its planned duration plus [`APPROACH_TIME_MARGIN`].
+pub fn approach_deadline(t: f64, plan: &Approach, speed: f64) -> f64 {
+    t + APPROACH_TIME_FACTOR * plan.length() / speed + APPROACH_TIME_MARGIN
+}
+
 /// ILOS integral gain `kappa` by default (dimensionless; docs/guidance.md, the sweep): 0.2-0.3
 /// converge on every shipped current scenario with `Delta = 2 m`, 0.7 overshoots.
 pub const DEFAULT_KAPPA: f64 = 0.3;
@@ -341,8 +347,7 @@ impl PathGuidance {
         };
         let cfg = ApproachConfig::for_speed(self.cfg.cruise_speed, self.cfg.rho);
         let plan = Approach::plan(&from, [wp[0], wp[1]], psi_f, cfg);
-        self.deadline =
-            t + APPROACH_TIME_FACTOR * plan.length() / self.cfg.cruise_speed + APPROACH_TIME_MARGIN;
+        self.deadline = approach_deadline(t, &plan, self.cfg.cruise_speed);
         self.approach = Some(plan);
     }
 
@@ -362,22 +367,18 @@ impl PathGuidance {
         let c = self.cfg;
         let ap = self.approach.as_mut().expect("planned");
         let at = ap.follow([pos[0], pos[1]]);
-        let psi_f = ap.psi_f;
         let total = ap.length();
         let wp = *self.tracker.waypoints().last().expect("on the last leg");
+        let correction = self.horizontal.correction(at.track.cross, dt);
+        let steer = ap.steer(&at, correction, c.cruise_speed, c.final_values.u);
         let mut refs = References {
-            surge: c.cruise_speed,
-            sway: None,
-            yaw: YawRef::Heading(at.track.course - self.horizontal.correction(at.track.cross, dt)),
+            surge: steer.surge,
+            sway: steer.sway,
+            yaw: YawRef::Heading(steer.heading),
             vertical: VerticalRef::Depth(self.start[2]),
         };
         if at.on_final {
             self.tracker.hold_last(false);
-            refs.yaw = YawRef::Heading(psi_f);
-            refs.sway = Some(lateral_hold(at.track.cross));
-            if let Some(u) = c.final_values.u {
-                refs.surge = u;
-            }
         }
         if c.plane == Plane::ThreeD {
             let (u, w) = self.vertical.speeds(

@@ -37,7 +37,10 @@
 //! the database for that waypoint and flies LOS to it, and says so in [`OcGuidance::fallbacks`].
 //! The mission runner's time limit and stuck detection stay in force on top.
 
+use super::approach::{Approach, ApproachConfig, ApproachStatus, Pose};
+use super::ilos::{approach_deadline, DEFAULT_LOOKAHEAD};
 use super::los::{algorithm1, FinalValues};
+use super::path::{CrossTrackLaw, LawKind};
 use super::{Guidance, GuidanceStep, Plane, WaypointOutcome, WaypointTracker};
 use crate::control::distribution::Geometry;
 use crate::control::{Feedforward, Forces, Measurement, References, VerticalRef, YawRef};
@@ -144,6 +147,38 @@ pub struct OcGuidance<'a> {
     final_tried: bool,
     /// The aim point of each waypoint, set at the first update (module docs).
     aims: Vec<[f64; 3]>,
+    /// The final approach with `psi_f` (module docs), once the last waypoint is active.
+    approach: Option<FinalApproach>,
+    /// The final approach was given up (obstacle detours).
+    abandoned: bool,
+    /// Time of the last update (s).
+    t_last: Option<f64>,
+    /// Algorithm 3 steers (reported by [`Guidance::avoiding`]).
+    avoiding: bool,
+    /// Obstacle detours on the final approach.
+    detours: usize,
+    /// A detour ended on the final approach: plan it afresh from where the vehicle is.
+    rejoin: bool,
+}
+
+/// Where WPG-OC is on its final approach (module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Stage {
+    /// Entries towards the turn-in point, until it is close enough for the final leg's OCP.
+    ToTurnIn,
+    /// The final leg's OCP solution, from the vehicle to the turn-in point on `psi_f`.
+    FinalLeg,
+    /// The final straight after the final leg; or, if its OCP failed, the plan's Dubins path
+    /// by the line-of-sight law and then its final straight.
+    OnPlan,
+}
+
+/// The final approach of WPG-OC: the plan, how far along it is and when it is given up.
+struct FinalApproach {
+    plan: Approach,
+    stage: Stage,
+    deadline: f64,
+    law: CrossTrackLaw,
 }
 
 /// Entries flown per waypoint before falling back to LOS, by default.
@@ -156,7 +191,8 @@ impl<'a> OcGuidance<'a> {
     /// OC guidance over `waypoints` (NED) with the look-up `lookup`, holding depth `z0` in the
     /// yaw plane.
     pub fn new(cfg: OcConfig, lookup: Lookup<'a>, waypoints: Vec<[f64; 3]>, z0: f64) -> Self {
-        let tracker = WaypointTracker::new(waypoints, cfg.plane, cfg.rho, cfg.rho_max);
+        let mut tracker = WaypointTracker::new(waypoints, cfg.plane, cfg.rho, cfg.rho_max);
+        tracker.hold_last(cfg.final_values.psi.is_some() && cfg.plane != Plane::Pitch);
         let geometry = Geometry::from(&lookup.vehicle().thrusters);
         Self {
             cfg,
@@ -173,6 +209,12 @@ impl<'a> OcGuidance<'a> {
             final_leg: None,
             final_tried: false,
             aims: Vec::new(),
+            approach: None,
+            abandoned: false,
+            t_last: None,
+            avoiding: false,
+            detours: 0,
+            rejoin: false,
         }
     }
 
@@ -287,7 +329,8 @@ impl<'a> OcGuidance<'a> {
             .iter()
             .copied()
             .fold(f64::INFINITY, f64::min);
-        let final_approach = self.tracker.on_last() && distance < self.cfg.kappa * d_min;
+        let final_approach =
+            self.tracker.on_last() && self.approach.is_none() && distance < self.cfg.kappa * d_min;
         let final_speed = match (final_approach, self.cfg.final_values.u) {
             (true, Some(u)) => u,
             _ => self.cfg.cruise_speed,
@@ -366,19 +409,18 @@ impl<'a> OcGuidance<'a> {
 }
 
 impl OcGuidance<'_> {
-    /// Solve the final leg as its own OCP (module docs): from the present state to the point
-    /// where the vehicle enters the circle of acceptance along `psi_f`, there at `psi_f` and
-    /// `u_f`. On success it becomes the active entry; otherwise the guidance goes on as before.
-    fn solve_final_leg(&mut self, t: f64, m: &Measurement, wp: &[f64; 3]) {
+    /// Solve the final leg as its own OCP (module docs): from the present state to the turn-in
+    /// point `to`, there on course `psi_f` at `u_f` (the cruise speed without `u_f`). On
+    /// success it becomes the active entry and `true` is returned; otherwise the reason is
+    /// noted in [`OcGuidance::fallbacks`].
+    fn solve_final_leg(&mut self, t: f64, m: &Measurement, to: [f64; 2], psi_f: f64) -> bool {
         self.final_tried = true;
         let (fv, h) = (self.cfg.final_values, self.lookup.header());
-        let psi_f = crate::vehicle::kinematics::wrap_pi(fv.psi.unwrap_or(m.eta[5]));
-        let back = 0.9 * self.cfg.rho;
         let to = Endpoint {
-            x: wp[0] - back * psi_f.cos(),
-            y: wp[1] - back * psi_f.sin(),
+            x: to[0],
+            y: to[1],
             u: fv.u.unwrap_or(self.cfg.cruise_speed),
-            psi: psi_f,
+            psi: crate::vehicle::kinematics::wrap_pi(psi_f),
             ..Endpoint::default()
         };
         let from = Endpoint {
@@ -393,19 +435,20 @@ impl OcGuidance<'_> {
             .map_err(|e| e.to_string())
             .and_then(|p| solve(&p, &default_ga_settings(), &h.scp).map_err(|e| e.to_string()));
         let s = match solved {
-            Ok(s) => s,
+            Ok(s) if s.outcome == Outcome::Reached => s,
+            Ok(_) => {
+                self.fallbacks.push(format!(
+                    "t = {t:.1} s: the final leg's OCP missed its target, flying the planned approach"
+                ));
+                return false;
+            }
             Err(e) => {
-                self.fallbacks
-                    .push(format!("t = {t:.1} s: the final leg's OCP: {e}"));
-                return;
+                self.fallbacks.push(format!(
+                    "t = {t:.1} s: the final leg's OCP: {e}; flying the planned approach"
+                ));
+                return false;
             }
         };
-        if s.outcome != Outcome::Reached {
-            self.fallbacks.push(format!(
-                "t = {t:.1} s: the final leg's OCP missed its target"
-            ));
-            return;
-        }
         self.active = Some(Active {
             index: None,
             frame: Frame {
@@ -417,11 +460,192 @@ impl OcGuidance<'_> {
             t_f: s.t_f,
         });
         self.final_leg = Some(Box::new(s));
+        true
+    }
+
+    /// How the final approach went, `None` without `psi_f` (or in the pitch plane).
+    pub fn approach_status(&self) -> Option<ApproachStatus> {
+        if self.abandoned {
+            return Some(ApproachStatus::Abandoned {
+                detours: self.detours,
+            });
+        }
+        self.approach.as_ref().map(|a| ApproachStatus::Planned {
+            detours: self.detours,
+            length: a.plan.length(),
+            turn_in: a.plan.turn_in,
+        })
+    }
+
+    /// The final approach from the vehicle's pose in `m` to the last waypoint at `psi_f`.
+    fn plan_from(&self, m: &Measurement, psi_f: f64) -> Approach {
+        let wp = self.tracker.waypoints().last().copied().unwrap_or([m.eta[0], m.eta[1], m.eta[2]]);
+        let from = Pose {
+            p: [m.eta[0], m.eta[1]],
+            course: m.eta[5],
+        };
+        let cfg = ApproachConfig::for_speed(self.cfg.cruise_speed, self.cfg.rho);
+        Approach::plan(&from, [wp[0], wp[1]], psi_f, cfg)
+    }
+
+    /// Plan the final approach when the last waypoint is active, with `psi_f`, outside the
+    /// pitch plane; give it up once past its deadline while the waypoint is still held.
+    fn start_approach(&mut self, t: f64, m: &Measurement) {
+        let Some(psi_f) = self.cfg.final_values.psi else {
+            return;
+        };
+        if let Some(a) = &self.approach {
+            if self.tracker.held() && t > a.deadline {
+                self.approach = None;
+                self.abandoned = true;
+                self.active = self.active.take().filter(|a| a.index.is_some());
+                self.tracker.hold_last(false);
+            }
+            return;
+        }
+        if !self.tracker.on_last() || self.abandoned || self.cfg.plane == Plane::Pitch {
+            return;
+        }
+        let plan = self.plan_from(m, psi_f);
+        self.approach = Some(FinalApproach {
+            deadline: approach_deadline(t, &plan, self.cfg.cruise_speed),
+            plan,
+            stage: Stage::ToTurnIn,
+            law: CrossTrackLaw::new(LawKind::Los, DEFAULT_LOOKAHEAD),
+        });
+    }
+
+    /// Move the final approach on (module docs): solve the final leg's OCP once the turn-in
+    /// point is within [`OcConfig::final_approach`] (or fly the plan if it fails), and go on
+    /// the final straight when the final leg is over.
+    fn advance_approach(&mut self, t: f64, m: &Measurement) {
+        let Some(a) = &self.approach else {
+            return;
+        };
+        let (stage, turn_in, psi_f) = (a.stage, a.plan.turn_in, a.plan.psi_f);
+        if std::mem::take(&mut self.rejoin) && stage != Stage::ToTurnIn {
+            self.replan(m);
+            return;
+        }
+        match stage {
+            Stage::ToTurnIn => {
+                let d = (turn_in[0] - m.eta[0]).hypot(turn_in[1] - m.eta[1]);
+                if d < self.cfg.final_approach && !self.solve_final_leg(t, m, turn_in, psi_f) {
+                    self.replan(m);
+                } else if d < self.cfg.final_approach {
+                    self.set_stage(Stage::FinalLeg);
+                }
+            }
+            Stage::FinalLeg if self.play(t).is_none() => {
+                self.active = None;
+                if let Some(a) = self.approach.as_mut() {
+                    a.plan.skip_to_final();
+                    a.stage = Stage::OnPlan;
+                }
+            }
+            _ => {}
+        }
+    }
+
+    fn set_stage(&mut self, stage: Stage) {
+        if let Some(a) = self.approach.as_mut() {
+            a.stage = stage;
+        }
+    }
+
+    /// Plan the approach afresh from the vehicle's pose and fly it by the line-of-sight law.
+    fn replan(&mut self, m: &Measurement) {
+        let Some(psi_f) = self.approach.as_ref().map(|a| a.plan.psi_f) else {
+            return;
+        };
+        let plan = self.plan_from(m, psi_f);
+        if let Some(a) = self.approach.as_mut() {
+            a.plan = plan;
+            a.stage = Stage::OnPlan;
+        }
+        self.active = self.active.take().filter(|a| a.index.is_some());
+    }
+
+    /// The turn-in point while entries or the final leg fly towards it, and the distance the
+    /// run's progress is measured by then (to it, plus the final straight).
+    fn turn_in_target(&self, m: &Measurement) -> Option<([f64; 2], f64)> {
+        let a = self.approach.as_ref()?;
+        if a.stage == Stage::OnPlan {
+            return None;
+        }
+        let t = a.plan.turn_in;
+        let d = (t[0] - m.eta[0]).hypot(t[1] - m.eta[1]);
+        Some((t, d + a.plan.final_straight().length()))
+    }
+
+    /// The step on the plan (module docs): its Dubins path by the line-of-sight law, then the
+    /// final straight at `psi_f`; the last waypoint is released on the final straight.
+    fn plan_step(&mut self, m: &Measurement, k: usize, distance: f64, dt: f64) -> Option<GuidanceStep> {
+        let c = self.cfg;
+        let a = self.approach.as_mut().filter(|a| a.stage == Stage::OnPlan)?;
+        let at = a.plan.follow([m.eta[0], m.eta[1]]);
+        let correction = a.law.correction(at.track.cross, dt);
+        let steer = a.plan.steer(&at, correction, c.cruise_speed, c.final_values.u);
+        if at.on_final {
+            self.tracker.hold_last(false);
+        }
+        let wp = self.tracker.waypoints()[k];
+        let vertical = match c.plane {
+            Plane::ThreeD => {
+                let (_, w) = algorithm1(at.remaining, wp[2] - m.eta[2], steer.surge, c.heave_speed);
+                VerticalRef::Heave(match (at.on_final, c.final_values.w) {
+                    (true, Some(w_f)) => w_f,
+                    _ => w,
+                })
+            }
+            _ => VerticalRef::Depth(self.hold_depth),
+        };
+        Some(GuidanceStep {
+            refs: References {
+                surge: steer.surge,
+                sway: steer.sway,
+                yaw: YawRef::Heading(steer.heading),
+                vertical,
+            },
+            active: Some(k),
+            distance: if self.tracker.held() { at.remaining } else { distance },
+            feedforward: Feedforward::default(),
+        })
+    }
+
+    /// The line of sight to `wp` at the cruise speed.
+    fn line_of_sight(&self, m: &Measurement, wp: &[f64; 3]) -> Played {
+        let (dx, dy) = (wp[0] - m.eta[0], wp[1] - m.eta[1]);
+        Played {
+            surge: self.cfg.cruise_speed,
+            heading: dy.atan2(dx),
+            sway: None,
+            feedforward: Forces::default(),
+        }
+    }
+
+    /// Entries (Algorithm 2) or the line of sight towards `wp`, `distance` away; the final
+    /// leg's solution while it is active.
+    fn entry_or_los(&mut self, t: f64, m: &Measurement, k: usize, wp: &[f64; 3], distance: f64) -> Played {
+        let los = self.line_of_sight(m, wp);
+        if self.los_only && self.active.as_ref().is_none_or(|a| a.index.is_some()) {
+            return los;
+        }
+        match self.play(t) {
+            Some(r) => r,
+            None => {
+                self.active = None;
+                self.select(t, m, k, wp, distance);
+                self.play(t).unwrap_or(los)
+            }
+        }
     }
 }
 
 impl Guidance for OcGuidance<'_> {
     fn update(&mut self, t: f64, m: &Measurement) -> GuidanceStep {
+        let dt = self.t_last.map_or(0.0, |t0| t - t0);
+        self.t_last = Some(t);
         let pos = [m.eta[0], m.eta[1], m.eta[2]];
         if self.aims.is_empty() {
             self.set_aims([pos[0], pos[1]]);
@@ -432,35 +656,31 @@ impl Guidance for OcGuidance<'_> {
         let Some(k) = active else {
             return GuidanceStep::finished(m);
         };
-        let wp = self.aims[k];
-        let (dx, dy, dz) = (wp[0] - pos[0], wp[1] - pos[1], wp[2] - pos[2]);
-        let c = self.cfg;
-        let los = Played {
-            surge: c.cruise_speed,
-            heading: dy.atan2(dx),
-            sway: None,
-            feedforward: Forces::default(),
-        };
-        let final_leg = self.cfg.plane == Plane::Yaw
-            && self.tracker.on_last()
-            && !self.final_tried
-            && distance < self.cfg.final_approach;
-        if final_leg {
-            self.solve_final_leg(t, m, &wp);
+        self.start_approach(t, m);
+        self.advance_approach(t, m);
+        if let Some(step) = self.plan_step(m, k, distance, dt) {
+            return step;
         }
-        let played = if self.los_only && self.final_leg.is_none() {
-            los
+        let mut wp = self.aims[k];
+        let (mut target_distance, mut reported) = (distance, distance);
+        if let Some((turn_in, progress)) = self.turn_in_target(m) {
+            wp = [turn_in[0], turn_in[1], wp[2]];
+            target_distance = (turn_in[0] - pos[0]).hypot(turn_in[1] - pos[1]);
+            reported = progress;
+        }
+        let c = self.cfg;
+        let (dx, dy, dz) = (wp[0] - pos[0], wp[1] - pos[1], wp[2] - pos[2]);
+        // Without a planned approach, the final values apply near the last waypoint as in LOS
+        // guidance (u_f, and w_f in the pitch plane and 3D), flown on the line of sight.
+        let final_values =
+            self.approach.is_none() && self.tracker.on_last() && distance < c.final_radius;
+        let played = if final_values {
+            self.active = None;
+            self.line_of_sight(m, &wp)
         } else {
-            match self.play(t) {
-                Some(r) => r,
-                None => {
-                    self.active = None;
-                    self.select(t, m, k, &wp, distance);
-                    self.play(t).unwrap_or(los)
-                }
-            }
+            self.entry_or_los(t, m, k, &wp, target_distance)
         };
-        let (mut surge, heading) = (played.surge, played.heading);
+        let mut surge = played.surge;
         let vertical = match c.plane {
             Plane::Yaw => VerticalRef::Depth(self.hold_depth),
             Plane::Pitch | Plane::ThreeD => {
@@ -474,31 +694,38 @@ impl Guidance for OcGuidance<'_> {
         let mut refs = References {
             surge,
             sway: played.sway,
-            yaw: YawRef::Heading(heading),
+            yaw: YawRef::Heading(played.heading),
             vertical,
         };
-        let mut feedforward = Feedforward {
-            forces: played.feedforward,
-            planned: played.sway.is_some(),
-        };
-        // An entry on the final approach already ends at the final speed's bin: playing it to
-        // its end brings the vehicle into the circle of acceptance; the final values would stop
-        // it short (u_f = 0 inside final_radius > rho) and leave it stuck.
-        let entry_active = self.active.is_some() && (!self.los_only || self.final_leg.is_some());
-        if self.tracker.on_last() && distance < c.final_radius && !entry_active {
-            c.final_values.apply(&mut refs, c.plane);
-            feedforward = Feedforward::default();
-            refs.sway = None;
+        if final_values {
+            let fv = FinalValues {
+                psi: None,
+                ..c.final_values
+            };
+            fv.apply(&mut refs, c.plane);
         }
         GuidanceStep {
             refs,
             active: Some(k),
-            distance,
-            feedforward,
+            distance: reported,
+            feedforward: Feedforward {
+                forces: played.feedforward,
+                planned: played.sway.is_some(),
+            },
         }
     }
 
     fn outcomes(&self) -> &[WaypointOutcome] {
         self.tracker.outcomes()
+    }
+
+    /// A detour on the final approach makes the final leg's time-indexed solution stale: on
+    /// the hand-back the approach is planned afresh from where the vehicle is.
+    fn avoiding(&mut self, active: bool) {
+        if self.avoiding && !active && self.approach.is_some() {
+            self.detours += 1;
+            self.rejoin = true;
+        }
+        self.avoiding = active;
     }
 }
