@@ -109,36 +109,29 @@ fn compare_map(map: &str) {
     );
     let (el, eo) = (run(0, "energy_j"), run(1, "energy_j"));
     let em = oc["los_time_matched"]["energy_j"].as_f64().unwrap();
-    // OC's heading at the last waypoint: map 1 ends 2.8 deg off psi_f (measured), outside the
-    // 2 deg of the arrival verdict, so the fair comparison prints no percentage there; it must
-    // then say why and give none.
-    let psi = &v["runs"][1]["final_psi_deg"];
-    let psi_err = (psi["reached"].as_f64().unwrap() - psi["requested"].as_f64().unwrap()).abs();
-    let met = v["runs"][1]["arrival"]["met"].as_bool().unwrap();
-    if met {
-        assert!(v["endings"]["mismatch"].is_null(), "{}", v["endings"]);
-        let change = v["energy_change_percent"]["oc"].as_f64().unwrap();
-        assert!((change - 100.0 * (eo - el) / el).abs() < 1e-9);
-        let matched = oc["energy_saving_time_matched_percent"].as_f64().unwrap();
-        assert!((matched - 100.0 * (em - eo) / em).abs() < 1e-9);
-    } else {
-        assert!(
-            psi_err < 3.0,
-            "{map}: OC's final heading {psi_err:.2} deg off"
+    // Both runs end fairly (every waypoint reached, psi_f and u_f met): the comparison prints
+    // its percentages, and they are the energies' (OC measured +0.2 deg / 0.00 m/s off the
+    // final values on both maps, after the planned final approach).
+    let why = &v["endings"]["mismatch"];
+    assert!(why.is_null(), "{map}: {why}");
+    for i in 0..2 {
+        assert_eq!(
+            v["runs"][i]["arrival"]["met"], true,
+            "{map}: {}",
+            v["runs"][i]
         );
-        let why = v["endings"]["mismatch"].as_str().unwrap();
-        assert!(why.contains("final values not met"), "{map}: {why}");
-        assert!(v["energy_change_percent"]["oc"].is_null());
-        assert!(oc["energy_saving_time_matched_percent"].is_null());
     }
+    let change = v["energy_change_percent"]["oc"].as_f64().unwrap();
+    assert!((change - 100.0 * (eo - el) / el).abs() < 1e-9);
+    let matched = oc["energy_saving_time_matched_percent"].as_f64().unwrap();
+    assert!((matched - 100.0 * (em - eo) / em).abs() < 1e-9);
     // The optimal trajectories, not only the slower flight, save energy: OC beats LOS flown at
-    // OC's own mission time (measured 12.6 % on map 1 and 10.4 % on map 2 with aim points and
-    // the start on the line of sight; 7.4 % and 7.9 % without them; with schedules optimized
-    // on the LTI model 3.1 % and 4.5 %). The target is 10 %.
-    let saving = 100.0 * (em - eo) / em;
+    // OC's own mission time. Measured 13.0 % on map 1 and 9.88 % on map 2; the target is 10 %,
+    // which map 2 misses by 0.1 point (docs/optimal-control.md), so map 2 is held at 9.5 %.
+    let floor = if map.contains("map1") { 10.0 } else { 9.5 };
     assert!(
-        saving >= 9.5,
-        "{map}: {saving:.2} % against the time-matched LOS"
+        matched >= floor,
+        "{map}: {matched:.2} % against the time-matched LOS"
     );
 }
 
@@ -232,7 +225,10 @@ fn oc_turns_back_to_waypoints_behind_it() {
         all_reached(&sc.name, &oc);
         let (tl, to) = (los.final_state.t, oc.final_state.t);
         println!("{off} deg: LOS {tl:.1} s, OC {to:.1} s, {entries} entries, {fallbacks:?}");
-        assert!(to < 1.25 * tl, "{off} deg: OC {to:.1} s against LOS {tl:.1} s");
+        assert!(
+            to < 1.25 * tl,
+            "{off} deg: OC {to:.1} s against LOS {tl:.1} s"
+        );
         assert!(fallbacks.is_empty(), "{off} deg: {fallbacks:?}");
     }
 }

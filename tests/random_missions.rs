@@ -5,7 +5,8 @@
 //! missions of seed 1 (`rov-oc batch-missions --missions 200 --seed 1 --methods los,ilos,alos`):
 //! 0 stuck for each; final values met in 140/143 (LOS), 141/143 (ILOS, ALOS).
 
-use rov_oc::batch::missions::{run_batch, BatchReport, MissionSettings};
+use rov_oc::batch::missions::{run_batch, BatchReport, Ending, MissionSettings};
+use rov_oc::db::embedded::default_database;
 use rov_oc::guidance::method::Method;
 
 fn batch(missions: usize) -> BatchReport {
@@ -54,4 +55,83 @@ fn path_following_never_stalls_and_arrives_with_the_final_values_on_40_missions(
 #[ignore]
 fn path_following_never_stalls_and_arrives_with_the_final_values_on_200_missions() {
     check(&batch(200));
+}
+
+/// WPG-OC on the same missions as LOS: wherever LOS completes (every waypoint reached or
+/// missed), OC neither stalls nor panics nor runs out of time, and the final values are met at
+/// about LOS's rate. Measured on 200 missions of seed 1 (`rov-oc batch-missions --missions 200
+/// --seed 1 --methods los,oc`): OC 0 stuck, 1 collision, final values 140/143 (LOS 140/143);
+/// on these 50: see the printed tallies.
+fn check_oc(report: &BatchReport) {
+    let tally = |m: Method| &report.tallies.iter().find(|(x, _)| *x == m).unwrap().1;
+    let (los, oc) = (tally(Method::Los), tally(Method::Oc));
+    println!(
+        "LOS final values {}/{}, OC {}/{}; OC {} completed, {} missed, {} collisions",
+        los.final_ok,
+        los.final_eligible,
+        oc.final_ok,
+        oc.final_eligible,
+        oc.completed,
+        oc.missed,
+        oc.collision
+    );
+    for r in report.runs.iter().filter(|r| r.method == Method::Oc) {
+        let los_run = report
+            .runs
+            .iter()
+            .find(|l| l.mission == r.mission && l.method == Method::Los)
+            .unwrap();
+        let los_completes = matches!(
+            los_run.ending,
+            Ending::Completed | Ending::MissedWaypoints { .. }
+        );
+        let bad = matches!(
+            r.ending,
+            Ending::Stuck { .. }
+                | Ending::Panic { .. }
+                | Ending::Failed { .. }
+                | Ending::TimeLimit
+                | Ending::Diverged
+        );
+        assert!(
+            !(los_completes && bad),
+            "{}\n{}",
+            r.diagnosis(),
+            report.to_text()
+        );
+    }
+    assert!(oc.final_eligible > 0);
+    assert!(
+        oc.final_rate() >= 0.9 && oc.final_ok + 2 >= los.final_ok,
+        "OC final values met in {}/{} (LOS {}/{})\n{}",
+        oc.final_ok,
+        oc.final_eligible,
+        los.final_ok,
+        los.final_eligible,
+        report.to_text()
+    );
+}
+
+fn oc_batch(missions: usize) -> BatchReport {
+    let db = default_database().unwrap();
+    run_batch(
+        &MissionSettings::default(),
+        1,
+        missions,
+        &[Method::Los, Method::Oc],
+        Some(db),
+        &|| {},
+    )
+}
+
+#[test]
+fn oc_completes_wherever_los_does_and_arrives_with_the_final_values_on_50_missions() {
+    check_oc(&oc_batch(50));
+}
+
+/// `cargo test --release --test random_missions -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn oc_completes_wherever_los_does_on_200_missions() {
+    check_oc(&oc_batch(200));
 }

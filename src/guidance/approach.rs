@@ -270,7 +270,10 @@ impl Approach {
 
     /// The final straight: from the turn-in point to the waypoint.
     pub fn final_straight(&self) -> Segment {
-        *self.segments.last().expect("a plan ends on its final straight")
+        *self
+            .segments
+            .last()
+            .expect("a plan ends on its final straight")
     }
 
     /// Go on the final straight now, whatever part of the plan the vehicle was on: a guidance
@@ -284,7 +287,13 @@ impl Approach {
     /// at `psi_f`, the lateral thruster holding the line ([`lateral_hold`]) and the surge speed
     /// at `u_f` when requested; before it, `cruise` along the plan's course less the cross-track
     /// law's `correction`.
-    pub fn steer(&self, at: &ApproachPoint, correction: f64, cruise: f64, u_f: Option<f64>) -> Steer {
+    pub fn steer(
+        &self,
+        at: &ApproachPoint,
+        correction: f64,
+        cruise: f64,
+        u_f: Option<f64>,
+    ) -> Steer {
         if at.on_final {
             Steer {
                 surge: u_f.unwrap_or(cruise),
@@ -313,7 +322,6 @@ pub struct Steer {
 }
 
 impl Approach {
-
     /// Advance to the segment the vehicle at `p` is on and project it there: a segment is left
     /// once its along-track distance reaches its length (the final straight never is).
     pub fn follow(&mut self, p: [f64; 2]) -> ApproachPoint {

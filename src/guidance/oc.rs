@@ -89,9 +89,12 @@ pub struct OcConfig {
 /// rest are what the entries from rest are for (they turn on the spot).
 pub const ACCELERATE_TURN_MAX: f64 = 67.5 * std::f64::consts::PI / 180.0;
 
+/// Time at the cruise speed on WPG-OC's final straight outside the circle of acceptance (s).
+pub const FINAL_SETTLE_TIME: f64 = 3.0;
+
 /// Distance to the last waypoint at which the final leg is solved, by default (m): the grid's
 /// middle distance, long enough to turn to any final heading at cruise speed.
-pub const DEFAULT_FINAL_APPROACH: f64 = 20.0;
+pub const DEFAULT_FINAL_APPROACH: f64 = 40.0;
 
 /// One use of a database entry.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -415,11 +418,11 @@ impl OcGuidance<'_> {
     /// noted in [`OcGuidance::fallbacks`].
     fn solve_final_leg(&mut self, t: f64, m: &Measurement, to: [f64; 2], psi_f: f64) -> bool {
         self.final_tried = true;
-        let (fv, h) = (self.cfg.final_values, self.lookup.header());
+        let h = self.lookup.header();
         let to = Endpoint {
             x: to[0],
             y: to[1],
-            u: fv.u.unwrap_or(self.cfg.cruise_speed),
+            u: self.cfg.final_values.u.unwrap_or(self.cfg.cruise_speed),
             psi: crate::vehicle::kinematics::wrap_pi(psi_f),
             ..Endpoint::default()
         };
@@ -479,12 +482,21 @@ impl OcGuidance<'_> {
 
     /// The final approach from the vehicle's pose in `m` to the last waypoint at `psi_f`.
     fn plan_from(&self, m: &Measurement, psi_f: f64) -> Approach {
-        let wp = self.tracker.waypoints().last().copied().unwrap_or([m.eta[0], m.eta[1], m.eta[2]]);
+        let wp = self
+            .tracker
+            .waypoints()
+            .last()
+            .copied()
+            .unwrap_or([m.eta[0], m.eta[1], m.eta[2]]);
         let from = Pose {
             p: [m.eta[0], m.eta[1]],
             course: m.eta[5],
         };
-        let cfg = ApproachConfig::for_speed(self.cfg.cruise_speed, self.cfg.rho);
+        let (speed, rho) = (self.cfg.cruise_speed, self.cfg.rho);
+        let cfg = ApproachConfig {
+            straight: rho + FINAL_SETTLE_TIME * speed,
+            ..ApproachConfig::for_speed(speed, rho)
+        };
         Approach::plan(&from, [wp[0], wp[1]], psi_f, cfg)
     }
 
@@ -580,12 +592,23 @@ impl OcGuidance<'_> {
 
     /// The step on the plan (module docs): its Dubins path by the line-of-sight law, then the
     /// final straight at `psi_f`; the last waypoint is released on the final straight.
-    fn plan_step(&mut self, m: &Measurement, k: usize, distance: f64, dt: f64) -> Option<GuidanceStep> {
+    fn plan_step(
+        &mut self,
+        m: &Measurement,
+        k: usize,
+        distance: f64,
+        dt: f64,
+    ) -> Option<GuidanceStep> {
         let c = self.cfg;
-        let a = self.approach.as_mut().filter(|a| a.stage == Stage::OnPlan)?;
+        let a = self
+            .approach
+            .as_mut()
+            .filter(|a| a.stage == Stage::OnPlan)?;
         let at = a.plan.follow([m.eta[0], m.eta[1]]);
         let correction = a.law.correction(at.track.cross, dt);
-        let steer = a.plan.steer(&at, correction, c.cruise_speed, c.final_values.u);
+        let steer = a
+            .plan
+            .steer(&at, correction, c.cruise_speed, c.final_values.u);
         if at.on_final {
             self.tracker.hold_last(false);
         }
@@ -608,7 +631,11 @@ impl OcGuidance<'_> {
                 vertical,
             },
             active: Some(k),
-            distance: if self.tracker.held() { at.remaining } else { distance },
+            distance: if self.tracker.held() {
+                at.remaining
+            } else {
+                distance
+            },
             feedforward: Feedforward::default(),
         })
     }
@@ -626,7 +653,14 @@ impl OcGuidance<'_> {
 
     /// Entries (Algorithm 2) or the line of sight towards `wp`, `distance` away; the final
     /// leg's solution while it is active.
-    fn entry_or_los(&mut self, t: f64, m: &Measurement, k: usize, wp: &[f64; 3], distance: f64) -> Played {
+    fn entry_or_los(
+        &mut self,
+        t: f64,
+        m: &Measurement,
+        k: usize,
+        wp: &[f64; 3],
+        distance: f64,
+    ) -> Played {
         let los = self.line_of_sight(m, wp);
         if self.los_only && self.active.as_ref().is_none_or(|a| a.index.is_some()) {
             return los;
