@@ -207,7 +207,7 @@ pub struct RunOutcome {
     pub leg_entry_deg: Vec<Option<f64>>,
     /// The final values, when any was requested.
     pub final_check: Option<FinalCheck>,
-    /// How the final approach went (LOS, ILOS, ALOS with `psi_f`).
+    /// How the final approach went (with `psi_f`, outside the pitch plane).
     pub approach: Option<ApproachStatus>,
 }
 
@@ -320,11 +320,11 @@ pub struct BatchReport {
     pub runs: Vec<RunOutcome>,
 }
 
-/// A flown mission: the run and, for the LOS family, how its final approach went.
+/// A flown mission: the run and how its final approach went.
 pub struct Flown {
     /// The run.
     pub result: MissionResult,
-    /// The final approach's status (LOS, ILOS, ALOS with `psi_f`).
+    /// The final approach's status (with `psi_f`, outside the pitch plane).
     pub approach: Option<ApproachStatus>,
 }
 
@@ -352,8 +352,8 @@ pub fn fly(
             let f = crate::scenario::fly(s, v, s.oc_guidance(lookup, settings.kappa), nav)
                 .map_err(|e| e.to_string())?;
             Ok(Flown {
+                approach: f.guidance.approach_status(),
                 result: f.result,
-                approach: None,
             })
         }
     }

@@ -173,7 +173,7 @@ pub struct OcRun {
     pub uses: Vec<EntryUse>,
     /// Fallbacks to LOS.
     pub fallbacks: Vec<String>,
-    /// The final approach's status (path-following methods with `psi_f`).
+    /// The final approach's status (with `psi_f`, outside the pitch plane).
     pub approach: Option<ApproachStatus>,
 }
 
@@ -192,7 +192,7 @@ pub fn fly_oc(
         episodes,
         uses: g.uses().to_vec(),
         fallbacks: g.fallbacks().to_vec(),
-        approach: None,
+        approach: g.approach_status(),
     })
 }
 

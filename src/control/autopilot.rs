@@ -393,6 +393,36 @@ mod tests {
         assert_eq!(a.update(&References::default(), &m, 0.01), [0.0; 4]);
     }
 
+    /// D52: a planned trajectory that ends with a yaw moment in its feed-forward leaves none in
+    /// the heading loop: on the heading with no error the loop then commands nothing (it used
+    /// to hold the feed-forward's 2 N m in its integrator, a heading offset of about 7 deg).
+    #[test]
+    fn a_planned_trajectory_that_ends_leaves_no_yaw_moment_in_the_heading_loop() {
+        let p = VehicleParams::dst_r100_4();
+        let mut a = Autopilot::new(&p, AutopilotGains::default());
+        let m = Measurement {
+            eta: Vector6::zeros(),
+            nu: Vector6::zeros(),
+        };
+        let r = References {
+            surge: 0.0,
+            sway: None,
+            yaw: YawRef::Heading(0.0),
+            vertical: VerticalRef::Depth(0.0),
+        };
+        let ff = Feedforward {
+            forces: Forces {
+                n: 2.0,
+                ..Forces::default()
+            },
+            planned: true,
+        };
+        a.update_with_feedforward(&r, &m, 0.01, &ff);
+        assert!((a.forces().n - 2.0).abs() < 1e-9, "{:?}", a.forces());
+        a.update(&r, &m, 0.01);
+        assert!(a.forces().n.abs() < 1e-9, "{:?}", a.forces());
+    }
+
     #[test]
     fn commands_stay_within_thrust_limits() {
         let p = VehicleParams::dst_r100_4();

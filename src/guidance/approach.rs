@@ -31,8 +31,7 @@
 //! docs/autopilots.md), for the surge loop to reach `u_f` and for the lateral thruster to take
 //! over the crab angle.
 
-use super::ilos::lateral_hold;
-use super::path::{wrap_two_pi, Segment, TrackPoint};
+use super::path::{lateral_hold, wrap_two_pi, Segment, TrackPoint};
 use super::Plane;
 use crate::control::{References, VerticalRef, YawRef};
 use crate::vehicle::kinematics::wrap_pi;

@@ -38,6 +38,7 @@
 //!    [`APPROACH_TIME_FACTOR`] times its planned duration (plus [`APPROACH_TIME_MARGIN`]) has passed.
 
 use super::approach::{Approach, ApproachConfig, ApproachStatus, FinalValues, Pose};
+pub use super::path::{lateral_hold, LATERAL_RAMP, LATERAL_SPEED};
 use super::path::{speeds_along, CrossTrackLaw, LawKind, Segment, VerticalLaw};
 use super::{Guidance, GuidanceStep, Plane, WaypointOutcome, WaypointTracker};
 use crate::control::{Measurement, References, VerticalRef, YawRef};
@@ -104,22 +105,6 @@ pub const DEFAULT_KAPPA: f64 = 0.3;
 /// ALOS adaptation gain `gamma` by default (1/(m s); docs/guidance.md, the sweep): 0.03 leaves
 /// 0.11 m after the turn of Fig 5.28 with `Delta = 2 m`, 0.05 0.03 m.
 pub const DEFAULT_GAMMA: f64 = 0.05;
-
-/// Largest lateral speed the lateral thruster is asked for to hold a line (m/s), about half
-/// `v_max = 0.55 m/s` (Eq 4.15), and the distance over which it ramps to it (m).
-pub const LATERAL_SPEED: f64 = 0.3;
-/// See [`LATERAL_SPEED`].
-pub const LATERAL_RAMP: f64 = 2.0;
-
-/// The sway speed reference that brings a lateral offset `e` (m, positive to the right of the
-/// line) back to zero: `-V e / sqrt(e^2 + d^2)` with [`LATERAL_SPEED`] and [`LATERAL_RAMP`].
-/// The sway loop regulates the speed over ground, so its integral takes up a cross current.
-pub fn lateral_hold(e: f64) -> f64 {
-    if !e.is_finite() {
-        return 0.0;
-    }
-    -LATERAL_SPEED * e / (e * e + LATERAL_RAMP * LATERAL_RAMP).sqrt()
-}
 
 /// Path-following guidance (module docs).
 #[derive(Debug, Clone, PartialEq)]

@@ -23,8 +23,28 @@
 //!    speed (`ocp::problem::final_time`), far below the cruise speed (52 s for 20 m from rest
 //!    against 31 s at 0.65 m/s), and the time it loses costs more energy on every later leg
 //!    than the acceleration saves;
-//! 6. near the last waypoint the final values `u_f`, `psi_f` replace the references, as in LOS
-//!    guidance (Sec 5.2.1, "u_f and psi_f can be also inserted", Sec 5.3.4).
+//! 6. **the final approach** (docs/decisions.md, D51): with `psi_f` (yaw plane and 3D), the
+//!    last leg is planned as LOS plans it ([`super::approach::Approach`]): a turn-in point `T`
+//!    on the line through the last waypoint at `psi_f`, [`FINAL_SETTLE_TIME`] at the cruise
+//!    speed outside the circle of acceptance. Entries steer at `T`; once it is within
+//!    [`OcConfig::final_approach`], the final leg is solved online as its own OCP (GA and SCP,
+//!    the database's settings) from the present state to `T`, there on `psi_f` at `u_f`, and
+//!    flown like an entry; then the final straight is flown as LOS flies it (heading held at
+//!    `psi_f`, the lateral thruster on the line, surge at `u_f`,
+//!    [`super::approach::Approach::steer`]). The last waypoint is held (neither accepted nor
+//!    missed) until the vehicle is on the final straight, so that passing through its circle
+//!    on the way round is not an arrival. If the final leg's OCP fails, or an obstacle detour
+//!    makes its time-indexed solution stale, the approach is planned afresh from where the
+//!    vehicle is and its Dubins path flown by the line-of-sight law; it is given up, as LOS's
+//!    is, after three times its planned duration plus 60 s. Without `psi_f` the final values
+//!    (`u_f`, and `w_f` in the pitch plane and 3D) replace the references inside the final
+//!    radius on the line of sight, as in LOS guidance (Sec 5.2.1, "u_f and psi_f can be also
+//!    inserted", Sec 5.3.4).
+//!
+//! Heading errors beyond the grid's largest heading bin (a waypoint behind the beam) take the
+//! grid's shortest turn ([`crate::db::lookup`], docs/decisions.md, D50): a 40 m entry of the
+//! 90 deg bin flown for a 160-180 deg error ran beam-on to the waypoint for a minute, and the
+//! run stopped `stuck`.
 //!
 //! In 3D (Sec 5.3.5) the yaw-plane database steers and Algorithm 1 sets the heave speed from the
 //! horizontal and vertical distances. In the pitch plane there is nothing for a yaw-plane
@@ -72,8 +92,9 @@ pub struct OcConfig {
     pub max_entries: usize,
     /// Progress (m) three successive selections must make before falling back to LOS.
     pub stall_progress: f64,
-    /// Distance to the last waypoint (m) at which the final leg is solved as its own OCP
-    /// (module docs); 0 turns it off.
+    /// Distance to the final approach's turn-in point (m) at which the final leg is solved as
+    /// its own OCP (module docs); 0 turns the OCP off, and the planned approach is flown by the
+    /// line-of-sight law from the start of the last leg.
     pub final_approach: f64,
     /// `r_aim / rho`: the radius, as a fraction of `rho`, of the circles the aim points lie on
     /// ([`super::aim`]); 0 steers at the waypoints themselves.
@@ -89,11 +110,17 @@ pub struct OcConfig {
 /// rest are what the entries from rest are for (they turn on the spot).
 pub const ACCELERATE_TURN_MAX: f64 = 67.5 * std::f64::consts::PI / 180.0;
 
-/// Time at the cruise speed on WPG-OC's final straight outside the circle of acceptance (s).
+/// Time at the cruise speed on WPG-OC's final straight outside the circle of acceptance (s):
+/// the final leg's OCP ends on `psi_f` at `u_f`, so the loops need far less than LOS's
+/// [`super::approach::SETTLE_TIME`] to settle after it. Measured (docs/optimal-control.md):
+/// 3 s meets the final values in 140 of 143 random missions (as LOS), 2 s in 129, and 1 s
+/// leaves map 1's `u_f` 0.08 m/s off.
 pub const FINAL_SETTLE_TIME: f64 = 3.0;
 
-/// Distance to the last waypoint at which the final leg is solved, by default (m): the grid's
-/// middle distance, long enough to turn to any final heading at cruise speed.
+/// Distance to the final approach's turn-in point at which the final leg is solved, by
+/// default (m): the grid's largest distance, long enough to turn to any final heading at
+/// cruise speed (with LOS's 12 s final straight, 20 m and 40 m both saved 9.6 % on map 2
+/// against the time-matched LOS; the 3 s straight was measured with 40 m).
 pub const DEFAULT_FINAL_APPROACH: f64 = 40.0;
 
 /// One use of a database entry.
@@ -540,6 +567,7 @@ impl OcGuidance<'_> {
             return;
         }
         match stage {
+            Stage::ToTurnIn if self.cfg.final_approach <= 0.0 => self.replan(m),
             Stage::ToTurnIn => {
                 let d = (turn_in[0] - m.eta[0]).hypot(turn_in[1] - m.eta[1]);
                 if d < self.cfg.final_approach && !self.solve_final_leg(t, m, turn_in, psi_f) {

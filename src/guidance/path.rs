@@ -238,6 +238,22 @@ impl CrossTrackLaw {
     }
 }
 
+/// Largest lateral speed the lateral thruster is asked for to hold a line (m/s), about half
+/// `v_max = 0.55 m/s` (Eq 4.15), and the distance over which it ramps to it (m).
+pub const LATERAL_SPEED: f64 = 0.3;
+/// See [`LATERAL_SPEED`].
+pub const LATERAL_RAMP: f64 = 2.0;
+
+/// The sway speed reference that brings a lateral offset `e` (m, positive to the right of the
+/// line) back to zero: `-V e / sqrt(e^2 + d^2)` with [`LATERAL_SPEED`] and [`LATERAL_RAMP`].
+/// The sway loop regulates the speed over ground, so its integral takes up a cross current.
+pub fn lateral_hold(e: f64) -> f64 {
+    if !e.is_finite() {
+        return 0.0;
+    }
+    -LATERAL_SPEED * e / (e * e + LATERAL_RAMP * LATERAL_RAMP).sqrt()
+}
+
 /// Algorithm 1 for the direction `gamma` of the velocity in a vertical plane (rad, from the
 /// plane's horizontal axis, positive down): `(u, w)` along `gamma`, the slower axis at its
 /// maximum.

@@ -20,7 +20,7 @@ use serde::Serialize;
 pub struct Arrival {
     /// `true` when the last waypoint was reached with every requested final value.
     pub met: bool,
-    /// The planned final approach (path-following methods with `psi_f`), when known.
+    /// The planned final approach (with `psi_f`, outside the pitch plane), when known.
     pub approach: Option<ApproachStatus>,
     /// Why the final values were not met; `None` when they were.
     pub why: Option<String>,
