@@ -197,6 +197,8 @@ pub struct Autopilot {
     yaw_mode: Option<YawMode>,
     depth_active: bool,
     forces: Forces,
+    /// The yaw moment of the last update's feed-forward (N m): not the yaw loop's own output.
+    feedforward_n: f64,
     w_ref: f64,
 }
 
@@ -220,6 +222,7 @@ impl Autopilot {
             yaw_mode: None,
             depth_active: false,
             forces: Forces::default(),
+            feedforward_n: 0.0,
             w_ref: 0.0,
         }
     }
@@ -277,6 +280,7 @@ impl Autopilot {
         self.yaw_mode = None;
         self.depth_active = false;
         self.forces = Forces::default();
+        self.feedforward_n = 0.0;
         self.w_ref = 0.0;
     }
 
@@ -342,9 +346,13 @@ impl Autopilot {
             YawRef::Rate(rr) => (YawMode::Rate, &mut self.yaw_rate, rr, nu[5]),
         };
         pid.set_limits(n_t3 - auth - ff.n, n_t3 + auth - ff.n);
+        // A change of yaw mode is bumpless for the loop's own output: the feed-forward of a
+        // planned trajectory that starts or ends is not loaded into the integrator, which
+        // (heading `ki` about 0.01) would hold it as a heading offset for many minutes (an
+        // entry ending with a 2 N m yaw moment left 7 deg on the final heading).
         if self.yaw_mode != Some(mode) {
             if self.yaw_mode.is_some() {
-                pid.initialize(sp, meas, self.forces.n - ff.n);
+                pid.initialize(sp, meas, self.forces.n - self.feedforward_n);
             } else {
                 pid.reset();
             }
@@ -358,6 +366,7 @@ impl Autopilot {
             .set_limits(-2.0 * s_max - ff.x, 2.0 * s_max - ff.x);
         let x = self.surge.update(r.surge, nu[0], dt) + ff.x;
         self.forces = Forces { x, y, z, n };
+        self.feedforward_n = ff.n;
         distribute(&g, self.gamma, &self.forces)
     }
 }
@@ -382,6 +391,36 @@ mod tests {
             nu: Vector6::zeros(),
         };
         assert_eq!(a.update(&References::default(), &m, 0.01), [0.0; 4]);
+    }
+
+    /// D52: a planned trajectory that ends with a yaw moment in its feed-forward leaves none in
+    /// the heading loop: on the heading with no error the loop then commands nothing (it used
+    /// to hold the feed-forward's 2 N m in its integrator, a heading offset of about 7 deg).
+    #[test]
+    fn a_planned_trajectory_that_ends_leaves_no_yaw_moment_in_the_heading_loop() {
+        let p = VehicleParams::dst_r100_4();
+        let mut a = Autopilot::new(&p, AutopilotGains::default());
+        let m = Measurement {
+            eta: Vector6::zeros(),
+            nu: Vector6::zeros(),
+        };
+        let r = References {
+            surge: 0.0,
+            sway: None,
+            yaw: YawRef::Heading(0.0),
+            vertical: VerticalRef::Depth(0.0),
+        };
+        let ff = Feedforward {
+            forces: Forces {
+                n: 2.0,
+                ..Forces::default()
+            },
+            planned: true,
+        };
+        a.update_with_feedforward(&r, &m, 0.01, &ff);
+        assert!((a.forces().n - 2.0).abs() < 1e-9, "{:?}", a.forces());
+        a.update(&r, &m, 0.01);
+        assert!(a.forces().n.abs() < 1e-9, "{:?}", a.forces());
     }
 
     #[test]

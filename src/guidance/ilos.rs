@@ -38,6 +38,7 @@
 //!    [`APPROACH_TIME_FACTOR`] times its planned duration (plus [`APPROACH_TIME_MARGIN`]) has passed.
 
 use super::approach::{Approach, ApproachConfig, ApproachStatus, FinalValues, Pose};
+pub use super::path::{lateral_hold, LATERAL_RAMP, LATERAL_SPEED};
 use super::path::{speeds_along, CrossTrackLaw, LawKind, Segment, VerticalLaw};
 use super::{Guidance, GuidanceStep, Plane, WaypointOutcome, WaypointTracker};
 use crate::control::{Measurement, References, VerticalRef, YawRef};
@@ -91,6 +92,12 @@ pub const APPROACH_TIME_FACTOR: f64 = 3.0;
 /// See [`APPROACH_TIME_FACTOR`] (s): the scenario default stuck time.
 pub const APPROACH_TIME_MARGIN: f64 = 60.0;
 
+/// When an approach `plan` made at time `t` and flown at `speed` is given up (s): after
+/// [`APPROACH_TIME_FACTOR`] times its planned duration plus [`APPROACH_TIME_MARGIN`].
+pub fn approach_deadline(t: f64, plan: &Approach, speed: f64) -> f64 {
+    t + APPROACH_TIME_FACTOR * plan.length() / speed + APPROACH_TIME_MARGIN
+}
+
 /// ILOS integral gain `kappa` by default (dimensionless; docs/guidance.md, the sweep): 0.2-0.3
 /// converge on every shipped current scenario with `Delta = 2 m`, 0.7 overshoots.
 pub const DEFAULT_KAPPA: f64 = 0.3;
@@ -98,22 +105,6 @@ pub const DEFAULT_KAPPA: f64 = 0.3;
 /// ALOS adaptation gain `gamma` by default (1/(m s); docs/guidance.md, the sweep): 0.03 leaves
 /// 0.11 m after the turn of Fig 5.28 with `Delta = 2 m`, 0.05 0.03 m.
 pub const DEFAULT_GAMMA: f64 = 0.05;
-
-/// Largest lateral speed the lateral thruster is asked for to hold a line (m/s), about half
-/// `v_max = 0.55 m/s` (Eq 4.15), and the distance over which it ramps to it (m).
-pub const LATERAL_SPEED: f64 = 0.3;
-/// See [`LATERAL_SPEED`].
-pub const LATERAL_RAMP: f64 = 2.0;
-
-/// The sway speed reference that brings a lateral offset `e` (m, positive to the right of the
-/// line) back to zero: `-V e / sqrt(e^2 + d^2)` with [`LATERAL_SPEED`] and [`LATERAL_RAMP`].
-/// The sway loop regulates the speed over ground, so its integral takes up a cross current.
-pub fn lateral_hold(e: f64) -> f64 {
-    if !e.is_finite() {
-        return 0.0;
-    }
-    -LATERAL_SPEED * e / (e * e + LATERAL_RAMP * LATERAL_RAMP).sqrt()
-}
 
 /// Path-following guidance (module docs).
 #[derive(Debug, Clone, PartialEq)]
@@ -341,8 +332,7 @@ impl PathGuidance {
         };
         let cfg = ApproachConfig::for_speed(self.cfg.cruise_speed, self.cfg.rho);
         let plan = Approach::plan(&from, [wp[0], wp[1]], psi_f, cfg);
-        self.deadline =
-            t + APPROACH_TIME_FACTOR * plan.length() / self.cfg.cruise_speed + APPROACH_TIME_MARGIN;
+        self.deadline = approach_deadline(t, &plan, self.cfg.cruise_speed);
         self.approach = Some(plan);
     }
 
@@ -362,22 +352,18 @@ impl PathGuidance {
         let c = self.cfg;
         let ap = self.approach.as_mut().expect("planned");
         let at = ap.follow([pos[0], pos[1]]);
-        let psi_f = ap.psi_f;
         let total = ap.length();
         let wp = *self.tracker.waypoints().last().expect("on the last leg");
+        let correction = self.horizontal.correction(at.track.cross, dt);
+        let steer = ap.steer(&at, correction, c.cruise_speed, c.final_values.u);
         let mut refs = References {
-            surge: c.cruise_speed,
-            sway: None,
-            yaw: YawRef::Heading(at.track.course - self.horizontal.correction(at.track.cross, dt)),
+            surge: steer.surge,
+            sway: steer.sway,
+            yaw: YawRef::Heading(steer.heading),
             vertical: VerticalRef::Depth(self.start[2]),
         };
         if at.on_final {
             self.tracker.hold_last(false);
-            refs.yaw = YawRef::Heading(psi_f);
-            refs.sway = Some(lateral_hold(at.track.cross));
-            if let Some(u) = c.final_values.u {
-                refs.surge = u;
-            }
         }
         if c.plane == Plane::ThreeD {
             let (u, w) = self.vertical.speeds(
