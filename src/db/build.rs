@@ -162,7 +162,23 @@ impl BuildConfig {
                 ));
             }
         }
-        Ok(())
+        self.check_horizons()
+    }
+
+    /// Settings valid one by one can still combine into a horizon whose work is beyond
+    /// [`crate::ocp::problem::ranges`] (a tiny `sample_interval`): refused here, when the
+    /// settings are read, naming the setting, rather than case by case during the build. Checked
+    /// at the longest horizon the time rule gives for the grid's longest distance
+    /// ([`crate::ocp::problem::max_horizon`]), in constant time whatever the grid's size.
+    fn check_horizons(&self) -> Result<(), InputError> {
+        let d_max = self.grid.distances_m.iter().copied().fold(0.0, f64::max);
+        match crate::ocp::problem::check_max_work(&self.ocp, d_max) {
+            Err(OcpError::Setting { field, reason }) => Err(InputError::invalid(
+                format!("ocp.{field}"),
+                format!("on this grid (distances up to {d_max} m): {reason}"),
+            )),
+            _ => Ok(()),
+        }
     }
 
     /// The indices this build solves.

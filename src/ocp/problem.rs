@@ -443,7 +443,10 @@ fn check_work(settings: &OcpSettings, t_f: f64) -> Result<(), OcpError> {
 }
 
 /// A number for an error message: plain, or in scientific notation when huge (`1e308`).
+/// `v` for an error message: 12 significant digits, so that a value converted between degrees
+/// and radians prints as it was given (`1e6`, not `999999.9999999999`).
 fn num(v: f64) -> String {
+    let v = format!("{v:.11e}").parse::<f64>().unwrap_or(v);
     if v.abs() >= 1e6 {
         format!("{v:e}")
     } else {
@@ -864,6 +867,24 @@ pub fn final_time(rule: &TimeRule, from: &Endpoint, to: &Endpoint, space: Space)
 pub fn horizon(settings: &OcpSettings, from: &Endpoint, to: &Endpoint, space: Space) -> f64 {
     let t = final_time(&settings.time, from, to, space);
     (t / settings.dt).round().max(1.0) * settings.dt
+}
+
+/// An upper bound of [`horizon`] over every problem whose start and target are at most `d_max`
+/// apart: [`final_time`] at its slowest, the mean speed at `time.cruise_min`, turns of `2 pi`
+/// (two headings changes of at most `pi` each) and a speed change of `u_max`, rounded up to a
+/// whole GA step.
+pub fn max_horizon(settings: &OcpSettings, d_max: f64) -> f64 {
+    let r = &settings.time;
+    let path_time = d_max * (1.0 + 2.0 * r.turn_allowance) / r.cruise_min;
+    let t = path_time.max(2.0 * PI / r.turn_rate) + r.accel_time;
+    (t / settings.dt).ceil().max(1.0) * settings.dt
+}
+
+/// Whether every problem at most `d_max` long has bounded work ([`ranges`]) under `settings`,
+/// checked at [`max_horizon`], in constant time: the check of a settings file against a whole
+/// grid, before any case is posed. The error names the setting, as [`Problem::new`]'s does.
+pub fn check_max_work(settings: &OcpSettings, d_max: f64) -> Result<(), OcpError> {
+    check_work(settings, max_horizon(settings, d_max))
 }
 
 impl Objective for Problem {
