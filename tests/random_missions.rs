@@ -61,7 +61,9 @@ fn path_following_never_stalls_and_arrives_with_the_final_values_on_200_missions
 /// missed), OC neither stalls nor panics nor runs out of time, and the final values are met at
 /// about LOS's rate. Measured on 200 missions of seed 1 (`rov-oc batch-missions --missions 200
 /// --seed 1 --methods los,oc`): OC 0 stuck, 1 collision, final values 140/143 (LOS 140/143);
-/// on these 50: see the printed tallies.
+/// on these 50: OC 50 completed, final values 30/31 (LOS 30/31); before the look-up's shortest
+/// turn for waypoints behind (docs/decisions.md, D50) and the planned final approach (D51), 12
+/// of the 200 stopped `stuck` and 48/143 met the final values.
 fn check_oc(report: &BatchReport) {
     let tally = |m: Method| &report.tallies.iter().find(|(x, _)| *x == m).unwrap().1;
     let (los, oc) = (tally(Method::Los), tally(Method::Oc));
