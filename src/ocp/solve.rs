@@ -177,8 +177,9 @@ fn better(a: &Solution, b: &Solution) -> bool {
 }
 
 /// Solve `problem`: the GA (seeded by `ga_settings.seed`) over reference schedules in closed
-/// loop, then the SCP stage from a straight-line seed; if that does not converge below the GA's
-/// closed-loop energy, the SCP stage again from the GA's closed loop, keeping the better.
+/// loop and, at the same time, the SCP stage from a straight-line seed; if that does not
+/// converge below the GA's closed-loop energy, the SCP stage again from the GA's closed loop,
+/// keeping the better.
 ///
 /// Why the straight line first (a measured decision, docs/optimal-control.md): on the grid
 /// cases where both converge the straight-line start ends at the same or a lower energy (up to
@@ -190,10 +191,17 @@ pub fn solve(
     scp_settings: &ScpSettings,
 ) -> Result<Solution, OptError> {
     let start = Instant::now();
-    let ga = run_ga(problem, ga_settings)?;
-    let ga_seconds = start.elapsed().as_secs_f64();
     let tr = problem.transcription();
-    let (z, scp) = Scp::new(&tr, problem.straight_line_seed(&tr), scp_settings)?.run();
+    // The straight-line run does not need the GA: both run at once (each is deterministic,
+    // so the result does not depend on the threads).
+    let (ga, straight) = rayon::join(
+        || {
+            let ga = run_ga(problem, ga_settings);
+            (ga, start.elapsed().as_secs_f64())
+        },
+        || Ok::<_, OptError>(Scp::new(&tr, problem.straight_line_seed(&tr), scp_settings)?.run()),
+    );
+    let ((ga, ga_seconds), (z, scp)) = ((ga.0?, ga.1), straight?);
     let mut s = solution_of(problem, &tr, &z.c, ga.clone(), scp);
     if !(s.scp.status.is_converged() && s.energy <= s.ga.energy) {
         let seed = problem.closed_loop_seed(&tr, &ga.schedule);
