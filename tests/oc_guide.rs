@@ -126,11 +126,11 @@ fn compare_map(map: &str) {
     let matched = oc["energy_saving_time_matched_percent"].as_f64().unwrap();
     assert!((matched - 100.0 * (em - eo) / em).abs() < 1e-9);
     // The optimal trajectories, not only the slower flight, save energy: OC beats LOS flown at
-    // OC's own mission time. Measured 13.0 % on map 1 and 9.88 % on map 2; the target is 10 %,
-    // which map 2 misses by 0.1 point (docs/optimal-control.md), so map 2 is held at 9.5 %.
-    let floor = if map.contains("map1") { 10.0 } else { 9.5 };
+    // OC's own mission time by at least 10 %. Measured on the shipped database 13.11 % on map 1
+    // and 11.25 % on map 2 (docs/optimal-control.md: on a database whose energies differed by at
+    // most 0.012 %, other entries won Algorithm 2's discrete choices and map 2 gave 9.88 %).
     assert!(
-        matched >= floor,
+        matched >= 10.0,
         "{map}: {matched:.2} % against the time-matched LOS"
     );
 }
