@@ -135,18 +135,7 @@ fn bad_obstacle_tables_name_file_and_field() {
 #[test]
 fn guide_cli_reports_clearance_and_avoidance() {
     let p = common::scenario_path("fig5_36_one_obstacle.toml");
-    let out = common::bin()
-        .arg("guide")
-        .arg(&p)
-        .arg("--json")
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let j = common::json_of(common::bin().arg("guide").arg(&p).arg("--json"));
     assert_eq!(j["stop"]["reason"], "completed");
     assert_eq!(j["obstacles"]["collided"], false);
     assert!(j["obstacles"]["min_clearance_m"].as_f64().unwrap() > 0.0);

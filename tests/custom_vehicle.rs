@@ -157,19 +157,13 @@ fn a_database_is_refused_for_a_vehicle_it_was_not_built_for() {
 /// `rov-oc bound --time` for the scenario `path` (and `extra` arguments): the bound's energy (J).
 #[cfg(feature = "cli")]
 fn bound_energy(path: &std::path::Path, extra: &[&str]) -> f64 {
-    let out = common::bin()
-        .arg("bound")
-        .arg(path)
-        .args(["--time", "150", "--json"])
-        .args(extra)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let v = common::json_of(
+        common::bin()
+            .arg("bound")
+            .arg(path)
+            .args(["--time", "150", "--json"])
+            .args(extra),
     );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     v["bound"]["energy_j"].as_f64().unwrap()
 }
 

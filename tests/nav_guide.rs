@@ -72,21 +72,15 @@ fn guide_cli_writes_estimate_columns_and_the_error_panel() {
     let dir = tempfile::tempdir().unwrap();
     let csv = dir.path().join("a.csv");
     let svg = dir.path().join("a.svg");
-    let out = common::bin()
-        .arg("guide")
-        .arg(common::scenario_path("fig5_4_yaw_final_values.toml"))
-        .args(["--nav", "ekf", "--json", "--csv"])
-        .arg(&csv)
-        .arg("--plot")
-        .arg(&svg)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let j = common::json_of(
+        common::bin()
+            .arg("guide")
+            .arg(common::scenario_path("fig5_4_yaw_final_values.toml"))
+            .args(["--nav", "ekf", "--json", "--csv"])
+            .arg(&csv)
+            .arg("--plot")
+            .arg(&svg),
     );
-    let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(j["stop"]["reason"], "completed");
     assert!(j["nav"]["position_rmse_m"].as_f64().unwrap() < 1.0);
     let text = std::fs::read_to_string(&csv).unwrap();

@@ -77,17 +77,11 @@ fn compare_command_reports_both_runs_and_a_time_matched_los() {
 
 #[cfg(feature = "cli")]
 fn compare_map(map: &str) {
-    let out = common::bin()
-        .args(["compare", map, "--json"])
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let v = common::json_of(
+        common::bin()
+            .args(["compare", map, "--json"])
+            .current_dir(env!("CARGO_MANIFEST_DIR")),
     );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let run = |i: usize, k: &str| v["runs"][i][k].as_f64().unwrap();
     let (tl, to) = (run(0, "time_s"), run(1, "time_s"));
     assert_eq!(v["runs"][0]["method"], "los");

@@ -84,3 +84,15 @@ pub fn bin() -> Command {
         None => panic!("the rov-oc binary is built only with the `cli` feature"),
     }
 }
+
+/// Run `cmd` (a [`bin`] command), require it to succeed (else fail with its stderr) and read its
+/// stdout as JSON.
+pub fn json_of(cmd: &mut Command) -> serde_json::Value {
+    let out = cmd.output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
