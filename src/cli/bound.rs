@@ -13,8 +13,9 @@ use super::guide::{check_kappa, fly_method, load_database, DEFAULT_KAPPA};
 use super::output::out;
 use super::CliResult;
 use rov_oc::guidance::method::Method;
-use rov_oc::ocp::mission_bound::{mission_bound, BoundSettings, MissionBound};
-use rov_oc::report::energy::{bound_problem, EnergyBreakdown};
+use rov_oc::ocp::mission_bound::{BoundSettings, MissionBound};
+use rov_oc::report::bound::{bound_from_run, scenario_bound};
+use rov_oc::report::energy::EnergyBreakdown;
 use rov_oc::report::ocp::ScpStageReport;
 use rov_oc::report::MissionSummary;
 use rov_oc::scenario::{NavMode, Scenario};
@@ -115,21 +116,6 @@ fn maybe_bound_json<S: serde::Serializer>(
     }
 }
 
-fn solve_bound(
-    s: &Scenario,
-    params: &VehicleParams,
-    time: f64,
-) -> Result<MissionBound, Box<dyn std::error::Error>> {
-    let p = bound_problem(s, time).ok_or_else(|| {
-        format!(
-            "{}: the mission bound is posed in the yaw plane only",
-            s.name
-        )
-    })?;
-    let b = mission_bound(&p, params, &BoundSettings::default())?;
-    Ok(b)
-}
-
 /// Fly the methods (as `compare`) and measure each against the bound at its time.
 fn methods(
     s: &Scenario,
@@ -156,7 +142,7 @@ fn methods(
     ];
     let mut out = Vec::new();
     for (name, summary, run) in runs {
-        let bound = solve_bound(s, params, summary.time)?;
+        let bound = bound_from_run(s, params, run, summary.time, &BoundSettings::default())?;
         out.push(MethodGap {
             method: name.into(),
             time: summary.time,
@@ -172,8 +158,9 @@ fn methods(
 fn bound_text(o: &mut String, b: &MissionBound) {
     let _ = writeln!(
         o,
-        "minimum energy in {:.1} s: {:.0} J (path {:.1} m, {} intervals, {} solves, {} subproblems)",
-        b.time, b.energy, b.path_length, b.intervals, b.solves, b.scp.iterations
+        "minimum energy in {:.1} s: {:.0} J (path {:.1} m, {} intervals; from {}, {} solves, {} \
+         subproblems)",
+        b.time, b.energy, b.path_length, b.intervals, b.start, b.solves, b.subproblems
     );
     let g: Vec<String> = b
         .pass_time_gradient
@@ -184,8 +171,16 @@ fn bound_text(o: &mut String, b: &MissionBound) {
     for (p, l) in b.passes.iter().zip(&b.legs) {
         let _ = writeln!(
             o,
-            "  leg to wp {}: {:6.1} s {:6.1} m {:7.1} J, passes at {:6.1} s, {:.2} m off",
-            p.waypoint, l.time, l.path, l.energy, p.t, p.distance
+            "  leg to wp {}: {:6.1} s {:6.1} m {:7.1} J, passes at {:6.1} s, {:.2} m off, {:.2} m/s, \
+             {:6.1} deg",
+            p.waypoint,
+            l.time,
+            l.path,
+            l.energy,
+            p.t,
+            p.distance,
+            p.speed,
+            p.heading.to_degrees()
         );
     }
 }
@@ -251,7 +246,7 @@ pub fn run(a: Args) -> CliResult {
     let report = match a.time {
         Some(t) => Report {
             scenario: s.name.clone(),
-            bound: Some(solve_bound(&s, &params, t)?),
+            bound: Some(scenario_bound(&s, &params, t, &BoundSettings::default())?),
             methods: Vec::new(),
         },
         None => Report {

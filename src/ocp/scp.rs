@@ -234,6 +234,21 @@ pub struct ScpReport {
     pub history: Vec<f64>,
 }
 
+impl ScpReport {
+    /// The report of a run before its first step.
+    fn empty() -> Self {
+        Self {
+            status: ScpStatus::IterationLimit,
+            iterations: 0,
+            accepted: 0,
+            qp_iterations: 0,
+            energy: 0.0,
+            defect: 0.0,
+            history: vec![],
+        }
+    }
+}
+
 /// Offsets of each variable group in clarabel's vector.
 #[derive(Debug, Clone, Copy)]
 struct Layout {
@@ -388,15 +403,7 @@ impl<'a> Scp<'a> {
             failures: 0,
             passes: Vec::new(),
             virtual_control: 0.0,
-            report: ScpReport {
-                status: ScpStatus::IterationLimit,
-                iterations: 0,
-                accepted: 0,
-                qp_iterations: 0,
-                energy: 0.0,
-                defect: 0.0,
-                history: vec![],
-            },
+            report: ScpReport::empty(),
             settings: settings.clone(),
             layout,
         })
@@ -405,6 +412,41 @@ impl<'a> Scp<'a> {
     /// The same solver with the position of node `k` of each pass constrained to its circle
     /// (module docs); before the first [`Scp::step`].
     pub fn with_passes(mut self, passes: &[PassConstraint]) -> Result<Self, OptError> {
+        self.passes = self.with_checked_passes(passes)?;
+        Ok(self)
+    }
+
+    /// The same solver with its first step judged by the ratio test like any other, for a
+    /// seed that already meets the subproblems' constraints but the dynamics (a solution on a
+    /// coarser mesh, a flown trajectory): without this the first step is always accepted.
+    pub fn judging_the_seed(mut self) -> Self {
+        self.seeded = false;
+        self
+    }
+
+    /// The penalty weights of the virtual control, one per active state (J per unit of
+    /// defect), as adapted so far (module docs).
+    pub fn weights(&self) -> &[f64] {
+        &self.weights
+    }
+
+    /// The same solver with these penalty weights to start from (one per active state, each
+    /// positive; others are ignored), e.g. those another solve of a nearby problem adapted.
+    pub fn with_weights(mut self, weights: &[f64]) -> Self {
+        if weights.len() == self.weights.len() && weights.iter().all(|w| w.is_finite() && *w > 0.0)
+        {
+            self.weights = weights.to_vec();
+            self.q = objective(self.tr, &self.layout, &self.weights);
+            self.j_ref = self.merit(&self.reference);
+        }
+        self
+    }
+
+    /// `passes`, each checked against the transcription.
+    fn with_checked_passes(
+        &self,
+        passes: &[PassConstraint],
+    ) -> Result<Vec<PassConstraint>, OptError> {
         for p in passes {
             let ok = (1..=self.tr.n).contains(&p.node)
                 && p.radius.is_finite()
@@ -417,8 +459,7 @@ impl<'a> Scp<'a> {
                 )));
             }
         }
-        self.passes = passes.to_vec();
-        Ok(self)
+        Ok(passes.to_vec())
     }
 
     /// The true penalized cost `J` of an iterate.
@@ -879,11 +920,30 @@ impl<'a> Scp<'a> {
     /// constraint's cone: moving pass `j`'s circle by `dw` changes the optimal energy by
     /// `z_x dw_x + z_y dw_y` to first order (`z_0 = |(z_x, z_y)|` where the constraint holds).
     pub fn run_with_pass_multipliers(mut self) -> (Iterate, ScpReport, Vec<[f64; 3]>) {
+        let (report, multipliers) = self.run_on();
+        (self.reference, report, multipliers)
+    }
+
+    /// [`Scp::run_with_pass_multipliers`] without giving the solver up: the report of this run
+    /// and the pass multipliers; the result is [`Scp::reference`]. [`Scp::restart`] then
+    /// starts another run from it.
+    pub fn run_on(&mut self) -> (ScpReport, Vec<[f64; 3]>) {
         let status = loop {
             if let Some(s) = self.step() {
                 break s;
             }
         };
+        self.end_run(status)
+    }
+
+    /// The report of the run so far ([`ScpReport::history`] grows with each accepted step).
+    pub fn report(&self) -> &ScpReport {
+        &self.report
+    }
+
+    /// End the run with `status` (a caller that steps on its own and stops by a rule of its
+    /// own): the report and the pass multipliers, as [`Scp::run_on`].
+    pub fn end_run(&mut self, status: ScpStatus) -> (ScpReport, Vec<[f64; 3]>) {
         self.report.status = status;
         self.report.energy = self.tr.energy(&self.reference);
         self.report.defect = self.tr.defects(&self.reference);
@@ -893,7 +953,42 @@ impl<'a> Scp<'a> {
             .chunks_exact(3)
             .map(|z| [z[0], z[1], z[2]])
             .collect();
-        (self.reference, self.report, multipliers)
+        (self.report.clone(), multipliers)
+    }
+
+    /// A new run from `reference` with other pass constraints (as many; the reference should
+    /// meet them, its first step is judged by the ratio test), keeping the penalty weights and
+    /// the trust region (at least its initial radius): the mission bound moves its pass nodes
+    /// this way instead of starting over. clarabel is set up again where the passes moved (the
+    /// pattern did); the report starts afresh.
+    pub fn restart(
+        &mut self,
+        reference: Iterate,
+        passes: &[PassConstraint],
+    ) -> Result<(), OptError> {
+        let tr = self.tr;
+        if reference.c.len() != tr.n
+            || reference.q.len() != tr.n + 1
+            || passes.len() != self.passes.len()
+        {
+            return Err(OptError::InvalidProblem(format!(
+                "restart with {} commands and {} pass constraints, the solver has {} and {}",
+                reference.c.len(),
+                passes.len(),
+                tr.n,
+                self.passes.len()
+            )));
+        }
+        if passes != self.passes.as_slice() {
+            self.passes = self.with_checked_passes(passes)?;
+            (self.pattern, self.p_pattern, self.solver) = (None, None, None);
+        }
+        self.j_ref = self.merit(&reference);
+        self.reference = reference;
+        self.radius = self.radius.max(self.settings.initial_radius);
+        self.failures = 0;
+        self.report = ScpReport::empty();
+        Ok(())
     }
 }
 

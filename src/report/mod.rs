@@ -13,6 +13,7 @@
 //! ([`round_to_step`]), so that 131.5 s is printed as 131.5 and not 131.50000000002538.
 
 pub mod arrival;
+pub mod bound;
 pub mod comparison;
 pub mod energy;
 mod figure;

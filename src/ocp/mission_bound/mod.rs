@@ -46,11 +46,17 @@
 //! `L / T`, heading along each leg (the seed need not be dynamically feasible: the virtual
 //! control of the SCP absorbs its defects).
 
-use super::plant::{idx, PlantKind, ReducedModel, Space, NQ, NT};
+mod levels;
+mod passes;
+mod result;
+mod solve;
+mod start;
+
+pub use start::StartTrajectory;
+
+use super::plant::PlantKind;
 use super::problem::Tolerance;
-use super::scp::{PassConstraint, Scp, ScpReport, ScpSettings, ScpStatus};
-use super::transcription::{Iterate, StateBox, Transcription};
-use crate::vehicle::kinematics::wrap_pi;
+use super::scp::{ScpReport, ScpSettings};
 use crate::vehicle::limits::U_MAX;
 use crate::vehicle::VehicleParams;
 use serde::Serialize;
@@ -66,9 +72,15 @@ pub enum BoundError {
         /// What is wrong.
         reason: String,
     },
-    /// The SCP could not be set up or did not converge.
-    #[error("mission bound: the SCP did not converge ({0}); the mission may not be feasible in this time")]
-    NotConverged(String),
+    /// No start led to a converged solution: what each start's last run ended with and what
+    /// its result misses, by how much.
+    #[error("mission bound in {time:.1} s: no start converged ({}); the mission may not be feasible in this time", .attempts.join("; from "))]
+    NotConverged {
+        /// The mission time (s).
+        time: f64,
+        /// Per start, `"<start>: <why>"`.
+        attempts: Vec<String>,
+    },
 }
 
 /// A mission as the bound sees it (yaw plane).
@@ -105,6 +117,13 @@ pub struct BoundSettings {
     pub max_substep: f64,
     /// Most solves while the pass nodes move (module docs).
     pub pass_iterations: usize,
+    /// Relative decrease of the SCP's merit over two accepted steps below which a solve has
+    /// converged, its defects within tolerance, and the relative decrease the pass-time step
+    /// must promise to be taken (module docs).
+    pub stall: f64,
+    /// How many times longer the intervals of the coarse mesh are, solved first (module
+    /// docs); 1: none.
+    pub coarsening: usize,
     /// The SCP settings.
     pub scp: ScpSettings,
 }
@@ -112,17 +131,19 @@ pub struct BoundSettings {
 impl Default for BoundSettings {
     /// `h <= 2 s`, 0.1 s substeps (as the database's entries), at most 12 solves, and 150
     /// subproblems per solve (a mission has several hundred intervals, against 40-60 for an
-    /// entry), converged to a relative decrease of 1e-5 and defects of 1e-4 per 40 intervals:
-    /// at the entries' looser 1e-3 the re-simulated commands drift 3 cm out of a circle.
+    /// entry), converged to a relative decrease of 1e-5 or a stall below 1e-4 of the merit,
+    /// with defects of 1e-3 per 40 intervals, the entries' (module docs, "Acceptance").
     fn default() -> Self {
         Self {
             max_interval: 2.0,
             max_substep: 0.1,
             pass_iterations: 12,
+            stall: 1e-4,
+            coarsening: 3,
             scp: ScpSettings {
                 max_iterations: 150,
                 tolerance: 1e-5,
-                defect_tolerance: 1e-4,
+                defect_tolerance: 1e-3,
                 ..ScpSettings::default()
             },
         }
@@ -132,6 +153,10 @@ impl Default for BoundSettings {
 /// Missions longer than this are refused (s): bounds the transcription to 3000 intervals.
 pub const MAX_TIME: f64 = 6000.0;
 
+/// How far outside its circle a pass of the re-simulated commands may be before a failed solve
+/// names it (m).
+const PASS_SLACK: f64 = 0.01;
+
 /// One waypoint's pass on the optimal trajectory.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Pass {
@@ -140,9 +165,15 @@ pub struct Pass {
     /// Pass time (s).
     #[serde(rename = "t_s")]
     pub t: f64,
-    /// Distance to the waypoint then (m), at most `rho`.
+    /// Distance to the waypoint then (m), at most `rho` (up to the re-simulation, module docs).
     #[serde(rename = "distance_m")]
     pub distance: f64,
+    /// Surge speed then (m/s).
+    #[serde(rename = "speed_mps")]
+    pub speed: f64,
+    /// Heading then (rad, wrapped; in degrees in JSON).
+    #[serde(rename = "heading_deg", serialize_with = "degrees")]
+    pub heading: f64,
 }
 
 /// The optimal trajectory between two passes (the first from the start).
@@ -188,8 +219,18 @@ pub struct MissionBound {
     /// Final heading (rad, wrapped).
     #[serde(rename = "final_heading_deg", serialize_with = "degrees")]
     pub final_heading: f64,
+    /// The start that converged (module docs).
+    pub start: String,
+    /// The farthest the optimal commands, flown without the defects, drift from the optimal
+    /// trajectory (m; module docs, "Acceptance").
+    #[serde(rename = "resimulated_drift_m")]
+    pub resimulated_drift: f64,
     /// Solves while the pass nodes moved.
     pub solves: usize,
+    /// Subproblems over every solve.
+    pub subproblems: usize,
+    /// Subproblems on the coarse mesh before (module docs).
+    pub coarse_subproblems: usize,
     /// `dE / dt_j` at the last solve for each pass but the last (J/s): how far the pass times
     /// are from stationary (module docs).
     #[serde(rename = "pass_time_gradient_j_per_s")]
@@ -236,9 +277,9 @@ impl MissionBoundProblem {
         Ok(())
     }
 
-    /// The polyline the seed follows: the start, the waypoints, and the last circle's edge on
-    /// the way in; with its cumulative lengths.
-    fn polyline(&self) -> (Vec<[f64; 2]>, Vec<f64>) {
+    /// The polyline the polyline start follows: the start, the waypoints, and the last
+    /// circle's edge on the way in.
+    fn polyline(&self) -> Vec<[f64; 2]> {
         let mut pts = vec![self.start];
         pts.extend(self.waypoints.iter().copied());
         let m = pts.len();
@@ -250,310 +291,68 @@ impl MissionBoundProblem {
         } else {
             pts[m - 1] = a;
         }
-        let mut s = vec![0.0];
-        for w in pts.windows(2) {
-            let l = (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]);
-            s.push(s.last().copied().unwrap_or(0.0) + l);
-        }
-        (pts, s)
+        pts
     }
 }
 
-/// Continuous headings along the polyline's legs, unwrapped from `psi0`.
-fn leg_headings(pts: &[[f64; 2]], psi0: f64) -> Vec<f64> {
-    let mut prev = psi0;
-    pts.windows(2)
-        .map(|w| {
-            let (dx, dy) = (w[1][0] - w[0][0], w[1][1] - w[0][1]);
-            if dx.hypot(dy) > 1e-9 {
-                prev += wrap_pi(dy.atan2(dx) - prev);
-            }
-            prev
-        })
-        .collect()
-}
-
-/// The transcription of the whole mission (module docs), `n` intervals of `T / n`.
-fn transcription(
-    p: &MissionBoundProblem,
-    params: &VehicleParams,
-    s: &BoundSettings,
-    psi_end: f64,
-) -> Transcription {
-    let n = (p.time / s.max_interval).ceil().max(1.0) as usize;
-    let h = p.time / n as f64;
-    let mut q0 = [0.0; NQ];
-    (q0[idx::X], q0[idx::Y], q0[idx::PSI], q0[idx::U]) =
-        (p.start[0], p.start[1], p.heading, p.speed);
-    let speed = StateBox {
-        state: idx::U,
-        lo: 0.0,
-        hi: U_MAX,
-    };
-    let mut terminal = vec![speed];
-    if let Some(u) = p.final_speed {
-        let tol = p.tolerance.speed;
-        terminal[0] = StateBox {
-            state: idx::U,
-            lo: (u - tol).max(0.0),
-            hi: (u + tol).min(U_MAX),
-        };
-    }
-    if let Some(psi) = p.final_heading {
-        let (c, tol) = (
-            psi_end + wrap_pi(psi - psi_end),
-            p.tolerance.heading_deg.to_radians(),
-        );
-        terminal.push(StateBox {
-            state: idx::PSI,
-            lo: c - tol,
-            hi: c + tol,
-        });
-    }
-    let model = ReducedModel::new(PlantKind::Nonlinear, Space::YawPlane, params, p.current);
-    Transcription {
-        t_max: model.thrusters.t_max,
-        xi: model.thrusters.xi,
-        model,
-        n,
-        h,
-        substeps: (h / s.max_substep).ceil().max(1.0) as usize,
-        q0,
-        t0: [0.0; NT],
-        path_boxes: vec![speed],
-        terminal_boxes: terminal,
-    }
-}
-
-/// The seed (module docs): the polyline at constant speed, commands at the steady surge thrust.
-fn seed(tr: &Transcription, pts: &[[f64; 2]], s: &[f64], psi: &[f64]) -> Iterate {
-    let total = s.last().copied().unwrap_or(0.0);
-    let speed = total / (tr.n as f64 * tr.h);
-    let q: Vec<[f64; NQ]> = (0..=tr.n)
-        .map(|k| {
-            if k == 0 {
-                return tr.q0;
-            }
-            let at = total * k as f64 / tr.n as f64;
-            let j = s.partition_point(|&v| v <= at).clamp(1, pts.len() - 1) - 1;
-            let len = (s[j + 1] - s[j]).max(1e-9);
-            let f = ((at - s[j]) / len).clamp(0.0, 1.0);
-            let mut q = tr.q0;
-            q[idx::X] = pts[j][0] + f * (pts[j + 1][0] - pts[j][0]);
-            q[idx::Y] = pts[j][1] + f * (pts[j + 1][1] - pts[j][1]);
-            q[idx::PSI] = psi[j];
-            q[idx::U] = speed;
-            q
-        })
-        .collect();
-    let half = 0.5 * tr.model.surge_drag(speed);
-    let c = vec![[half, half, 0.0, 0.0]; tr.n];
-    let mut t = vec![tr.t0];
-    t.extend(c.iter().copied());
-    Iterate { q, t, c }
-}
-
-/// The first pass nodes: where the seed passes each waypoint but the last (which is node `n`),
-/// strictly increasing.
-fn initial_pass_nodes(n: usize, s: &[f64], waypoints: usize) -> Vec<usize> {
-    let total = s.last().copied().unwrap_or(0.0).max(1e-9);
-    let mut nodes: Vec<usize> = Vec::with_capacity(waypoints);
-    for &sj in s.iter().skip(1).take(waypoints - 1) {
-        let k = (n as f64 * sj / total).round() as usize;
-        let lo = nodes.last().map_or(1, |&p| p + 1);
-        nodes.push(k.max(lo));
-    }
-    nodes.push(n);
-    nodes
-}
-
-fn pass_constraints(p: &MissionBoundProblem, nodes: &[usize]) -> Vec<PassConstraint> {
-    nodes
-        .iter()
-        .zip(&p.waypoints)
-        .map(|(&node, &center)| PassConstraint {
-            node,
-            center,
-            radius: p.rho,
-        })
-        .collect()
-}
-
-/// The derivative of the optimal energy with respect to each intermediate pass time (J/s),
-/// from the cones' multipliers (module docs): `dE / dt_j = -(z_x, z_y) . v_j`, with `v_j` the
-/// velocity at the pass node by central differences.
-fn pass_time_gradient(z: &Iterate, h: f64, nodes: &[usize], mult: &[[f64; 3]]) -> Vec<f64> {
-    let last = nodes.len().saturating_sub(1);
-    nodes[..last]
-        .iter()
-        .zip(mult)
-        .map(|(&k, m)| {
-            let (a, b) = (&z.q[k - 1], &z.q[k + 1]);
-            let v = [
-                (b[idx::X] - a[idx::X]) / (2.0 * h),
-                (b[idx::Y] - a[idx::Y]) / (2.0 * h),
-            ];
-            -(m[1] * v[0] + m[2] * v[1])
-        })
-        .collect()
-}
-
-/// The energy of the intervals `a..b` of `z` (J).
-fn energy_between(tr: &Transcription, z: &Iterate, a: usize, b: usize) -> f64 {
-    tr.energy(&Iterate {
-        q: Vec::new(),
-        t: z.t[a..b].to_vec(),
-        c: z.c[a..b].to_vec(),
-    })
-}
-
-/// One Newton step on the pass times (module docs), in whole nodes: `dt_j = -g_j / H_j` with
-/// the curvature of cruise energy `E ~ s^3 / tau^2` in the two legs' durations,
-/// `H_j = 6 (E_j / tau_j^2 + E_j+1 / tau_j+1^2)`, each move at most a quarter of the shorter
-/// leg, the order of the passes kept.
-fn moved_pass_nodes(tr: &Transcription, z: &Iterate, nodes: &[usize], g: &[f64]) -> Vec<usize> {
-    let h = tr.h;
-    let mut bounds = vec![0];
-    bounds.extend_from_slice(nodes);
-    let leg = |j: usize| {
-        let (a, b) = (bounds[j], bounds[j + 1]);
-        ((b - a) as f64 * h, energy_between(tr, z, a, b))
-    };
-    let mut out = nodes.to_vec();
-    for (j, gj) in g.iter().enumerate() {
-        let ((t1, e1), (t2, e2)) = (leg(j), leg(j + 1));
-        let curvature = 6.0 * (e1 / (t1 * t1) + e2 / (t2 * t2));
-        let cap = 0.25 * t1.min(t2);
-        let dt = (-gj / curvature.max(1e-9)).clamp(-cap, cap);
-        let k = nodes[j] as f64 + (dt / h).round();
-        let lo = if j == 0 { 1 } else { out[j - 1] + 1 };
-        out[j] = (k.max(lo as f64) as usize).min(nodes[j + 1] - 1);
-    }
-    out
-}
-
-type Solved = (Iterate, ScpReport, Vec<[f64; 3]>);
-
-fn run_scp(
-    tr: &Transcription,
-    seed: Iterate,
-    passes: &[PassConstraint],
-    s: &ScpSettings,
-) -> Result<Solved, BoundError> {
-    let scp = Scp::new(tr, seed, s)
-        .and_then(|scp| scp.with_passes(passes))
-        .map_err(|e| BoundError::NotConverged(e.to_string()))?;
-    Ok(scp.run_with_pass_multipliers())
-}
-
-/// The minimum-energy mission (module docs) for the vehicle `params`.
+/// The minimum-energy mission (module docs) for the vehicle `params`, from the polyline
+/// start.
 pub fn mission_bound(
     p: &MissionBoundProblem,
     params: &VehicleParams,
     settings: &BoundSettings,
 ) -> Result<MissionBound, BoundError> {
+    check(p, settings)?;
+    attempt(p, params, &[&|s| start::polyline(p, params, s)], settings)
+}
+
+/// The minimum-energy mission from the polyline, then, if that does not converge, from a
+/// trajectory of it (a flown run, a plan; module docs).
+pub fn mission_bound_from(
+    p: &MissionBoundProblem,
+    params: &VehicleParams,
+    settings: &BoundSettings,
+    run: &StartTrajectory,
+) -> Result<MissionBound, BoundError> {
+    check(p, settings)?;
+    run.check(p.waypoints.len())?;
+    let starts: [MakeStart; 2] = [&|s| start::polyline(p, params, s), &|s| {
+        start::trajectory(p, params, s, run)
+    }];
+    attempt(p, params, &starts, settings)
+}
+
+fn check(p: &MissionBoundProblem, s: &BoundSettings) -> Result<(), BoundError> {
     p.check()?;
-    let (pts, s) = p.polyline();
-    let psi = leg_headings(&pts, p.heading);
-    let psi_end = psi.last().copied().unwrap_or(p.heading);
-    let tr = transcription(p, params, settings, psi_end);
-    if tr.n < p.waypoints.len() {
+    if start::intervals(p, s) < p.waypoints.len() {
         return Err(BoundError::Invalid {
             field: "time",
             reason: format!("too short for {} waypoints", p.waypoints.len()),
         });
     }
-    // The defect tolerance is an l1 sum over the intervals: per interval as for an entry of
-    // the database's 40.
-    let scp = ScpSettings {
-        defect_tolerance: settings.scp.defect_tolerance * (tr.n as f64 / 40.0).max(1.0),
-        ..settings.scp.clone()
-    };
-    let mut nodes = initial_pass_nodes(tr.n, &s, p.waypoints.len());
-    let mut z = seed(&tr, &pts, &s, &psi);
-    let mut solves = 0;
-    loop {
-        let (next, report, mult) = run_scp(&tr, z, &pass_constraints(p, &nodes), &scp)?;
-        solves += 1;
-        z = next;
-        let g = pass_time_gradient(&z, tr.h, &nodes, &mult);
-        let moved = moved_pass_nodes(&tr, &z, &nodes, &g);
-        if moved == nodes || solves >= settings.pass_iterations {
-            return finish(&tr, p, &z, &nodes, (solves, report, g));
-        }
-        nodes = moved;
-    }
+    Ok(())
 }
 
-/// The result of the last solve: its commands re-simulated without defects, checked.
-fn finish(
-    tr: &Transcription,
+/// A start for given settings (the mesh).
+type MakeStart<'a> = &'a dyn Fn(&BoundSettings) -> start::Start;
+
+/// Solve from each start in turn until one converges.
+fn attempt(
     p: &MissionBoundProblem,
-    z: &Iterate,
-    nodes: &[usize],
-    (solves, report, gradient): (usize, ScpReport, Vec<f64>),
+    params: &VehicleParams,
+    starts: &[MakeStart],
+    settings: &BoundSettings,
 ) -> Result<MissionBound, BoundError> {
-    if !matches!(report.status, ScpStatus::Converged) {
-        return Err(BoundError::NotConverged(report.status.to_string()));
+    let mut attempts = Vec::new();
+    for make in starts {
+        match levels::solve_levels(p, params, settings, make) {
+            Ok(b) => return Ok(b),
+            Err(why) => attempts.push(why),
+        }
     }
-    let sim = tr.simulate(&z.c);
-    let dist = |k: usize, w: [f64; 2]| (sim.q[k][idx::X] - w[0]).hypot(sim.q[k][idx::Y] - w[1]);
-    let passes = nodes
-        .iter()
-        .zip(&p.waypoints)
-        .enumerate()
-        .map(|(j, (&k, &w))| Pass {
-            waypoint: j,
-            t: k as f64 * tr.h,
-            distance: dist(k, w),
-        })
-        .collect();
-    let path = |a: usize, b: usize| -> f64 {
-        (a..b)
-            .map(|k| {
-                let (q0, q1) = (&sim.q[k], &sim.q[k + 1]);
-                (q1[idx::X] - q0[idx::X]).hypot(q1[idx::Y] - q0[idx::Y])
-            })
-            .sum()
-    };
-    let mut legs = Vec::with_capacity(nodes.len());
-    let mut a = 0;
-    for &b in nodes {
-        legs.push(BoundLeg {
-            time: (b - a) as f64 * tr.h,
-            path: path(a, b),
-            energy: energy_between(tr, &sim, a, b),
-        });
-        a = b;
-    }
-    let end = &sim.q[tr.n];
-    Ok(MissionBound {
-        energy: tr.energy(&sim),
-        time: tr.n as f64 * tr.h,
-        intervals: tr.n,
-        path_length: path(0, tr.n),
-        passes,
-        legs,
-        final_speed: end[idx::U],
-        final_heading: wrap_pi(end[idx::PSI]),
-        solves,
-        pass_time_gradient: gradient,
-        scp: report,
-        nodes: (0..=tr.n)
-            .map(|k| {
-                let q = &sim.q[k];
-                let t = k as f64 * tr.h;
-                [
-                    t,
-                    q[idx::X],
-                    q[idx::Y],
-                    q[idx::PSI],
-                    q[idx::U],
-                    q[idx::V],
-                    q[idx::R],
-                ]
-            })
-            .collect(),
+    Err(BoundError::NotConverged {
+        time: p.time,
+        attempts,
     })
 }
 
@@ -567,8 +366,10 @@ pub fn cruise_power(params: &VehicleParams, u: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::ocp::scp::Scp;
+    use crate::ocp::transcription::Iterate;
 
-    fn straight(time: f64) -> MissionBoundProblem {
+    pub(super) fn straight(time: f64) -> MissionBoundProblem {
         MissionBoundProblem {
             start: [0.0, 0.0],
             heading: 0.0,
@@ -614,14 +415,15 @@ mod tests {
         m.waypoints = vec![[25.0, 0.0], [25.0, 28.0]];
         m.final_heading = None;
         let settings = BoundSettings::default();
-        let (pts, s) = m.polyline();
-        let psi = leg_headings(&pts, m.heading);
-        let tr = transcription(&m, &params, &settings, psi[psi.len() - 1]);
-        let nodes = initial_pass_nodes(tr.n, &s, 2);
+        let st = start::polyline(&m, &params, &settings);
+        let scp = solve::scp_settings(&st.tr, &settings);
         let solve = |m: &MissionBoundProblem, seed: Iterate| {
-            run_scp(&tr, seed, &pass_constraints(m, &nodes), &settings.scp).unwrap()
+            Scp::new(&st.tr, seed, &scp)
+                .and_then(|s| s.with_passes(&passes::constraints(m, &st.nodes)))
+                .unwrap()
+                .run_with_pass_multipliers()
         };
-        let (z, report, mult) = solve(&m, seed(&tr, &pts, &s, &psi));
+        let (z, report, mult) = solve(&m, st.z.clone());
         assert!(report.status.is_converged(), "{:?}", report.status);
         let dir = [
             std::f64::consts::FRAC_1_SQRT_2,

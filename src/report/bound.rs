@@ -1,0 +1,114 @@
+//! The mission bound of a scenario ([`crate::ocp::mission_bound`]) and of a flown run: the run
+//! as the bound's start ([`start_trajectory`]), the bound of a scenario at a given time started
+//! from a run of it ([`bound_from_run`], which a planner or a batch measures its runs against),
+//! and the bound of a scenario at a given time with LOS flown as the start where the polyline
+//! does not converge ([`scenario_bound`]).
+
+use super::energy::bound_problem;
+use crate::guidance::ilos::Steering;
+use crate::guidance::mission::MissionResult;
+use crate::guidance::WaypointOutcome;
+use crate::ocp::mission_bound::{
+    mission_bound, mission_bound_from, BoundError, BoundSettings, MissionBound, StartTrajectory,
+};
+use crate::ocp::plant::NT;
+use crate::scenario::{NavMode, Scenario};
+use crate::vehicle::limits::U_MAX;
+use crate::vehicle::VehicleParams;
+
+/// A run as the bound's start: its recorded states and thrusts, and the time it reached each
+/// waypoint; `None` if it did not reach every waypoint (a miss or an unfinished run).
+pub fn start_trajectory(run: &MissionResult) -> Option<StartTrajectory> {
+    let passes = run
+        .outcomes
+        .iter()
+        .map(|o| match o {
+            WaypointOutcome::Reached { t, .. } => Some(*t),
+            _ => None,
+        })
+        .collect::<Option<Vec<f64>>>()?;
+    let samples = run.log.iter().map(|r| &r.sample);
+    let states = samples
+        .clone()
+        .map(|s| [s.t, s.eta[0], s.eta[1], s.eta[5], s.nu[0], s.nu[1], s.nu[5]])
+        .collect();
+    let thrusts = samples
+        .map(|s| std::array::from_fn::<f64, NT, _>(|i| s.thrust.get(i).copied().unwrap_or(0.0)))
+        .collect();
+    Some(StartTrajectory {
+        states,
+        thrusts,
+        passes,
+    })
+}
+
+/// The bound of scenario `s` (yaw plane) in `time` seconds for the vehicle `params`, started
+/// from `run` (a run of `s`) where it reached every waypoint, else from the polyline.
+pub fn bound_from_run(
+    s: &Scenario,
+    params: &VehicleParams,
+    run: &MissionResult,
+    time: f64,
+    settings: &BoundSettings,
+) -> Result<MissionBound, BoundError> {
+    let p = bound_problem(s, time).ok_or_else(|| BoundError::Invalid {
+        field: "route.plane",
+        reason: format!(
+            "{}: the mission bound is posed in the yaw plane only",
+            s.name
+        ),
+    })?;
+    match start_trajectory(run) {
+        Some(start) => mission_bound_from(&p, params, settings, &start),
+        None => mission_bound(&p, params, settings),
+    }
+}
+
+/// The bound of scenario `s` (yaw plane) in `time` seconds for the vehicle `params`: from the
+/// polyline, else from LOS flown through the scenario (time-scaled to `time`), at the
+/// scenario's cruise speed scaled so that it takes about that time.
+pub fn scenario_bound(
+    s: &Scenario,
+    params: &VehicleParams,
+    time: f64,
+    settings: &BoundSettings,
+) -> Result<MissionBound, BoundError> {
+    let p = bound_problem(s, time).ok_or_else(|| BoundError::Invalid {
+        field: "route.plane",
+        reason: format!(
+            "{}: the mission bound is posed in the yaw plane only",
+            s.name
+        ),
+    })?;
+    let polyline = match mission_bound(&p, params, settings) {
+        Ok(b) => return Ok(b),
+        Err(e) => e,
+    };
+    let Some(run) = los_near(s, params, time) else {
+        return Err(polyline);
+    };
+    mission_bound_from(&p, params, settings, &run)
+}
+
+/// LOS flown through `s` at its cruise speed, then, if that took more than 5 % more or less
+/// than `time`, once more at the speed scaled by the ratio; the run nearer `time` as a start.
+fn los_near(s: &Scenario, params: &VehicleParams, time: f64) -> Option<StartTrajectory> {
+    let fly = |s: &Scenario| {
+        let g = s.path_guidance(Steering::Pursuit);
+        let f = crate::scenario::fly(s, params, g, NavMode::Truth).ok()?;
+        start_trajectory(&f.result)
+    };
+    let first = fly(s)?;
+    let ratio = first.duration() / time;
+    if (ratio - 1.0).abs() <= 0.05 {
+        return Some(first);
+    }
+    let mut scaled = s.clone();
+    scaled.route.cruise_speed = (s.route.cruise_speed * ratio).clamp(0.05, U_MAX);
+    let second = fly(&scaled);
+    let off = |r: &StartTrajectory| (r.duration() / time - 1.0).abs();
+    match second {
+        Some(r) if off(&r) < off(&first) => Some(r),
+        _ => Some(first),
+    }
+}
