@@ -94,8 +94,7 @@ pub fn scenario_bound(
 /// than `time`, once more at the speed scaled by the ratio; the run nearer `time` as a start.
 fn los_near(s: &Scenario, params: &VehicleParams, time: f64) -> Option<StartTrajectory> {
     let fly = |s: &Scenario| {
-        let g = s.path_guidance(Steering::Pursuit);
-        let f = crate::scenario::fly(s, params, g, NavMode::Truth).ok()?;
+        let f = fly(s, &FlySettings::new(Method::Los, params)).ok()?;
         start_trajectory(&f.result)
     };
     let first = fly(s)?;
