@@ -5,14 +5,14 @@
 //! does not converge ([`scenario_bound`]).
 
 use super::energy::bound_problem;
-use crate::guidance::ilos::Steering;
+use crate::guidance::method::Method;
 use crate::guidance::mission::MissionResult;
 use crate::guidance::WaypointOutcome;
 use crate::ocp::mission_bound::{
     mission_bound, mission_bound_from, BoundError, BoundSettings, MissionBound, StartTrajectory,
 };
 use crate::ocp::plant::NT;
-use crate::scenario::{NavMode, Scenario};
+use crate::scenario::{fly, FlySettings, Scenario};
 use crate::vehicle::limits::U_MAX;
 use crate::vehicle::VehicleParams;
 
