@@ -69,12 +69,15 @@ fn bench(c: &mut Criterion) {
         })
     });
     let lam = vec![1.0; tr.nqa()];
+    let mut hessian =
+        [[0.0; rov_oc::ocp::sensitivity::MAX_VARS]; rov_oc::ocp::sensitivity::MAX_VARS];
     grp.bench_function("linearize_with_hessian_every_interval", |b| {
         b.iter(|| {
             (0..tr.n)
                 .map(|k| {
                     let z = (&seed.q[k], &seed.t[k], &seed.c[k]);
-                    tr.linearize_with_hessian(z, &lam).1[0][0]
+                    tr.linearize_with_hessian(z, &lam, &mut hessian);
+                    hessian[0][0]
                 })
                 .sum::<f64>()
         })

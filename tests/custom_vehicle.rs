@@ -42,13 +42,16 @@ fn a_scenario_with_its_own_vehicle_flies_that_vehicle() {
     // Half the thrust of the DST-R-100-4 and a heavier hull.
     let s = with_vehicle("name = \"weak\"\nmass = 18.0\nthrusters = { t_max = 11.0 }").unwrap();
     let p = s.vehicle_params().unwrap();
+    let limits: Vec<(f64, f64)> = (p.thrusters.units().iter())
+        .map(|u| (u.forward_max, u.reverse_max))
+        .collect();
+    assert_eq!((p.name.as_str(), p.mass), ("weak", 18.0));
+    assert_eq!(limits, [(11.0, 11.0); 4]);
+    let mounts =
+        |p: &VehicleParams| -> Vec<_> { p.thrusters.units().iter().map(|u| u.mount).collect() };
     assert_eq!(
-        (p.name.as_str(), p.mass, p.thrusters.t_max),
-        ("weak", 18.0, 11.0)
-    );
-    assert_eq!(
-        p.thrusters.d,
-        VehicleParams::dst_r100_4().thrusters.d,
+        mounts(&p),
+        mounts(&VehicleParams::dst_r100_4()),
         "the rest is the preset's"
     );
     let r = rov_oc::scenario::run_scenario(&s, &p, &mut s.los_guidance()).unwrap();
@@ -201,4 +204,150 @@ fn the_mission_bound_is_for_the_vehicle_flown() {
         (flag - table).abs() < 1e-3 * table,
         "{flag:.1} J against {table:.1} J"
     );
+}
+
+/// The preset's TOML with its `[thrusters]` table in the form files had before layouts were
+/// data: the DST-R-100-4's five numbers.
+fn with_legacy_thrusters(p: &VehicleParams) -> String {
+    let text = p.to_toml();
+    let head = &text[..text.find("[thrusters]").unwrap()];
+    format!(
+        "{head}[thrusters]\nd = 0.095\nh = 0.067\nt_max = 22.0\ntime_constant = 0.1\nxi = {}\n",
+        p.thrusters.xi()
+    )
+}
+
+#[test]
+fn a_parameter_file_without_a_layout_reads_as_the_dst_r100_4s() {
+    let p = VehicleParams::dst_r100_4();
+    let legacy = with_legacy_thrusters(&p);
+    assert!(!legacy.contains("[[thrusters.unit]]"));
+    assert_eq!(VehicleParams::from_text(&legacy, "old.toml").unwrap(), p);
+    // The same numbers changed are read as such.
+    let weak = legacy.replace("t_max = 22.0", "t_max = 11.0");
+    let w = VehicleParams::from_text(&weak, "old.toml").unwrap();
+    assert!(w
+        .thrusters
+        .units()
+        .iter()
+        .all(|u| u.forward_max == 11.0 && u.reverse_max == 11.0));
+    // Half a DST-R-100-4 form is refused, naming what is missing.
+    let e = VehicleParams::from_text(&legacy.replace("h = 0.067\n", ""), "old.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(e.starts_with("old.toml:") && e.contains("`h`"), "{e}");
+}
+
+#[test]
+fn a_layout_round_trips_through_its_file_with_each_thruster_as_given() {
+    use rov_oc::vehicle::thrusters::{Mount, PowerLaw, PowerMap, ThrusterLayout};
+    let mut p = VehicleParams::dst_r100_4();
+    let mut units = p.thrusters.units().to_vec();
+    units[0].reverse_max = 15.0;
+    units[2].mount = Mount::Column([0.0, 1.0, 0.0, 0.0, 0.0, 0.067]);
+    units[3].time_constant = 0.05;
+    units[1].power = PowerMap {
+        forward: PowerLaw {
+            coefficient: 0.74,
+            exponent: 1.58,
+        },
+        reverse: PowerLaw {
+            coefficient: 0.94,
+            exponent: 1.62,
+        },
+    };
+    p.thrusters = ThrusterLayout::new(units, p.thrusters.xi()).unwrap();
+    let text = p.to_toml();
+    assert!(
+        !text.contains("t_max"),
+        "the limits are not shared:\n{text}"
+    );
+    assert!(
+        text.contains("reverse_max = 15.0") && text.contains("column = "),
+        "{text}"
+    );
+    assert_eq!(VehicleParams::from_text(&text, "p.toml").unwrap(), p);
+    let json = serde_json::to_string(&p).unwrap();
+    assert_eq!(VehicleParams::from_text(&json, "p.json").unwrap(), p);
+    // The same forces as before from the column given directly.
+    let t = [3.0, -2.0, 5.0, 1.0];
+    let (a, b) = (VehicleParams::dst_r100_4(), &p);
+    assert_eq!(a.thrusters.all().tau(&t), b.thrusters.all().tau(&t));
+}
+
+#[test]
+fn layout_errors_name_the_file_and_the_field() {
+    let text = VehicleParams::dst_r100_4().to_toml();
+    let cases = [
+        (
+            text.replace("[thrusters]\n", "[thrusters]\nd = 0.1\n"),
+            "`d`",
+        ),
+        (
+            text.replacen("direction = [1.0, 0.0, 0.0]\n", "", 1),
+            "unit[0].position",
+        ),
+        (
+            text.replacen(
+                "direction = [1.0, 0.0, 0.0]",
+                "direction = [0.0, 0.0, 0.0]",
+                1,
+            ),
+            "thrusters.unit[0].direction",
+        ),
+        (
+            text.replacen(
+                "name = \"T2 starboard\"",
+                "name = \"T2 starboard\"\nforward_max = -1.0",
+                1,
+            ),
+            "thrusters.unit[1].forward_max",
+        ),
+        (
+            text.replacen(
+                "name = \"T4 vertical\"",
+                "name = \"T4 vertical\"\npower = { coefficient = 1.0, exponent = 1.0 }",
+                1,
+            ),
+            "thrusters.unit[3].power.exponent",
+        ),
+        (
+            text.replace(
+                "name = \"T3 lateral\"",
+                "name = \"T3 lateral\"\ntime_constant = 0.2",
+            )
+            .replacen(
+                "name = \"T1 port\"",
+                "name = \"T1 port\"\ntime_constant = 0.2",
+                1,
+            )
+            .replacen(
+                "name = \"T2 starboard\"",
+                "name = \"T2 starboard\"\ntime_constant = 0.2",
+                1,
+            )
+            .replacen(
+                "name = \"T4 vertical\"",
+                "name = \"T4 vertical\"\ntime_constant = 0.2",
+                1,
+            ),
+            "`time_constant`",
+        ),
+    ];
+    for (bad, field) in cases {
+        let e = VehicleParams::from_text(&bad, "v.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("v.toml:") && e.contains(field),
+            "{field}: {e}"
+        );
+    }
+    let nine = text.clone()
+        + &"[[thrusters.unit]]\nposition = [0.0, 0.0, 0.0]\ndirection = [0.0, 0.0, 1.0]\n"
+            .repeat(5);
+    let e = VehicleParams::from_text(&nine, "v.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("at most 8"), "{e}");
 }

@@ -283,13 +283,13 @@ fn verify_rejects_corrupted_truncated_and_foreign_files_naming_them() {
     std::fs::write(d.path("cut.rovdb"), &bytes[..bytes.len() - 7]).unwrap();
     std::fs::write(d.path("foreign.rovdb"), b"PK\x03\x04 not a database at all").unwrap();
     let mut future = bytes.clone();
-    future[8] = 3;
+    future[8] = 4;
     std::fs::write(d.path("future.rovdb"), &future).unwrap();
     for (name, what) in [
         ("flipped.rovdb", "bad checksum"),
         ("cut.rovdb", "truncated"),
         ("foreign.rovdb", "wrong magic"),
-        ("future.rovdb", "version 3"),
+        ("future.rovdb", "version 4"),
         ("absent.rovdb", "absent.rovdb"),
     ] {
         let e = fails(run(&["db", "verify", &d.s(name)]));
@@ -373,7 +373,7 @@ fn show_and_info_print_text_and_json() {
     assert_eq!(v["counts"]["entries"], 2);
     assert_eq!(v["counts"]["good"], 2);
     assert_eq!(v["cases"], 2);
-    assert_eq!(v["format_version"], 2);
+    assert_eq!(v["format_version"], 3);
     assert_eq!(v["ga"]["population_size"], 20);
     assert_eq!(v["checksum_sha256"].as_str().map(str::len), Some(64));
     assert_eq!(

@@ -128,13 +128,16 @@ fn every_malformed_input_names_its_file_and_field() {
 #[test]
 fn values_checked_in_memory_name_the_field_and_no_file() {
     let mut p = VehicleParams::dst_r100_4();
-    p.thrusters.t_max = 0.0;
+    p.thrusters = p.thrusters.with_units(|u| u.forward_max = 0.0);
     let e = p.validate().unwrap_err();
     assert_eq!(
         (e.file.as_deref(), e.field.as_deref()),
-        (None, Some("thrusters.t_max"))
+        (None, Some("thrusters.unit[0].forward_max"))
     );
-    assert_eq!(e.to_string(), "field `thrusters.t_max`: must be positive");
+    assert_eq!(
+        e.to_string(),
+        "field `thrusters.unit[0].forward_max`: must be positive"
+    );
     let sonar = SonarConfig {
         beam_deg: 400.0,
         ..SonarConfig::default()

@@ -160,11 +160,10 @@ fn replay(index: usize) -> Replay {
     s.nu[0] = sol.from.u;
     s.thrust = sol.trajectory[0].thrust;
     // No start_cruising: the feed-forward carries the trim thrust, the loops start from zero.
-    let (d, h) = (p.thrusters.d, p.thrusters.h);
     let steps = (sol.t_f / sim.dt).round() as usize;
     for k in 0..steps {
         let x = sol.sample_at(k as f64 * sim.dt);
-        let c = x.command;
+        let tau = p.thrusters.all().tau(&x.command);
         let refs = References {
             surge: x.vel[0],
             sway: Some(x.vel[1]),
@@ -172,10 +171,8 @@ fn replay(index: usize) -> Replay {
             vertical: VerticalRef::Depth(0.0),
         };
         let ff = Forces {
-            x: c[0] + c[1],
-            y: c[2],
             z: 0.0,
-            n: d * (c[0] - c[1]) + h * c[2],
+            ..Forces::of_tau(tau.as_slice())
         };
         let m = Measurement {
             eta: s.eta,

@@ -3,6 +3,8 @@
 //! every node, the GA's closed loop as an upper bound, reproducibility, determinism across thread
 //! counts, and refused input.
 
+mod common;
+
 use rov_oc::control::AutopilotGains;
 use rov_oc::ocp::problem::{Endpoint, OcpSettings, PlantKind, Problem, Space, TimeRule};
 use rov_oc::ocp::scp::ScpSettings;
@@ -299,4 +301,70 @@ fn max_horizon_bounds_every_horizon_up_to_its_distance() {
     }
     // Not loose either: the slowest of these cases is within 20 % of the bound.
     assert!(longest > 0.8 * bound, "{longest} s against {bound} s");
+}
+
+/// The OCP's plant and its exact Jacobians on a layout of another count: the DST-R-100-4 with
+/// its lateral thruster split in two alike halves (four thrusters in the yaw plane, five in
+/// 3D) moves as the DST-R-100-4 when the halves carry half each, and the interval map's
+/// dual-number Jacobian over the five thrusts equals central differences.
+#[test]
+fn the_plant_and_its_jacobian_take_any_thruster_count() {
+    use rov_oc::ocp::plant::{idx, ReducedModel, NQ};
+    use rov_oc::vehicle::thrusters::Thrusts;
+    let (p4, p5) = (VehicleParams::dst_r100_4(), common::split_lateral());
+    for space in [Space::YawPlane, Space::ThreeD] {
+        let (m4, m5) = (
+            ReducedModel::new(PlantKind::Nonlinear, space, &p4, [0.1, -0.2, 0.0]),
+            ReducedModel::new(PlantKind::Nonlinear, space, &p5, [0.1, -0.2, 0.0]),
+        );
+        let n4 = m4.thrusters.len();
+        assert_eq!(m5.thrusters.len(), n4 + 1);
+        let on = |t: [f64; 4], n: usize, split: bool| {
+            let t = if split {
+                common::split_thrusts(&t)
+            } else {
+                t.to_vec()
+            };
+            Thrusts::from_slice(&t[..n])
+        };
+        let mut q = [0.0; NQ];
+        (q[idx::U], q[idx::V], q[idx::R], q[idx::W]) = (0.6, -0.05, 0.1, 0.1);
+        let (t, c) = ([10.0, 4.0, -2.0, 3.0], [15.0, 2.0, 3.0, -4.0]);
+        let a = m4.advance(&q, &on(t, n4, false), &on(c, n4, false), 2.0, 20);
+        let b = m5.advance(&q, &on(t, n4 + 1, true), &on(c, n4 + 1, true), 2.0, 20);
+        for (x, y) in a.0.iter().zip(&b.0) {
+            assert!((x - y).abs() < 1e-12, "{space:?}: {:?} vs {:?}", a.0, b.0);
+        }
+        let tr = rov_oc::ocp::transcription::Transcription {
+            model: m5,
+            n: 1,
+            h: 0.8,
+            substeps: 4,
+            q0: q,
+            t0: on(t, n4 + 1, true),
+            path_boxes: vec![],
+            terminal_boxes: vec![],
+        };
+        let (tt, cc) = (on(t, n4 + 1, true), on(c, n4 + 1, true));
+        let lin = tr.linearize(&q, &tt, &cc);
+        let (nqa, nt) = (tr.nqa(), tr.nt());
+        for j in 0..2 * nt {
+            let (mut tp, mut tm, mut cp, mut cm) = (tt, tt, cc, cc);
+            let e = 1e-6;
+            if j < nt {
+                (tp[j], tm[j]) = (tt[j] + e, tt[j] - e);
+            } else {
+                (cp[j - nt], cm[j - nt]) = (cc[j - nt] + e, cc[j - nt] - e);
+            }
+            let (fp, fm) = (tr.phi(&q, &tp, &cp), tr.phi(&q, &tm, &cm));
+            for (a, &s) in space.active_states().iter().enumerate() {
+                let fd = (fp[s] - fm[s]) / (2.0 * e);
+                let got = lin.jac[a][nqa + j];
+                assert!(
+                    (got - fd).abs() < 1e-6 * (1.0 + fd.abs()),
+                    "{space:?} d{s}/d{j}: {got} vs {fd}"
+                );
+            }
+        }
+    }
 }

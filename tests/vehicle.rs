@@ -1,6 +1,8 @@
 //! Physics invariants of the 6-DOF model, the LTI cross-check, currents, buoyancy and
 //! parameter-file validation.
 
+mod common;
+
 use nalgebra::{Vector3, Vector6};
 use rov_oc::input::InputError;
 use rov_oc::sim::{run, Simulator, State};
@@ -96,7 +98,7 @@ fn nonlinear_and_lti_agree_within_2_percent_for_small_perturbations() {
         let cmd = [t_trim + d[0], t_trim + d[1], d[2], d[3]];
         let mut s0 = State::at_rest(Vector6::zeros());
         s0.nu[0] = u0;
-        s0.thrust = [t_trim, t_trim, 0.0, 0.0];
+        s0.thrust = [t_trim, t_trim, 0.0, 0.0].into();
         let nl = run(
             &Simulator::new(NonlinearModel::new(p.clone()), 0.01),
             s0,
@@ -259,4 +261,34 @@ fn diving_in_a_turn_keeps_roll_small() {
     });
     let roll = s.max_of(|x| x.eta[3].abs()).to_degrees();
     assert!(roll < 5.0, "max roll {roll:.1} deg");
+}
+
+/// A layout of another count flies as the thesis' one when it makes the same forces: the lateral
+/// thruster split in two alike halves at the same place, each carrying half.
+#[test]
+fn a_thruster_split_in_two_alike_halves_flies_as_the_one() {
+    let sim4 = Simulator::new(NonlinearModel::new(VehicleParams::dst_r100_4()), 0.01);
+    let sim5 = Simulator::new(NonlinearModel::new(common::split_lateral()), 0.01);
+    let cmd = |t: f64| {
+        [
+            15.0 + 5.0 * (0.3 * t).sin(),
+            9.0,
+            12.0 * (0.2 * t).cos(),
+            3.0,
+        ]
+    };
+    let a = run(&sim4, State::at_rest(Vector6::zeros()), 40.0, 100, |s| {
+        cmd(s.t)
+    });
+    let b = run(&sim5, State::at_rest(Vector6::zeros()), 40.0, 100, |s| {
+        common::split_thrusts(&cmd(s.t))
+    });
+    let (a, b) = (a.last().unwrap(), b.last().unwrap());
+    assert_eq!(b.thrust.len(), 5);
+    for (x, y) in a.eta.iter().chain(&a.nu).zip(b.eta.iter().chain(&b.nu)) {
+        assert!((x - y).abs() < 1e-9, "{:?} vs {:?}", a.eta, b.eta);
+    }
+    assert!((a.eta[5]).abs() > 0.5, "the run turns: psi {}", a.eta[5]);
+    // Two halves draw less than one thruster at full thrust: |T|^1.5 is convex.
+    assert!(b.energy < a.energy, "{} J vs {} J", b.energy, a.energy);
 }

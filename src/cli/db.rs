@@ -412,7 +412,7 @@ fn show_json(src: &Source, h: &Header, e: &Entry) -> serde_json::Value {
         },
         "attempts": e.attempts,
         "seed": e.seed,
-        "problem": ProblemReport::from(&describe(o, h.vehicle.thrusters.t_max, s)),
+        "problem": ProblemReport::from(&describe(o, h.vehicle.thrusters.all().thrust_bounds(), s)),
         "built_with": {
             "gains": h.gains,
             "vehicle": h.vehicle,
@@ -469,22 +469,14 @@ fn show_schedule(out: &mut String, s: &Solution) {
         s.plant.name()
     );
     let _ = writeln!(out, "optimal commands (each held over its interval):");
-    let _ = writeln!(
-        out,
-        "  {:>4}  {:>8}  {:>8}  {:>8}  {:>8}  {:>8}",
-        "k", "t (s)", "T1 (N)", "T2 (N)", "T3 (N)", "T4 (N)"
-    );
+    let n = s.commands.first().map_or(0, |c| c.len());
+    let names: String = (1..=n)
+        .map(|i| format!("  {:>8}", format!("T{i} (N)")))
+        .collect();
+    let _ = writeln!(out, "  {:>4}  {:>8}{names}", "k", "t (s)");
     for (k, c) in s.commands.iter().enumerate() {
-        let _ = writeln!(
-            out,
-            "  {:>4}  {:>8.2}  {:>8.3}  {:>8.3}  {:>8.3}  {:>8.3}",
-            k,
-            k as f64 * s.interval,
-            c[0],
-            c[1],
-            c[2],
-            c[3]
-        );
+        let values: String = c.iter().map(|v| format!("  {v:>8.3}")).collect();
+        let _ = writeln!(out, "  {:>4}  {:>8.2}{values}", k, k as f64 * s.interval);
     }
 }
 

@@ -17,7 +17,9 @@ use std::path::PathBuf;
   rov-oc guide mission.toml --params my_rov.json
 
 Units are SI (kg, m, s, N); damping and added mass are SNAME derivatives (negative numbers);
-thrusters.xi is the power coefficient of P = xi |T|^1.5 (W/N^1.5).")]
+[[thrusters.unit]] lists the thrusters (position and direction in body axes, or an allocation
+column; limits; time constant; power law); thrusters.xi is the power coefficient of
+P = xi |T|^1.5 (W/N^1.5) of every unit that gives no power law.")]
 pub struct Args {
     /// A parameter file (TOML or JSON, as this command prints it) to load and validate instead
     /// of the DST-R-100-4 preset.

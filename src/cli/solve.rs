@@ -207,7 +207,7 @@ pub fn run(a: Args) -> CliResult {
         o.write(svg.as_bytes(), "SVG")?;
     }
     if a.json {
-        let d = describe(&problem.settings, p.thrusters.t_max, &s);
+        let d = describe(&problem.settings, p.thrusters.all().thrust_bounds(), &s);
         return print_json(serde_json::json!({
             "vehicle": p.name,
             "problem": ProblemReport::from(&d),

@@ -18,12 +18,14 @@
 //!
 //! ## Order of evaluation and anti-windup
 //!
-//! Each sample runs sway (T3), heave/depth (T4), then yaw, then surge. The yaw loop's limits are
-//! the yaw authority left by the thruster weight (`d Gamma T_max`, Eq 4.17-4.18) shifted by the
-//! lateral thruster's yaw moment `h T3`, which the forward pair cancels; the surge loop's limits are
-//! what the forward pair has left after the yaw differential (`2 (T_max - |delta|)`). Each loop
-//! therefore knows its true output limit, and conditional integration prevents windup when a
-//! higher-priority loop uses the thrust (yaw before surge, see [`super::distribution`]).
+//! Each sample runs sway, heave/depth, then yaw, then surge, and each loop's limits are the range
+//! of its force that the thrusters still give after the loops before it
+//! ([`super::distribution::Distribution::range`]). On the DST-R-100-4 the yaw loop's limits are the
+//! yaw authority left by the thruster weight (`d Gamma T_max`, Eq 4.17-4.18) shifted by the
+//! lateral thruster's yaw moment `h T3`, which the forward pair cancels; the surge loop's limits
+//! are what the forward pair has left after the yaw differential (`2 (T_max - |delta|)`). Each
+//! loop therefore knows its true output limit, and conditional integration prevents windup when
+//! a higher-priority loop uses the thrust (yaw before surge, see [`super::distribution`]).
 //!
 //! ## Mode switches
 //!
@@ -37,9 +39,12 @@
 //! and [`Autopilot::reset`] only clears a few numbers, so an optimal-control solver can simulate it
 //! in closed loop thousands of times.
 
-use super::distribution::{distribute, valid_gamma, Forces, Geometry, GAMMA_UNRESTRICTED};
+use super::distribution::{
+    valid_gamma, with_distribution, Allocator, Distribution, Dof, Forces, GAMMA_UNRESTRICTED,
+};
 use super::pid::{Pid, PidGains};
 use crate::vehicle::kinematics::wrap_pi;
+use crate::vehicle::thrusters::Thrusts;
 use crate::vehicle::VehicleParams;
 use nalgebra::Vector6;
 use serde::{Deserialize, Serialize};
@@ -185,8 +190,15 @@ pub struct Feedforward {
 /// The autopilots of Sec 4.4 with the force distribution law.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Autopilot {
+    loops: Loops,
+    alloc: Allocator,
+}
+
+/// The loops and their state: everything of the autopilots but the distribution, so that
+/// [`Loops::run`] is compiled for each kind of [`Distribution`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Loops {
     gains: AutopilotGains,
-    geo: Geometry,
     gamma: f64,
     surge: Pid,
     sway: Pid,
@@ -203,28 +215,30 @@ pub struct Autopilot {
 }
 
 impl Autopilot {
-    /// Autopilots for the vehicle `p` (thruster geometry and limits) with `gains`, thruster
-    /// weight `Gamma = 2` (unrestricted, Eq 4.18).
+    /// Autopilots for the vehicle `p` (its thruster layout) with `gains`, thruster weight
+    /// `Gamma = 2` (unrestricted, Eq 4.18).
     pub fn new(p: &VehicleParams, gains: AutopilotGains) -> Self {
-        let geo = Geometry::from(&p.thrusters);
-        let t = geo.t_max;
-        let n_max = geo.yaw_authority(GAMMA_UNRESTRICTED);
-        Self {
+        let alloc = Allocator::new(&p.thrusters);
+        let pid = |g, dof| {
+            let (lo, hi) = alloc.range_alone(dof, GAMMA_UNRESTRICTED);
+            Pid::new(g, lo, hi)
+        };
+        let loops = Loops {
             gains,
-            geo,
             gamma: GAMMA_UNRESTRICTED,
-            surge: Pid::new(gains.surge, -2.0 * t, 2.0 * t),
-            sway: Pid::new(gains.sway, -t, t),
-            heave: Pid::new(gains.heave, -t, t),
-            yaw_rate: Pid::new(gains.yaw_rate, -n_max, n_max),
-            heading: Pid::new(gains.heading, -n_max, n_max).angular(),
+            surge: pid(gains.surge, Dof::Surge),
+            sway: pid(gains.sway, Dof::Sway),
+            heave: pid(gains.heave, Dof::Heave),
+            yaw_rate: pid(gains.yaw_rate, Dof::Yaw),
+            heading: pid(gains.heading, Dof::Yaw).angular(),
             depth: Pid::new(gains.depth, -gains.depth_w_max, gains.depth_w_max),
             yaw_mode: None,
             depth_active: false,
             forces: Forces::default(),
             feedforward_n: 0.0,
             w_ref: 0.0,
-        }
+        };
+        Self { loops, alloc }
     }
 
     /// The same autopilot with thruster weight `gamma` (Eq 4.17-4.18); invalid values
@@ -233,28 +247,33 @@ impl Autopilot {
         if !valid_gamma(gamma) {
             return None;
         }
-        self.gamma = gamma;
+        self.loops.gamma = gamma;
         Some(self)
     }
 
     /// The thruster weight `Gamma`.
     pub fn thruster_weight(&self) -> f64 {
-        self.gamma
+        self.loops.gamma
+    }
+
+    /// The force distribution.
+    pub fn allocator(&self) -> &Allocator {
+        &self.alloc
     }
 
     /// The gains.
     pub fn gains(&self) -> &AutopilotGains {
-        &self.gains
+        &self.loops.gains
     }
 
     /// The forces commanded at the last update (after the distribution limits).
     pub fn forces(&self) -> Forces {
-        self.forces
+        self.loops.forces
     }
 
     /// The heave-speed reference used at the last update (from the depth loop in depth mode).
     pub fn heave_reference(&self) -> f64 {
-        self.w_ref
+        self.loops.w_ref
     }
 
     /// Start as if already cruising at surge speed `u` with surge force `x_trim` (N): the surge
@@ -262,31 +281,32 @@ impl Autopilot {
     /// [`Pid::initialize`]). Without it a fresh autopilot commands no thrust at the first step
     /// and a vehicle that starts at speed decelerates.
     pub fn start_cruising(&mut self, u: f64, x_trim: f64) {
-        self.surge.initialize(u, u, x_trim);
+        self.loops.surge.initialize(u, u, x_trim);
     }
 
     /// Clear every loop's state (integrals, filters, modes).
     pub fn reset(&mut self) {
+        let l = &mut self.loops;
         for c in [
-            &mut self.surge,
-            &mut self.sway,
-            &mut self.heave,
-            &mut self.yaw_rate,
-            &mut self.heading,
-            &mut self.depth,
+            &mut l.surge,
+            &mut l.sway,
+            &mut l.heave,
+            &mut l.yaw_rate,
+            &mut l.heading,
+            &mut l.depth,
         ] {
             c.reset();
         }
-        self.yaw_mode = None;
-        self.depth_active = false;
-        self.forces = Forces::default();
-        self.feedforward_n = 0.0;
-        self.w_ref = 0.0;
+        l.yaw_mode = None;
+        l.depth_active = false;
+        l.forces = Forces::default();
+        l.feedforward_n = 0.0;
+        l.w_ref = 0.0;
     }
 
     /// One control step of length `dt` (s): references and measurement to thrust commands
-    /// `[T1, T2, T3, T4]` (N), each within the thrust limit.
-    pub fn update(&mut self, r: &References, m: &Measurement, dt: f64) -> [f64; 4] {
+    /// (N, one per thruster of the layout), each within its thruster's limits.
+    pub fn update(&mut self, r: &References, m: &Measurement, dt: f64) -> Thrusts {
         self.update_with_feedforward(r, m, dt, &Feedforward::default())
     }
 
@@ -300,14 +320,30 @@ impl Autopilot {
         m: &Measurement,
         dt: f64,
         feedforward: &Feedforward,
-    ) -> [f64; 4] {
+    ) -> Thrusts {
+        let loops = &mut self.loops;
+        with_distribution!(&self.alloc, d => loops.run(d, r, m, dt, feedforward))
+    }
+}
+
+impl Loops {
+    /// [`Autopilot::update_with_feedforward`] with the distribution `d`.
+    fn run<D: Distribution>(
+        &mut self,
+        d: &D,
+        r: &References,
+        m: &Measurement,
+        dt: f64,
+        feedforward: &Feedforward,
+    ) -> Thrusts {
         let ff = &feedforward.forces;
         let (eta, nu) = (&m.eta, &m.nu);
-        let g = self.geo;
-        // Sway: lateral thruster only, or idle.
+        let mut a = d.start();
+        // Sway: the sway force, or the lateral thrusters idle.
         let y = match r.sway {
             Some(v) => {
-                self.sway.set_limits(-g.t_max - ff.y, g.t_max - ff.y);
+                let (lo, hi) = d.range(&a, Dof::Sway, self.gamma);
+                self.sway.set_limits(lo - ff.y, hi - ff.y);
                 self.sway.update(v, nu[1], dt) + ff.y
             }
             None => {
@@ -315,6 +351,7 @@ impl Autopilot {
                 0.0
             }
         };
+        d.set(&mut a, Dof::Sway, y);
         // Vertical: heave speed, or depth cascade -> heave speed.
         let w_ref = match r.vertical {
             VerticalRef::Heave(w) => {
@@ -330,11 +367,13 @@ impl Autopilot {
             }
         };
         self.w_ref = w_ref;
-        self.heave.set_limits(-g.t_max - ff.z, g.t_max - ff.z);
+        let (lo, hi) = d.range(&a, Dof::Heave, self.gamma);
+        self.heave.set_limits(lo - ff.z, hi - ff.z);
         let z = self.heave.update(w_ref, nu[2], dt) + ff.z;
-        // Yaw: authority of the forward pair, shifted by the lateral thruster's moment.
-        let auth = g.yaw_authority(self.gamma);
-        let n_t3 = g.h * y;
+        d.set(&mut a, Dof::Heave, z);
+        // Yaw: what the thrusters have left after sway (on the DST-R-100-4 the forward pair's
+        // authority, shifted by the lateral thruster's moment).
+        let (lo, hi) = d.range(&a, Dof::Yaw, self.gamma);
         let (mode, pid, sp, meas) = match r.yaw {
             YawRef::Heading(psi) if feedforward.planned => (
                 YawMode::Planned,
@@ -345,7 +384,7 @@ impl Autopilot {
             YawRef::Heading(psi) => (YawMode::Heading, &mut self.heading, psi, eta[5]),
             YawRef::Rate(rr) => (YawMode::Rate, &mut self.yaw_rate, rr, nu[5]),
         };
-        pid.set_limits(n_t3 - auth - ff.n, n_t3 + auth - ff.n);
+        pid.set_limits(lo - ff.n, hi - ff.n);
         // A change of yaw mode is bumpless for the loop's own output: the feed-forward of a
         // planned trajectory that starts or ends is not loaded into the integrator, which
         // (heading `ki` about 0.01) would hold it as a heading offset for many minutes (an
@@ -359,15 +398,15 @@ impl Autopilot {
             self.yaw_mode = Some(mode);
         }
         let n = pid.update(sp, meas, dt) + ff.n;
-        // Surge: what the forward pair has left after the yaw differential.
-        let delta = (n - n_t3) / (2.0 * g.d);
-        let s_max = (g.t_max - delta.abs()).max(0.0);
-        self.surge
-            .set_limits(-2.0 * s_max - ff.x, 2.0 * s_max - ff.x);
+        d.set(&mut a, Dof::Yaw, n);
+        // Surge: what the thrusters have left after the yaw moment.
+        let (lo, hi) = d.range(&a, Dof::Surge, self.gamma);
+        self.surge.set_limits(lo - ff.x, hi - ff.x);
         let x = self.surge.update(r.surge, nu[0], dt) + ff.x;
+        d.set(&mut a, Dof::Surge, x);
         self.forces = Forces { x, y, z, n };
         self.feedforward_n = ff.n;
-        distribute(&g, self.gamma, &self.forces)
+        d.thrusts(&a, self.gamma)
     }
 }
 
@@ -390,7 +429,7 @@ mod tests {
             eta: Vector6::zeros(),
             nu: Vector6::zeros(),
         };
-        assert_eq!(a.update(&References::default(), &m, 0.01), [0.0; 4]);
+        assert_eq!(*a.update(&References::default(), &m, 0.01), [0.0; 4]);
     }
 
     /// D52: a planned trajectory that ends with a yaw moment in its feed-forward leaves none in
@@ -475,7 +514,7 @@ mod tests {
             )
         };
         let t = planned(ff);
-        let tau = crate::vehicle::thrusters::allocation(&p.thrusters, &t);
+        let tau = p.thrusters.all().tau(&t);
         for (got, want) in [
             (tau[0], ff.x),
             (tau[1], ff.y),
@@ -492,6 +531,46 @@ mod tests {
             n: 5.0,
         });
         assert!(t.iter().all(|v| v.abs() <= 22.0 + 1e-9), "{t:?}");
+    }
+
+    /// The same loops drive any layout: on a layout whose lateral thruster is split in two
+    /// alike halves (the general distribution), the commands stay within the limits and make
+    /// the forces the loops asked for.
+    #[test]
+    fn the_loops_drive_a_layout_of_another_count() {
+        let mut p = VehicleParams::dst_r100_4();
+        let mut units = p.thrusters.units().to_vec();
+        let mut half = units[2].clone();
+        half.forward_max = 11.0;
+        half.reverse_max = 11.0;
+        units.splice(2..3, [half.clone(), half]);
+        p.thrusters =
+            crate::vehicle::thrusters::ThrusterLayout::new(units, p.thrusters.xi()).unwrap();
+        let mut a = Autopilot::new(&p, AutopilotGains::default());
+        assert!(matches!(a.allocator(), Allocator::General(_)));
+        let m = Measurement {
+            eta: Vector6::new(0.0, 0.0, 1.0, 0.0, 0.0, 0.3),
+            nu: Vector6::new(0.4, 0.02, 0.0, 0.0, 0.0, 0.05),
+        };
+        let r = References {
+            surge: 0.9,
+            sway: Some(-0.1),
+            yaw: YawRef::Heading(-0.4),
+            vertical: VerticalRef::Depth(4.0),
+        };
+        for _ in 0..50 {
+            let t = a.update(&r, &m, 0.05);
+            assert_eq!(t.len(), 5);
+            let tau = p.thrusters.all().tau(&t);
+            let f = a.forces();
+            for (got, want) in [(tau[0], f.x), (tau[1], f.y), (tau[2], f.z), (tau[5], f.n)] {
+                assert!((got - want).abs() < 1e-9, "{got} vs {want}");
+            }
+            for (i, v) in t.iter().enumerate() {
+                let (lo, hi) = p.thrusters.all().limits(i);
+                assert!(*v >= lo - 1e-9 && *v <= hi + 1e-9, "T{} = {v}", i + 1);
+            }
+        }
     }
 
     #[test]

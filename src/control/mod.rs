@@ -3,7 +3,8 @@
 //!
 //! The API the rest of the system uses: build an [`Autopilot`] from the vehicle parameters and
 //! [`AutopilotGains`] (serde, tuned defaults), then call [`Autopilot::update`] with
-//! [`References`] and a [`Measurement`] at every control step to get the four thrust commands.
+//! [`References`] and a [`Measurement`] at every control step to get the thrust commands, one per
+//! thruster of the vehicle's layout ([`distribution`]).
 
 pub mod autopilot;
 pub mod distribution;

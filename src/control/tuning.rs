@@ -312,13 +312,14 @@ pub const DEPTH_KP_MAX: f64 = 0.4;
 /// bang-bang controller, which would amplify sensor noise on the real vehicle. For the depth
 /// loop, whose output limit is hit on any large step anyway, [`DEPTH_KP_MAX`].
 pub fn kp_bound(lp: Loop, p: &crate::vehicle::VehicleParams, depth_w_max: f64) -> Option<f64> {
-    let t = p.thrusters.t_max;
-    let n = 2.0 * p.thrusters.d * t;
+    use super::distribution::{Allocator, Dof};
+    let full = |dof| Allocator::new(&p.thrusters).max_force(dof);
     let (target, _) = lp.thesis_step();
     let range = match lp {
-        Loop::Surge => 2.0 * t,
-        Loop::Sway | Loop::Heave => t,
-        Loop::YawRate | Loop::Heading => n,
+        Loop::Surge => full(Dof::Surge),
+        Loop::Sway => full(Dof::Sway),
+        Loop::Heave => full(Dof::Heave),
+        Loop::YawRate | Loop::Heading => full(Dof::Yaw),
         Loop::Depth => {
             let _ = depth_w_max;
             return Some(DEPTH_KP_MAX);

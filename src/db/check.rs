@@ -48,6 +48,7 @@ use crate::input::Validate;
 use crate::ocp::plant::Space;
 use crate::ocp::problem::horizon;
 use crate::ocp::solve::{solution_of, Outcome, Solution};
+use crate::vehicle::thrusters::{ThrusterSet, Thrusts};
 use rayon::prelude::*;
 use std::path::Path;
 
@@ -353,19 +354,35 @@ fn check_commands(h: &Header, s: &Solution) -> Check {
             ),
         );
     }
-    let t_max = h.vehicle.thrusters.t_max;
+    let th = h.vehicle.thrusters.all();
     for (k, c) in s.commands.iter().enumerate() {
-        within_thrust(&format!("commands[{k}]"), c, t_max)?;
+        within_thrust(&format!("commands[{k}]"), c, th)?;
     }
     Ok(())
 }
 
-fn within_thrust(field: &str, t: &[f64; 4], t_max: f64) -> Check {
-    match t.iter().position(|v| v.abs() > t_max * (1.0 + CLOSE)) {
-        Some(i) => bad(
-            format!("{field}[{i}]"),
-            format!("{} N is beyond the thrust limit {t_max} N", t[i]),
-        ),
+/// One thrust per thruster of the vehicle, each within its limits.
+fn within_thrust(field: &str, t: &[f64], th: &ThrusterSet) -> Check {
+    if t.len() != th.len() {
+        let r = format!(
+            "{} thrusts for the vehicle's {} thrusters",
+            t.len(),
+            th.len()
+        );
+        return bad(field.to_string(), r);
+    }
+    let beyond = |i: usize| {
+        let (lo, hi) = th.limits(i);
+        t[i] < lo * (1.0 + CLOSE) || t[i] > hi * (1.0 + CLOSE)
+    };
+    match (0..t.len()).find(|&i| beyond(i)) {
+        Some(i) => {
+            let (lo, hi) = th.limits(i);
+            bad(
+                format!("{field}[{i}]"),
+                format!("{} N is beyond the thrust limits [{lo}, {hi}] N", t[i]),
+            )
+        }
         None => Ok(()),
     }
 }
@@ -401,10 +418,13 @@ fn check_replay(h: &Header, e: &Entry) -> Check {
         Err(err) => return bad("solution", format!("its grid cell cannot be posed: {err}")),
     };
     let tr = problem.transcription();
+    let commands: Vec<Thrusts> = (s.commands.iter())
+        .map(|c| tr.model.thrusters.compact(c))
+        .collect();
     let flown = walk::scalars(&solution_of(
         &problem,
         &tr,
-        &s.commands,
+        &commands,
         s.ga.clone(),
         s.scp.clone(),
     ));

@@ -62,7 +62,9 @@ pub struct Header {
     pub retry: RetryPolicy,
     /// Autopilot gains used in the closed loop.
     pub gains: AutopilotGains,
-    /// Vehicle parameters.
+    /// Vehicle parameters; in the file as the text of their JSON form (`rov-oc params --json`,
+    /// [`vehicle_text`]).
+    #[serde(with = "vehicle_text")]
     pub vehicle: VehicleParams,
     /// SHA-256 (hex) of the vehicle parameters, see [`vehicle_hash`].
     pub vehicle_hash: String,
@@ -104,6 +106,34 @@ pub struct Database {
     pub header: Header,
     /// Entries, sorted by index.
     pub entries: Vec<Entry>,
+}
+
+/// The header's vehicle in a binary payload: the text of its JSON form, which a parameter set's
+/// schema needs (optional fields with defaults, a list of thrusters: bincode, which is not
+/// self-describing, cannot read them), and which reads as any `--params` file does.
+/// Human-readable formats get the parameter set itself.
+pub mod vehicle_text {
+    use crate::vehicle::VehicleParams;
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    /// Write `p` as its JSON text (binary formats) or as itself.
+    pub fn serialize<S: Serializer>(p: &VehicleParams, s: S) -> Result<S::Ok, S::Error> {
+        if s.is_human_readable() {
+            return p.serialize(s);
+        }
+        let text = serde_json::to_string(p).map_err(serde::ser::Error::custom)?;
+        s.serialize_str(&text)
+    }
+
+    /// Read what [`serialize`] wrote.
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<VehicleParams, D::Error> {
+        if d.is_human_readable() {
+            return VehicleParams::deserialize(d);
+        }
+        let text = String::deserialize(d)?;
+        serde_json::from_str(&text)
+            .map_err(|e| serde::de::Error::custom(format!("vehicle parameters: {e}")))
+    }
 }
 
 /// SHA-256 (hex) of the canonical JSON of a parameter set.

@@ -46,6 +46,7 @@ use crate::control::{Autopilot, Measurement};
 use crate::nav::onboard::Onboard;
 pub use crate::nav::onboard::{NavRecord, NavSetup, NavTrace};
 use crate::sim::{Sample, Simulator, State};
+use crate::vehicle::thrusters::Thrusts;
 use crate::vehicle::Plant;
 use crate::world::sonar::{Scan, Sonar};
 use crate::world::{Clearance, Obstacle};
@@ -136,7 +137,7 @@ pub struct MissionResult {
     /// Total variation of each actual thrust over the run, `sum_k |T_i(k+1) - T_i(k)|` (N):
     /// how much the thrusters were worked back and forth (divided by the time, the thrust
     /// activity of the summary).
-    pub thrust_variation: [f64; 4],
+    pub thrust_variation: Thrusts,
     /// The navigation record, when the run used a [`NavSetup`].
     pub nav: Option<NavTrace>,
 }
@@ -239,7 +240,7 @@ struct Run<'a, P: Plant> {
     scan: Scan,
     clearance: Clearance,
     path_length: f64,
-    variation: [f64; 4],
+    variation: Thrusts,
     log: Vec<Record>,
     step: usize,
 }
@@ -275,7 +276,7 @@ impl<'a, P: Plant> Run<'a, P> {
             scan: Scan::default(),
             clearance: Clearance::default(),
             path_length: 0.0,
-            variation: [0.0; 4],
+            variation: Thrusts::zeros(sim.thrusters().len()),
             log: Vec::with_capacity((max_steps / record_every.max(1)).min(1 << 20) + 2),
             step: 0,
         })
@@ -358,12 +359,7 @@ impl<'a, P: Plant> Run<'a, P> {
     }
 
     /// One simulator step with `cmd`; a stop reason if the state diverged or collided.
-    fn advance(
-        &mut self,
-        s: &mut State,
-        cmd: &[f64; 4],
-        active: Option<usize>,
-    ) -> Option<StopReason> {
+    fn advance(&mut self, s: &mut State, cmd: &[f64], active: Option<usize>) -> Option<StopReason> {
         let (x0, y0, t0) = (s.eta[0], s.eta[1], s.thrust);
         self.sim.step(s, cmd);
         self.step += 1;

@@ -62,7 +62,6 @@ use super::ilos::{approach_deadline, DEFAULT_LOOKAHEAD};
 use super::los::{algorithm1, FinalValues};
 use super::path::{CrossTrackLaw, LawKind};
 use super::{Guidance, GuidanceStep, Plane, WaypointOutcome, WaypointTracker};
-use crate::control::distribution::Geometry;
 use crate::control::{Feedforward, Forces, Measurement, References, VerticalRef, YawRef};
 use crate::db::lookup::{Frame, Lookup, Query, Selection};
 use crate::ocp::problem::{Endpoint, Problem};
@@ -171,7 +170,6 @@ pub struct OcGuidance<'a> {
     los_only: bool,
     uses: Vec<EntryUse>,
     fallbacks: Vec<String>,
-    geometry: Geometry,
     /// The final leg solved as its own OCP, once tried.
     final_leg: Option<Box<Solution>>,
     final_tried: bool,
@@ -223,7 +221,6 @@ impl<'a> OcGuidance<'a> {
     pub fn new(cfg: OcConfig, lookup: Lookup<'a>, waypoints: Vec<[f64; 3]>, z0: f64) -> Self {
         let mut tracker = WaypointTracker::new(waypoints, cfg.plane, cfg.rho, cfg.rho_max);
         tracker.hold_last(cfg.final_values.psi.is_some() && cfg.plane != Plane::Pitch);
-        let geometry = Geometry::from(&lookup.vehicle().thrusters);
         Self {
             cfg,
             lookup,
@@ -235,7 +232,6 @@ impl<'a> OcGuidance<'a> {
             los_only: false,
             uses: Vec::new(),
             fallbacks: Vec::new(),
-            geometry,
             final_leg: None,
             final_tried: false,
             aims: Vec::new(),
@@ -313,16 +309,16 @@ impl<'a> OcGuidance<'a> {
         let s = sol.sample_at(elapsed);
         // Mirroring (waypoint to port) flips the sway speed, the sway force and the yaw moment.
         let sign = if a.frame.mirrored { -1.0 } else { 1.0 };
-        let c = s.command;
+        let tau = self.lookup.vehicle().thrusters.all().tau(&s.command);
         Some(Played {
             surge: s.vel[0],
             heading: a.frame.heading(s.pose[3]),
             sway: Some(sign * s.vel[1]),
             feedforward: Forces {
-                x: c[0] + c[1],
-                y: sign * c[2],
+                x: tau[0],
+                y: sign * tau[1],
                 z: 0.0,
-                n: sign * (self.geometry.d * (c[0] - c[1]) + self.geometry.h * c[2]),
+                n: sign * tau[5],
             },
         })
     }

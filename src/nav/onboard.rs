@@ -160,7 +160,7 @@ impl Onboard {
 
     /// The control step of length `dt` (s) with thrust commands `cmd` (N) has been flown:
     /// propagate the estimate and the speed observer over it.
-    pub fn commanded(&mut self, cmd: &[f64; 4], dt: f64) {
+    pub fn commanded(&mut self, cmd: &[f64], dt: f64) {
         let m = self.measurement();
         let i = Inputs {
             u: m.nu[0],

@@ -51,7 +51,7 @@ impl Simulation {
         }
     }
 
-    /// The commanded thrusts `[T1, T2, T3, T4]` (N) at time `t` (s).
+    /// The commanded thrusts `[T1, T2, T3, T4]` (N) of the DST-R-100-4 preset at time `t` (s).
     pub fn thrust(self, t: f64) -> [f64; 4] {
         const STRAIGHT: [f64; 2] = [12.0, 12.0];
         const STBD: [f64; 2] = [14.0, 6.0];

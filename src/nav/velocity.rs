@@ -37,7 +37,7 @@
 
 use crate::input::{InputError, Validate};
 use crate::vehicle::dynamics::NonlinearModel;
-use crate::vehicle::thrusters::{allocation, saturate};
+use crate::vehicle::thrusters::{Thrusts, MAX_THRUSTERS};
 use crate::vehicle::VehicleParams;
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3, Vector6};
 use serde::{Deserialize, Serialize};
@@ -113,7 +113,7 @@ pub struct VelocityObserver {
     q: V6,
     r: f64,
     c0: f64,
-    thrust: [f64; 4],
+    thrust: Thrusts,
     x: V6,
     p: M6,
     started: bool,
@@ -128,7 +128,7 @@ impl VelocityObserver {
             q: V6::from([s * s, s * s, s * s, c * c, c * c, c * c]),
             r: dvl_std.powi(2).max(1e-12),
             c0: cfg.initial_current_std_mps,
-            thrust: [0.0; 4],
+            thrust: Thrusts::zeros(params.thrusters.len().min(MAX_THRUSTERS)),
             x: V6::zeros(),
             p: M6::identity(),
             started: false,
@@ -154,16 +154,16 @@ impl VelocityObserver {
     fn accel(&self, x: &V6, a: &Attitude) -> Vector3<f64> {
         let eta = Vector6::new(0.0, 0.0, 0.0, a.phi, a.theta, a.psi);
         let nu = Vector6::new(x[0], x[1], x[2], 0.0, a.q, a.r);
-        let tau = allocation(&self.model.params.thrusters, &self.thrust);
+        let tau = self.model.params.thrusters.all().tau(&self.thrust);
         let d = self
             .model
             .nu_dot(&eta, &nu, &tau, &Vector3::new(x[3], x[4], x[5]));
         Vector3::new(d[0], d[1], d[2])
     }
 
-    /// Predict over `dt` (s) with the thrust commands `cmd` (N) of that interval and the
-    /// attitude `a`. Non-finite inputs skip the step.
-    pub fn predict(&mut self, cmd: &[f64; 4], a: &Attitude, dt: f64) {
+    /// Predict over `dt` (s) with the thrust commands `cmd` (N, one per thruster) of that
+    /// interval and the attitude `a`. Non-finite inputs skip the step.
+    pub fn predict(&mut self, cmd: &[f64], a: &Attitude, dt: f64) {
         let finite = [a.phi, a.theta, a.psi, a.q, a.r, dt]
             .iter()
             .chain(cmd)
@@ -192,17 +192,11 @@ impl VelocityObserver {
         self.lag_thrusters(cmd, dt);
     }
 
-    /// The thrusters' first-order response to the commands over `dt`.
-    fn lag_thrusters(&mut self, cmd: &[f64; 4], dt: f64) {
-        let tp = &self.model.params.thrusters;
-        let k = if tp.time_constant > 0.0 {
-            (dt / tp.time_constant).min(1.0)
-        } else {
-            1.0
-        };
-        for (t, c) in self.thrust.iter_mut().zip(saturate(tp, cmd)) {
-            *t += k * (c - *t);
-        }
+    /// The thrusters' first-order response to the commands over `dt`, one explicit Euler
+    /// step ([`crate::vehicle::thrusters::ThrusterSet::euler_lag`]).
+    fn lag_thrusters(&mut self, cmd: &[f64], dt: f64) {
+        let tp = self.model.params.thrusters.all();
+        tp.euler_lag(&mut self.thrust, cmd, dt);
     }
 
     /// Correct with a DVL reading `[u, v, w]` (m/s); the first reading starts the observer at

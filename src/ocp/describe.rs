@@ -65,8 +65,10 @@ pub struct ProblemDescription {
     pub playback: &'static str,
 }
 
-/// The description of `s`, solved with `settings` on a vehicle of thrust limit `t_max` (N).
-pub fn describe(settings: &OcpSettings, t_max: f64, s: &Solution) -> ProblemDescription {
+/// The description of `s`, solved with `settings` on a vehicle whose thrusts range over
+/// `thrust` (N, the lowest reverse to the highest forward limit,
+/// [`crate::vehicle::thrusters::ThrusterSet::thrust_bounds`]).
+pub fn describe(settings: &OcpSettings, thrust: [f64; 2], s: &Solution) -> ProblemDescription {
     let (lo, hi) = heading_box(&s.from, &s.to);
     ProblemDescription {
         plant: s.plant,
@@ -85,12 +87,13 @@ pub fn describe(settings: &OcpSettings, t_max: f64, s: &Solution) -> ProblemDesc
         from: s.from,
         to: s.to,
         t_f: s.t_f,
-        objective: "min xi int_0^t_f sum_i |T_i(t)|^1.5 dt (J), T_i the actual thrusts",
+        objective: "min int_0^t_f sum_i P_i(T_i(t)) dt (J), T_i the actual thrusts, P_i each \
+                    thruster's power law (xi |T_i|^1.5 for the thesis' law)",
         bounds: Bounds {
             u: [0.0, U_MAX],
             psi: [lo, hi],
             w: (s.space == Space::ThreeD).then_some([0.0, W_MAX]),
-            thrust: [-t_max, t_max],
+            thrust,
         },
         transcription: TranscriptionText {
             method: "direct multiple shooting over piecewise-constant thrust commands; RK4 \

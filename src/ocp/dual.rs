@@ -63,6 +63,44 @@ impl Scalar for f64 {
     }
 }
 
+/// A thrust as the model's rates take it: a number of the model's type, whose derivatives
+/// count (the Jacobian's thrust columns), or a thrust [`Held`] constant (the local derivatives
+/// over the states, most of the interval map's evaluations), whose products with the model's
+/// coefficients are plain numbers.
+pub trait Thrust<S: Scalar>: Copy {
+    /// `acc + self c`.
+    fn add_times(self, acc: S, c: f64) -> S;
+    /// As a number of the model's type.
+    fn scalar(self) -> S;
+}
+
+impl<S: Scalar> Thrust<S> for S {
+    #[inline(always)]
+    fn add_times(self, acc: S, c: f64) -> S {
+        acc + self * c
+    }
+    #[inline(always)]
+    fn scalar(self) -> S {
+        self
+    }
+}
+
+/// A thrust held constant (zero derivatives): the same values as `S::cst(t)`, without the
+/// products and sums of its zero derivatives (only the value of `acc + t c` changes).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Held(pub f64);
+
+impl<S: Scalar> Thrust<S> for Held {
+    #[inline(always)]
+    fn add_times(self, acc: S, c: f64) -> S {
+        acc + self.0 * c
+    }
+    #[inline(always)]
+    fn scalar(self) -> S {
+        S::cst(self.0)
+    }
+}
+
 /// A value with `N` partial derivatives.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Dual<const N: usize> {
@@ -74,6 +112,7 @@ pub struct Dual<const N: usize> {
 
 impl<const N: usize> Dual<N> {
     /// The input variable number `i` with value `v` (derivative 1 in slot `i`).
+    #[inline(always)]
     pub fn var(v: f64, i: usize) -> Self {
         let mut d = [0.0; N];
         d[i] = 1.0;
@@ -81,6 +120,7 @@ impl<const N: usize> Dual<N> {
     }
 
     /// `f(v)` with derivative `df(v)`, by the chain rule.
+    #[inline(always)]
     fn chain(self, f: f64, df: f64) -> Self {
         Self {
             v: f,
@@ -91,6 +131,7 @@ impl<const N: usize> Dual<N> {
 
 impl<const N: usize> Add for Dual<N> {
     type Output = Self;
+    #[inline(always)]
     fn add(self, o: Self) -> Self {
         Self {
             v: self.v + o.v,
@@ -101,6 +142,7 @@ impl<const N: usize> Add for Dual<N> {
 
 impl<const N: usize> Sub for Dual<N> {
     type Output = Self;
+    #[inline(always)]
     fn sub(self, o: Self) -> Self {
         Self {
             v: self.v - o.v,
@@ -112,6 +154,7 @@ impl<const N: usize> Sub for Dual<N> {
 #[allow(clippy::suspicious_arithmetic_impl)] // the product rule: (a b)' = a' b + a b'
 impl<const N: usize> Mul for Dual<N> {
     type Output = Self;
+    #[inline(always)]
     fn mul(self, o: Self) -> Self {
         Self {
             v: self.v * o.v,
@@ -122,6 +165,7 @@ impl<const N: usize> Mul for Dual<N> {
 
 impl<const N: usize> Div for Dual<N> {
     type Output = Self;
+    #[inline(always)]
     fn div(self, o: Self) -> Self {
         let inv = 1.0 / o.v;
         let v = self.v * inv;
@@ -134,6 +178,7 @@ impl<const N: usize> Div for Dual<N> {
 
 impl<const N: usize> Neg for Dual<N> {
     type Output = Self;
+    #[inline(always)]
     fn neg(self) -> Self {
         Self {
             v: -self.v,
@@ -144,6 +189,7 @@ impl<const N: usize> Neg for Dual<N> {
 
 impl<const N: usize> Add<f64> for Dual<N> {
     type Output = Self;
+    #[inline(always)]
     fn add(self, o: f64) -> Self {
         Self {
             v: self.v + o,
@@ -154,6 +200,7 @@ impl<const N: usize> Add<f64> for Dual<N> {
 
 impl<const N: usize> Mul<f64> for Dual<N> {
     type Output = Self;
+    #[inline(always)]
     fn mul(self, o: f64) -> Self {
         Self {
             v: self.v * o,
@@ -163,24 +210,30 @@ impl<const N: usize> Mul<f64> for Dual<N> {
 }
 
 impl<const N: usize> Scalar for Dual<N> {
+    #[inline(always)]
     fn cst(v: f64) -> Self {
         Self { v, d: [0.0; N] }
     }
+    #[inline(always)]
     fn re(self) -> f64 {
         self.v
     }
+    #[inline(always)]
     fn sin(self) -> Self {
         let (s, c) = self.v.sin_cos();
         self.chain(s, c)
     }
+    #[inline(always)]
     fn cos(self) -> Self {
         let (s, c) = self.v.sin_cos();
         self.chain(c, -s)
     }
+    #[inline(always)]
     fn exp(self) -> Self {
         let e = self.v.exp();
         self.chain(e, e)
     }
+    #[inline(always)]
     fn abs(self) -> Self {
         let sign = sign(self.v);
         self.chain(self.v.abs(), sign)
@@ -203,6 +256,7 @@ pub struct HyperDual<const P: usize> {
 
 impl<const P: usize> HyperDual<P> {
     /// The input variable number `i` with value `v`.
+    #[inline(always)]
     pub fn var(v: f64, i: usize) -> Self {
         let mut d = [0.0; P];
         d[i] = 1.0;
@@ -214,6 +268,7 @@ impl<const P: usize> HyperDual<P> {
     }
 
     /// `f(v)` with derivatives `df(v)`, `d2f(v)`.
+    #[inline(always)]
     fn chain(self, f: f64, df: f64, d2f: f64) -> Self {
         let a = &self;
         Self {
@@ -226,6 +281,7 @@ impl<const P: usize> HyperDual<P> {
     }
 
     /// `1 / self`.
+    #[inline(always)]
     fn recip(self) -> Self {
         let inv = 1.0 / self.v;
         self.chain(inv, -inv * inv, 2.0 * inv * inv * inv)
@@ -234,6 +290,7 @@ impl<const P: usize> HyperDual<P> {
 
 impl<const P: usize> Add for HyperDual<P> {
     type Output = Self;
+    #[inline(always)]
     fn add(self, o: Self) -> Self {
         Self {
             v: self.v + o.v,
@@ -245,6 +302,7 @@ impl<const P: usize> Add for HyperDual<P> {
 
 impl<const P: usize> Sub for HyperDual<P> {
     type Output = Self;
+    #[inline(always)]
     fn sub(self, o: Self) -> Self {
         self + (-o)
     }
@@ -253,6 +311,7 @@ impl<const P: usize> Sub for HyperDual<P> {
 #[allow(clippy::suspicious_arithmetic_impl)] // the product rule to second order
 impl<const P: usize> Mul for HyperDual<P> {
     type Output = Self;
+    #[inline(always)]
     fn mul(self, o: Self) -> Self {
         let (a, b) = (&self, &o);
         Self {
@@ -270,6 +329,7 @@ impl<const P: usize> Mul for HyperDual<P> {
 #[allow(clippy::suspicious_arithmetic_impl)] // a / b = a * (1 / b)
 impl<const P: usize> Div for HyperDual<P> {
     type Output = Self;
+    #[inline(always)]
     fn div(self, o: Self) -> Self {
         self * o.recip()
     }
@@ -277,6 +337,7 @@ impl<const P: usize> Div for HyperDual<P> {
 
 impl<const P: usize> Neg for HyperDual<P> {
     type Output = Self;
+    #[inline(always)]
     fn neg(self) -> Self {
         self * -1.0
     }
@@ -284,6 +345,7 @@ impl<const P: usize> Neg for HyperDual<P> {
 
 impl<const P: usize> Add<f64> for HyperDual<P> {
     type Output = Self;
+    #[inline(always)]
     fn add(self, o: f64) -> Self {
         Self {
             v: self.v + o,
@@ -294,6 +356,7 @@ impl<const P: usize> Add<f64> for HyperDual<P> {
 
 impl<const P: usize> Mul<f64> for HyperDual<P> {
     type Output = Self;
+    #[inline(always)]
     fn mul(self, o: f64) -> Self {
         Self {
             v: self.v * o,
@@ -304,6 +367,7 @@ impl<const P: usize> Mul<f64> for HyperDual<P> {
 }
 
 impl<const P: usize> Scalar for HyperDual<P> {
+    #[inline(always)]
     fn cst(v: f64) -> Self {
         Self {
             v,
@@ -311,21 +375,26 @@ impl<const P: usize> Scalar for HyperDual<P> {
             h: [[0.0; P]; P],
         }
     }
+    #[inline(always)]
     fn re(self) -> f64 {
         self.v
     }
+    #[inline(always)]
     fn sin(self) -> Self {
         let (s, c) = self.v.sin_cos();
         self.chain(s, c, -s)
     }
+    #[inline(always)]
     fn cos(self) -> Self {
         let (s, c) = self.v.sin_cos();
         self.chain(c, -s, -c)
     }
+    #[inline(always)]
     fn exp(self) -> Self {
         let e = self.v.exp();
         self.chain(e, e, e)
     }
+    #[inline(always)]
     fn abs(self) -> Self {
         let sign = sign(self.v);
         self.chain(self.v.abs(), sign, 0.0)

@@ -18,8 +18,10 @@
 //! - `D(v_r) v_r` (Eq 2.40) is separable by axis, `a_j x + b_j |x| x` along each velocity with
 //!   linear couplings into other rows: from [`crate::vehicle::dynamics::damping_force`] at
 //!   `x = 1` and `x = 2`, `b_j = (F(2 e_j) - 2 F(e_j)) / 2` and `a_j = F(e_j) - b_j`.
-//! - `tau(T)` is linear in the thrusts (Eq 4.12); `nu_c_dot = [r nu_c,y, -r nu_c,x, 0]` for a
-//!   constant earth-fixed current (`-omega x nu_c` with `omega = [0, 0, r]`); `g(0)` is constant.
+//! - `tau(T)` is linear in the thrusts (Eq 4.12): each thrust's coefficients are the rates of its
+//!   allocation column ([`crate::vehicle::thrusters::ThrusterSet::columns`]);
+//!   `nu_c_dot = [r nu_c,y, -r nu_c,x, 0]` for a constant earth-fixed current
+//!   (`-omega x nu_c` with `omega = [0, 0, r]`); `g(0)` is constant.
 //!
 //! Every term is then premultiplied by `-M4^-1` (or `M4^-1`) once. Monomials whose coefficients
 //! are all zero (for a vehicle symmetric about its centre plane, most of them) are dropped, and
@@ -27,13 +29,11 @@
 //! checks the rates against [`crate::vehicle::dynamics::NonlinearModel::nu_dot`] at random level
 //! states in a current.
 
-use super::dual::Scalar;
+use super::dual::{Scalar, Thrust};
 use crate::vehicle::dynamics::{added_mass_coriolis, coriolis_force, damping_force, restoring};
+use crate::vehicle::thrusters::MAX_THRUSTERS;
 use crate::vehicle::VehicleParams;
 use nalgebra::Vector6;
-
-/// The thrusters `T1..T4` (Eq 4.12).
-const NT: usize = 4;
 
 /// The 6-DOF indices of the level velocities `[u, v, w, r]`.
 const DOFS: [usize; 4] = [0, 1, 2, 5];
@@ -59,24 +59,26 @@ pub struct LevelKinetics {
     linear: [Gains; 4],
     /// On `|v_r,j| v_r,j` (quadratic damping).
     quadratic: [Gains; 4],
-    /// On the thrust `T_i`.
-    thrust: [Gains; NT],
+    /// On the thrust `T_i` (zero beyond the thrusters given).
+    thrust: [Gains; MAX_THRUSTERS],
     /// On `nu_c_dot = [r nu_c,y, -r nu_c,x]` of a constant current.
     current: [Gains; 2],
 }
 
 /// `acc += x c`, skipping zero coefficients where that pays ([`Scalar::SKIP_ZEROS`]).
-fn add<S: Scalar>(acc: &mut [S; 4], x: S, c: &Gains) {
+#[inline(always)]
+fn add<S: Scalar, X: Thrust<S>>(acc: &mut [S; 4], x: X, c: &Gains) {
     for (a, ci) in acc.iter_mut().zip(c) {
         if !(S::SKIP_ZEROS && *ci == 0.0) {
-            *a = *a + x * *ci;
+            *a = x.add_times(*a, *ci);
         }
     }
 }
 
 impl LevelKinetics {
-    /// The level kinetics of `params` (module docs for how each coefficient is found).
-    pub fn new(params: &VehicleParams) -> Self {
+    /// The level kinetics of `params` driven by the thrusters of allocation `columns` (module
+    /// docs for how each coefficient is found).
+    pub fn new(params: &VehicleParams, columns: &[[f64; 6]]) -> Self {
         let m_rb = params.rigid_body_mass_matrix();
         let m_a = params.added_mass_matrix();
         let m_inv = (m_rb + m_a)
@@ -101,27 +103,30 @@ impl LevelKinetics {
         let damp = |j: usize, s: f64| -damping_force(params, &unit(j, s));
         // Along each axis: F(x) = a x + b |x| x, so F(2) - 2 F(1) = 2 b.
         let quad = |j: usize| (damp(j, 2.0) - 2.0 * damp(j, 1.0)) / 2.0;
-        let p = &params.thrusters;
-        let tau = [
-            Vector6::new(1.0, 0.0, 0.0, 0.0, 0.0, p.d),
-            Vector6::new(1.0, 0.0, 0.0, 0.0, 0.0, -p.d),
-            Vector6::new(0.0, 1.0, 0.0, 0.0, 0.0, p.h),
-            Vector6::new(0.0, 0.0, 1.0, 0.0, 0.0, 0.0),
-        ];
+        let mut thrust = [[0.0; 4]; MAX_THRUSTERS];
+        for (g, c) in thrust.iter_mut().zip(columns) {
+            *g = rates(Vector6::from(*c));
+        }
         Self {
             bias: rates(-restoring(params, &Vector6::zeros())),
             rigid: quadratic_form(&|nu| -coriolis_force(&m_rb, nu)),
             added: quadratic_form(&|nu| -(added_mass_coriolis(params, &m_a, nu) * nu)),
             linear: std::array::from_fn(|j| rates(damp(j, 1.0) - quad(j))),
             quadratic: std::array::from_fn(|j| rates(quad(j))),
-            thrust: tau.map(rates),
+            thrust,
             current: std::array::from_fn(|j| rates(m_a * unit(j, 1.0))),
         }
     }
 
     /// The rates `[u_dot, v_dot, w_dot, r_dot]` at velocities over ground `v = [u, v, w, r]`,
-    /// body current `nu_c` (m/s) and thrusts `t` (N).
-    pub fn rates<S: Scalar>(&self, v: &[S; 4], nu_c: &[S; 3], t: &[S; NT]) -> [S; 4] {
+    /// body current `nu_c` (m/s) and thrusts `t` (N, one per column given to [`Self::new`]).
+    #[inline(always)]
+    pub fn rates<S: Scalar, T: Thrust<S>, const NT: usize>(
+        &self,
+        v: &[S; 4],
+        nu_c: &[S; 3],
+        t: &[T; NT],
+    ) -> [S; 4] {
         let vr = [v[0] - nu_c[0], v[1] - nu_c[1], v[2] - nu_c[2], v[3]];
         let mut acc = self.bias.map(S::cst);
         for (j, k, c) in &self.rigid {
@@ -179,21 +184,13 @@ mod tests {
     ) -> [f64; 4] {
         let eta = Vector6::new(0.0, 0.0, 0.0, 0.0, 0.0, psi);
         let nu = Vector6::new(v[0], v[1], v[2], 0.0, 0.0, v[3]);
-        let p = &model.params.thrusters;
-        let tau = Vector6::new(
-            t[0] + t[1],
-            t[2],
-            t[3],
-            0.0,
-            0.0,
-            (t[0] - t[1]) * p.d + t[2] * p.h,
-        );
+        let tau = model.params.thrusters.all().tau(&t);
         let a = model.nu_dot_trig(&Trig::of(&eta), &nu, &tau, &current);
         DOFS.map(|d| a[d])
     }
 
     fn check(params: VehicleParams) {
-        let level = LevelKinetics::new(&params);
+        let level = LevelKinetics::new(&params, params.thrusters.all().columns());
         let model = NonlinearModel::new(params);
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
         for _ in 0..200 {
@@ -204,7 +201,7 @@ mod tests {
                 rng.random_range(-0.3..0.6),
                 rng.random_range(-0.6..0.6),
             ];
-            let t = std::array::from_fn(|_| rng.random_range(-22.0..22.0));
+            let t: [f64; 4] = std::array::from_fn(|_| rng.random_range(-22.0..22.0));
             let vc = Vector3::new(
                 rng.random_range(-0.3..0.3),
                 rng.random_range(-0.3..0.3),

@@ -46,12 +46,14 @@
 //! `L / T`, heading along each leg (the seed need not be dynamically feasible: the virtual
 //! control of the SCP absorbs its defects).
 
-use super::plant::{idx, PlantKind, ReducedModel, Space, NQ, NT};
+use super::plant::{idx, PlantKind, ReducedModel, Space, NQ};
 use super::problem::Tolerance;
 use super::scp::{PassConstraint, Scp, ScpReport, ScpSettings, ScpStatus};
 use super::transcription::{Iterate, StateBox, Transcription};
+use crate::control::distribution::surge_power;
 use crate::vehicle::kinematics::wrap_pi;
 use crate::vehicle::limits::U_MAX;
+use crate::vehicle::thrusters::Thrusts;
 use crate::vehicle::VehicleParams;
 use serde::Serialize;
 
@@ -312,14 +314,12 @@ fn transcription(
     }
     let model = ReducedModel::new(PlantKind::Nonlinear, Space::YawPlane, params, p.current);
     Transcription {
-        t_max: model.thrusters.t_max,
-        xi: model.thrusters.xi,
+        t0: Thrusts::zeros(model.thrusters.len()),
         model,
         n,
         h,
         substeps: (h / s.max_substep).ceil().max(1.0) as usize,
         q0,
-        t0: [0.0; NT],
         path_boxes: vec![speed],
         terminal_boxes: terminal,
     }
@@ -346,8 +346,7 @@ fn seed(tr: &Transcription, pts: &[[f64; 2]], s: &[f64], psi: &[f64]) -> Iterate
             q
         })
         .collect();
-    let half = 0.5 * tr.model.surge_drag(speed);
-    let c = vec![[half, half, 0.0, 0.0]; tr.n];
+    let c = vec![tr.model.surge_trim(speed); tr.n];
     let mut t = vec![tr.t0];
     t.extend(c.iter().copied());
     Iterate { q, t, c }
@@ -557,11 +556,12 @@ fn finish(
     })
 }
 
-/// The power (W) of steady straight cruise at surge speed `u` through still water on the
-/// forward pair: `xi 2 (X(u) / 2)^1.5` with `X(u)` the surge drag (Eq 5.10 at the trim thrust).
+/// The power (W) of steady straight cruise at surge speed `u` through still water: the surge
+/// drag `X(u)` as a pure surge force ([`surge_power`];
+/// `xi 2 (X(u) / 2)^1.5` on the DST-R-100-4's forward pair, Eq 5.10 at the trim thrust).
 pub fn cruise_power(params: &VehicleParams, u: f64) -> f64 {
     let drag = super::problem::surge_drag(params, PlantKind::Nonlinear, u);
-    params.thrusters.xi * 2.0 * (0.5 * drag.abs()).powf(1.5)
+    surge_power(&params.thrusters, drag)
 }
 
 #[cfg(test)]

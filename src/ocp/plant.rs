@@ -30,24 +30,54 @@
 //!
 //! # Thrusters
 //!
-//! Each thrust follows its command by the vehicle's first-order lag
-//! `T_dot = (T_cmd - T) / tau_T` ([`crate::vehicle::thrusters`]). Over an interval where the
-//! command is constant the lag has the exact solution `T(t) = T_cmd + (T0 - T_cmd) e^(-t/tau_T)`,
-//! which [`ReducedModel::advance`] uses at every Runge-Kutta stage, so the thrust states are
-//! integrated exactly and only `q` is integrated numerically (RK4).
+//! The plant's thrusters are the vehicle's that move it in its space
+//! ([`crate::vehicle::thrusters::ThrusterLayout::horizontal`] in the yaw plane: T1..T3 of the
+//! DST-R-100-4; all of them in 3D), in the order of the layout; every thrust vector of the OCP
+//! has one entry per thruster of [`ReducedModel::thrusters`]. Each thrust follows its command
+//! by its first-order lag `T_dot = (T_cmd - T) / tau_T` ([`crate::vehicle::thrusters`]). Over an
+//! interval where the command is constant the lag has the exact solution
+//! `T(t) = T_cmd + (T0 - T_cmd) e^(-t/tau_T)`, which [`ReducedModel::advance`] uses at every
+//! Runge-Kutta stage, so the thrust states are integrated exactly and only `q` is integrated
+//! numerically (RK4).
+//!
+//! The kernels ([`ReducedModel::qdot`], the interval map) take the thrusts as `[S; NT]` and are
+//! compiled for each thruster count `NT` ([`for_thruster_count`]): a four-thruster vehicle runs
+//! the code it ran before the layouts were data, with no loop over a runtime count in the
+//! inner loops (docs/decisions.md, D71).
 
-use super::dual::Scalar;
+use super::dual::{Scalar, Thrust};
 use super::level::LevelKinetics;
+use crate::control::distribution::{Allocator, Dof};
 use crate::vehicle::linear::LinearModel;
-use crate::vehicle::params::ThrusterParams;
+use crate::vehicle::thrusters::{ThrusterSet, Thrusts, MAX_THRUSTERS};
 use crate::vehicle::VehicleParams;
 use nalgebra::Matrix4;
 use serde::{Deserialize, Serialize};
 
 /// Number of mechanical states `[x, y, z, psi, u, v, w, r]`.
 pub const NQ: usize = 8;
-/// Number of thrusters.
-pub const NT: usize = 4;
+
+/// Run `$body` with `$nt` a `const usize` equal to the thruster count `$n`: the OCP's kernels
+/// are compiled for each count from 1 to [`MAX_THRUSTERS`] (module docs).
+macro_rules! for_thruster_count {
+    ($n:expr, $nt:ident => $body:expr) => {
+        for_thruster_count!(@arms $n, $nt, $body, 1 2 3 4 5 6 7 8)
+    };
+    (@arms $n:expr, $nt:ident, $body:expr, $($k:literal)*) => {
+        match $n {
+            $($k => {
+                const $nt: usize = $k;
+                $body
+            })*
+            n => panic!("{n} thrusters: the OCP's kernels take 1 to 8"),
+        }
+    };
+}
+pub(crate) use for_thruster_count;
+const _: () = assert!(
+    MAX_THRUSTERS == 8,
+    "for_thruster_count has an arm per count"
+);
 
 /// Index of each mechanical state in `q`.
 pub mod idx {
@@ -97,11 +127,12 @@ impl Space {
         }
     }
 
-    /// The thrusters in use: T1..T3 in the yaw plane, T1..T4 in 3D.
-    pub fn thrusters(self) -> usize {
+    /// The vehicle's thrusters that move it in this space: those that act in the horizontal
+    /// plane in the yaw plane (T1..T3 of the DST-R-100-4), all of them in 3D.
+    pub fn thrusters(self, params: &VehicleParams) -> ThrusterSet {
         match self {
-            Space::YawPlane => 3,
-            Space::ThreeD => 4,
+            Space::YawPlane => params.thrusters.horizontal(),
+            Space::ThreeD => *params.thrusters.all(),
         }
     }
 }
@@ -138,8 +169,8 @@ pub struct ReducedModel {
     pub kind: PlantKind,
     /// Yaw plane or 3D.
     pub space: Space,
-    /// Thruster geometry, limits and lag.
-    pub thrusters: ThrusterParams,
+    /// The thrusters in use (module docs): geometry, limits, lag and power.
+    pub thrusters: ThrusterSet,
     /// Constant earth-fixed current `[north, east, down]` (m/s).
     pub current: [f64; 3],
     level: LevelKinetics,
@@ -148,6 +179,8 @@ pub struct ReducedModel {
     lti_a: Matrix4<f64>,
     lti_b: Matrix4<f64>,
     x_u_lti: f64,
+    /// The thrusts of one newton of pure surge force ([`Allocator::unit`]).
+    surge_unit: Thrusts,
 }
 
 impl ReducedModel {
@@ -157,17 +190,19 @@ impl ReducedModel {
         let a11 = -(lin.m_inv * lin.cd);
         const DOFS: [usize; 4] = [0, 1, 2, 5];
         let d = &params.damping;
+        let thrusters = space.thrusters(params);
         Self {
             kind,
             space,
-            thrusters: params.thrusters.clone(),
+            thrusters,
             current,
-            level: LevelKinetics::new(params),
+            level: LevelKinetics::new(params, thrusters.columns()),
             linear: d.linear,
             quadratic: d.quadratic,
             lti_a: Matrix4::from_fn(|i, j| a11[(DOFS[i], DOFS[j])]),
             lti_b: Matrix4::from_fn(|i, j| lin.m_inv[(DOFS[i], DOFS[j])]),
             x_u_lti: d.lti[0],
+            surge_unit: thrusters.compact(&Allocator::new(&params.thrusters).unit(Dof::Surge)),
         }
     }
 
@@ -180,18 +215,11 @@ impl ReducedModel {
         }
     }
 
-    /// The generalized force of the thrusts (Eq 4.12).
-    fn tau<S: Scalar>(&self, t: &[S; NT]) -> [S; 6] {
-        let p = &self.thrusters;
-        let z = S::cst(0.0);
-        [
-            t[0] + t[1],
-            t[2],
-            t[3],
-            z,
-            z,
-            (t[0] - t[1]) * p.d + t[2] * p.h,
-        ]
+    /// The thrusts that hold speed `u` in a straight line through still water: the surge drag
+    /// as a pure surge force (the forward pair's halves on the DST-R-100-4).
+    pub fn surge_trim(&self, u: f64) -> Thrusts {
+        let x = self.surge_drag(u);
+        self.surge_unit.map(|v| v * x)
     }
 
     /// The current in body axes at heading psi (`R^T v_c` at zero roll and pitch).
@@ -201,9 +229,14 @@ impl ReducedModel {
     }
 
     /// `nu_dot` rows `[u, v, w, r]` of the LTI model.
-    fn kinetics_lti<S: Scalar>(&self, v: &[S; 4], nu_c: &[S; 3], t: &[S; NT]) -> [S; 4] {
+    fn kinetics_lti<S: Scalar, T: Thrust<S>, const NT: usize>(
+        &self,
+        v: &[S; 4],
+        nu_c: &[S; 3],
+        t: &[T; NT],
+    ) -> [S; 4] {
         let vr = [v[0] - nu_c[0], v[1] - nu_c[1], v[2] - nu_c[2], v[3]];
-        let tau = self.tau(t);
+        let tau = self.thrusters.tau_of(&t.map(|x| x.scalar()), S::cst(0.0));
         let tr = [tau[0], tau[1], tau[2], tau[5]];
         std::array::from_fn(|i| {
             (0..4).fold(S::cst(0.0), |acc, j| {
@@ -212,8 +245,13 @@ impl ReducedModel {
         })
     }
 
-    /// `q_dot` for mechanical state `q` and actual thrusts `t`.
-    pub fn qdot<S: Scalar>(&self, q: &[S; NQ], t: &[S; NT]) -> [S; NQ] {
+    /// `q_dot` for mechanical state `q` and actual thrusts `t` (one per thruster of
+    /// [`Self::thrusters`]; numbers of the state's type, or [`super::dual::Held`] constants).
+    pub fn qdot<S: Scalar, T: Thrust<S>, const NT: usize>(
+        &self,
+        q: &[S; NQ],
+        t: &[T; NT],
+    ) -> [S; NQ] {
         let (s, c) = (q[idx::PSI].sin(), q[idx::PSI].cos());
         let (u, v, w, r) = (q[idx::U], q[idx::V], q[idx::W], q[idx::R]);
         let z = S::cst(0.0);
@@ -235,47 +273,57 @@ impl ReducedModel {
         ]
     }
 
-    /// The weight `e^(-t / tau_T)` of the initial thrust in the lag's exact solution at time
-    /// `t` into an interval (0 without lag).
-    pub fn lag_weight(&self, t: f64) -> f64 {
-        let tc = self.thrusters.time_constant;
-        if tc <= 0.0 {
-            0.0
-        } else {
-            (-t / tc).exp()
-        }
-    }
-
     /// Advance `(q, T)` over `duration` seconds with the commands `cmd` held, in `substeps` RK4
     /// steps of `q` with the thrusts at each stage from the lag's exact solution (module docs).
     /// Returns the new `(q, T)`.
-    pub fn advance<S: Scalar>(
+    pub fn advance(
         &self,
-        q: &[S; NQ],
-        t0: &[S; NT],
-        cmd: &[S; NT],
+        q: &[f64; NQ],
+        t0: &Thrusts,
+        cmd: &Thrusts,
         duration: f64,
         substeps: usize,
-    ) -> ([S; NQ], [S; NT]) {
+    ) -> ([f64; NQ], Thrusts) {
+        for_thruster_count!(self.thrusters.len(), NT => {
+            let (q, t) = self.advance_n::<NT>(q, &t0.array(), &cmd.array(), duration, substeps);
+            (q, Thrusts::from(t))
+        })
+    }
+
+    /// [`Self::advance`] for `NT` thrusters.
+    pub fn advance_n<const NT: usize>(
+        &self,
+        q: &[f64; NQ],
+        t0: &[f64; NT],
+        cmd: &[f64; NT],
+        duration: f64,
+        substeps: usize,
+    ) -> ([f64; NQ], [f64; NT]) {
         let h = duration / substeps as f64;
-        let thrust_at = |t: f64| -> [S; NT] {
-            let l = self.lag_weight(t);
-            std::array::from_fn(|i| t0[i] * l + cmd[i] * (1.0 - l))
+        let thrust_at = |t: f64| -> [f64; NT] {
+            let l = self.thrusters.lag_weights::<NT>(t);
+            let mut out = [0.0; NT];
+            ThrusterSet::lagged(t0, cmd, &l, &mut out);
+            out
         };
         let mut q = *q;
         for k in 0..substeps {
             let ts = k as f64 * h;
             let (ta, tm, tb) = (thrust_at(ts), thrust_at(ts + 0.5 * h), thrust_at(ts + h));
-            let shift =
-                |k: &[S; NQ], a: f64| -> [S; NQ] { std::array::from_fn(|i| q[i] + k[i] * a) };
             let k1 = self.qdot(&q, &ta);
-            let k2 = self.qdot(&shift(&k1, 0.5 * h), &tm);
-            let k3 = self.qdot(&shift(&k2, 0.5 * h), &tm);
-            let k4 = self.qdot(&shift(&k3, h), &tb);
+            let k2 = self.qdot(&shifted(&q, &k1, 0.5 * h), &tm);
+            let k3 = self.qdot(&shifted(&q, &k2, 0.5 * h), &tm);
+            let k4 = self.qdot(&shifted(&q, &k3, h), &tb);
             q = std::array::from_fn(|i| q[i] + (k1[i] + (k2[i] + k3[i]) * 2.0 + k4[i]) * (h / 6.0));
         }
         (q, thrust_at(duration))
     }
+}
+
+/// `q + a k`.
+#[inline(always)]
+fn shifted(q: &[f64; NQ], k: &[f64; NQ], a: f64) -> [f64; NQ] {
+    std::array::from_fn(|i| q[i] + k[i] * a)
 }
 
 #[cfg(test)]
@@ -286,13 +334,12 @@ mod tests {
     use nalgebra::{Vector3, Vector6};
 
     /// A manoeuvre with surge, sway, yaw and a large heading change, in a current.
-    fn cmd_at(t: f64) -> [f64; 4] {
-        [
+    fn cmd_at(t: f64) -> Thrusts {
+        Thrusts::from([
             12.0 + 6.0 * (0.3 * t).sin(),
             10.0 - 5.0 * (0.2 * t).cos(),
             3.0 * (0.1 * t).sin(),
-            0.0,
-        ]
+        ])
     }
 
     #[test]
@@ -304,7 +351,7 @@ mod tests {
         let mut full = Simulator::new(NonlinearModel::new(p), dt);
         full.current = Vector3::from(current);
         let mut b = State::at_rest(Vector6::zeros());
-        let (mut q, mut t) = ([0.0; NQ], [0.0; NT]);
+        let (mut q, mut t) = ([0.0; NQ], Thrusts::zeros(3));
         let mut worst: f64 = 0.0;
         for k in 0..1200 {
             let cmd = cmd_at(k as f64 * dt);
@@ -338,7 +385,7 @@ mod tests {
         let red = ReducedModel::new(PlantKind::Lti, Space::YawPlane, &p, [0.0; 3]);
         let full = Simulator::new(LinearModel::thesis(p), dt);
         let mut b = State::at_rest(Vector6::zeros());
-        let (mut q, mut t) = ([0.0; NQ], [0.0; NT]);
+        let (mut q, mut t) = ([0.0; NQ], Thrusts::zeros(3));
         let mut worst: f64 = 0.0;
         for k in 0..3000 {
             let cmd = cmd_at(k as f64 * dt);

@@ -10,7 +10,8 @@
 //! LTI) in closed loop with the autopilots ([`crate::control::Autopilot`]), which produce the
 //! thrusts; the cost is
 //!
-//! `J = 0.5 dx(t_f)' S dx(t_f) + lambda * int_0^t_f sum_i |T_i|^1.5 dt` (Eq 5.11),
+//! `J = 0.5 dx(t_f)' S dx(t_f) + lambda * int_0^t_f sum_i |T_i|^1.5 dt` (Eq 5.11; for any power
+//! law the effort `sum_i P_i(T_i) / xi`, [`crate::vehicle::thrusters::ThrusterSet::effort`]),
 //!
 //! with `dx = [x - x_d, y - y_d, (z - z_d), u - u_f, wrap(psi - psi_f), (w - w_f)]` and the bounds
 //! `0 <= u <= 1.3 m/s`, `0 <= w <= 0.5 m/s` (Eq 5.13, 5.25) and a heading box (below).
@@ -53,7 +54,9 @@
 //!   whose top speed `2 x 22 / 34.58 = 1.272 m/s` is below `u_max`), and a final speed to what
 //!   full thrust reaches over half the straight-line distance ([`accelerate_over`]; from rest,
 //!   1.10 m/s after 1.5 m on the nonlinear plant). A `u_f = 1.3` entry still counts as reaching
-//!   1.3 m/s. The solution reports the clipped boundary conditions.
+//!   1.3 m/s. The solution reports the clipped boundary conditions. Full forward thrust is the
+//!   largest pure surge force of the layout ([`crate::control::distribution::Allocator::max_force`],
+//!   `2 T_max` on the DST-R-100-4).
 //! * Bounded work (docs/decisions.md, D27): [`ranges`] documents what [`Problem::new`] accepts.
 //!
 //! All of them are stored in the database header and reported by `rov-oc db info`.
@@ -66,14 +69,15 @@
 //! nonlinear plant. The schedule is therefore played as a piecewise-linear reference through the
 //! interval centres ([`schedule_at`]).
 
-use super::plant::{idx, ReducedModel, NQ, NT};
+use super::plant::{for_thruster_count, idx, ReducedModel, NQ};
 pub use super::plant::{PlantKind, Space};
 use super::transcription::{ShootingSettings, TerminalBox};
 use super::{Evaluation, Objective};
+use crate::control::distribution::{Allocator, Dof};
 use crate::control::{Autopilot, AutopilotGains, Measurement, References, VerticalRef, YawRef};
 use crate::vehicle::kinematics::wrap_pi;
 use crate::vehicle::limits::{U_MAX, W_MAX};
-use crate::vehicle::thrusters::{effort, saturate};
+use crate::vehicle::thrusters::{ThrusterSet, Thrusts};
 use crate::vehicle::VehicleParams;
 use nalgebra::Vector6;
 use serde::{Deserialize, Serialize};
@@ -322,10 +326,10 @@ pub struct TrajectorySample {
     pub pose: [f64; 4],
     /// `[u, v, w, r]`.
     pub vel: [f64; 4],
-    /// Actual thrusts `T1..T4` (N).
-    pub thrust: [f64; 4],
-    /// Commanded thrusts `T1..T4` (N) held from this sample on.
-    pub command: [f64; 4],
+    /// Actual thrusts (N), one per thruster of the vehicle's layout.
+    pub thrust: Thrusts,
+    /// Commanded thrusts (N) held from this sample on, one per thruster of the layout.
+    pub command: Thrusts,
 }
 
 /// The closed loop's state: time, mechanical state, actual thrusts and effort.
@@ -335,9 +339,10 @@ pub struct LoopState {
     pub t: f64,
     /// Mechanical state `[x, y, z, psi, u, v, w, r]` ([`idx`]).
     pub q: [f64; NQ],
-    /// Actual thrusts `T1..T4` (N).
-    pub thrust: [f64; NT],
-    /// The effort integral `int sum |T_i|^1.5 dt` (N^1.5 s), Eq 5.11.
+    /// Actual thrusts (N), one per thruster of the plant ([`ReducedModel::thrusters`]).
+    pub thrust: Thrusts,
+    /// The effort integral `int sum_i P_i(T_i) / xi dt` (`int sum |T_i|^1.5 dt`, N^1.5 s, for
+    /// the thesis' law), Eq 5.11.
     pub effort: f64,
 }
 
@@ -375,8 +380,7 @@ pub struct Problem {
     ub: Vec<f64>,
     weights: Vec<f64>,
     steps: usize,
-    trim_thrust: f64,
-    xi: f64,
+    trim_force: f64,
 }
 
 /// The documented ranges of a boundary condition (`rov-oc solve` refuses anything outside).
@@ -526,6 +530,12 @@ impl Problem {
             return Err(boundary("to".into(), r));
         }
         let plant = ReducedModel::new(settings.plant, space, params, [0.0; 3]);
+        if plant.thrusters.is_empty() {
+            return Err(boundary(
+                "space".into(),
+                "the vehicle has no thruster that acts in the horizontal plane".into(),
+            ));
+        }
         let (from, to) = reachable_boundaries(params, &settings, from, to);
         let (lb, ub) = schedule_bounds(settings.intervals, space, &from, &to);
         let s = &settings.weights;
@@ -542,7 +552,7 @@ impl Problem {
             from,
             to,
             space,
-            trim_thrust: surge_drag(params, settings.plant, from.u) / 2.0,
+            trim_force: surge_drag(params, settings.plant, from.u),
             plant,
             autopilot: Autopilot::new(params, gains),
             settings,
@@ -551,7 +561,6 @@ impl Problem {
             ub,
             weights,
             steps,
-            xi: params.thrusters.xi,
         })
     }
 
@@ -569,9 +578,10 @@ impl Problem {
         Ok(self)
     }
 
-    /// The power coefficient `xi` of the energy meter (W/N^1.5).
+    /// The power scale `xi` of the effort (W per unit of effort; the power coefficient of the
+    /// thesis' law, W/N^1.5): energy = `xi` times effort.
     pub fn xi(&self) -> f64 {
-        self.xi
+        self.plant.thrusters.xi()
     }
 
     /// Number of schedule intervals `n` of the GA stage.
@@ -579,9 +589,9 @@ impl Problem {
         self.settings.intervals
     }
 
-    /// Steady thrust of each forward thruster at the start speed.
-    pub fn trim_thrust(&self) -> f64 {
-        self.trim_thrust
+    /// The surge force that holds the start speed (N): the surge drag.
+    pub fn trim_force(&self) -> f64 {
+        self.trim_force
     }
 
     /// The references of schedule `x` at time `t` into the run.
@@ -612,38 +622,45 @@ impl Problem {
         }
         LoopState {
             q,
-            thrust: [self.trim_thrust, self.trim_thrust, 0.0, 0.0],
+            thrust: self.plant.surge_trim(self.from.u),
             ..LoopState::default()
         }
     }
 
-    /// One closed-loop step of `dt` with commands `cmd` (saturated), the effort by Simpson's
-    /// rule on the lag's exact thrusts.
-    pub fn plant_step(&self, s: &mut LoopState, cmd: &[f64; NT]) {
-        let cmd = saturate(&self.plant.thrusters, cmd);
+    /// One closed-loop step of `dt` with the autopilots' commands `cmd` (one per thruster of
+    /// the vehicle's layout; those the plant does not use are ignored), saturated, the effort
+    /// by Simpson's rule on the lag's exact thrusts.
+    pub fn plant_step(&self, s: &mut LoopState, cmd: &[f64]) {
+        for_thruster_count!(self.plant.thrusters.len(), NT => self.plant_step_n::<NT>(s, cmd))
+    }
+
+    /// [`Self::plant_step`] for `NT` thrusters.
+    fn plant_step_n<const NT: usize>(&self, s: &mut LoopState, cmd: &[f64]) {
+        let th = &self.plant.thrusters;
+        let cmd: [f64; NT] = std::array::from_fn(|i| th.saturate_one(i, cmd[th.index(i)]));
+        let t0: [f64; NT] = s.thrust.array();
         let dt = self.settings.dt;
-        let thrust_at = |t: f64| -> [f64; NT] {
-            let l = self.plant.lag_weight(t);
-            std::array::from_fn(|i| s.thrust[i] * l + cmd[i] * (1.0 - l))
-        };
-        let mid = effort(&thrust_at(0.5 * dt));
-        let (q, t) = self.plant.advance(&s.q, &s.thrust, &cmd, dt, 1);
-        s.effort += dt / 6.0 * (effort(&s.thrust) + 4.0 * mid + effort(&t));
+        let mut mid = [0.0; NT];
+        ThrusterSet::lagged(&t0, &cmd, &th.lag_weights::<NT>(0.5 * dt), &mut mid);
+        let mid = th.effort(&mid);
+        let (q, t) = self.plant.advance_n(&s.q, &t0, &cmd, dt, 1);
+        s.effort += dt / 6.0 * (th.effort(&t0) + 4.0 * mid + th.effort(&t));
         s.q = q;
-        s.thrust = t;
+        s.thrust = Thrusts::from(t);
         s.t += dt;
     }
 
     /// Simulate schedule `x` in closed loop; call `record` with the state and the command
-    /// of every step (and once with the start state and no command).
+    /// of every step (the autopilots', one per thruster of the vehicle's layout), and once
+    /// with the start state and no command.
     pub fn simulate(
         &self,
         x: &[f64],
-        mut record: impl FnMut(&LoopState, Option<&[f64; NT]>),
+        mut record: impl FnMut(&LoopState, Option<&Thrusts>),
     ) -> LoopState {
         let mut ap = self.autopilot;
         ap.reset();
-        ap.start_cruising(self.from.u, 2.0 * self.trim_thrust);
+        ap.start_cruising(self.from.u, self.trim_force);
         let mut s = self.initial_state();
         record(&s, None);
         for _ in 0..self.steps {
@@ -758,9 +775,15 @@ pub fn surge_drag(params: &VehicleParams, kind: PlantKind, u: f64) -> f64 {
     }
 }
 
-/// Top speed under full forward thrust, `surge_drag(u) = 2 T_max`, by bisection on [0, 10].
+/// The largest pure surge force of the vehicle (N): `2 T_max` on the DST-R-100-4.
+pub fn full_surge_force(params: &VehicleParams) -> f64 {
+    Allocator::new(&params.thrusters).max_force(Dof::Surge)
+}
+
+/// Top speed under full forward thrust, `surge_drag(u) =` [`full_surge_force`], by bisection on
+/// [0, 10].
 pub fn top_speed(params: &VehicleParams, kind: PlantKind) -> f64 {
-    let f = 2.0 * params.thrusters.t_max;
+    let f = full_surge_force(params);
     let (mut lo, mut hi) = (0.0, 10.0);
     for _ in 0..60 {
         let mid = 0.5 * (lo + hi);
@@ -774,10 +797,11 @@ pub fn top_speed(params: &VehicleParams, kind: PlantKind) -> f64 {
 }
 
 /// Surge speed after `d` metres of straight travel at full forward thrust from `u0`, on the
-/// surge dynamics `(m - X_udot) u_dot = 2 T_max - drag(u)`, by RK4 in time steps of 10 ms.
+/// surge dynamics `(m - X_udot) u_dot = F - drag(u)` with `F` the [`full_surge_force`], by RK4
+/// in time steps of 10 ms.
 pub fn accelerate_over(params: &VehicleParams, kind: PlantKind, u0: f64, d: f64) -> f64 {
     let m = params.mass - params.added_mass.diagonal[0];
-    let f = 2.0 * params.thrusters.t_max;
+    let f = full_surge_force(params);
     let acc = |u: f64| (f - surge_drag(params, kind, u)) / m;
     let (mut u, mut x, h) = (u0, 0.0, 0.01);
     for _ in 0..100_000 {

@@ -8,13 +8,13 @@
 //! Jacobians `J_k` (dual numbers):
 //!
 //! ```text
-//! min  xi (h/2) sum_{k,i,g} s_{k,i,g}  +  w_nu sum_k |nu_k|_1
+//! min  (h/2) sum_{k,i,g} c_i s_{k,i,g}  +  w_nu sum_k |nu_k|_1
 //! s.t. X_0 = start state
 //!      q_{k+1} = Phi_q(ref_k) + J_k (X_k - X_k,ref, c_k - c_k,ref) + nu_k     (virtual control)
 //!      T_{k+1} = a_h T_k + (1 - a_h) c_k                                    (exact)
-//!      (s_{k,i,g}, 1, a_g T_{k,i} + (1 - a_g) c_{k,i}) in PowerCone(2/3)  i.e. s >= |T(t_g)|^1.5
+//!      (s_{k,i,g}, 1, a_g T_{k,i} + (1 - a_g) c_{k,i}) in PowerCone(1/p_i)  i.e. s >= |T(t_g)|^p_i
 //!      Eq 5.13 boxes at every node, terminal box at node n,
-//!      |c_k| <= T_max and |c_k - c_k,ref| <= Delta                         (trust region)
+//!      c_k within the thrusters' limits and |c_k - c_k,ref| <= Delta       (trust region)
 //!      |(x_k, y_k) - p_j| <= r_j at the pass nodes k_j, if any              (second-order cones)
 //! ```
 //!
@@ -53,10 +53,12 @@
 //! ([`DefaultSolver::update_A`], [`DefaultSolver::update_b`]): the equilibration and the
 //! symbolic factorization of the KKT matrix are reused.
 
-use super::plant::{NQ, NT};
+use super::plant::NQ;
+use super::sensitivity::MAX_VARS;
 use super::sparse::{Pattern, Triplets};
 use super::transcription::{Iterate, Linearization, StateBox, Transcription};
 use super::{bad_setting, OptError};
+use crate::vehicle::thrusters::Thrusts;
 use clarabel::solver::{
     DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
 };
@@ -323,7 +325,7 @@ pub struct Scp<'a> {
     /// The dual variables of the last solved subproblem.
     duals: Vec<f64>,
     /// The Lagrangian Hessian blocks of the intervals at the reference (PSD).
-    hessians: Vec<[[f64; 16]; 16]>,
+    hessians: Vec<[[f64; MAX_VARS]; MAX_VARS]>,
     p_pattern: Option<Pattern>,
     p_triplets: Triplets,
     /// Consecutive subproblems clarabel failed on.
@@ -363,6 +365,14 @@ impl<'a> Scp<'a> {
                 tr.n
             )));
         }
+        let th = &tr.model.thrusters;
+        if let Some(i) = (0..th.len()).find(|&i| !th.power_map(i).is_symmetric()) {
+            return Err(OptError::InvalidProblem(format!(
+                "thruster {} has another power law in reverse: the subproblems' power cones \
+                 take one law for both directions of a thruster",
+                th.index(i) + 1
+            )));
+        }
         let layout = Layout::new(tr);
         let weights = vec![settings.virtual_weight; layout.nqa];
         let q = objective(tr, &layout, &weights);
@@ -382,7 +392,7 @@ impl<'a> Scp<'a> {
             seeded: true,
             weights,
             duals: Vec::new(),
-            hessians: vec![[[0.0; 16]; 16]; tr.n],
+            hessians: vec![[[0.0; MAX_VARS]; MAX_VARS]; tr.n],
             p_pattern: None,
             p_triplets: Triplets::default(),
             failures: 0,
@@ -487,8 +497,10 @@ impl<'a> Scp<'a> {
         }
         for k in 0..l.n {
             for i in 0..l.nt {
-                let r = self.radius * tr.t_max;
-                let (lo, hi) = intersect(-tr.t_max, tr.t_max, z.c[k][i], r);
+                let th = &tr.model.thrusters;
+                let r = self.radius * th.max_thrust();
+                let (t_lo, t_hi) = th.limits(i);
+                let (lo, hi) = intersect(t_lo, t_hi, z.c[k][i], r);
                 rows.boxed(l.c(k, i), lo, hi);
             }
             for a in 0..l.nqa {
@@ -498,10 +510,10 @@ impl<'a> Scp<'a> {
             }
         }
         let n_nonneg = rows.next() - n_zero;
-        // Power cones (s, 1, T(t_g)): s >= |T(t_g)|^1.5.
-        let lg = tr.lag_gauss();
+        // Power cones (s, 1, T(t_g)): s >= |T(t_g)|^p (1.5 for the thesis' law).
+        let lg: Vec<[f64; 2]> = (0..l.nt).map(|i| tr.lag_gauss(i)).collect();
         for k in 0..l.n {
-            for i in 0..l.nt {
+            for (i, lg) in lg.iter().enumerate() {
                 for (g, a) in lg.iter().enumerate() {
                     rows.row(&[(l.s(k, i, g), -1.0)], 0.0);
                     rows.row(&[], 1.0);
@@ -513,8 +525,14 @@ impl<'a> Scp<'a> {
         if self.cones.is_empty() {
             self.cones.push(SupportedConeT::ZeroConeT(n_zero));
             self.cones.push(SupportedConeT::NonnegativeConeT(n_nonneg));
-            self.cones
-                .extend((0..2 * l.n * l.nt).map(|_| SupportedConeT::PowerConeT(2.0 / 3.0)));
+            let th = &tr.model.thrusters;
+            for _ in 0..l.n {
+                for i in 0..l.nt {
+                    let alpha = 1.0 / th.effort_map(i).forward.exponent;
+                    self.cones
+                        .extend((0..2).map(|_| SupportedConeT::PowerConeT(alpha)));
+                }
+            }
             let socs = self
                 .passes
                 .iter()
@@ -588,7 +606,7 @@ impl<'a> Scp<'a> {
     }
 
     /// The columns of interval `k`'s block `[q_active, T, c]` (the Jacobian's order).
-    fn block(&self, k: usize) -> [usize; 16] {
+    fn block(&self, k: usize) -> [usize; MAX_VARS] {
         let l = self.layout;
         std::array::from_fn(|j| {
             if j < l.nqa + l.nt {
@@ -602,7 +620,7 @@ impl<'a> Scp<'a> {
     }
 
     /// The reference's values in interval `k`'s block.
-    fn block_ref(&self, k: usize) -> [f64; 16] {
+    fn block_ref(&self, k: usize) -> [f64; MAX_VARS] {
         let (l, z) = (self.layout, &self.reference);
         let act = self.tr.space().active_states();
         std::array::from_fn(|j| {
@@ -679,10 +697,11 @@ impl<'a> Scp<'a> {
         let mut lin = Vec::with_capacity(l.n);
         for k in 0..l.n {
             let lam: Vec<f64> = (0..l.nqa).map(|a| -self.duals[per + k * per + a]).collect();
-            let (lk, hk) = self
-                .tr
-                .linearize_with_hessian((&z.q[k], &z.t[k], &z.c[k]), &lam);
-            self.hessians[k] = hk;
+            let lk = self.tr.linearize_with_hessian(
+                (&z.q[k], &z.t[k], &z.c[k]),
+                &lam,
+                &mut self.hessians[k],
+            );
             lin.push(lk);
         }
         lin
@@ -697,13 +716,12 @@ impl<'a> Scp<'a> {
             for (a, &s) in act.iter().enumerate() {
                 q[s] = x[l.x(k, a)];
             }
-            let t: [f64; NT] =
-                std::array::from_fn(|i| if i < l.nt { x[l.x(k, l.nqa + i)] } else { 0.0 });
+            let t = Thrusts::from_fn(l.nt, |i| x[l.x(k, l.nqa + i)]);
             (q, t)
         };
-        let (q, t): (Vec<[f64; NQ]>, Vec<[f64; NT]>) = (0..=l.n).map(node).unzip();
+        let (q, t): (Vec<[f64; NQ]>, Vec<Thrusts>) = (0..=l.n).map(node).unzip();
         let c = (0..l.n)
-            .map(|k| std::array::from_fn(|i| if i < l.nt { x[l.c(k, i)] } else { 0.0 }))
+            .map(|k| Thrusts::from_fn(l.nt, |i| x[l.c(k, i)]))
             .collect();
         Iterate { q, t, c }
     }
@@ -897,14 +915,16 @@ impl<'a> Scp<'a> {
     }
 }
 
-/// The linear objective: `xi h / 2` on each energy variable, the state's weight on each
-/// virtual control.
+/// The linear objective: `xi r_i h / 2` on each energy variable (`xi r_i` the power
+/// coefficient `c_i` of thruster `i`, `r_i` its effort's), the state's weight on each virtual
+/// control.
 fn objective(tr: &Transcription, l: &Layout, weights: &[f64]) -> Vec<f64> {
     let mut q = vec![0.0; l.vars];
     for k in 0..l.n {
         for i in 0..l.nt {
+            let r = tr.model.thrusters.effort_map(i).forward.coefficient;
             for g in 0..2 {
-                q[l.s(k, i, g)] = tr.xi * 0.5 * tr.h;
+                q[l.s(k, i, g)] = tr.xi() * r * 0.5 * tr.h;
             }
         }
         for (a, w) in weights.iter().enumerate() {
@@ -928,7 +948,7 @@ fn dynamics_rows(
 ) {
     let act = tr.space().active_states();
     let nd = l.nqa + 2 * l.nt;
-    let mut zref = [0.0; 16];
+    let mut zref = [0.0; MAX_VARS];
     for (a, &s) in act.iter().enumerate() {
         zref[a] = z.q[k][s];
     }
@@ -952,9 +972,8 @@ fn dynamics_rows(
         let lin_ref: f64 = (0..nd).map(|j| jr[j] * zref[j]).sum();
         rows.row(&e, lk.phi[s] - lin_ref);
     }
-    let ah = tr.lag_h();
     for i in 0..l.nt {
-        let ti = l.nqa + i;
+        let (ti, ah) = (l.nqa + i, tr.lag_h(i));
         rows.row(
             &[
                 (l.x(k + 1, ti), 1.0),

@@ -2,12 +2,13 @@
 //! the SCP stage: the GA's closed-loop trajectory (the thesis' order, Sec 5.3.1.2) and a
 //! straight-line guess (to check that the optimum does not depend on the start).
 
-use super::plant::{idx, NQ, NT};
+use super::plant::{idx, NQ};
 use super::problem::{heading_box, LoopState, Problem, Space};
 use super::transcription::{Iterate, StateBox, Transcription};
 use crate::vehicle::kinematics::wrap_pi;
 use crate::vehicle::limits::U_MAX;
 use crate::vehicle::limits::W_MAX;
+use crate::vehicle::thrusters::Thrusts;
 
 impl Problem {
     /// The transcription of this problem (see [`super::transcription`]):
@@ -47,8 +48,6 @@ impl Problem {
             t0: s0.thrust,
             terminal_boxes: self.terminal_boxes(&path_boxes),
             path_boxes,
-            t_max: self.plant.thrusters.t_max,
-            xi: self.xi(),
         }
     }
 
@@ -90,33 +89,29 @@ impl Problem {
     /// its mean command over each interval.
     pub fn closed_loop_seed(&self, tr: &Transcription, x: &[f64]) -> Iterate {
         let mut states: Vec<LoopState> = Vec::new();
-        let mut cmds: Vec<[f64; NT]> = Vec::new();
+        let mut cmds: Vec<Thrusts> = Vec::new();
         self.simulate(x, |s, c| {
             states.push(*s);
             if let Some(c) = c {
-                cmds.push(*c);
+                cmds.push(tr.model.thrusters.compact(c));
             }
         });
         let dt = self.settings.dt;
         let step_of = |t: f64| ((t / dt).round() as usize).min(states.len() - 1);
         let node = |k: usize| states[step_of(k as f64 * tr.h)];
-        let nt = tr.nt();
+        let th = &tr.model.thrusters;
         let c = (0..tr.n)
             .map(|k| {
                 let (a, b) = (step_of(k as f64 * tr.h), step_of((k + 1) as f64 * tr.h));
                 let span = &cmds[a.min(cmds.len() - 1)..b.max(a + 1).min(cmds.len())];
-                std::array::from_fn(|i| {
-                    let v = span.iter().map(|c| c[i]).sum::<f64>() / span.len().max(1) as f64;
-                    if i < nt {
-                        v.clamp(-tr.t_max, tr.t_max)
-                    } else {
-                        0.0
-                    }
-                })
+                let mean = Thrusts::from_fn(tr.nt(), |i| {
+                    span.iter().map(|c| c[i]).sum::<f64>() / span.len().max(1) as f64
+                });
+                th.saturate(&mean)
             })
             .collect();
         let mut q: Vec<[f64; NQ]> = (0..=tr.n).map(|k| node(k).q).collect();
-        let mut t: Vec<[f64; NT]> = (0..=tr.n).map(|k| node(k).thrust).collect();
+        let mut t: Vec<Thrusts> = (0..=tr.n).map(|k| node(k).thrust).collect();
         q[0] = tr.q0;
         t[0] = tr.t0;
         Iterate { q, t, c }
@@ -143,11 +138,8 @@ impl Problem {
                 q
             })
             .collect();
-        let c: Vec<[f64; NT]> = (0..tr.n)
-            .map(|k| {
-                let half = 0.5 * tr.model.surge_drag(q[k + 1][idx::U]);
-                [half, half, 0.0, 0.0]
-            })
+        let c: Vec<Thrusts> = (0..tr.n)
+            .map(|k| tr.model.surge_trim(q[k + 1][idx::U]))
             .collect();
         let mut t = vec![tr.t0];
         t.extend(c.iter().copied());

@@ -13,7 +13,10 @@
 //! - **Jacobian** (forward sensitivities, RK4 applied to the variational equation): with
 //!   `D_s = d q_s / d z` over the interval's variables `z = [q_active, T_0, c]`,
 //!   `d k_s / d z = G_s D_s[p] + B d T_s / d z`, where `G_s = d g / d p` at `q_s` comes from a
-//!   small dual number over `p` only (4 or 5 slots instead of 12 or 16).
+//!   small dual number over `p` only (4 or 5 slots instead of 12 or 16), the thrusts held
+//!   constant in it ([`super::dual::Held`]: their products with the model's coefficients are
+//!   plain numbers). The kernels are compiled for each thruster count
+//!   ([`super::plant::for_thruster_count`]).
 //! - **Hessian of `lam' Phi_q`** (the second-order adjoint of a computational graph whose
 //!   nonlinear nodes are the `g` evaluations):
 //!   `H = sum_s D_s[p]' (sum_i kbar_{s,i} d2 g_i / d p2 (q_s)) D_s[p]`, where `kbar_s` is the
@@ -23,20 +26,26 @@
 //! Both are exact up to rounding; tests compare them with the dual-number Jacobian over all
 //! variables and with finite differences of it.
 
-use super::dual::{Dual, HyperDual, Scalar};
-use super::plant::{ReducedModel, Space, NQ, NT};
+use super::dual::{Dual, Held, HyperDual, Scalar};
+use super::plant::{for_thruster_count, ReducedModel, Space, NQ};
+use crate::vehicle::thrusters::{ThrusterSet, Thrusts, MAX_THRUSTERS};
+
+/// Most variables `[q_active, T, c]` of one interval: every mechanical state and two per
+/// thruster.
+pub const MAX_VARS: usize = NQ + 2 * MAX_THRUSTERS;
 
 /// The value and exact Jacobian of the mechanical part of one interval map.
 #[derive(Debug, Clone, Copy)]
 pub struct Linearization {
     /// `Phi_q(X_k, c_k)`, the active states at the end of the interval.
     pub phi: [f64; NQ],
-    /// `d Phi_q[a] / d [q_active, T, c][j]`, row `a` over the active states.
-    pub jac: [[f64; 16]; NQ],
+    /// `d Phi_q[a] / d [q_active, T, c][j]`, row `a` over the active states (the leading
+    /// `nqa + 2 nt` columns used).
+    pub jac: [[f64; MAX_VARS]; NQ],
 }
 
-/// A symmetric `16 x 16` block over `[q_active, T, c]` (the leading `n` rows and columns used).
-pub type Block = [[f64; 16]; 16];
+/// A symmetric block over `[q_active, T, c]` (the leading `nqa + 2 nt` rows and columns used).
+pub type Block = [[f64; MAX_VARS]; MAX_VARS];
 
 /// What a local number gives: its gradient over the rate inputs and, for a hyper-dual number,
 /// its Hessian.
@@ -97,19 +106,19 @@ impl<const N: usize> Sensitive<N> {
     }
 }
 
-/// The interval map and its derivatives for one space (`N` variables, `P` rate inputs).
-struct Interval<'a, const N: usize, const P: usize> {
+/// The interval map and its derivatives for one space (`N` variables, `P` rate inputs, `NT`
+/// thrusters).
+struct Interval<'a, const N: usize, const P: usize, const NT: usize> {
     model: &'a ReducedModel,
     act: &'static [usize],
     p: [usize; P],
-    nt: usize,
     /// `B = d q_dot / d T` (constant: the rate is linear in the thrusts).
     b: [[f64; NT]; NQ],
     t0: [f64; NT],
     c: [f64; NT],
 }
 
-impl<'a, const N: usize, const P: usize> Interval<'a, N, P> {
+impl<'a, const N: usize, const P: usize, const NT: usize> Interval<'a, N, P, NT> {
     fn new(model: &'a ReducedModel, q: &[f64; NQ], t0: &[f64; NT], c: &[f64; NT]) -> Self {
         let space = model.space;
         let td: [Dual<NT>; NT] = std::array::from_fn(|i| Dual::var(t0[i], i));
@@ -118,17 +127,18 @@ impl<'a, const N: usize, const P: usize> Interval<'a, N, P> {
             model,
             act: space.active_states(),
             p: std::array::from_fn(|a| space.rate_inputs()[a]),
-            nt: space.thrusters(),
             b: rate.map(|r| r.d),
             t0: *t0,
             c: *c,
         }
     }
 
-    /// The lagged thrust at time `t` into the interval and its weights on `T_0` and `c`.
-    fn thrust_at(&self, t: f64) -> ([f64; NT], f64) {
-        let l = self.model.lag_weight(t);
-        let v = std::array::from_fn(|i| self.t0[i] * l + self.c[i] * (1.0 - l));
+    /// The lagged thrusts at time `t` into the interval and their weights on `T_0` (those on
+    /// `c` are one minus them).
+    fn thrust_at(&self, t: f64) -> ([f64; NT], [f64; NT]) {
+        let l = self.model.thrusters.lag_weights::<NT>(t);
+        let mut v = [0.0; NT];
+        ThrusterSet::lagged(&self.t0, &self.c, &l, &mut v);
         (v, l)
     }
 
@@ -145,16 +155,16 @@ impl<'a, const N: usize, const P: usize> Interval<'a, N, P> {
         for (a, &s) in self.p.iter().enumerate() {
             ql[s] = L::seed(qs.v[s], a);
         }
-        let g = self.model.qdot(&ql, &ts.map(L::cst));
+        let g = self.model.qdot(&ql, &ts.map(Held));
         let grad: [[f64; P]; NQ] = g.map(|x| x.grad());
         let dp: [[f64; N]; P] = std::array::from_fn(|a| qs.d[self.p[a]]);
-        let (nqa, nt) = (self.act.len(), self.nt);
+        let nqa = self.act.len();
         let d = std::array::from_fn(|i| {
             let mut row: [f64; N] =
                 std::array::from_fn(|j| (0..P).map(|a| grad[i][a] * dp[a][j]).sum::<f64>());
-            for m in 0..nt {
-                row[nqa + m] += self.b[i][m] * l;
-                row[nqa + nt + m] += self.b[i][m] * (1.0 - l);
+            for m in 0..NT {
+                row[nqa + m] += self.b[i][m] * l[m];
+                row[nqa + NT + m] += self.b[i][m] * (1.0 - l[m]);
             }
             row
         });
@@ -202,7 +212,7 @@ impl<'a, const N: usize, const P: usize> Interval<'a, N, P> {
     fn linearization(&self, end: &Sensitive<N>) -> Linearization {
         let mut out = Linearization {
             phi: end.v,
-            jac: [[0.0; 16]; NQ],
+            jac: [[0.0; MAX_VARS]; NQ],
         };
         for (a, &s) in self.act.iter().enumerate() {
             out.jac[a][..N].copy_from_slice(&end.d[s]);
@@ -211,13 +221,16 @@ impl<'a, const N: usize, const P: usize> Interval<'a, N, P> {
     }
 
     /// The backward sweep from `lam` (over the active states) through the recorded stages,
-    /// accumulating `H = sum_s D_s[p]' W_s D_s[p]` (module docs).
-    fn hessian(&self, stages: &[Stage<N, P>], h: f64, lam: &[f64]) -> Block {
+    /// accumulating `H = sum_s D_s[p]' W_s D_s[p]` (module docs) into the leading `N x N`
+    /// block of `out`.
+    fn hessian(&self, stages: &[Stage<N, P>], h: f64, lam: &[f64], out: &mut Block) {
         let mut qbar = [0.0; NQ];
         for (a, &s) in self.act.iter().enumerate() {
             qbar[s] = lam[a];
         }
-        let mut out = [[0.0; 16]; 16];
+        for row in out.iter_mut().take(N) {
+            row[..N].fill(0.0);
+        }
         // Stage s's rate enters the step with weight w[s] and the next stage's input with a[s].
         let (w, a) = (
             [h / 6.0, h / 3.0, h / 3.0, h / 6.0],
@@ -230,7 +243,7 @@ impl<'a, const N: usize, const P: usize> Interval<'a, N, P> {
                 let kbar: [f64; NQ] =
                     std::array::from_fn(|i| w[s] * qbar[i] + a[s] * next_input[i]);
                 let st = &sub[s];
-                accumulate(&mut out, st, &kbar);
+                accumulate(out, st, &kbar);
                 next_input = [0.0; NQ];
                 for (i, kb) in kbar.iter().enumerate() {
                     for (ai, &pi) in self.p.iter().enumerate() {
@@ -243,7 +256,6 @@ impl<'a, const N: usize, const P: usize> Interval<'a, N, P> {
             }
             qbar = total;
         }
-        out
     }
 }
 
@@ -291,38 +303,47 @@ fn accumulate<const N: usize, const P: usize>(out: &mut Block, st: &Stage<N, P>,
 }
 
 /// Value and exact Jacobian of the interval map of `model` over `duration` in `substeps` RK4
-/// steps at `(q, T_0, c)`; with `lam`, also the exact Hessian of `lam' Phi_q` over
-/// `[q_active, T, c]` (module docs).
+/// steps at `(q, T_0, c)`; with `(lam, hessian)`, also the exact Hessian of `lam' Phi_q` over
+/// `[q_active, T, c]` into the leading block of `hessian` (module docs).
 pub fn interval_derivatives(
     model: &ReducedModel,
-    (q, t0, c): (&[f64; NQ], &[f64; NT], &[f64; NT]),
+    (q, t0, c): (&[f64; NQ], &Thrusts, &Thrusts),
     (duration, substeps): (f64, usize),
-    lam: Option<&[f64]>,
-) -> (Linearization, Option<Block>) {
-    match model.space {
-        Space::YawPlane => derivatives_n::<12, 4>(model, (q, t0, c), (duration, substeps), lam),
-        Space::ThreeD => derivatives_n::<16, 5>(model, (q, t0, c), (duration, substeps), lam),
-    }
+    hessian: Option<(&[f64], &mut Block)>,
+) -> Linearization {
+    let step = (duration, substeps);
+    for_thruster_count!(model.thrusters.len(), NT => {
+        let (t0, c) = (t0.array::<NT>(), c.array::<NT>());
+        match model.space {
+            Space::YawPlane => {
+                derivatives_n::<{ 6 + 2 * NT }, 4, NT>(model, (q, &t0, &c), step, hessian)
+            }
+            Space::ThreeD => {
+                derivatives_n::<{ 8 + 2 * NT }, 5, NT>(model, (q, &t0, &c), step, hessian)
+            }
+        }
+    })
 }
 
-fn derivatives_n<const N: usize, const P: usize>(
+fn derivatives_n<const N: usize, const P: usize, const NT: usize>(
     model: &ReducedModel,
     (q, t0, c): (&[f64; NQ], &[f64; NT], &[f64; NT]),
     (duration, substeps): (f64, usize),
-    lam: Option<&[f64]>,
-) -> (Linearization, Option<Block>) {
-    let iv = Interval::<N, P>::new(model, q, t0, c);
-    debug_assert_eq!(N, iv.act.len() + 2 * iv.nt);
-    match lam {
+    hessian: Option<(&[f64], &mut Block)>,
+) -> Linearization {
+    let iv = Interval::<N, P, NT>::new(model, q, t0, c);
+    debug_assert_eq!(N, iv.act.len() + 2 * NT);
+    match hessian {
         None => {
             let end = iv.forward::<Dual<P>>(q, duration, substeps, None);
-            (iv.linearization(&end), None)
+            iv.linearization(&end)
         }
-        Some(lam) => {
+        Some((lam, out)) => {
             let mut stages = Vec::with_capacity(4 * substeps);
             let end = iv.forward::<HyperDual<P>>(q, duration, substeps, Some(&mut stages));
             let h = duration / substeps as f64;
-            (iv.linearization(&end), Some(iv.hessian(&stages, h, lam)))
+            iv.hessian(&stages, h, lam, out);
+            iv.linearization(&end)
         }
     }
 }

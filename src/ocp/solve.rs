@@ -4,12 +4,13 @@
 //! simulation of the optimal commands.
 
 use super::ga::{self, GaSettings, GaStop};
-use super::plant::{idx, PlantKind, NQ, NT};
+use super::plant::{idx, PlantKind, NQ};
 use super::problem::{Endpoint, LoopState, Problem, Space, TrajectorySample};
 use super::scp::{Scp, ScpReport, ScpSettings, ScpStatus};
 use super::transcription::{Iterate, Transcription};
 use super::{Objective, OptError};
 use crate::vehicle::kinematics::wrap_pi;
+use crate::vehicle::thrusters::Thrusts;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
@@ -71,13 +72,15 @@ pub struct Solution {
     pub intervals: usize,
     /// Interval length `h = t_f / n` (s).
     pub interval: f64,
-    /// The optimal commands `c_0..c_{n-1}` `[T1, T2, T3, T4]` (N), each held over its interval.
-    pub commands: Vec<[f64; 4]>,
+    /// The optimal commands `c_0..c_{n-1}` (N, one per thruster of the vehicle's layout, those
+    /// the problem does not use at 0), each held over its interval.
+    pub commands: Vec<Thrusts>,
     /// The GA stage.
     pub ga: GaReport,
     /// The SCP stage.
     pub scp: ScpReport,
-    /// The energy `E = xi int sum |T_i|^1.5 dt` of the commands (J).
+    /// The energy `E = int sum_i P_i(T_i) dt` of the commands (J; `xi int sum |T_i|^1.5 dt`
+    /// for the thesis' law).
     pub energy: f64,
     /// The final state reached by the commands.
     pub terminal: Endpoint,
@@ -226,11 +229,12 @@ pub fn solve_from(
     Ok(Scp::new(&tr, seed, scp_settings)?.run())
 }
 
-/// The solution of commands `c`: simulated from the start state, sampled, checked.
+/// The solution of commands `c` (one per thruster of the plant): simulated from the start
+/// state, sampled, checked.
 pub fn solution_of(
     problem: &Problem,
     tr: &Transcription,
-    c: &[[f64; NT]],
+    c: &[Thrusts],
     ga: GaReport,
     scp: ScpReport,
 ) -> Solution {
@@ -245,7 +249,7 @@ pub fn solution_of(
         t_f: problem.t_f,
         intervals: tr.n,
         interval: tr.h,
-        commands: c.to_vec(),
+        commands: c.iter().map(|c| tr.model.thrusters.expand(c)).collect(),
         ga,
         scp,
         energy: tr.energy(&z),
@@ -265,22 +269,23 @@ fn sample(tr: &Transcription, z: &Iterate, dt: f64) -> Vec<TrajectorySample> {
     let d = tr.h / m as f64;
     let sub = (d / (tr.h / tr.substeps as f64)).ceil().max(1.0) as usize;
     let mut out = Vec::with_capacity(tr.n * m + 1);
-    let at = |t: f64, q: &[f64; NQ], thrust: &[f64; NT], command: [f64; NT]| TrajectorySample {
+    let th = &tr.model.thrusters;
+    let at = |t: f64, q: &[f64; NQ], thrust: &Thrusts, command: &Thrusts| TrajectorySample {
         t,
         pose: [q[idx::X], q[idx::Y], q[idx::Z], q[idx::PSI]],
         vel: [q[idx::U], q[idx::V], q[idx::W], q[idx::R]],
-        thrust: *thrust,
-        command,
+        thrust: th.expand(thrust),
+        command: th.expand(command),
     };
     for k in 0..tr.n {
         let (mut q, mut t) = (z.q[k], z.t[k]);
         for j in 0..m {
-            out.push(at((k * m + j) as f64 * d, &q, &t, z.c[k]));
+            out.push(at((k * m + j) as f64 * d, &q, &t, &z.c[k]));
             (q, t) = tr.model.advance(&q, &t, &z.c[k], d, sub);
         }
     }
-    let last = z.c.last().copied().unwrap_or([0.0; NT]);
-    out.push(at(tr.n as f64 * tr.h, &z.q[tr.n], &z.t[tr.n], last));
+    let last = z.c.last().copied().unwrap_or(Thrusts::zeros(tr.nt()));
+    out.push(at(tr.n as f64 * tr.h, &z.q[tr.n], &z.t[tr.n], &last));
     out
 }
 
@@ -320,11 +325,12 @@ impl Solution {
         let lerp = |p: &[f64; 4], q: &[f64; 4]| -> [f64; 4] {
             std::array::from_fn(|i| p[i] + f * (q[i] - p[i]))
         };
+        let (ta, tb) = (&a.thrust, &b.thrust);
         TrajectorySample {
             t: a.t + f * (b.t - a.t),
             pose: lerp(&a.pose, &b.pose),
             vel: lerp(&a.vel, &b.vel),
-            thrust: lerp(&a.thrust, &b.thrust),
+            thrust: Thrusts::from_fn(ta.len(), |i| ta[i] + f * (tb[i] - ta[i])),
             command: a.command,
         }
     }

@@ -11,27 +11,30 @@
 //! ([`ReducedModel::advance`]); its Jacobian comes from the same code in dual numbers, so it is
 //! exact ([`Transcription::linearize`]; a test compares it with finite differences).
 //! The thrust part of `Phi` is linear, `T_{k+1} = a_h T_k + (1 - a_h) c_k` with
-//! `a_h = e^(-h / tau_T)`, and is imposed exactly.
+//! `a_h = e^(-h / tau_T)` of each thruster, and is imposed exactly.
 //!
 //! # Energy (Eq 5.9-5.10)
 //!
-//! `E = xi int_0^t_f sum_i |T_i|^1.5 dt`, on the actual thrusts. Inside interval `k` each thrust
-//! is `T_i(t) = a(t) T_{k,i} + (1 - a(t)) c_{k,i}`, linear in the decision variables, so each
-//! term `|T_i(t)|^1.5` is convex in them. The integral is taken by two-point Gauss-Legendre
-//! quadrature per interval ([`GAUSS`]): `E = xi (h/2) sum_k sum_i sum_g |T_i(t_g)|^1.5`, a sum of
-//! convex terms that the subproblems keep exactly as power cones (no linearization of the
+//! `E = int_0^t_f sum_i P_i(T_i) dt` on the actual thrusts, `xi int sum_i |T_i|^1.5 dt` for the
+//! thesis' law. Inside interval `k` each thrust is `T_i(t) = a(t) T_{k,i} + (1 - a(t)) c_{k,i}`,
+//! linear in the decision variables, so each term `P_i(T_i(t))` (a convex power law) is convex
+//! in them. The integral is taken by two-point Gauss-Legendre quadrature per interval
+//! ([`GAUSS`]): `E = xi (h/2) sum_k sum_i sum_g e_i(T_i(t_g))` with `e_i = P_i / xi` the effort
+//! ([`crate::vehicle::thrusters::ThrusterSet::effort`]; `|T_i|^1.5` for the thesis' law), a sum
+//! of convex terms that the subproblems keep exactly as power cones (no linearization of the
 //! energy). Mesh convergence (halving `h` changes `E` by less than 0.5 %) is tested.
 //!
 //! # Constraints
 //!
 //! - `X_0` is the start state;
 //! - Eq 5.13 at every node `k >= 1`: `0 <= u_k <= u_max`, the heading box, in 3D
-//!   `0 <= w_k <= w_max`; every command within `|c| <= T_max`;
+//!   `0 <= w_k <= w_max`; every command within its thruster's limits;
 //! - the terminal state inside [`TerminalBox`], tighter than the acceptance tolerance.
 
-use super::plant::{idx, ReducedModel, Space, NQ, NT};
+use super::plant::{idx, ReducedModel, Space, NQ};
 pub use super::sensitivity::Linearization;
 use super::sensitivity::{interval_derivatives, Block};
+use crate::vehicle::thrusters::{Thrusts, MAX_THRUSTERS};
 use serde::{Deserialize, Serialize};
 
 /// Gauss-Legendre nodes on [0, 1] (two points); each has weight 1/2.
@@ -111,10 +114,10 @@ impl Default for TerminalBox {
 pub struct Iterate {
     /// Mechanical node states `q_0..q_n` (all eight entries; inactive ones are constant).
     pub q: Vec<[f64; NQ]>,
-    /// Actual thrusts at the nodes `T_0..T_n`.
-    pub t: Vec<[f64; NT]>,
+    /// Actual thrusts at the nodes `T_0..T_n`, one per thruster of the plant.
+    pub t: Vec<Thrusts>,
     /// Commands `c_0..c_{n-1}`.
-    pub c: Vec<[f64; NT]>,
+    pub c: Vec<Thrusts>,
 }
 
 /// A box `lo <= q[state] <= hi` on one node.
@@ -142,15 +145,11 @@ pub struct Transcription {
     /// Start state `q_0`.
     pub q0: [f64; NQ],
     /// Start thrusts `T_0`.
-    pub t0: [f64; NT],
+    pub t0: Thrusts,
     /// Boxes on nodes `1..n-1` (Eq 5.13).
     pub path_boxes: Vec<StateBox>,
     /// Boxes on node `n`: Eq 5.13 intersected with the terminal box.
     pub terminal_boxes: Vec<StateBox>,
-    /// Thrust limit (N).
-    pub t_max: f64,
-    /// Power coefficient `xi` (W/N^1.5).
-    pub xi: f64,
 }
 
 impl Transcription {
@@ -166,35 +165,42 @@ impl Transcription {
 
     /// Number of thrusters in use.
     pub fn nt(&self) -> usize {
-        self.space().thrusters()
+        self.model.thrusters.len()
     }
 
-    /// `a_h = e^(-h / tau_T)`: the weight of `T_k` in `T_{k+1}`.
-    pub fn lag_h(&self) -> f64 {
-        self.model.lag_weight(self.h)
+    /// The power scale `xi` of the effort (W; [`crate::vehicle::thrusters::ThrusterSet::xi`]).
+    pub fn xi(&self) -> f64 {
+        self.model.thrusters.xi()
     }
 
-    /// The lag weights at the two Gauss points of an interval.
-    pub fn lag_gauss(&self) -> [f64; 2] {
-        GAUSS.map(|g| self.model.lag_weight(g * self.h))
+    /// `a_h = e^(-h / tau_T)` of thruster `i`: the weight of `T_k` in `T_{k+1}`.
+    pub fn lag_h(&self, i: usize) -> f64 {
+        self.model.thrusters.lag_weight(i, self.h)
+    }
+
+    /// The lag weights of thruster `i` at the two Gauss points of an interval.
+    pub fn lag_gauss(&self, i: usize) -> [f64; 2] {
+        GAUSS.map(|g| self.model.thrusters.lag_weight(i, g * self.h))
     }
 
     /// The energy `E` (J) of an iterate (module docs).
     pub fn energy(&self, z: &Iterate) -> f64 {
-        let lg = self.lag_gauss();
+        let th = &self.model.thrusters;
+        let lg: [[f64; 2]; MAX_THRUSTERS] = std::array::from_fn(|i| self.lag_gauss(i));
         let mut e = 0.0;
         for (t0, c) in z.t.iter().zip(&z.c) {
-            for (ti, ci) in t0.iter().zip(c).take(self.nt()) {
-                for l in lg {
-                    e += (l * ti + (1.0 - l) * ci).abs().powf(1.5);
+            for (i, (ti, ci)) in t0.iter().zip(c.iter()).enumerate().take(self.nt()) {
+                let m = th.effort_map(i);
+                for l in lg[i] {
+                    e += m.power(l * ti + (1.0 - l) * ci);
                 }
             }
         }
-        self.xi * 0.5 * self.h * e
+        self.xi() * 0.5 * self.h * e
     }
 
     /// The interval map of the mechanical states, in `f64`.
-    pub fn phi(&self, q: &[f64; NQ], t: &[f64; NT], c: &[f64; NT]) -> [f64; NQ] {
+    pub fn phi(&self, q: &[f64; NQ], t: &Thrusts, c: &Thrusts) -> [f64; NQ] {
         self.model.advance(q, t, c, self.h, self.substeps).0
     }
 
@@ -218,27 +224,29 @@ impl Transcription {
     }
 
     /// Value and exact Jacobian of the interval map at `(q, t, c)` ([`super::sensitivity`]).
-    pub fn linearize(&self, q: &[f64; NQ], t: &[f64; NT], c: &[f64; NT]) -> Linearization {
-        interval_derivatives(&self.model, (q, t, c), (self.h, self.substeps), None).0
+    pub fn linearize(&self, q: &[f64; NQ], t: &Thrusts, c: &Thrusts) -> Linearization {
+        interval_derivatives(&self.model, (q, t, c), (self.h, self.substeps), None)
     }
 
-    /// Value and exact Jacobian of the interval map at `(q, t, c)`, and the exact Hessian of
-    /// `lam' Phi_q` over `[q_active, T, c]` (`lam[a]` weighs active state `a`;
+    /// Value and exact Jacobian of the interval map at `(q, t, c)`, and into `hessian` the exact
+    /// Hessian of `lam' Phi_q` over `[q_active, T, c]` (`lam[a]` weighs active state `a`;
     /// [`super::sensitivity`]), symmetrized and projected onto the positive semidefinite cone
-    /// (negative curvature is left to the trust region).
+    /// (negative curvature is left to the trust region); the leading block of
+    /// `nqa + 2 nt` rows and columns is written.
     pub fn linearize_with_hessian(
         &self,
-        (q, t, c): (&[f64; NQ], &[f64; NT], &[f64; NT]),
+        (q, t, c): (&[f64; NQ], &Thrusts, &Thrusts),
         lam: &[f64],
-    ) -> (Linearization, Block) {
-        let (lin, h) =
-            interval_derivatives(&self.model, (q, t, c), (self.h, self.substeps), Some(lam));
-        let nd = self.nqa() + 2 * self.nt();
-        (lin, psd_part(&h.expect("asked for"), nd))
+        hessian: &mut Block,
+    ) -> Linearization {
+        let step = (self.h, self.substeps);
+        let lin = interval_derivatives(&self.model, (q, t, c), step, Some((lam, &mut *hessian)));
+        psd_part(hessian, self.nqa() + 2 * self.nt());
+        lin
     }
 
     /// Single shooting: the iterate that commands `c` produce from the start state (no defects).
-    pub fn simulate(&self, c: &[[f64; NT]]) -> Iterate {
+    pub fn simulate(&self, c: &[Thrusts]) -> Iterate {
         let (mut q, mut t) = (vec![self.q0], vec![self.t0]);
         for ck in c {
             let k = q.len() - 1;
@@ -271,22 +279,20 @@ impl Transcription {
     }
 }
 
-/// The positive semidefinite part of the symmetric part of the leading `nd x nd` block of `h`
-/// (its eigenvalues clipped at zero).
-fn psd_part(h: &Block, nd: usize) -> Block {
+/// The leading `nd x nd` block of `h` replaced by the positive semidefinite part of its
+/// symmetric part (its eigenvalues clipped at zero).
+fn psd_part(h: &mut Block, nd: usize) {
     let m = nalgebra::DMatrix::<f64>::from_fn(nd, nd, |i, j| 0.5 * (h[i][j] + h[j][i]));
     let eig = m.symmetric_eigen();
     let clipped = eig.eigenvalues.map(|v| v.max(0.0));
     let psd = &eig.eigenvectors
         * nalgebra::DMatrix::from_diagonal(&clipped)
         * eig.eigenvectors.transpose();
-    let mut out = [[0.0; 16]; 16];
-    for (i, row) in out.iter_mut().enumerate().take(nd) {
+    for (i, row) in h.iter_mut().enumerate().take(nd) {
         for (j, v) in row.iter_mut().enumerate().take(nd) {
             *v = psd[(i, j)];
         }
     }
-    out
 }
 
 #[cfg(test)]
@@ -306,12 +312,14 @@ mod tests {
             h: 0.8,
             substeps: 4,
             q0,
-            t0: [8.0, 9.0, 1.0, 2.0],
+            t0: Thrusts::from_slice(&[8.0, 9.0, 1.0, 2.0][..space.thrusters(&p).len()]),
             path_boxes: vec![],
             terminal_boxes: vec![],
-            t_max: 22.0,
-            xi: p.thrusters.xi,
         }
+    }
+
+    fn thrusts(tr: &Transcription, t: [f64; 4]) -> Thrusts {
+        Thrusts::from_slice(&t[..tr.nt()])
     }
 
     /// The dual-number Jacobian of the interval map equals central differences, in both spaces.
@@ -325,8 +333,8 @@ mod tests {
             q[idx::V] = -0.05;
             q[idx::R] = 0.1;
             q[idx::W] = 0.1;
-            let t = [10.0, 4.0, -2.0, 3.0];
-            let c = [15.0, 2.0, 3.0, -4.0];
+            let t = thrusts(&tr, [10.0, 4.0, -2.0, 3.0]);
+            let c = thrusts(&tr, [15.0, 2.0, 3.0, -4.0]);
             let lin = tr.linearize(&q, &t, &c);
             let base = tr.phi(&q, &t, &c);
             for &s in act {
@@ -363,12 +371,12 @@ mod tests {
     #[test]
     fn simulated_iterates_have_no_defects() {
         let tr = transcription(Space::YawPlane);
-        let c = vec![[12.0, 10.0, 1.0, 0.0]; tr.n];
+        let c = vec![thrusts(&tr, [12.0, 10.0, 1.0, 0.0]); tr.n];
         let z = tr.simulate(&c);
         assert_eq!(tr.defects(&z), 0.0);
         // Steady full-forward energy: 2 thrusters at 12 and 10 N and T3 at 1 N over 3.2 s, plus
         // the lag transient from T_0.
-        let steady = tr.xi * 3.2 * (12f64.powf(1.5) + 10f64.powf(1.5) + 1.0);
+        let steady = tr.xi() * 3.2 * (12f64.powf(1.5) + 10f64.powf(1.5) + 1.0);
         assert!((tr.energy(&z) - steady).abs() < 0.05 * steady);
     }
 
@@ -391,14 +399,18 @@ mod tests {
             q[idx::V] = -0.05;
             q[idx::R] = 0.1;
             q[idx::W] = 0.1;
-            let (t, c) = ([10.0, 4.0, -2.0, 3.0], [15.0, 2.0, 3.0, -4.0]);
+            let (t, c) = (
+                thrusts(&tr, [10.0, 4.0, -2.0, 3.0]),
+                thrusts(&tr, [15.0, 2.0, 3.0, -4.0]),
+            );
             let lam: Vec<f64> = (0..nqa)
                 .map(|a| 1.0 + 0.7 * a as f64 - 0.3 * (a * a) as f64)
                 .collect();
             let step = (tr.h, tr.substeps);
-            let (_, h) = interval_derivatives(&tr.model, (&q, &t, &c), step, Some(&lam));
-            let h = h.unwrap();
-            let grad = |q: &[f64; NQ], t: &[f64; NT], c: &[f64; NT]| -> Vec<f64> {
+            let mut h =
+                [[0.0; crate::ocp::sensitivity::MAX_VARS]; crate::ocp::sensitivity::MAX_VARS];
+            interval_derivatives(&tr.model, (&q, &t, &c), step, Some((&lam, &mut h)));
+            let grad = |q: &[f64; NQ], t: &Thrusts, c: &Thrusts| -> Vec<f64> {
                 let l = tr.linearize(q, t, c);
                 (0..nd)
                     .map(|j| (0..nqa).map(|a| lam[a] * l.jac[a][j]).sum())

@@ -151,7 +151,7 @@ pub(super) mod tests {
             w: v,
             psi_deg: v,
             path_length: 0.0,
-            thrust_activity: [0.0; 4],
+            thrust_activity: crate::vehicle::thrusters::Thrusts::zeros(4),
             track: TrackErrors {
                 cross_track_rms: 0.0,
                 cross_track_max: 0.0,

@@ -7,10 +7,12 @@
 //! * **cruise** `P(s / t) t`: steady straight cruise at the leg's mean speed
 //!   ([`cruise_power`]), what the leg would cost at an even speed on the path it flew;
 //! * **excess** `E - cruise`: what speed changes and turning cost on top;
-//! * **differential** `xi int (|T1|^1.5 + |T2|^1.5 - 2 |(T1 + T2) / 2|^1.5) dt`: the share of the
-//!   forward pair's energy that comes from steering with a thrust difference (zero when both
-//!   push alike);
-//! * **lateral and vertical** `xi int (|T3|^1.5 + |T4|^1.5) dt`.
+//! * **differential** `int (sum_{i in S} P_i(T_i) - P_X(X)) dt` over the thrusters `S` that push
+//!   in surge, with `X` their surge force and `P_X(X)` its power as a pure surge force: the share
+//!   of their energy that comes from steering with a thrust difference (zero when they push
+//!   alike). On the DST-R-100-4, `xi int (|T1|^1.5 + |T2|^1.5 - 2 |(T1 + T2) / 2|^1.5) dt`;
+//! * **lateral and vertical** `int sum_{i not in S} P_i(T_i) dt` (`xi int (|T3|^1.5 + |T4|^1.5) dt`
+//!   on the DST-R-100-4).
 //!
 //! Over the mission, [`EnergyBreakdown::cruise_at_mean`] is the cruise energy at the mission's
 //! mean speed on its own path; its difference to the sum of the legs' cruise energies is what
@@ -18,6 +20,7 @@
 //! the path's length (the bound is within a few percent of steady cruise on its own, shorter
 //! path).
 
+use crate::control::distribution::{Allocator, Dof};
 use crate::guidance::mission::MissionResult;
 use crate::guidance::Plane;
 use crate::ocp::mission_bound::{cruise_power, MissionBoundProblem};
@@ -41,10 +44,10 @@ pub struct LegEnergy {
     /// Steady cruise at the leg's mean speed (J).
     #[serde(rename = "cruise_j")]
     pub cruise: f64,
-    /// Steering by a thrust difference of the forward pair (J).
+    /// Steering by a thrust difference of the thrusters that push in surge (J).
     #[serde(rename = "differential_j")]
     pub differential: f64,
-    /// Lateral and vertical thrusters (J).
+    /// The thrusters that do not push in surge: lateral and vertical (J).
     #[serde(rename = "lateral_j")]
     pub lateral: f64,
 }
@@ -101,16 +104,26 @@ impl EnergyBreakdown {
 
 /// The leg between log records `a` and `b`.
 fn leg(run: &MissionResult, params: &VehicleParams, a: usize, b: usize) -> LegEnergy {
-    let xi = params.thrusters.xi;
-    let p15 = |t: f64| t.abs().powf(1.5);
+    let th = params.thrusters.all();
+    let unit = Allocator::new(&params.thrusters).unit(Dof::Surge);
     let (mut path, mut differential, mut lateral) = (0.0, 0.0, 0.0);
     for w in run.log[a..=b].windows(2) {
         let (s0, s1) = (&w[0].sample, &w[1].sample);
         let dt = s1.t - s0.t;
         path += (s1.eta[0] - s0.eta[0]).hypot(s1.eta[1] - s0.eta[1]);
         let t = &s1.thrust;
-        differential += xi * dt * (p15(t[0]) + p15(t[1]) - 2.0 * p15(0.5 * (t[0] + t[1])));
-        lateral += xi * dt * (p15(t[2]) + p15(t[3]));
+        let (mut pushing, mut other) = (0.0, 0.0);
+        for (i, v) in t.iter().enumerate() {
+            let p = th.power_map(i).power(*v);
+            if th.columns()[i][0] != 0.0 {
+                pushing += p;
+            } else {
+                other += p;
+            }
+        }
+        let x = th.tau(t)[0];
+        differential += dt * (pushing - th.power(&unit.map(|v| v * x)));
+        lateral += dt * other;
     }
     let (s0, s1) = (&run.log[a].sample, &run.log[b].sample);
     let time = s1.t - s0.t;

@@ -28,7 +28,7 @@ pub fn mission_figure(s: &Scenario, method: &str, r: &MissionResult, marks: &Mar
     let title = format!("{} - {}{nav}", s.name, method.to_uppercase());
     let mut fig = Figure::new(&title, 2);
     fig.add(top_view(s, r, marks));
-    for p in time_panels(r, &t) {
+    for p in time_panels(s, r, &t) {
         fig.add(p);
     }
     if let Some(nav) = &r.nav {
@@ -133,7 +133,7 @@ fn obstacle_label(i: usize, name: &str, depth: Option<[f64; 2]>) -> String {
 
 /// Depth, speeds, heading, yaw rate and thrusts against time `t`; depth and heading with the
 /// EKF's estimate when it navigated.
-fn time_panels(r: &MissionResult, t: &[f64]) -> [Panel; 5] {
+fn time_panels(s: &Scenario, r: &MissionResult, t: &[f64]) -> [Panel; 5] {
     let line =
         |label: &str, f: &dyn Fn(&Record) -> f64| Series::line(label, t.to_vec(), column(r, f));
     let deg = 180.0 / std::f64::consts::PI;
@@ -168,11 +168,21 @@ fn time_panels(r: &MissionResult, t: &[f64]) -> [Panel; 5] {
     let mut rate = Panel::new("Yaw rate", "t (s)", "r (deg/s)");
     rate.add(line("r", &|x| x.sample.nu[5] * deg));
     let mut thrusts = Panel::new("Thrusts", "t (s)", "thrust (N)");
-    let names = ["T1 port", "T2 starboard", "T3 lateral", "T4 vertical"];
-    for (i, name) in names.iter().enumerate() {
+    for (i, name) in thruster_names(s, r).iter().enumerate() {
         thrusts.add(line(name, &|x| x.sample.thrust[i]));
     }
     [depth, speeds, heading, rate, thrusts]
+}
+
+/// The names of the run's thrusters: the scenario's vehicle's if it has as many, else `T<i>`.
+fn thruster_names(s: &Scenario, r: &MissionResult) -> Vec<String> {
+    let n = r.log.first().map_or(0, |x| x.sample.thrust.len());
+    match s.vehicle_params() {
+        Ok(p) if p.thrusters.len() == n => {
+            p.thrusters.units().iter().map(|u| u.name.clone()).collect()
+        }
+        _ => (1..=n).map(|i| format!("T{i}")).collect(),
+    }
 }
 
 /// The EKF's estimation errors (true - estimate) with their 3-sigma bounds: x and y; z and psi.

@@ -27,6 +27,7 @@ use crate::guidance::avoid::Episode;
 use crate::guidance::mission::{MissionResult, NavTrace, Record, StopReason};
 use crate::guidance::WaypointOutcome;
 use crate::scenario::Scenario;
+use crate::vehicle::thrusters::Thrusts;
 use serde::Serialize;
 use std::fmt::Write as _;
 
@@ -194,11 +195,11 @@ pub struct MissionSummary {
     /// Horizontal length of the true path (m).
     #[serde(rename = "path_length_m")]
     pub path_length: f64,
-    /// Thrust activity of `T1..T4` (N/s): each actual thrust's total variation over the run
-    /// divided by the mission time. Noise the autopilots answer shows here first; the energy
-    /// meter charges it as well, since `|T|^1.5` is convex.
+    /// Thrust activity of each thruster (N/s, `T1..T4` on the DST-R-100-4): each actual
+    /// thrust's total variation over the run divided by the mission time. Noise the autopilots
+    /// answer shows here first; the energy meter charges it as well, since `|T|^1.5` is convex.
     #[serde(rename = "thrust_activity_n_per_s")]
-    pub thrust_activity: [f64; 4],
+    pub thrust_activity: Thrusts,
     /// Cross-track and vertical-track errors against the route ([`track`]).
     pub track: track::TrackErrors,
     /// Obstacles and collisions, when the scenario has obstacles.
@@ -540,11 +541,13 @@ impl MissionSummary {
             })
             .collect();
         let _ = writeln!(o, "leg ends   cross/vertical-track (m) {}", ends.join("  "));
-        let a = self.thrust_activity;
+        let a: Vec<String> = (self.thrust_activity.iter().enumerate())
+            .map(|(i, v)| format!("T{} {v:.3}", i + 1))
+            .collect();
         let _ = writeln!(
             o,
-            "activity   T1 {:.3}  T2 {:.3}  T3 {:.3}  T4 {:.3} N/s (total variation per second)",
-            a[0], a[1], a[2], a[3]
+            "activity   {} N/s (total variation per second)",
+            a.join("  ")
         );
     }
 }
@@ -597,10 +600,21 @@ impl NavSummary {
     }
 }
 
-/// The CSV header of [`write_csv`]: the unit in every column name, angles in degrees.
+/// The CSV header of [`write_csv`] for a four-thruster vehicle (the DST-R-100-4):
+/// [`csv_header`]`(4)`.
 pub const CSV_HEADER: &str = "t_s,x_m,y_m,z_m,phi_deg,theta_deg,psi_deg,u_mps,v_mps,w_mps,\
                               p_deg_s,q_deg_s,r_deg_s,t1_n,t2_n,t3_n,t4_n,power_w,energy_j,\
                               active_waypoint";
+
+/// The CSV header of [`write_csv`] for a vehicle of `thrusters` thrusters: the unit in every
+/// column name, angles in degrees, one column `t<i>_n` per thruster.
+pub fn csv_header(thrusters: usize) -> String {
+    let t: String = (1..=thrusters).map(|i| format!("t{i}_n,")).collect();
+    format!(
+        "t_s,x_m,y_m,z_m,phi_deg,theta_deg,psi_deg,u_mps,v_mps,w_mps,p_deg_s,q_deg_s,r_deg_s,\
+         {t}power_w,energy_j,active_waypoint"
+    )
+}
 
 /// The mission log as CSV: time (s, with the decimals of the simulation step `step`), eta (m,
 /// deg; `psi` continuous, not wrapped), nu (m/s, deg/s), actual thrusts (N), power (W), energy
@@ -608,7 +622,9 @@ pub const CSV_HEADER: &str = "t_s,x_m,y_m,z_m,phi_deg,theta_deg,psi_deg,u_mps,v_
 pub fn write_csv(log: &[Record], step: f64) -> String {
     let decimals = step_decimals(step);
     let mut o = String::with_capacity(log.len() * 200 + 100);
-    o.push_str(CSV_HEADER);
+    o.push_str(&csv_header(
+        log.first().map_or(0, |r| r.sample.thrust.len()),
+    ));
     o.push('\n');
     for r in log {
         let s = &r.sample;
@@ -679,4 +695,17 @@ pub fn write_mission_csv(s: &Scenario, r: &MissionResult, step: f64) -> String {
         o.push('\n');
     }
     o
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_csv_header_has_a_column_per_thruster() {
+        assert_eq!(super::csv_header(4), super::CSV_HEADER);
+        let eight = super::csv_header(8);
+        assert!(
+            eight.contains(",t1_n,") && eight.contains(",t8_n,power_w,"),
+            "{eight}"
+        );
+    }
 }

@@ -8,6 +8,7 @@ use crate::ocp::describe::ProblemDescription;
 use crate::ocp::problem::Endpoint;
 use crate::ocp::scp::ScpReport;
 use crate::ocp::solve::Solution;
+use crate::vehicle::thrusters::Thrusts;
 use serde::Serialize;
 
 /// An enum's serde name as a snake_case string (`MaxGenerations` -> `max_generations`); a
@@ -196,10 +197,10 @@ pub struct TrajectoryReport {
     pub w_mps: f64,
     /// Yaw rate (deg/s).
     pub r_deg_s: f64,
-    /// Actual thrusts `T1..T4` (N).
-    pub thrust_n: [f64; 4],
-    /// Commanded thrusts `T1..T4` (N) held from this sample on.
-    pub command_n: [f64; 4],
+    /// Actual thrusts (N), one per thruster (`T1..T4` on the DST-R-100-4).
+    pub thrust_n: Thrusts,
+    /// Commanded thrusts (N) held from this sample on, one per thruster.
+    pub command_n: Thrusts,
 }
 
 /// The GA stage.
@@ -304,8 +305,9 @@ pub struct SolutionReport {
     pub solve_time_s: f64,
     /// Wall time of the GA stage (s).
     pub ga_time_s: f64,
-    /// Optimal thrust commands `T1..T4` per interval (N).
-    pub commands_n: Vec<[f64; 4]>,
+    /// Optimal thrust commands per interval (N), one per thruster (`T1..T4` on the
+    /// DST-R-100-4).
+    pub commands_n: Vec<Thrusts>,
     /// The trajectory.
     pub trajectory: Vec<TrajectoryReport>,
 }

@@ -1,6 +1,7 @@
 //! Time series of simulated states.
 
 use super::{Simulator, State};
+use crate::vehicle::thrusters::Thrusts;
 use crate::vehicle::Plant;
 use nalgebra::Vector6;
 use serde::{Deserialize, Serialize};
@@ -14,8 +15,8 @@ pub struct Sample {
     pub eta: [f64; 6],
     /// `nu = [u v w p q r]`.
     pub nu: [f64; 6],
-    /// Actual thrusts `T1..T4` (N).
-    pub thrust: [f64; 4],
+    /// Actual thrusts (N), one per thruster of the layout.
+    pub thrust: Thrusts,
     /// Power (W).
     pub power: f64,
     /// Energy so far (J).
@@ -29,7 +30,7 @@ impl Sample {
             t: state.t,
             eta: vec6(&state.eta),
             nu: vec6(&state.nu),
-            thrust: state.thrust,
+            thrust: sim.thrusts_of(state),
             power: sim.power(state),
             energy: state.energy,
         }
@@ -70,11 +71,14 @@ impl TimeSeries {
         self.samples.iter().map(f).fold(f64::NEG_INFINITY, f64::max)
     }
 
-    /// Write the series as CSV: `t,x,y,z,phi,theta,psi,u,v,w,p,q,r,T1,T2,T3,T4,power,energy`.
+    /// Write the series as CSV: `t,x,y,z,phi,theta,psi,u,v,w,p,q,r,T1,..,Tn,power,energy` (one
+    /// column per thruster: `T1..T4` on the DST-R-100-4).
     pub fn write_csv(&self, out: &mut impl std::io::Write) -> std::io::Result<()> {
+        let n = self.samples.first().map_or(0, |s| s.thrust.len());
+        let thrusts: String = (1..=n).map(|i| format!("T{i},")).collect();
         writeln!(
             out,
-            "t,x,y,z,phi,theta,psi,u,v,w,p,q,r,T1,T2,T3,T4,power,energy"
+            "t,x,y,z,phi,theta,psi,u,v,w,p,q,r,{thrusts}power,energy"
         )?;
         for s in &self.samples {
             write!(out, "{}", s.t)?;

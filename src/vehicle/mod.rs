@@ -1,8 +1,8 @@
 //! The vehicle: parameters, kinematics, nonlinear dynamics, LTI model and thrusters.
 //!
 //! Data flows one way: [`limits`] and [`kinematics`] -> [`params`] (with the mass matrices) ->
-//! [`dynamics`] -> [`linear`]; the thruster model ([`thrusters`]) maps four thrusts to the
-//! generalized force `tau`.
+//! [`dynamics`] -> [`linear`]; the thruster model ([`thrusters`]: a layout as data, every
+//! thruster formula once) maps the thrusts to the generalized force `tau`.
 
 pub mod dynamics;
 pub mod kinematics;

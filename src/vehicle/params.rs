@@ -26,6 +26,7 @@
 
 use super::kinematics::skew;
 use super::limits::{R_MAX, U_MAX};
+use super::thrusters::ThrusterLayout;
 use crate::input::{InputError, Validate};
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 use serde::{Deserialize, Serialize};
@@ -61,22 +62,6 @@ pub struct Damping {
     pub coupling: [f64; 4],
 }
 
-/// Thruster geometry, limits, response and power (Sec 4.2-4.3, Eq 4.12, Eq 5.9-5.10).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ThrusterParams {
-    /// Half distance between the forward thrusters, the yaw arm `d` of Eq 4.12 (m).
-    pub d: f64,
-    /// Yaw arm `h` of the lateral thruster, Eq 4.12 (m).
-    pub h: f64,
-    /// Thrust limit of each thruster, both directions (N), Sec 4.2.3.
-    pub t_max: f64,
-    /// Time constant of the first-order thrust response (s); 0 means instantaneous.
-    pub time_constant: f64,
-    /// Power coefficient `xi` of `P_i = xi |T_i|^1.5` (W / N^1.5), Eq 5.9-5.10.
-    pub xi: f64,
-}
-
 /// Every coefficient of the DST-R-100-4 model.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -101,8 +86,9 @@ pub struct VehicleParams {
     pub added_mass: AddedMass,
     /// Damping, Tables 3.1-3.3 and the derived rotational terms.
     pub damping: Damping,
-    /// Thrusters.
-    pub thrusters: ThrusterParams,
+    /// Thrusters: their layout, limits, response and power (Sec 4.2-4.3, Eq 4.12,
+    /// Eq 5.9-5.10; [`super::thrusters`]).
+    pub thrusters: ThrusterLayout,
 }
 
 /// Derivations of coefficients the thesis does not print, from results it does print.
@@ -199,13 +185,13 @@ impl VehicleParams {
                 lti: [-34.58, -35.93, -47.59, k_p, m_q, n_r_lti],
                 coupling: [0.0; 4],
             },
-            thrusters: ThrusterParams {
+            thrusters: ThrusterLayout::dst_r100_4(
                 d,
                 h,
                 t_max,
-                time_constant: 0.1,
-                xi: derived::power_coefficient(K_Q0, K_T0, rho, PROPELLER_DIAMETER),
-            },
+                0.1,
+                derived::power_coefficient(K_Q0, K_T0, rho, PROPELLER_DIAMETER),
+            ),
         }
     }
 
@@ -310,7 +296,9 @@ impl VehicleParams {
     /// let base = VehicleParams::dst_r100_4();
     /// let table: toml::Table = toml::from_str("mass = 18.0\nthrusters = { t_max = 11.0 }").unwrap();
     /// let p = base.with_overrides(&table).unwrap();
-    /// assert_eq!((p.mass, p.thrusters.t_max, p.thrusters.d), (18.0, 11.0, base.thrusters.d));
+    /// let t1 = &p.thrusters.units()[0];
+    /// assert_eq!((p.mass, t1.forward_max, t1.reverse_max), (18.0, 11.0, 11.0));
+    /// assert_eq!(t1.mount, base.thrusters.units()[0].mount);
     /// assert!(!p.same_model(&base));
     /// let typo: toml::Table = toml::from_str("masss = 18.0").unwrap();
     /// let e = base.with_overrides(&typo).unwrap_err();
@@ -343,12 +331,14 @@ impl VehicleParams {
 impl Validate for VehicleParams {
     /// Check that every value makes physical sense: finite numbers, positive mass, density and
     /// gravity, a symmetric positive-definite inertia tensor and total mass matrix, dissipative
-    /// damping, positive thrust limit and power coefficient.
+    /// damping, and a valid thruster layout
+    /// ([`super::thrusters::ThrusterLayout::validate_fields`]).
     fn validate(&self) -> Result<(), InputError> {
         for (field, v) in self.numbers() {
             crate::input::check_finite(&field, v)?;
         }
         self.check_signs()?;
+        self.thrusters.validate_fields()?;
         self.check_mass()
     }
 }
@@ -363,11 +353,6 @@ impl VehicleParams {
             ("net_buoyancy", self.net_buoyancy),
             ("added_mass.y_rdot", self.added_mass.y_rdot),
             ("added_mass.z_qdot", self.added_mass.z_qdot),
-            ("thrusters.d", self.thrusters.d),
-            ("thrusters.h", self.thrusters.h),
-            ("thrusters.t_max", self.thrusters.t_max),
-            ("thrusters.time_constant", self.thrusters.time_constant),
-            ("thrusters.xi", self.thrusters.xi),
         ];
         let arrays: [(&str, &[f64]); 7] = [
             ("r_g", &self.r_g),
@@ -398,25 +383,16 @@ impl VehicleParams {
         out
     }
 
-    /// Positive mass, gravity, density, thrust limit and power coefficient; a non-negative
-    /// thruster time constant; dissipative (non-positive) damping derivatives.
+    /// Positive mass, gravity and density; dissipative (non-positive) damping derivatives.
     fn check_signs(&self) -> Result<(), InputError> {
         for (field, v) in [
             ("mass", self.mass),
             ("gravity", self.gravity),
             ("rho", self.rho),
-            ("thrusters.t_max", self.thrusters.t_max),
-            ("thrusters.xi", self.thrusters.xi),
         ] {
             if v <= 0.0 {
                 return Err(InputError::invalid(field, "must be positive"));
             }
-        }
-        if self.thrusters.time_constant < 0.0 {
-            return Err(InputError::invalid(
-                "thrusters.time_constant",
-                "must be zero or positive",
-            ));
         }
         for (name, values) in [
             ("damping.linear", &self.damping.linear),

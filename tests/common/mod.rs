@@ -96,3 +96,22 @@ pub fn json_of(cmd: &mut Command) -> serde_json::Value {
     );
     serde_json::from_slice(&out.stdout).unwrap()
 }
+
+/// The DST-R-100-4 with its lateral thruster T3 replaced by two alike thrusters at the same
+/// place with half its limit each (T3a, T3b, then T4): a five-thruster layout that makes the
+/// same forces when T3a and T3b each carry half of T3.
+pub fn split_lateral() -> VehicleParams {
+    let mut p = VehicleParams::dst_r100_4();
+    let mut units = p.thrusters.units().to_vec();
+    let mut half = units[2].clone();
+    half.forward_max /= 2.0;
+    half.reverse_max /= 2.0;
+    units.splice(2..3, [half.clone(), half]);
+    p.thrusters = rov_oc::vehicle::thrusters::ThrusterLayout::new(units, p.thrusters.xi()).unwrap();
+    p
+}
+
+/// The DST-R-100-4's thrusts `t` (T1..T4) as [`split_lateral`]'s five.
+pub fn split_thrusts(t: &[f64]) -> Vec<f64> {
+    vec![t[0], t[1], 0.5 * t[2], 0.5 * t[2], t[3]]
+}

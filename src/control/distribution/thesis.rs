@@ -1,4 +1,5 @@
-//! The force distribution law (Sec 4.4.1, Eq 4.17-4.18): commanded forces to thrusts T1..T4.
+//! The thesis' force distribution law in closed form (Sec 4.4.1, Eq 4.17-4.18): commanded forces
+//! to thrusts T1..T4 of a layout of the DST-R-100-4's shape ([`Geometry::of`]).
 //!
 //! The thesis' rules, and how they are read here:
 //!
@@ -26,27 +27,14 @@
 //!   reduced limit as its own output limit, so its integral does not wind up
 //!   ([`crate::control::pid`]). With one surge component, reducing `X` is the same as scaling it.
 //!
-//! [`distribute`] is the stand-alone law; [`crate::control::Autopilot`] applies the same limits
-//! inside its loops.
+//! [`distribute`] is the stand-alone law; [`Geometry::range`] gives each loop of
+//! [`crate::control::Autopilot`] the same limits inside its loops ([`super::Allocator`]).
 
-use crate::vehicle::params::ThrusterParams;
-use serde::{Deserialize, Serialize};
+use super::{Dof, Forces};
+use crate::vehicle::thrusters::ThrusterLayout;
 
-/// Commanded generalized forces of the autopilots: surge force, sway force, heave force (N) and
-/// yaw moment (N m).
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-pub struct Forces {
-    /// Surge force `X` (N).
-    pub x: f64,
-    /// Sway force `Y` (N).
-    pub y: f64,
-    /// Heave force `Z` (N).
-    pub z: f64,
-    /// Yaw moment `N` (N m).
-    pub n: f64,
-}
-
-/// The geometry and limits the distribution law needs (a copy of [`ThrusterParams`]' fields).
+/// The geometry and limits the distribution law needs, read off a layout of the
+/// DST-R-100-4's shape.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Geometry {
     /// Yaw arm of the forward thrusters `d` (m), Eq 4.12.
@@ -57,33 +45,59 @@ pub struct Geometry {
     pub t_max: f64,
 }
 
-impl From<&ThrusterParams> for Geometry {
-    fn from(p: &ThrusterParams) -> Self {
-        Self {
-            d: p.d,
-            h: p.h,
-            t_max: p.t_max,
-        }
-    }
-}
-
-/// The default thruster weight: the unrestricted limit of Eq 4.18.
-pub const GAMMA_UNRESTRICTED: f64 = 2.0;
-
-/// `true` if `gamma` is a valid thruster weight, `0 < Gamma <= 2` (Eq 4.18 plus its limit 2).
-pub fn valid_gamma(gamma: f64) -> bool {
-    gamma.is_finite() && gamma > 0.0 && gamma <= 2.0
-}
-
 impl Geometry {
+    /// The geometry of `layout` if it has the DST-R-100-4's shape, in its order: allocation
+    /// columns `[1, 0, 0, 0, 0, d]`, `[1, 0, 0, 0, 0, -d]` (`d > 0`), `[0, 1, 0, 0, 0, h]` and
+    /// `[0, 0, 1, 0, 0, 0]`, and one limit for every thruster in both directions; `None`
+    /// otherwise (the general allocator then distributes).
+    pub fn of(layout: &ThrusterLayout) -> Option<Self> {
+        let set = layout.all();
+        let c = set.columns();
+        if c.len() != 4 {
+            return None;
+        }
+        let t_max = set.limits(0).1;
+        let one_limit = (0..4).all(|i| set.limits(i) == (-t_max, t_max));
+        let (d, h) = (c[0][5], c[2][5]);
+        let shape = [
+            [1.0, 0.0, 0.0, 0.0, 0.0, d],
+            [1.0, 0.0, 0.0, 0.0, 0.0, -d],
+            [0.0, 1.0, 0.0, 0.0, 0.0, h],
+            [0.0, 0.0, 1.0, 0.0, 0.0, 0.0],
+        ];
+        (one_limit && d > 0.0 && c == shape.as_slice()).then_some(Self { d, h, t_max })
+    }
+
     /// Yaw authority of the forward pair under thruster weight `gamma`: `d Gamma T_max` (N m).
+    #[inline]
     pub fn yaw_authority(&self, gamma: f64) -> f64 {
         self.d * gamma.clamp(0.0, 2.0) * self.t_max
+    }
+
+    /// The range of `dof` with the forces of `f` before it in the priority order set (the
+    /// module docs): `+-T_max` for sway and heave, the yaw authority about the lateral
+    /// thruster's moment `h Y`, and for surge what the forward pair has left after the yaw
+    /// differential, `+-2 (T_max - |delta|)`.
+    #[inline]
+    pub fn range(&self, f: &Forces, dof: Dof, gamma: f64) -> (f64, f64) {
+        match dof {
+            Dof::Sway | Dof::Heave => (-self.t_max, self.t_max),
+            Dof::Yaw => {
+                let (n_t3, auth) = (self.h * f.y, self.yaw_authority(gamma));
+                (n_t3 - auth, n_t3 + auth)
+            }
+            Dof::Surge => {
+                let delta = (f.n - self.h * f.y) / (2.0 * self.d);
+                let s_max = (self.t_max - delta.abs()).max(0.0);
+                (-2.0 * s_max, 2.0 * s_max)
+            }
+        }
     }
 }
 
 /// The force distribution law (see the module docs): forces to thrust commands `[T1..T4]`,
 /// every one within `[-T_max, T_max]`, with yaw moment preserved before surge force.
+#[inline]
 pub fn distribute(g: &Geometry, gamma: f64, f: &Forces) -> [f64; 4] {
     let clean = |v: f64| if v.is_finite() { v } else { 0.0 };
     let t3 = clean(f.y).clamp(-g.t_max, g.t_max);
@@ -99,12 +113,26 @@ pub fn distribute(g: &Geometry, gamma: f64, f: &Forces) -> [f64; 4] {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::vehicle::thrusters::allocation;
     use crate::vehicle::VehicleParams;
 
-    fn geo() -> (Geometry, ThrusterParams) {
+    fn geo() -> (Geometry, ThrusterLayout) {
         let p = VehicleParams::dst_r100_4().thrusters;
-        ((&p).into(), p)
+        (Geometry::of(&p).expect("the thesis' shape"), p)
+    }
+
+    fn allocation(p: &ThrusterLayout, t: &[f64; 4]) -> nalgebra::Vector6<f64> {
+        p.all().tau(t)
+    }
+
+    #[test]
+    fn the_dst_r100_4_has_the_thesis_shape_and_other_layouts_not() {
+        let (g, p) = geo();
+        assert_eq!((g.d, g.h, g.t_max), (0.095, 0.067, 22.0));
+        assert!(Geometry::of(&p.with_units(|u| u.reverse_max = 10.0)).is_none());
+        let mut units = p.units().to_vec();
+        units.swap(2, 3);
+        let swapped = ThrusterLayout::new(units, p.xi()).unwrap();
+        assert!(Geometry::of(&swapped).is_none());
     }
 
     #[test]
