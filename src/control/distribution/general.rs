@@ -124,7 +124,7 @@ impl General {
             t[j] = if sign * d[j] > 0.0 { hi } else { lo };
             pinned[j] = true;
             let pj: [f64; MAX_THRUSTERS] = std::array::from_fn(|i| p[i][j]);
-            if !(pj[j] > NULL_PIVOT) {
+            if pj[j].is_nan() || pj[j] <= NULL_PIVOT {
                 break;
             }
             let alpha = -d[j] / pj[j];

@@ -194,6 +194,10 @@ impl Distribution for Geometry {
 }
 
 /// A force distribution for one layout (module docs).
+// The general allocator is a few kilobytes of fixed-size arrays (the layout's columns, its
+// least-norm directions and null-space projector) held inline, so that the autopilots stay
+// `Copy` and the GA's closed loop copies them per evaluation without allocating.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Allocator {
     /// The thesis' closed form.
