@@ -11,7 +11,6 @@ use crate::guidance::WaypointOutcome;
 use crate::ocp::mission_bound::{
     mission_bound, mission_bound_from, BoundError, BoundSettings, MissionBound, StartTrajectory,
 };
-use crate::ocp::plant::NT;
 use crate::scenario::{fly, FlySettings, Scenario};
 use crate::vehicle::limits::U_MAX;
 use crate::vehicle::VehicleParams;
@@ -32,9 +31,7 @@ pub fn start_trajectory(run: &MissionResult) -> Option<StartTrajectory> {
         .clone()
         .map(|s| [s.t, s.eta[0], s.eta[1], s.eta[5], s.nu[0], s.nu[1], s.nu[5]])
         .collect();
-    let thrusts = samples
-        .map(|s| std::array::from_fn::<f64, NT, _>(|i| s.thrust.get(i).copied().unwrap_or(0.0)))
-        .collect();
+    let thrusts = samples.map(|s| s.thrust.clone()).collect();
     Some(StartTrajectory {
         states,
         thrusts,

@@ -57,6 +57,7 @@ pub use start::StartTrajectory;
 use super::plant::PlantKind;
 use super::problem::Tolerance;
 use super::scp::{ScpReport, ScpSettings};
+use crate::control::distribution::surge_power;
 use crate::vehicle::limits::U_MAX;
 use crate::vehicle::VehicleParams;
 use serde::Serialize;
@@ -356,11 +357,12 @@ fn attempt(
     })
 }
 
-/// The power (W) of steady straight cruise at surge speed `u` through still water on the
-/// forward pair: `xi 2 (X(u) / 2)^1.5` with `X(u)` the surge drag (Eq 5.10 at the trim thrust).
+/// The power (W) of steady straight cruise at surge speed `u` through still water: the surge
+/// drag `X(u)` as a pure surge force ([`surge_power`];
+/// `xi 2 (X(u) / 2)^1.5` on the DST-R-100-4's forward pair, Eq 5.10 at the trim thrust).
 pub fn cruise_power(params: &VehicleParams, u: f64) -> f64 {
     let drag = super::problem::surge_drag(params, PlantKind::Nonlinear, u);
-    params.thrusters.xi * 2.0 * (0.5 * drag.abs()).powf(1.5)
+    surge_power(&params.thrusters, drag)
 }
 
 #[cfg(test)]

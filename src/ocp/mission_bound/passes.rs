@@ -144,7 +144,7 @@ pub(super) fn retimed(tr: &Transcription, z: &Iterate, old: &[usize], new: &[usi
         }
         for (k, ck) in c.iter_mut().enumerate().take(nb).skip(na) {
             let i = ((at(k) + 0.5 * sigma).floor() as usize).min(b - 1);
-            *ck = z.c[i].map(|v| (v * sigma * sigma).clamp(-tr.t_max, tr.t_max));
+            *ck = tr.model.thrusters.saturate(&z.c[i].map(|v| v * sigma * sigma));
         }
         from = (b, nb);
     }

@@ -4,10 +4,11 @@
 
 use super::{BoundError, BoundSettings, MissionBoundProblem};
 use crate::ocp::mission_bound::cruise_power;
-use crate::ocp::plant::{idx, PlantKind, ReducedModel, Space, NQ, NT};
+use crate::ocp::plant::{idx, PlantKind, ReducedModel, Space, NQ};
 use crate::ocp::transcription::{Iterate, StateBox, Transcription};
 use crate::vehicle::kinematics::wrap_pi;
 use crate::vehicle::limits::U_MAX;
+use crate::vehicle::thrusters::Thrusts;
 use crate::vehicle::VehicleParams;
 
 /// Heading rate of the polyline start's turns (rad/s): about half of `r_max` (20 deg/s).
@@ -23,8 +24,9 @@ pub struct StartTrajectory {
     /// Samples `[t, x, y, psi, u, v, r]` (s, m, rad, m/s, rad/s): `t` from the mission's start,
     /// increasing; `psi` may be wrapped.
     pub states: Vec<[f64; 7]>,
-    /// The actual thrusts at each sample (N), in the plant's order.
-    pub thrusts: Vec<[f64; NT]>,
+    /// The actual thrusts at each sample (N), in the vehicle's layout order (as a run logs
+    /// them).
+    pub thrusts: Vec<Thrusts>,
     /// When it passed each waypoint (s), in order; the last pass ends it.
     pub passes: Vec<f64>,
 }
@@ -72,14 +74,15 @@ impl StartTrajectory {
     }
 
     /// The state and thrusts at time `t`, interpolated linearly (`psi` unwrapped).
-    fn at(&self, unwrapped: &[f64], t: f64) -> ([f64; 7], [f64; NT]) {
+    fn at(&self, unwrapped: &[f64], t: f64) -> ([f64; 7], Thrusts) {
         let s = &self.states;
         let j = s.partition_point(|x| x[0] <= t).clamp(1, s.len() - 1) - 1;
         let f = ((t - s[j][0]) / (s[j + 1][0] - s[j][0])).clamp(0.0, 1.0);
         let lerp = |a: f64, b: f64| a + f * (b - a);
         let mut q: [f64; 7] = std::array::from_fn(|i| lerp(s[j][i], s[j + 1][i]));
         q[3] = lerp(unwrapped[j], unwrapped[j + 1]);
-        let th = std::array::from_fn(|i| lerp(self.thrusts[j][i], self.thrusts[j + 1][i]));
+        let (a, b) = (&self.thrusts[j], &self.thrusts[j + 1]);
+        let th = Thrusts::from_fn(a.len(), |i| lerp(a[i], b.get(i).copied().unwrap_or(0.0)));
         (q, th)
     }
 }
@@ -141,14 +144,12 @@ pub(super) fn transcription(
     }
     let model = ReducedModel::new(PlantKind::Nonlinear, Space::YawPlane, params, p.current);
     Transcription {
-        t_max: model.thrusters.t_max,
-        xi: model.thrusters.xi,
+        t0: Thrusts::zeros(model.thrusters.len()),
         model,
         n,
         h,
         substeps: (h / s.max_substep).ceil().max(1.0) as usize,
         q0,
-        t0: [0.0; NT],
         path_boxes: vec![speed],
         terminal_boxes: terminal,
     }
@@ -167,20 +168,14 @@ pub(super) fn final_heading_branch(psi_f: f64, psi_end: f64) -> f64 {
     psi_end + wrap_pi(psi_f - psi_end)
 }
 
-/// The commands of steady straight cruise at surge speed `u` through the water: the surge
-/// drag shared by the forward pair.
-fn cruise_command(tr: &Transcription, u: f64) -> [f64; NT] {
-    let half = 0.5 * tr.model.surge_drag(u);
-    [half, half, 0.0, 0.0]
-}
-
-/// The actual thrusts that commands `c` give from the start's (the lag, exactly).
-pub(super) fn lagged_thrusts(tr: &Transcription, c: &[[f64; NT]]) -> Vec<[f64; NT]> {
-    let a = tr.lag_h();
+/// The actual thrusts that commands `c` give from the start's (the lag, exactly:
+/// [`crate::vehicle::thrusters::ThrusterSet::lagged_at`]).
+pub(super) fn lagged_thrusts(tr: &Transcription, c: &[Thrusts]) -> Vec<Thrusts> {
+    let th = &tr.model.thrusters;
     let mut t = vec![tr.t0];
     for ck in c {
-        let prev = t[t.len() - 1];
-        t.push(std::array::from_fn(|i| a * prev[i] + (1.0 - a) * ck[i]));
+        let next = th.lagged_at(&t[t.len() - 1], ck, tr.h);
+        t.push(next);
     }
     t
 }
@@ -233,8 +228,8 @@ pub(super) fn polyline(
             q
         })
         .collect();
-    let c: Vec<[f64; NT]> = (0..tr.n)
-        .map(|k| cruise_command(&tr, 0.5 * (q[k][idx::U] + q[k + 1][idx::U])))
+    let c: Vec<Thrusts> = (0..tr.n)
+        .map(|k| tr.model.surge_trim(0.5 * (q[k][idx::U] + q[k + 1][idx::U])))
         .collect();
     let nodes = nodes_at(&legs.times[1..], tr.h, tr.n);
     let t = lagged_thrusts(&tr, &c);
@@ -412,7 +407,7 @@ pub(super) fn trajectory(
     let shift = shift - wrap_pi(shift);
     let n = intervals(p, s);
     let h = p.time / n as f64;
-    let (q, thrust): (Vec<[f64; NQ]>, Vec<[f64; NT]>) = (0..=n)
+    let (q, thrust): (Vec<[f64; NQ]>, Vec<Thrusts>) = (0..=n)
         .map(|k| {
             let (x, th) = run.at(&unwrapped, (k as f64 * h * sigma).min(run.duration()));
             let mut q = [0.0; NQ];
@@ -425,19 +420,20 @@ pub(super) fn trajectory(
     let tr = transcription(p, params, s, q[n][idx::PSI]);
     let mut q = q;
     q[0] = tr.q0;
+    let thrust: Vec<Thrusts> = thrust
+        .iter()
+        .map(|t| tr.model.thrusters.compact(t))
+        .collect();
     let nt = tr.nt();
-    let a = tr.lag_h();
-    let c: Vec<[f64; NT]> = thrust
+    let c: Vec<Thrusts> = thrust
         .windows(2)
         .map(|w| {
-            std::array::from_fn(|i| {
-                let ci = (w[1][i] - a * w[0][i]) / (1.0 - a).max(1e-12);
-                if i < nt {
-                    ci.clamp(-tr.t_max, tr.t_max)
-                } else {
-                    0.0
-                }
-            })
+            // The command that the lag turns from `w[0]` into `w[1]` over one interval.
+            let raw = Thrusts::from_fn(nt, |i| {
+                let a = tr.lag_h(i);
+                (w[1][i] - a * w[0][i]) / (1.0 - a).max(1e-12)
+            });
+            tr.model.thrusters.saturate(&raw)
         })
         .collect();
     let passes: Vec<f64> = run.passes.iter().map(|t| t / sigma).collect();
