@@ -3,7 +3,11 @@
 
 mod common;
 
+use rov_oc::batch::missions::{fly, MissionSettings};
+use rov_oc::batch::random_mission::{mission, MissionSpec};
+use rov_oc::guidance::method::Method;
 use rov_oc::ocp::mission_bound::{cruise_power, mission_bound, BoundSettings};
+use rov_oc::report::bound::flight_bound;
 use rov_oc::report::energy::{bound_problem, EnergyBreakdown};
 use rov_oc::vehicle::VehicleParams;
 
@@ -39,6 +43,96 @@ fn map_1_bound_in_423_s_is_4919_j() {
         b.energy
     );
     assert!(b.pass_time_gradient.iter().all(|g| g.abs() < 2.0));
+}
+
+/// Maps 1 and 2 at WPG-OC's mission times with the start on the line of sight: 5578 J in
+/// 395.0 s and 7688 J in 607.8 s (an independent CasADi + IPOPT solve agreed within 0.1-0.2 %),
+/// kept within 0.2 %.
+#[test]
+fn maps_1_and_2_keep_their_bounds() {
+    let params = VehicleParams::dst_r100_4();
+    for (file, time, expected) in [
+        ("fig5_20_map1.toml", 395.0, 5578.0),
+        ("fig5_21_map2.toml", 607.8, 7688.0),
+    ] {
+        let p = bound_problem(&common::scenario(file), time).unwrap();
+        let b = mission_bound(&p, &params, &BoundSettings::default()).unwrap();
+        assert!(
+            (b.energy - expected).abs() < 0.002 * expected,
+            "{file} in {time} s: {:.1} J, expected {expected} J",
+            b.energy
+        );
+    }
+}
+
+/// The random yaw-plane missions of the tests below (legs up to 300 m, currents, no obstacles).
+fn random_settings() -> MissionSettings {
+    MissionSettings {
+        spec: MissionSpec {
+            planes: [1.0, 0.0, 0.0],
+            leg: (5.0, 300.0),
+            extent: 1500.0,
+            obstacle_probability: 0.0,
+            ..MissionSpec::default()
+        },
+        ..MissionSettings::default()
+    }
+}
+
+/// Seed 7's missions 0, 3 and 18: 2-3 waypoints, 100-370 m, currents of 0.3 and 0.08 m/s.
+const RANDOM_SAMPLE: [u64; 3] = [0, 3, 18];
+
+/// Seeded random yaw-plane missions with currents that LOS flies to the end: the bound at
+/// LOS's own time converges and is below what LOS used, every circle passed.
+#[test]
+fn random_missions_flown_by_los_have_a_bound_below_them() {
+    let settings = random_settings();
+    for i in RANDOM_SAMPLE {
+        let s = mission(&settings.spec, 7, i);
+        let f = fly(&settings, &s, Method::Los, None).unwrap();
+        common::all_reached(&format!("mission {i}"), &f.result);
+        let b = flight_bound(&s, &settings.vehicle, &f, &BoundSettings::default())
+            .unwrap_or_else(|e| panic!("mission {i}: {e}"));
+        let flown = f.result.final_state.energy;
+        assert!(
+            b.energy < flown,
+            "mission {i}: bound {:.0} J, LOS {flown:.0} J",
+            b.energy
+        );
+        assert!((b.time - f.result.final_state.t).abs() < 1e-6);
+        for pass in &b.passes {
+            assert!(
+                pass.distance <= s.route.acceptance_radius + 0.01,
+                "{i}: {pass:?}"
+            );
+        }
+    }
+}
+
+/// The same missions on a mesh twice as fine (h = 1 s): the bound moves by less than 0.5 %.
+/// `cargo test --release --test mission_bound -- --ignored --nocapture`
+#[test]
+#[ignore]
+fn random_mission_bounds_are_mesh_converged() {
+    let settings = random_settings();
+    for i in RANDOM_SAMPLE {
+        let s = mission(&settings.spec, 7, i);
+        let f = fly(&settings, &s, Method::Los, None).unwrap();
+        let e = |h: f64| {
+            let bs = BoundSettings {
+                max_interval: h,
+                ..BoundSettings::default()
+            };
+            flight_bound(&s, &settings.vehicle, &f, &bs).unwrap().energy
+        };
+        let (e2, e1) = (e(2.0), e(1.0));
+        println!(
+            "seed 7 mission {i} in {:.1} s: h = 2 s {e2:.1} J, h = 1 s {e1:.1} J ({:+.3} %)",
+            f.result.final_state.t,
+            100.0 * (e2 - e1) / e1
+        );
+        assert!((e2 - e1).abs() < 0.005 * e1);
+    }
 }
 
 /// The breakdown adds up: legs sum to the run's energy, time and path.

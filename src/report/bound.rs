@@ -1,7 +1,7 @@
 //! The mission bound of a scenario ([`crate::ocp::mission_bound`]) and of a flown run: the run
 //! as the bound's start ([`start_trajectory`]), the bound of a scenario at a given time started
 //! from a run of it ([`bound_from_run`], which a planner or a batch measures its runs against),
-//! and the bound of a scenario at a given time with LOS flown as the start where the polyline
+//! the bound of a flight at its own time ([`flight_bound`]), and the bound of a scenario at a given time with LOS flown as the start where the polyline
 //! does not converge ([`scenario_bound`]).
 
 use super::energy::bound_problem;
@@ -11,7 +11,7 @@ use crate::guidance::WaypointOutcome;
 use crate::ocp::mission_bound::{
     mission_bound, mission_bound_from, BoundError, BoundSettings, MissionBound, StartTrajectory,
 };
-use crate::scenario::{fly, FlySettings, Scenario};
+use crate::scenario::{fly, Flight, FlySettings, Scenario};
 use crate::vehicle::limits::U_MAX;
 use crate::vehicle::VehicleParams;
 
@@ -59,6 +59,18 @@ pub fn bound_from_run(
         Some(start) => mission_bound_from(&p, params, settings, &start),
         None => mission_bound(&p, params, settings),
     }
+}
+
+/// The bound of the mission that flight `f` flew (scenario `s`, yaw plane) at the flight's own
+/// mission time, for the vehicle `params`: from the polyline, else from the flight itself where
+/// it reached every waypoint ([`bound_from_run`]). What a method's energy is measured against.
+pub fn flight_bound(
+    s: &Scenario,
+    params: &VehicleParams,
+    f: &Flight,
+    settings: &BoundSettings,
+) -> Result<MissionBound, BoundError> {
+    bound_from_run(s, params, &f.result, f.result.final_state.t, settings)
 }
 
 /// The bound of scenario `s` (yaw plane) in `time` seconds for the vehicle `params`: from the

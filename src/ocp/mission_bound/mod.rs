@@ -20,31 +20,63 @@
 //! It is transcribed as the entries are ([`super::transcription`], multiple shooting over
 //! piecewise-constant commands, `h <= 2 s`) over the whole mission, each pass constraint a
 //! second-order cone on its node's position ([`super::scp::PassConstraint`]), and solved by the
-//! same SCP ([`super::scp`]).
+//! same SCP ([`super::scp`]). The subproblem's KKT system is sparse and banded in time, so one
+//! subproblem costs about linearly in the number of intervals.
+//!
+//! # Start
+//!
+//! Two starts, in turn, until one converges (docs/decisions.md, D57):
+//!
+//! - **the polyline**: the waypoints' polyline flown at the ground speed of each leg that
+//!   minimizes steady cruise energy through the current in the mission time (each leg
+//!   minimizes `(P(|g d - c|) + lambda) / g` over its ground speed `g`, `lambda` set by the total
+//!   time), crabbing into a cross current (heading and surge speed through the water that give
+//!   that ground velocity), heading and speed changes ramped about each vertex, the final
+//!   heading's box on the branch nearest the last leg's heading (`-270.14 deg` is `89.86 deg`,
+//!   reached by the shorter turn), commands at the surge trim;
+//! - **a trajectory of the mission** (a flown run, a plan; [`mission_bound_from`]): its states
+//!   and thrusts resampled on the mesh, time-scaled to `T` if it took another time, its pass
+//!   times as the first pass nodes. A run that reached every waypoint in `T` is feasible by
+//!   construction: it is the start for a mission that the polyline's does not solve.
+//!
+//! # Two meshes
+//!
+//! A start is solved first on a mesh [`BoundSettings::coarsening`] times coarser (where that
+//! still has 40 intervals), and the coarse optimum, each coarse interval's commands held over
+//! its fine intervals, starts the fine solve with the coarse penalty weights: the fine mesh then
+//! needs few subproblems. If the coarse solve or the fine one after it fails, the fine mesh is
+//! solved from the start itself.
 //!
 //! # Pass times
 //!
 //! The pass times are not fixed by the mission; with them fixed (each pass at a node) the
-//! problem is the SCP's. They are found by Newton steps on the pass nodes. Moving pass `j`
+//! problem is the SCP's. They are found by Newton steps on the pass nodes (D58). Moving pass `j`
 //! from `t_j` to `t_j + dt` holds the trajectory's point `x(t_j) + v_j dt` to the circle
 //! instead of `x(t_j)`, the same as moving the circle by `-v_j dt`; the cone's multiplier
-//! `(z_0, z_x, z_y)` ([`Scp::run_with_pass_multipliers`]) is the sensitivity of the optimal
-//! energy to the circle's centre, so `dE / dt_j = -(z_x, z_y) . v_j` (zero where the
-//! trajectory passes tangent to the circle, or where the constraint is inactive). The step is
-//! `dt_j = -(dE / dt_j) / H_j` with the curvature of cruise energy `E ~ s^3 / tau^2` in the two
-//! legs' durations, `H_j = 6 (E_j / tau_j^2 + E_j+1 / tau_j+1^2)`, rounded to whole nodes, at
-//! most a quarter of the shorter leg, and the order of the passes kept. The first pass times
-//! are those at which a constant speed along the polyline of the waypoints passes them; the
-//! iteration stops when no pass node moves (or after [`BoundSettings::pass_iterations`]
-//! solves), and [`MissionBound::pass_time_gradient`] reports how stationary they are: on
-//! waypoint map 1, `|dE / dt_j| <= 1.1 J/s`, which a whole-node move of 2 s cannot lower by
-//! more than about 1 J.
+//! `(z_0, z_x, z_y)` ([`super::scp::Scp::run_with_pass_multipliers`]) is the sensitivity of the
+//! optimal energy to the circle's centre, so `dE / dt_j = -(z_x, z_y) . v_j` (zero where the
+//! trajectory passes tangent to the circle, or where the constraint is inactive). The step
+//! solves `H dt = -g` with the curvature of cruise energy `E ~ s^3 / tau^2` in the legs'
+//! durations (tridiagonal: moving one pass lengthens one leg and shortens the next), each move
+//! at most two intervals and a quarter of its shorter leg, rounded to whole nodes, the order of
+//! the passes kept. Each step's solve goes on from the last optimum, retimed to the new nodes;
+//! the iteration stops at the first step that does not lower the energy, when the quadratic
+//! model promises less than [`BoundSettings::stall`] of it, or after
+//! [`BoundSettings::pass_iterations`] solves. [`MissionBound::pass_time_gradient`] reports how
+//! stationary the passes are.
 //!
-//! # Start
+//! # Acceptance
 //!
-//! The SCP starts from the polyline through the waypoints flown at the constant speed
-//! `L / T`, heading along each leg (the seed need not be dynamically feasible: the virtual
-//! control of the SCP absorbs its defects).
+//! A solve has converged when the SCP says so, or when its merit has decreased by less than
+//! [`BoundSettings::stall`] over two accepted steps with its defects within tolerance (the
+//! defect tolerance is per 40 intervals, as for an entry of the database). A run that ends
+//! unconverged is started once more from its commands re-simulated without defects. The
+//! reported energy is that of the optimal commands flown without the defects
+//! ([`MissionBound::resimulated_drift`] says how far that flight strays from the optimum, a
+//! few centimetres). When no start converges, the error names, per start, the SCP's status,
+//! the dynamics defects (total against the tolerance, the largest by state and time) and what
+//! the commands flown without defects miss: each circle, the final speed and the final heading,
+//! by how much.
 
 mod levels;
 mod passes;

@@ -144,7 +144,10 @@ pub(super) fn retimed(tr: &Transcription, z: &Iterate, old: &[usize], new: &[usi
         }
         for (k, ck) in c.iter_mut().enumerate().take(nb).skip(na) {
             let i = ((at(k) + 0.5 * sigma).floor() as usize).min(b - 1);
-            *ck = tr.model.thrusters.saturate(&z.c[i].map(|v| v * sigma * sigma));
+            *ck = tr
+                .model
+                .thrusters
+                .saturate(&z.c[i].map(|v| v * sigma * sigma));
         }
         from = (b, nb);
     }

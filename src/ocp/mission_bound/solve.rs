@@ -53,9 +53,8 @@ fn new_scp<'a>(
     Ok(if judged { scp.judging_the_seed() } else { scp })
 }
 
-/// The longest pass move of the first Newton step (s); it halves after a step that does not
-/// lower the energy.
-const MOVE_CAP: f64 = 8.0;
+/// The longest pass move of a Newton step, in intervals.
+const MOVE_CAP: f64 = 2.0;
 
 /// Solve from `start` (module docs); the error says why the last run failed and which
 /// constraints its result misses by how much.
@@ -67,8 +66,8 @@ pub(super) fn solve(
     let tr = &start.tr;
     let settings = scp_settings(tr, s);
     let (mut scp, mut best) = first_solve(p, start, s, &settings)?;
-    let mut cap = MOVE_CAP;
     while best.solves < s.pass_iterations {
+        let cap = MOVE_CAP * tr.h;
         let (next, decrease) = moved(tr, &best.z, &best.nodes, &best.gradient, cap);
         if next == best.nodes || decrease <= s.stall * best.report.energy {
             break;
@@ -79,15 +78,11 @@ pub(super) fn solve(
         let (report, mult) = run(&mut scp, tr, &settings, s.stall);
         best.solves += 1;
         best.subproblems += report.iterations;
-        if report.status.is_converged() && report.energy < best.report.energy {
-            best.gradient = time_gradient(&scp.reference, tr.h, &next, &mult);
-            (best.z, best.nodes, best.report) = (scp.reference.clone(), next, report);
-        } else {
-            cap *= 0.5;
-            if cap < tr.h {
-                break;
-            }
+        if !(report.status.is_converged() && report.energy < best.report.energy) {
+            break;
         }
+        best.gradient = time_gradient(&scp.reference, tr.h, &next, &mult);
+        (best.z, best.nodes, best.report) = (scp.reference.clone(), next, report);
     }
     best.weights = scp.weights().to_vec();
     Ok(best)
