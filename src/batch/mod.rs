@@ -8,8 +8,11 @@
 //! * [`random_mission`]: the seeded generator of random missions (yaw plane, pitch plane, 3D,
 //!   currents, obstacles, final values);
 //! * [`missions`]: those missions flown by each guidance method, with outcomes, tallies and
-//!   diagnostics (`rov-oc batch-missions`).
+//!   diagnostics (`rov-oc batch-missions`);
+//! * [`bound`]: the same missions' runs against the mission bound at each run's own time
+//!   (`rov-oc batch-missions --bound`).
 
+pub mod bound;
 pub mod missions;
 pub mod obstacles;
 pub mod random_mission;

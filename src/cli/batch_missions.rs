@@ -2,12 +2,14 @@
 //! [--nav truth|ekf] [--jobs N] [--quiet] [--json]`: fly seeded random missions ([`rov_oc::batch::random_mission`])
 //! with each method in parallel and report the endings, the final values and the diagnostics
 //! of every failure ([`rov_oc::batch::missions`]). Deterministic for a seed, whatever the
-//! thread count.
+//! thread count. `--bound`: yaw-plane missions only, each completed run against the mission
+//! bound at its own time ([`rov_oc::batch::bound`]).
 
 use super::common::{method_parser, print_json, progress_bar, thread_pool, Workers, DEFAULT_SEED};
 use super::guide::{load_database, Nav};
 use super::output::out;
 use super::CliResult;
+use rov_oc::batch::bound::bound_batch;
 use rov_oc::batch::missions::{run_batch, MissionSettings};
 use rov_oc::guidance::method::Method;
 
@@ -16,7 +18,13 @@ use rov_oc::guidance::method::Method;
 #[command(after_help = "Examples:
   rov-oc batch-missions --missions 200 --seed 1 --methods los,ilos,alos
   rov-oc batch-missions --missions 50 --methods los,oc --nav ekf --jobs 2 --json
-  rov-oc batch-missions --seed 1 --scenario 12 > mission12.toml")]
+  rov-oc batch-missions --seed 1 --scenario 12 > mission12.toml
+  rov-oc batch-missions --missions 20 --methods los,oc --bound
+
+--bound draws yaw-plane missions only and measures every run that reached each waypoint against
+the mission's minimum energy at that run's own time (`rov-oc bound`): per method, how many bounds
+failed and the median and p90 of the energy above the bound. A bound costs seconds to tens of
+seconds per run.")]
 pub struct Args {
     /// Number of random missions.
     #[arg(long, default_value_t = 200)]
@@ -44,6 +52,9 @@ pub struct Args {
     /// `rov-oc guide`.
     #[arg(long, value_name = "N")]
     pub scenario: Option<u64>,
+    /// Yaw-plane missions only, each completed run against the mission bound at its own time.
+    #[arg(long)]
+    pub bound: bool,
 }
 
 /// Run `rov-oc batch-missions`.
@@ -67,13 +78,33 @@ pub fn run(a: Args) -> CliResult {
     } else {
         None
     };
-    let settings = MissionSettings {
+    let mut settings = MissionSettings {
         nav: a.nav.into(),
         ..MissionSettings::default()
     };
     let total = a.missions * methods.len();
     let (pool, _) = thread_pool(a.workers.jobs, total, "run(s)")?;
     let bar = progress_bar(a.workers.quiet, total, "runs")?;
+    if a.bound {
+        settings.spec.planes = [1.0, 0.0, 0.0];
+        let report = pool.install(|| {
+            let done = || bar.inc(1);
+            bound_batch(
+                &settings,
+                a.seed,
+                a.missions,
+                &methods,
+                db.as_deref(),
+                &done,
+            )
+        });
+        bar.finish_and_clear();
+        if a.json {
+            return print_json(&report);
+        }
+        out!("{}", report.to_text())?;
+        return Ok(());
+    }
     let mut report = pool.install(|| {
         run_batch(
             &settings,

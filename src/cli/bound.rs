@@ -75,6 +75,58 @@ pub struct MethodGap {
     pub above_bound_percent: f64,
     /// Where the run's energy went.
     pub breakdown: EnergyBreakdown,
+    /// The table `bound` prints: each leg of the run beside the bound's same leg.
+    pub legs: Vec<LegRow>,
+}
+
+/// One leg of a run beside the bound's (a row of the printed table).
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct LegRow {
+    /// Leg index (to waypoint `leg`).
+    pub leg: usize,
+    /// The run's duration of the leg (s).
+    #[serde(rename = "time_s")]
+    pub time: f64,
+    /// The run's path on the leg (m).
+    #[serde(rename = "path_m")]
+    pub path: f64,
+    /// The run's energy on the leg (J).
+    #[serde(rename = "energy_j")]
+    pub energy: f64,
+    /// Steady cruise over the leg at its mean speed (J).
+    #[serde(rename = "cruise_j")]
+    pub cruise: f64,
+    /// `energy - cruise` (J).
+    #[serde(rename = "excess_j")]
+    pub excess: f64,
+    /// The differential thrust's part (J).
+    #[serde(rename = "differential_j")]
+    pub differential: f64,
+    /// The lateral thrusters' part (J).
+    #[serde(rename = "lateral_j")]
+    pub lateral: f64,
+    /// The bound's energy on the same leg (J), `null` past its last.
+    #[serde(rename = "bound_j")]
+    pub bound: Option<f64>,
+}
+
+/// The rows of the run `b` beside the bound `bound`.
+fn leg_rows(b: &EnergyBreakdown, bound: &MissionBound) -> Vec<LegRow> {
+    b.legs
+        .iter()
+        .enumerate()
+        .map(|(k, l)| LegRow {
+            leg: k,
+            time: l.time,
+            path: l.path,
+            energy: l.energy,
+            cruise: l.cruise,
+            excess: l.energy - l.cruise,
+            differential: l.differential,
+            lateral: l.lateral,
+            bound: bound.legs.get(k).map(|x| x.energy),
+        })
+        .collect()
 }
 
 /// The report.
@@ -144,13 +196,15 @@ fn methods(
     let mut out = Vec::new();
     for (name, summary, run) in runs {
         let bound = bound_from_run(s, params, run, summary.time, &BoundSettings::default())?;
+        let breakdown = EnergyBreakdown::of(run, params);
         out.push(MethodGap {
             method: name.into(),
             time: summary.time,
             energy: summary.energy,
             above_bound_percent: 100.0 * (summary.energy - bound.energy) / bound.energy,
+            legs: leg_rows(&breakdown, &bound),
             bound,
-            breakdown: EnergyBreakdown::of(run, params),
+            breakdown,
         });
     }
     Ok(out)
@@ -205,19 +259,19 @@ fn method_text(o: &mut String, m: &MethodGap) {
         o,
         "  leg   time(s)  path(m)  energy(J)  cruise(J)  excess(J)  differential(J)  lateral(J)  bound(J)"
     );
-    for (k, l) in b.legs.iter().enumerate() {
-        let bound = m.bound.legs.get(k).map_or(f64::NAN, |x| x.energy);
+    for l in &m.legs {
         let _ = writeln!(
             o,
-            "  {k:3} {:9.1} {:8.1} {:10.1} {:10.1} {:10.1} {:16.1} {:11.1} {:9.1}",
+            "  {:3} {:9.1} {:8.1} {:10.1} {:10.1} {:10.1} {:16.1} {:11.1} {:9.1}",
+            l.leg,
             l.time,
             l.path,
             l.energy,
             l.cruise,
-            l.energy - l.cruise,
+            l.excess,
             l.differential,
             l.lateral,
-            bound
+            l.bound.unwrap_or(f64::NAN)
         );
     }
 }

@@ -1,5 +1,5 @@
 //! `rov-oc compare SCENARIO [--methods los,ilos,alos,oc] [--nav truth|ekf] [--params FILE]
-//! [--db FILE] [--kappa K] [--json] [--plot FILE.svg]`: fly the same scenario with several methods on the
+//! [--db FILE] [--kappa K] [--bound] [--json] [--plot FILE.svg]`: fly the same scenario with several methods on the
 //! same plant, energy meter, navigation and current, each wrapped in Algorithm 3 where the
 //! scenario has obstacles (as `rov-oc guide` flies them), and print one table side by side.
 //!
@@ -7,6 +7,8 @@
 //! ([`rov_oc::report::comparison`]); otherwise the report says how each ended. With LOS and OC
 //! both in the list, LOS is flown again at OC's mission time (its cruise speed scaled), which
 //! separates what OC saves by its path and schedule from what it saves by going slower.
+//! `--bound` sets each run's energy against the mission bound at that run's own mission time
+//! ([`rov_oc::report::bound::bound_from_run`], yaw plane).
 
 use super::common::{load_scenario, method_parser, print_json, vehicle};
 use super::guide::{check_kappa, load_database, Nav};
@@ -17,6 +19,8 @@ use rov_oc::db::format::Database;
 use rov_oc::guidance::method::Method;
 use rov_oc::guidance::mission::MissionResult;
 use rov_oc::guidance::oc::DEFAULT_DISTANCE_KAPPA;
+use rov_oc::ocp::mission_bound::BoundSettings;
+use rov_oc::report::bound::bound_from_run;
 use rov_oc::report::comparison::{relative_change, Endings};
 use rov_oc::report::svg::{Figure, Mark, Panel, Series};
 use rov_oc::report::{FinalValue, MissionSummary};
@@ -35,12 +39,14 @@ use std::path::PathBuf;
   rov-oc compare mission.toml --methods los,ilos,oc --nav ekf
   rov-oc compare mission.toml --json --plot compare.svg
   rov-oc compare mission.toml --params my_rov.toml --db my_rov.rovdb
+  rov-oc compare mission.toml --bound
 
 Every method flies the same plant, energy meter, navigation and current, wrapped in Algorithm 3
 where the scenario has obstacles. Percentages against the first method are printed only when the
 runs ended alike; otherwise the report says how each ended. With LOS and OC, LOS is flown again
 at OC's mission time (its cruise speed scaled), which separates what OC saves by its path and
-schedule from what it saves by going slower.")]
+schedule from what it saves by going slower. --bound sets each run against the mission's minimum
+energy at that run's own mission time (yaw plane; seconds to tens of seconds per run).")]
 pub struct Args {
     /// The scenario file (TOML), or a QGroundControl / UUV Simulator mission file.
     pub scenario: PathBuf,
@@ -60,6 +66,9 @@ pub struct Args {
     /// Distance constant kappa of Algorithm 2 (> 1).
     #[arg(long, default_value_t = DEFAULT_DISTANCE_KAPPA)]
     pub kappa: f64,
+    /// Set each run against the mission bound at its own mission time (yaw plane).
+    #[arg(long)]
+    pub bound: bool,
     /// Print the comparison as JSON.
     #[arg(long)]
     pub json: bool,
@@ -111,6 +120,54 @@ pub struct Comparison {
     pub time_change_percent: BTreeMap<String, Option<f64>>,
     /// The OC run's details, when OC is compared.
     pub oc: Option<OcDetail>,
+    /// Each run against the mission bound at its own time, with `--bound`.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub bounds: Vec<RunBound>,
+}
+
+/// A run against the mission bound at its own mission time.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunBound {
+    /// Method.
+    pub method: String,
+    /// The run's mission time (s).
+    #[serde(rename = "time_s")]
+    pub time: f64,
+    /// The bound at that time (J), if it converged.
+    #[serde(rename = "bound_j")]
+    pub bound: Option<f64>,
+    /// `100 (E - E_bound) / E_bound`.
+    pub above_bound_percent: Option<f64>,
+    /// Why there is no bound.
+    pub error: Option<String>,
+}
+
+/// Each run of `c` against the bound at its own time (module docs).
+fn bounds(
+    s: &Scenario,
+    params: &VehicleParams,
+    c: &Comparison,
+    runs: &[MissionResult],
+) -> Vec<RunBound> {
+    c.runs
+        .iter()
+        .zip(runs)
+        .map(|(summary, run)| {
+            let t = run.final_state.t;
+            let b = bound_from_run(s, params, run, t, &BoundSettings::default());
+            let (bound, error) = match b {
+                Ok(b) => (Some(b.energy), None),
+                Err(e) => (None, Some(e.to_string())),
+            };
+            RunBound {
+                method: summary.method.clone(),
+                time: t,
+                bound,
+                above_bound_percent: bound.map(|b| 100.0 * (summary.energy - b) / b),
+                error,
+            }
+        })
+        .collect()
 }
 
 fn err(v: &FinalValue) -> String {
@@ -182,6 +239,22 @@ impl Comparison {
         self.relative_lines(&mut o);
         if let Some(d) = &self.oc {
             oc_lines(&mut o, d);
+        }
+        for b in &self.bounds {
+            let _ = match (b.bound, b.above_bound_percent) {
+                (Some(e), Some(p)) => writeln!(
+                    o,
+                    "{}: {p:+.1} % above the mission bound in its {:.1} s ({e:.0} J)",
+                    b.method, b.time
+                ),
+                _ => writeln!(
+                    o,
+                    "{}: no mission bound in {:.1} s: {}",
+                    b.method,
+                    b.time,
+                    b.error.as_deref().unwrap_or("-")
+                ),
+            };
         }
         o
     }
@@ -330,6 +403,7 @@ pub fn compare(
             .transpose()?,
         runs: summaries,
         endings,
+        bounds: Vec::new(),
     };
     Ok((c, runs))
 }
@@ -450,7 +524,10 @@ pub fn run(a: Args) -> CliResult {
         db: db.as_deref(),
         kappa: a.kappa,
     };
-    let (c, runs) = compare(&s, &params, &setup)?;
+    let (mut c, runs) = compare(&s, &params, &setup)?;
+    if a.bound {
+        c.bounds = bounds(&s, &params, &c, &runs);
+    }
     if let Some(o) = &plot {
         o.write(figure(&s, &c, &runs).as_bytes(), "SVG")?;
     }
