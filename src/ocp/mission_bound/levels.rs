@@ -3,8 +3,8 @@
 //! held over its fine intervals, is a trajectory of the fine mesh with the coarse one's
 //! defects only; the fine solve goes on from there.
 
-use super::result::finish;
-use super::solve::{solve, Solved};
+use super::result::{finish, Solved};
+use super::solve::solve;
 use super::start::{lagged_thrusts, transcription, Start};
 use super::{BoundSettings, MissionBound, MissionBoundProblem};
 use crate::ocp::plant::{idx, NQ};

@@ -3,12 +3,29 @@
 //! by how much.
 
 use super::passes::energy_between;
-use super::solve::Solved;
 use super::{BoundLeg, MissionBound, MissionBoundProblem, Pass};
 use crate::ocp::plant::{idx, NQ};
 use crate::ocp::scp::ScpReport;
 use crate::ocp::transcription::{Iterate, Transcription};
 use crate::vehicle::kinematics::wrap_pi;
+
+/// A converged solve: the optimum, its pass nodes and the SCP's account.
+pub(super) struct Solved {
+    /// The optimal iterate.
+    pub z: Iterate,
+    /// Its pass nodes.
+    pub nodes: Vec<usize>,
+    /// The report of the run that found it.
+    pub report: ScpReport,
+    /// `dE / dt_j` there (J/s).
+    pub gradient: Vec<f64>,
+    /// SCP runs so far.
+    pub solves: usize,
+    /// Subproblems over every run.
+    pub subproblems: usize,
+    /// The penalty weights the SCP adapted.
+    pub weights: Vec<f64>,
+}
 
 /// Horizontal path of the intervals `a..b` of `z` (m).
 fn path(z: &Iterate, a: usize, b: usize) -> f64 {

@@ -4,29 +4,11 @@
 //! commands re-simulated without defects.
 
 use super::passes::{constraints, moved, retimed, time_gradient};
-use super::result::diagnosis;
+use super::result::{diagnosis, Solved};
 use super::start::Start;
 use super::{BoundSettings, MissionBoundProblem};
 use crate::ocp::scp::{Scp, ScpReport, ScpSettings, ScpStatus};
 use crate::ocp::transcription::{Iterate, Transcription};
-
-/// A converged solve: the optimum, its pass nodes and the SCP's account.
-pub(super) struct Solved {
-    /// The optimal iterate.
-    pub z: Iterate,
-    /// Its pass nodes.
-    pub nodes: Vec<usize>,
-    /// The report of the run that found it.
-    pub report: ScpReport,
-    /// `dE / dt_j` there (J/s).
-    pub gradient: Vec<f64>,
-    /// SCP runs so far.
-    pub solves: usize,
-    /// Subproblems over every run.
-    pub subproblems: usize,
-    /// The penalty weights the SCP adapted.
-    pub weights: Vec<f64>,
-}
 
 /// The SCP settings of a mission: the defect tolerance is an l1 sum over the intervals, so it
 /// is per interval as for an entry of the database's 40.
