@@ -1,9 +1,8 @@
-//! Loading the default database (decode and semantic checks, with the replay of every entry),
-//! one Algorithm 2 look-up, and a full WPG-OC mission end to end (map 1).
+//! One Algorithm 2 look-up and a full WPG-OC mission end to end (map 1); loading a database is
+//! `benches/db_load.rs`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use rov_oc::db::embedded::{default_database, DEFAULT_DB_BYTES};
-use rov_oc::db::format::Database;
+use rov_oc::db::embedded::default_database;
 use rov_oc::db::lookup::{Lookup, Query};
 use rov_oc::scenario::{run_scenario, Scenario};
 use rov_oc::vehicle::VehicleParams;
@@ -12,15 +11,6 @@ use std::path::Path;
 
 fn bench(c: &mut Criterion) {
     let db = default_database().expect("embedded database");
-    let mut load = c.benchmark_group("db_load");
-    load.sample_size(10);
-    load.bench_function("default_decode_and_check", |b| {
-        b.iter(|| Database::from_bytes(black_box(DEFAULT_DB_BYTES), "default").unwrap())
-    });
-    load.bench_function("default_check", |b| {
-        b.iter(|| black_box(db).check("default").unwrap())
-    });
-    load.finish();
     let lookup = Lookup::new(db).unwrap();
     let q = Query {
         x: 3.0,

@@ -2,23 +2,48 @@
 //! failure handling, settings overrides and merging, through the library.
 
 use rov_oc::db::build::{build, solve_case, BuildConfig, BuildError};
-use rov_oc::db::embedded::{default_database, DEFAULT_DB_BYTES};
+use rov_oc::db::embedded::{default_database, thesis_database, DEFAULT_DB_BYTES, THESIS_DB_BYTES};
+use rov_oc::db::format::Entry;
 use rov_oc::db::format::{vehicle_hash, Database, EntryStatus};
 use rov_oc::db::grid::Grid;
+use rov_oc::db::lookup::{Lookup, Query, Selection};
 use rov_oc::db::merge::{merge, MergeError};
+use rov_oc::db::mesh::halved;
+use rov_oc::ocp::problem::OcpSettings;
 use rov_oc::ocp::solve::{solution_of, Outcome};
 use rov_oc::vehicle::VehicleParams;
 
-const REBUILD: &str = "rebuild it with `cargo run --release -- build-db` and commit \
-                       database/default.rovdb";
+const REBUILD: &str = "rebuild it with `cargo run --release -- build-db` (database/default.rovdb) \
+                       or `cargo run --release -- build-db --grid thesis` (database/thesis.rovdb) \
+                       and commit it";
 
 /// The cases of the thesis grid stored failed: none. (On the LTI closed loop eight were: tight
 /// 3 m turns at 0.65 m/s or more and 45-90 deg turns over 20 m at top speed; the transcribed
 /// problem on the nonlinear plant, with the lateral thruster, solves all 135.)
 const KNOWN_INFEASIBLE: [&str; 0] = [];
 
+/// The thesis database (the three-case rebuild below uses its 3 m cases).
 fn embedded() -> &'static Database {
-    default_database().unwrap_or_else(|e| panic!("embedded database: {e}; {REBUILD}"))
+    thesis_database().unwrap_or_else(|e| panic!("embedded database: {e}; {REBUILD}"))
+}
+
+/// Both embedded databases with the build each must match.
+fn both() -> [(&'static Database, &'static [u8], BuildConfig); 2] {
+    let get = |r: Result<&'static Database, _>| {
+        r.unwrap_or_else(|e| panic!("embedded database: {e}; {REBUILD}"))
+    };
+    [
+        (
+            get(default_database()),
+            DEFAULT_DB_BYTES,
+            BuildConfig::default_grid(),
+        ),
+        (
+            get(thesis_database()),
+            THESIS_DB_BYTES,
+            BuildConfig::thesis(),
+        ),
+    ]
 }
 
 /// A tiny grid and a small budget (see tests/db_cli.rs).
@@ -39,10 +64,19 @@ fn tiny() -> BuildConfig {
 }
 
 #[test]
-fn embedded_database_verifies_and_matches_the_current_defaults() {
-    rov_oc::db::container::verify(DEFAULT_DB_BYTES, "embedded").expect("framing and checksum");
-    let db = embedded();
-    assert_eq!(db.entries.len(), 135, "{REBUILD}");
+fn embedded_databases_verify_and_match_the_current_defaults() {
+    for (db, bytes, cfg) in both() {
+        rov_oc::db::container::verify(bytes, "embedded").expect("framing and checksum");
+        matches_its_build(db, &cfg);
+    }
+    assert_eq!(embedded().header.grid, Grid::thesis());
+    assert_eq!(embedded().entries.len(), 135, "{REBUILD}");
+}
+
+/// Every case of the build's grid stored and good (but [`KNOWN_INFEASIBLE`]), and the header
+/// the build's.
+fn matches_its_build(db: &Database, cfg: &BuildConfig) {
+    assert_eq!(db.entries.len(), cfg.grid.len(), "{REBUILD}");
     for e in &db.entries {
         let key = db.header.grid.key_text(&e.key);
         if KNOWN_INFEASIBLE.contains(&key.as_str()) {
@@ -54,7 +88,6 @@ fn embedded_database_verifies_and_matches_the_current_defaults() {
             assert_eq!(e.status, EntryStatus::Good, "{key} is not good; {REBUILD}");
         }
     }
-    assert_eq!(db.good_count(), 135 - KNOWN_INFEASIBLE.len());
     let h = &db.header;
     assert_eq!(
         h.vehicle_hash,
@@ -62,7 +95,7 @@ fn embedded_database_verifies_and_matches_the_current_defaults() {
         "the vehicle model changed since the database was built; {REBUILD}"
     );
     // Everything but the crate version (a release bump alone does not change any entry).
-    let mut current = BuildConfig::thesis().header();
+    let mut current = cfg.header();
     current.crate_version = h.crate_version.clone();
     let fields = [
         ("grid", h.grid == current.grid),
@@ -85,12 +118,55 @@ fn embedded_database_verifies_and_matches_the_current_defaults() {
         *h, current,
         "header differs from the current defaults; {REBUILD}"
     );
-    assert_eq!(h.grid, Grid::thesis());
+}
+
+/// `--db thesis` and `--grid thesis` name the thesis' grid of Eq 5.30 (the file
+/// `database/thesis-grid.toml` too); `default` names the default database's.
+#[test]
+fn the_names_select_the_thesis_and_the_default_database() {
+    let thesis = rov_oc::db::embedded::named_database("thesis")
+        .unwrap()
+        .unwrap();
+    assert_eq!(thesis.header.grid, Grid::thesis());
+    assert_eq!(thesis.entries.len(), 135);
+    let default = rov_oc::db::embedded::named_database("default")
+        .unwrap()
+        .unwrap();
+    assert!(std::ptr::eq(default, default_database().unwrap()));
+    assert!(rov_oc::db::embedded::named_database("thesis.rovdb").is_none());
+    let named = rov_oc::db::build::named_config("thesis").unwrap();
+    assert_eq!(named.header(), BuildConfig::thesis().header());
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let file = Grid::from_toml_file(&root.join("database/thesis-grid.toml")).unwrap();
+    assert_eq!(file, Grid::thesis());
+    let default_file = Grid::from_toml_file(&root.join("database/default-grid.toml")).unwrap();
+    assert_eq!(default_file, BuildConfig::default_grid().grid);
+}
+
+/// A file stores the commands, not what replaying them gives: a tiny build's file is a
+/// fraction of the full solutions' encoding, and reads back to the same database.
+#[test]
+fn a_small_grid_builds_and_loads_in_the_compact_format() {
+    let db = build(&tiny(), false, |_, _| {}).unwrap();
+    let bytes = db.to_bytes().unwrap();
+    let full = bincode::serde::encode_to_vec(&db, bincode::config::standard()).unwrap();
+    assert!(
+        bytes.len() * 4 < full.len(),
+        "{} bytes stored for {} of full solutions",
+        bytes.len(),
+        full.len()
+    );
+    assert_eq!(Database::from_bytes(&bytes, "tiny").unwrap(), db);
 }
 
 #[test]
 fn every_embedded_entry_reaches_its_target_and_reproduces_its_cost() {
-    let db = embedded();
+    for (db, _, _) in both() {
+        reaches_and_reproduces(db);
+    }
+}
+
+fn reaches_and_reproduces(db: &Database) {
     let cfg = BuildConfig::from_header(&db.header);
     let tol = &db.header.ocp.tolerance;
     for e in &db.entries {
@@ -298,4 +374,114 @@ fn stored_commands_resimulate_to_their_stored_energy() {
         assert_eq!(again.trajectory, s.trajectory);
         assert_eq!(again.terminal, s.terminal);
     }
+}
+
+/// The denser grid chosen to replace the thesis' as the default (docs/decisions.md, D96) and
+/// its mesh (D98) are valid files, and the mesh gives every case of the grid at least the 160
+/// intervals that the halving check needs.
+#[test]
+fn the_dense_grid_and_its_mesh_settings_are_valid() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let grid = Grid::from_toml_file(&root.join("database/dense-grid.toml")).unwrap();
+    assert_eq!(grid.len(), 675);
+    assert_eq!(grid.headings_deg[0], 180.0);
+    let path = root.join("database/dense-settings.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let cfg = BuildConfig {
+        grid,
+        ..BuildConfig::thesis()
+    }
+    .with_settings_toml(&text, &path.display().to_string())
+    .unwrap();
+    for i in 0..cfg.grid.len() {
+        let p = cfg.problem(i).unwrap();
+        let n = cfg.ocp.shooting.intervals(p.t_f);
+        assert!(
+            n >= 160,
+            "{}: {n} intervals",
+            cfg.grid.key_text(&cfg.grid.key_of(i))
+        );
+    }
+}
+
+/// A database on `grid` whose every entry is good (a copy of one thesis entry: look-ups read
+/// only the index and the status).
+fn on_grid(grid: Grid) -> Database {
+    let thesis = thesis_database().unwrap();
+    let entry = thesis.entries[0].clone();
+    let entries = (0..grid.len())
+        .map(|i| Entry {
+            index: i,
+            key: grid.key_of(i),
+            ..entry.clone()
+        })
+        .collect();
+    let mut header = thesis.header.clone();
+    header.grid = grid;
+    Database { header, entries }
+}
+
+fn query(u: f64, bearing_deg: f64, distance: f64, final_speed: f64) -> Query {
+    let b = bearing_deg.to_radians();
+    Query {
+        x: 0.0,
+        y: 0.0,
+        psi: 0.0,
+        u,
+        waypoint: [distance * b.cos(), distance * b.sin()],
+        final_speed,
+        kappa: 2.2,
+        rho: 3.0,
+    }
+}
+
+/// Algorithm 2 on a denser grid (docs/decisions.md, D99): headings up to 180 deg are used
+/// as headings, not as the turn-on-the-spot of D50; speeds and headings are the nearest
+/// bins, monotone in the error; the distance rule takes the new distances.
+#[test]
+fn a_denser_grid_is_used_bin_by_bin() {
+    let grid = Grid {
+        distances_m: vec![40.0, 20.0, 10.0, 3.0],
+        headings_deg: vec![180.0, 135.0, 90.0, 67.5, 45.0, 25.0, 10.0, 5.0, 1.0],
+        initial_speeds: vec![0.0, 0.3, 0.65, 1.0, 1.3],
+        final_speeds: vec![0.0, 0.3, 0.65, 1.0, 1.3],
+    };
+    let db = on_grid(grid);
+    let lookup = Lookup::new(&db).unwrap();
+    let key = |q: &Query| match lookup.select(q).unwrap() {
+        Selection::Entry(e) => lookup.grid().key_of(e.index),
+        other => panic!("{q:?}: {other:?}"),
+    };
+    // 160 deg behind, 100 m away: the 180 deg entry over 40 m (100 >= 2.2 * 40).
+    let k = key(&query(0.6, 160.0, 100.0, 0.65));
+    assert_eq!((k.distance, k.heading), (0, 0));
+    // 30 m away: the largest d_db with 30 >= 2.2 d_db is 10 m.
+    assert_eq!(key(&query(0.6, 40.0, 30.0, 0.65)).distance, 2);
+    // Speeds: the nearest bins (0.9 -> 1.0, a cruise of 0.556 -> 0.65, 0.4 -> 0.3).
+    let k = key(&query(0.9, 40.0, 60.0, 0.556));
+    assert_eq!((k.initial_speed, k.final_speed), (3, 2));
+    assert_eq!(key(&query(0.4, 40.0, 60.0, 0.4)).final_speed, 1);
+    // The heading bin never decreases as the error grows, and is the nearest one.
+    let mut last = f64::NEG_INFINITY;
+    for tenth in 6..1800 {
+        let err = f64::from(tenth) / 10.0;
+        let psi = lookup.grid().headings_deg[key(&query(0.6, err, 60.0, 0.65)).heading];
+        assert!(psi >= last, "{err} deg -> {psi} after {last}");
+        let nearest = (lookup.grid().headings_deg.iter())
+            .map(|h| (h - err).abs())
+            .fold(f64::INFINITY, f64::min);
+        assert!((psi - err).abs() <= nearest + 1e-9, "{err} deg -> {psi}");
+        last = psi;
+    }
+}
+
+#[test]
+fn the_halved_mesh_doubles_every_interval_count() {
+    let ocp = OcpSettings::default();
+    let fine = halved(&ocp);
+    for t_f in [3.0, 9.7, 40.0, 81.3, 82.6, 200.0] {
+        let (n, m) = (ocp.shooting.intervals(t_f), fine.shooting.intervals(t_f));
+        assert!(m == 2 * n || m == 2 * n - 1, "t_f = {t_f} s: {n} -> {m}");
+    }
+    assert_eq!(fine.shooting.intervals(82.6), 83);
 }

@@ -1,37 +1,49 @@
-//! The semantic checks of a decoded database (`rov_oc::db::check`): the default database
-//! passes them, and a payload edited by hand (and checksummed again, so that only the semantic
-//! checks stand in the way) is refused naming the entry and the field, one class of edit at a
-//! time. `random_payload_edits_are_refused` measures the same over random bit flips.
+//! The semantic checks of a database file (`rov_oc::db::check`): the embedded databases pass
+//! them, and a payload edited by hand (and checksummed again, so that only the semantic checks
+//! stand in the way) is refused naming the entry and the field, one class of edit at a time.
+//! A file stores only what the replay needs (format 4: the commands, the energy and the
+//! optimizers' reports); `random_payload_edits_are_refused_or_harmless` measures the same over
+//! random bit flips.
 
 use rov_oc::db::check::REPLAY;
-use rov_oc::db::format::{Database, EntryStatus};
+use rov_oc::db::format::{Database, EntryStatus, StoredDatabase};
 use rov_oc::db::{walk, DbError};
 
-/// The default database cut to its first three entries (fast to check, still a real file).
+/// The thesis database cut to its first three entries (fast to check, still a real file).
 fn small_db() -> Database {
-    let mut db = rov_oc::db::embedded::default_database().unwrap().clone();
+    let mut db = rov_oc::db::embedded::thesis_database().unwrap().clone();
     db.entries.truncate(3);
     db
 }
 
-/// `edit` applied to the small database, written and read back: the error.
-fn refusal(edit: impl Fn(&mut Database)) -> DbError {
-    let mut db = small_db();
+/// `edit` applied to what the small database stores, written and read back: the error.
+fn refusal(edit: impl Fn(&mut StoredDatabase)) -> DbError {
+    let mut db = StoredDatabase::of(&small_db());
     edit(&mut db);
     let bytes = db.to_bytes().unwrap();
     Database::from_bytes(&bytes, "forged.rovdb").expect_err("the edit was accepted")
 }
 
 #[test]
-fn the_default_database_passes_every_check() {
-    let db = rov_oc::db::embedded::default_database().unwrap();
-    db.check("default").unwrap();
-    assert_eq!(db.entries.len(), 135);
+fn the_embedded_databases_pass_every_check() {
+    for db in [
+        rov_oc::db::embedded::default_database().unwrap(),
+        rov_oc::db::embedded::thesis_database().unwrap(),
+    ] {
+        db.check("embedded").unwrap();
+    }
+    assert_eq!(
+        rov_oc::db::embedded::thesis_database()
+            .unwrap()
+            .entries
+            .len(),
+        135
+    );
 }
 
 #[test]
 fn every_class_of_edit_is_refused_naming_the_entry_and_the_field() {
-    type Edit = fn(&mut Database);
+    type Edit = fn(&mut StoredDatabase);
     let cases: Vec<(&str, &str, Edit)> = vec![
         ("header", "ocp.dt", |d| d.header.ocp.dt = -1.0),
         ("header", "grid.headings_deg[0]", |d| {
@@ -42,8 +54,8 @@ fn every_class_of_edit_is_refused_naming_the_entry_and_the_field() {
             d.header.vehicle_hash = "00".into()
         }),
         ("header", "retry.attempts", |d| d.header.retry.attempts = 0),
-        ("entry 1", "solution.trajectory[5].vel[0]", |d| {
-            d.entries[1].solution.trajectory[5].vel[0] = f64::NAN
+        ("entry 1", "solution.commands[5][0]", |d| {
+            d.entries[1].solution.commands[5][0] = f64::NAN
         }),
         ("entry 0", "key", |d| d.entries[0].key.final_speed = 2),
         ("entry 1", "index", |d| {
@@ -52,52 +64,33 @@ fn every_class_of_edit_is_refused_naming_the_entry_and_the_field() {
         }),
         ("entry 2", "attempts", |d| d.entries[2].attempts = 9),
         ("entry 2", "seed", |d| d.entries[2].seed ^= 1),
-        ("entry 0", "solution.to.x", |d| {
-            d.entries[0].solution.to.x += 1.0
-        }),
-        ("entry 0", "solution.from.u", |d| {
-            d.entries[0].solution.from.u = 1.0
-        }),
-        ("entry 1", "solution.t_f", |d| {
-            d.entries[1].solution.t_f += 0.5
-        }),
-        ("entry 1", "solution.intervals", |d| {
-            d.entries[1].solution.intervals += 1
-        }),
         ("entry 0", "solution.commands[3][1]", |d| {
             d.entries[0].solution.commands[3][1] = 30.0
         }),
-        ("entry 2", "solution.trajectory[4].t", |d| {
-            let t = &mut d.entries[2].solution.trajectory;
-            t[4].t = t[3].t
+        ("entry 1", "solution.commands", |d| {
+            d.entries[1].solution.commands.pop();
         }),
-        ("entry 0", "solution.trajectory[7].vel[0]", |d| {
-            d.entries[0].solution.trajectory[7].vel[0] += 0.01
-        }),
-        ("entry 0", "solution.trajectory[9].pose[3]", |d| {
-            d.entries[0].solution.trajectory[9].pose[3] += 1e-4
-        }),
-        // A changed command: its replay no longer gives the stored energy and trajectory.
+        // A changed command: its replay no longer gives the stored energy.
         ("entry 1", "solution.energy", |d| {
             d.entries[1].solution.commands[2][0] += 0.5
         }),
         ("entry 2", "solution.energy", |d| {
             d.entries[2].solution.energy *= 0.9
         }),
-        ("entry 2", "solution.error.position", |d| {
-            d.entries[2].solution.error.position = 0.0
+        ("entry 2", "solution.energy", |d| {
+            d.entries[2].solution.energy = -1.0
         }),
+        // Commands that stay put, with their energy: good, but the target is missed.
         ("entry 0", "status", |d| {
-            d.entries[0].solution.outcome = rov_oc::ocp::solve::Outcome::MissedTarget
+            let s = &mut d.entries[0].solution;
+            s.commands.iter_mut().for_each(|c| c.fill(0.0));
+            s.energy = 0.0;
         }),
         ("entry 1", "solution.ga.schedule", |d| {
             d.entries[1].solution.ga.schedule.pop();
         }),
         ("entry 1", "solution.ga.cost", |d| {
             d.entries[1].solution.ga.cost = -1.0
-        }),
-        ("entry 0", "solution.trajectory", |d| {
-            d.entries[0].solution.trajectory.pop();
         }),
         ("entry 2", "status", |d| {
             d.entries[2].status = EntryStatus::Failed {
@@ -128,18 +121,20 @@ fn every_class_of_edit_is_refused_naming_the_entry_and_the_field() {
 
 #[test]
 fn the_message_names_file_entry_key_and_field() {
-    let e = refusal(|d| d.entries[1].solution.trajectory[5].vel[0] = f64::INFINITY).to_string();
+    let e = refusal(|d| d.entries[1].solution.commands[5][0] = f64::INFINITY).to_string();
     assert_eq!(
         e,
         "forged.rovdb: entry 1 (d=40,psi=90,ui=0,uf=0.65): field \
-         `solution.trajectory[5].vel[0]`: is not a finite number"
+         `solution.commands[5][0]`: is not a finite number"
     );
 }
 
-/// What a database holds that no check can pin down, because nothing in an entry depends on
+/// What a database stores that no check can pin down, because nothing in an entry depends on
 /// it: the optimizers' settings and reports, the cost weights, the terminal box, the gains, the
-/// build's version, a failure's text. Guidance reads none of it.
-const UNCHECKABLE: [&str; 11] = [
+/// build's version, a failure's text, and the sampling interval of the recomputed trajectory.
+/// Guidance reads none of it but the trajectory, which the replay samples afresh.
+const UNCHECKABLE: [&str; 12] = [
+    "header.ocp.sample_interval",
     "header.crate_version",
     "header.ga.",
     "header.scp.",
@@ -155,11 +150,11 @@ const UNCHECKABLE: [&str; 11] = [
 
 /// `ROV_EDITS` random single-bit flips (default 300) in the payload of the small database,
 /// the checksum recomputed, so that only decoding and the semantic checks stand in the way.
-/// An edit that is accepted must leave every scalar within [`REPLAY`] of the original, or
-/// change only what no check can pin down ([`UNCHECKABLE`]).
+/// An edit that is accepted must leave every stored scalar within [`REPLAY`] of the original,
+/// or change only what no check can pin down ([`UNCHECKABLE`]).
 #[test]
 fn random_payload_edits_are_refused_or_harmless() {
-    let db = small_db();
+    let db = StoredDatabase::of(&small_db());
     let bytes = db.to_bytes().unwrap();
     let payload = &bytes[20..bytes.len() - 32];
     let original = walk::scalars(&db);
@@ -174,14 +169,15 @@ fn random_payload_edits_are_refused_or_harmless() {
         let bit = (next(&mut state) % (8 * p.len() as u64)) as usize;
         p[bit / 8] ^= 1 << (bit % 8);
         let framed = rov_oc::db::container::frame(&p);
-        if bincode::serde::decode_from_slice::<Database, _>(&p, bincode::config::standard()).is_ok()
+        if bincode::serde::decode_from_slice::<StoredDatabase, _>(&p, bincode::config::standard())
+            .is_ok()
         {
             decoded += 1;
         }
         let Ok(got) = Database::from_bytes(&framed, "edited") else {
             continue;
         };
-        let changed = walk::scalars(&got);
+        let changed = walk::scalars(&StoredDatabase::of(&got));
         assert_eq!(
             changed.len(),
             original.len(),
@@ -216,7 +212,7 @@ fn random_payload_edits_are_refused_or_harmless() {
 }
 
 /// The path of scalar `i` of `db`.
-fn path_of(db: &Database, i: usize) -> String {
+fn path_of(db: &StoredDatabase, i: usize) -> String {
     let mut k = 0;
     walk::find(db, |_| {
         k += 1;

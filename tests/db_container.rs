@@ -102,11 +102,11 @@ fn layout_is_the_documented_one() {
     let bytes = encode(&v).unwrap();
     let payload = bincode::encode_to_vec(&v, bincode::config::standard()).unwrap();
     assert_eq!(MAGIC, *b"ROVOCDB\0");
-    assert_eq!(FORMAT_VERSION, 3);
+    assert_eq!(FORMAT_VERSION, 4);
     assert_eq!((HEADER_LEN, CHECKSUM_LEN, MIN_FILE_LEN), (20, 32, 52));
-    assert_eq!(bytes, frame(3, &payload));
+    assert_eq!(bytes, frame(4, &payload));
     let s = verify(&bytes, "mem").unwrap();
-    assert_eq!(s.version, 3);
+    assert_eq!(s.version, 4);
     assert_eq!(s.payload_len, payload.len() as u64);
     let want: String = bytes[bytes.len() - 32..]
         .iter()
@@ -322,18 +322,19 @@ fn trailing_bytes_inside_the_payload_are_rejected() {
 #[test]
 fn unknown_version_is_rejected_and_named() {
     let payload = bincode::encode_to_vec(small(), bincode::config::standard()).unwrap();
-    for v in [0u32, 1, 2, 17, u32::MAX] {
+    for v in [0u32, 1, 2, 3, 17, u32::MAX] {
         let b = frame(v, &payload);
         let err = decode::<Record>(&b, "db/future.rovdb").unwrap_err();
         assert!(
-            matches!(err, DbError::UnsupportedVersion { found, supported: 3, .. } if found == v),
+            matches!(err, DbError::UnsupportedVersion { found, supported: 4, .. } if found == v),
             "{err:?}"
         );
         let msg = err.to_string();
         assert!(msg.starts_with("db/future.rovdb: "), "{msg}");
         assert!(msg.contains(&format!("version {v}")), "{msg}");
+        assert!(msg.contains("field `format_version`"), "{msg}");
         assert!(
-            msg.contains("reads version 3") && msg.contains("rebuild"),
+            msg.contains("reads version 4") && msg.contains("rebuild"),
             "{msg}"
         );
         assert!(verify(&b, "x").is_err() && checksum_hex(&b).is_err());

@@ -228,7 +228,7 @@ fn write_seeds() {
         b"[ga]\nmax_generations = 5\npopulation_size = 30\n",
     );
     use rov_oc::db::format::Database;
-    let db = rov_oc::db::embedded::default_database().unwrap();
+    let db = rov_oc::db::embedded::thesis_database().unwrap();
     let mut sizes: Vec<(usize, usize)> = db
         .entries
         .iter()

@@ -12,7 +12,7 @@
 //! (ignored; run it after a change of the database format); the text files are written by hand.
 
 use rov_oc::db::build::BuildConfig;
-use rov_oc::db::format::{Database, EntryStatus};
+use rov_oc::db::format::{Database, EntryStatus, StoredDatabase};
 use rov_oc::db::grid::Grid;
 use rov_oc::scenario::Scenario;
 use rov_oc::vehicle::VehicleParams;
@@ -154,11 +154,11 @@ fn every_malformed_file_is_refused_naming_file_line_and_field() {
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
-/// The small database the database files are cut from: the default one's two shortest
-/// entries (by encoded size), in index order.
-fn small_db() -> Database {
-    let mut db = rov_oc::db::embedded::default_database().unwrap().clone();
-    let size = |e: &rov_oc::db::format::Entry| {
+/// The small database the database files are cut from: what the thesis database stores of its
+/// two shortest entries (by encoded size), in index order.
+fn small_db() -> StoredDatabase {
+    let mut db = StoredDatabase::of(rov_oc::db::embedded::thesis_database().unwrap());
+    let size = |e: &rov_oc::db::format::StoredEntry| {
         bincode::serde::encode_to_vec(e, bincode::config::standard())
             .unwrap()
             .len()
@@ -170,7 +170,7 @@ fn small_db() -> Database {
 }
 
 /// `edit` applied to the small database, encoded with a valid checksum.
-fn edited(edit: impl Fn(&mut Database)) -> Vec<u8> {
+fn edited(edit: impl Fn(&mut StoredDatabase)) -> Vec<u8> {
     let mut db = small_db();
     edit(&mut db);
     db.to_bytes().unwrap()
@@ -188,6 +188,8 @@ fn write_malformed_databases() {
     flipped[n / 2] ^= 0x10;
     let mut future = good.clone();
     future[8..12].copy_from_slice(&99u32.to_le_bytes());
+    let mut outdated = good.clone();
+    outdated[8..12].copy_from_slice(&3u32.to_le_bytes());
     let mut forged = good.clone();
     forged[12..20].copy_from_slice(&u64::MAX.to_le_bytes());
     let mut magic = good.clone();
@@ -202,6 +204,7 @@ fn write_malformed_databases() {
         ("truncated_checksum.rovdb", good[..n - 5].to_vec()),
         ("bad_magic_zip.rovdb", magic),
         ("future_version.rovdb", future),
+        ("outdated_version_3.rovdb", outdated),
         ("forged_length.rovdb", forged),
         ("trailing_newline.rovdb", trailing),
         ("bit_flip.rovdb", flipped),
@@ -215,8 +218,10 @@ fn write_malformed_databases() {
             edited(|d| d.header.vehicle.mass *= 1.1),
         ),
         (
-            "edited_target_x.rovdb",
-            edited(|d| d.entries[0].solution.to.x += 1.0),
+            "too_few_commands.rovdb",
+            edited(|d| {
+                d.entries[0].solution.commands.pop();
+            }),
         ),
         (
             "edited_energy.rovdb",
@@ -227,15 +232,12 @@ fn write_malformed_databases() {
             edited(|d| d.entries[1].solution.commands[2][0] += 0.5),
         ),
         (
-            "nan_in_trajectory.rovdb",
-            edited(|d| d.entries[1].solution.trajectory[5].vel[0] = f64::NAN),
+            "nan_in_command.rovdb",
+            edited(|d| d.entries[1].solution.commands[5][0] = f64::NAN),
         ),
         (
-            "times_not_increasing.rovdb",
-            edited(|d| {
-                let t = &mut d.entries[0].solution.trajectory;
-                t[4].t = t[3].t;
-            }),
+            "command_beyond_limit.rovdb",
+            edited(|d| d.entries[0].solution.commands[3][0] = 300.0),
         ),
         ("entries_unsorted.rovdb", edited(|d| d.entries.swap(0, 1))),
         (

@@ -35,6 +35,10 @@ pub struct Args {
     /// Navigation of every run.
     #[arg(long, value_enum, default_value = "truth")]
     pub nav: Nav,
+    /// Database of the OC runs: a file, or `default` (the embedded default, the default) or
+    /// `thesis` (the thesis' 135 cases, embedded).
+    #[arg(long, value_name = "FILE")]
+    pub db: Option<std::path::PathBuf>,
     #[command(flatten)]
     pub workers: Workers,
     /// Print the settings, tallies and every run as JSON.
@@ -63,7 +67,7 @@ pub fn run(a: Args) -> CliResult {
         }
     }
     let db = if methods.iter().any(|m| m.uses_database()) {
-        Some(load_database(None)?)
+        Some(load_database(a.db.as_ref())?)
     } else {
         None
     };

@@ -5,7 +5,7 @@ use super::common::{progress_bar, thread_pool, vehicle, Workers, DEFAULT_SEED};
 use super::output::outln;
 use super::output::{claim_stdout, Output, Target};
 use super::CliResult;
-use rov_oc::db::build::{build, BuildConfig, BuildError};
+use rov_oc::db::build::{build, named_config, BuildConfig, BuildError};
 use rov_oc::db::format::{Database, Entry, EntryStatus};
 use rov_oc::db::grid::Grid;
 use std::io::IsTerminal;
@@ -17,10 +17,14 @@ use std::time::{Duration, Instant};
 /// Where `build-db` writes by default (relative to the working directory).
 pub const DEFAULT_OUT: &str = "database/default.rovdb";
 
+/// Where `build-db --grid thesis` writes by default.
+pub const THESIS_OUT: &str = "database/thesis.rovdb";
+
 /// Arguments of `rov-oc build-db`.
 #[derive(Debug, clap::Args)]
 #[command(after_help = "Examples:
-  rov-oc build-db --out thesis.rovdb                           the thesis' 135 cases
+  rov-oc build-db                                  the default grid -> database/default.rovdb
+  rov-oc build-db --grid thesis                    the thesis' 135 cases -> database/thesis.rovdb
   rov-oc build-db --grid dense.toml --jobs 8 --out dense.rovdb
   rov-oc build-db --params my_rov.toml --out my_rov.rovdb      for your own vehicle
   rov-oc build-db --grid dense.toml --shard 3/16 --out part-3.rovdb   one shard (then db merge)
@@ -29,13 +33,15 @@ A grid file lists distances_m, headings_deg, initial_speeds_mps and final_speeds
 arrays); every combination is one case. A settings file holds [ocp], [ga], [scp] or [retry]
 tables naming only the fields to change (`rov-oc db info --json` shows them all).")]
 pub struct Args {
-    /// Grid file (TOML: distances_m, headings_deg, initial_speeds_mps, final_speeds_mps);
-    /// default: the thesis grid of Eq 5.30.
+    /// Grid file (TOML: distances_m, headings_deg, initial_speeds_mps, final_speeds_mps), or
+    /// `default` (the default database's grid and settings, the default) or `thesis` (the
+    /// thesis' 135 cases of Eq 5.30, default settings).
     #[arg(long, value_name = "FILE")]
     pub grid: Option<PathBuf>,
     /// Output database (`-`: stdout, not a terminal); an existing one is replaced atomically,
-    /// and only if the build succeeds. Default `database/default.rovdb`, which needs a
-    /// `database/` folder in the working directory (the repository root).
+    /// and only if the build succeeds. Default `database/default.rovdb` (`database/thesis.rovdb`
+    /// for `--grid thesis`), which needs a `database/` folder in the working directory (the
+    /// repository root).
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
     /// The vehicle: a parameter file (TOML or JSON, as `rov-oc params` prints it); default the
@@ -115,17 +121,21 @@ impl Done {
 /// The output of `--out`, checked before the build: the default only inside a folder that has
 /// `database/`, `-` only when stdout is not a terminal.
 fn output(a: &Args) -> Result<Output, String> {
+    let default_out = match grid_name(a) {
+        Some("thesis") => THESIS_OUT,
+        _ => DEFAULT_OUT,
+    };
     let out = match &a.out {
         Some(p) => Output::new("--out", p)?,
-        None if !Path::new(DEFAULT_OUT).parent().is_some_and(Path::is_dir) => {
+        None if !Path::new(default_out).parent().is_some_and(Path::is_dir) => {
             let here =
                 std::env::current_dir().map_or_else(|_| ".".into(), |d| d.display().to_string());
             return Err(format!(
-                "no --out given, and the default {DEFAULT_OUT} needs a database/ folder in the \
+                "no --out given, and the default {default_out} needs a database/ folder in the \
                  working directory ({here}): run from the repository root or pass --out FILE.rovdb"
             ));
         }
-        None => Output::new("--out", Path::new(DEFAULT_OUT))?,
+        None => Output::new("--out", Path::new(default_out))?,
     };
     if out.is_stdout() && std::io::stdout().is_terminal() {
         return Err("--out -: the database is binary; redirect stdout to a file or a pipe".into());
@@ -181,12 +191,26 @@ pub fn run(a: Args) -> CliResult {
     Ok(printed?)
 }
 
-/// The build configuration: the thesis' with `--grid`, `--settings`, `--seed` and `--shard`.
-fn config(a: &Args) -> Result<BuildConfig, Box<dyn std::error::Error>> {
-    let mut cfg = BuildConfig::thesis();
-    if let Some(path) = &a.grid {
-        cfg.grid = Grid::from_toml_file(path)?;
+/// `--grid`'s value when it names an embedded database's grid (`default`, `thesis`); none
+/// given is `default`.
+fn grid_name(a: &Args) -> Option<&str> {
+    match &a.grid {
+        None => Some("default"),
+        Some(p) => p.to_str().filter(|n| named_config(n).is_some()),
     }
+}
+
+/// The build configuration: the named grid's (`default` unless `--grid` says otherwise), or the
+/// thesis' settings with a grid file; then `--settings`, `--seed` and `--shard`.
+fn config(a: &Args) -> Result<BuildConfig, Box<dyn std::error::Error>> {
+    let mut cfg = match (grid_name(a).and_then(named_config), &a.grid) {
+        (Some(named), _) => named,
+        (None, Some(path)) => BuildConfig {
+            grid: Grid::from_toml_file(path)?,
+            ..BuildConfig::thesis()
+        },
+        (None, None) => BuildConfig::default_grid(),
+    };
     if let Some(path) = &a.settings {
         let text = rov_oc::input::read_text(path)?;
         cfg = cfg.with_settings_toml(&text, &path.display().to_string())?;

@@ -6,9 +6,9 @@ use super::output::{claim_stdout, Output};
 use super::output::{out, outln};
 use super::CliResult;
 use rov_oc::db::container;
-use rov_oc::db::embedded::{DEFAULT_DB_BYTES, DEFAULT_DB_NAME};
+use rov_oc::db::embedded::NAMED;
 use rov_oc::db::format::{Database, Entry, EntryStatus, Header};
-use rov_oc::db::{merge, DbError};
+use rov_oc::db::{merge, mesh, DbError};
 use rov_oc::ocp::describe::describe;
 use rov_oc::ocp::problem::OcpSettings;
 use rov_oc::ocp::solve::Solution;
@@ -43,6 +43,28 @@ pub enum DbCommand {
     Verify(VerifyArgs),
     /// Join shard files (`build-db --shard K/N`) into one database.
     Merge(MergeArgs),
+    /// The mesh check: each entry's energy against the same grid built with its intervals
+    /// halved; exit code 1 if any changes by 0.5 % or more.
+    MeshCheck(MeshCheckArgs),
+}
+
+/// Arguments of `rov-oc db mesh-check`.
+#[derive(Debug, clap::Args)]
+#[command(after_help = "Examples:
+  printf '[ocp.shooting]\nmax_interval = 1.0\nmin_intervals = 80\n' > halved.toml
+  rov-oc build-db --grid thesis --settings halved.toml --out halved.rovdb
+  rov-oc db mesh-check thesis halved.rovdb
+
+FINE must be the same grid built with every interval halved: max_interval halved and
+min_intervals doubled (on top of COARSE's own settings, `rov-oc db info --json`).")]
+pub struct MeshCheckArgs {
+    /// The database (a file, `default` or `thesis`).
+    pub coarse: PathBuf,
+    /// The same grid built on the halved mesh.
+    pub fine: PathBuf,
+    /// Print every entry's energies as JSON.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// Arguments of `rov-oc db info`.
@@ -51,7 +73,7 @@ pub enum DbCommand {
   rov-oc db info                       the embedded database
   rov-oc db info my_rov.rovdb --json   settings, grid and vehicle as JSON")]
 pub struct InfoArgs {
-    /// Database file (default: the embedded one).
+    /// Database file, or `default` / `thesis` for an embedded one (default: the default).
     pub file: Option<PathBuf>,
     /// Print JSON.
     #[arg(long)]
@@ -64,7 +86,7 @@ pub struct InfoArgs {
   rov-oc db show --case d=40,psi=45,ui=0.65,uf=0          by its grid values
   rov-oc db show my_rov.rovdb --case 17 --json            by its flat index, as JSON")]
 pub struct ShowArgs {
-    /// Database file (default: the embedded one).
+    /// Database file, or `default` / `thesis` for an embedded one (default: the default).
     pub file: Option<PathBuf>,
     /// The case: `d=40,psi=45,ui=0.65,uf=0` or a flat index.
     #[arg(long = "case", value_name = "KEY")]
@@ -80,7 +102,7 @@ pub struct ShowArgs {
   rov-oc db verify                     the embedded database
   rov-oc db verify part-3.rovdb        a shard before merging it")]
 pub struct VerifyArgs {
-    /// Database file (default: the embedded one).
+    /// Database file, or `default` / `thesis` for an embedded one (default: the default).
     pub file: Option<PathBuf>,
 }
 
@@ -107,6 +129,7 @@ pub fn run(a: Args) -> CliResult {
         DbCommand::Show(a) => show(a),
         DbCommand::Verify(a) => verify(a),
         DbCommand::Merge(a) => merge_files(a),
+        DbCommand::MeshCheck(a) => mesh_check(a),
     }
 }
 
@@ -116,13 +139,15 @@ struct Source {
     bytes: Cow<'static, [u8]>,
 }
 
+/// `FILE`, an embedded database by name (`default`, `thesis`), or the embedded default.
 fn source(file: Option<&Path>) -> Result<Source, DbError> {
-    let Some(path) = file else {
+    let path = file.unwrap_or(Path::new("default"));
+    if let Some((_, bytes, name)) = NAMED.iter().find(|(n, _, _)| path.to_str() == Some(*n)) {
         return Ok(Source {
-            name: DEFAULT_DB_NAME.into(),
-            bytes: Cow::Borrowed(DEFAULT_DB_BYTES),
+            name: (*name).into(),
+            bytes: Cow::Borrowed(bytes),
         });
-    };
+    }
     Ok(Source {
         name: path.display().to_string(),
         bytes: Cow::Owned(container::read_file_bytes(path)?),
@@ -554,4 +579,60 @@ fn merge_files(a: MergeArgs) -> CliResult {
         db.entries.len()
     )?;
     Ok(())
+}
+
+/// `db mesh-check`: the relative energy change of each entry when its intervals are halved,
+/// the median, the largest and how many reach [`mesh::MESH_TOLERANCE`].
+fn mesh_check(a: MeshCheckArgs) -> CliResult {
+    let load = |p: &Path| -> Result<Database, DbError> {
+        let src = source(Some(p))?;
+        Database::from_bytes(&src.bytes, &src.name)
+    };
+    let (coarse, fine) = (load(&a.coarse)?, load(&a.fine)?);
+    let changes = mesh::energy_changes(&coarse, &fine)?;
+    let mut rel: Vec<f64> = changes.iter().map(|c| c.relative().abs()).collect();
+    rel.sort_by(f64::total_cmp);
+    let median = rel.get(rel.len() / 2).copied().unwrap_or(0.0);
+    let worst = changes
+        .iter()
+        .max_by(|x, y| x.relative().abs().total_cmp(&y.relative().abs()));
+    let over: Vec<&mesh::EnergyChange> = (changes.iter())
+        .filter(|c| c.relative().abs() >= mesh::MESH_TOLERANCE)
+        .collect();
+    if a.json {
+        let rows: Vec<serde_json::Value> = (changes.iter())
+            .map(|c| {
+                json!({"index": c.index, "key": c.key, "intervals": c.intervals,
+                "coarse_energy_j": c.coarse, "fine_energy_j": c.fine, "relative": c.relative()})
+            })
+            .collect();
+        print_json(
+            json!({"compared": changes.len(), "median_abs_relative": median,
+            "over_tolerance": over.len(), "tolerance": mesh::MESH_TOLERANCE, "entries": rows}),
+        )?;
+    } else {
+        outln!(
+            "{} entries compared: |dE/E| median {:.3} %, {} at or above {} %",
+            changes.len(),
+            100.0 * median,
+            over.len(),
+            100.0 * mesh::MESH_TOLERANCE
+        )?;
+        if let Some(w) = worst {
+            outln!(
+                "largest: {} ({} intervals): {:.2} J -> {:.2} J ({:+.3} %)",
+                w.key,
+                w.intervals,
+                w.coarse,
+                w.fine,
+                100.0 * w.relative()
+            )?;
+        }
+    }
+    if over.is_empty() {
+        Ok(())
+    } else {
+        let keys: Vec<&str> = over.iter().map(|c| c.key.as_str()).collect();
+        Err(format!("the mesh is too coarse for: {}", keys.join(", ")).into())
+    }
 }

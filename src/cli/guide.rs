@@ -57,8 +57,9 @@ pub struct Args {
     /// Print the summary as JSON.
     #[arg(long)]
     pub json: bool,
-    /// Database for `--method oc` (default: the embedded one, built for the DST-R-100-4); it
-    /// must have been built for the vehicle flown.
+    /// Database for `--method oc`: a file, or `default` (the embedded default, the default)
+    /// or `thesis` (the thesis' 135 cases of Eq 5.30, embedded); built for the DST-R-100-4 or
+    /// for the vehicle flown.
     #[arg(long, value_name = "FILE")]
     pub db: Option<PathBuf>,
     /// Distance constant kappa of Algorithm 2 (> 1; default 2.2, Sec 5.3.4), for `--method oc`.
@@ -90,13 +91,18 @@ impl From<Nav> for NavMode {
     }
 }
 
-/// Load `--db FILE` or the embedded database.
+/// Load `--db FILE`, an embedded database by name (`--db thesis`, `--db default`; a file of
+/// that name is `./thesis`), or the embedded default.
 pub fn load_database(
     path: Option<&PathBuf>,
 ) -> Result<std::borrow::Cow<'static, Database>, Box<dyn std::error::Error>> {
-    Ok(match path {
-        Some(p) => std::borrow::Cow::Owned(Database::read(p)?),
-        None => std::borrow::Cow::Borrowed(rov_oc::db::embedded::default_database()?),
+    let named = path
+        .and_then(|p| p.to_str())
+        .and_then(rov_oc::db::embedded::named_database);
+    Ok(match (named, path) {
+        (Some(db), _) => std::borrow::Cow::Borrowed(db?),
+        (None, Some(p)) => std::borrow::Cow::Owned(Database::read(p)?),
+        (None, None) => std::borrow::Cow::Borrowed(rov_oc::db::embedded::default_database()?),
     })
 }
 

@@ -41,8 +41,38 @@ pub struct BuildConfig {
     pub vehicle: VehicleParams,
 }
 
+/// The default database's grid (`database/default-grid.toml`), as compiled in.
+pub const DEFAULT_GRID_TOML: &str = include_str!("../../database/default-grid.toml");
+
+/// The default database's settings overrides (`database/default-settings.toml`), as compiled in.
+pub const DEFAULT_SETTINGS_TOML: &str = include_str!("../../database/default-settings.toml");
+
+/// What `--grid` and `--db` call the embedded databases' grids: `default` and `thesis`.
+pub fn named_config(name: &str) -> Option<BuildConfig> {
+    match name {
+        "default" => Some(BuildConfig::default_grid()),
+        "thesis" => Some(BuildConfig::thesis()),
+        _ => None,
+    }
+}
+
 impl BuildConfig {
-    /// The default build: the thesis grid, default settings, seed 2013.
+    /// The build of the embedded default database: the thesis' settings with the grid of
+    /// `database/default-grid.toml` and the overrides of `database/default-settings.toml`
+    /// (docs/decisions.md, D96 and D98), seed 2013.
+    pub fn default_grid() -> Self {
+        let grid = Grid::from_toml_str(DEFAULT_GRID_TOML, "database/default-grid.toml")
+            .expect("the committed default grid is valid (tests/db.rs)");
+        let cfg = Self {
+            grid,
+            ..Self::thesis()
+        };
+        cfg.with_settings_toml(DEFAULT_SETTINGS_TOML, "database/default-settings.toml")
+            .expect("the committed default settings are valid (tests/db.rs)")
+    }
+
+    /// The thesis' build: the grid of Eq 5.30, default settings, seed 2013 (the embedded
+    /// `database/thesis.rovdb`).
     pub fn thesis() -> Self {
         Self {
             grid: Grid::thesis(),

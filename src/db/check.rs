@@ -1,39 +1,42 @@
-//! Semantic checks of a decoded database: the checksum proves that a file is the one that was
-//! written, not that what was written makes sense (a payload edited by hand and checksummed
-//! again decodes). [`check`] runs after decoding, on every file and on the embedded database,
-//! and refuses the first thing wrong, naming the entry and the field.
+//! Semantic checks of a database: the checksum proves that a file is the one that was written,
+//! not that what was written makes sense (a payload edited by hand and checksummed again
+//! decodes). Every file and the embedded databases are read through [`load`], which checks
+//! what a file stores (format 4: per entry the commands, the energy and the optimizers'
+//! reports; docs/decisions.md, D97), recomputes the rest by replaying the commands, and
+//! refuses the first thing wrong, naming the file, the entry and the field.
 //!
-//! What is checked, in order:
+//! # Reading a file ([`load`]), in order
 //!
 //! 1. **Header**: the grid, the OCP, GA and SCP settings, the retry policy, the shard, the
 //!    gains and the vehicle parameters are each valid (the checks of the files they come
 //!    from), and the vehicle hash matches the parameters.
 //! 2. **Every number is finite**, anywhere ([`super::walk`]).
-//! 3. **Each entry**, field by field from its struct:
-//!    * bookkeeping: index inside the grid, key matching it, entries sorted and unique, inside
-//!      the shard; attempts within the retry policy; the GA seed one of the case's attempt
-//!      seeds ([`case_seed`]);
-//!    * the problem: yaw plane, the header's plant; boundary conditions in the entry's grid
-//!      cell (start at the origin heading 0, target at `(d cos psi, d sin psi)` heading
-//!      `psi`, Eq 5.27-5.28 in NED; speeds the cell's or lowered to what the vehicle reaches,
-//!      never raised); the horizon `t_f` the header's time rule gives
-//!      ([`horizon`]), its interval count and length
-//!      ([`ShootingSettings::intervals`](crate::ocp::transcription::ShootingSettings::intervals));
-//!    * the solution: one command per interval within the thrust limit; a trajectory from 0
-//!      to `t_f` at increasing times; the status what the outcome makes it (a good entry
-//!      reached its target), a failed one with a reason; energies and costs non-negative;
-//!      the GA schedule as long as the header's `n` says.
-//! 4. **Each entry replayed**: its commands flown again on the header's plant from the start
-//!    of its grid cell ([`solution_of`], the function the build stores), every scalar of the
-//!    result (trajectory, terminal state and errors, outcome, energy) equal to the stored one
-//!    within [`REPLAY`]. The replays are independent and run in parallel.
+//! 3. **Each stored entry**: index inside the grid, key matching it, entries sorted and unique,
+//!    inside the shard; attempts within the retry policy; the GA seed one of the case's attempt
+//!    seeds ([`case_seed`]); a failure with a reason; the reports' energies and costs
+//!    non-negative, the GA schedule as long as the header's `n` says; as many commands as the
+//!    header's mesh gives the grid cell's horizon ([`horizon`],
+//!    [`ShootingSettings::intervals`](crate::ocp::transcription::ShootingSettings::intervals)),
+//!    each within the thrust limits.
+//! 4. **Each entry replayed** (in parallel): its commands flown again on the header's plant from
+//!    the start of its grid cell ([`solution_of`], the function the build stores), which gives
+//!    the full solution (boundary conditions, horizon, terminal state and errors, outcome,
+//!    trajectory); its energy must be the stored one within [`REPLAY`], and a good entry must
+//!    reach its target.
 //!
-//! The replay is what makes a changed number in a trajectory or an energy detectable at all:
-//! no closed-form relation ties a sampled state to its neighbours exactly. Its cost is one
-//! simulation per entry at load time (`cargo bench --bench lookup -- db_load` measures it on
-//! the default database). Its consequence: a change of the plant's numerics beyond [`REPLAY`] makes every
-//! database built before it refused, with a message that says to rebuild it; a database
-//! whose guidance would differ from what its plant now does is exactly what must not load.
+//! The replay's cost is one simulation per entry at load time (`cargo bench --bench db_load`).
+//! Its consequence: a change of the plant's numerics beyond [`REPLAY`] makes every database
+//! built before it refused, with a message that says to rebuild it; a database whose guidance
+//! would differ from what its plant now does is exactly what must not load.
+//!
+//! # A database in memory ([`check`])
+//!
+//! A database with full solutions (after a build) is checked as a file of format 3 was: the
+//! same header and bookkeeping checks, the boundary conditions in the entry's grid cell (start
+//! at the origin heading 0, target at `(d cos psi, d sin psi)` heading `psi`, Eq 5.27-5.28 in
+//! NED; speeds the cell's or lowered to what the vehicle reaches, never raised), the horizon
+//! and its mesh, a trajectory from 0 to `t_f` at increasing times, and every scalar of the
+//! replay equal to the stored one within [`REPLAY`].
 //!
 //! What no check can pin down, because nothing stored depends on it (the optimizers' settings
 //! and reports, the cost weights and terminal box, the gains, a failure's text), is left as
@@ -41,13 +44,17 @@
 
 use super::build::BuildConfig;
 use super::container::{self, DbError};
-use super::format::{case_seed, vehicle_hash, Database, Entry, EntryStatus, Header};
+use super::format::{
+    case_seed, vehicle_hash, Database, Entry, EntryStatus, Header, StoredDatabase, StoredEntry,
+};
 use super::grid::Grid;
 use super::walk;
 use crate::input::Validate;
 use crate::ocp::plant::Space;
 use crate::ocp::problem::horizon;
-use crate::ocp::solve::{solution_of, Outcome, Solution};
+use crate::ocp::problem::Problem;
+use crate::ocp::scp::ScpReport;
+use crate::ocp::solve::{solution_of, GaReport, Outcome, Solution};
 use crate::vehicle::thrusters::{ThrusterSet, Thrusts};
 use rayon::prelude::*;
 use std::path::Path;
@@ -101,12 +108,11 @@ fn non_negative(field: &str, v: f64) -> Check {
 }
 
 impl Database {
-    /// Decode and check a file's bytes ([`check`]); `source` names it in errors.
+    /// Decode a file's bytes, check what it stores and recompute the rest ([`load`]); `source`
+    /// names it in errors.
     pub fn from_bytes(bytes: &[u8], source: &str) -> Result<Self, DbError> {
-        let db: bincode::serde::Compat<Database> = container::decode(bytes, source)?;
-        let db = db.0;
-        db.check(source)?;
-        Ok(db)
+        let db: bincode::serde::Compat<StoredDatabase> = container::decode(bytes, source)?;
+        load(db.0, source)
     }
 
     /// Read a database file: a regular file of bounded size, decoded and checked.
@@ -115,13 +121,80 @@ impl Database {
         Self::from_bytes(&bytes, &path.display().to_string())
     }
 
-    /// The semantic checks of this module: a file that decodes must also make sense (every
-    /// number finite, every entry in its grid cell and consistent with the header, replayed).
+    /// The semantic checks of this module on a database in memory (every number finite,
+    /// every entry in its grid cell and consistent with the header, replayed): what a file
+    /// stores is checked by [`load`], which recomputes the rest.
     pub fn check(&self, source: &str) -> Result<(), DbError> {
         check(self, source)
     }
 }
 
+/// A stored database checked and completed (module docs, "Reading a file"): the header and
+/// every number, each entry's bookkeeping, reports and commands (one per interval of its
+/// grid cell's horizon, within the thrust limits), then each entry replayed in parallel into
+/// its full [`Solution`], whose energy must be the stored one within [`REPLAY`] and whose
+/// outcome its status. The error names `file`, the entry and the field.
+pub fn load(db: StoredDatabase, file: &str) -> Result<Database, DbError> {
+    let at = |place: String, b: Bad| DbError::Inconsistent {
+        file: file.to_string(),
+        place,
+        field: b.field,
+        reason: b.reason,
+    };
+    let h = &db.header;
+    let g = &h.grid;
+    let place = |k: usize| match db.entries.get(k).map(|e| e.index) {
+        Some(i) if i < g.len() => format!("entry {k} ({})", g.key_text(&g.key_of(i))),
+        _ => format!("entry {k}"),
+    };
+    check_header(h).map_err(|b| at("header".into(), b))?;
+    if let Some(path) = walk::find(&db, |x| !x.is_finite()) {
+        let (entry, field) = split_entry(&path);
+        let reason = "is not a finite number".to_string();
+        let place = entry.map_or_else(|| "header".into(), place);
+        return Err(at(place, Bad { field, reason }));
+    }
+    let cfg = BuildConfig::from_header(h);
+    let mut problems = Vec::with_capacity(db.entries.len());
+    for (k, e) in db.entries.iter().enumerate() {
+        let previous = k.checked_sub(1).map(|p| db.entries[p].index);
+        let problem = check_stored(h, &cfg, e, previous).map_err(|b| at(place(k), b))?;
+        problems.push(problem);
+    }
+    let replayed: Vec<Result<Entry, Bad>> = (db.entries.par_iter().zip(&problems))
+        .map(|(e, p)| replay_stored(p, e))
+        .collect();
+    let mut entries = Vec::with_capacity(replayed.len());
+    for (k, r) in replayed.into_iter().enumerate() {
+        entries.push(r.map_err(|b| at(place(k), b))?);
+    }
+    Ok(Database {
+        header: db.header,
+        entries,
+    })
+}
+
+/// A stored entry's bookkeeping, reports and commands; the problem of its grid cell.
+fn check_stored(
+    h: &Header,
+    cfg: &BuildConfig,
+    e: &StoredEntry,
+    previous: Option<usize>,
+) -> Result<Problem, Bad> {
+    let id = Id::of_stored(e);
+    check_bookkeeping(h, &id, previous)?;
+    let s = &e.solution;
+    check_reports(h, &e.status, &s.ga, &s.scp)?;
+    non_negative("solution.energy", s.energy)?;
+    let problem = cfg.problem(e.index).map_err(|err| Bad {
+        field: "solution".into(),
+        reason: format!("its grid cell cannot be posed: {err}"),
+    })?;
+    let n = cfg.ocp.shooting.intervals(problem.t_f);
+    let th = cfg.vehicle.thrusters.all();
+    check_command_list(&s.commands, n, th).map_err(within("solution"))?;
+    Ok(problem)
+}
 /// Check a decoded database (module docs); the error names `file`, the entry and the field.
 pub fn check(db: &Database, file: &str) -> Result<(), DbError> {
     let at = |place: String, b: Bad| DbError::Inconsistent {
@@ -223,11 +296,12 @@ fn check_header(h: &Header) -> Check {
 /// One entry (module docs, item 3) without its replay ([`check_replay`], run in parallel by
 /// [`check`]); `previous` is the index of the entry before it.
 fn check_entry(h: &Header, e: &Entry, previous: Option<usize>) -> Check {
-    check_bookkeeping(h, e, previous)?;
+    check_bookkeeping(h, &Id::of(e), previous)?;
     let s = &e.solution;
     check_boundaries(&h.grid, e.index, s).map_err(within("solution"))?;
     check_horizon(h, s).map_err(within("solution"))?;
-    check_commands(h, s).map_err(within("solution"))?;
+    let th = h.vehicle.thrusters.all();
+    check_command_list(&s.commands, s.intervals, th).map_err(within("solution"))?;
     check_times(s).map_err(within("solution"))?;
     check_outcome(h, e)
 }
@@ -240,8 +314,36 @@ fn within(table: &'static str) -> impl Fn(Bad) -> Bad {
     }
 }
 
+/// The bookkeeping fields of an entry, in memory or stored.
+struct Id {
+    index: usize,
+    key: super::grid::CaseKey,
+    attempts: u32,
+    seed: u64,
+}
+
+impl Id {
+    fn of(e: &Entry) -> Self {
+        Self {
+            index: e.index,
+            key: e.key,
+            attempts: e.attempts,
+            seed: e.seed,
+        }
+    }
+
+    fn of_stored(e: &StoredEntry) -> Self {
+        Self {
+            index: e.index,
+            key: e.key,
+            attempts: e.attempts,
+            seed: e.seed,
+        }
+    }
+}
+
 /// Index, key, order, shard, attempts and seed.
-fn check_bookkeeping(h: &Header, e: &Entry, previous: Option<usize>) -> Check {
+fn check_bookkeeping(h: &Header, e: &Id, previous: Option<usize>) -> Check {
     let g = &h.grid;
     if e.index >= g.len() {
         return bad(
@@ -342,20 +444,18 @@ fn check_horizon(h: &Header, s: &Solution) -> Check {
     expect_close("interval", s.interval, s.t_f / n as f64, "t_f / intervals")
 }
 
-/// One command per interval, each within the thrust limit.
-fn check_commands(h: &Header, s: &Solution) -> Check {
-    if s.commands.len() != s.intervals {
+/// One command per interval (`intervals` of them), each within the thrust limit.
+fn check_command_list(commands: &[Thrusts], intervals: usize, th: &ThrusterSet) -> Check {
+    if commands.len() != intervals {
         return bad(
             "commands",
             format!(
-                "{} commands for {} intervals",
-                s.commands.len(),
-                s.intervals
+                "{} commands for the {intervals} intervals of the horizon",
+                commands.len()
             ),
         );
     }
-    let th = h.vehicle.thrusters.all();
-    for (k, c) in s.commands.iter().enumerate() {
+    for (k, c) in commands.iter().enumerate() {
         within_thrust(&format!("commands[{k}]"), c, th)?;
     }
     Ok(())
@@ -463,22 +563,28 @@ fn check_outcome(h: &Header, e: &Entry) -> Check {
     if e.status == EntryStatus::Good && s.outcome != Outcome::Reached {
         return bad("status", "is marked good but misses its target tolerance");
     }
-    if let EntryStatus::Failed { reason } = &e.status {
+    check_reports(h, &e.status, &s.ga, &s.scp)
+}
+
+/// A failure has a reason; the reports' energies and costs are non-negative; the GA schedule is
+/// as long as the header's `n` says.
+fn check_reports(h: &Header, status: &EntryStatus, ga: &GaReport, scp: &ScpReport) -> Check {
+    if let EntryStatus::Failed { reason } = status {
         if reason.is_empty() {
             return bad("status", "is failed without a reason");
         }
     }
     for (field, v) in [
-        ("solution.ga.energy", s.ga.energy),
-        ("solution.ga.cost", s.ga.cost),
-        ("solution.scp.energy", s.scp.energy),
-        ("solution.scp.defect", s.scp.defect),
+        ("solution.ga.energy", ga.energy),
+        ("solution.ga.cost", ga.cost),
+        ("solution.scp.energy", scp.energy),
+        ("solution.scp.defect", scp.defect),
     ] {
         non_negative(field, v)?;
     }
     let genes = 2 * h.ocp.intervals;
-    if s.ga.schedule.len() != genes {
-        let n = s.ga.schedule.len();
+    if ga.schedule.len() != genes {
+        let n = ga.schedule.len();
         let reason = format!(
             "has {n} values; the header's n = {} gives {genes}",
             h.ocp.intervals
@@ -486,6 +592,43 @@ fn check_outcome(h: &Header, e: &Entry) -> Check {
         return bad("solution.ga.schedule", reason);
     }
     Ok(())
+}
+
+/// A stored entry flown again on the header's plant ([`solution_of`], the function the build
+/// stores): its full solution, refused if the energy is not the stored one within [`REPLAY`]
+/// or if a good entry's commands miss the target.
+fn replay_stored(problem: &Problem, e: &StoredEntry) -> Result<Entry, Bad> {
+    let s = &e.solution;
+    let tr = problem.transcription();
+    let commands: Vec<Thrusts> = (s.commands.iter())
+        .map(|c| tr.model.thrusters.compact(c))
+        .collect();
+    let solution = solution_of(problem, &tr, &commands, s.ga.clone(), s.scp.clone());
+    let (x, w) = (s.energy, solution.energy);
+    if (x - w).abs() > REPLAY * (1.0 + x.abs().max(w.abs())) {
+        return Err(Bad {
+            field: "solution.energy".into(),
+            reason: format!(
+                "{x} is not the {w} that the entry's commands give on the header's plant: \
+                 the energy or the commands were changed (a database built for another plant \
+                 must be rebuilt)"
+            ),
+        });
+    }
+    if e.status == EntryStatus::Good && solution.outcome != Outcome::Reached {
+        return Err(Bad {
+            field: "status".into(),
+            reason: "is marked good but its commands miss the target tolerance".into(),
+        });
+    }
+    Ok(Entry {
+        index: e.index,
+        key: e.key,
+        status: e.status.clone(),
+        attempts: e.attempts,
+        seed: e.seed,
+        solution,
+    })
 }
 
 #[cfg(test)]

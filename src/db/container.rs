@@ -21,7 +21,7 @@ pub const MAGIC: [u8; 8] = *b"ROVOCDB\0";
 
 /// The container and payload format this build writes and the only one it reads. Bump it on any
 /// change to the byte layout or to the payload schema (see `docs/database-format.md`).
-pub const FORMAT_VERSION: u32 = 3;
+pub const FORMAT_VERSION: u32 = 4;
 
 /// Bytes before the payload: magic (8) + version (4) + payload length (8).
 pub const HEADER_LEN: usize = 8 + 4 + 8;
@@ -91,8 +91,9 @@ pub enum DbError {
     },
     /// The file has a format version this build does not read.
     #[error(
-        "{file}: unsupported database format version {found}; this build reads version \
-         {supported} (rebuild the database with `rov-oc build-db`)"
+        "{file}: field `format_version` (bytes 8..12): unsupported database format version \
+         {found}; this build reads version {supported} (rebuild the database with `rov-oc \
+         build-db`)"
     )]
     UnsupportedVersion {
         /// The file.

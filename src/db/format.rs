@@ -15,8 +15,10 @@ use super::grid::{CaseKey, Grid};
 use crate::control::AutopilotGains;
 use crate::ocp::ga::GaSettings;
 use crate::ocp::problem::OcpSettings;
+use crate::ocp::scp::ScpReport;
 use crate::ocp::scp::ScpSettings;
-use crate::ocp::solve::Solution;
+use crate::ocp::solve::{GaReport, Solution};
+use crate::vehicle::thrusters::Thrusts;
 use crate::vehicle::VehicleParams;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
@@ -108,6 +110,85 @@ pub struct Database {
     pub entries: Vec<Entry>,
 }
 
+/// What a file stores of an entry (format 4): what the replay needs and what it cannot
+/// recompute. Everything else of a [`Solution`] (boundary conditions, horizon, interval
+/// count, terminal state and errors, outcome and the sampled trajectory) follows from the
+/// header, the grid cell and the commands, and is recomputed when the file is read
+/// ([`super::check`]; docs/decisions.md, D97).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StoredEntry {
+    /// Flat index in the grid.
+    pub index: usize,
+    /// Key in the grid.
+    pub key: CaseKey,
+    /// Good or failed.
+    pub status: EntryStatus,
+    /// Attempts it took (1 = first try).
+    pub attempts: u32,
+    /// GA seed of the stored attempt.
+    pub seed: u64,
+    /// The stored part of the solution.
+    pub solution: StoredSolution,
+}
+
+/// The part of a [`Solution`] a file stores.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StoredSolution {
+    /// The optimal commands, one per interval, in layout order.
+    pub commands: Vec<Thrusts>,
+    /// The energy of the commands (J): recomputed on reading and compared, so that a file whose
+    /// commands the plant no longer flies the same way is refused.
+    pub energy: f64,
+    /// The GA stage's report (not recomputable without the GA).
+    pub ga: GaReport,
+    /// The SCP stage's report (not recomputable without the SCP).
+    pub scp: ScpReport,
+}
+
+/// A whole file's payload (format 4).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StoredDatabase {
+    /// How it was made.
+    pub header: Header,
+    /// Entries, sorted by index.
+    pub entries: Vec<StoredEntry>,
+}
+
+impl StoredEntry {
+    /// The stored part of `e`.
+    pub fn of(e: &Entry) -> Self {
+        let s = &e.solution;
+        Self {
+            index: e.index,
+            key: e.key,
+            status: e.status.clone(),
+            attempts: e.attempts,
+            seed: e.seed,
+            solution: StoredSolution {
+                commands: s.commands.clone(),
+                energy: s.energy,
+                ga: s.ga.clone(),
+                scp: s.scp.clone(),
+            },
+        }
+    }
+}
+
+impl StoredDatabase {
+    /// The stored part of `db`.
+    pub fn of(db: &Database) -> Self {
+        Self {
+            header: db.header.clone(),
+            entries: db.entries.iter().map(StoredEntry::of).collect(),
+        }
+    }
+
+    /// Encode to the file format (framing, checksum).
+    pub fn to_bytes(&self) -> Result<Vec<u8>, DbError> {
+        container::encode(&bincode::serde::Compat(self))
+    }
+}
+
 /// The header's vehicle in a binary payload: the text of its JSON form, which a parameter set's
 /// schema needs (optional fields with defaults, a list of thrusters: bincode, which is not
 /// self-describing, cannot read them), and which reads as any `--params` file does.
@@ -160,9 +241,9 @@ fn hex(bytes: &[u8]) -> String {
 /// Reading (`Database::from_bytes`, `Database::read`) decodes and then checks: it lives with
 /// the checks, in `super::check`.
 impl Database {
-    /// Encode to the file format (framing, checksum).
+    /// Encode to the file format (framing, checksum): its [`StoredDatabase`].
     pub fn to_bytes(&self) -> Result<Vec<u8>, DbError> {
-        container::encode(&bincode::serde::Compat(self))
+        StoredDatabase::of(self).to_bytes()
     }
 
     /// Write atomically (a failure leaves any previous file intact).

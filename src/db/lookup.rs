@@ -59,6 +59,9 @@
 //! * **Speed bins.** Initial speed: the bin nearest the current surge speed. Final speed: the
 //!   bin nearest `final_speed`, which the guidance sets to the cruise speed for intermediate
 //!   entries and to the requested `u_f` only on the final approach to the last waypoint.
+//! * **Denser grids** (docs/decisions.md, D99): every rule above is over the grid's lists, so
+//!   a grid with more distances, headings up to 180 deg (no waypoint is then behind the
+//!   largest bin) and more speeds is used bin by bin, each the nearest, with no other change.
 //! * **Missing entries** (a partial database): the nearest available final-speed bin, then the
 //!   nearest initial-speed bin; if none is good, [`Selection::NoEntry`] and the guidance flies
 //!   LOS instead. A failed entry is never selected.

@@ -39,6 +39,7 @@ pub mod format;
 pub mod grid;
 pub mod lookup;
 pub mod merge;
+pub mod mesh;
 pub mod walk;
 
 pub use container::{DbError, Summary, FORMAT_VERSION};
