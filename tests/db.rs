@@ -143,20 +143,29 @@ fn the_names_select_the_thesis_and_the_default_database() {
     assert_eq!(default_file, BuildConfig::default_grid().grid);
 }
 
-/// A file stores the commands, not what replaying them gives: a tiny build's file is a
-/// fraction of the full solutions' encoding, and reads back to the same database.
+/// A file stores the commands, not what replaying them gives: each entry of a tiny build (3 m
+/// cases, the shortest trajectories) takes a third or less of its full solution's encoding,
+/// and the file reads back to the same database.
 #[test]
 fn a_small_grid_builds_and_loads_in_the_compact_format() {
     let db = build(&tiny(), false, |_, _| {}).unwrap();
+    for e in &db.entries {
+        let stored = encoded_len(&rov_oc::db::format::StoredEntry::of(e));
+        let full = encoded_len(e);
+        assert!(
+            3 * stored < full,
+            "{stored} bytes stored for {full} of full solution"
+        );
+    }
     let bytes = db.to_bytes().unwrap();
-    let full = bincode::serde::encode_to_vec(&db, bincode::config::standard()).unwrap();
-    assert!(
-        bytes.len() * 4 < full.len(),
-        "{} bytes stored for {} of full solutions",
-        bytes.len(),
-        full.len()
-    );
     assert_eq!(Database::from_bytes(&bytes, "tiny").unwrap(), db);
+}
+
+/// The length of a value's bincode encoding, as a file stores it.
+fn encoded_len<T: serde::Serialize>(v: &T) -> usize {
+    bincode::serde::encode_to_vec(v, bincode::config::standard())
+        .unwrap()
+        .len()
 }
 
 #[test]

@@ -5,7 +5,6 @@
 //! optimizers' reports); `random_payload_edits_are_refused_or_harmless` measures the same over
 //! random bit flips.
 
-use rov_oc::db::check::REPLAY;
 use rov_oc::db::format::{Database, EntryStatus, StoredDatabase};
 use rov_oc::db::{walk, DbError};
 
@@ -132,9 +131,13 @@ fn the_message_names_file_entry_key_and_field() {
 /// What a database stores that no check can pin down, because nothing in an entry depends on
 /// it: the optimizers' settings and reports, the cost weights, the terminal box, the gains, the
 /// build's version, a failure's text, and the sampling interval of the recomputed trajectory.
-/// Guidance reads none of it but the trajectory, which the replay samples afresh.
-const UNCHECKABLE: [&str; 12] = [
+/// Guidance reads none of it but the trajectory, which the replay samples afresh. And the
+/// grid's values, which are checked only through the entries of their cells (this database has
+/// three: a value no entry uses is not checked, and a target moved within the tolerance is
+/// still reached).
+const UNCHECKABLE: [&str; 13] = [
     "header.ocp.sample_interval",
+    "header.grid.",
     "header.crate_version",
     "header.ga.",
     "header.scp.",
@@ -148,10 +151,19 @@ const UNCHECKABLE: [&str; 12] = [
     ".status.Failed",
 ];
 
+/// A file stores no value twice (format 4), so a stored value is checked through what it does:
+/// the replayed energy (to [`REPLAY`]) and the target reached. A change whose effect stays below
+/// that is undetectable and harmless; these bound it: relative for every value (a grid heading
+/// 2e-6 deg off moves a target by micrometres), absolute for a command (N, ten-thousandths of
+/// the thrust range: a small command's effect on the energy is smaller still).
+const UNSEEN: f64 = 1e-6;
+const COMMAND_RESOLUTION: f64 = 1e-4;
+
 /// `ROV_EDITS` random single-bit flips (default 300) in the payload of the small database,
 /// the checksum recomputed, so that only decoding and the semantic checks stand in the way.
-/// An edit that is accepted must leave every stored scalar within [`REPLAY`] of the original,
-/// or change only what no check can pin down ([`UNCHECKABLE`]).
+/// An edit that is accepted must leave every stored scalar within [`UNSEEN`] of the original (a
+/// command within [`COMMAND_RESOLUTION`]), or change only what no check can pin down
+/// ([`UNCHECKABLE`]).
 #[test]
 fn random_payload_edits_are_refused_or_harmless() {
     let db = StoredDatabase::of(&small_db());
@@ -189,7 +201,8 @@ fn random_payload_edits_are_refused_or_harmless() {
                 continue;
             }
             let path = path_of(&db, i);
-            let small = (a - b).abs() <= REPLAY * (1.0 + a.abs().max(b.abs()));
+            let small = (a - b).abs() <= UNSEEN * (1.0 + a.abs().max(b.abs()))
+                || (path.contains(".commands[") && (a - b).abs() <= COMMAND_RESOLUTION);
             let free = UNCHECKABLE.iter().any(|u| path.contains(u));
             assert!(
                 small || free,
@@ -205,7 +218,8 @@ fn random_payload_edits_are_refused_or_harmless() {
     }
     println!(
         "{n} random bit flips in the payload: {decoded} decode, {} refused by the semantic \
-         checks, {tiny} accepted changing a value by at most {REPLAY:e} (relative), \
+         checks, {tiny} accepted changing a value by at most {UNSEEN:e} (relative) or a command by \
+         {COMMAND_RESOLUTION:e} N, \
          {uncheckable} accepted changing only settings or reports nothing depends on",
         decoded - tiny - uncheckable
     );

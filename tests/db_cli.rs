@@ -283,13 +283,13 @@ fn verify_rejects_corrupted_truncated_and_foreign_files_naming_them() {
     std::fs::write(d.path("cut.rovdb"), &bytes[..bytes.len() - 7]).unwrap();
     std::fs::write(d.path("foreign.rovdb"), b"PK\x03\x04 not a database at all").unwrap();
     let mut future = bytes.clone();
-    future[8] = 4;
+    future[8] = 5;
     std::fs::write(d.path("future.rovdb"), &future).unwrap();
     for (name, what) in [
         ("flipped.rovdb", "bad checksum"),
         ("cut.rovdb", "truncated"),
         ("foreign.rovdb", "wrong magic"),
-        ("future.rovdb", "version 4"),
+        ("future.rovdb", "version 5"),
         ("absent.rovdb", "absent.rovdb"),
     ] {
         let e = fails(run(&["db", "verify", &d.s(name)]));
@@ -373,7 +373,7 @@ fn show_and_info_print_text_and_json() {
     assert_eq!(v["counts"]["entries"], 2);
     assert_eq!(v["counts"]["good"], 2);
     assert_eq!(v["cases"], 2);
-    assert_eq!(v["format_version"], 3);
+    assert_eq!(v["format_version"], 4);
     assert_eq!(v["ga"]["population_size"], 20);
     assert_eq!(v["checksum_sha256"].as_str().map(str::len), Some(64));
     assert_eq!(
@@ -454,4 +454,20 @@ fn a_build_removes_the_temporary_files_of_killed_builds_into_the_same_file() {
     assert!(!stale.exists(), "the stale temporary file is left");
     assert!(other.exists());
     assert!(d.path("db.rovdb").exists());
+}
+
+/// `thesis` and `default` name the embedded databases wherever a database is given.
+#[test]
+fn the_thesis_database_is_named_by_one_word() {
+    let o = ok(run(&["db", "info", "thesis", "--json"]));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("info --json is JSON");
+    assert_eq!(v["cases"], 135);
+    assert_eq!(v["file"], "<embedded database/thesis.rovdb>");
+    assert_eq!(
+        v["grid"]["headings_deg"],
+        serde_json::json!([90.0, 45.0, 10.0, 5.0, 1.0])
+    );
+    let o = ok(run(&["db", "info", "default", "--json"]));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["file"], "<embedded database/default.rovdb>");
 }
