@@ -16,9 +16,10 @@
 //! * **current**: with probability [`MissionSpec::current_probability`] a constant horizontal
 //!   current of uniform direction and a speed up to [`MissionSpec::current_max`], below the
 //!   cruise speed (scenario validation refuses currents a waypoint upstream could not beat);
-//! * **obstacles**: in the yaw plane, with probability [`MissionSpec::obstacle_probability`],
-//!   1-3 circles of radius 2-6 m on legs longer than 40 m, centred near the leg, clear of every
-//!   waypoint and of the start by 8 m plus the radius;
+//! * **obstacles**: in the yaw plane (and in 3D with [`MissionSpec::obstacles_in_3d`]), with
+//!   probability [`MissionSpec::obstacle_probability`], 1-3 circles of radius 2-6 m through the
+//!   water column on legs longer than 40 m, centred near the leg, clear of every waypoint and
+//!   of the start by 8 m plus the radius;
 //! * **final values**: `u_f` (0.2-0.8 m/s; none in the pitch plane when the last leg runs back
 //!   along the held heading, since Algorithm 1 flies it in reverse and `u_f >= 0`) and
 //!   `psi_f` (uniform; yaw plane and 3D), each with probability
@@ -57,8 +58,13 @@ pub struct MissionSpec {
     /// Largest current speed (m/s).
     #[serde(rename = "current_max_mps")]
     pub current_max: f64,
-    /// Probability of obstacles (yaw plane only).
+    /// Probability of obstacles (yaw plane, and 3D with `obstacles_in_3d`).
     pub obstacle_probability: f64,
+    /// Obstacles in 3D missions too. Off by default, so that the default missions of a seed
+    /// stay what they were when 3D missions had none; the 3D missions of a seed then differ
+    /// from the obstacle draw on.
+    #[serde(rename = "obstacles_in_3d")]
+    pub obstacles_in_3d: bool,
     /// Probability of each final value (`u_f`, `psi_f`).
     pub final_probability: f64,
 }
@@ -66,7 +72,7 @@ pub struct MissionSpec {
 impl Default for MissionSpec {
     /// Equal weights of the three planes, 2-10 waypoints, legs 5-120 m within 300 m of the
     /// start, depths 2-60 m, cruise 0.4-1.0 m/s, a current up to 0.3 m/s in 60 % of the
-    /// missions, obstacles in 25 % of the yaw-plane ones, each final value in 70 %.
+    /// missions, obstacles in 25 % of the yaw-plane ones (none in 3D), each final value in 70 %.
     fn default() -> Self {
         Self {
             planes: [1.0, 1.0, 1.0],
@@ -78,6 +84,7 @@ impl Default for MissionSpec {
             current_probability: 0.6,
             current_max: 0.3,
             obstacle_probability: 0.25,
+            obstacles_in_3d: false,
             final_probability: 0.7,
         }
     }
@@ -244,7 +251,9 @@ pub fn mission(spec: &MissionSpec, seed: u64, index: u64) -> Scenario {
     );
     let rho = ACCEPTANCE_RADII[rng.random_range(0..ACCEPTANCE_RADII.len())];
     let current = current(&mut rng, spec, cruise);
-    let obstacles = if plane == Plane::Yaw && rng.random::<f64>() < spec.obstacle_probability {
+    let may_have_obstacles =
+        plane == Plane::Yaw || (plane == Plane::ThreeD && spec.obstacles_in_3d);
+    let obstacles = if may_have_obstacles && rng.random::<f64>() < spec.obstacle_probability {
         obstacles(&mut rng, start, &wps)
     } else {
         Vec::new()
@@ -341,5 +350,30 @@ mod tests {
         assert!(with_psi > 60, "{with_psi}");
         assert_ne!(mission(&spec, 3, 0), mission(&spec, 3, 1));
         assert_ne!(mission(&spec, 3, 0), mission(&spec, 4, 0));
+    }
+
+    /// Obstacles in 3D are opt-in: without them no 3D mission has any; with them some do,
+    /// every mission still validates, and the yaw-plane and pitch-plane missions are the same.
+    #[test]
+    fn obstacles_in_3d_change_only_the_3d_missions() {
+        let plain = MissionSpec::default();
+        let with = MissionSpec {
+            obstacles_in_3d: true,
+            ..plain
+        };
+        let mut in_3d = 0;
+        for i in 0..200 {
+            let (a, b) = (mission(&plain, 3, i), mission(&with, 3, i));
+            if a.plane() != Plane::ThreeD {
+                assert_eq!(a, b, "mission {i}");
+                continue;
+            }
+            assert!(a.obstacles.is_empty(), "mission {i}");
+            if let Err(e) = crate::input::Validate::validate(&b) {
+                panic!("mission {i}: {e}");
+            }
+            in_3d += usize::from(!b.obstacles.is_empty());
+        }
+        assert!(in_3d > 5, "{in_3d} 3D missions with obstacles");
     }
 }

@@ -1,5 +1,5 @@
 //! `rov-oc batch-missions [--missions N] [--seed S] [--methods los,ilos,alos,oc]
-//! [--nav truth|ekf] [--jobs N] [--quiet] [--json]`: fly seeded random missions ([`rov_oc::batch::random_mission`])
+//! [--nav truth|ekf] [--obstacles-3d] [--jobs N] [--quiet] [--json]`: fly seeded random missions ([`rov_oc::batch::random_mission`])
 //! with each method in parallel and report the endings, the final values and the diagnostics
 //! of every failure ([`rov_oc::batch::missions`]). Deterministic for a seed, whatever the
 //! thread count.
@@ -9,6 +9,7 @@ use super::guide::{load_database, Nav};
 use super::output::out;
 use super::CliResult;
 use rov_oc::batch::missions::{run_batch, MissionSettings};
+use rov_oc::batch::random_mission::MissionSpec;
 use rov_oc::guidance::method::Method;
 
 /// Arguments of `rov-oc batch-missions`.
@@ -44,6 +45,10 @@ pub struct Args {
     /// `rov-oc guide`.
     #[arg(long, value_name = "N")]
     pub scenario: Option<u64>,
+    /// Obstacles in the 3D missions too (by default only yaw-plane missions have any); the 3D
+    /// missions of a seed then differ from the default ones.
+    #[arg(long)]
+    pub obstacles_3d: bool,
 }
 
 /// Run `rov-oc batch-missions`.
@@ -51,8 +56,12 @@ pub fn run(a: Args) -> CliResult {
     if a.missions == 0 || a.missions > 100_000 {
         return Err(format!("--missions {}: give 1 to 100000 missions", a.missions).into());
     }
+    let spec = MissionSpec {
+        obstacles_in_3d: a.obstacles_3d,
+        ..MissionSpec::default()
+    };
     if let Some(i) = a.scenario {
-        let s = rov_oc::batch::random_mission::mission(&Default::default(), a.seed, i);
+        let s = rov_oc::batch::random_mission::mission(&spec, a.seed, i);
         out!("{}", toml::to_string(&s)?)?;
         return Ok(());
     }
@@ -68,6 +77,7 @@ pub fn run(a: Args) -> CliResult {
         None
     };
     let settings = MissionSettings {
+        spec,
         nav: a.nav.into(),
         ..MissionSettings::default()
     };
