@@ -226,3 +226,40 @@ fn oc_turns_back_to_waypoints_behind_it() {
         assert!(fallbacks.is_empty(), "{off} deg: {fallbacks:?}");
     }
 }
+
+/// While Algorithm 3 steers, WPG-OC plays no entry (docs/decisions.md, D65): the line of
+/// sight at the cruise speed, no sway reference, no feed-forward, no entry selected; at the
+/// hand-back it selects a fresh entry from where the vehicle is. A waypoint 30 m away, 100 deg
+/// to starboard, from cruise speed: an entry from the first step.
+#[test]
+fn oc_plays_no_entry_while_algorithm_3_steers() {
+    use rov_oc::control::Measurement;
+    use rov_oc::guidance::Guidance;
+    let text = "[initial]\nspeeds = [0.65, 0.0, 0.0]\n[route]\nwaypoints = [[-5.0, 30.0]]\n\
+                cruise_speed = 0.65\n";
+    let s = Scenario::from_toml_str(text, "s.toml").unwrap();
+    let db = default_database().unwrap();
+    let mut g = s.oc_guidance(Lookup::new(db).unwrap(), 2.2);
+    let st = s.initial_state();
+    let m = Measurement {
+        eta: st.eta,
+        nu: st.nu,
+    };
+    let first = g.update(0.0, &m);
+    assert!(first.feedforward.planned && first.refs.sway.is_some());
+    assert_eq!(g.uses().len(), 1);
+    for k in 1..=300 {
+        g.avoiding(true);
+        let step = g.update(0.01 * k as f64, &m);
+        assert!(!step.feedforward.planned, "step {k}");
+        assert_eq!(step.refs.sway, None);
+        assert_eq!(step.feedforward.forces, Default::default());
+        assert_eq!(step.refs.surge, 0.65);
+    }
+    assert_eq!(g.uses().len(), 1, "no entry selected while avoiding");
+    g.avoiding(false);
+    let back = g.update(3.01, &m);
+    assert!(back.feedforward.planned);
+    assert_eq!(g.uses().len(), 2);
+    assert_eq!(g.uses()[1].t, 3.01, "a fresh entry at the hand-back");
+}

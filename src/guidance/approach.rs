@@ -354,6 +354,18 @@ impl Approach {
             .expect("a plan ends on its final straight")
     }
 
+    /// `true` while the vehicle is on the final straight (the last segment followed).
+    pub fn on_final(&self) -> bool {
+        self.active + 1 == self.segments.len()
+    }
+
+    /// `true` once `p` is past the waypoint along the final straight (its along-track distance
+    /// beyond the straight's length): the waypoint was passed (docs/decisions.md, D41).
+    pub fn past_waypoint(&self, p: [f64; 2]) -> bool {
+        let last = self.final_straight();
+        last.track(p).along >= last.length()
+    }
+
     /// Go on the final straight now, whatever part of the plan the vehicle was on: a guidance
     /// that brings the vehicle to the turn-in point on course `psi_f` by other means (the
     /// optimal-control guidance's final-leg OCP) flies the final straight after it.

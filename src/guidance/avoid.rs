@@ -3,7 +3,8 @@
 //!
 //! The wrapped guidance runs at every control step, so its waypoint bookkeeping (acceptance,
 //! Eq 5.3; missed waypoints, Eq 5.4) and its speed and vertical references are always in
-//! force. Algorithm 3 only overrides the heading reference while it is engaged.
+//! force. Algorithm 3 overrides the heading reference while it is engaged, and a played
+//! trajectory's sway speed and feed-forward with it ("While avoiding" below).
 //!
 //! ## Decisions
 //!
@@ -38,6 +39,20 @@
 //! avoiding, the heading is Algorithm 3's; on hand-back the wrapped guidance's heading (for
 //! LOS: `alpha`) takes over again.
 //!
+//! ## While avoiding: the heading alone (docs/decisions.md, D65)
+//!
+//! Algorithm 3 steers by the heading reference. A guidance that plays a planned trajectory
+//! (WPG-OC's database entries and final leg, a mission plan's legs: time-indexed surge, sway
+//! and heading references with the planned thrusts as feed-forward forces,
+//! [`crate::control::Feedforward::planned`]) would otherwise go on pushing the vehicle along the
+//! trajectory's sway speed and forces while its heading is Algorithm 3's: in the traced
+//! collisions the vehicle slid sideways at 0.2-0.3 m/s into the rock its bow pointed away from.
+//! So while Algorithm 3 steers, a planned step loses its sway reference and its feed-forward
+//! ([`steer_by_heading`]), whatever the guidance; and the guidance learns through
+//! [`Guidance::avoiding`] that it should drop the trajectory and fly the line of sight until
+//! the hand-back (WPG-OC selects a fresh entry from where the vehicle is then). A feedback
+//! guidance's sway reference (LOS's lateral hold on a final straight) is kept.
+//!
 //! ## What counts as detected (docs/decisions.md, D18)
 //!
 //! Any return in the scan, as in the thesis ("any object inside sonar beam area is detected"),
@@ -47,7 +62,7 @@
 //! approached).
 
 use super::{Guidance, GuidanceStep, WaypointOutcome};
-use crate::control::{Measurement, YawRef};
+use crate::control::{Feedforward, Measurement, YawRef};
 use crate::input::{check_interval, InputError, Validate};
 use crate::vehicle::kinematics::wrap_pi;
 use crate::world::sonar::{Return, Scan};
@@ -258,6 +273,16 @@ impl<G: Guidance> Avoid<G> {
     }
 }
 
+/// Algorithm 3's heading `psi_ref` in the step `g` (module docs, "While avoiding"): the heading
+/// reference replaced, and a played trajectory's sway speed and feed-forward forces dropped.
+pub fn steer_by_heading(g: &mut GuidanceStep, psi_ref: f64) {
+    g.refs.yaw = YawRef::Heading(psi_ref);
+    if g.feedforward.planned {
+        g.refs.sway = None;
+        g.feedforward = Feedforward::default();
+    }
+}
+
 impl<G: Guidance> Guidance for Avoid<G> {
     fn update(&mut self, t: f64, m: &Measurement) -> GuidanceStep {
         self.inner
@@ -282,7 +307,7 @@ impl<G: Guidance> Guidance for Avoid<G> {
             }
         }
         if self.mode != AvoidMode::Following {
-            g.refs.yaw = YawRef::Heading(self.psi_ref);
+            steer_by_heading(&mut g, self.psi_ref);
         }
         g
     }
@@ -461,6 +486,42 @@ mod tests {
         b.sense(&scan(0.0, 150.0));
         b.update(0.0, &at(0.0));
         assert_eq!(b.mode(), AvoidMode::Avoiding);
+    }
+
+    /// While Algorithm 3 steers, a planned step (a played trajectory) keeps its surge speed
+    /// and loses its sway speed and feed-forward forces; a feedback step's sway reference (a
+    /// lateral hold) is kept. Following, both pass through unchanged.
+    #[test]
+    fn a_played_trajectory_loses_its_sway_and_feedforward_while_avoiding() {
+        let step = |planned: bool| GuidanceStep {
+            refs: References {
+                surge: 0.4,
+                sway: Some(0.25),
+                yaw: YawRef::Heading(1.0),
+                vertical: VerticalRef::Depth(5.0),
+            },
+            active: Some(0),
+            distance: 10.0,
+            feedforward: Feedforward {
+                forces: crate::control::Forces {
+                    x: 3.0,
+                    y: -6.0,
+                    z: 0.0,
+                    n: 0.5,
+                },
+                planned,
+            },
+        };
+        let mut played = step(true);
+        steer_by_heading(&mut played, -0.5);
+        assert_eq!(played.refs.yaw, YawRef::Heading(-0.5));
+        assert_eq!(played.refs.sway, None);
+        assert_eq!(played.feedforward, Feedforward::default());
+        assert_eq!(played.refs.surge, 0.4);
+        let mut held = step(false);
+        steer_by_heading(&mut held, -0.5);
+        assert_eq!(held.refs.sway, Some(0.25), "a lateral hold is kept");
+        assert_eq!(held.feedforward, step(false).feedforward);
     }
 
     #[test]

@@ -173,8 +173,7 @@ impl PathGuidance {
             return false;
         }
         if let (Some(ap), true) = (self.approach.plan(), self.tracker.on_last()) {
-            let last = ap.segments.last().expect("a final straight");
-            return last.track([pos[0], pos[1]]).along >= last.length();
+            return ap.past_waypoint([pos[0], pos[1]]);
         }
         let (a, b) = (self.leg_start(k), self.tracker.waypoints()[k]);
         let l = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];

@@ -33,7 +33,12 @@
 //!    `psi_f`, the lateral thruster on the line, surge at `u_f`,
 //!    [`super::approach::Approach::steer`]). The last waypoint is held (neither accepted nor
 //!    missed) until the vehicle is on the final straight, so that passing through its circle
-//!    on the way round is not an arrival. If the final leg's OCP fails, or an obstacle detour
+//!    on the way round is not an arrival. The final leg is played open loop, with no position
+//!    feedback, for up to a minute and a half: where it ends more than
+//!    [`FINAL_LEG_TOLERANCE`] `rho` beside the final straight, or past the waypoint, the
+//!    approach is planned afresh from there (docs/decisions.md, D66); and once past the
+//!    waypoint along the final straight, outside its circle, the waypoint is missed, as in
+//!    path following (D41, D67). If the final leg's OCP fails, or an obstacle detour
 //!    makes its time-indexed solution stale, the approach is planned afresh from where the
 //!    vehicle is and its Dubins path flown by the line-of-sight law; it is given up, as LOS's
 //!    is, after three times its planned duration plus 60 s. Without `psi_f` the final values
@@ -45,6 +50,13 @@
 //! grid's shortest turn ([`crate::db::lookup`], docs/decisions.md, D50): a 40 m entry of the
 //! 90 deg bin flown for a 160-180 deg error ran beam-on to the waypoint for a minute, and the
 //! run stopped `stuck`.
+//!
+//! **Obstacles** (the guidance wrapped in Algorithm 3, [`super::avoid`]; docs/decisions.md,
+//! D65): while Algorithm 3 steers, no entry is played and none selected, and the final leg's
+//! solution is dropped for the planned approach: the line of sight to the target is flown at
+//! the cruise speed (its heading Algorithm 3's), as LOS flies a detour. At the hand-back an
+//! entry is selected afresh from where the vehicle is, and the stall test of the termination
+//! rule below starts again.
 //!
 //! In 3D (Sec 5.3.5) the yaw-plane database steers and Algorithm 1 sets the heave speed from the
 //! horizontal and vertical distances. In the pitch plane there is nothing for a yaw-plane
@@ -117,6 +129,12 @@ pub const FINAL_SETTLE_TIME: f64 = 3.0;
 /// cruise speed (with LOS's 12 s final straight, 20 m and 40 m both saved 9.6 % on map 2
 /// against the time-matched LOS; the 3 s straight was measured with 40 m).
 pub const DEFAULT_FINAL_APPROACH: f64 = 40.0;
+
+/// How far beside the final straight, as a fraction of `rho`, the final leg may end for the
+/// final straight to be flown from there (docs/decisions.md, D66): half the circle of
+/// acceptance, the margin the aim points leave for tracking errors ([`super::aim`]), so that
+/// holding `psi_f` from there enters the circle even if the lateral thruster corrected nothing.
+pub const FINAL_LEG_TOLERANCE: f64 = 0.5;
 
 /// One use of a database entry.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -194,6 +212,8 @@ pub struct OcGuidance<'a> {
     t_last: Option<f64>,
     /// A detour ended on the final approach: plan it afresh from where the vehicle is.
     rejoin: bool,
+    /// Algorithm 3 steers: no trajectory is played (module docs, obstacles).
+    avoiding: bool,
 }
 
 /// Where WPG-OC is on its final approach (module docs).
@@ -240,6 +260,7 @@ impl<'a> OcGuidance<'a> {
             plan_law: CrossTrackLaw::new(LawKind::Los, DEFAULT_LOOKAHEAD),
             t_last: None,
             rejoin: false,
+            avoiding: false,
         }
     }
 
@@ -567,6 +588,7 @@ impl OcGuidance<'_> {
         }
         match stage {
             Stage::ToTurnIn if self.cfg.final_approach <= 0.0 => self.replan(m),
+            Stage::ToTurnIn if self.avoiding => {}
             Stage::ToTurnIn => {
                 let d = (turn_in[0] - m.eta[0]).hypot(turn_in[1] - m.eta[1]);
                 if d < self.cfg.final_approach && !self.solve_final_leg(t, m, turn_in, psi_f) {
@@ -575,15 +597,57 @@ impl OcGuidance<'_> {
                     self.set_stage(Stage::FinalLeg);
                 }
             }
-            Stage::FinalLeg if self.play(t).is_none() => {
-                self.active = None;
-                if let Some(a) = self.approach.plan_mut() {
-                    a.skip_to_final();
-                    self.stage = Stage::OnPlan;
-                }
-            }
+            Stage::FinalLeg if self.play(t).is_none() => self.end_final_leg(t, m),
             _ => {}
         }
+    }
+
+    /// The final leg's time is over (module docs): on the final straight if it ended on it,
+    /// else the approach is planned afresh from where the vehicle is (docs/decisions.md, D66).
+    fn end_final_leg(&mut self, t: f64, m: &Measurement) {
+        self.active = None;
+        let rho = self.cfg.route.rho;
+        let p = [m.eta[0], m.eta[1]];
+        let Some(a) = self.approach.plan_mut() else {
+            return;
+        };
+        let at = a.final_straight().track(p);
+        let wp = a.final_straight().end();
+        let inside = (wp[0] - p[0]).hypot(wp[1] - p[1]) <= rho;
+        if inside || (at.cross.abs() <= FINAL_LEG_TOLERANCE * rho && !a.past_waypoint(p)) {
+            a.skip_to_final();
+            self.stage = Stage::OnPlan;
+            return;
+        }
+        self.fallbacks.push(format!(
+            "t = {t:.1} s: the final leg ended {:.1} m beside and {:.1} m along the final straight, flying the planned approach afresh",
+            at.cross,
+            at.along
+        ));
+        self.replan(m);
+    }
+
+    /// While Algorithm 3 steers (module docs, obstacles; docs/decisions.md, D65): the entry
+    /// played is dropped, and the final leg's solution with it (its time-indexed references
+    /// are stale after a detour), the approach then flown as planned from where the vehicle
+    /// is; the line of sight is flown until the hand-back.
+    fn drop_trajectory(&mut self, m: &Measurement) {
+        if self.stage == Stage::FinalLeg {
+            self.replan(m);
+        }
+        self.active = None;
+    }
+
+    /// D41's rule on the final straight (docs/decisions.md, D67): the last waypoint, released,
+    /// is missed once the vehicle is past it along the straight, outside its circle.
+    fn passed_final(&self, p: [f64; 2]) -> bool {
+        !self.tracker.held()
+            && self.tracker.on_last()
+            && self.stage == Stage::OnPlan
+            && self
+                .approach
+                .plan()
+                .is_some_and(|a| a.on_final() && a.past_waypoint(p))
     }
 
     fn set_stage(&mut self, stage: Stage) {
@@ -686,7 +750,8 @@ impl OcGuidance<'_> {
         distance: f64,
     ) -> Played {
         let los = self.line_of_sight(m, wp);
-        if self.los_only && self.active.as_ref().is_none_or(|a| a.index.is_some()) {
+        let los_now = self.los_only || self.avoiding;
+        if los_now && self.active.as_ref().is_none_or(|a| a.index.is_some()) {
             return los;
         }
         match self.play(t) {
@@ -708,13 +773,20 @@ impl Guidance for OcGuidance<'_> {
         if self.aims.is_empty() {
             self.set_aims([pos[0], pos[1]]);
         }
-        let distance = self.tracker.advance(t, m);
+        let mut distance = self.tracker.advance(t, m);
+        if self.passed_final([pos[0], pos[1]]) {
+            self.tracker.pass(t);
+            distance = self.tracker.advance(t, m);
+        }
         let active = self.tracker.active();
         self.new_waypoint(active);
         let Some(k) = active else {
             return GuidanceStep::finished(m);
         };
         self.start_approach(t, m);
+        if self.avoiding {
+            self.drop_trajectory(m);
+        }
         self.advance_approach(t, m);
         if let Some(step) = self.plan_step(m, k, distance, dt) {
             return step;
@@ -773,11 +845,109 @@ impl Guidance for OcGuidance<'_> {
         self.tracker.outcomes()
     }
 
-    /// A detour on the final approach makes the final leg's time-indexed solution stale: on
-    /// the hand-back the approach is planned afresh from where the vehicle is.
+    /// While Algorithm 3 steers no trajectory is played (docs/decisions.md, D65); at the
+    /// hand-back an entry is selected afresh, the stall test starts again (a detour is no lack
+    /// of progress) and a final approach is planned afresh from where the vehicle is.
     fn avoiding(&mut self, active: bool) {
-        if self.approach.avoiding(active) && self.approach.plan().is_some() {
-            self.rejoin = true;
+        if self.approach.avoiding(active) {
+            self.selections.clear();
+            self.rejoin |= self.approach.plan().is_some();
         }
+        self.avoiding = active;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::guidance::route::FinalValues;
+    use nalgebra::Vector6;
+
+    /// One waypoint 50 m north with `psi_f = 0`, `rho = 2 m`: the final straight runs from
+    /// (46.2, 0) to (50, 0) (`rho + 3 s` at 0.6 m/s).
+    fn guidance() -> OcGuidance<'static> {
+        let db = crate::db::embedded::default_database().unwrap();
+        let route = RouteConfig {
+            plane: Plane::Yaw,
+            rho: 2.0,
+            rho_max: 4.0,
+            final_radius: 4.0,
+            cruise_speed: 0.6,
+            heave_speed: 0.4,
+            final_values: FinalValues {
+                psi: Some(0.0),
+                ..FinalValues::default()
+            },
+        };
+        let cfg = OcConfig {
+            route,
+            kappa: DEFAULT_DISTANCE_KAPPA,
+            max_entries: DEFAULT_MAX_ENTRIES,
+            stall_progress: DEFAULT_STALL_PROGRESS,
+            final_approach: DEFAULT_FINAL_APPROACH,
+            aim_fraction: crate::guidance::aim::DEFAULT_AIM_FRACTION,
+            accelerate_on_los: true,
+        };
+        let mut g = OcGuidance::new(cfg, Lookup::new(db).unwrap(), vec![[50.0, 0.0, 5.0]], 5.0);
+        g.update(0.0, &at(0.0, 0.0));
+        assert!(g.approach.plan().is_some() && g.stage == Stage::ToTurnIn);
+        g
+    }
+
+    fn at(x: f64, y: f64) -> Measurement {
+        Measurement {
+            eta: Vector6::new(x, y, 5.0, 0.0, 0.0, 0.0),
+            nu: Vector6::new(0.6, 0.0, 0.0, 0.0, 0.0, 0.0),
+        }
+    }
+
+    /// D66: a final leg that ends within `rho / 2` of the final straight (or inside the
+    /// circle) goes on the straight; one that ends farther beside it, or past the waypoint
+    /// outside the circle, is planned afresh from there, and says so.
+    #[test]
+    fn a_final_leg_ending_off_the_final_straight_is_planned_afresh() {
+        for (x, y, on) in [
+            (46.0, 0.9, true),
+            (49.0, -1.5, true),
+            (46.0, 1.1, false),
+            (46.0, -4.9, false),
+            (53.0, 0.2, false),
+        ] {
+            let mut g = guidance();
+            g.stage = Stage::FinalLeg;
+            g.end_final_leg(100.0, &at(x, y));
+            let plan = g.approach.plan().unwrap();
+            assert_eq!(g.stage, Stage::OnPlan, "({x}, {y})");
+            assert_eq!(plan.on_final(), on, "({x}, {y})");
+            if !on {
+                let start = plan.segments[0].track([x, y]);
+                assert!(start.along.abs() < 1e-9 && start.cross.abs() < 1e-9);
+                assert!(g
+                    .fallbacks()
+                    .last()
+                    .unwrap()
+                    .contains("planned approach afresh"));
+            }
+        }
+    }
+
+    /// D67: on the final straight, the released last waypoint is missed once the vehicle is
+    /// past it outside its circle (here 4.5 m beside it, beyond `rho_max`), and not before.
+    #[test]
+    fn the_last_waypoint_passed_on_the_final_straight_is_missed() {
+        let mut g = guidance();
+        g.approach.plan_mut().unwrap().skip_to_final();
+        g.stage = Stage::OnPlan;
+        g.tracker.hold_last(false);
+        let before = g.update(10.0, &at(49.0, 4.5));
+        assert_eq!(before.active, Some(0));
+        assert_eq!(g.outcomes()[0], WaypointOutcome::Pending);
+        let after = g.update(10.5, &at(50.1, 4.5));
+        assert!(after.done());
+        assert!(
+            matches!(g.outcomes()[0], WaypointOutcome::Missed { t, .. } if t == 10.5),
+            "{:?}",
+            g.outcomes()
+        );
     }
 }
