@@ -20,9 +20,23 @@
 //! problem is convex; it is solved by block coordinate descent, each vertex in turn moved to
 //! the point of its disc nearest in path to its neighbours ([`best_in_disc`]: the point of the
 //! segment between them closest to the centre if the segment crosses the disc, else the point
-//! of the disc's boundary found by a sampled then golden-section search), sweeps until no
-//! vertex moves by more than 1 mm. The last waypoint keeps its centre as the aim (the final
-//! approach steers to the final values there).
+//! of the disc's boundary, found by a safeguarded Newton search on the half of the circle that
+//! faces the segment), in sweeps along the route until no vertex moves by more than 0.1 mm. The
+//! last waypoint keeps its centre as the aim (the final approach steers to the final values
+//! there).
+//!
+//! ## Work linear in the waypoints (docs/decisions.md, D68)
+//!
+//! A vertex depends on its two neighbours only, so after the first sweep a sweep visits only
+//! the vertices next to one that moved by more than the tolerance: the vertex after it in the
+//! same sweep, the one before it in the next. The route converges piece by piece, and a
+//! converged stretch costs nothing more, whatever is still moving elsewhere: the work is the
+//! sum of the local work, linear in the number of waypoints, where full sweeps made every
+//! vertex pay for the slowest stretch of the route (up to [`MAX_SWEEPS`] of them). The
+//! boundary search is a safeguarded Newton search, where 72 samples and 40 golden-section steps
+//! were taken before (`benches/waypoints.rs` flies whole routes of up to a million waypoints).
+
+use std::f64::consts::FRAC_PI_2;
 
 /// `r_aim / rho` by default: the aim points lie on circles of half the radius of acceptance,
 /// which leaves half the radius for tracking errors (docs/decisions.md, D36).
@@ -31,8 +45,19 @@ pub const DEFAULT_AIM_FRACTION: f64 = 0.5;
 /// Sweeps of the coordinate descent at most.
 const MAX_SWEEPS: usize = 200;
 
-/// A sweep that moves no vertex by more than this ends the descent (m).
-const TOLERANCE: f64 = 1e-3;
+/// Newton steps of the boundary search at most ([`best_in_disc`]); bisection alone halves the
+/// bracket of pi to below 1e-12 rad in 42.
+const MAX_NEWTON: usize = 60;
+
+/// The boundary search ends once a step moves the angle by less than this (rad).
+const ANGLE_TOLERANCE: f64 = 1e-12;
+
+/// A vertex that moves by more than this makes its neighbours move again (m); the descent ends
+/// when none does. With full sweeps the tolerance was 1 mm on the largest move of a sweep, which
+/// kept every vertex moving while any did; per vertex it takes a tenth of that to give paths as
+/// short (to the millimetre on 1000 waypoints 0.25 m apart and on 40 000 5 m apart, where 1 mm
+/// per vertex left the dense one 0.07 % longer).
+const TOLERANCE: f64 = 1e-4;
 
 fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
     (a[0] - b[0]).hypot(a[1] - b[1])
@@ -52,34 +77,58 @@ fn closest_on_segment(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> [f64; 2] {
 
 /// The point of the disc `|p - c| <= r` that minimizes `|a - p| + |p - b|` (`b = a` for the
 /// path's end: the point nearest `a`).
+///
+/// When the segment `a b` misses the disc, the minimum lies on the half of the circle facing
+/// `q`, the segment's point nearest the centre: the segment lies beyond the line through `q`
+/// normal to `c q`, so reflecting a point of the far half across the parallel line through
+/// `c` brings it nearer to both `a` and `b`. On that half `f(theta) = |a - p| + |p - b|` is
+/// unimodal, `f'` is `<= 0` at its start and `>= 0` at its end, and a Newton search on `f'`
+/// kept inside the shrinking bracket (bisection where Newton would leave it or `f'' <= 0`)
+/// finds the minimum.
 pub fn best_in_disc(a: [f64; 2], b: [f64; 2], c: [f64; 2], r: f64) -> [f64; 2] {
     let q = closest_on_segment(a, b, c);
     if dist(q, c) <= r {
         return q;
     }
-    let on = |theta: f64| [c[0] + r * theta.cos(), c[1] + r * theta.sin()];
-    let f = |theta: f64| {
-        let p = on(theta);
-        dist(a, p) + dist(p, b)
-    };
-    const SAMPLES: usize = 72;
-    let step = std::f64::consts::TAU / SAMPLES as f64;
-    let best = (0..SAMPLES)
-        .map(|i| i as f64 * step)
-        .min_by(|x, y| f(*x).total_cmp(&f(*y)))
-        .unwrap_or(0.0);
-    // Golden-section search on the bracket around the best sample.
-    let g = 0.5 * (5f64.sqrt() - 1.0);
-    let (mut lo, mut hi) = (best - step, best + step);
-    for _ in 0..40 {
-        let (x1, x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
-        if f(x1) < f(x2) {
-            hi = x2;
+    let facing = (q[1] - c[1]).atan2(q[0] - c[0]);
+    let (mut lo, mut hi) = (facing - FRAC_PI_2, facing + FRAC_PI_2);
+    let mut theta = facing;
+    for _ in 0..MAX_NEWTON {
+        let (d1, d2) = path_derivatives(a, b, c, r, theta);
+        if d1 > 0.0 {
+            hi = theta;
         } else {
-            lo = x1;
+            lo = theta;
+        }
+        let newton = theta - d1 / d2;
+        let next = if d2 > 0.0 && newton > lo && newton < hi {
+            newton
+        } else {
+            0.5 * (lo + hi)
+        };
+        let done = (next - theta).abs() < ANGLE_TOLERANCE;
+        theta = next;
+        if done {
+            break;
         }
     }
-    on(0.5 * (lo + hi))
+    [c[0] + r * theta.cos(), c[1] + r * theta.sin()]
+}
+
+/// `f'(theta)` and `f''(theta)` of `f = |p - a| + |p - b|` at `p = c + r (cos, sin)(theta)`,
+/// for `a` and `b` off the circle: `d|g|/dtheta = g.p' / |g|` and `d2|g|/dtheta2 = (r^2 +
+/// g.p'') / |g| - (g.p')^2 / |g|^3` with `g = p - x`, `p' = r (-sin, cos)`, `p'' = c - p`.
+fn path_derivatives(a: [f64; 2], b: [f64; 2], c: [f64; 2], r: f64, theta: f64) -> (f64, f64) {
+    let (s, co) = theta.sin_cos();
+    let p = [c[0] + r * co, c[1] + r * s];
+    let (dp, ddp) = ([-r * s, r * co], [-r * co, -r * s]);
+    [a, b].iter().fold((0.0, 0.0), |(d1, d2), x| {
+        let g = [p[0] - x[0], p[1] - x[1]];
+        let n = g[0].hypot(g[1]);
+        let gp = g[0] * dp[0] + g[1] * dp[1];
+        let gpp = g[0] * ddp[0] + g[1] * ddp[1];
+        (d1 + gp / n, d2 + (r * r + gpp) / n - gp * gp / (n * n * n))
+    })
 }
 
 /// The aim points (module docs) from `start` through the circles of radius `r_aim` around the
@@ -90,17 +139,41 @@ pub fn aim_points(start: [f64; 2], waypoints: &[[f64; 2]], r_aim: f64) -> Vec<[f
     if m < 2 || r_aim <= 0.0 || !r_aim.is_finite() {
         return p;
     }
+    // The vertices a sweep visits, in route order: all of them first, then those next to a move.
+    let mut todo: Vec<usize> = (0..m - 1).collect();
+    let mut next = Vec::new();
     for _ in 0..MAX_SWEEPS {
-        let mut moved: f64 = 0.0;
-        for j in 0..m - 1 {
-            let a = if j == 0 { start } else { p[j - 1] };
-            let next = best_in_disc(a, p[j + 1], waypoints[j], r_aim);
-            moved = moved.max(dist(next, p[j]));
-            p[j] = next;
-        }
-        if moved <= TOLERANCE {
+        if todo.is_empty() {
             break;
         }
+        let (mut i, mut carry) = (0, None);
+        loop {
+            // The next vertex: the one after a move (`carry`) or the next one listed.
+            let j = match (todo.get(i).copied(), carry.take()) {
+                (Some(t), Some(c)) if c < t => c,
+                (Some(t), Some(c)) => {
+                    i += 1;
+                    carry = (c > t).then_some(c);
+                    t
+                }
+                (Some(t), None) => {
+                    i += 1;
+                    t
+                }
+                (None, Some(c)) => c,
+                (None, None) => break,
+            };
+            let a = if j == 0 { start } else { p[j - 1] };
+            let q = best_in_disc(a, p[j + 1], waypoints[j], r_aim);
+            let moved = dist(q, p[j]);
+            p[j] = q;
+            if moved > TOLERANCE {
+                next.extend(j.checked_sub(1));
+                carry = (j + 2 < m).then_some(j + 1);
+            }
+        }
+        std::mem::swap(&mut todo, &mut next);
+        next.clear();
     }
     p
 }
@@ -169,6 +242,96 @@ mod tests {
         let l = path_length([0.0, 0.0], &p);
         let expected = 2.0 * (50.0 - h).hypot(h);
         assert!((l - expected).abs() < 1e-3, "{l} against {expected}");
+    }
+
+    /// A random route of `n` legs of `leg` m, turning by up to 0.5 rad a leg.
+    fn route(n: usize, leg: f64, seed: u64) -> Vec<[f64; 2]> {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let (mut p, mut h) = ([0.0, 0.0], 0.0f64);
+        (0..n)
+            .map(|_| {
+                h += rng.random_range(-0.5..0.5);
+                p = [p[0] + leg * h.cos(), p[1] + leg * h.sin()];
+                p
+            })
+            .collect()
+    }
+
+    /// The boundary search finds the best point of the circle, within 1e-9 m of path of the
+    /// best of 20 000 points around it, for discs beside segments and beside a path's end.
+    #[test]
+    fn the_newton_search_finds_the_best_point_of_the_circle() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let mut checked = 0;
+        while checked < 300 {
+            let r = rng.random_range(0.1..3.0);
+            let a = [rng.random_range(-10.0..10.0), rng.random_range(-10.0..10.0)];
+            let b = if checked % 5 == 0 {
+                a
+            } else {
+                [rng.random_range(-10.0..10.0), rng.random_range(-10.0..10.0)]
+            };
+            let c = [0.0, 0.0];
+            if dist(closest_on_segment(a, b, c), c) <= r {
+                continue;
+            }
+            checked += 1;
+            let p = best_in_disc(a, b, c, r);
+            assert!((dist(p, c) - r).abs() < 1e-9, "{p:?} off the circle");
+            let len = dist(a, p) + dist(p, b);
+            let brute = (0..20_000)
+                .map(|i| {
+                    let t = i as f64 * std::f64::consts::TAU / 20_000.0;
+                    let q = [r * t.cos(), r * t.sin()];
+                    dist(a, q) + dist(q, b)
+                })
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                len <= brute + 1e-9,
+                "{a:?} {b:?} r {r}: {len} against {brute}"
+            );
+        }
+    }
+
+    /// Sweeping only the vertices next to a move gives paths as short as full sweeps (each
+    /// vertex every sweep until no move exceeds 1 mm) to the millimetre, and within 0.01 %: on
+    /// 5 m legs, and on legs of 0.25 m inside circles of 0.6 m, where the descent converges
+    /// slowly (there 1.8 mm shorter, 85.414 m).
+    #[test]
+    fn sweeping_next_to_the_moves_gives_the_paths_of_full_sweeps() {
+        let full = |w: &[[f64; 2]], r: f64| {
+            let mut p = w.to_vec();
+            for _ in 0..MAX_SWEEPS {
+                let mut moved: f64 = 0.0;
+                for j in 0..w.len() - 1 {
+                    let a = if j == 0 { [0.0, 0.0] } else { p[j - 1] };
+                    let q = best_in_disc(a, p[j + 1], w[j], r);
+                    moved = moved.max(dist(q, p[j]));
+                    p[j] = q;
+                }
+                if moved <= 1e-3 {
+                    break;
+                }
+            }
+            p
+        };
+        for (leg, r) in [(5.0, 1.5), (0.25, 0.6)] {
+            let w = route(400, leg, 3);
+            let (fast, slow) = (aim_points([0.0, 0.0], &w, r), full(&w, r));
+            let (lf, ls) = (
+                path_length([0.0, 0.0], &fast),
+                path_length([0.0, 0.0], &slow),
+            );
+            assert!(
+                lf <= ls + 1e-3 && lf >= ls * (1.0 - 1e-4),
+                "legs {leg} m: {lf} against {ls}"
+            );
+            for (j, (p, wp)) in fast.iter().zip(&w).enumerate() {
+                assert!(dist(*p, *wp) <= r + 1e-9, "aim {j} outside its circle");
+            }
+        }
     }
 
     /// Degenerate input is returned as given: one waypoint, or no radius.
