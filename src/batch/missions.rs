@@ -303,15 +303,22 @@ pub fn fly(
     crate::scenario::fly(s, &how).map_err(|e| e.to_string())
 }
 
-/// The heading change faced at the start of each leg, from the log (deg).
-fn leg_entries(s: &Scenario, r: &MissionResult) -> Vec<Option<f64>> {
-    let wps = s.waypoints_ned();
-    (0..wps.len())
-        .map(|k| {
-            let rec = r.log.iter().find(|x| x.active == Some(k))?;
-            let e = &rec.sample.eta;
-            let bearing = (wps[k][1] - e[1]).atan2(wps[k][0] - e[0]);
-            let reverse = s.plane() == Plane::Pitch && along(s, e, &wps[k]) < 0.0;
+/// The heading change faced at the start of each leg of the route `wps` of `s`, from the log
+/// (deg): at the first record on the leg, found in one pass over the log.
+fn leg_entries(s: &Scenario, wps: &[[f64; 3]], r: &MissionResult) -> Vec<Option<f64>> {
+    let mut first = vec![None; wps.len()];
+    for rec in &r.log {
+        if let Some(slot) = rec.active.and_then(|k| first.get_mut(k)) {
+            slot.get_or_insert(&rec.sample.eta);
+        }
+    }
+    first
+        .iter()
+        .zip(wps)
+        .map(|(e, wp)| {
+            let e = (*e)?;
+            let bearing = (wp[1] - e[1]).atan2(wp[0] - e[0]);
+            let reverse = s.plane() == Plane::Pitch && along(s, e, wp) < 0.0;
             let target = if reverse {
                 bearing + std::f64::consts::PI
             } else {
@@ -328,9 +335,8 @@ fn along(s: &Scenario, eta: &[f64; 6], wp: &[f64; 3]) -> f64 {
     c * (wp[0] - eta[0]) + sn * (wp[1] - eta[1])
 }
 
-/// The last leg's start (second-last waypoint, or the start) and end.
-fn last_leg(s: &Scenario) -> ([f64; 3], [f64; 3]) {
-    let wps = s.waypoints_ned();
+/// The last leg's start (second-last waypoint, or the start) and end, on the route `wps` of `s`.
+fn last_leg(s: &Scenario, wps: &[[f64; 3]]) -> ([f64; 3], [f64; 3]) {
     let n = wps.len();
     let a = if n >= 2 {
         wps[n - 2]
@@ -347,7 +353,8 @@ fn outcome(
     method: Method,
     flown: Result<Flight, Ending>,
 ) -> RunOutcome {
-    let (a, b) = last_leg(s);
+    let wps = s.waypoints_ned();
+    let (a, b) = last_leg(s, &wps);
     let last = (b[0] - a[0]).hypot(b[1] - a[1]).hypot(b[2] - a[2]);
     let rho = s.route.acceptance_radius;
     let c = s.current.velocity;
@@ -360,7 +367,7 @@ fn outcome(
             Ending::of(&f.result),
             f.result.final_state.t,
             f.result.final_state.energy,
-            leg_entries(s, &f.result),
+            leg_entries(s, &wps, &f.result),
             FinalCheck::of(s, &f.result, f.approach, &settings.tolerance),
         ),
         Err(e) => (e.clone(), f64::NAN, f64::NAN, Vec::new(), None),

@@ -312,8 +312,7 @@ impl NavSummary {
             .zip(&wps)
             .map(|(o, w)| match o {
                 WaypointOutcome::Reached { t: ta, .. } => {
-                    let k =
-                        (0..n).min_by(|&a, &b| (t[a] - ta).abs().total_cmp(&(t[b] - ta).abs()))?;
+                    let k = nearest_sample(&t, *ta)?;
                     let e = &r.log[k].sample.eta;
                     Some(tracker.distance(&[e[0], e[1], e[2]], w))
                 }
@@ -331,6 +330,18 @@ impl NavSummary {
             nees_inside_95,
             true_distance_at_acceptance,
         })
+    }
+}
+
+/// The index of the sample of the ascending times `t` nearest to `ta` (the earlier one on a
+/// tie), found by bisection: a summary looks one up per waypoint.
+fn nearest_sample(t: &[f64], ta: f64) -> Option<usize> {
+    let after = t.partition_point(|&x| x < ta);
+    let before = after.checked_sub(1);
+    match (before, (after < t.len()).then_some(after)) {
+        (Some(b), Some(a)) if (t[a] - ta).abs() < (ta - t[b]).abs() => Some(a),
+        (Some(b), _) => Some(b),
+        (None, a) => a,
     }
 }
 
@@ -682,4 +693,25 @@ pub fn write_mission_csv(s: &Scenario, r: &MissionResult, step: f64) -> String {
         o.push('\n');
     }
     o
+}
+
+#[cfg(test)]
+mod tests {
+    use super::nearest_sample;
+
+    /// The nearest sample by bisection is the one a scan of every sample finds, ties to the
+    /// earlier one, before the first and past the last sample included.
+    #[test]
+    fn the_nearest_sample_is_the_one_a_scan_finds() {
+        let t: Vec<f64> = (0..50)
+            .map(|k| 0.5 * k as f64 + 0.1 * (k % 3) as f64)
+            .collect();
+        for i in 0..=600 {
+            let ta = -2.0 + 0.05 * i as f64;
+            let scan =
+                (0..t.len()).min_by(|&a, &b| (t[a] - ta).abs().total_cmp(&(t[b] - ta).abs()));
+            assert_eq!(nearest_sample(&t, ta), scan, "{ta}");
+        }
+        assert_eq!(nearest_sample(&[], 1.0), None);
+    }
 }
