@@ -52,7 +52,7 @@ pub fn method_parser() -> impl clap::builder::TypedValueParser<Value = Method> {
 /// flown is refused, listing them (`rov-oc import --skip-unsupported` writes a scenario
 /// without them).
 pub fn load_scenario(path: &Path) -> Result<Scenario, Error> {
-    let text = rov_oc::input::read_text(path)?;
+    let text = rov_oc::input::read_mission_text(path)?;
     if rov_oc::import::Format::detect(path, &text).is_none() {
         return Ok(Scenario::from_file(path)?);
     }

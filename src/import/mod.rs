@@ -177,7 +177,7 @@ pub fn read_mission(
     format: Option<Format>,
     opts: &ImportOptions,
 ) -> Result<Mission, InputError> {
-    let text = crate::input::read_text(path)?;
+    let text = crate::input::read_mission_text(path)?;
     let file = path.display().to_string();
     let format = match format.or_else(|| Format::detect(path, &text)) {
         Some(f) => f,

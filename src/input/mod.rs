@@ -11,7 +11,8 @@
 //! [`from_file`] do both for a whole file, and give every error the line and column of its
 //! field ([`shape::locate`]).
 //!
-//! Reading is strict: only regular files of at most [`text::MAX_TEXT_LEN`] bytes, UTF-8 text
+//! Reading is strict: only regular files of at most [`text::MAX_TEXT_LEN`] bytes
+//! ([`text::MAX_MISSION_LEN`] for a scenario or a mission file), UTF-8 text
 //! (an invalid byte is located), every array exactly as long as the field it fills
 //! ([`shape::check_shapes`]), every table free of unknown fields (`deny_unknown_fields` on the
 //! types), and then every value checked by its type's [`Validate`].
@@ -20,7 +21,9 @@ pub mod shape;
 pub mod text;
 
 pub use shape::{check_shapes, locate};
-pub use text::{read_bounded, read_text, ReadError, MAX_TEXT_LEN};
+pub use text::{
+    read_bounded, read_mission_text, read_text, ReadError, MAX_MISSION_LEN, MAX_TEXT_LEN,
+};
 
 use serde::de::DeserializeOwned;
 use std::fmt;

@@ -13,10 +13,14 @@ use super::{InputError, InputErrorKind};
 use std::io::Read;
 use std::path::Path;
 
-/// The largest text input accepted (scenario, grid, vehicle parameters, build settings),
-/// 16 MiB: the shipped files are below 2 KiB, and a scenario with a hundred thousand obstacles
-/// still fits.
+/// The largest text input accepted (grid, vehicle parameters, build settings), 16 MiB: the
+/// shipped files are below 2 KiB.
 pub const MAX_TEXT_LEN: u64 = 16 * 1024 * 1024;
+
+/// The largest mission accepted (a scenario, or a mission file of another tool), 128 MiB: a
+/// scenario of a million 3D waypoints written at full precision is about 64 MiB, and the work
+/// of a mission grows linearly with its waypoints (docs/decisions.md, D68).
+pub const MAX_MISSION_LEN: u64 = 128 * 1024 * 1024;
 
 /// Why a file could not be read.
 #[derive(Debug)]
@@ -140,8 +144,18 @@ pub fn utf8<'a>(bytes: &'a [u8], file: &str) -> Result<&'a str, InputError> {
 
 /// Read the text input `path`: a regular file of at most [`MAX_TEXT_LEN`] bytes, UTF-8.
 pub fn read_text(path: &Path) -> Result<String, InputError> {
+    read_text_up_to(path, MAX_TEXT_LEN)
+}
+
+/// Read the mission `path` (a scenario, or a mission file of another tool): a regular file of
+/// at most [`MAX_MISSION_LEN`] bytes, UTF-8.
+pub fn read_mission_text(path: &Path) -> Result<String, InputError> {
+    read_text_up_to(path, MAX_MISSION_LEN)
+}
+
+fn read_text_up_to(path: &Path, limit: u64) -> Result<String, InputError> {
     let file = path.display().to_string();
-    let bytes = read_bounded(path, MAX_TEXT_LEN).map_err(|e| InputError::unreadable(path, &e))?;
+    let bytes = read_bounded(path, limit).map_err(|e| InputError::unreadable(path, &e))?;
     utf8(&bytes, &file).map(str::to_string)
 }
 

@@ -387,7 +387,7 @@ impl Scenario {
     /// scenario's directory.
     pub fn from_file(path: &Path) -> Result<Self, InputError> {
         use crate::input::Validate;
-        let text = crate::input::read_text(path)?;
+        let text = crate::input::read_mission_text(path)?;
         let file = path.display().to_string();
         let mut s: Self = crate::input::parse(&text, Some(&file))?;
         // As `crate::input::from_toml_str` reads: exact array lengths, errors at their line.
