@@ -212,7 +212,7 @@ mod tests {
             log: Vec::new(),
             clearance: Clearance::default(),
             path_length: 10.0,
-            thrust_variation: [0.0; 4],
+            thrust_variation: crate::vehicle::thrusters::Thrusts::zeros(4),
             nav: None,
         }
     }
