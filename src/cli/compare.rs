@@ -401,11 +401,7 @@ fn figure(s: &Scenario, c: &Comparison, runs: &[MissionResult]) -> String {
     let oc = c.runs.iter().position(|r| r.method == "oc");
     if let (Some(d), Some(k)) = (&c.oc, oc) {
         for &t in &d.entry_starts {
-            let near = runs[k]
-                .log
-                .iter()
-                .min_by(|a, b| (a.sample.t - t).abs().total_cmp(&(b.sample.t - t).abs()));
-            if let Some(x) = near {
+            if let Some(x) = rov_oc::report::record_near(&runs[k], t) {
                 top.marker(
                     x.sample.eta[1],
                     x.sample.eta[0],

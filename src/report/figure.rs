@@ -85,11 +85,7 @@ fn top_view(s: &Scenario, r: &MissionResult, marks: &Marks) -> Panel {
     }
     draw_obstacles(&mut top, s);
     for &t in &marks.entry_starts {
-        if let Some(rec) = r
-            .log
-            .iter()
-            .min_by(|a, b| (a.sample.t - t).abs().total_cmp(&(b.sample.t - t).abs()))
-        {
+        if let Some(rec) = super::record_near(r, t) {
             let e = &rec.sample.eta;
             top.marker(e[1], e[0], "OC entry start", Mark::Triangle);
         }

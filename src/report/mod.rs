@@ -337,13 +337,26 @@ impl NavSummary {
 /// The index of the sample of the ascending times `t` nearest to `ta` (the earlier one on a
 /// tie), found by bisection: a summary looks one up per waypoint.
 fn nearest_sample(t: &[f64], ta: f64) -> Option<usize> {
-    let after = t.partition_point(|&x| x < ta);
-    let before = after.checked_sub(1);
-    match (before, (after < t.len()).then_some(after)) {
-        (Some(b), Some(a)) if (t[a] - ta).abs() < (ta - t[b]).abs() => Some(a),
+    nearest_index(t, |&x| x, ta)
+}
+
+/// The index of the item of `items`, in ascending `time`, nearest in time to `ta` (the earlier
+/// one on a tie), by bisection.
+fn nearest_index<T>(items: &[T], time: impl Fn(&T) -> f64, ta: f64) -> Option<usize> {
+    let after = items.partition_point(|x| time(x) < ta);
+    let gap = |k: usize| (time(&items[k]) - ta).abs();
+    match (after.checked_sub(1), (after < items.len()).then_some(after)) {
+        (Some(b), Some(a)) if gap(a) < gap(b) => Some(a),
         (Some(b), _) => Some(b),
         (None, a) => a,
     }
+}
+
+/// The record of the log of `r` nearest in time to `t` (the earlier one on a tie), found by
+/// bisection: a figure marks one per database entry flown, so a scan of the log for each made
+/// the work grow with the square of the route.
+pub fn record_near(r: &MissionResult, t: f64) -> Option<&Record> {
+    nearest_index(&r.log, |x| x.sample.t, t).map(|k| &r.log[k])
 }
 
 /// Mean NEES and the fraction inside the per-sample 95 % band of chi-square with 4 degrees of
