@@ -13,6 +13,8 @@
 //!      q_{k+1} = Phi_q(ref_k) + J_k (X_k - X_k,ref, c_k - c_k,ref) + nu_k     (virtual control)
 //!      T_{k+1} = a_h T_k + (1 - a_h) c_k                                    (exact)
 //!      (s_{k,i,g}, 1, a_g T_{k,i} + (1 - a_g) c_{k,i}) in PowerCone(1/p_i)  i.e. s >= |T(t_g)|^p_i
+//!        (a thruster with another law in reverse: s >= (T(t_g) + r)^p_i forward and
+//!        s' >= r^p'_i reverse, r >= 0, T(t_g) + r >= 0; see "Two laws" below)
 //!      Eq 5.13 boxes at every node, terminal box at node n,
 //!      c_k within the thrusters' limits and |c_k - c_k,ref| <= Delta       (trust region)
 //!      |(x_k, y_k) - p_j| <= r_j at the pass nodes k_j, if any              (second-order cones)
@@ -25,6 +27,16 @@
 //! The virtual control `nu` (split as `nu+ - nu-`, both `>= 0`) makes every subproblem feasible
 //! whatever the reference: the terminal box can always be met through it. Its l1 penalty
 //! `w_nu` is an exact penalty: large enough, the optimum has `nu = 0`.
+//!
+//! # Two laws: forward and reverse (docs/decisions.md, D90)
+//!
+//! A thruster whose reverse law `c' |T|^p'` differs from its forward one `c |T|^p` (bench data:
+//! the T200 draws more in reverse) has, at each quadrature point, a reverse part `r >= 0` with
+//! `T(t_g) + r >= 0` and two cones, `s >= (T(t_g) + r)^p` at cost `c` and `s' >= r^p'` at cost
+//! `c'`. Both costs grow with `r`, so the optimum has `r = max(0, -T(t_g))`: the forward law
+//! for a forward thrust, the reverse law for a reverse one, exactly, and the subproblem stays
+//! conic. A thruster with one law in both directions keeps its one cone (the DST-R-100-4's
+//! subproblems are unchanged).
 //!
 //! # Acceptance (the ratio test)
 //!
@@ -58,7 +70,7 @@ use super::sensitivity::MAX_VARS;
 use super::sparse::{Pattern, Triplets};
 use super::transcription::{Iterate, Linearization, StateBox, Transcription};
 use super::{bad_setting, OptError};
-use crate::vehicle::thrusters::Thrusts;
+use crate::vehicle::thrusters::{Thrusts, MAX_THRUSTERS};
 use clarabel::solver::{
     DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
 };
@@ -245,6 +257,13 @@ struct Layout {
     c0: usize,
     s0: usize,
     v0: usize,
+    /// The reverse parts `(s', r)` of the thrusters with two laws (module docs), after the
+    /// virtual control.
+    r0: usize,
+    /// Number of thrusters with two laws, and `split[i]` the position of thruster `i` among
+    /// them (`usize::MAX` for a thruster with one law).
+    na: usize,
+    split: [usize; MAX_THRUSTERS],
     vars: usize,
 }
 
@@ -254,6 +273,14 @@ impl Layout {
         let c0 = (n + 1) * (nqa + nt);
         let s0 = c0 + n * nt;
         let v0 = s0 + 2 * n * nt;
+        let r0 = v0 + 2 * n * nqa;
+        let mut split = [usize::MAX; MAX_THRUSTERS];
+        let mut na = 0;
+        for (i, j) in split.iter_mut().enumerate().take(nt) {
+            if !tr.model.thrusters.power_map(i).is_symmetric() {
+                (*j, na) = (na, na + 1);
+            }
+        }
         Self {
             n,
             nqa,
@@ -261,8 +288,20 @@ impl Layout {
             c0,
             s0,
             v0,
-            vars: v0 + 2 * n * nqa,
+            r0,
+            na,
+            split,
+            vars: r0 + 4 * n * na,
         }
+    }
+    /// The reverse energy `s'` (`part` 0) or the reverse part `r` (`part` 1) of thruster `i`
+    /// (which has two laws) at node `k`, quadrature point `g`.
+    fn rev(&self, k: usize, i: usize, g: usize, part: usize) -> usize {
+        self.r0 + 4 * (k * self.na + self.split[i]) + 2 * g + part
+    }
+    /// Whether thruster `i` has two laws.
+    fn two_laws(&self, i: usize) -> bool {
+        self.split[i] != usize::MAX
     }
     /// Column of active state `a` (or thrust `nqa + i`) at node `k`.
     fn x(&self, k: usize, j: usize) -> usize {
@@ -363,14 +402,6 @@ impl<'a> Scp<'a> {
                 seed.c.len(),
                 seed.q.len(),
                 tr.n
-            )));
-        }
-        let th = &tr.model.thrusters;
-        if let Some(i) = (0..th.len()).find(|&i| !th.power_map(i).is_symmetric()) {
-            return Err(OptError::InvalidProblem(format!(
-                "thruster {} has another power law in reverse: the subproblems' power cones \
-                 take one law for both directions of a thruster",
-                th.index(i) + 1
             )));
         }
         let layout = Layout::new(tr);
@@ -509,15 +540,30 @@ impl<'a> Scp<'a> {
                 }
             }
         }
-        let n_nonneg = rows.next() - n_zero;
-        // Power cones (s, 1, T(t_g)): s >= |T(t_g)|^p (1.5 for the thesis' law).
         let lg: Vec<[f64; 2]> = (0..l.nt).map(|i| tr.lag_gauss(i)).collect();
+        reverse_part_rows(&mut rows, &l, &lg);
+        let n_nonneg = rows.next() - n_zero;
+        // Power cones (s, 1, T(t_g) [+ r]): s >= |T(t_g)|^p (1.5 for the thesis' law).
         for k in 0..l.n {
             for (i, lg) in lg.iter().enumerate() {
                 for (g, a) in lg.iter().enumerate() {
                     rows.row(&[(l.s(k, i, g), -1.0)], 0.0);
                     rows.row(&[], 1.0);
-                    rows.row(&[(l.x(k, l.nqa + i), -a), (l.c(k, i), -(1.0 - a))], 0.0);
+                    let mut e = vec![(l.x(k, l.nqa + i), -a), (l.c(k, i), -(1.0 - a))];
+                    if l.two_laws(i) {
+                        e.push((l.rev(k, i, g, 1), -1.0));
+                    }
+                    rows.row(&e, 0.0);
+                }
+            }
+        }
+        // Reverse cones (s', 1, r): s' >= r^p'.
+        for k in 0..l.n {
+            for i in (0..l.nt).filter(|&i| l.two_laws(i)) {
+                for g in 0..2 {
+                    rows.row(&[(l.rev(k, i, g, 0), -1.0)], 0.0);
+                    rows.row(&[], 1.0);
+                    rows.row(&[(l.rev(k, i, g, 1), -1.0)], 0.0);
                 }
             }
         }
@@ -529,6 +575,13 @@ impl<'a> Scp<'a> {
             for _ in 0..l.n {
                 for i in 0..l.nt {
                     let alpha = 1.0 / th.effort_map(i).forward.exponent;
+                    self.cones
+                        .extend((0..2).map(|_| SupportedConeT::PowerConeT(alpha)));
+                }
+            }
+            for _ in 0..l.n {
+                for i in (0..l.nt).filter(|&i| l.two_laws(i)) {
+                    let alpha = 1.0 / th.effort_map(i).reverse.exponent;
                     self.cones
                         .extend((0..2).map(|_| SupportedConeT::PowerConeT(alpha)));
                 }
@@ -922,9 +975,12 @@ fn objective(tr: &Transcription, l: &Layout, weights: &[f64]) -> Vec<f64> {
     let mut q = vec![0.0; l.vars];
     for k in 0..l.n {
         for i in 0..l.nt {
-            let r = tr.model.thrusters.effort_map(i).forward.coefficient;
+            let m = tr.model.thrusters.effort_map(i);
             for g in 0..2 {
-                q[l.s(k, i, g)] = tr.xi() * r * 0.5 * tr.h;
+                q[l.s(k, i, g)] = tr.xi() * m.forward.coefficient * 0.5 * tr.h;
+                if l.two_laws(i) {
+                    q[l.rev(k, i, g, 0)] = tr.xi() * m.reverse.coefficient * 0.5 * tr.h;
+                }
             }
         }
         for (a, w) in weights.iter().enumerate() {
@@ -982,6 +1038,23 @@ fn dynamics_rows(
             ],
             0.0,
         );
+    }
+}
+
+/// The nonnegative rows of the reverse parts (module docs, "Two laws"): `r >= 0` and
+/// `T(t_g) + r >= 0` for each thruster with two laws (`lg` its lag weights at the Gauss points).
+fn reverse_part_rows(rows: &mut Rows, l: &Layout, lg: &[[f64; 2]]) {
+    for k in 0..l.n {
+        for i in (0..l.nt).filter(|&i| l.two_laws(i)) {
+            for (g, a) in lg[i].iter().enumerate() {
+                let r = l.rev(k, i, g, 1);
+                rows.row(&[(r, -1.0)], 0.0);
+                rows.row(
+                    &[(l.x(k, l.nqa + i), -a), (l.c(k, i), -(1.0 - a)), (r, -1.0)],
+                    0.0,
+                );
+            }
+        }
     }
 }
 
