@@ -26,8 +26,8 @@ pub struct Args {
     /// Seed of the fields.
     #[arg(long, default_value_t = DEFAULT_SEED)]
     pub seed: u64,
-    /// The vehicle: a parameter file (TOML or JSON); default the DST-R-100-4.
-    #[arg(long, value_name = "FILE")]
+    /// The vehicle: a preset (bluerov2-heavy, dst-r100-4) or a parameter file (TOML or JSON); default the DST-R-100-4.
+    #[arg(long, value_name = "NAME|FILE")]
     pub params: Option<PathBuf>,
     #[command(flatten)]
     pub workers: Workers,

@@ -1,22 +1,26 @@
 //! `rov-oc batch-missions [--missions N] [--seed S] [--methods los,ilos,alos,oc]
-//! [--nav truth|ekf] [--jobs N] [--quiet] [--json]`: fly seeded random missions ([`rov_oc::batch::random_mission`])
+//! [--nav truth|ekf] [--params NAME|FILE] [--db FILE] [--jobs N] [--quiet] [--json]`: fly seeded random missions ([`rov_oc::batch::random_mission`])
 //! with each method in parallel and report the endings, the final values and the diagnostics
 //! of every failure ([`rov_oc::batch::missions`]). Deterministic for a seed, whatever the
 //! thread count.
 
-use super::common::{method_parser, print_json, progress_bar, thread_pool, Workers, DEFAULT_SEED};
+use super::common::{
+    method_parser, print_json, progress_bar, thread_pool, vehicle, Workers, DEFAULT_SEED,
+};
 use super::guide::{load_database, Nav};
 use super::output::out;
 use super::CliResult;
 use rov_oc::batch::missions::{run_batch, MissionSettings};
 use rov_oc::guidance::method::Method;
+use std::path::PathBuf;
 
 /// Arguments of `rov-oc batch-missions`.
 #[derive(Debug, clap::Args)]
 #[command(after_help = "Examples:
   rov-oc batch-missions --missions 200 --seed 1 --methods los,ilos,alos
   rov-oc batch-missions --missions 50 --methods los,oc --nav ekf --jobs 2 --json
-  rov-oc batch-missions --seed 1 --scenario 12 > mission12.toml")]
+  rov-oc batch-missions --seed 1 --scenario 12 > mission12.toml
+  rov-oc batch-missions --params bluerov2-heavy --db bluerov2-heavy.rovdb")]
 pub struct Args {
     /// Number of random missions.
     #[arg(long, default_value_t = 200)]
@@ -35,6 +39,13 @@ pub struct Args {
     /// Navigation of every run.
     #[arg(long, value_enum, default_value = "truth")]
     pub nav: Nav,
+    /// The vehicle: a preset (bluerov2-heavy, dst-r100-4) or a parameter file (TOML or JSON,
+    /// as `rov-oc params` prints it); default the DST-R-100-4.
+    #[arg(long, value_name = "NAME|FILE")]
+    pub params: Option<PathBuf>,
+    /// The database of `oc` (built for the vehicle); default the embedded one.
+    #[arg(long, value_name = "FILE")]
+    pub db: Option<PathBuf>,
     #[command(flatten)]
     pub workers: Workers,
     /// Print the settings, tallies and every run as JSON.
@@ -63,12 +74,13 @@ pub fn run(a: Args) -> CliResult {
         }
     }
     let db = if methods.iter().any(|m| m.uses_database()) {
-        Some(load_database(None)?)
+        Some(load_database(a.db.as_ref())?)
     } else {
         None
     };
     let settings = MissionSettings {
         nav: a.nav.into(),
+        vehicle: vehicle(a.params.as_ref(), None)?,
         ..MissionSettings::default()
     };
     let total = a.missions * methods.len();

@@ -42,8 +42,8 @@ pub struct Args {
     /// Mission time (s): compute only the bound in this time.
     #[arg(long)]
     pub time: Option<f64>,
-    /// The vehicle: a parameter file (TOML or JSON) instead of the scenario's `[vehicle]`.
-    #[arg(long, value_name = "FILE")]
+    /// The vehicle: a preset (bluerov2-heavy, dst-r100-4) or a parameter file (TOML or JSON) instead of the scenario's `[vehicle]`.
+    #[arg(long, value_name = "NAME|FILE")]
     pub params: Option<PathBuf>,
     /// Database for the OC run (default: the embedded one).
     #[arg(long)]

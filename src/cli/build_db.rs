@@ -38,9 +38,9 @@ pub struct Args {
     /// `database/` folder in the working directory (the repository root).
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
-    /// The vehicle: a parameter file (TOML or JSON, as `rov-oc params` prints it); default the
+    /// The vehicle: a preset (bluerov2-heavy, dst-r100-4) or a parameter file (TOML or JSON, as `rov-oc params` prints it); default the
     /// DST-R-100-4. The database records it and refuses to guide another vehicle.
-    #[arg(long, value_name = "FILE")]
+    #[arg(long, value_name = "NAME|FILE")]
     pub params: Option<PathBuf>,
     #[command(flatten)]
     pub workers: Workers,

@@ -6,6 +6,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use rov_oc::guidance::method::Method;
 use rov_oc::import::{read_mission, ImportOptions};
 use rov_oc::scenario::Scenario;
+use rov_oc::vehicle::presets::Preset;
 use rov_oc::vehicle::VehicleParams;
 use std::io::{IsTerminal, Write as _};
 use std::path::{Path, PathBuf};
@@ -80,17 +81,26 @@ pub fn unsupported_error(file: &str, u: &[rov_oc::import::Unsupported]) -> Strin
     )
 }
 
-/// The vehicle to fly: `--params FILE` (TOML or JSON), else the scenario's `[vehicle]` (the
-/// DST-R-100-4 without one).
+/// The vehicle to fly: `--params FILE|NAME` ([`params_of`]), else the scenario's `[vehicle]`
+/// (the DST-R-100-4 without one).
 pub fn vehicle(
     params: Option<&PathBuf>,
     scenario: Option<&Scenario>,
 ) -> Result<VehicleParams, Error> {
     Ok(match (params, scenario) {
-        (Some(p), _) => VehicleParams::from_file(p)?,
+        (Some(p), _) => params_of(p)?,
         (None, Some(s)) => s.vehicle_params()?,
         (None, None) => VehicleParams::dst_r100_4(),
     })
+}
+
+/// The vehicle of `--params`: a preset's name (`bluerov2-heavy`, `dst-r100-4`; a file of such a
+/// name is given as `./bluerov2-heavy`), else a parameter file, TOML or JSON.
+pub fn params_of(p: &Path) -> Result<VehicleParams, Error> {
+    match p.to_str().and_then(Preset::named) {
+        Some(preset) => Ok(preset.params()),
+        None => Ok(VehicleParams::from_file(p)?),
+    }
 }
 
 /// `--jobs` and `--quiet` of every parallel command.

@@ -51,8 +51,8 @@ pub struct Args {
     /// Navigation of every run: the true state, or the EKF on the scenario's `[nav]` sensors.
     #[arg(long, value_enum, default_value = "truth")]
     pub nav: Nav,
-    /// The vehicle: a parameter file (TOML or JSON) instead of the scenario's `[vehicle]`.
-    #[arg(long, value_name = "FILE")]
+    /// The vehicle: a preset (bluerov2-heavy, dst-r100-4) or a parameter file (TOML or JSON) instead of the scenario's `[vehicle]`.
+    #[arg(long, value_name = "NAME|FILE")]
     pub params: Option<PathBuf>,
     /// Database for the OC run (default: the embedded one); built for the vehicle flown.
     #[arg(long, value_name = "FILE")]

@@ -63,8 +63,8 @@ pub struct Args {
     /// The guidance method that flies the scenario, with --flown.
     #[arg(long, value_parser = method_parser())]
     pub method: Option<Method>,
-    /// The vehicle, with --flown: a parameter file instead of the scenario's `[vehicle]`.
-    #[arg(long, value_name = "FILE")]
+    /// The vehicle, with --flown: a preset (bluerov2-heavy) or a parameter file instead of the scenario's `[vehicle]`.
+    #[arg(long, value_name = "NAME|FILE")]
     pub params: Option<PathBuf>,
     /// Database for --flown --method oc (default: the embedded one).
     #[arg(long, value_name = "FILE")]

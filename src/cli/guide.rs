@@ -44,9 +44,9 @@ pub struct Args {
     /// Guidance method.
     #[arg(long, default_value = "los", value_parser = method_parser())]
     pub method: Method,
-    /// The vehicle: a parameter file (TOML or JSON, as `rov-oc params` prints it) instead of
+    /// The vehicle: a preset (bluerov2-heavy, dst-r100-4) or a parameter file (TOML or JSON, as `rov-oc params` prints it) instead of
     /// the scenario's `[vehicle]` (default: the DST-R-100-4).
-    #[arg(long, value_name = "FILE")]
+    #[arg(long, value_name = "NAME|FILE")]
     pub params: Option<PathBuf>,
     /// Write the time series as CSV to this file.
     #[arg(long, value_name = "FILE", alias = "out")]

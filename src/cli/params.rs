@@ -1,10 +1,12 @@
-//! `rov-oc params [--file F] [--json]`: print the active vehicle parameter set, in either form
-//! that `--file` (and `--params` of the other commands, and a scenario's `[vehicle] file`)
-//! reads back.
+//! `rov-oc params [--params NAME|FILE] [--json]`: print a vehicle parameter set, in either form
+//! that `--params` (of this and the other commands, and a scenario's `[vehicle] file`) reads
+//! back. A preset shipped as a file (`bluerov2-heavy`) prints as that file, each value with its
+//! source in a comment.
 
-use super::common::print_json;
+use super::common::{params_of, print_json};
 use super::output::out;
 use super::CliResult;
+use rov_oc::vehicle::presets::Preset;
 use rov_oc::vehicle::VehicleParams;
 use std::path::PathBuf;
 
@@ -12,6 +14,7 @@ use std::path::PathBuf;
 #[derive(Debug, clap::Args)]
 #[command(after_help = "Examples:
   rov-oc params > my_rov.toml                  the DST-R-100-4 as a file to edit
+  rov-oc params --params bluerov2-heavy        the BlueROV2 Heavy, every value with its source
   rov-oc params --file my_rov.toml             check an edited file
   rov-oc params --file my_rov.toml --json > my_rov.json
   rov-oc guide mission.toml --params my_rov.json
@@ -21,9 +24,9 @@ Units are SI (kg, m, s, N); damping and added mass are SNAME derivatives (negati
 column; limits; time constant; power law); thrusters.xi is the power coefficient of
 P = xi |T|^1.5 (W/N^1.5) of every unit that gives no power law.")]
 pub struct Args {
-    /// A parameter file (TOML or JSON, as this command prints it) to load and validate instead
-    /// of the DST-R-100-4 preset.
-    #[arg(long, value_name = "FILE")]
+    /// A preset (bluerov2-heavy, dst-r100-4) or a parameter file (TOML or JSON, as this
+    /// command prints it) to load and validate instead of the DST-R-100-4.
+    #[arg(long, visible_alias = "params", value_name = "NAME|FILE")]
     pub file: Option<PathBuf>,
     /// Print JSON instead of TOML.
     #[arg(long)]
@@ -35,8 +38,13 @@ pub struct Args {
 
 /// Run `rov-oc params`.
 pub fn run(a: Args) -> CliResult {
+    let preset = a.file.as_deref().and_then(|f| f.to_str()).and_then(Preset::named);
+    if let (Some(preset), false) = (preset, a.json) {
+        out!("{}", preset.text())?;
+        return Ok(());
+    }
     let p = match (&a.file, a.as_printed) {
-        (Some(f), _) => VehicleParams::from_file(f)?,
+        (Some(f), _) => params_of(f)?,
         (None, true) => VehicleParams::dst_r100_4_as_printed(),
         (None, false) => VehicleParams::dst_r100_4(),
     };

@@ -40,9 +40,9 @@ pub struct Args {
     /// The plant: `nonlinear` (the vehicle that is flown) or `lti` (the thesis' LTI model).
     #[arg(long, default_value = "nonlinear", value_parser = parse_plant)]
     pub plant: PlantKind,
-    /// The vehicle: a parameter file (TOML or JSON, as `rov-oc params` prints it); default the
+    /// The vehicle: a preset (bluerov2-heavy, dst-r100-4) or a parameter file (TOML or JSON, as `rov-oc params` prints it); default the
     /// DST-R-100-4.
-    #[arg(long, value_name = "FILE")]
+    #[arg(long, value_name = "NAME|FILE")]
     pub params: Option<PathBuf>,
     /// Print the problem and the solution as JSON.
     #[arg(long)]

@@ -2,13 +2,15 @@
 //!
 //! Data flows one way: [`limits`] and [`kinematics`] -> [`params`] (with the mass matrices) ->
 //! [`dynamics`] -> [`linear`]; the thruster model ([`thrusters`]: a layout as data, every
-//! thruster formula once) maps the thrusts to the generalized force `tau`.
+//! thruster formula once) maps the thrusts to the generalized force `tau`. [`presets`] names
+//! the shipped vehicles (the DST-R-100-4, the BlueROV2 Heavy).
 
 pub mod dynamics;
 pub mod kinematics;
 pub mod limits;
 pub mod linear;
 pub mod params;
+pub mod presets;
 pub mod thrusters;
 
 pub use dynamics::NonlinearModel;
