@@ -38,7 +38,11 @@ pub struct Args {
 
 /// Run `rov-oc params`.
 pub fn run(a: Args) -> CliResult {
-    let preset = a.file.as_deref().and_then(|f| f.to_str()).and_then(Preset::named);
+    let preset = a
+        .file
+        .as_deref()
+        .and_then(|f| f.to_str())
+        .and_then(Preset::named);
     if let (Some(preset), false) = (preset, a.json) {
         out!("{}", preset.text())?;
         return Ok(());

@@ -392,7 +392,12 @@ fn field_at(text: &str, offset: usize) -> Option<String> {
     for l in text[..line_start].lines().chain(std::iter::once(line)) {
         let t = l.trim();
         if t.starts_with('[') {
-            table = t.trim_matches(|c| c == '[' || c == ']').trim().to_string();
+            // The header alone, without a comment after it (`[[thrusters.unit]]   # motor 1`).
+            let header = t.split('#').next().unwrap_or(t).trim();
+            table = header
+                .trim_matches(|c| c == '[' || c == ']')
+                .trim()
+                .to_string();
         }
     }
     let key = line
@@ -426,6 +431,14 @@ mod tests {
     fn field_at_finds_table_and_key() {
         let t = "[route]\nacceptance_radius = \"x\"\n";
         assert_eq!(field_at(t, 10).as_deref(), Some("route.acceptance_radius"));
+    }
+
+    #[test]
+    fn a_table_header_with_a_comment_names_the_table_alone() {
+        let t = "[[thrusters.unit]]   # motor 1, front right\nposition = \"x\"\n";
+        let at = t.find("position").unwrap();
+        assert_eq!(field_at(t, at).as_deref(), Some("thrusters.unit.position"));
+        assert_eq!(field_at(t, 3).as_deref(), Some("thrusters.unit"));
     }
 
     #[test]
