@@ -59,7 +59,7 @@ mod set;
 mod thrusts;
 
 pub use layout::{Mount, Thruster, ThrusterLayout};
-pub use power::{PowerLaw, PowerMap, MAX_EXPONENT, THESIS_EXPONENT};
+pub use power::{PowerFit, PowerLaw, PowerMap, MAX_EXPONENT, THESIS_EXPONENT};
 pub use set::{ThrusterSet, Unit};
 pub use thrusts::Thrusts;
 
