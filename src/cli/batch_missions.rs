@@ -1,8 +1,10 @@
 //! `rov-oc batch-missions [--missions N] [--seed S] [--methods los,ilos,alos,oc]
-//! [--nav truth|ekf] [--params NAME|FILE] [--db FILE] [--jobs N] [--quiet] [--json]`: fly seeded random missions ([`rov_oc::batch::random_mission`])
+//! [--nav truth|ekf] [--obstacles-3d] [--params NAME|FILE] [--db FILE] [--jobs N] [--quiet]
+//! [--json]`: fly seeded random missions ([`rov_oc::batch::random_mission`])
 //! with each method in parallel and report the endings, the final values and the diagnostics
 //! of every failure ([`rov_oc::batch::missions`]). Deterministic for a seed, whatever the
-//! thread count.
+//! thread count. `--bound`: yaw-plane missions only, each completed run against the mission
+//! bound at its own time ([`rov_oc::batch::bound`]).
 
 use super::common::{
     method_parser, print_json, progress_bar, thread_pool, vehicle, Workers, DEFAULT_SEED,
@@ -10,7 +12,9 @@ use super::common::{
 use super::guide::{load_database, Nav};
 use super::output::out;
 use super::CliResult;
+use rov_oc::batch::bound::bound_batch;
 use rov_oc::batch::missions::{run_batch, MissionSettings};
+use rov_oc::batch::random_mission::MissionSpec;
 use rov_oc::guidance::method::Method;
 use std::path::PathBuf;
 
@@ -20,7 +24,13 @@ use std::path::PathBuf;
   rov-oc batch-missions --missions 200 --seed 1 --methods los,ilos,alos
   rov-oc batch-missions --missions 50 --methods los,oc --nav ekf --jobs 2 --json
   rov-oc batch-missions --seed 1 --scenario 12 > mission12.toml
-  rov-oc batch-missions --params bluerov2-heavy --db bluerov2-heavy.rovdb")]
+  rov-oc batch-missions --params bluerov2-heavy --db bluerov2-heavy.rovdb
+  rov-oc batch-missions --missions 20 --methods los,oc --bound
+
+--bound draws yaw-plane missions only and measures every run that reached each waypoint against
+the mission's minimum energy at that run's own time (`rov-oc bound`): per method, how many bounds
+failed and the median and p90 of the energy above the bound. A bound costs seconds to tens of
+seconds per run.")]
 pub struct Args {
     /// Number of random missions.
     #[arg(long, default_value_t = 200)]
@@ -55,6 +65,13 @@ pub struct Args {
     /// `rov-oc guide`.
     #[arg(long, value_name = "N")]
     pub scenario: Option<u64>,
+    /// Yaw-plane missions only, each completed run against the mission bound at its own time.
+    #[arg(long)]
+    pub bound: bool,
+    /// Obstacles in the 3D missions too (by default only yaw-plane missions have any); the 3D
+    /// missions of a seed then differ from the default ones.
+    #[arg(long)]
+    pub obstacles_3d: bool,
 }
 
 /// Run `rov-oc batch-missions`.
@@ -62,8 +79,12 @@ pub fn run(a: Args) -> CliResult {
     if a.missions == 0 || a.missions > 100_000 {
         return Err(format!("--missions {}: give 1 to 100000 missions", a.missions).into());
     }
+    let spec = MissionSpec {
+        obstacles_in_3d: a.obstacles_3d,
+        ..MissionSpec::default()
+    };
     if let Some(i) = a.scenario {
-        let s = rov_oc::batch::random_mission::mission(&Default::default(), a.seed, i);
+        let s = rov_oc::batch::random_mission::mission(&spec, a.seed, i);
         out!("{}", toml::to_string(&s)?)?;
         return Ok(());
     }
@@ -78,7 +99,8 @@ pub fn run(a: Args) -> CliResult {
     } else {
         None
     };
-    let settings = MissionSettings {
+    let mut settings = MissionSettings {
+        spec,
         nav: a.nav.into(),
         vehicle: vehicle(a.params.as_ref(), None)?,
         ..MissionSettings::default()
@@ -86,6 +108,26 @@ pub fn run(a: Args) -> CliResult {
     let total = a.missions * methods.len();
     let (pool, _) = thread_pool(a.workers.jobs, total, "run(s)")?;
     let bar = progress_bar(a.workers.quiet, total, "runs")?;
+    if a.bound {
+        settings.spec.planes = [1.0, 0.0, 0.0];
+        let report = pool.install(|| {
+            let done = || bar.inc(1);
+            bound_batch(
+                &settings,
+                a.seed,
+                a.missions,
+                &methods,
+                db.as_deref(),
+                &done,
+            )
+        });
+        bar.finish_and_clear();
+        if a.json {
+            return print_json(&report);
+        }
+        out!("{}", report.to_text())?;
+        return Ok(());
+    }
     let mut report = pool.install(|| {
         run_batch(
             &settings,

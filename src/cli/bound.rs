@@ -14,8 +14,9 @@ use super::output::out;
 use super::CliResult;
 use rov_oc::guidance::method::Method;
 use rov_oc::guidance::oc::DEFAULT_DISTANCE_KAPPA;
-use rov_oc::ocp::mission_bound::{mission_bound, BoundSettings, MissionBound};
-use rov_oc::report::energy::{bound_problem, EnergyBreakdown};
+use rov_oc::ocp::mission_bound::{BoundSettings, MissionBound};
+use rov_oc::report::bound::{bound_from_run, scenario_bound};
+use rov_oc::report::energy::EnergyBreakdown;
 use rov_oc::report::ocp::ScpStageReport;
 use rov_oc::report::MissionSummary;
 use rov_oc::scenario::{fly, FlySettings, NavMode, Scenario};
@@ -74,6 +75,58 @@ pub struct MethodGap {
     pub above_bound_percent: f64,
     /// Where the run's energy went.
     pub breakdown: EnergyBreakdown,
+    /// The table `bound` prints: each leg of the run beside the bound's same leg.
+    pub legs: Vec<LegRow>,
+}
+
+/// One leg of a run beside the bound's (a row of the printed table).
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct LegRow {
+    /// Leg index (to waypoint `leg`).
+    pub leg: usize,
+    /// The run's duration of the leg (s).
+    #[serde(rename = "time_s")]
+    pub time: f64,
+    /// The run's path on the leg (m).
+    #[serde(rename = "path_m")]
+    pub path: f64,
+    /// The run's energy on the leg (J).
+    #[serde(rename = "energy_j")]
+    pub energy: f64,
+    /// Steady cruise over the leg at its mean speed (J).
+    #[serde(rename = "cruise_j")]
+    pub cruise: f64,
+    /// `energy - cruise` (J).
+    #[serde(rename = "excess_j")]
+    pub excess: f64,
+    /// The differential thrust's part (J).
+    #[serde(rename = "differential_j")]
+    pub differential: f64,
+    /// The lateral thrusters' part (J).
+    #[serde(rename = "lateral_j")]
+    pub lateral: f64,
+    /// The bound's energy on the same leg (J), `null` past its last.
+    #[serde(rename = "bound_j")]
+    pub bound: Option<f64>,
+}
+
+/// The rows of the run `b` beside the bound `bound`.
+fn leg_rows(b: &EnergyBreakdown, bound: &MissionBound) -> Vec<LegRow> {
+    b.legs
+        .iter()
+        .enumerate()
+        .map(|(k, l)| LegRow {
+            leg: k,
+            time: l.time,
+            path: l.path,
+            energy: l.energy,
+            cruise: l.cruise,
+            excess: l.energy - l.cruise,
+            differential: l.differential,
+            lateral: l.lateral,
+            bound: bound.legs.get(k).map(|x| x.energy),
+        })
+        .collect()
 }
 
 /// The report.
@@ -116,21 +169,6 @@ fn maybe_bound_json<S: serde::Serializer>(
     }
 }
 
-fn solve_bound(
-    s: &Scenario,
-    params: &VehicleParams,
-    time: f64,
-) -> Result<MissionBound, Box<dyn std::error::Error>> {
-    let p = bound_problem(s, time).ok_or_else(|| {
-        format!(
-            "{}: the mission bound is posed in the yaw plane only",
-            s.name
-        )
-    })?;
-    let b = mission_bound(&p, params, &BoundSettings::default())?;
-    Ok(b)
-}
-
 /// Fly the methods (as `compare`) and measure each against the bound at its time.
 fn methods(
     s: &Scenario,
@@ -157,14 +195,16 @@ fn methods(
     ];
     let mut out = Vec::new();
     for (name, summary, run) in runs {
-        let bound = solve_bound(s, params, summary.time)?;
+        let bound = bound_from_run(s, params, run, summary.time, &BoundSettings::default())?;
+        let breakdown = EnergyBreakdown::of(run, params);
         out.push(MethodGap {
             method: name.into(),
             time: summary.time,
             energy: summary.energy,
             above_bound_percent: 100.0 * (summary.energy - bound.energy) / bound.energy,
+            legs: leg_rows(&breakdown, &bound),
             bound,
-            breakdown: EnergyBreakdown::of(run, params),
+            breakdown,
         });
     }
     Ok(out)
@@ -173,8 +213,9 @@ fn methods(
 fn bound_text(o: &mut String, b: &MissionBound) {
     let _ = writeln!(
         o,
-        "minimum energy in {:.1} s: {:.0} J (path {:.1} m, {} intervals, {} solves, {} subproblems)",
-        b.time, b.energy, b.path_length, b.intervals, b.solves, b.scp.iterations
+        "minimum energy in {:.1} s: {:.0} J (path {:.1} m, {} intervals; from {}, {} solves, {} \
+         subproblems)",
+        b.time, b.energy, b.path_length, b.intervals, b.start, b.solves, b.subproblems
     );
     let g: Vec<String> = b
         .pass_time_gradient
@@ -185,8 +226,16 @@ fn bound_text(o: &mut String, b: &MissionBound) {
     for (p, l) in b.passes.iter().zip(&b.legs) {
         let _ = writeln!(
             o,
-            "  leg to wp {}: {:6.1} s {:6.1} m {:7.1} J, passes at {:6.1} s, {:.2} m off",
-            p.waypoint, l.time, l.path, l.energy, p.t, p.distance
+            "  leg to wp {}: {:6.1} s {:6.1} m {:7.1} J, passes at {:6.1} s, {:.2} m off, {:.2} m/s, \
+             {:6.1} deg",
+            p.waypoint,
+            l.time,
+            l.path,
+            l.energy,
+            p.t,
+            p.distance,
+            p.speed,
+            p.heading.to_degrees()
         );
     }
 }
@@ -210,19 +259,19 @@ fn method_text(o: &mut String, m: &MethodGap) {
         o,
         "  leg   time(s)  path(m)  energy(J)  cruise(J)  excess(J)  differential(J)  lateral(J)  bound(J)"
     );
-    for (k, l) in b.legs.iter().enumerate() {
-        let bound = m.bound.legs.get(k).map_or(f64::NAN, |x| x.energy);
+    for l in &m.legs {
         let _ = writeln!(
             o,
-            "  {k:3} {:9.1} {:8.1} {:10.1} {:10.1} {:10.1} {:16.1} {:11.1} {:9.1}",
+            "  {:3} {:9.1} {:8.1} {:10.1} {:10.1} {:10.1} {:16.1} {:11.1} {:9.1}",
+            l.leg,
             l.time,
             l.path,
             l.energy,
             l.cruise,
-            l.energy - l.cruise,
+            l.excess,
             l.differential,
             l.lateral,
-            bound
+            l.bound.unwrap_or(f64::NAN)
         );
     }
 }
@@ -252,7 +301,7 @@ pub fn run(a: Args) -> CliResult {
     let report = match a.time {
         Some(t) => Report {
             scenario: s.name.clone(),
-            bound: Some(solve_bound(&s, &params, t)?),
+            bound: Some(scenario_bound(&s, &params, t, &BoundSettings::default())?),
             methods: Vec::new(),
         },
         None => Report {
