@@ -584,54 +584,10 @@ impl<'a> Scp<'a> {
         let lg: Vec<[f64; 2]> = (0..l.nt).map(|i| tr.lag_gauss(i)).collect();
         reverse_part_rows(&mut rows, &l, &lg);
         let n_nonneg = rows.next() - n_zero;
-        // Power cones (s, 1, T(t_g) [+ r]): s >= |T(t_g)|^p (1.5 for the thesis' law).
-        for k in 0..l.n {
-            for (i, lg) in lg.iter().enumerate() {
-                for (g, a) in lg.iter().enumerate() {
-                    rows.row(&[(l.s(k, i, g), -1.0)], 0.0);
-                    rows.row(&[], 1.0);
-                    let mut e = vec![(l.x(k, l.nqa + i), -a), (l.c(k, i), -(1.0 - a))];
-                    if l.two_laws(i) {
-                        e.push((l.rev(k, i, g, 1), -1.0));
-                    }
-                    rows.row(&e, 0.0);
-                }
-            }
-        }
-        // Reverse cones (s', 1, r): s' >= r^p'.
-        for k in 0..l.n {
-            for i in (0..l.nt).filter(|&i| l.two_laws(i)) {
-                for g in 0..2 {
-                    rows.row(&[(l.rev(k, i, g, 0), -1.0)], 0.0);
-                    rows.row(&[], 1.0);
-                    rows.row(&[(l.rev(k, i, g, 1), -1.0)], 0.0);
-                }
-            }
-        }
+        power_cone_rows(&mut rows, &l, &lg);
         pass_rows(&mut rows, &l, act, &self.passes);
         if self.cones.is_empty() {
-            self.cones.push(SupportedConeT::ZeroConeT(n_zero));
-            self.cones.push(SupportedConeT::NonnegativeConeT(n_nonneg));
-            let th = &tr.model.thrusters;
-            for _ in 0..l.n {
-                for i in 0..l.nt {
-                    let alpha = 1.0 / th.effort_map(i).forward.exponent;
-                    self.cones
-                        .extend((0..2).map(|_| SupportedConeT::PowerConeT(alpha)));
-                }
-            }
-            for _ in 0..l.n {
-                for i in (0..l.nt).filter(|&i| l.two_laws(i)) {
-                    let alpha = 1.0 / th.effort_map(i).reverse.exponent;
-                    self.cones
-                        .extend((0..2).map(|_| SupportedConeT::PowerConeT(alpha)));
-                }
-            }
-            let socs = self
-                .passes
-                .iter()
-                .map(|_| SupportedConeT::SecondOrderConeT(3));
-            self.cones.extend(socs);
+            self.cones = cones(tr, &l, [n_zero, n_nonneg], self.passes.len());
         }
     }
 
@@ -1134,6 +1090,63 @@ fn dynamics_rows(
             0.0,
         );
     }
+}
+
+/// The power cones' rows, in the order of [`cones`]: `(s, 1, T(t_g) [+ r])`, i.e.
+/// `s >= |T(t_g)|^p` (1.5 for the thesis' law), then `(s', 1, r)`, `s' >= r^p'`, for each
+/// thruster with two laws (module docs, "Two laws"; `lg` the lag weights at the Gauss points).
+fn power_cone_rows(rows: &mut Rows, l: &Layout, lg: &[[f64; 2]]) {
+    for k in 0..l.n {
+        for (i, lg) in lg.iter().enumerate() {
+            for (g, a) in lg.iter().enumerate() {
+                rows.row(&[(l.s(k, i, g), -1.0)], 0.0);
+                rows.row(&[], 1.0);
+                let mut e = vec![(l.x(k, l.nqa + i), -a), (l.c(k, i), -(1.0 - a))];
+                if l.two_laws(i) {
+                    e.push((l.rev(k, i, g, 1), -1.0));
+                }
+                rows.row(&e, 0.0);
+            }
+        }
+    }
+    for k in 0..l.n {
+        for i in (0..l.nt).filter(|&i| l.two_laws(i)) {
+            for g in 0..2 {
+                rows.row(&[(l.rev(k, i, g, 0), -1.0)], 0.0);
+                rows.row(&[], 1.0);
+                rows.row(&[(l.rev(k, i, g, 1), -1.0)], 0.0);
+            }
+        }
+    }
+}
+
+/// The cones of the subproblem's rows: `[zero, nonnegative]` rows, the power cones of
+/// [`power_cone_rows`] and one second-order cone per pass constraint.
+fn cones(
+    tr: &Transcription,
+    l: &Layout,
+    linear: [usize; 2],
+    passes: usize,
+) -> Vec<SupportedConeT<f64>> {
+    let th = &tr.model.thrusters;
+    let mut out = vec![
+        SupportedConeT::ZeroConeT(linear[0]),
+        SupportedConeT::NonnegativeConeT(linear[1]),
+    ];
+    for _ in 0..l.n {
+        for i in 0..l.nt {
+            let alpha = 1.0 / th.effort_map(i).forward.exponent;
+            out.extend((0..2).map(|_| SupportedConeT::PowerConeT(alpha)));
+        }
+    }
+    for _ in 0..l.n {
+        for i in (0..l.nt).filter(|&i| l.two_laws(i)) {
+            let alpha = 1.0 / th.effort_map(i).reverse.exponent;
+            out.extend((0..2).map(|_| SupportedConeT::PowerConeT(alpha)));
+        }
+    }
+    out.extend((0..passes).map(|_| SupportedConeT::SecondOrderConeT(3)));
+    out
 }
 
 /// The nonnegative rows of the reverse parts (module docs, "Two laws"): `r >= 0` and
