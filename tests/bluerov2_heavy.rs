@@ -189,31 +189,33 @@ fn patterns(f: f64, r: f64) -> [(usize, [f64; 8]); 6] {
 fn forces_at_full_thrust_match_the_sources() {
     let p = heavy();
     let all = p.thrusters.all();
-    // 16 V (T200): X, Y, Z down, K, M, N; then von Benzon et al. Table 4 at 30.4 N.
-    let derived = [129.19, 129.19, 205.76, 34.80, 19.16, 34.49];
-    let table_4 = [85.0, 85.0, 120.0, 26.0, 14.0, 22.0];
-    for ((axis, t), want) in patterns(51.44, 39.91).iter().zip(derived) {
-        let tau = all.tau(t);
-        close(
-            &format!("axis {axis} at 16 V"),
-            tau[*axis],
-            want,
-            0.005 * want,
-        );
-        for other in (0..6).filter(|o| o != axis) {
-            assert!(tau[other].abs() < 1e-9, "axis {axis}: tau {tau:?}");
-        }
-    }
-    for ((axis, t), want) in patterns(30.4, 30.4).iter().zip(table_4) {
-        let tau = all.tau(t);
-        close(
-            &format!("axis {axis}, 30.4 N, against Table 4"),
-            tau[*axis],
-            want,
-            0.05 * want,
-        );
-        for other in (0..6).filter(|o| o != axis) {
-            assert!(tau[other].abs() < 1e-9, "axis {axis}: tau {tau:?}");
+    // X, Y, Z down, K, M, N: derived at 16 V (T200), then von Benzon et al. Table 4 at 30.4 N.
+    let cases = [
+        (
+            "16 V",
+            (51.44, 39.91),
+            [129.19, 129.19, 205.76, 34.80, 19.16, 34.49],
+            0.005,
+        ),
+        (
+            "30.4 N, Table 4",
+            (30.4, 30.4),
+            [85.0, 85.0, 120.0, 26.0, 14.0, 22.0],
+            0.05,
+        ),
+    ];
+    for (what, (f, r), wants, rel) in cases {
+        for ((axis, t), want) in patterns(f, r).iter().zip(wants) {
+            let tau = all.tau(t);
+            close(
+                &format!("axis {axis}, {what}"),
+                tau[*axis],
+                want,
+                rel * want,
+            );
+            for other in (0..6).filter(|o| o != axis) {
+                assert!(tau[other].abs() < 1e-9, "axis {axis}: tau {tau:?}");
+            }
         }
     }
     // Heave up is weaker by the T200's reverse/forward ratio.
