@@ -53,9 +53,10 @@ pub struct Args {
     /// as `rov-oc params` prints it); default the DST-R-100-4.
     #[arg(long, value_name = "NAME|FILE")]
     pub params: Option<PathBuf>,
-    /// The database of `oc` (built for the vehicle); default the embedded one.
+    /// Database of the OC runs: a file, or `default` (the embedded default, the default) or
+    /// `thesis` (the thesis' 135 cases, embedded).
     #[arg(long, value_name = "FILE")]
-    pub db: Option<PathBuf>,
+    pub db: Option<std::path::PathBuf>,
     #[command(flatten)]
     pub workers: Workers,
     /// Print the settings, tallies and every run as JSON.
