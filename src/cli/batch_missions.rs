@@ -1,11 +1,14 @@
 //! `rov-oc batch-missions [--missions N] [--seed S] [--methods los,ilos,alos,oc]
-//! [--nav truth|ekf] [--obstacles-3d] [--jobs N] [--quiet] [--json]`: fly seeded random missions ([`rov_oc::batch::random_mission`])
+//! [--nav truth|ekf] [--obstacles-3d] [--params NAME|FILE] [--db FILE] [--jobs N] [--quiet]
+//! [--json]`: fly seeded random missions ([`rov_oc::batch::random_mission`])
 //! with each method in parallel and report the endings, the final values and the diagnostics
 //! of every failure ([`rov_oc::batch::missions`]). Deterministic for a seed, whatever the
 //! thread count. `--bound`: yaw-plane missions only, each completed run against the mission
 //! bound at its own time ([`rov_oc::batch::bound`]).
 
-use super::common::{method_parser, print_json, progress_bar, thread_pool, Workers, DEFAULT_SEED};
+use super::common::{
+    method_parser, print_json, progress_bar, thread_pool, vehicle, Workers, DEFAULT_SEED,
+};
 use super::guide::{load_database, Nav};
 use super::output::out;
 use super::CliResult;
@@ -13,6 +16,7 @@ use rov_oc::batch::bound::bound_batch;
 use rov_oc::batch::missions::{run_batch, MissionSettings};
 use rov_oc::batch::random_mission::MissionSpec;
 use rov_oc::guidance::method::Method;
+use std::path::PathBuf;
 
 /// Arguments of `rov-oc batch-missions`.
 #[derive(Debug, clap::Args)]
@@ -20,6 +24,7 @@ use rov_oc::guidance::method::Method;
   rov-oc batch-missions --missions 200 --seed 1 --methods los,ilos,alos
   rov-oc batch-missions --missions 50 --methods los,oc --nav ekf --jobs 2 --json
   rov-oc batch-missions --seed 1 --scenario 12 > mission12.toml
+  rov-oc batch-missions --params bluerov2-heavy --db bluerov2-heavy.rovdb
   rov-oc batch-missions --missions 20 --methods los,oc --bound
 
 --bound draws yaw-plane missions only and measures every run that reached each waypoint against
@@ -44,6 +49,10 @@ pub struct Args {
     /// Navigation of every run.
     #[arg(long, value_enum, default_value = "truth")]
     pub nav: Nav,
+    /// The vehicle: a preset (bluerov2-heavy, dst-r100-4) or a parameter file (TOML or JSON,
+    /// as `rov-oc params` prints it); default the DST-R-100-4.
+    #[arg(long, value_name = "NAME|FILE")]
+    pub params: Option<PathBuf>,
     /// Database of the OC runs: a file, or `default` (the embedded default, the default) or
     /// `thesis` (the thesis' 135 cases, embedded).
     #[arg(long, value_name = "FILE")]
@@ -94,6 +103,7 @@ pub fn run(a: Args) -> CliResult {
     let mut settings = MissionSettings {
         spec,
         nav: a.nav.into(),
+        vehicle: vehicle(a.params.as_ref(), None)?,
         ..MissionSettings::default()
     };
     let total = a.missions * methods.len();
