@@ -70,6 +70,7 @@ pub mod import;
 pub mod input;
 pub mod nav;
 pub mod ocp;
+pub mod plan;
 pub mod report;
 pub mod scenario;
 pub mod sim;

@@ -17,6 +17,7 @@ pub mod method;
 pub mod mission;
 pub mod oc;
 pub mod path;
+pub mod plan;
 
 use crate::control::Measurement;
 pub use crate::control::References;

@@ -260,7 +260,7 @@ pub fn solution_of(
 
 /// The trajectory of a simulated iterate every `h / ceil(h / dt)` (at most `dt`), from the
 /// nodes with the interval's command.
-fn sample(tr: &Transcription, z: &Iterate, dt: f64) -> Vec<TrajectorySample> {
+pub fn sample(tr: &Transcription, z: &Iterate, dt: f64) -> Vec<TrajectorySample> {
     let m = (tr.h / dt).ceil().max(1.0) as usize;
     let d = tr.h / m as f64;
     let sub = (d / (tr.h / tr.substeps as f64)).ceil().max(1.0) as usize;
@@ -307,25 +307,30 @@ impl Solution {
     /// The optimal trajectory at time `t` (s) into the manoeuvre, clamped to `[0, t_f]`: states
     /// and actual thrusts linear between samples, the command of the interval holding `t`.
     pub fn sample_at(&self, t: f64) -> TrajectorySample {
-        let tr = &self.trajectory;
-        let k = tr
-            .partition_point(|s| s.t <= t)
-            .clamp(1, tr.len().max(2) - 1);
-        let (a, b) = (&tr[k - 1], &tr[k.min(tr.len() - 1)]);
-        let f = if b.t > a.t {
-            ((t - a.t) / (b.t - a.t)).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        let lerp = |p: &[f64; 4], q: &[f64; 4]| -> [f64; 4] {
-            std::array::from_fn(|i| p[i] + f * (q[i] - p[i]))
-        };
-        TrajectorySample {
-            t: a.t + f * (b.t - a.t),
-            pose: lerp(&a.pose, &b.pose),
-            vel: lerp(&a.vel, &b.vel),
-            thrust: lerp(&a.thrust, &b.thrust),
-            command: a.command,
-        }
+        sample_at(&self.trajectory, t)
+    }
+}
+
+/// A sampled trajectory at time `t` (s), clamped to its span: states and actual thrusts linear
+/// between samples, the command of the sample before `t` (held from it on).
+pub fn sample_at(tr: &[TrajectorySample], t: f64) -> TrajectorySample {
+    let k = tr
+        .partition_point(|s| s.t <= t)
+        .clamp(1, tr.len().max(2) - 1);
+    let (a, b) = (&tr[k - 1], &tr[k.min(tr.len() - 1)]);
+    let f = if b.t > a.t {
+        ((t - a.t) / (b.t - a.t)).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let lerp = |p: &[f64; 4], q: &[f64; 4]| -> [f64; 4] {
+        std::array::from_fn(|i| p[i] + f * (q[i] - p[i]))
+    };
+    TrajectorySample {
+        t: a.t + f * (b.t - a.t),
+        pose: lerp(&a.pose, &b.pose),
+        vel: lerp(&a.vel, &b.vel),
+        thrust: lerp(&a.thrust, &b.thrust),
+        command: a.command,
     }
 }

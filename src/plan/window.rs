@@ -1,0 +1,149 @@
+//! The top rung of the plan (docs/decisions.md, D82): the legs solved one by one are refined
+//! together, as the mission bound is solved ([`crate::ocp::mission_bound`]): one transcription
+//! over the whole mission, each pass a second-order cone on its node's position
+//! ([`crate::ocp::scp::PassConstraint`], the circle `rho - margin` around the waypoint: where
+//! it is passed is free again, and so are the pass headings and speeds), the final values as
+//! terminal boxes, solved by the SCP from the legs' trajectory (a start with no defects) with
+//! the pass times of the plan held.
+//!
+//! If the SCP does not converge, the legs are kept as they were.
+
+use super::leg::{resampled_seed, transcription, LegGoal, LegSettings};
+use super::{FlownLeg, Mission, PlanError, PlanSettings};
+use crate::ocp::plant::{idx, PlantKind, ReducedModel, Space};
+use crate::ocp::problem::TrajectorySample;
+use crate::ocp::scp::{PassConstraint, Scp, ScpSettings};
+use crate::ocp::solve::sample;
+use crate::ocp::transcription::{Iterate, Transcription};
+use crate::vehicle::VehicleParams;
+
+/// The legs' trajectory end to end, in mission time.
+fn joined(legs: &[FlownLeg]) -> Vec<TrajectorySample> {
+    let mut out: Vec<TrajectorySample> = Vec::new();
+    let mut t0 = 0.0;
+    for l in legs {
+        let skip = usize::from(!out.is_empty());
+        out.extend(
+            l.samples
+                .iter()
+                .skip(skip)
+                .map(|s| TrajectorySample { t: s.t + t0, ..*s }),
+        );
+        t0 += l.time;
+    }
+    out
+}
+
+/// The pass node of each leg's end on a mesh of `h`, strictly increasing, the last at `n`.
+fn pass_nodes(legs: &[FlownLeg], h: f64, n: usize) -> Vec<usize> {
+    let mut t = 0.0;
+    let mut out: Vec<usize> = Vec::with_capacity(legs.len());
+    for (j, l) in legs.iter().enumerate() {
+        t += l.time;
+        let lo = out.last().map_or(1, |&k| k + 1);
+        let k = if j + 1 == legs.len() {
+            n
+        } else {
+            ((t / h).round() as usize).clamp(lo, n.saturating_sub(legs.len() - j))
+        };
+        out.push(k.max(lo));
+    }
+    out
+}
+
+/// The refined legs (module docs), or the legs as given if the SCP does not converge.
+pub fn refine(
+    m: &Mission,
+    params: &VehicleParams,
+    legs: &[FlownLeg],
+    s: &PlanSettings,
+) -> Result<Vec<FlownLeg>, PlanError> {
+    let Some(last) = legs.last() else {
+        return Ok(Vec::new());
+    };
+    let model = ReducedModel::new(PlantKind::Nonlinear, Space::YawPlane, params, m.current);
+    let w = m.waypoints[m.waypoints.len() - 1];
+    let end = last.at(last.time);
+    let goal = LegGoal {
+        center: w,
+        radius: m.rho - s.route.margin,
+        pass: [end.pose[0], end.pose[1]],
+        heading: m.final_heading,
+        speed: m.final_speed,
+        heading_tolerance: s.final_tolerance.0,
+        speed_tolerance: s.final_tolerance.1,
+    };
+    let time: f64 = legs.iter().map(|l| l.time).sum();
+    let settings = LegSettings {
+        min_intervals: legs.len() + 1,
+        ..s.leg.clone()
+    };
+    let mut tr = transcription(&model, &m.start, &goal, time, &settings);
+    let trajectory = joined(legs);
+    if let Some(b) = tr.terminal_boxes.iter_mut().find(|b| b.state == idx::PSI) {
+        // Centre the final heading box on the legs' own wrap of the final heading.
+        let half = 0.5 * (b.hi - b.lo);
+        let c =
+            end.pose[3] + crate::vehicle::kinematics::wrap_pi(0.5 * (b.hi + b.lo) - end.pose[3]);
+        (b.lo, b.hi) = (c - half, c + half);
+    }
+    let nodes = pass_nodes(legs, tr.h, tr.n);
+    let passes: Vec<PassConstraint> = nodes
+        .iter()
+        .zip(&m.waypoints)
+        .map(|(&node, &center)| PassConstraint {
+            node,
+            center,
+            radius: m.rho - s.route.margin,
+        })
+        .collect();
+    let scp = ScpSettings {
+        defect_tolerance: settings.scp.defect_tolerance * (tr.n as f64 / 40.0).max(1.0),
+        max_iterations: settings.scp.max_iterations.max(100),
+        ..settings.scp.clone()
+    };
+    let seed = resampled_seed(&tr, &trajectory, 0.0);
+    let (z, report) = Scp::new(&tr, seed, &scp)
+        .and_then(|x| x.with_passes(&passes))
+        .map_err(|e| PlanError::Solver(e.to_string()))?
+        .run();
+    if !report.status.is_converged() {
+        return Ok(legs.to_vec());
+    }
+    let sim = tr.simulate(&z.c);
+    Ok(split(&tr, &sim, &nodes, settings.sample_interval))
+}
+
+/// The refined trajectory `z` cut into legs at the pass nodes.
+fn split(tr: &Transcription, z: &Iterate, nodes: &[usize], dt: f64) -> Vec<FlownLeg> {
+    let per = (tr.h / dt).ceil().max(1.0) as usize;
+    let samples = sample(tr, z, dt);
+    let mut a = 0;
+    nodes
+        .iter()
+        .enumerate()
+        .map(|(j, &b)| {
+            let t0 = a as f64 * tr.h;
+            let leg: Vec<TrajectorySample> = samples[a * per..=b * per]
+                .iter()
+                .map(|s| TrajectorySample { t: s.t - t0, ..*s })
+                .collect();
+            let part = Iterate {
+                q: Vec::new(),
+                t: z.t[a..b].to_vec(),
+                c: z.c[a..b].to_vec(),
+            };
+            let q = &z.q[b];
+            let out = FlownLeg {
+                waypoint: j,
+                time: (b - a) as f64 * tr.h,
+                pass: [q[idx::X], q[idx::Y]],
+                speed: q[idx::U],
+                energy: tr.energy(&part),
+                samples: leg,
+            };
+            a = b;
+            out
+        })
+        .collect()
+}
