@@ -6,16 +6,37 @@
 //! A leg ends when its planned time is over *and* its waypoint has been reached; then the next
 //! leg starts. A waypoint reached early does not cut its leg short (the next leg starts from
 //! the planned state, at the planned time). A leg whose time is over before its waypoint is
-//! reached is followed by the line of sight to its pass point at its end speed until it is.
+//! reached is followed by the line of sight to the waypoint at its end speed until it is (to
+//! the waypoint, not to the pass point: just outside the circle the pass point may lie behind).
 //! With final values the last waypoint is held until the last leg's time is over, so that the
 //! vehicle arrives on `psi_f` at `u_f` as planned.
+//!
+//! The references carry a position feedback ([`position_feedback`]): the planned trajectory
+//! is time-indexed, and the autopilots track speeds and heading, not position, so without it
+//! a position error (a current the plan did not model exactly, the EKF's estimate moving at a
+//! position fix) would stay or grow. The heading is corrected towards the planned position by
+//! a line of sight [`LOOKAHEAD`] ahead on the planned course, the speed by the along-track
+//! error.
+//!
+//! With a re-planner ([`crate::plan::replan`]) the guidance compares the measured state with
+//! the played reference at every step and at every waypoint switch, and when it is off by more
+//! than the thresholds solves the rest of the leg again from where the vehicle is; the new
+//! trajectory is played until it rejoins the plan. Every re-plan, used or not, is logged
+//! ([`PlanGuidance::replans`]). While Algorithm 3 steers around an obstacle there are no
+//! re-plans; after the detour the deviation triggers one.
 
 use super::{Guidance, GuidanceStep, Plane, WaypointOutcome, WaypointTracker};
 use crate::control::distribution::Geometry;
 use crate::control::{Feedforward, Forces, Measurement, References, VerticalRef, YawRef};
+use crate::ocp::plant::{idx, ReducedModel, NQ};
 use crate::ocp::problem::TrajectorySample;
+use crate::ocp::solve::sample_at;
+use crate::plan::leg::LegState;
+use crate::plan::replan::{
+    fresh_time, replan, Deviation, Fallback, Rejoin, ReplanSettings, Seed, Trigger,
+};
 use crate::plan::FlownLeg;
-use crate::vehicle::VehicleParams;
+use serde::Serialize;
 
 /// Settings of the plan guidance.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -26,7 +47,65 @@ pub struct PlanConfig {
     pub rho_max: f64,
     /// Hold the last waypoint until the last leg's time is over (final values asked for).
     pub hold_last: bool,
+    /// Whether the last leg ends on a planned heading and speed (`psi_f`, `u_f`).
+    pub final_bound: (bool, bool),
+    /// Radius (m) of the circle around a leg's planned end a re-plan must end in.
+    pub pass_radius: f64,
+    /// End heading (rad) and speed (m/s) boxes of a re-plan to an intermediate pass ...
+    pub pass_tolerance: (f64, f64),
+    /// ... and to the last.
+    pub final_tolerance: (f64, f64),
 }
+
+/// One re-plan (module docs).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ReplanRecord {
+    /// Mission time (s).
+    #[serde(rename = "t_s")]
+    pub t: f64,
+    /// The leg (its waypoint).
+    pub leg: usize,
+    /// Why.
+    pub trigger: Trigger,
+    /// Position error then (m).
+    #[serde(rename = "position_error_m")]
+    pub position_error: f64,
+    /// Heading error then (deg).
+    #[serde(rename = "heading_error_deg")]
+    pub heading_error_deg: f64,
+    /// Surge speed error then (m/s).
+    #[serde(rename = "speed_error_mps")]
+    pub speed_error: f64,
+    /// Horizon (s).
+    #[serde(rename = "horizon_s")]
+    pub horizon: f64,
+    /// SCP subproblems solved.
+    pub subproblems: usize,
+    /// Why the plan was kept, if it was.
+    pub fallback: Option<Fallback>,
+}
+
+/// A re-planned stretch, played until it rejoins the plan.
+struct Patch {
+    samples: Vec<TrajectorySample>,
+    t0: f64,
+    time: f64,
+}
+
+/// The re-planner of a plan guidance.
+pub struct Replanner {
+    /// The plant legs are solved on.
+    pub model: ReducedModel,
+    /// Its settings.
+    pub settings: ReplanSettings,
+}
+
+/// Beyond this position error (m) a re-plan starts afresh from the vehicle, not from the
+/// plan, and may take longer than the plan has left (the leg's end slips).
+pub const FRESH_POSITION: f64 = 3.0;
+
+/// Beyond this heading error (rad) a re-plan starts afresh (as [`FRESH_POSITION`]).
+pub const FRESH_HEADING: f64 = 30.0 * std::f64::consts::PI / 180.0;
 
 /// The guidance that flies a plan (module docs).
 pub struct PlanGuidance {
@@ -35,9 +114,42 @@ pub struct PlanGuidance {
     tracker: WaypointTracker,
     geometry: Geometry,
     hold_depth: f64,
-    /// The leg being flown and when it started.
+    /// The leg being flown, when it started and how far its end has slipped (s).
     leg: usize,
     t_leg: f64,
+    slip: f64,
+    switched: bool,
+    patch: Option<Patch>,
+    /// The plan was given up on this leg (a failed re-plan far off it): line of sight.
+    lost: bool,
+    replanner: Option<Replanner>,
+    last_replan: f64,
+    replans: Vec<ReplanRecord>,
+    avoiding: bool,
+}
+
+/// Lookahead (m) of the position feedback's cross-track correction.
+pub const LOOKAHEAD: f64 = 15.0;
+/// Gain (1/s) of the position feedback's along-track speed correction.
+pub const ALONG_GAIN: f64 = 0.05;
+/// Largest heading correction of the position feedback (rad).
+pub const MAX_HEADING_CORRECTION: f64 = 20.0 * std::f64::consts::PI / 180.0;
+/// Largest speed correction of the position feedback (m/s).
+pub const MAX_SPEED_CORRECTION: f64 = 0.1;
+
+/// The heading and speed corrections (rad, m/s) that steer position `p` back onto the planned
+/// sample `s` (module docs): `-atan(e_cross / LOOKAHEAD)` on the heading, `-ALONG_GAIN e_along`
+/// on the surge speed, in the frame of the planned course `chi = psi + atan2(v, u)`, each
+/// saturated.
+pub fn position_feedback(s: &TrajectorySample, p: [f64; 2]) -> (f64, f64) {
+    let chi = s.pose[3] + s.vel[1].atan2(s.vel[0].max(1e-6));
+    let (sn, cs) = chi.sin_cos();
+    let e = [p[0] - s.pose[0], p[1] - s.pose[1]];
+    let along = e[0] * cs + e[1] * sn;
+    let cross = -e[0] * sn + e[1] * cs;
+    let dpsi = (-(cross / LOOKAHEAD).atan()).clamp(-MAX_HEADING_CORRECTION, MAX_HEADING_CORRECTION);
+    let du = (-ALONG_GAIN * along).clamp(-MAX_SPEED_CORRECTION, MAX_SPEED_CORRECTION);
+    (dpsi, du)
 }
 
 /// The feed-forward forces of thrust commands `c = [T1, T2, T3, T4]` (Eq 4.12 in the yaw
@@ -51,15 +163,25 @@ pub fn command_forces(geometry: &Geometry, c: &[f64; 4]) -> Forces {
     }
 }
 
+/// The measured state as a leg's start, with the actual thrusts `thrust` (the guidance does
+/// not see them: the played reference's, or the trim thrust).
+fn measured_state(m: &Measurement, thrust: [f64; 4]) -> LegState {
+    let mut q = [0.0; NQ];
+    (q[idx::X], q[idx::Y], q[idx::PSI]) = (m.eta[0], m.eta[1], m.eta[5]);
+    (q[idx::U], q[idx::V], q[idx::R]) = (m.nu[0], m.nu[1], m.nu[5]);
+    LegState { q, thrust }
+}
+
 impl PlanGuidance {
-    /// The guidance over `waypoints` (NED) flying `legs` (one per waypoint, in order) for the
-    /// vehicle `params`, holding depth `z0`.
+    /// The guidance over `waypoints` (NED) flying `legs` (one per waypoint, in order) with the
+    /// thruster geometry `geometry`, holding depth `z0`, re-planning with `replanner` if given.
     pub fn new(
         cfg: PlanConfig,
         legs: Vec<FlownLeg>,
         waypoints: Vec<[f64; 3]>,
-        params: &VehicleParams,
+        geometry: Geometry,
         z0: f64,
+        replanner: Option<Replanner>,
     ) -> Self {
         let mut tracker = WaypointTracker::new(waypoints, Plane::Yaw, cfg.rho, cfg.rho_max);
         tracker.hold_last(cfg.hold_last);
@@ -67,10 +189,18 @@ impl PlanGuidance {
             cfg,
             legs,
             tracker,
-            geometry: Geometry::from(&params.thrusters),
+            geometry,
             hold_depth: z0,
             leg: 0,
             t_leg: 0.0,
+            slip: 0.0,
+            switched: true,
+            patch: None,
+            lost: false,
+            replanner,
+            last_replan: f64::NEG_INFINITY,
+            replans: Vec::new(),
+            avoiding: false,
         }
     }
 
@@ -79,24 +209,58 @@ impl PlanGuidance {
         &self.legs
     }
 
+    /// Every re-plan, in order.
+    pub fn replans(&self) -> &[ReplanRecord] {
+        &self.replans
+    }
+
+    /// The current leg's time with its slip (s).
+    fn leg_time(&self) -> f64 {
+        self.legs.get(self.leg).map_or(0.0, |l| l.time + self.slip)
+    }
+
     /// Move on to the next leg when this one's time is over and its waypoint reached.
     fn advance_leg(&mut self, t: f64) {
         while let Some(l) = self.legs.get(self.leg) {
-            let over = t - self.t_leg >= l.time;
+            let over = t - self.t_leg >= self.leg_time();
             let reached = self.tracker.active().is_none_or(|k| k > l.waypoint);
             if !(over && reached) || self.leg + 1 >= self.legs.len() {
                 break;
             }
-            self.t_leg += l.time;
+            // On time, the next leg starts where the plan has it; late, when the waypoint was
+            // reached or missed.
+            let done = match self.tracker.outcomes()[l.waypoint] {
+                WaypointOutcome::Reached { t: at, .. } | WaypointOutcome::Missed { t: at, .. } => at,
+                WaypointOutcome::Pending => t,
+            };
+            self.t_leg = (self.t_leg + self.leg_time()).max(done);
             self.leg += 1;
+            (self.slip, self.patch, self.lost, self.switched) = (0.0, None, false, true);
         }
     }
 
-    fn planned(&self, s: &TrajectorySample) -> (References, Feedforward) {
+    /// The reference at time `t`: the patch while it lasts, else the leg's plan; `None` once
+    /// the leg's time is over, on an unplanned leg and once the plan is given up.
+    fn reference(&mut self, t: f64) -> Option<TrajectorySample> {
+        if let Some(p) = &self.patch {
+            if t - p.t0 < p.time {
+                return Some(sample_at(&p.samples, t - p.t0));
+            }
+            self.patch = None;
+        }
+        let l = self.legs.get(self.leg)?;
+        let e = t - self.t_leg;
+        (!self.lost && !l.samples.is_empty() && e < l.time).then(|| l.at(e))
+    }
+
+    /// The references and feed-forward of the planned sample `s`, with the position feedback
+    /// of the measurement `m` (module docs).
+    fn planned(&self, s: &TrajectorySample, m: &Measurement) -> (References, Feedforward) {
+        let (dpsi, du) = position_feedback(s, [m.eta[0], m.eta[1]]);
         let refs = References {
-            surge: s.vel[0],
+            surge: (s.vel[0] + du).max(0.0),
             sway: Some(s.vel[1]),
-            yaw: YawRef::Heading(s.pose[3]),
+            yaw: YawRef::Heading(s.pose[3] + dpsi),
             vertical: VerticalRef::Depth(self.hold_depth),
         };
         let ff = Feedforward {
@@ -106,13 +270,174 @@ impl PlanGuidance {
         (refs, ff)
     }
 
-    /// The line of sight to `p` at `speed`.
-    fn line_of_sight(&self, m: &Measurement, p: [f64; 2], speed: f64) -> References {
-        References {
-            surge: speed,
+    /// The line of sight to the current leg's waypoint at its planned end speed (the final
+    /// heading on the last leg once its time is over), in planned-heading mode without forces:
+    /// no change of the heading loop's mode, which would load its integrator with the turn it
+    /// is in.
+    fn line_of_sight(&self, t: f64, m: &Measurement) -> (References, Feedforward) {
+        let l = &self.legs[self.leg];
+        let w = self.tracker.waypoints()[l.waypoint];
+        let mut heading = (w[1] - m.eta[1]).atan2(w[0] - m.eta[0]);
+        let last = self.leg + 1 == self.legs.len();
+        if last && !l.samples.is_empty() && t - self.t_leg >= self.leg_time() {
+            heading = l.at(l.time).pose[3];
+        }
+        let refs = References {
+            surge: l.speed,
             sway: None,
-            yaw: YawRef::Heading((p[1] - m.eta[1]).atan2(p[0] - m.eta[0])),
+            yaw: YawRef::Heading(heading),
             vertical: VerticalRef::Depth(self.hold_depth),
+        };
+        let ff = Feedforward {
+            planned: true,
+            ..Feedforward::default()
+        };
+        (refs, ff)
+    }
+
+    /// The leg's end as a re-plan's goal: the planned end sample, or on an unplanned leg the
+    /// pass point on the bearing to it at the planned speed.
+    fn leg_end(&self, m: &Measurement) -> TrajectorySample {
+        let l = &self.legs[self.leg];
+        if let Some(s) = l.samples.last() {
+            return *s;
+        }
+        let psi = (l.pass[1] - m.eta[1]).atan2(l.pass[0] - m.eta[0]);
+        TrajectorySample {
+            t: l.time,
+            pose: [l.pass[0], l.pass[1], m.eta[2], psi],
+            vel: [l.speed, 0.0, 0.0, 0.0],
+            thrust: [0.0; 4],
+            command: [0.0; 4],
+        }
+    }
+
+    /// Re-plan if the vehicle is off the reference `r` (or has none, `r = None`: an unplanned
+    /// leg or a given-up plan), as the module docs say.
+    fn check_replan(&mut self, t: f64, m: &Measurement, r: Option<&TrajectorySample>) {
+        let switched = std::mem::take(&mut self.switched);
+        let Some(rp) = &self.replanner else {
+            return;
+        };
+        let s = &rp.settings;
+        let remaining = self.leg_time() - (t - self.t_leg);
+        if self.avoiding || t - self.last_replan < s.cooldown {
+            return;
+        }
+        let end = self.leg_end(m);
+        let thrust = r.map_or([0.0; 4], |r| r.thrust);
+        let state = measured_state(m, thrust);
+        let dev = Deviation::of(&state, r.unwrap_or(&end));
+        let (trigger, fresh) = match r {
+            None => (Trigger::OffPlan, true),
+            Some(_) => {
+                let Some(trigger) = dev.trigger(&s.thresholds) else {
+                    return;
+                };
+                let trigger = if switched { Trigger::WaypointSwitch } else { trigger };
+                let fresh = dev.position > FRESH_POSITION || dev.heading.abs() > FRESH_HEADING;
+                (trigger, fresh)
+            }
+        };
+        if !fresh && remaining < s.min_horizon {
+            return;
+        }
+        let rejoin = self.rejoin(&state, remaining, fresh, t);
+        if rejoin.at < s.min_horizon {
+            return;
+        }
+        self.last_replan = t;
+        let l = &self.legs[self.leg];
+        let seed = if fresh || l.samples.is_empty() {
+            Seed::Fresh
+        } else {
+            Seed::Plan {
+                samples: &l.samples,
+                offset: t - self.t_leg,
+            }
+        };
+        let solved = replan(&rp.model, &state, &rejoin, seed, s);
+        let subproblems = s.subproblems;
+        let (subproblems, fallback) = match solved {
+            Ok(plan) => {
+                let n = plan.report.iterations;
+                if fresh {
+                    self.slip = (self.slip + rejoin.at - remaining).max(self.slip);
+                }
+                self.patch = Some(Patch {
+                    samples: plan.samples,
+                    t0: t,
+                    time: rejoin.at,
+                });
+                self.lost = false;
+                (n, None)
+            }
+            Err(f) => {
+                self.lost |= fresh;
+                (subproblems, Some(f))
+            }
+        };
+        self.replans.push(ReplanRecord {
+            t,
+            leg: self.legs[self.leg].waypoint,
+            trigger,
+            position_error: dev.position,
+            heading_error_deg: dev.heading.to_degrees(),
+            speed_error: dev.speed,
+            horizon: rejoin.at,
+            subproblems,
+            fallback,
+        });
+    }
+
+    /// Where a re-plan at `t` from `state` ends (module docs): the leg's end if it is within
+    /// the horizon or the re-plan is fresh (then in at least its shortest time), else the plan's
+    /// state a horizon ahead.
+    fn rejoin(&self, state: &LegState, remaining: f64, fresh: bool, t: f64) -> Rejoin {
+        let s = &self.replanner.as_ref().expect("re-planning").settings;
+        let l = &self.legs[self.leg];
+        let last = self.leg + 1 == self.legs.len();
+        let end = l.samples.last().copied();
+        if fresh || remaining <= s.horizon || end.is_none() {
+            let state_end = end.unwrap_or_else(|| {
+                let mut e = TrajectorySample {
+                    t: l.time,
+                    pose: [l.pass[0], l.pass[1], 0.0, 0.0],
+                    vel: [l.speed, 0.0, 0.0, 0.0],
+                    thrust: [0.0; 4],
+                    command: [0.0; 4],
+                };
+                e.pose[3] = (l.pass[1] - state.q[idx::Y]).atan2(l.pass[0] - state.q[idx::X]);
+                e
+            });
+            let at = if fresh {
+                remaining.max(fresh_time(state, &state_end))
+            } else {
+                remaining
+            };
+            return Rejoin {
+                at,
+                state: state_end,
+                radius: self.cfg.pass_radius,
+                tolerance: if last {
+                    self.cfg.final_tolerance
+                } else {
+                    self.cfg.pass_tolerance
+                },
+                bound: if last {
+                    self.cfg.final_bound
+                } else {
+                    (end.is_some(), true)
+                },
+            };
+        }
+        let e = t - self.t_leg;
+        Rejoin {
+            at: s.horizon,
+            state: l.at(e + s.horizon),
+            radius: s.rejoin_radius,
+            tolerance: self.cfg.pass_tolerance,
+            bound: (true, true),
         }
     }
 }
@@ -121,25 +446,24 @@ impl Guidance for PlanGuidance {
     fn update(&mut self, t: f64, m: &Measurement) -> GuidanceStep {
         let distance = self.tracker.advance(t, m);
         self.advance_leg(t);
-        let Some(l) = self.legs.get(self.leg) else {
+        if self.leg >= self.legs.len() {
             return GuidanceStep::finished(m);
-        };
-        let elapsed = t - self.t_leg;
-        if self.leg + 1 == self.legs.len() && elapsed >= l.time {
+        }
+        let last = self.leg + 1 == self.legs.len();
+        if last && t - self.t_leg >= self.leg_time() {
             self.tracker.hold_last(false);
         }
         let Some(k) = self.tracker.active() else {
             return GuidanceStep::finished(m);
         };
-        let (refs, feedforward) = if elapsed < l.time {
-            self.planned(&l.at(elapsed))
-        } else {
-            let last = l.at(l.time);
-            let mut refs = self.line_of_sight(m, l.pass, l.speed);
-            if self.leg + 1 == self.legs.len() {
-                refs.yaw = YawRef::Heading(last.pose[3]);
-            }
-            (refs, Feedforward::default())
+        let reference = self.reference(t);
+        let late = t - self.t_leg >= self.leg_time();
+        if reference.is_some() || !late {
+            self.check_replan(t, m, reference.as_ref());
+        }
+        let (refs, feedforward) = match self.reference(t) {
+            Some(r) => self.planned(&r, m),
+            None => self.line_of_sight(t, m),
         };
         GuidanceStep {
             refs,
@@ -151,5 +475,9 @@ impl Guidance for PlanGuidance {
 
     fn outcomes(&self) -> &[WaypointOutcome] {
         self.tracker.outcomes()
+    }
+
+    fn avoiding(&mut self, active: bool) {
+        self.avoiding = active;
     }
 }

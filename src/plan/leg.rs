@@ -65,7 +65,9 @@ pub struct LegGoal {
     pub radius: f64,
     /// The planned pass point (m), inside the circle: where the seed ends.
     pub pass: [f64; 2],
-    /// The end heading (rad, any wrap), if fixed.
+    /// The end heading (rad), if fixed: a continuous heading, on the start heading's wrap
+    /// (a turn of 190 deg to port is not one of 170 deg to starboard; [`end_heading`] gives
+    /// the short way round through the bearing).
     pub heading: Option<f64>,
     /// The end surge speed (m/s), if fixed.
     pub speed: Option<f64>,
@@ -166,8 +168,7 @@ pub fn transcription(
             hi: (u + goal.speed_tolerance).min(U_MAX),
         };
     }
-    if let Some(psi) = goal.heading {
-        let c = end_heading(start, goal.pass, psi);
+    if let Some(c) = goal.heading {
         terminal.push(StateBox {
             state: idx::PSI,
             lo: c - goal.heading_tolerance,
@@ -201,13 +202,13 @@ pub fn end_heading(start: &LegState, pass: [f64; 2], psi: f64) -> f64 {
     bearing + wrap_pi(psi - bearing)
 }
 
-/// A seed along the cubic Hermite curve from the start pose to the pass pose (tangents along
-/// the headings, as long as the chord), flown at the constant speed its length takes in the
-/// leg's time, commands at the steady surge thrust of that speed.
-pub fn hermite_seed(tr: &Transcription, start: &LegState, pass: [f64; 2], psi: f64) -> Iterate {
+/// A seed along the cubic Hermite curve from the start pose to the pass pose `(pass, psi1)`
+/// (`psi1` continuous, on the start's wrap; tangents along the headings, as long as the
+/// chord), flown at the constant speed its length takes in the leg's time, commands at the
+/// steady surge thrust of that speed.
+pub fn hermite_seed(tr: &Transcription, start: &LegState, pass: [f64; 2], psi1: f64) -> Iterate {
     let p0 = [start.q[idx::X], start.q[idx::Y]];
     let psi0 = start.q[idx::PSI];
-    let psi1 = end_heading(start, pass, psi);
     let chord = (pass[0] - p0[0]).hypot(pass[1] - p0[1]).max(1e-6);
     let m0 = [chord * psi0.cos(), chord * psi0.sin()];
     let m1 = [chord * psi1.cos(), chord * psi1.sin()];

@@ -4,12 +4,14 @@
 
 pub mod cruise;
 pub mod leg;
+pub mod replan;
 pub mod route;
 pub mod turn;
 pub mod window;
 
 use crate::ocp::plant::{idx, PlantKind, ReducedModel, Space};
 use crate::ocp::problem::TrajectorySample;
+use crate::ocp::transcription::Transcription;
 use crate::vehicle::kinematics::wrap_pi;
 use crate::vehicle::VehicleParams;
 use cruise::Cruise;
@@ -159,6 +161,8 @@ impl Mission {
             waypoints: self.waypoints.clone(),
             rho: self.rho,
             final_heading: self.final_heading,
+            speed: self.start.q[idx::U],
+            final_speed: self.final_speed,
         }
     }
 
@@ -221,66 +225,179 @@ pub fn plan_route(
                 turns,
                 lambda,
             };
-            best_route(&p, s, &pricing)
+            let route = best_route(&p, s, &pricing);
+            route.with_runs(p.timed_runs(&route.pass, &cruise, lambda), lambda)
         }
     };
     Ok(route)
 }
 
-/// The planned pass state of waypoint `j` of `route`: heading halfway through the turn there
-/// (the final heading at the last), body surge speed the mean of the two legs' water speeds
+/// The planned pass state of waypoint `j` of `route`, with the legs' `bearings` continuous
+/// from the start heading: heading halfway through the turn there (the final heading at the
+/// last, on the last bearing's wrap), body surge speed the mean of the two legs' water speeds
 /// (`u_f` at the last).
 fn pass_state(m: &Mission, route: &Route, bearings: &[f64], j: usize) -> (f64, f64) {
     let last = j + 1 == route.pass.len();
     if last {
-        let psi = m.final_heading.unwrap_or(route.runs[j].heading);
+        let b = bearings[j];
+        let psi = m.final_heading.map_or(b, |f| b + wrap_pi(f - b));
         let u = m.final_speed.unwrap_or(route.runs[j].water);
         return (psi, u);
     }
-    let psi = bearings[j] + 0.5 * wrap_pi(bearings[j + 1] - bearings[j]);
+    let psi = bearings[j] + 0.5 * (bearings[j + 1] - bearings[j]);
     (psi, 0.5 * (route.runs[j].water + route.runs[j + 1].water))
 }
 
-/// Each leg of `route` solved as its own OCP, in order, each from where the last ended
-/// (module docs of [`leg`]).
-pub fn solve_legs(
+/// The bearings of the legs through `pass` from `start`, continuous: each the short way round
+/// from the one before, the first from the start heading `psi0`.
+fn continuous_bearings(start: [f64; 2], psi0: f64, pass: &[[f64; 2]]) -> Vec<f64> {
+    let mut prev = psi0;
+    route::bearings(start, pass)
+        .into_iter()
+        .map(|b| {
+            prev += wrap_pi(b - prev);
+            prev
+        })
+        .collect()
+}
+
+/// Longer times a leg is retried with when its OCP does not reach its pass state in the
+/// route's time, as factors of it (docs/decisions.md, D82).
+pub const RETRY_TIMES: [f64; 2] = [1.5, 2.5];
+
+/// Whether a solved leg reached its goal: the SCP converged and [`ends_inside`].
+pub fn reached(tr: &Transcription, goal: &LegGoal, plan: &leg::LegPlan) -> bool {
+    plan.report.status.is_converged() && ends_inside(tr, goal, plan)
+}
+
+/// Whether the re-simulated end of a solved leg is in the goal's circle and end boxes (1 mm
+/// and 1e-3 of slack for the re-simulation).
+pub fn ends_inside(tr: &Transcription, goal: &LegGoal, plan: &leg::LegPlan) -> bool {
+    let end = plan.end();
+    let d = (end.q[idx::X] - goal.center[0]).hypot(end.q[idx::Y] - goal.center[1]);
+    d <= goal.radius + 1e-3 && tr.terminal_violation(&end.q) <= 1e-3
+}
+
+/// Solve one leg from `start` to `goal` in `time` seconds, seeded by `seed` if given, else
+/// (and when that fails) along a Hermite curve, retried with the longer times of
+/// [`RETRY_TIMES`]; `None` if no attempt reaches the goal.
+fn solve_one(
+    model: &ReducedModel,
+    start: &LegState,
+    goal: &LegGoal,
+    (time, seed): (f64, Option<&[TrajectorySample]>),
+    s: &LegSettings,
+) -> Result<Option<leg::LegPlan>, PlanError> {
+    if let Some(samples) = seed {
+        let tr = transcription(model, start, goal, time, s);
+        let plan = solve_leg(&tr, goal, leg::resampled_seed(&tr, samples, 0.0), s)?;
+        if reached(&tr, goal, &plan) {
+            return Ok(Some(plan));
+        }
+    }
+    for f in std::iter::once(1.0).chain(RETRY_TIMES) {
+        let tr = transcription(model, start, goal, f * time, s);
+        let psi = goal
+            .heading
+            .unwrap_or_else(|| leg::end_heading(start, goal.pass, start.q[idx::PSI]));
+        let seed = hermite_seed(&tr, start, goal.pass, psi);
+        let plan = solve_leg(&tr, goal, seed, s)?;
+        if reached(&tr, goal, &plan) {
+            return Ok(Some(plan));
+        }
+    }
+    Ok(None)
+}
+
+/// A planned pass: where, on which heading and at which speed a leg ends, and how long it takes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PassState {
+    /// The pass point (m).
+    pub point: [f64; 2],
+    /// The pass heading (rad).
+    pub heading: f64,
+    /// The surge speed (m/s).
+    pub speed: f64,
+    /// The leg's duration (s).
+    pub time: f64,
+    /// The energy the leg is modelled with, for an unplanned leg (J).
+    pub energy: f64,
+    /// A trajectory of the leg to seed its OCP with (from `t = 0` at its start), if known.
+    pub seed: Option<Vec<TrajectorySample>>,
+}
+
+/// The pass states of a route ([`pass_state`]).
+pub fn route_passes(m: &Mission, route: &Route) -> Vec<PassState> {
+    let bearings = continuous_bearings(m.start.position(), m.start.q[idx::PSI], &route.pass);
+    (0..route.pass.len())
+        .map(|j| {
+            let (heading, speed) = pass_state(m, route, &bearings, j);
+            PassState {
+                point: route.pass[j],
+                heading,
+                speed,
+                time: route.runs[j].time,
+                energy: route.runs[j].energy,
+                seed: None,
+            }
+        })
+        .collect()
+}
+
+/// Each leg solved as its own OCP between the pass states `passes`, in order, each from where
+/// the last ended (module docs of [`leg`]); the last leg ends on the mission's final values
+/// (free heading and speed without them). A leg whose OCP reaches its pass state in none of
+/// the times tried is left unplanned (no samples: it is flown by the line of sight, and the
+/// next leg is planned from the steady pass state).
+pub fn solve_legs_between(
     m: &Mission,
     params: &VehicleParams,
-    route: &Route,
+    passes: &[PassState],
     s: &PlanSettings,
 ) -> Result<Vec<FlownLeg>, PlanError> {
     let model = ReducedModel::new(PlantKind::Nonlinear, Space::YawPlane, params, m.current);
-    let bearings = route.bearings(m.start.position());
     let mut start = m.start;
-    let mut out = Vec::with_capacity(route.pass.len());
-    for (j, &pass) in route.pass.iter().enumerate() {
-        let (psi, u) = pass_state(m, route, &bearings, j);
-        let last = j + 1 == route.pass.len();
+    let mut out = Vec::with_capacity(passes.len());
+    for (j, p) in passes.iter().enumerate() {
+        let last = j + 1 == passes.len();
         let (tol_psi, tol_u) = if last {
             s.final_tolerance
         } else {
             s.pass_tolerance
         };
+        let (heading, speed) = if last {
+            let psi_f = m.final_heading.map(|f| p.heading + wrap_pi(f - p.heading));
+            (psi_f, m.final_speed)
+        } else {
+            (Some(p.heading), Some(p.speed))
+        };
         let goal = LegGoal {
-            center: pass,
+            center: p.point,
             radius: s.pass_radius,
-            pass,
-            heading: (!last || m.final_heading.is_some()).then_some(psi),
-            speed: (!last || m.final_speed.is_some()).then_some(u),
+            pass: p.point,
+            heading,
+            speed,
             heading_tolerance: tol_psi,
             speed_tolerance: tol_u,
         };
-        let tr = transcription(&model, &start, &goal, route.runs[j].time, &s.leg);
-        let seed = hermite_seed(&tr, &start, pass, psi);
-        let plan = solve_leg(&tr, &goal, seed, &s.leg)?;
-        start = plan.end();
+        let solved = solve_one(&model, &start, &goal, (p.time, p.seed.as_deref()), &s.leg)?;
+        let (time, energy, samples) = match solved {
+            Some(plan) => {
+                start = plan.end();
+                (plan.time, plan.energy, plan.samples)
+            }
+            None => {
+                start = LegState::steady(&model, p.point, p.heading, p.speed);
+                (p.time, p.energy, Vec::new())
+            }
+        };
         out.push(FlownLeg {
             waypoint: j,
-            time: plan.time,
-            pass,
-            speed: u,
-            energy: plan.energy,
-            samples: plan.samples,
+            time,
+            pass: p.point,
+            speed: speed.unwrap_or(p.speed),
+            energy,
+            samples,
         });
     }
     Ok(out)
@@ -296,14 +413,77 @@ pub fn plan_mission(
     s: &PlanSettings,
 ) -> Result<MissionPlan, PlanError> {
     let route = plan_route(m, params, turns, time, &s.route)?;
-    let legs = solve_legs(m, params, &route, s)?;
+    let legs = solve_legs_between(m, params, &route_passes(m, &route), s)?;
     let legs = match s.rung {
         Rung::Legs => legs,
-        Rung::Refined => window::refine(m, params, &legs, s)?,
+        Rung::Refined => refined(m, params, legs, s)?,
     };
     Ok(MissionPlan {
         route,
         legs,
         rung: s.rung,
     })
+}
+
+/// The top rung ([`window`]): the legs between the pass states of the mission bound through
+/// the pass circles in the legs' time if it converges and every leg reaches its pass, else the
+/// legs refined together, else the legs as they are.
+fn refined(
+    m: &Mission,
+    params: &VehicleParams,
+    legs: Vec<FlownLeg>,
+    s: &PlanSettings,
+) -> Result<Vec<FlownLeg>, PlanError> {
+    let time: f64 = legs.iter().map(|l| l.time).sum();
+    if let Some(b) = window::pass_bound(m, params, time, s) {
+        let model = ReducedModel::new(PlantKind::Nonlinear, Space::YawPlane, params, m.current);
+        let between = solve_legs_between(m, params, &bound_passes(&b, &model), s)?;
+        if between.iter().all(|l| !l.samples.is_empty()) {
+            return Ok(between);
+        }
+    }
+    window::refine(m, params, &legs, s)
+}
+
+/// The pass states of a mission bound: its node at each pass, each leg seeded with its nodes
+/// (thrusts at the surge trim of `model`).
+pub fn bound_passes(
+    b: &crate::ocp::mission_bound::MissionBound,
+    model: &ReducedModel,
+) -> Vec<PassState> {
+    let h = b.time / b.intervals.max(1) as f64;
+    let node_of = |t: f64| ((t / h).round() as usize).min(b.nodes.len() - 1);
+    let mut k0 = 0;
+    b.passes
+        .iter()
+        .zip(&b.legs)
+        .map(|(p, l)| {
+            let k = node_of(p.t);
+            let n = b.nodes[k];
+            let t0 = b.nodes[k0][0];
+            let seed = b.nodes[k0..=k]
+                .iter()
+                .map(|q| {
+                    let half = 0.5 * model.surge_drag(q[4]);
+                    TrajectorySample {
+                        t: q[0] - t0,
+                        pose: [q[1], q[2], 0.0, q[3]],
+                        vel: [q[4], q[5], 0.0, q[6]],
+                        thrust: [half, half, 0.0, 0.0],
+                        command: [half, half, 0.0, 0.0],
+                    }
+                })
+                .collect();
+            let time = n[0] - t0;
+            k0 = k;
+            PassState {
+                point: [n[1], n[2]],
+                heading: n[3],
+                speed: n[4],
+                time,
+                energy: l.energy,
+                seed: Some(seed),
+            }
+        })
+        .collect()
 }

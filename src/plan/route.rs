@@ -25,6 +25,14 @@
 //! For a given mission time `T` the price is found by bisection on `lambda` (the route's time
 //! falls as the price rises); the route of the last price is kept and its runs are re-timed to
 //! add up to `T` exactly ([`Route::retime`], bisection on the price with the pass points held).
+//!
+//! # Shortest leg times
+//!
+//! Straight runs at any speed would let a leg that starts from rest, or turns through 170 deg
+//! onto a 14 m leg, take the time of its chord at cruise speed, and its OCP could not reach
+//! the pass state in it. Each leg therefore takes at least its shortest time
+//! ([`RouteProblem::min_times`]): the turns at its ends at half `r_max` and the speed changes
+//! at the surge loop's settling rate, the allowances of the OCP's own time rule.
 
 use super::cruise::{Cruise, Run};
 use super::turn::TurnModel;
@@ -64,6 +72,74 @@ pub struct RouteProblem {
     pub rho: f64,
     /// Final heading `psi_f` (rad), if asked for.
     pub final_heading: Option<f64>,
+    /// Start surge speed (m/s).
+    pub speed: f64,
+    /// Final surge speed `u_f` (m/s), if asked for.
+    pub final_speed: Option<f64>,
+}
+
+/// The turn rate (rad/s) of a leg's shortest time: half of `r_max` (Eq 4.15), as the OCP's
+/// time rule ([`crate::ocp::problem::TimeRule`]).
+pub const TURN_RATE: f64 = 10.0 * PI / 180.0;
+
+/// The time (s) of a full-range speed change in a leg's shortest time, pro rata for smaller
+/// ones: the surge settling time of Sec 4.4.1, as the OCP's time rule.
+pub const ACCEL_TIME: f64 = 4.0;
+
+impl RouteProblem {
+    /// The turn at each pass point (rad): at the start from the start heading onto the first
+    /// leg, at waypoint `j` from leg `j` onto leg `j + 1`, at the last waypoint onto `psi_f`
+    /// (0 without it). `m + 1` turns for `m` waypoints.
+    pub fn turns(&self, pass: &[[f64; 2]]) -> Vec<f64> {
+        let b = bearings(self.start, pass);
+        let mut out = vec![wrap_pi(b[0] - self.heading)];
+        out.extend(b.windows(2).map(|w| wrap_pi(w[1] - w[0])));
+        out.push(self.final_heading.map_or(0.0, |psi| wrap_pi(psi - b[b.len() - 1])));
+        out
+    }
+
+    /// Each leg's shortest time (s) with water speeds `water` (docs/decisions.md, D80): half
+    /// the turn at each of its ends at [`TURN_RATE`] (the whole turn at the start and onto
+    /// `psi_f`), plus [`ACCEL_TIME`] pro rata for the speed change from the start speed on the
+    /// first leg and to `u_f` on the last.
+    pub fn min_times(&self, pass: &[[f64; 2]], water: &[f64]) -> Vec<f64> {
+        let turns = self.turns(pass);
+        let m = pass.len();
+        (0..m)
+            .map(|j| {
+                let a = if j == 0 { turns[0].abs() } else { 0.5 * turns[j].abs() };
+                let b = if j + 1 == m {
+                    turns[m].abs()
+                } else {
+                    0.5 * turns[j + 1].abs()
+                };
+                let mut du = 0.0;
+                if j == 0 {
+                    du += (water[0] - self.speed).abs();
+                }
+                if j + 1 == m {
+                    du += self.final_speed.map_or(0.0, |u| (water[j] - u).abs());
+                }
+                (a + b) / TURN_RATE + ACCEL_TIME * du / crate::vehicle::limits::U_MAX
+            })
+            .collect()
+    }
+
+    /// The runs through `pass` at the price `lambda`, each at least its shortest time.
+    pub fn timed_runs(&self, pass: &[[f64; 2]], cruise: &Cruise, lambda: f64) -> Vec<Run> {
+        let legs = legs(self.start, pass);
+        let mut runs: Vec<Run> = legs
+            .iter()
+            .map(|&(l, e)| cruise.priced(l, e, lambda))
+            .collect();
+        let water: Vec<f64> = runs.iter().map(|r| r.water).collect();
+        for ((run, &(l, e)), t_min) in runs.iter_mut().zip(&legs).zip(self.min_times(pass, &water)) {
+            if run.time < t_min {
+                *run = cruise.run_at(l, e, l / t_min);
+            }
+        }
+        runs
+    }
 }
 
 /// A chosen route.
@@ -85,31 +161,16 @@ impl Route {
         self.runs.iter().map(|r| r.time).sum()
     }
 
-    /// Bearing of each leg (rad).
-    pub fn bearings(&self, start: [f64; 2]) -> Vec<f64> {
-        let mut from = start;
-        self.pass
-            .iter()
-            .map(|p| {
-                let b = (p[1] - from[1]).atan2(p[0] - from[0]);
-                from = *p;
-                b
-            })
-            .collect()
+    /// The same pass points with the runs re-timed to take `time` seconds in all (bisection on
+    /// the price, module docs), each at least its shortest time; the turn energy is kept.
+    pub fn retime(&self, p: &RouteProblem, cruise: &Cruise, time: f64) -> Route {
+        let total = |runs: &[Run]| runs.iter().map(|r| r.time).sum::<f64>();
+        let lambda = bisect_price(|l| total(&p.timed_runs(&self.pass, cruise, l)), time);
+        self.with_runs(p.timed_runs(&self.pass, cruise, lambda), lambda)
     }
 
-    /// The same pass points with the runs re-timed to take `time` seconds in all (bisection on
-    /// the price, module docs); the turn energy is kept.
-    pub fn retime(&self, start: [f64; 2], cruise: &Cruise, time: f64) -> Route {
-        let legs = legs(start, &self.pass);
-        let runs_at = |lambda: f64| -> Vec<Run> {
-            legs.iter()
-                .map(|&(l, e)| cruise.priced(l, e, lambda))
-                .collect()
-        };
-        let total = |runs: &[Run]| runs.iter().map(|r| r.time).sum::<f64>();
-        let lambda = bisect_price(|lambda| total(&runs_at(lambda)), time);
-        let runs = runs_at(lambda);
+    /// The same pass points with `runs` at the price `lambda`; the turn energy is kept.
+    pub fn with_runs(&self, runs: Vec<Run>, lambda: f64) -> Route {
         let turns = self.energy - self.runs.iter().map(|r| r.energy).sum::<f64>();
         Route {
             pass: self.pass.clone(),
@@ -118,6 +179,14 @@ impl Route {
             lambda,
         }
     }
+}
+
+/// The bearing of each leg of the polyline from `start` through `pass` (rad).
+pub fn bearings(start: [f64; 2], pass: &[[f64; 2]]) -> Vec<f64> {
+    legs(start, pass)
+        .iter()
+        .map(|(_, e)| e[1].atan2(e[0]))
+        .collect()
 }
 
 /// Length and unit direction of each leg of the polyline from `start` through `pass`.
@@ -343,5 +412,5 @@ pub fn route_in_time(
         )
     };
     let lambda = bisect_price(|l| route_at(l).time(), time);
-    route_at(lambda).retime(p.start, cruise, time)
+    route_at(lambda).retime(p, cruise, time)
 }

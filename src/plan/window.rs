@@ -7,10 +7,19 @@
 //! the pass times of the plan held.
 //!
 //! If the SCP does not converge, the legs are kept as they were.
+//!
+//! [`bound_legs`] is the same rung by the mission bound itself ([`mission_bound`], its pass
+//! times moved by Newton steps on the cones' multipliers): the bound of the mission through
+//! the pass circles `rho - margin` in the plan's time, whose pass states (position, heading,
+//! surge speed, time) the legs are then solved between ([`super::solve_legs_between`]; a leg
+//! between two states of an optimal trajectory is that trajectory, by the principle of
+//! optimality: on map 1 the legs add up to the bound within 0.04 %).
 
 use super::leg::{resampled_seed, transcription, LegGoal, LegSettings};
 use super::{FlownLeg, Mission, PlanError, PlanSettings};
+use crate::ocp::mission_bound::{mission_bound, BoundSettings, MissionBound, MissionBoundProblem};
 use crate::ocp::plant::{idx, PlantKind, ReducedModel, Space};
+use crate::ocp::problem::Tolerance;
 use crate::ocp::problem::TrajectorySample;
 use crate::ocp::scp::{PassConstraint, Scp, ScpSettings};
 use crate::ocp::solve::sample;
@@ -61,6 +70,10 @@ pub fn refine(
     let Some(last) = legs.last() else {
         return Ok(Vec::new());
     };
+    if legs.iter().any(|l| l.samples.is_empty()) {
+        // An unplanned leg: no trajectory to start from.
+        return Ok(legs.to_vec());
+    }
     let model = ReducedModel::new(PlantKind::Nonlinear, Space::YawPlane, params, m.current);
     let w = m.waypoints[m.waypoints.len() - 1];
     let end = last.at(last.time);
@@ -146,4 +159,32 @@ fn split(tr: &Transcription, z: &Iterate, nodes: &[usize], dt: f64) -> Vec<Flown
             out
         })
         .collect()
+}
+
+/// The mission bound through the pass circles in `time` seconds (module docs), `None` if it
+/// does not converge.
+pub fn pass_bound(
+    m: &Mission,
+    params: &VehicleParams,
+    time: f64,
+    s: &PlanSettings,
+) -> Option<MissionBound> {
+    let q = &m.start.q;
+    let p = MissionBoundProblem {
+        start: m.start.position(),
+        heading: q[idx::PSI],
+        speed: q[idx::U],
+        waypoints: m.waypoints.clone(),
+        rho: m.rho - s.route.margin,
+        final_speed: m.final_speed,
+        final_heading: m.final_heading,
+        tolerance: Tolerance {
+            position: s.pass_radius,
+            heading_deg: s.final_tolerance.0.to_degrees(),
+            speed: s.final_tolerance.1,
+        },
+        time,
+        current: m.current,
+    };
+    mission_bound(&p, params, &BoundSettings::default()).ok()
 }

@@ -16,6 +16,7 @@
 //! (from the TOML parser's span). The checks are in `validate.rs`, one step per table
 //! ([`crate::input::Validate`]).
 
+pub mod plan;
 pub mod setup;
 mod validate;
 

@@ -1,0 +1,288 @@
+//! Re-planning from the actual state (docs/decisions.md, D83): when the vehicle is off its
+//! plan, the rest of the current leg is solved again from the estimated state, warm-started
+//! from the plan, within a deterministic budget; if the solve does not finish inside it, the
+//! plan is kept.
+//!
+//! # When
+//!
+//! [`Thresholds`]: the estimated position more than 0.5 m from the planned one, the heading
+//! more than 5 deg or the surge speed more than 0.05 m/s off, checked at every control step and
+//! at every waypoint switch (a new leg starts from where the vehicle is, not where the plan
+//! put it), at most once every [`ReplanSettings::cooldown`] seconds, and never in the last
+//! [`ReplanSettings::min_horizon`] seconds of a leg (too short to correct anything).
+//!
+//! # What
+//!
+//! From the estimated state (thrusts as planned at that time: the guidance does not see the
+//! actual ones), to the leg's planned end if it is at most [`ReplanSettings::horizon`] seconds
+//! away, else to the plan's state that far ahead (position within 0.2 m, heading and speed
+//! within the pass boxes), on at most [`ReplanSettings::max_intervals`] shooting intervals,
+//! seeded by the plan from now on ([`super::leg::resampled_seed`]).
+//!
+//! # Budget
+//!
+//! At most [`ReplanSettings::subproblems`] SCP subproblems of at most
+//! [`ReplanSettings::qp_iterations`] interior-point iterations each: a count, not a clock, so
+//! the flown result does not depend on the machine. The solution is used if the SCP converged,
+//! or if it stopped at the cap with its re-simulated end inside the goal's boxes; otherwise
+//! the plan is kept (a fallback, logged with its reason).
+
+use super::leg::{
+    hermite_seed, resampled_seed, solve_leg, transcription, LegGoal, LegPlan, LegSettings, LegState,
+};
+use crate::ocp::plant::{idx, ReducedModel};
+use crate::ocp::problem::TrajectorySample;
+use crate::ocp::scp::{ScpSettings, ScpStatus};
+use crate::vehicle::kinematics::wrap_pi;
+use serde::Serialize;
+
+/// When the vehicle counts as off its plan (module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Thresholds {
+    /// Position error (m).
+    #[serde(rename = "position_m")]
+    pub position: f64,
+    /// Heading error (rad).
+    #[serde(rename = "heading_rad")]
+    pub heading: f64,
+    /// Surge speed error (m/s).
+    #[serde(rename = "speed_mps")]
+    pub speed: f64,
+}
+
+impl Default for Thresholds {
+    fn default() -> Self {
+        Self {
+            position: 0.5,
+            heading: 5f64.to_radians(),
+            speed: 0.05,
+        }
+    }
+}
+
+/// How re-plans are made (module docs).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReplanSettings {
+    /// When to re-plan.
+    pub thresholds: Thresholds,
+    /// Longest horizon of a re-plan (s).
+    pub horizon: f64,
+    /// Shortest time left on a leg worth re-planning (s).
+    pub min_horizon: f64,
+    /// Most shooting intervals.
+    pub max_intervals: usize,
+    /// Most SCP subproblems.
+    pub subproblems: usize,
+    /// Most interior-point iterations per subproblem.
+    pub qp_iterations: u32,
+    /// Least time between two re-plans (s).
+    pub cooldown: f64,
+    /// Radius of the circle around the planned rejoin point (m).
+    pub rejoin_radius: f64,
+}
+
+impl Default for ReplanSettings {
+    fn default() -> Self {
+        Self {
+            thresholds: Thresholds::default(),
+            horizon: 30.0,
+            min_horizon: 4.0,
+            max_intervals: 15,
+            subproblems: 4,
+            qp_iterations: 40,
+            cooldown: 5.0,
+            rejoin_radius: 0.2,
+        }
+    }
+}
+
+/// Why a re-plan was made.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Trigger {
+    /// A new leg starts away from its planned start.
+    WaypointSwitch,
+    /// The position error exceeded its threshold.
+    Position,
+    /// The heading error exceeded its threshold.
+    Heading,
+    /// The speed error exceeded its threshold.
+    Speed,
+    /// No plan to follow: an unplanned leg, or one given up after a failed re-plan far off
+    /// it; a fresh re-plan to the leg's end.
+    OffPlan,
+}
+
+impl Trigger {
+    /// Every trigger, in report order.
+    pub const ALL: [Trigger; 5] = [
+        Trigger::WaypointSwitch,
+        Trigger::Position,
+        Trigger::Heading,
+        Trigger::Speed,
+        Trigger::OffPlan,
+    ];
+
+    /// The name as reported.
+    pub fn name(self) -> &'static str {
+        match self {
+            Trigger::WaypointSwitch => "waypoint_switch",
+            Trigger::Position => "position",
+            Trigger::Heading => "heading",
+            Trigger::Speed => "speed",
+            Trigger::OffPlan => "off_plan",
+        }
+    }
+}
+
+/// The errors of an estimated state against a planned one.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Deviation {
+    /// Position (m).
+    pub position: f64,
+    /// Heading (rad, wrapped).
+    pub heading: f64,
+    /// Surge speed (m/s).
+    pub speed: f64,
+}
+
+impl Deviation {
+    /// `state` against the planned sample `plan`.
+    pub fn of(state: &LegState, plan: &TrajectorySample) -> Self {
+        let q = &state.q;
+        Self {
+            position: (q[idx::X] - plan.pose[0]).hypot(q[idx::Y] - plan.pose[1]),
+            heading: wrap_pi(q[idx::PSI] - plan.pose[3]),
+            speed: q[idx::U] - plan.vel[0],
+        }
+    }
+
+    /// The first threshold exceeded, in the order position, heading, speed.
+    pub fn trigger(&self, t: &Thresholds) -> Option<Trigger> {
+        if self.position > t.position {
+            Some(Trigger::Position)
+        } else if self.heading.abs() > t.heading {
+            Some(Trigger::Heading)
+        } else if self.speed.abs() > t.speed {
+            Some(Trigger::Speed)
+        } else {
+            None
+        }
+    }
+}
+
+/// Where a re-plan must end: the plan's state `at` seconds after now, in a circle of `radius`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rejoin {
+    /// Seconds from now.
+    pub at: f64,
+    /// The planned state there.
+    pub state: TrajectorySample,
+    /// Radius (m) of the circle around the planned position.
+    pub radius: f64,
+    /// Heading (rad) and speed (m/s) box half-widths.
+    pub tolerance: (f64, f64),
+    /// Whether the heading and the speed are bound (not at a last waypoint without them).
+    pub bound: (bool, bool),
+}
+
+/// Why a re-plan was not used.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Fallback {
+    /// The SCP could not be set up.
+    Setup(String),
+    /// The SCP stopped at its budget with the end outside the goal.
+    Budget,
+    /// The SCP ended otherwise without a usable solution.
+    NotConverged(String),
+}
+
+/// What a re-plan is seeded with.
+#[derive(Debug, Clone, Copy)]
+pub enum Seed<'a> {
+    /// The planned trajectory `samples` from `offset` seconds into it.
+    Plan {
+        /// The planned samples.
+        samples: &'a [TrajectorySample],
+        /// Seconds into them.
+        offset: f64,
+    },
+    /// A fresh path from the vehicle to the rejoin point ([`super::leg::hermite_seed`]): far
+    /// off the plan, the plan is no start.
+    Fresh,
+}
+
+/// The shortest time (s) to go from `state` to the rejoin point in a fresh re-plan: the
+/// distance at the planned speed (at least [`FRESH_MIN_SPEED`]) plus the turns through its
+/// bearing at the route's turn rate.
+pub fn fresh_time(state: &LegState, rejoin: &TrajectorySample) -> f64 {
+    let q = &state.q;
+    let (dx, dy) = (rejoin.pose[0] - q[idx::X], rejoin.pose[1] - q[idx::Y]);
+    let d = dx.hypot(dy);
+    let b = dy.atan2(dx);
+    let turn = wrap_pi(b - q[idx::PSI]).abs() + wrap_pi(rejoin.pose[3] - b).abs();
+    d / rejoin.vel[0].max(FRESH_MIN_SPEED) + turn / super::route::TURN_RATE
+}
+
+/// The slowest speed (m/s) a fresh re-plan's time is reckoned at.
+pub const FRESH_MIN_SPEED: f64 = 0.3;
+
+/// Solve the re-plan from `state` to `rejoin`, seeded by `seed` (module docs).
+pub fn replan(
+    model: &ReducedModel,
+    state: &LegState,
+    rejoin: &Rejoin,
+    seed: Seed,
+    s: &ReplanSettings,
+) -> Result<LegPlan, Fallback> {
+    let p = rejoin.state;
+    let pass = [p.pose[0], p.pose[1]];
+    let mut goal = LegGoal {
+        center: pass,
+        radius: rejoin.radius,
+        pass,
+        heading: rejoin.bound.0.then_some(p.pose[3]),
+        speed: rejoin.bound.1.then_some(p.vel[0]),
+        heading_tolerance: rejoin.tolerance.0,
+        speed_tolerance: rejoin.tolerance.1,
+    };
+    let settings = LegSettings {
+        max_interval: (rejoin.at / s.max_intervals as f64).max(2.0),
+        min_intervals: 4,
+        scp: ScpSettings {
+            max_iterations: s.subproblems,
+            qp_max_iterations: s.qp_iterations,
+            ..LegSettings::default().scp
+        },
+        ..LegSettings::default()
+    };
+    let mut start = *state;
+    let tr;
+    let z0 = match seed {
+        Seed::Plan { samples, offset } => {
+            // Keep the heading on the plan's wrap, so that the terminal box is the plan's.
+            let psi0 = crate::ocp::solve::sample_at(samples, offset).pose[3];
+            start.q[idx::PSI] = psi0 + wrap_pi(state.q[idx::PSI] - psi0);
+            tr = transcription(model, &start, &goal, rejoin.at, &settings);
+            resampled_seed(&tr, samples, offset)
+        }
+        Seed::Fresh => {
+            // The plan's heading there, the short way round from the vehicle's.
+            if let Some(h) = goal.heading.as_mut() {
+                *h = super::leg::end_heading(&start, pass, *h);
+            }
+            tr = transcription(model, &start, &goal, rejoin.at, &settings);
+            let psi = goal.heading.unwrap_or(start.q[idx::PSI]);
+            hermite_seed(&tr, &start, pass, psi)
+        }
+    };
+    let plan = solve_leg(&tr, &goal, z0, &settings).map_err(|e| Fallback::Setup(e.to_string()))?;
+    let used = super::reached(&tr, &goal, &plan)
+        || (plan.report.status == ScpStatus::IterationLimit && super::ends_inside(&tr, &goal, &plan));
+    match plan.report.status {
+        _ if used => Ok(plan),
+        ScpStatus::IterationLimit => Err(Fallback::Budget),
+        other => Err(Fallback::NotConverged(other.to_string())),
+    }
+}
