@@ -230,7 +230,9 @@ impl PlanGuidance {
             // On time, the next leg starts where the plan has it; late, when the waypoint was
             // reached or missed.
             let done = match self.tracker.outcomes()[l.waypoint] {
-                WaypointOutcome::Reached { t: at, .. } | WaypointOutcome::Missed { t: at, .. } => at,
+                WaypointOutcome::Reached { t: at, .. } | WaypointOutcome::Missed { t: at, .. } => {
+                    at
+                }
                 WaypointOutcome::Pending => t,
             };
             self.t_leg = (self.t_leg + self.leg_time()).max(done);
@@ -334,7 +336,11 @@ impl PlanGuidance {
                 let Some(trigger) = dev.trigger(&s.thresholds) else {
                     return;
                 };
-                let trigger = if switched { Trigger::WaypointSwitch } else { trigger };
+                let trigger = if switched {
+                    Trigger::WaypointSwitch
+                } else {
+                    trigger
+                };
                 let fresh = dev.position > FRESH_POSITION || dev.heading.abs() > FRESH_HEADING;
                 (trigger, fresh)
             }

@@ -14,18 +14,19 @@
 //! # What
 //!
 //! From the estimated state (thrusts as planned at that time: the guidance does not see the
-//! actual ones), to the leg's planned end if it is at most [`ReplanSettings::horizon`] seconds
+//! actual ones), to the leg's planned end if it is at most [`ReplanSettings::horizon`] (20 s)
 //! away, else to the plan's state that far ahead (position within 0.2 m, heading and speed
-//! within the pass boxes), on at most [`ReplanSettings::max_intervals`] shooting intervals,
-//! seeded by the plan from now on ([`super::leg::resampled_seed`]).
+//! within the pass boxes), on at most [`ReplanSettings::max_intervals`] (8) shooting
+//! intervals, seeded by the plan from now on ([`super::leg::resampled_seed`]).
 //!
 //! # Budget
 //!
-//! At most [`ReplanSettings::subproblems`] SCP subproblems of at most
-//! [`ReplanSettings::qp_iterations`] interior-point iterations each: a count, not a clock, so
+//! At most [`ReplanSettings::subproblems`] (3) SCP subproblems of at most
+//! [`ReplanSettings::qp_iterations`] (30) interior-point iterations each: a count, not a clock, so
 //! the flown result does not depend on the machine. The solution is used if the SCP converged,
-//! or if it stopped at the cap with its re-simulated end inside the goal's boxes; otherwise
-//! the plan is kept (a fallback, logged with its reason).
+//! or if it stopped at the cap with its re-simulated end within half of each trigger threshold
+//! of the rejoin state (so it does not trigger the next re-plan by itself); otherwise the plan
+//! is kept (a fallback, logged with its reason).
 
 use super::leg::{
     hermite_seed, resampled_seed, solve_leg, transcription, LegGoal, LegPlan, LegSettings, LegState,
@@ -85,11 +86,11 @@ impl Default for ReplanSettings {
     fn default() -> Self {
         Self {
             thresholds: Thresholds::default(),
-            horizon: 30.0,
+            horizon: 20.0,
             min_horizon: 4.0,
-            max_intervals: 15,
-            subproblems: 4,
-            qp_iterations: 40,
+            max_intervals: 8,
+            subproblems: 3,
+            qp_iterations: 30,
             cooldown: 5.0,
             rejoin_radius: 0.2,
         }
@@ -198,6 +199,17 @@ pub enum Fallback {
     NotConverged(String),
 }
 
+/// Whether a re-plan stopped at its budget ends close enough to its rejoin state to be used:
+/// within half of each threshold that triggers a re-plan (module docs), so that it does not
+/// trigger the next one by itself.
+fn close_enough(plan: &LegPlan, rejoin: &Rejoin, s: &ReplanSettings) -> bool {
+    let d = Deviation::of(&plan.end(), &rejoin.state);
+    let t = &s.thresholds;
+    d.position <= (0.5 * t.position).max(rejoin.radius)
+        && (!rejoin.bound.0 || d.heading.abs() <= 0.5 * t.heading)
+        && (!rejoin.bound.1 || d.speed.abs() <= 0.5 * t.speed)
+}
+
 /// What a re-plan is seeded with.
 #[derive(Debug, Clone, Copy)]
 pub enum Seed<'a> {
@@ -279,7 +291,7 @@ pub fn replan(
     };
     let plan = solve_leg(&tr, &goal, z0, &settings).map_err(|e| Fallback::Setup(e.to_string()))?;
     let used = super::reached(&tr, &goal, &plan)
-        || (plan.report.status == ScpStatus::IterationLimit && super::ends_inside(&tr, &goal, &plan));
+        || (plan.report.status == ScpStatus::IterationLimit && close_enough(&plan, rejoin, s));
     match plan.report.status {
         _ if used => Ok(plan),
         ScpStatus::IterationLimit => Err(Fallback::Budget),

@@ -94,7 +94,10 @@ impl RouteProblem {
         let b = bearings(self.start, pass);
         let mut out = vec![wrap_pi(b[0] - self.heading)];
         out.extend(b.windows(2).map(|w| wrap_pi(w[1] - w[0])));
-        out.push(self.final_heading.map_or(0.0, |psi| wrap_pi(psi - b[b.len() - 1])));
+        out.push(
+            self.final_heading
+                .map_or(0.0, |psi| wrap_pi(psi - b[b.len() - 1])),
+        );
         out
     }
 
@@ -107,7 +110,11 @@ impl RouteProblem {
         let m = pass.len();
         (0..m)
             .map(|j| {
-                let a = if j == 0 { turns[0].abs() } else { 0.5 * turns[j].abs() };
+                let a = if j == 0 {
+                    turns[0].abs()
+                } else {
+                    0.5 * turns[j].abs()
+                };
                 let b = if j + 1 == m {
                     turns[m].abs()
                 } else {
@@ -133,7 +140,8 @@ impl RouteProblem {
             .map(|&(l, e)| cruise.priced(l, e, lambda))
             .collect();
         let water: Vec<f64> = runs.iter().map(|r| r.water).collect();
-        for ((run, &(l, e)), t_min) in runs.iter_mut().zip(&legs).zip(self.min_times(pass, &water)) {
+        for ((run, &(l, e)), t_min) in runs.iter_mut().zip(&legs).zip(self.min_times(pass, &water))
+        {
             if run.time < t_min {
                 *run = cruise.run_at(l, e, l / t_min);
             }

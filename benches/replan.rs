@@ -1,0 +1,154 @@
+//! Re-planning from the actual state (`rov_oc::plan::replan`): the rest of a leg of waypoint
+//! map 1's plan solved again from a state off the plan, within the re-planner's deterministic
+//! budget (3 SCP subproblems of at most 30 interior-point iterations, at most 8 intervals), one
+//! bench per kind of deviation the guidance re-plans on: position, heading and speed errors
+//! mid-leg (rejoining the plan 20 s ahead, warm-started from it), a position error near the
+//! leg's end (to the leg's end), a new leg started off its planned start, and a fresh re-plan
+//! far off the plan (4 m and 40 deg off, seeded by a Hermite path).
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use rov_oc::ocp::plant::idx;
+use rov_oc::plan::leg::LegState;
+use rov_oc::plan::replan::{fresh_time, replan, Rejoin, ReplanSettings, Seed};
+use rov_oc::plan::turn::TurnModel;
+use rov_oc::plan::{plan_mission, FlownLeg, MissionTime, PlanSettings, Rung};
+use rov_oc::scenario::Scenario;
+use std::hint::black_box;
+use std::path::Path;
+
+/// One re-plan case: the state, where it rejoins and from what it starts.
+struct Case {
+    name: &'static str,
+    state: LegState,
+    rejoin: Rejoin,
+    offset: Option<f64>,
+}
+
+/// The planned state `e` seconds into `leg`, moved `side` metres to starboard, turned by
+/// `dpsi` rad and `du` m/s faster.
+fn off_plan(leg: &FlownLeg, e: f64, side: f64, dpsi: f64, du: f64) -> LegState {
+    let s = leg.at(e);
+    let psi = s.pose[3];
+    let mut q = [0.0; 8];
+    q[idx::X] = s.pose[0] - side * psi.sin();
+    q[idx::Y] = s.pose[1] + side * psi.cos();
+    q[idx::PSI] = psi + dpsi;
+    (q[idx::U], q[idx::V], q[idx::R]) = (s.vel[0] + du, s.vel[1], s.vel[3]);
+    LegState {
+        q,
+        thrust: s.thrust,
+    }
+}
+
+fn cases(leg: &FlownLeg, s: &PlanSettings, r: &ReplanSettings) -> Vec<Case> {
+    let ahead = |e: f64| Rejoin {
+        at: r.horizon,
+        state: leg.at(e + r.horizon),
+        radius: r.rejoin_radius,
+        tolerance: s.pass_tolerance,
+        bound: (true, true),
+    };
+    let to_end = |at: f64| Rejoin {
+        at,
+        state: leg.at(leg.time),
+        radius: s.pass_radius,
+        tolerance: s.pass_tolerance,
+        bound: (true, true),
+    };
+    let mid = 20.0;
+    let near = leg.time - 12.0;
+    let far = off_plan(leg, mid, 4.0, 40f64.to_radians(), 0.0);
+    let fresh_at = (leg.time - mid).max(fresh_time(&far, &leg.at(leg.time)));
+    vec![
+        Case {
+            name: "position_0.6m",
+            state: off_plan(leg, mid, 0.6, 0.0, 0.0),
+            rejoin: ahead(mid),
+            offset: Some(mid),
+        },
+        Case {
+            name: "heading_6deg",
+            state: off_plan(leg, mid, 0.0, 6f64.to_radians(), 0.0),
+            rejoin: ahead(mid),
+            offset: Some(mid),
+        },
+        Case {
+            name: "speed_0.06mps",
+            state: off_plan(leg, mid, 0.0, 0.0, 0.06),
+            rejoin: ahead(mid),
+            offset: Some(mid),
+        },
+        Case {
+            name: "near_end_0.6m",
+            state: off_plan(leg, near, 0.6, 0.0, 0.0),
+            rejoin: to_end(leg.time - near),
+            offset: Some(near),
+        },
+        Case {
+            name: "waypoint_switch_1m",
+            state: off_plan(leg, 0.0, 1.0, 3f64.to_radians(), 0.0),
+            rejoin: ahead(0.0),
+            offset: Some(0.0),
+        },
+        Case {
+            name: "fresh_4m_40deg",
+            state: far,
+            rejoin: to_end(fresh_at),
+            offset: None,
+        },
+    ]
+}
+
+fn bench(c: &mut Criterion) {
+    let s = Scenario::from_file(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/fig5_20_map1.toml"),
+    )
+    .unwrap();
+    let params = s.vehicle_params().unwrap();
+    let db = rov_oc::db::embedded::default_database().unwrap();
+    let settings = PlanSettings {
+        rung: Rung::Legs,
+        ..PlanSettings::default()
+    };
+    let mission = s.plan_mission(&params).unwrap();
+    let turns = TurnModel::from_database(db);
+    let plan = plan_mission(&mission, &params, &turns, MissionTime::Cruise, &settings).unwrap();
+    let leg = &plan.legs[1];
+    let model = s.plan_model(&params);
+    let r = ReplanSettings::default();
+    let mut g = c.benchmark_group("replan");
+    g.sample_size(20);
+    for case in cases(leg, &settings, &r) {
+        let seed = match case.offset {
+            Some(offset) => Seed::Plan {
+                samples: &leg.samples,
+                offset,
+            },
+            None => Seed::Fresh,
+        };
+        match replan(&model, &case.state, &case.rejoin, seed, &r) {
+            Ok(p) => eprintln!(
+                "{}: used, {} subproblems, {:?}, horizon {:.1} s",
+                case.name, p.report.iterations, p.report.status, case.rejoin.at
+            ),
+            Err(f) => eprintln!("{}: fallback {f:?}", case.name),
+        }
+        g.bench_function(case.name, |b| {
+            b.iter(|| {
+                let seed = match case.offset {
+                    Some(offset) => Seed::Plan {
+                        samples: &leg.samples,
+                        offset,
+                    },
+                    None => Seed::Fresh,
+                };
+                let out = replan(&model, &case.state, &case.rejoin, seed, &r);
+                black_box(out.is_ok())
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
