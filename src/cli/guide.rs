@@ -1,5 +1,6 @@
-//! `rov-oc guide SCENARIO --method los|ilos|alos|oc [--params FILE] [--db FILE] [--kappa K]
-//! [--nav truth|ekf] [--csv FILE] [--entries-csv FILE] [--plot FILE.svg] [--json]`: fly a
+//! `rov-oc guide SCENARIO --method los|ilos|alos|oc|plan [--params FILE] [--db FILE] [--kappa K]
+//! [--time T] [--rung legs|refined] [--no-replan] [--nav truth|ekf] [--csv FILE]
+//! [--entries-csv FILE] [--plot FILE.svg] [--json]`: fly a
 //! scenario (or a QGroundControl / UUV Simulator mission file) with the nonlinear 6-DOF model of
 //! the vehicle as the plant and report the run.
 //!
@@ -11,6 +12,7 @@
 use super::common::{load_scenario, method_parser, print_json, vehicle};
 use super::output::{claim_stdout, Output};
 use super::output::{out, outln};
+use super::plan_args::{plan_lines, PlanArgs};
 use super::CliResult;
 use rov_oc::db::format::Database;
 use rov_oc::guidance::method::Method;
@@ -30,6 +32,7 @@ use std::path::PathBuf;
   rov-oc guide mission.toml --method oc --params my_rov.toml --db my_rov.rovdb
   rov-oc guide mission.toml --nav ekf --json                 on the EKF estimate, JSON summary
   rov-oc guide survey.plan --method oc                       a QGroundControl mission as it is
+  rov-oc guide mission.toml --method plan --time 400         the mission planned for 400 s
 
 A scenario is a TOML file: [initial] position = [x, y, z] (m, NED, z = depth), heading_deg;
 [route] waypoints = [[x, y], ...] or [[x, y, z], ...], cruise_speed (m/s), acceptance_radius
@@ -70,6 +73,9 @@ pub struct Args {
     /// Navigation: the true state, or the EKF of Chapter 6 on the scenario's `[nav]` sensors.
     #[arg(long, value_enum, default_value = "truth")]
     pub nav: Nav,
+    /// The planned method's flags.
+    #[command(flatten)]
+    pub plan: PlanArgs,
 }
 
 /// The navigation guidance and autopilots run on.
@@ -117,8 +123,16 @@ fn database_methods() -> String {
 }
 
 /// The flags that apply to the methods that fly a database only (`--method oc`), refused with
-/// any other method.
+/// any other method; `--method plan`'s flags with any other method.
 fn check_method_flags(a: &Args) -> Result<(), String> {
+    let plan = a.plan.given();
+    if a.method != Method::Plan && !plan.is_empty() {
+        return Err(format!(
+            "{} apply to --method plan only (the method is {})",
+            plan.join(", "),
+            a.method.name()
+        ));
+    }
     if a.method.uses_database() {
         return Ok(());
     }
@@ -209,7 +223,9 @@ fn print_summary(s: &Scenario, params: &VehicleParams, f: &Flight, json: bool) -
     if json {
         let mut v = serde_json::to_value(&summary)?;
         v["vehicle"] = params.name.clone().into();
-        if with_db {
+        if let rov_oc::scenario::MethodLog::Plan(l) = &f.log {
+            v["plan"] = serde_json::to_value(l)?;
+        } else if with_db {
             v["entries_used"] = serde_json::to_value(entry_reports(s, f))?;
             v["fallbacks"] = serde_json::to_value(f.log.fallbacks())?;
         }
@@ -217,7 +233,11 @@ fn print_summary(s: &Scenario, params: &VehicleParams, f: &Flight, json: bool) -
     }
     out!("{}", summary.to_text())?;
     outln!("vehicle    {}", params.name)?;
-    if with_db {
+    if let rov_oc::scenario::MethodLog::Plan(l) = &f.log {
+        for line in plan_lines(l) {
+            outln!("{line}")?;
+        }
+    } else if with_db {
         outln!(
             "entries    {} flown from the database",
             f.log.entries().len()
@@ -243,7 +263,8 @@ pub fn run(a: Args) -> CliResult {
     };
     let mut how = FlySettings::new(a.method, &params)
         .with_nav(NavMode::from(a.nav))
-        .with_kappa(kappa);
+        .with_kappa(kappa)
+        .with_plan(a.plan.options()?);
     how.db = db.as_deref();
     let f = rov_oc::scenario::fly(&s, &how)?;
     let written = outputs.write(&s, &f);

@@ -16,6 +16,7 @@ mod guide;
 mod import;
 pub(crate) mod output;
 mod params;
+mod plan_args;
 mod solve;
 
 /// rov-oc: energy-optimal guidance for the DST-R-100-4 mini ROV (or a vehicle of your own).

@@ -15,11 +15,20 @@ pub enum Method {
     Alos,
     /// Optimal-control waypoint guidance on database look-ups (Algorithm 2).
     Oc,
+    /// The whole mission planned for its energy in its time, each leg an OCP, re-planned from
+    /// the actual state ([`super::plan`], [`crate::plan`]).
+    Plan,
 }
 
 impl Method {
     /// Every method, in the order reports list them.
-    pub const ALL: [Method; 4] = [Method::Los, Method::Ilos, Method::Alos, Method::Oc];
+    pub const ALL: [Method; 5] = [
+        Method::Los,
+        Method::Ilos,
+        Method::Alos,
+        Method::Oc,
+        Method::Plan,
+    ];
 
     /// The method's name as printed and parsed.
     pub fn name(self) -> &'static str {
@@ -28,6 +37,7 @@ impl Method {
             Method::Ilos => "ilos",
             Method::Alos => "alos",
             Method::Oc => "oc",
+            Method::Plan => "plan",
         }
     }
 
@@ -40,6 +50,9 @@ impl Method {
             Method::Oc => {
                 "Optimal-control waypoint guidance on database look-ups (Sec 5.3.3-5.3.5, Algorithm 2)"
             }
+            Method::Plan => {
+                "The mission planned for least energy in its time, each leg an OCP, re-planned when off it"
+            }
         }
     }
 
@@ -48,7 +61,7 @@ impl Method {
     pub fn uses_database(self) -> bool {
         match self {
             Method::Los | Method::Ilos | Method::Alos => false,
-            Method::Oc => true,
+            Method::Oc | Method::Plan => true,
         }
     }
 

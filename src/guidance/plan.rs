@@ -85,6 +85,30 @@ pub struct ReplanRecord {
     pub fallback: Option<Fallback>,
 }
 
+/// What the plan guidance logged over a run.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct PlanLog {
+    /// Every re-plan, in order.
+    pub replans: Vec<ReplanRecord>,
+    /// Legs flown by the line of sight because the plan left them unplanned.
+    pub unplanned_legs: Vec<usize>,
+}
+
+impl PlanLog {
+    /// How many re-plans each trigger made, and how many of them were not used (the plan was
+    /// kept), in [`Trigger::ALL`]'s order.
+    pub fn counts(&self) -> Vec<(Trigger, usize, usize)> {
+        Trigger::ALL
+            .iter()
+            .map(|&t| {
+                let of = self.replans.iter().filter(|r| r.trigger == t);
+                let n = of.clone().count();
+                (t, n, of.filter(|r| r.fallback.is_some()).count())
+            })
+            .collect()
+    }
+}
+
 /// A re-planned stretch, played until it rejoins the plan.
 struct Patch {
     samples: Vec<TrajectorySample>,
@@ -212,6 +236,19 @@ impl PlanGuidance {
     /// Every re-plan, in order.
     pub fn replans(&self) -> &[ReplanRecord] {
         &self.replans
+    }
+
+    /// What the guidance logged (the re-plans, the unplanned legs).
+    pub fn into_log(self) -> PlanLog {
+        PlanLog {
+            unplanned_legs: self
+                .legs
+                .iter()
+                .filter(|l| l.samples.is_empty())
+                .map(|l| l.waypoint)
+                .collect(),
+            replans: self.replans,
+        }
     }
 
     /// The current leg's time with its slip (s).

@@ -48,6 +48,8 @@ pub struct FlySettings<'a> {
     pub nav: NavMode,
     /// Algorithm 2's distance constant `kappa > 1` (OC).
     pub kappa: f64,
+    /// How the `plan` method plans.
+    pub plan: super::plan::PlanOptions,
 }
 
 impl<'a> FlySettings<'a> {
@@ -60,7 +62,13 @@ impl<'a> FlySettings<'a> {
             db: None,
             nav: NavMode::Truth,
             kappa: DEFAULT_DISTANCE_KAPPA,
+            plan: super::plan::PlanOptions::default(),
         }
+    }
+
+    /// The same with the `plan` method's options `plan`.
+    pub fn with_plan(self, plan: super::plan::PlanOptions) -> Self {
+        Self { plan, ..self }
     }
 
     /// The same with the database `db`.
@@ -123,6 +131,9 @@ pub enum FlyError {
     /// Algorithm 2's distance constant is not a number above 1.
     #[error("kappa {0}: must be a number greater than 1 (Algorithm 2)")]
     Kappa(f64),
+    /// The `plan` method could not plan the mission.
+    #[error(transparent)]
+    Plan(#[from] crate::plan::PlanError),
 }
 
 /// What a method logged over a run, beyond the run itself.
@@ -132,13 +143,15 @@ pub enum MethodLog {
     Path,
     /// WPG-OC: the database entries flown, the fallbacks to LOS, the final leg's solution.
     Oc(OcLog),
+    /// The planned method: its plan and its re-plans.
+    Plan(super::plan::PlanFlightLog),
 }
 
 impl MethodLog {
     /// The database entries flown, in order (none for path following).
     pub fn entries(&self) -> &[EntryUse] {
         match self {
-            MethodLog::Path => &[],
+            MethodLog::Path | MethodLog::Plan(_) => &[],
             MethodLog::Oc(l) => &l.uses,
         }
     }
@@ -146,7 +159,7 @@ impl MethodLog {
     /// Where and why the method fell back to LOS.
     pub fn fallbacks(&self) -> &[String] {
         match self {
-            MethodLog::Path => &[],
+            MethodLog::Path | MethodLog::Plan(_) => &[],
             MethodLog::Oc(l) => &l.fallbacks,
         }
     }
@@ -215,11 +228,16 @@ pub fn fly(s: &Scenario, how: &FlySettings) -> Result<Flight, FlyError> {
             }),
         ),
         Method::Oc => flown(s, how, s.oc_guidance(how.lookup()?, how.distance_kappa()?)),
+        Method::Plan => super::plan::fly_plan(s, how),
     }
 }
 
 /// Fly the guidance `g` of `how.method` through `s` and read what it logged.
-fn flown<G: MethodGuidance>(s: &Scenario, how: &FlySettings, g: G) -> Result<Flight, FlyError> {
+pub(super) fn flown<G: MethodGuidance>(
+    s: &Scenario,
+    how: &FlySettings,
+    g: G,
+) -> Result<Flight, FlyError> {
     let f = fly_guidance(s, how.vehicle, g, how.nav)?;
     Ok(Flight {
         method: how.method,

@@ -1,13 +1,23 @@
-//! A scenario's mission for the planner ([`crate::plan`]) and the guidance that flies its plan
-//! ([`crate::guidance::plan`]).
+//! A scenario's mission for the planner ([`crate::plan`]), the guidance that flies its plan
+//! ([`crate::guidance::plan`]), and the `plan` method's flight through the entry point
+//! ([`super::flight::fly`]).
+//!
+//! The plan is made in the yaw plane; a pitch-plane or 3D scenario is flown by LOS (the
+//! planner's log says so).
 
+use super::flight::{FlyError, FlySettings, MethodGuidance, MethodLog};
 use super::Scenario;
 use crate::control::distribution::Geometry;
+use crate::guidance::approach::ApproachStatus;
+use crate::guidance::ilos::Steering;
+use crate::guidance::plan::PlanLog;
 use crate::guidance::plan::{PlanConfig, PlanGuidance, Replanner};
 use crate::guidance::Plane;
 use crate::ocp::plant::{PlantKind, ReducedModel, Space};
 use crate::plan::leg::LegState;
 use crate::plan::replan::ReplanSettings;
+use crate::plan::turn::TurnModel;
+use crate::plan::{plan_mission, MissionTime, Rung};
 use crate::plan::{Mission, MissionPlan, PlanSettings};
 use crate::vehicle::VehicleParams;
 
@@ -86,4 +96,96 @@ impl Scenario {
             replanner,
         )
     }
+}
+
+/// How the `plan` method plans (the entry point's [`FlySettings::plan`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlanOptions {
+    /// The mission time.
+    pub time: MissionTime,
+    /// How far up the ladder.
+    pub rung: Rung,
+    /// Re-plan from the actual state while flying.
+    pub replan: bool,
+}
+
+impl Default for PlanOptions {
+    /// The cruise speed's price on time, the top rung, re-planning on.
+    fn default() -> Self {
+        Self {
+            time: MissionTime::Cruise,
+            rung: Rung::Refined,
+            replan: true,
+        }
+    }
+}
+
+/// What the `plan` method logged: its plan and its re-plans.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct PlanFlightLog {
+    /// The plan's time (s), `None` if the scenario was not planned (pitch plane, 3D).
+    #[serde(rename = "planned_time_s")]
+    pub time: Option<f64>,
+    /// The plan's energy (J).
+    #[serde(rename = "planned_energy_j")]
+    pub energy: Option<f64>,
+    /// The rung the legs come from.
+    pub rung: Option<Rung>,
+    /// Why the scenario was flown by LOS instead, if it was.
+    pub fallback: Option<String>,
+    /// The guidance's log.
+    #[serde(flatten)]
+    pub guidance: PlanLog,
+}
+
+impl MethodGuidance for crate::guidance::plan::PlanGuidance {
+    fn approach_status(&self) -> Option<ApproachStatus> {
+        None
+    }
+
+    fn into_log(self) -> MethodLog {
+        MethodLog::Plan(PlanFlightLog {
+            time: None,
+            energy: None,
+            rung: None,
+            fallback: None,
+            guidance: crate::guidance::plan::PlanGuidance::into_log(self),
+        })
+    }
+}
+
+/// The `plan` method's flight of `s` (module docs): plan the mission with the database's turn
+/// energies, fly the plan; LOS outside the yaw plane.
+pub fn fly_plan(s: &Scenario, how: &FlySettings) -> Result<super::flight::Flight, FlyError> {
+    // The vehicle check of the database (the turn energies are its entries').
+    how.lookup()?;
+    let db = how.db.ok_or(FlyError::NoDatabase(how.method))?;
+    let Some(mission) = s.plan_mission(how.vehicle) else {
+        let mut f = super::flight::flown(s, how, s.path_guidance(Steering::Pursuit))?;
+        f.log = MethodLog::Plan(PlanFlightLog {
+            time: None,
+            energy: None,
+            rung: None,
+            fallback: Some(
+                "the mission is not in the yaw plane, where plans are made: flown by LOS".into(),
+            ),
+            guidance: PlanLog::default(),
+        });
+        return Ok(f);
+    };
+    let o = how.plan;
+    let settings = crate::plan::PlanSettings {
+        rung: o.rung,
+        ..Default::default()
+    };
+    let turns = TurnModel::from_database(db);
+    let plan =
+        plan_mission(&mission, how.vehicle, &turns, o.time, &settings).map_err(FlyError::Plan)?;
+    let replan = o.replan.then(crate::plan::replan::ReplanSettings::default);
+    let g = s.plan_guidance(&plan, how.vehicle, &settings, replan);
+    let mut f = super::flight::flown(s, how, g)?;
+    if let MethodLog::Plan(l) = &mut f.log {
+        (l.time, l.energy, l.rung) = (Some(plan.time()), Some(plan.energy()), Some(plan.rung));
+    }
+    Ok(f)
 }
