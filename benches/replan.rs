@@ -7,14 +7,15 @@
 //! far off the plan (4 m and 40 deg off, seeded by a Hermite path).
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use rov_oc::ocp::plant::idx;
+use rov_oc::ocp::plant::{idx, ReducedModel};
 use rov_oc::plan::leg::LegState;
 use rov_oc::plan::replan::{fresh_time, replan, Rejoin, ReplanSettings, Seed};
 use rov_oc::plan::turn::TurnModel;
-use rov_oc::plan::{plan_mission, FlownLeg, MissionTime, PlanSettings, Rung};
+use rov_oc::plan::{plan_mission, FlownLeg, MissionTime, PlanInputs, PlanSettings, Rung};
 use rov_oc::scenario::Scenario;
 use std::hint::black_box;
 use std::path::Path;
+use std::time::Instant;
 
 /// One re-plan case: the state, where it rejoins and from what it starts.
 struct Case {
@@ -25,8 +26,13 @@ struct Case {
 }
 
 /// The planned state `e` seconds into `leg`, moved `side` metres to starboard, turned by
-/// `dpsi` rad and `du` m/s faster.
-fn off_plan(leg: &FlownLeg, e: f64, side: f64, dpsi: f64, du: f64) -> LegState {
+/// `dpsi` rad and `du` m/s faster, with the planned thrusts of the thrusters of `model`.
+fn off_plan(
+    model: &ReducedModel,
+    leg: &FlownLeg,
+    e: f64,
+    (side, dpsi, du): (f64, f64, f64),
+) -> LegState {
     let s = leg.at(e);
     let psi = s.pose[3];
     let mut q = [0.0; 8];
@@ -36,11 +42,12 @@ fn off_plan(leg: &FlownLeg, e: f64, side: f64, dpsi: f64, du: f64) -> LegState {
     (q[idx::U], q[idx::V], q[idx::R]) = (s.vel[0] + du, s.vel[1], s.vel[3]);
     LegState {
         q,
-        thrust: s.thrust,
+        thrust: model.thrusters.compact(&s.thrust),
     }
 }
 
-fn cases(leg: &FlownLeg, s: &PlanSettings, r: &ReplanSettings) -> Vec<Case> {
+fn cases(model: &ReducedModel, leg: &FlownLeg, s: &PlanSettings, r: &ReplanSettings) -> Vec<Case> {
+    let off = |e: f64, side: f64, dpsi: f64, du: f64| off_plan(model, leg, e, (side, dpsi, du));
     let ahead = |e: f64| Rejoin {
         at: r.horizon,
         state: leg.at(e + r.horizon),
@@ -57,36 +64,36 @@ fn cases(leg: &FlownLeg, s: &PlanSettings, r: &ReplanSettings) -> Vec<Case> {
     };
     let mid = 20.0;
     let near = leg.time - 12.0;
-    let far = off_plan(leg, mid, 4.0, 40f64.to_radians(), 0.0);
+    let far = off(mid, 4.0, 40f64.to_radians(), 0.0);
     let fresh_at = (leg.time - mid).max(fresh_time(&far, &leg.at(leg.time)));
     vec![
         Case {
             name: "position_0.6m",
-            state: off_plan(leg, mid, 0.6, 0.0, 0.0),
+            state: off(mid, 0.6, 0.0, 0.0),
             rejoin: ahead(mid),
             offset: Some(mid),
         },
         Case {
             name: "heading_6deg",
-            state: off_plan(leg, mid, 0.0, 6f64.to_radians(), 0.0),
+            state: off(mid, 0.0, 6f64.to_radians(), 0.0),
             rejoin: ahead(mid),
             offset: Some(mid),
         },
         Case {
             name: "speed_0.06mps",
-            state: off_plan(leg, mid, 0.0, 0.0, 0.06),
+            state: off(mid, 0.0, 0.0, 0.06),
             rejoin: ahead(mid),
             offset: Some(mid),
         },
         Case {
             name: "near_end_0.6m",
-            state: off_plan(leg, near, 0.6, 0.0, 0.0),
+            state: off(near, 0.6, 0.0, 0.0),
             rejoin: to_end(leg.time - near),
             offset: Some(near),
         },
         Case {
             name: "waypoint_switch_1m",
-            state: off_plan(leg, 0.0, 1.0, 3f64.to_radians(), 0.0),
+            state: off(0.0, 1.0, 3f64.to_radians(), 0.0),
             rejoin: ahead(0.0),
             offset: Some(0.0),
         },
@@ -112,13 +119,17 @@ fn bench(c: &mut Criterion) {
     };
     let mission = s.plan_mission(&params).unwrap();
     let turns = TurnModel::from_database(db);
-    let plan = plan_mission(&mission, &params, &turns, MissionTime::Cruise, &settings).unwrap();
+    let inputs = PlanInputs {
+        turns: &turns,
+        entries: None,
+    };
+    let plan = plan_mission(&mission, &params, inputs, MissionTime::Cruise, &settings).unwrap();
     let leg = &plan.legs[1];
     let model = s.plan_model(&params);
     let r = ReplanSettings::default();
     let mut g = c.benchmark_group("replan");
     g.sample_size(20);
-    for case in cases(leg, &settings, &r) {
+    for case in cases(&model, leg, &settings, &r) {
         let seed = match case.offset {
             Some(offset) => Seed::Plan {
                 samples: &leg.samples,
@@ -133,6 +144,22 @@ fn bench(c: &mut Criterion) {
             ),
             Err(f) => eprintln!("{}: fallback {f:?}", case.name),
         }
+        // The slowest of 30 solves (criterion reports the typical one).
+        let slowest = (0..30)
+            .map(|_| {
+                let seed = match case.offset {
+                    Some(offset) => Seed::Plan {
+                        samples: &leg.samples,
+                        offset,
+                    },
+                    None => Seed::Fresh,
+                };
+                let t0 = Instant::now();
+                black_box(replan(&model, &case.state, &case.rejoin, seed, &r).is_ok());
+                t0.elapsed().as_secs_f64()
+            })
+            .fold(0.0, f64::max);
+        eprintln!("{}: slowest of 30 {:.1} ms", case.name, 1e3 * slowest);
         g.bench_function(case.name, |b| {
             b.iter(|| {
                 let seed = match case.offset {

@@ -177,6 +177,8 @@ pub struct RunOutcome {
     pub final_check: Option<FinalCheck>,
     /// How the final approach went (with `psi_f`, outside the pitch plane).
     pub approach: Option<ApproachStatus>,
+    /// The planned method's re-plans by trigger (none for the other methods).
+    pub replans: std::collections::BTreeMap<&'static str, usize>,
 }
 
 /// Per-method counts over a batch.
@@ -209,6 +211,8 @@ pub struct Tally {
     /// Runs (with `psi_f`) whose last waypoint was missed or not reached, by the `psi_f` gap:
     /// under 30 deg, 30-90 deg, 90-180 deg, as `[misses, runs]`.
     pub last_missed_by_gap: [[usize; 2]; 3],
+    /// Re-plans over every run (the planned method), and runs with at least one.
+    pub replans: [usize; 2],
 }
 
 impl Tally {
@@ -234,6 +238,9 @@ impl Tally {
             Ending::Failed { .. } => self.failed += 1,
             Ending::Panic { .. } => self.panic += 1,
         }
+        let n: usize = r.replans.values().sum();
+        self.replans[0] += n;
+        self.replans[1] += usize::from(n > 0);
         if let (Some(f), true) = (r.final_check, r.long_last_leg) {
             self.final_eligible += 1;
             self.final_ok += usize::from(f.ok);
@@ -366,6 +373,16 @@ fn outcome(
         Err(e) => (e.clone(), f64::NAN, f64::NAN, Vec::new(), None),
     };
     let approach = flown.as_ref().ok().and_then(|f| f.approach);
+    let replans = match flown.as_ref().map(|f| &f.log) {
+        Ok(crate::scenario::MethodLog::Plan(l)) => l
+            .guidance
+            .counts()
+            .into_iter()
+            .filter(|c| c.1 > 0)
+            .map(|(t, n, _)| (t.name(), n))
+            .collect(),
+        _ => Default::default(),
+    };
     RunOutcome {
         mission: index,
         method,
@@ -383,6 +400,7 @@ fn outcome(
         leg_entry_deg: entries,
         final_check: fc,
         approach,
+        replans,
     }
 }
 
@@ -520,6 +538,16 @@ impl BatchReport {
                 g[1][1],
                 g[2][0],
                 g[2][1]
+            );
+        }
+        for (m, t) in self.tallies.iter().filter(|(_, t)| t.replans[0] > 0) {
+            let _ = writeln!(
+                o,
+                "{}: {} re-plans in {} of {} runs",
+                m.name(),
+                t.replans[0],
+                t.replans[1],
+                t.runs
             );
         }
         for r in self.runs.iter().filter(|r| failed(r)) {

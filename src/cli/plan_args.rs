@@ -11,8 +11,9 @@ pub struct PlanArgs {
     /// speed's price on time, docs/decisions.md D81).
     #[arg(long, value_name = "T")]
     pub time: Option<f64>,
-    /// How far `--method plan` refines its legs: `legs` (each leg its own OCP between the
-    /// route's pass states) or `refined` (through the mission bound's pass states; default).
+    /// How far `--method plan` refines its legs: `entries` (the route flown as the database's
+    /// entries), `legs` (each leg its own OCP between the route's pass states) or `refined`
+    /// (through the mission bound's pass states; default).
     #[arg(long, value_enum)]
     pub rung: Option<RungArg>,
     /// Fly `--method plan`'s plan without re-planning from the actual state.
@@ -23,6 +24,8 @@ pub struct PlanArgs {
 /// The rungs of the plan, as flags.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum RungArg {
+    /// The route's legs flown as the database's entries (Algorithm 2's entries, no solve).
+    Entries,
     /// Each leg its own OCP.
     Legs,
     /// Refined through the mission bound's pass states.
@@ -53,6 +56,7 @@ impl PlanArgs {
         Ok(PlanOptions {
             time,
             rung: match self.rung {
+                Some(RungArg::Entries) => Rung::Entries,
                 Some(RungArg::Legs) => Rung::Legs,
                 Some(RungArg::Refined) | None => Rung::Refined,
             },

@@ -26,7 +26,6 @@
 //! re-plans; after the detour the deviation triggers one.
 
 use super::{Guidance, GuidanceStep, Plane, WaypointOutcome, WaypointTracker};
-use crate::control::distribution::Geometry;
 use crate::control::{Feedforward, Forces, Measurement, References, VerticalRef, YawRef};
 use crate::ocp::plant::{idx, ReducedModel, NQ};
 use crate::ocp::problem::TrajectorySample;
@@ -36,6 +35,7 @@ use crate::plan::replan::{
     fresh_time, replan, Deviation, Fallback, Rejoin, ReplanSettings, Seed, Trigger,
 };
 use crate::plan::FlownLeg;
+use crate::vehicle::thrusters::{ThrusterSet, Thrusts};
 use serde::Serialize;
 
 /// Settings of the plan guidance.
@@ -136,7 +136,7 @@ pub struct PlanGuidance {
     cfg: PlanConfig,
     legs: Vec<FlownLeg>,
     tracker: WaypointTracker,
-    geometry: Geometry,
+    thrusters: ThrusterSet,
     hold_depth: f64,
     /// The leg being flown, when it started and how far its end has slipped (s).
     leg: usize,
@@ -176,20 +176,18 @@ pub fn position_feedback(s: &TrajectorySample, p: [f64; 2]) -> (f64, f64) {
     (dpsi, du)
 }
 
-/// The feed-forward forces of thrust commands `c = [T1, T2, T3, T4]` (Eq 4.12 in the yaw
-/// plane).
-pub fn command_forces(geometry: &Geometry, c: &[f64; 4]) -> Forces {
+/// The feed-forward forces of thrust commands `c` (one per thruster of `thrusters`, Eq 4.12):
+/// surge and sway forces and the yaw moment (no heave: the depth is held).
+pub fn command_forces(thrusters: &ThrusterSet, c: &[f64]) -> Forces {
     Forces {
-        x: c[0] + c[1],
-        y: c[2],
         z: 0.0,
-        n: geometry.d * (c[0] - c[1]) + geometry.h * c[2],
+        ..Forces::of_tau(thrusters.tau(c).as_slice())
     }
 }
 
 /// The measured state as a leg's start, with the actual thrusts `thrust` (the guidance does
 /// not see them: the played reference's, or the trim thrust).
-fn measured_state(m: &Measurement, thrust: [f64; 4]) -> LegState {
+fn measured_state(m: &Measurement, thrust: Thrusts) -> LegState {
     let mut q = [0.0; NQ];
     (q[idx::X], q[idx::Y], q[idx::PSI]) = (m.eta[0], m.eta[1], m.eta[5]);
     (q[idx::U], q[idx::V], q[idx::R]) = (m.nu[0], m.nu[1], m.nu[5]);
@@ -198,12 +196,13 @@ fn measured_state(m: &Measurement, thrust: [f64; 4]) -> LegState {
 
 impl PlanGuidance {
     /// The guidance over `waypoints` (NED) flying `legs` (one per waypoint, in order) with the
-    /// thruster geometry `geometry`, holding depth `z0`, re-planning with `replanner` if given.
+    /// vehicle's thrusters `thrusters` (all of them, in layout order), holding depth `z0`,
+    /// re-planning with `replanner` if given.
     pub fn new(
         cfg: PlanConfig,
         legs: Vec<FlownLeg>,
         waypoints: Vec<[f64; 3]>,
-        geometry: Geometry,
+        thrusters: ThrusterSet,
         z0: f64,
         replanner: Option<Replanner>,
     ) -> Self {
@@ -213,7 +212,7 @@ impl PlanGuidance {
             cfg,
             legs,
             tracker,
-            geometry,
+            thrusters,
             hold_depth: z0,
             leg: 0,
             t_leg: 0.0,
@@ -303,7 +302,7 @@ impl PlanGuidance {
             vertical: VerticalRef::Depth(self.hold_depth),
         };
         let ff = Feedforward {
-            forces: command_forces(&self.geometry, &s.command),
+            forces: command_forces(&self.thrusters, &s.command),
             planned: true,
         };
         (refs, ff)
@@ -346,8 +345,8 @@ impl PlanGuidance {
             t: l.time,
             pose: [l.pass[0], l.pass[1], m.eta[2], psi],
             vel: [l.speed, 0.0, 0.0, 0.0],
-            thrust: [0.0; 4],
-            command: [0.0; 4],
+            thrust: Thrusts::zeros(self.thrusters.len()),
+            command: Thrusts::zeros(self.thrusters.len()),
         }
     }
 
@@ -364,7 +363,8 @@ impl PlanGuidance {
             return;
         }
         let end = self.leg_end(m);
-        let thrust = r.map_or([0.0; 4], |r| r.thrust);
+        let th = &rp.model.thrusters;
+        let thrust = r.map_or(Thrusts::zeros(th.len()), |r| th.compact(&r.thrust));
         let state = measured_state(m, thrust);
         let dev = Deviation::of(&state, r.unwrap_or(&end));
         let (trigger, fresh) = match r {
@@ -447,8 +447,8 @@ impl PlanGuidance {
                     t: l.time,
                     pose: [l.pass[0], l.pass[1], 0.0, 0.0],
                     vel: [l.speed, 0.0, 0.0, 0.0],
-                    thrust: [0.0; 4],
-                    command: [0.0; 4],
+                    thrust: Thrusts::zeros(self.thrusters.len()),
+                    command: Thrusts::zeros(self.thrusters.len()),
                 };
                 e.pose[3] = (l.pass[1] - state.q[idx::Y]).atan2(l.pass[0] - state.q[idx::X]);
                 e

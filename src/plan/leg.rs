@@ -19,13 +19,14 @@
 //! GA and no straight line: the boundary states are the plan's, not a grid's.
 
 use super::PlanError;
-use crate::ocp::plant::{idx, ReducedModel, NQ, NT};
+use crate::ocp::plant::{idx, ReducedModel, NQ};
 use crate::ocp::problem::TrajectorySample;
 use crate::ocp::scp::{PassConstraint, Scp, ScpReport, ScpSettings};
 use crate::ocp::solve::{sample, sample_at};
 use crate::ocp::transcription::{Iterate, StateBox, Transcription};
 use crate::vehicle::kinematics::wrap_pi;
 use crate::vehicle::limits::U_MAX;
+use crate::vehicle::thrusters::Thrusts;
 
 /// A full yaw-plane vehicle state: mechanical state `[x, y, z, psi, u, v, w, r]`
 /// ([`idx`]) and actual thrusts `T1..T4`.
@@ -33,8 +34,8 @@ use crate::vehicle::limits::U_MAX;
 pub struct LegState {
     /// Mechanical state.
     pub q: [f64; NQ],
-    /// Actual thrusts (N).
-    pub thrust: [f64; NT],
+    /// Actual thrusts (N), one per thruster of the plant.
+    pub thrust: Thrusts,
 }
 
 impl LegState {
@@ -43,10 +44,9 @@ impl LegState {
     pub fn steady(model: &ReducedModel, p: [f64; 2], psi: f64, u: f64) -> Self {
         let mut q = [0.0; NQ];
         (q[idx::X], q[idx::Y], q[idx::PSI], q[idx::U]) = (p[0], p[1], psi, u);
-        let half = 0.5 * model.surge_drag(u);
         Self {
             q,
-            thrust: [half, half, 0.0, 0.0],
+            thrust: model.surge_trim(u),
         }
     }
 
@@ -176,8 +176,6 @@ pub fn transcription(
         });
     }
     Transcription {
-        t_max: model.thrusters.t_max,
-        xi: model.thrusters.xi,
         model: model.clone(),
         n,
         h,
@@ -253,8 +251,7 @@ pub fn hermite_seed(tr: &Transcription, start: &LegState, pass: [f64; 2], psi1: 
             q
         })
         .collect();
-    let half = 0.5 * tr.model.surge_drag(speed);
-    let c = vec![[half, half, 0.0, 0.0]; tr.n];
+    let c = vec![tr.model.surge_trim(speed); tr.n];
     let mut t = vec![tr.t0];
     t.extend(c.iter().copied());
     Iterate { q, t, c }
@@ -280,8 +277,9 @@ pub fn resampled_seed(tr: &Transcription, samples: &[TrajectorySample], offset: 
         qk[idx::PSI] = prev;
     }
     q[0] = tr.q0;
-    let c: Vec<[f64; NT]> = (0..tr.n).map(|k| node(k).command).collect();
-    let mut t: Vec<[f64; NT]> = (0..=tr.n).map(|k| node(k).thrust).collect();
+    let th = &tr.model.thrusters;
+    let c: Vec<Thrusts> = (0..tr.n).map(|k| th.compact(&node(k).command)).collect();
+    let mut t: Vec<Thrusts> = (0..=tr.n).map(|k| th.compact(&node(k).thrust)).collect();
     t[0] = tr.t0;
     Iterate { q, t, c }
 }

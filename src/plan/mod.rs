@@ -3,6 +3,7 @@
 //! own optimal control problem ([`leg`]).
 
 pub mod cruise;
+pub mod entries;
 pub mod leg;
 pub mod replan;
 pub mod route;
@@ -93,6 +94,8 @@ pub enum MissionTime {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Rung {
+    /// The route's legs flown as the database's entries ([`entries`]).
+    Entries,
     /// Each leg solved as its own OCP between the route's pass states.
     Legs,
     /// The legs refined together through the circles ([`window`]).
@@ -403,20 +406,41 @@ pub fn solve_legs_between(
     Ok(out)
 }
 
+/// What a plan is made from: the database's turn energies, and for [`Rung::Entries`] its
+/// entries with Algorithm 2's distance constant.
+#[derive(Clone, Copy)]
+pub struct PlanInputs<'a> {
+    /// Turn energies ([`turn`]).
+    pub turns: &'a TurnModel,
+    /// The database indexed for look-ups, and `kappa`.
+    pub entries: Option<(&'a crate::db::lookup::Lookup<'a>, f64)>,
+}
+
 /// Plan a mission (module docs): the route, its legs, and on [`Rung::Refined`] the legs
 /// refined together.
 pub fn plan_mission(
     m: &Mission,
     params: &VehicleParams,
-    turns: &TurnModel,
+    inputs: PlanInputs,
     time: MissionTime,
     s: &PlanSettings,
 ) -> Result<MissionPlan, PlanError> {
-    let route = plan_route(m, params, turns, time, &s.route)?;
-    let legs = solve_legs_between(m, params, &route_passes(m, &route), s)?;
-    let legs = match s.rung {
-        Rung::Legs => legs,
-        Rung::Refined => refined(m, params, legs, s)?,
+    let route = plan_route(m, params, inputs.turns, time, &s.route)?;
+    let legs = match (s.rung, inputs.entries) {
+        (Rung::Entries, Some((lookup, kappa))) => {
+            entries::entry_legs(m, params, &route, lookup, kappa, s)?
+        }
+        (Rung::Entries, None) => {
+            return Err(PlanError::Invalid {
+                field: "rung",
+                reason: "entries need the database's entries".into(),
+            })
+        }
+        (Rung::Legs, _) => solve_legs_between(m, params, &route_passes(m, &route), s)?,
+        (Rung::Refined, _) => {
+            let legs = solve_legs_between(m, params, &route_passes(m, &route), s)?;
+            refined(m, params, legs, s)?
+        }
     };
     Ok(MissionPlan {
         route,
@@ -424,6 +448,11 @@ pub fn plan_mission(
         rung: s.rung,
     })
 }
+
+/// Missions longer than this (s) are not refined through the mission bound, whose work grows
+/// faster than the mission's length (minutes for an hour of mission); their legs are refined
+/// window by window ([`window::refine`]).
+pub const PASS_BOUND_MAX_TIME: f64 = 1500.0;
 
 /// The top rung ([`window`]): the legs between the pass states of the mission bound through
 /// the pass circles in the legs' time if it converges and every leg reaches its pass, else the
@@ -435,7 +464,10 @@ fn refined(
     s: &PlanSettings,
 ) -> Result<Vec<FlownLeg>, PlanError> {
     let time: f64 = legs.iter().map(|l| l.time).sum();
-    if let Some(b) = window::pass_bound(m, params, time, s) {
+    let bound = (time <= PASS_BOUND_MAX_TIME)
+        .then(|| window::pass_bound(m, params, time, s))
+        .flatten();
+    if let Some(b) = bound {
         let model = ReducedModel::new(PlantKind::Nonlinear, Space::YawPlane, params, m.current);
         let between = solve_legs_between(m, params, &bound_passes(&b, &model), s)?;
         if between.iter().all(|l| !l.samples.is_empty()) {
@@ -464,13 +496,13 @@ pub fn bound_passes(
             let seed = b.nodes[k0..=k]
                 .iter()
                 .map(|q| {
-                    let half = 0.5 * model.surge_drag(q[4]);
+                    let trim = model.thrusters.expand(&model.surge_trim(q[4]));
                     TrajectorySample {
                         t: q[0] - t0,
                         pose: [q[1], q[2], 0.0, q[3]],
                         vel: [q[4], q[5], 0.0, q[6]],
-                        thrust: [half, half, 0.0, 0.0],
-                        command: [half, half, 0.0, 0.0],
+                        thrust: trim,
+                        command: trim,
                     }
                 })
                 .collect();

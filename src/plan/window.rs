@@ -60,39 +60,104 @@ fn pass_nodes(legs: &[FlownLeg], h: f64, n: usize) -> Vec<usize> {
     out
 }
 
-/// The refined legs (module docs), or the legs as given if the SCP does not converge.
+/// Legs refined together per window (module docs): the cost of a refinement grows with its
+/// length, so a long mission is refined window by window, each from where the last ended,
+/// each but the last to its last leg's planned end state.
+pub const WINDOW_LEGS: usize = 4;
+
+/// The refined legs (module docs), window by window ([`WINDOW_LEGS`]); a window whose SCP does
+/// not converge keeps its legs as they were.
 pub fn refine(
     m: &Mission,
     params: &VehicleParams,
     legs: &[FlownLeg],
     s: &PlanSettings,
 ) -> Result<Vec<FlownLeg>, PlanError> {
-    let Some(last) = legs.last() else {
-        return Ok(Vec::new());
-    };
     if legs.iter().any(|l| l.samples.is_empty()) {
         // An unplanned leg: no trajectory to start from.
         return Ok(legs.to_vec());
     }
     let model = ReducedModel::new(PlantKind::Nonlinear, Space::YawPlane, params, m.current);
-    let w = m.waypoints[m.waypoints.len() - 1];
-    let end = last.at(last.time);
-    let goal = LegGoal {
-        center: w,
-        radius: m.rho - s.route.margin,
-        pass: [end.pose[0], end.pose[1]],
-        heading: m.final_heading,
-        speed: m.final_speed,
-        heading_tolerance: s.final_tolerance.0,
-        speed_tolerance: s.final_tolerance.1,
+    let mut out: Vec<FlownLeg> = Vec::with_capacity(legs.len());
+    let mut start = m.start;
+    for (w, chunk) in legs.chunks(WINDOW_LEGS).enumerate() {
+        let first = w * WINDOW_LEGS;
+        let last_window = first + chunk.len() == legs.len();
+        let window = Window {
+            start,
+            legs: chunk,
+            waypoints: &m.waypoints[first..first + chunk.len()],
+            last: last_window,
+        };
+        let refined = refine_window(m, &model, &window, s)?;
+        let mut refined = refined.unwrap_or_else(|| chunk.to_vec());
+        for l in refined.iter_mut() {
+            l.waypoint += first;
+        }
+        if let Some(end) = refined.last().and_then(|l| l.samples.last()) {
+            start = super::leg::LegState {
+                q: {
+                    let mut q = start.q;
+                    (q[idx::X], q[idx::Y], q[idx::PSI]) = (end.pose[0], end.pose[1], end.pose[3]);
+                    (q[idx::U], q[idx::V], q[idx::R]) = (end.vel[0], end.vel[1], end.vel[3]);
+                    q
+                },
+                thrust: model.thrusters.compact(&end.thrust),
+            };
+        }
+        out.extend(refined);
+    }
+    Ok(out)
+}
+
+/// A window of legs to refine together.
+struct Window<'a> {
+    start: super::leg::LegState,
+    legs: &'a [FlownLeg],
+    waypoints: &'a [[f64; 2]],
+    /// Whether it ends the mission (on its final values) or at its last leg's end state.
+    last: bool,
+}
+
+/// The window refined (module docs), `None` if its SCP does not converge; waypoints numbered
+/// from the window's first.
+fn refine_window(
+    m: &Mission,
+    model: &ReducedModel,
+    w: &Window,
+    s: &PlanSettings,
+) -> Result<Option<Vec<FlownLeg>>, PlanError> {
+    let Some(last) = w.legs.last() else {
+        return Ok(Some(Vec::new()));
     };
-    let time: f64 = legs.iter().map(|l| l.time).sum();
+    let end = last.at(last.time);
+    let goal = if w.last {
+        LegGoal {
+            center: w.waypoints[w.waypoints.len() - 1],
+            radius: m.rho - s.route.margin,
+            pass: [end.pose[0], end.pose[1]],
+            heading: m.final_heading,
+            speed: m.final_speed,
+            heading_tolerance: s.final_tolerance.0,
+            speed_tolerance: s.final_tolerance.1,
+        }
+    } else {
+        LegGoal {
+            center: [end.pose[0], end.pose[1]],
+            radius: s.pass_radius,
+            pass: [end.pose[0], end.pose[1]],
+            heading: Some(end.pose[3]),
+            speed: Some(end.vel[0]),
+            heading_tolerance: s.pass_tolerance.0,
+            speed_tolerance: s.pass_tolerance.1,
+        }
+    };
+    let time: f64 = w.legs.iter().map(|l| l.time).sum();
     let settings = LegSettings {
-        min_intervals: legs.len() + 1,
+        min_intervals: w.legs.len() + 1,
         ..s.leg.clone()
     };
-    let mut tr = transcription(&model, &m.start, &goal, time, &settings);
-    let trajectory = joined(legs);
+    let mut tr = transcription(model, &w.start, &goal, time, &settings);
     if let Some(b) = tr.terminal_boxes.iter_mut().find(|b| b.state == idx::PSI) {
         // Centre the final heading box on the legs' own wrap of the final heading.
         let half = 0.5 * (b.hi - b.lo);
@@ -100,10 +165,11 @@ pub fn refine(
             end.pose[3] + crate::vehicle::kinematics::wrap_pi(0.5 * (b.hi + b.lo) - end.pose[3]);
         (b.lo, b.hi) = (c - half, c + half);
     }
-    let nodes = pass_nodes(legs, tr.h, tr.n);
-    let passes: Vec<PassConstraint> = nodes
+    let nodes = pass_nodes(w.legs, tr.h, tr.n);
+    let n_inner = if w.last { nodes.len() } else { nodes.len() - 1 };
+    let passes: Vec<PassConstraint> = nodes[..n_inner]
         .iter()
-        .zip(&m.waypoints)
+        .zip(w.waypoints)
         .map(|(&node, &center)| PassConstraint {
             node,
             center,
@@ -115,16 +181,16 @@ pub fn refine(
         max_iterations: settings.scp.max_iterations.max(100),
         ..settings.scp.clone()
     };
-    let seed = resampled_seed(&tr, &trajectory, 0.0);
+    let seed = resampled_seed(&tr, &joined(w.legs), 0.0);
     let (z, report) = Scp::new(&tr, seed, &scp)
         .and_then(|x| x.with_passes(&passes))
         .map_err(|e| PlanError::Solver(e.to_string()))?
         .run();
     if !report.status.is_converged() {
-        return Ok(legs.to_vec());
+        return Ok(None);
     }
     let sim = tr.simulate(&z.c);
-    Ok(split(&tr, &sim, &nodes, settings.sample_interval))
+    Ok(Some(split(&tr, &sim, &nodes, settings.sample_interval)))
 }
 
 /// The refined trajectory `z` cut into legs at the pass nodes.

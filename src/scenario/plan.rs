@@ -7,7 +7,6 @@
 
 use super::flight::{FlyError, FlySettings, MethodGuidance, MethodLog};
 use super::Scenario;
-use crate::control::distribution::Geometry;
 use crate::guidance::approach::ApproachStatus;
 use crate::guidance::ilos::Steering;
 use crate::guidance::plan::PlanLog;
@@ -19,6 +18,7 @@ use crate::plan::replan::ReplanSettings;
 use crate::plan::turn::TurnModel;
 use crate::plan::{plan_mission, MissionTime, Rung};
 use crate::plan::{Mission, MissionPlan, PlanSettings};
+use crate::vehicle::thrusters::Thrusts;
 use crate::vehicle::VehicleParams;
 
 impl Scenario {
@@ -39,7 +39,7 @@ impl Scenario {
             i.speeds[0],
         );
         if i.speeds[0] == 0.0 {
-            start.thrust = [0.0; 4];
+            start.thrust = Thrusts::zeros(model.thrusters.len());
         }
         start.q[crate::ocp::plant::idx::V] = i.speeds[1];
         Some(Mission {
@@ -91,7 +91,7 @@ impl Scenario {
             cfg,
             plan.legs.clone(),
             self.waypoints_ned(),
-            Geometry::from(&params.thrusters),
+            *params.thrusters.all(),
             self.initial.position[2],
             replanner,
         )
@@ -154,11 +154,16 @@ impl MethodGuidance for crate::guidance::plan::PlanGuidance {
     }
 }
 
+/// How much further inside the circles of acceptance (m) the plan passes when it is flown on
+/// the EKF's estimate (docs/decisions.md, D85): the estimate moves at each position fix, and
+/// the vehicle tracks the plan on it within about 0.4 m.
+pub const EKF_MARGIN: f64 = 0.3;
+
 /// The `plan` method's flight of `s` (module docs): plan the mission with the database's turn
 /// energies, fly the plan; LOS outside the yaw plane.
 pub fn fly_plan(s: &Scenario, how: &FlySettings) -> Result<super::flight::Flight, FlyError> {
     // The vehicle check of the database (the turn energies are its entries').
-    how.lookup()?;
+    let lookup = how.lookup()?;
     let db = how.db.ok_or(FlyError::NoDatabase(how.method))?;
     let Some(mission) = s.plan_mission(how.vehicle) else {
         let mut f = super::flight::flown(s, how, s.path_guidance(Steering::Pursuit))?;
@@ -174,13 +179,20 @@ pub fn fly_plan(s: &Scenario, how: &FlySettings) -> Result<super::flight::Flight
         return Ok(f);
     };
     let o = how.plan;
-    let settings = crate::plan::PlanSettings {
+    let mut settings = crate::plan::PlanSettings {
         rung: o.rung,
         ..Default::default()
     };
+    if how.nav == super::NavMode::Ekf {
+        settings.route.margin += EKF_MARGIN;
+    }
     let turns = TurnModel::from_database(db);
+    let inputs = crate::plan::PlanInputs {
+        turns: &turns,
+        entries: Some((&lookup, how.distance_kappa()?)),
+    };
     let plan =
-        plan_mission(&mission, how.vehicle, &turns, o.time, &settings).map_err(FlyError::Plan)?;
+        plan_mission(&mission, how.vehicle, inputs, o.time, &settings).map_err(FlyError::Plan)?;
     let replan = o.replan.then(crate::plan::replan::ReplanSettings::default);
     let g = s.plan_guidance(&plan, how.vehicle, &settings, replan);
     let mut f = super::flight::flown(s, how, g)?;

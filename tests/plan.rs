@@ -1,0 +1,190 @@
+//! The planned method (`rov_oc::plan`, `--method plan`): a plan within a stated tolerance of the
+//! mission bound, the re-plan's trigger, and the CLI's errors on bad `--time` and `--rung`.
+
+mod common;
+
+use common::bin;
+use rov_oc::ocp::mission_bound::{mission_bound, BoundSettings};
+use rov_oc::plan::leg::LegState;
+use rov_oc::plan::replan::ReplanSettings;
+use rov_oc::plan::replan::{Deviation, Thresholds, Trigger};
+use rov_oc::plan::turn::TurnModel;
+use rov_oc::plan::{plan_mission, MissionTime, PlanInputs, PlanSettings, Rung};
+use rov_oc::report::energy::bound_problem;
+use rov_oc::scenario::{NavMode, Scenario};
+
+/// A short yaw-plane map: three waypoints, turns of 40-70 deg, final values.
+const MAP: &str = r#"
+name = "plan_test_map"
+[initial]
+position = [0.0, 0.0, 5.0]
+heading_deg = 0.0
+[route]
+waypoints = [[30.0, 5.0], [50.0, 30.0], [80.0, 25.0]]
+acceptance_radius = 3.0
+cruise_speed = 0.65
+[final]
+u = 0.5
+psi_deg = 0.0
+[sim]
+t_max = 600.0
+"#;
+
+fn map() -> Scenario {
+    Scenario::from_toml_str(MAP, "plan_test_map.toml").unwrap()
+}
+
+/// The top rung's plan is within 2 % of the mission bound in the plan's own time (the bound
+/// passes on the circle of acceptance, the plan 0.1 m inside it: it cannot be below the bound
+/// by more than the solver's tolerance), and every leg is planned.
+#[test]
+fn plan_within_two_percent_of_its_bound() {
+    let s = map();
+    let params = s.vehicle_params().unwrap();
+    let db = rov_oc::db::embedded::default_database().unwrap();
+    let turns = TurnModel::from_database(db);
+    let m = s.plan_mission(&params).unwrap();
+    let inputs = PlanInputs {
+        turns: &turns,
+        entries: None,
+    };
+    let settings = PlanSettings::default();
+    let plan = plan_mission(&m, &params, inputs, MissionTime::Cruise, &settings).unwrap();
+    assert_eq!(plan.rung, Rung::Refined);
+    assert!(plan.legs.iter().all(|l| !l.samples.is_empty()));
+    let b = mission_bound(
+        &bound_problem(&s, plan.time()).unwrap(),
+        &params,
+        &BoundSettings::default(),
+    )
+    .unwrap();
+    let gap = plan.energy() / b.energy - 1.0;
+    assert!(
+        (-0.002..0.02).contains(&gap),
+        "plan {:.1} J against the bound's {:.1} J in {:.1} s: {:+.2} %",
+        plan.energy(),
+        b.energy,
+        plan.time(),
+        100.0 * gap
+    );
+}
+
+/// A given mission time is the plan's time, to the tenth of a second.
+#[test]
+fn plan_takes_the_given_time() {
+    let s = map();
+    let params = s.vehicle_params().unwrap();
+    let db = rov_oc::db::embedded::default_database().unwrap();
+    let turns = TurnModel::from_database(db);
+    let m = s.plan_mission(&params).unwrap();
+    let inputs = PlanInputs {
+        turns: &turns,
+        entries: None,
+    };
+    let settings = PlanSettings {
+        rung: Rung::Legs,
+        ..Default::default()
+    };
+    let plan = plan_mission(&m, &params, inputs, MissionTime::Given(200.0), &settings).unwrap();
+    assert!((plan.time() - 200.0).abs() < 0.1, "{} s", plan.time());
+}
+
+/// The thresholds: 0.5 m, 5 deg, 0.05 m/s; just inside each there is no trigger, just
+/// outside there is, position first.
+#[test]
+fn replan_triggers_at_its_thresholds() {
+    let s = map();
+    let params = s.vehicle_params().unwrap();
+    let model = s.plan_model(&params);
+    let planned = LegState::steady(&model, [10.0, 0.0], 0.0, 0.6);
+    let sample = rov_oc::ocp::problem::TrajectorySample {
+        t: 0.0,
+        pose: [10.0, 0.0, 5.0, 0.0],
+        vel: [0.6, 0.0, 0.0, 0.0],
+        thrust: planned.thrust,
+        command: planned.thrust,
+    };
+    let th = Thresholds::default();
+    let at = |dx: f64, dpsi_deg: f64, du: f64| {
+        let st = LegState::steady(&model, [10.0 + dx, 0.0], dpsi_deg.to_radians(), 0.6 + du);
+        Deviation::of(&st, &sample).trigger(&th)
+    };
+    assert_eq!(at(0.49, 4.9, 0.049), None);
+    assert_eq!(at(0.51, 0.0, 0.0), Some(Trigger::Position));
+    assert_eq!(at(0.0, -5.1, 0.0), Some(Trigger::Heading));
+    assert_eq!(at(0.0, 0.0, -0.051), Some(Trigger::Speed));
+    assert_eq!(at(0.6, 6.0, 0.06), Some(Trigger::Position));
+}
+
+/// A current the plan was not made for pushes the vehicle off its plan: the flight re-plans
+/// (logged with its triggers) and still reaches every waypoint.
+#[test]
+fn an_unplanned_current_makes_the_flight_replan() {
+    let mut s = map();
+    let params = s.vehicle_params().unwrap();
+    let db = rov_oc::db::embedded::default_database().unwrap();
+    let turns = TurnModel::from_database(db);
+    let inputs = PlanInputs {
+        turns: &turns,
+        entries: None,
+    };
+    let settings = PlanSettings {
+        rung: Rung::Legs,
+        ..Default::default()
+    };
+    // Planned for still water, flown through a 0.1 m/s cross current.
+    let m = s.plan_mission(&params).unwrap();
+    let plan = plan_mission(&m, &params, inputs, MissionTime::Cruise, &settings).unwrap();
+    s.current.velocity = [0.0, 0.1, 0.0];
+    let fly = |replan: Option<ReplanSettings>| {
+        let g = s.plan_guidance(&plan, &params, &settings, replan);
+        rov_oc::scenario::fly_guidance(&s, &params, g, NavMode::Truth).unwrap()
+    };
+    let f = fly(Some(ReplanSettings::default()));
+    common::all_reached("unplanned current", &f.result);
+    let replans = f.guidance.replans().to_vec();
+    assert!(replans.len() >= 2, "{} re-plans", replans.len());
+    let used = replans.iter().filter(|r| r.fallback.is_none()).count();
+    assert!(used >= 1, "{replans:?}");
+    let log = f.guidance.into_log();
+    let counted: usize = log.counts().iter().map(|c| c.1).sum();
+    assert_eq!(counted, replans.len());
+    // Without re-planning the same flight never re-plans.
+    let g = fly(None);
+    assert!(g.guidance.replans().is_empty());
+}
+
+fn guide(args: &[&str]) -> (bool, String) {
+    let out = bin()
+        .arg("guide")
+        .arg(common::scenario_path("fig5_20_map1.toml"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// A malformed `--time` or `--rung`, or the plan's flags with another method, is refused with
+/// the flag's name, before anything is flown.
+#[test]
+fn bad_plan_flags_are_refused_by_name() {
+    for t in ["-5", "0", "nan", "inf"] {
+        let (ok, err) = guide(&["--method", "plan", "--time", t]);
+        assert!(!ok && err.contains("--time"), "--time {t}: {err}");
+    }
+    let (ok, err) = guide(&["--method", "plan", "--time", "soon"]);
+    assert!(!ok && err.contains("--time"), "{err}");
+    let (ok, err) = guide(&["--method", "plan", "--rung", "top"]);
+    assert!(
+        !ok && err.contains("--rung") && err.contains("refined"),
+        "{err}"
+    );
+    let (ok, err) = guide(&["--method", "los", "--time", "400"]);
+    assert!(
+        !ok && err.contains("--time") && err.contains("--method plan"),
+        "{err}"
+    );
+}
