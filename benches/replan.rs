@@ -106,6 +106,15 @@ fn cases(model: &ReducedModel, leg: &FlownLeg, s: &PlanSettings, r: &ReplanSetti
     ]
 }
 
+/// The CPU time (s) this thread has run, from Linux's `/proc/thread-self/schedstat` (0 where
+/// it is not available).
+fn thread_cpu() -> f64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|t| t.split_whitespace().next()?.parse::<f64>().ok())
+        .map_or(0.0, |ns| 1e-9 * ns)
+}
+
 fn bench(c: &mut Criterion) {
     let s = Scenario::from_file(
         &Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/fig5_20_map1.toml"),
@@ -144,8 +153,9 @@ fn bench(c: &mut Criterion) {
             ),
             Err(f) => eprintln!("{}: fallback {f:?}", case.name),
         }
-        // The slowest of 30 solves (criterion reports the typical one).
-        let slowest = (0..30)
+        // 30 solves timed one by one: criterion reports the typical wall time, this the median
+        // and the slowest, in wall and in CPU time (which the machine's load does not inflate).
+        let mut times: Vec<(f64, f64)> = (0..30)
             .map(|_| {
                 let seed = match case.offset {
                     Some(offset) => Seed::Plan {
@@ -154,12 +164,22 @@ fn bench(c: &mut Criterion) {
                     },
                     None => Seed::Fresh,
                 };
-                let t0 = Instant::now();
+                let (t0, c0) = (Instant::now(), thread_cpu());
                 black_box(replan(&model, &case.state, &case.rejoin, seed, &r).is_ok());
-                t0.elapsed().as_secs_f64()
+                (t0.elapsed().as_secs_f64(), thread_cpu() - c0)
             })
-            .fold(0.0, f64::max);
-        eprintln!("{}: slowest of 30 {:.1} ms", case.name, 1e3 * slowest);
+            .collect();
+        times.sort_by(|a, b| a.1.total_cmp(&b.1));
+        let (cpu_med, cpu_max) = (times[15].1, times[29].1);
+        times.sort_by(|a, b| a.0.total_cmp(&b.0));
+        eprintln!(
+            "{}: 30 solves, CPU median {:.1} ms max {:.1} ms; wall median {:.1} ms max {:.1} ms",
+            case.name,
+            1e3 * cpu_med,
+            1e3 * cpu_max,
+            1e3 * times[15].0,
+            1e3 * times[29].0
+        );
         g.bench_function(case.name, |b| {
             b.iter(|| {
                 let seed = match case.offset {

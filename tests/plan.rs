@@ -116,10 +116,11 @@ fn replan_triggers_at_its_thresholds() {
     assert_eq!(at(0.6, 6.0, 0.06), Some(Trigger::Position));
 }
 
-/// A current the plan was not made for pushes the vehicle off its plan: the flight re-plans
-/// (logged with its triggers) and still reaches every waypoint.
+/// A vehicle that starts 2 m to starboard of where its plan starts is off the plan at the
+/// first waypoint switch (the start): the flight re-plans from where it is (logged with its
+/// trigger) and still reaches every waypoint; without the re-planner it never re-plans.
 #[test]
-fn an_unplanned_current_makes_the_flight_replan() {
+fn a_start_off_the_plan_makes_the_flight_replan() {
     let mut s = map();
     let params = s.vehicle_params().unwrap();
     let db = rov_oc::db::embedded::default_database().unwrap();
@@ -132,10 +133,9 @@ fn an_unplanned_current_makes_the_flight_replan() {
         rung: Rung::Legs,
         ..Default::default()
     };
-    // Planned for still water, flown through a 0.1 m/s cross current.
     let m = s.plan_mission(&params).unwrap();
     let plan = plan_mission(&m, &params, inputs, MissionTime::Cruise, &settings).unwrap();
-    s.current.velocity = [0.0, 0.1, 0.0];
+    s.initial.position[1] += 2.0;
     let fly = |replan: Option<ReplanSettings>| {
         let g = s.plan_guidance(&plan, &params, &settings, replan);
         rov_oc::scenario::fly_guidance(&s, &params, g, NavMode::Truth).unwrap()
@@ -143,7 +143,9 @@ fn an_unplanned_current_makes_the_flight_replan() {
     let f = fly(Some(ReplanSettings::default()));
     common::all_reached("unplanned current", &f.result);
     let replans = f.guidance.replans().to_vec();
-    assert!(replans.len() >= 2, "{} re-plans", replans.len());
+    let first = replans.first().expect("no re-plan");
+    assert_eq!((first.t, first.trigger), (0.0, Trigger::WaypointSwitch));
+    assert!((first.position_error - 2.0).abs() < 1e-6, "{first:?}");
     let used = replans.iter().filter(|r| r.fallback.is_none()).count();
     assert!(used >= 1, "{replans:?}");
     let log = f.guidance.into_log();

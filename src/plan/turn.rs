@@ -1,7 +1,7 @@
-//! The energy of a turn, from the database's entries: what an entry that turns by `psi_db`
-//! costs beyond steady cruise over its distance in its time, less the same for the entry that
-//! turns least (the straight reference), at the entries' longest distance, for each speed bin
-//! that starts and ends at the same speed.
+//! The energy of a turn, from the database's entries (docs/decisions.md, D85): what an entry
+//! that turns by `psi_db` costs beyond steady cruise over its distance in its time, less the
+//! same for the entry that turns least (the straight reference), at the entries' longest
+//! distance, for each speed bin that starts and ends at the same speed.
 //!
 //! `excess(psi, u) = [E(d, psi, u, u) - P(d / t_f) t_f] - [E(d, psi_min, u, u) - P(d / t_f') t_f']`
 //!

@@ -3,7 +3,9 @@
 //! ([`super::flight::fly`]).
 //!
 //! The plan is made in the yaw plane; a pitch-plane or 3D scenario is flown by LOS (the
-//! planner's log says so).
+//! planner's log says so). The method keeps its own name, `plan`, beside the thesis' WPG-OC
+//! (docs/decisions.md, D84); it reads the database for its turn energies and, on the entries
+//! rung, its entries (D85).
 
 use super::flight::{FlyError, FlySettings, MethodGuidance, MethodLog};
 use super::Scenario;
@@ -155,9 +157,22 @@ impl MethodGuidance for crate::guidance::plan::PlanGuidance {
 }
 
 /// How much further inside the circles of acceptance (m) the plan passes when it is flown on
-/// the EKF's estimate (docs/decisions.md, D85): the estimate moves at each position fix, and
+/// the EKF's estimate (docs/decisions.md, D86): the estimate moves at each position fix, and
 /// the vehicle tracks the plan on it within about 0.4 m.
 pub const EKF_MARGIN: f64 = 0.3;
+
+/// How the `plan` method plans with `how`: its rung, and the pass circles [`EKF_MARGIN`]
+/// deeper on the EKF's estimate.
+pub fn plan_settings(how: &FlySettings) -> PlanSettings {
+    let mut settings = PlanSettings {
+        rung: how.plan.rung,
+        ..Default::default()
+    };
+    if how.nav == super::NavMode::Ekf {
+        settings.route.margin += EKF_MARGIN;
+    }
+    settings
+}
 
 /// The `plan` method's flight of `s` (module docs): plan the mission with the database's turn
 /// energies, fly the plan; LOS outside the yaw plane.
@@ -179,13 +194,7 @@ pub fn fly_plan(s: &Scenario, how: &FlySettings) -> Result<super::flight::Flight
         return Ok(f);
     };
     let o = how.plan;
-    let mut settings = crate::plan::PlanSettings {
-        rung: o.rung,
-        ..Default::default()
-    };
-    if how.nav == super::NavMode::Ekf {
-        settings.route.margin += EKF_MARGIN;
-    }
+    let settings = plan_settings(how);
     let turns = TurnModel::from_database(db);
     let inputs = crate::plan::PlanInputs {
         turns: &turns,
@@ -200,4 +209,20 @@ pub fn fly_plan(s: &Scenario, how: &FlySettings) -> Result<super::flight::Flight
         (l.time, l.energy, l.rung) = (Some(plan.time()), Some(plan.energy()), Some(plan.rung));
     }
     Ok(f)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::guidance::method::Method;
+
+    #[test]
+    fn the_pass_circle_is_deeper_on_the_ekf() {
+        let v = VehicleParams::default();
+        let truth = plan_settings(&FlySettings::new(Method::Plan, &v));
+        let ekf =
+            plan_settings(&FlySettings::new(Method::Plan, &v).with_nav(super::super::NavMode::Ekf));
+        assert!((truth.route.margin - 0.1).abs() < 1e-12);
+        assert!((ekf.route.margin - truth.route.margin - EKF_MARGIN).abs() < 1e-12);
+    }
 }
