@@ -3,8 +3,8 @@
 //! leg solved as its own OCP, and on the top rung the legs refined together window by window).
 //!
 //! The survey is a zigzag: legs of 20-40 m that turn by 50-130 deg to either side, rho = 3 m,
-//! from rest, final values `u_f = 0.3 m/s`, `psi_f = 0`. The 1000-waypoint plan takes minutes,
-//! so it is timed once (printed) unless `ROV_OC_BENCH_LONG` is set, which benches it too.
+//! from rest, final values `u_f = 0.3 m/s`, `psi_f = 0`. The 1000-waypoint plan takes minutes:
+//! it is timed once (printed) when `ROV_OC_BENCH_LONG` is set, and skipped otherwise.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use rov_oc::plan::route::RouteSettings;
@@ -74,7 +74,12 @@ fn bench(c: &mut Criterion) {
             };
             let name = format!("{rung:?}_{n}_waypoints").to_lowercase();
             let plan = || plan_mission(m, &params, inputs, MissionTime::Cruise, &settings).unwrap();
-            if *n > 100 && std::env::var_os("ROV_OC_BENCH_LONG").is_none() {
+            if *n > 100 {
+                // Minutes a plan: timed once, and only when asked for.
+                if std::env::var_os("ROV_OC_BENCH_LONG").is_none() {
+                    eprintln!("plan/{name}: skipped (set ROV_OC_BENCH_LONG to time it once)");
+                    continue;
+                }
                 let t0 = Instant::now();
                 let p = plan();
                 eprintln!(

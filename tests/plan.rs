@@ -4,6 +4,7 @@
 mod common;
 
 use common::bin;
+use rov_oc::guidance::method::Method;
 use rov_oc::ocp::mission_bound::{mission_bound, BoundSettings};
 use rov_oc::plan::leg::LegState;
 use rov_oc::plan::replan::ReplanSettings;
@@ -11,7 +12,7 @@ use rov_oc::plan::replan::{Deviation, Thresholds, Trigger};
 use rov_oc::plan::turn::TurnModel;
 use rov_oc::plan::{plan_mission, MissionTime, PlanInputs, PlanSettings, Rung};
 use rov_oc::report::energy::bound_problem;
-use rov_oc::scenario::{NavMode, Scenario};
+use rov_oc::scenario::{FlySettings, MethodLog, NavMode, Scenario};
 
 /// A short yaw-plane map: three waypoints, turns of 40-70 deg, final values.
 const MAP: &str = r#"
@@ -189,4 +190,29 @@ fn bad_plan_flags_are_refused_by_name() {
         !ok && err.contains("--time") && err.contains("--method plan"),
         "{err}"
     );
+}
+
+/// Outside the yaw plane the planned method flies what `--method los` flies, to the joule,
+/// and says so in its log.
+#[test]
+fn pitch_plane_and_3d_missions_are_flown_by_los() {
+    let db = rov_oc::db::embedded::default_database().unwrap();
+    for name in ["fig5_6_pitch_plane.toml", "fig5_7_3d.toml"] {
+        let s = common::scenario(name);
+        let params = s.vehicle_params().unwrap();
+        let fly = |m: Method| {
+            let how = FlySettings::new(m, &params).with_db(db);
+            rov_oc::scenario::fly(&s, &how).unwrap()
+        };
+        let (plan, los) = (fly(Method::Plan), fly(Method::Los));
+        assert_eq!(
+            plan.result.final_state.energy, los.result.final_state.energy,
+            "{name}"
+        );
+        assert_eq!(plan.result.outcomes, los.result.outcomes, "{name}");
+        let MethodLog::Plan(log) = &plan.log else {
+            panic!("{name}: not the plan's log")
+        };
+        assert!(log.time.is_none() && log.fallback.as_deref().is_some_and(|f| f.contains("LOS")));
+    }
 }
