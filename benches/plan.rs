@@ -2,7 +2,8 @@
 //! dynamic programme alone (pass points, speeds, times), and the whole plan (the route, each
 //! leg solved as its own OCP, and on the top rung the legs refined together window by window).
 //!
-//! The survey is a zigzag: legs of 20-40 m that turn by 50-130 deg to either side, rho = 3 m,
+//! The survey is a zigzag, ten legs out and ten back: legs of 20-40 m that turn by 50-130 deg
+//! to either side, rho = 3 m,
 //! from rest, final values `u_f = 0.3 m/s`, `psi_f = 0`. The 1000-waypoint plan takes minutes:
 //! it is timed once (printed) when `ROV_OC_BENCH_LONG` is set, and skipped otherwise.
 
@@ -17,12 +18,18 @@ use std::time::Instant;
 
 /// The survey of `n` waypoints (module docs) as a scenario, deterministic.
 fn survey(n: usize) -> Scenario {
-    let (mut p, mut psi) = ([0.0f64, 0.0f64], 0.0f64);
+    let mut p = [0.0f64, 0.0f64];
     let mut wps = Vec::with_capacity(n);
     for k in 0..n {
         let len = 20.0 + 20.0 * ((k * 7) % 11) as f64 / 10.0;
         let turn = (50.0 + 80.0 * ((k * 5) % 9) as f64 / 8.0).to_radians();
-        psi += if k % 2 == 0 { turn } else { -turn };
+        // Ten legs out, ten back, zigzagging about the course: within a few hundred metres.
+        let course = if (k / 10) % 2 == 0 {
+            0.0
+        } else {
+            std::f64::consts::PI
+        };
+        let psi = course + if k % 2 == 0 { 0.5 * turn } else { -0.5 * turn };
         p = [p[0] + len * psi.cos(), p[1] + len * psi.sin()];
         wps.push(format!("[{:.2}, {:.2}]", p[0], p[1]));
     }

@@ -472,6 +472,23 @@ pub fn run_batch(
 }
 
 impl BatchReport {
+    /// One line a method that re-planned: its re-plans and the runs with one.
+    fn replan_lines(&self) -> String {
+        self.tallies
+            .iter()
+            .filter(|(_, t)| t.replans[0] > 0)
+            .map(|(m, t)| {
+                format!(
+                    "{}: {} re-plans in {} of {} runs\n",
+                    m.name(),
+                    t.replans[0],
+                    t.replans[1],
+                    t.runs
+                )
+            })
+            .collect()
+    }
+
     /// The tallies as a table, then the failed runs with their diagnostics.
     pub fn to_text(&self) -> String {
         use std::fmt::Write as _;
@@ -540,16 +557,7 @@ impl BatchReport {
                 g[2][1]
             );
         }
-        for (m, t) in self.tallies.iter().filter(|(_, t)| t.replans[0] > 0) {
-            let _ = writeln!(
-                o,
-                "{}: {} re-plans in {} of {} runs",
-                m.name(),
-                t.replans[0],
-                t.replans[1],
-                t.runs
-            );
-        }
+        o += &self.replan_lines();
         for r in self.runs.iter().filter(|r| failed(r)) {
             let _ = writeln!(o, "{}", r.diagnosis());
         }
