@@ -36,7 +36,7 @@ fn survey(n: usize) -> Scenario {
     let text = format!(
         "name = \"survey_{n}\"\n[initial]\nposition = [0.0, 0.0, 5.0]\nheading_deg = 0.0\n\
          [route]\nwaypoints = [{}]\nacceptance_radius = 3.0\ncruise_speed = 0.65\n\
-         [final]\nu = 0.3\npsi_deg = 0.0\n[sim]\nt_max = {}\n",
+         [final]\nu = 0.3\npsi_deg = 0.0\n[sim]\nt_max = {}\nrecord_dt = 1.0\n",
         wps.join(", "),
         100.0 * n as f64 + 600.0
     );
