@@ -177,6 +177,8 @@ pub struct RunOutcome {
     pub final_check: Option<FinalCheck>,
     /// How the final approach went (with `psi_f`, outside the pitch plane).
     pub approach: Option<ApproachStatus>,
+    /// The planned method's re-plans by trigger (none for the other methods).
+    pub replans: std::collections::BTreeMap<&'static str, usize>,
 }
 
 /// Per-method counts over a batch.
@@ -209,6 +211,8 @@ pub struct Tally {
     /// Runs (with `psi_f`) whose last waypoint was missed or not reached, by the `psi_f` gap:
     /// under 30 deg, 30-90 deg, 90-180 deg, as `[misses, runs]`.
     pub last_missed_by_gap: [[usize; 2]; 3],
+    /// Re-plans over every run (the planned method), and runs with at least one.
+    pub replans: [usize; 2],
 }
 
 impl Tally {
@@ -234,6 +238,9 @@ impl Tally {
             Ending::Failed { .. } => self.failed += 1,
             Ending::Panic { .. } => self.panic += 1,
         }
+        let n: usize = r.replans.values().sum();
+        self.replans[0] += n;
+        self.replans[1] += usize::from(n > 0);
         if let (Some(f), true) = (r.final_check, r.long_last_leg) {
             self.final_eligible += 1;
             self.final_ok += usize::from(f.ok);
@@ -373,6 +380,16 @@ fn outcome(
         Err(e) => (e.clone(), f64::NAN, f64::NAN, Vec::new(), None),
     };
     let approach = flown.as_ref().ok().and_then(|f| f.approach);
+    let replans = match flown.as_ref().map(|f| &f.log) {
+        Ok(crate::scenario::MethodLog::Plan(l)) => l
+            .guidance
+            .counts()
+            .into_iter()
+            .filter(|c| c.1 > 0)
+            .map(|(t, n, _)| (t.name(), n))
+            .collect(),
+        _ => Default::default(),
+    };
     RunOutcome {
         mission: index,
         method,
@@ -390,6 +407,7 @@ fn outcome(
         leg_entry_deg: entries,
         final_check: fc,
         approach,
+        replans,
     }
 }
 
@@ -461,6 +479,23 @@ pub fn run_batch(
 }
 
 impl BatchReport {
+    /// One line a method that re-planned: its re-plans and the runs with one.
+    fn replan_lines(&self) -> String {
+        self.tallies
+            .iter()
+            .filter(|(_, t)| t.replans[0] > 0)
+            .map(|(m, t)| {
+                format!(
+                    "{}: {} re-plans in {} of {} runs\n",
+                    m.name(),
+                    t.replans[0],
+                    t.replans[1],
+                    t.runs
+                )
+            })
+            .collect()
+    }
+
     /// The tallies as a table, then the failed runs with their diagnostics.
     pub fn to_text(&self) -> String {
         use std::fmt::Write as _;
@@ -529,6 +564,7 @@ impl BatchReport {
                 g[2][1]
             );
         }
+        o += &self.replan_lines();
         for r in self.runs.iter().filter(|r| failed(r)) {
             let _ = writeln!(o, "{}", r.diagnosis());
         }

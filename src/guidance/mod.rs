@@ -20,6 +20,7 @@ pub mod method;
 pub mod mission;
 pub mod oc;
 pub mod path;
+pub mod plan;
 pub mod route;
 
 use crate::control::Measurement;

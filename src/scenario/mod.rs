@@ -18,6 +18,7 @@
 //! ([`crate::input::Validate`]).
 
 pub mod flight;
+pub mod plan;
 pub mod setup;
 mod validate;
 
