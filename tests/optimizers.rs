@@ -2,8 +2,9 @@
 //! settings validation of both OCP stages (the SCP stage is tested on the vehicle problem in
 //! tests/ocp.rs and tests/ocp_grid.rs).
 
-use rov_oc::ocp::ga::{self, Crossover, GaSettings, GaStop};
+use rov_oc::ocp::ga::{self, Crossover, GaSettings};
 use rov_oc::ocp::scp::ScpSettings;
+use rov_oc::ocp::stage::Stop;
 use rov_oc::ocp::{Evaluation, Objective, OptError};
 
 /// A generic test objective: bounds, weights and a closure.
@@ -184,7 +185,7 @@ fn ga_uses_seed_rows_and_stops_on_stall() {
     assert_eq!(r.history[0], 0.0);
     assert_eq!(r.f, 0.0);
     assert_eq!(r.x, SHIFT.to_vec());
-    assert_eq!(r.stop, GaStop::Stall);
+    assert_eq!(r.stop, Stop::Stalled);
     assert_eq!(r.generations, 5);
     // Seeds outside the box are clamped onto it.
     let far = vec![100.0; 6];
@@ -197,7 +198,7 @@ fn ga_uses_seed_rows_and_stops_on_stall() {
         &[far],
     )
     .unwrap();
-    assert_eq!(r.stop, GaStop::MaxGenerations);
+    assert_eq!(r.stop, Stop::IterationLimit);
     assert!(r.x.iter().all(|v| (-5.0..=5.0).contains(v)));
 }
 
@@ -219,7 +220,7 @@ fn ga_fitness_limit_and_nan_costs() {
         ..GaSettings::default()
     };
     let r = ga::minimize(&obj, &settings, &[]).unwrap();
-    assert_eq!(r.stop, GaStop::FitnessLimit);
+    assert_eq!(r.stop, Stop::TargetCostReached);
     assert!(r.f >= 0.0 && r.f <= 1e-4 && r.x[0] <= 0.0, "{r:?}");
 }
 

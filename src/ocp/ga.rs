@@ -28,63 +28,60 @@
 //! (rayon), and `par_chunks(..).map(..).collect()` keeps their order, so the result is bit for bit
 //! the same for any number of threads. A non-finite cost (NaN or infinite) ranks as `+inf`.
 
+use super::stage::{with_defaults, History, StageSummary, Stop};
 use super::{bad_setting, check_problem, residual_count_error, Evaluation, Objective, OptError};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-/// Settings of the genetic algorithm. Serializable (it is stored in the database header);
-/// check with [`GaSettings::validate`]. Missing fields deserialize to their defaults.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct GaSettings {
-    /// Individuals per generation. Default 150 (Sec 5.3.1.2).
-    pub population_size: usize,
-    /// Individuals copied unchanged into the next generation. Default 10 (Sec 5.3.1.2).
-    pub elite_count: usize,
-    /// Fraction of the non-elite children made by crossover, in [0, 1]. Default 0.65
-    /// (Sec 5.3.1.2).
-    pub crossover_fraction: f64,
-    /// Probability, per gene of a mutation child, that the gene is perturbed, in [0, 1].
-    /// Default 0.7 (Sec 5.3.1.2).
-    pub mutation_rate: f64,
-    /// Standard deviation of a mutation step at generation 0, as a fraction of the box width,
-    /// positive. Default 0.1: not in the thesis (MATLAB's default is 1 over the initial range).
-    /// Chosen with `crossover` on a shifted 4-D Rastrigin and a shifted 20-D sphere, 4 seeds
-    /// each, other settings at their defaults. Worst best-cost of the four runs (Rastrigin /
-    /// 20-D sphere), intermediate crossover: scale 1: 1.1 / 8.3; 0.5: 1.0 / 5.7; 0.25:
-    /// 0.028 / 0.040; 0.1: 0.0016 / 0.0056; 0.05: 2.0 (a local minimum) / 0.0016.
-    pub mutation_scale: f64,
-    /// How much of the mutation step is gone by `max_generations`, in [0, 1] (1: the step
-    /// shrinks linearly to zero, MATLAB's default). Default 1.
-    pub mutation_shrink: f64,
-    /// Individuals per tournament, >= 2. Default 4 (MATLAB's `selectiontournament` default;
-    /// the thesis says "tournament" without a size).
-    pub tournament_size: usize,
-    /// Maximum number of generations after the initial one, >= 1. Default 200: not in the
-    /// thesis (MATLAB's default is 100 x the number of variables, i.e. 2000-4000 here, far too
-    /// many for 135 database cases on two cores); with the stall rule most runs stop earlier,
-    /// and the SCP stage finds the optimum.
-    pub max_generations: usize,
-    /// Generations over which the best cost must improve, >= 1. Default 50 (MATLAB's default
-    /// `MaxStallGenerations`).
-    pub stall_generations: usize,
-    /// Average improvement of the best cost per generation over the last `stall_generations`,
-    /// relative to `|best|`, at or below which the run counts as stalled, >= 0. Default 1e-6
-    /// (MATLAB's default `FunctionTolerance`).
-    pub function_tolerance: f64,
-    /// Stop as soon as the best cost is at or below this value (Sec 5.3.1.2: "value of the
-    /// function"). Default none.
-    pub fitness_limit: Option<f64>,
-    /// Seed of the ChaCha8 generator. Default 0x005E_ED0C.
-    pub seed: u64,
-    /// How crossover children combine their two parents. Default
-    /// `Intermediate { ratio: 1.0 }`, not MATLAB's default `Scattered`: scattered crossover
-    /// only recombines existing gene values, and in the runs described at `mutation_scale`
-    /// (scale 0.1) it left one 20-D sphere run stalled at 0.61 where intermediate crossover
-    /// reached at most 0.0056. The thesis does not say which operator it used.
-    pub crossover: Crossover,
+with_defaults! {
+    /// Settings of the genetic algorithm. Serializable (it is stored in the database header);
+    /// check with [`GaSettings::validate`]. Missing fields deserialize to their defaults. Why
+    /// the defaults that are not the thesis' or MATLAB's are what they are, measured:
+    /// docs/optimal-control.md, "The optimizers' settings".
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    #[serde(default, deny_unknown_fields)]
+    pub struct GaSettings {
+        /// Individuals per generation (Sec 5.3.1.2).
+        pub population_size: usize = 150,
+        /// Individuals copied unchanged into the next generation (Sec 5.3.1.2).
+        pub elite_count: usize = 10,
+        /// Fraction of the non-elite children made by crossover, in [0, 1] (Sec 5.3.1.2).
+        pub crossover_fraction: f64 = 0.65,
+        /// Probability, per gene of a mutation child, that the gene is perturbed, in [0, 1]
+        /// (Sec 5.3.1.2).
+        pub mutation_rate: f64 = 0.7,
+        /// Standard deviation of a mutation step at generation 0, as a fraction of the box
+        /// width, positive. Not in the thesis (MATLAB's default is 1 over the initial range).
+        pub mutation_scale: f64 = 0.1,
+        /// How much of the mutation step is gone by `max_generations`, in [0, 1] (1: the step
+        /// shrinks linearly to zero, MATLAB's default).
+        pub mutation_shrink: f64 = 1.0,
+        /// Individuals per tournament, >= 2 (MATLAB's `selectiontournament` default; the
+        /// thesis says "tournament" without a size).
+        pub tournament_size: usize = 4,
+        /// Maximum number of generations after the initial one, >= 1. Not in the thesis
+        /// (MATLAB's default is 100 x the number of variables, far too many for a database);
+        /// with the stall rule most runs stop earlier, and the SCP stage finds the optimum.
+        pub max_generations: usize = 200,
+        /// Generations over which the best cost must improve, >= 1 (MATLAB's default
+        /// `MaxStallGenerations`).
+        pub stall_generations: usize = 50,
+        /// Average improvement of the best cost per generation over the last
+        /// `stall_generations`, relative to `|best|`, at or below which the run counts as
+        /// stalled, >= 0 (MATLAB's default `FunctionTolerance`).
+        pub function_tolerance: f64 = 1e-6,
+        /// Stop as soon as the best cost is at or below this value (Sec 5.3.1.2: "value of
+        /// the function"); none: never.
+        pub fitness_limit: Option<f64> = None,
+        /// Seed of the ChaCha8 generator.
+        pub seed: u64 = 0x005E_ED0C,
+        /// How crossover children combine their two parents: intermediate, not MATLAB's
+        /// default `Scattered`, which only recombines existing gene values. The thesis does
+        /// not say which operator it used.
+        pub crossover: Crossover = Crossover::Intermediate { ratio: 1.0 },
+    }
 }
 
 /// The crossover operator (MATLAB's `CrossoverFcn`), spelled `scattered` and
@@ -103,26 +100,6 @@ pub enum Crossover {
         /// The `ratio` of `crossoverintermediate`, in (0, 1].
         ratio: f64,
     },
-}
-
-impl Default for GaSettings {
-    fn default() -> Self {
-        Self {
-            population_size: 150,
-            elite_count: 10,
-            crossover_fraction: 0.65,
-            mutation_rate: 0.7,
-            mutation_scale: 0.1,
-            mutation_shrink: 1.0,
-            tournament_size: 4,
-            max_generations: 200,
-            stall_generations: 50,
-            function_tolerance: 1e-6,
-            fitness_limit: None,
-            seed: 0x005E_ED0C,
-            crossover: Crossover::Intermediate { ratio: 1.0 },
-        }
-    }
 }
 
 impl GaSettings {
@@ -201,17 +178,6 @@ fn unit_interval(field: &'static str, v: f64) -> Result<(), OptError> {
     }
 }
 
-/// Why the genetic algorithm stopped.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum GaStop {
-    /// `max_generations` generations were produced.
-    MaxGenerations,
-    /// The best cost did not improve enough over `stall_generations` generations.
-    Stall,
-    /// The best cost reached `fitness_limit`.
-    FitnessLimit,
-}
-
 /// The outcome of [`minimize`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GaResult {
@@ -223,11 +189,24 @@ pub struct GaResult {
     pub generations: usize,
     /// Objective evaluations.
     pub evaluations: usize,
-    /// Why the run stopped.
-    pub stop: GaStop,
+    /// Why the run stopped: [`Stop::TargetCostReached`] (the fitness limit),
+    /// [`Stop::Stalled`] or [`Stop::IterationLimit`] (`max_generations`).
+    pub stop: Stop,
     /// Best cost of each generation, the initial population first (`generations + 1` entries,
     /// non-increasing thanks to the elites).
-    pub history: Vec<f64>,
+    pub history: History,
+}
+
+impl StageSummary for GaResult {
+    fn stop(&self) -> &Stop {
+        &self.stop
+    }
+    fn iterations(&self) -> usize {
+        self.generations
+    }
+    fn history(&self) -> &[f64] {
+        &self.history
+    }
 }
 
 /// Runs the genetic algorithm on `obj`.
@@ -271,7 +250,7 @@ struct Ga<'a, O: ?Sized> {
     /// Indices of `pop` by increasing cost (after [`Ga::stop_reason`]).
     order: Vec<usize>,
     /// Best cost of each generation so far.
-    history: Vec<f64>,
+    history: History,
     generation: usize,
     evaluations: usize,
 }
@@ -316,28 +295,28 @@ impl<'a, O: Objective + ?Sized> Ga<'a, O> {
 
     /// Ranks the current generation (ties by index: the sort is stable), records its best cost
     /// and tells whether the run stops here (Sec 5.3.1.2, step 3).
-    fn stop_reason(&mut self) -> Option<GaStop> {
+    fn stop_reason(&mut self) -> Option<Stop> {
         let costs = &self.costs;
         self.order.sort_by(|&a, &b| costs[a].total_cmp(&costs[b]));
         let best = costs[self.order[0]];
         self.history.push(best);
         let (s, k) = (self.settings, self.generation);
         if s.fitness_limit.is_some_and(|l| best <= l) {
-            Some(GaStop::FitnessLimit)
+            Some(Stop::TargetCostReached)
         } else if k >= s.stall_generations
             && (self.history[k - s.stall_generations] - best) / s.stall_generations as f64
                 <= s.function_tolerance * best.abs()
         {
-            Some(GaStop::Stall)
+            Some(Stop::Stalled)
         } else if k >= s.max_generations {
-            Some(GaStop::MaxGenerations)
+            Some(Stop::IterationLimit)
         } else {
             None
         }
     }
 
     /// The best individual of the ranked generation.
-    fn finish(self, stop: GaStop) -> GaResult {
+    fn finish(self, stop: Stop) -> GaResult {
         let (b, n) = (self.order[0], self.n);
         GaResult {
             x: self.pop[b * n..(b + 1) * n].to_vec(),

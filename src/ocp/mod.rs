@@ -17,7 +17,8 @@
 //!
 //! [`describe`] states the problem exactly as solved (for `--json` output); [`seed`] builds the
 //! transcription of a problem and the SCP's starting points; [`sparse`] keeps clarabel's matrix
-//! pattern fixed across subproblems.
+//! pattern fixed across subproblems; [`stage`] holds what the two stages share (why they stopped,
+//! their history, their timing, settings with their defaults beside the fields).
 //!
 //! # The GA's objective
 //!
@@ -39,6 +40,7 @@ pub mod seed;
 pub mod sensitivity;
 pub mod solve;
 pub mod sparse;
+pub mod stage;
 pub mod transcription;
 
 use thiserror::Error;

@@ -309,14 +309,27 @@ impl ReducedModel {
         let mut q = *q;
         for k in 0..substeps {
             let ts = k as f64 * h;
-            let (ta, tm, tb) = (thrust_at(ts), thrust_at(ts + 0.5 * h), thrust_at(ts + h));
-            let k1 = self.qdot(&q, &ta);
-            let k2 = self.qdot(&shifted(&q, &k1, 0.5 * h), &tm);
-            let k3 = self.qdot(&shifted(&q, &k2, 0.5 * h), &tm);
-            let k4 = self.qdot(&shifted(&q, &k3, h), &tb);
-            q = std::array::from_fn(|i| q[i] + (k1[i] + (k2[i] + k3[i]) * 2.0 + k4[i]) * (h / 6.0));
+            let thrusts = [thrust_at(ts), thrust_at(ts + 0.5 * h), thrust_at(ts + h)];
+            q = self.rk4_step(&q, &thrusts, h);
         }
         (q, thrust_at(duration))
+    }
+
+    /// One RK4 step of length `h` from `q`, given the actual thrusts at the step's start,
+    /// middle and end (from the lag's exact solution): [`Self::advance_n`]'s step, for callers
+    /// that know the lag's weights beforehand (the GA's closed loop, a fixed step).
+    #[inline]
+    pub fn rk4_step<const NT: usize>(
+        &self,
+        q: &[f64; NQ],
+        [ta, tm, tb]: &[[f64; NT]; 3],
+        h: f64,
+    ) -> [f64; NQ] {
+        let k1 = self.qdot(q, ta);
+        let k2 = self.qdot(&shifted(q, &k1, 0.5 * h), tm);
+        let k3 = self.qdot(&shifted(q, &k2, 0.5 * h), tm);
+        let k4 = self.qdot(&shifted(q, &k3, h), tb);
+        std::array::from_fn(|i| q[i] + (k1[i] + (k2[i] + k3[i]) * 2.0 + k4[i]) * (h / 6.0))
     }
 }
 

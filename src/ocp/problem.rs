@@ -77,7 +77,7 @@ use crate::control::distribution::{Allocator, Dof};
 use crate::control::{Autopilot, AutopilotGains, Measurement, References, VerticalRef, YawRef};
 use crate::vehicle::kinematics::wrap_pi;
 use crate::vehicle::limits::{U_MAX, W_MAX};
-use crate::vehicle::thrusters::{ThrusterSet, Thrusts};
+use crate::vehicle::thrusters::{ThrusterSet, Thrusts, MAX_THRUSTERS};
 use crate::vehicle::VehicleParams;
 use nalgebra::Vector6;
 use serde::{Deserialize, Serialize};
@@ -381,6 +381,8 @@ pub struct Problem {
     weights: Vec<f64>,
     steps: usize,
     trim_force: f64,
+    /// The thrusters' lag weights at `0`, `dt / 2` and `dt` into a closed-loop step.
+    step_lag: [[f64; MAX_THRUSTERS]; 3],
 }
 
 /// The documented ranges of a boundary condition (`rov-oc solve` refuses anything outside).
@@ -548,7 +550,10 @@ impl Problem {
         let t_f = horizon(&settings, &from, &to, space);
         check_work(&settings, t_f)?;
         let steps = (t_f / settings.dt).round() as usize;
+        let step_lag = [0.0, 0.5 * settings.dt, settings.dt]
+            .map(|t| plant.thrusters.lag_weights::<MAX_THRUSTERS>(t));
         Ok(Self {
+            step_lag,
             from,
             to,
             space,
@@ -640,11 +645,17 @@ impl Problem {
         let cmd: [f64; NT] = std::array::from_fn(|i| th.saturate_one(i, cmd[th.index(i)]));
         let t0: [f64; NT] = s.thrust.array();
         let dt = self.settings.dt;
-        let mut mid = [0.0; NT];
-        ThrusterSet::lagged(&t0, &cmd, &th.lag_weights::<NT>(0.5 * dt), &mut mid);
-        let mid = th.effort(&mid);
-        let (q, t) = self.plant.advance_n(&s.q, &t0, &cmd, dt, 1);
-        s.effort += dt / 6.0 * (th.effort(&t0) + 4.0 * mid + th.effort(&t));
+        // The thrusts at the step's start, middle and end, from the weights computed once
+        // (the same values as `advance_n(.., dt, 1)` computes each time).
+        let thrusts: [[f64; NT]; 3] = std::array::from_fn(|j| {
+            let mut out = [0.0; NT];
+            let l: [f64; NT] = std::array::from_fn(|i| self.step_lag[j][i]);
+            ThrusterSet::lagged(&t0, &cmd, &l, &mut out);
+            out
+        });
+        let q = self.plant.rk4_step(&s.q, &thrusts, dt);
+        let [_, mid, t] = thrusts;
+        s.effort += dt / 6.0 * (th.effort(&t0) + 4.0 * th.effort(&mid) + th.effort(&t));
         s.q = q;
         s.thrust = Thrusts::from(t);
         s.t += dt;

@@ -56,6 +56,7 @@
 use super::plant::NQ;
 use super::sensitivity::MAX_VARS;
 use super::sparse::{Pattern, Triplets};
+use super::stage::{with_defaults, History, StageSummary, Stop};
 use super::transcription::{Iterate, Linearization, StateBox, Transcription};
 use super::{bad_setting, OptError};
 use crate::vehicle::thrusters::Thrusts;
@@ -64,73 +65,73 @@ use clarabel::solver::{
 };
 use serde::{Deserialize, Serialize};
 
-/// clarabel's gap and feasibility tolerances (absolute and relative) in every subproblem:
-/// 1e-6 (clarabel's default is 1e-8; docs/decisions.md, D44). Measured on the thesis grid
-/// against 1e-7: 18 % fewer interior-point iterations, the stored energies within 0.012 %
-/// (median 0); 1e-5 saves 29 % but moves one energy by 0.10 %. The SCP's own tolerance
-/// ([`ScpSettings::tolerance`], 1e-3 of the cost) is far coarser than either.
+/// clarabel's tightest gap and feasibility tolerance (absolute and relative), for the
+/// subproblems near convergence: 1e-6 (clarabel's default is 1e-8; docs/decisions.md, D44;
+/// measured in docs/optimal-control.md). The SCP's own tolerance ([`ScpSettings::tolerance`])
+/// is far coarser.
 pub const QP_TOLERANCE: f64 = 1e-6;
 
-/// Settings of the SCP stage (serializable; stored in the database header).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct ScpSettings {
-    /// Most subproblems, >= 1. Default 40.
-    pub max_iterations: usize,
-    /// Initial trust-region radius, > 0, dimensionless: the region is `|dc| <= radius T_max` on
-    /// every command and `radius` times 1 rad, 1 m/s, 1 rad/s (heading, surge, yaw rate) and
-    /// 0.5 m/s (sway, heave) on the node states before the last. Default 0.2 (4.4 N, 11 deg):
-    /// the GA seed is in the right basin but its commands are those of a feedback loop.
-    pub initial_radius: f64,
-    /// Trust region below which the run stops, > 0. Default 1e-6.
-    pub min_radius: f64,
-    /// Initial penalty weight on the virtual control of every state (J per unit of defect),
-    /// positive. Default 100. The weights then adapt (module docs): the l1 penalty is exact when each
-    /// weight exceeds the largest multiplier of its dynamics rows, and measured multipliers on
-    /// the grid are 5-140 J per m, m/s or rad, so a fixed weight either is not exact or, much
-    /// larger than needed, turns second-order defects into cost and forces tiny steps.
-    pub virtual_weight: f64,
-    /// Smallest ratio for acceptance, in [0, rho_low). Default 0.
-    pub rho_accept: f64,
-    /// Below this ratio the region shrinks, in (rho_accept, rho_high). Default 0.25.
-    pub rho_low: f64,
-    /// Above this ratio the region grows, in (rho_low, 1]. Default 0.7.
-    pub rho_high: f64,
-    /// Shrink factor, in (0, 1). Default 0.5.
-    pub shrink: f64,
-    /// Growth factor, >= 1. Default 2.
-    pub grow: f64,
-    /// Relative predicted decrease below which the run has converged, > 0. Default 1e-3: the
-    /// iterations converge linearly near the optimum (the Lagrangian Hessian is projected onto
-    /// the positive semidefinite cone), so the energy left is about the last predicted decrease;
-    /// measured on the grid, the energies are within 0.2 % of those at 1e-5 in 35 % fewer
-    /// subproblems (docs/optimal-control.md).
-    pub tolerance: f64,
-    /// Largest l1 dynamics defect of a converged solution (summed over states and intervals),
-    /// positive. Default 1e-3 (units of the states: a millimetre, 0.06 deg); the stored solution
-    /// is the commands re-simulated without defects, checked against the tolerance (measured:
-    /// its terminal errors stay within 4 mm and 0.05 deg of the terminal box).
-    pub defect_tolerance: f64,
-    /// clarabel's iteration limit per subproblem, >= 1. Default 60.
-    pub qp_max_iterations: u32,
+/// clarabel's loosest tolerance, for the first subproblem and those far from convergence
+/// (docs/decisions.md, D100).
+pub const QP_TOLERANCE_LOOSE: f64 = 1e-4;
+
+/// The clarabel tolerance of a subproblem is this factor times the predicted relative decrease
+/// of the one before, within `[QP_TOLERANCE, QP_TOLERANCE_LOOSE]` ([`qp_tolerance`]).
+pub const QP_TOLERANCE_FACTOR: f64 = 1e-2;
+
+/// The clarabel tolerance of a subproblem after one whose predicted decrease was `decrease`
+/// (relative to `max(1, J)`; infinite before the first): a subproblem is solved about a
+/// hundred times more accurately than the SCP is still from its optimum, and no more
+/// (inexact SCP; docs/decisions.md, D100): at the default convergence threshold
+/// ([`ScpSettings::tolerance`], a relative decrease of 1e-3) it is 1e-5.
+pub fn qp_tolerance(decrease: f64) -> f64 {
+    if decrease.is_nan() {
+        return QP_TOLERANCE;
+    }
+    (QP_TOLERANCE_FACTOR * decrease).clamp(QP_TOLERANCE, QP_TOLERANCE_LOOSE)
 }
 
-impl Default for ScpSettings {
-    fn default() -> Self {
-        Self {
-            max_iterations: 40,
-            initial_radius: 0.2,
-            min_radius: 1e-6,
-            virtual_weight: 100.0,
-            rho_accept: 0.0,
-            rho_low: 0.25,
-            rho_high: 0.7,
-            shrink: 0.5,
-            grow: 2.0,
-            tolerance: 1e-3,
-            defect_tolerance: 1e-3,
-            qp_max_iterations: 60,
-        }
+with_defaults! {
+    /// Settings of the SCP stage (serializable; stored in the database header). Why the
+    /// defaults are what they are, measured on the grid: docs/optimal-control.md, "The
+    /// optimizers' settings".
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    #[serde(default, deny_unknown_fields)]
+    pub struct ScpSettings {
+        /// Most subproblems, >= 1.
+        pub max_iterations: usize = 40,
+        /// Initial trust-region radius, > 0, dimensionless: the region is `|dc| <= radius T_max`
+        /// on every command and `radius` times 1 rad, 1 m/s, 1 rad/s (heading, surge, yaw rate)
+        /// and 0.5 m/s (sway, heave) on the node states before the last.
+        pub initial_radius: f64 = 0.2,
+        /// Trust region below which the run stops, > 0.
+        pub min_radius: f64 = 1e-6,
+        /// Initial penalty weight on the virtual control of every state (J per unit of
+        /// defect), positive. The weights then adapt (module docs): the l1 penalty is exact
+        /// when each weight exceeds the largest multiplier of its dynamics rows.
+        pub virtual_weight: f64 = 100.0,
+        /// Smallest ratio for acceptance, in [0, rho_low).
+        pub rho_accept: f64 = 0.0,
+        /// Below this ratio the region shrinks, in (rho_accept, rho_high).
+        pub rho_low: f64 = 0.25,
+        /// Above this ratio the region grows, in (rho_low, 1].
+        pub rho_high: f64 = 0.7,
+        /// Shrink factor, in (0, 1).
+        pub shrink: f64 = 0.5,
+        /// Growth factor, >= 1.
+        pub grow: f64 = 2.0,
+        /// Relative predicted decrease below which the run has converged, > 0. Near the
+        /// optimum the iterations converge linearly (the Lagrangian Hessian is projected onto
+        /// the positive semidefinite cone), so the energy left is about the last predicted
+        /// decrease.
+        pub tolerance: f64 = 1e-3,
+        /// Largest l1 dynamics defect of a converged solution (summed over states and
+        /// intervals), positive, in units of the states (a millimetre, 0.06 deg); the stored
+        /// solution is the commands re-simulated without defects, checked against the
+        /// tolerance.
+        pub defect_tolerance: f64 = 1e-3,
+        /// clarabel's iteration limit per subproblem, >= 1.
+        pub qp_max_iterations: u32 = 60,
     }
 }
 
@@ -175,47 +176,10 @@ impl ScpSettings {
     }
 }
 
-/// How the SCP stage ended.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub enum ScpStatus {
-    /// Predicted decrease and defects below their tolerances.
-    Converged,
-    /// The prediction converged but the dynamics defects did not vanish.
-    Infeasible {
-        /// The l1 defect left.
-        defect: f64,
-    },
-    /// The trust region fell below `min_radius`.
-    TrustRegionCollapsed,
-    /// `max_iterations` subproblems were solved.
-    IterationLimit,
-    /// clarabel did not solve a subproblem.
-    SubproblemFailed {
-        /// clarabel's status, e.g. `"MaxIterations"`.
-        clarabel_status: String,
-    },
-}
-
-impl ScpStatus {
-    /// Whether the run converged.
-    pub fn is_converged(&self) -> bool {
-        *self == ScpStatus::Converged
-    }
-}
-
-impl std::fmt::Display for ScpStatus {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Self::Converged => write!(f, "converged"),
-            Self::Infeasible { defect } => write!(f, "infeasible (defect {defect:.2e})"),
-            Self::TrustRegionCollapsed => write!(f, "trust region collapsed"),
-            Self::IterationLimit => write!(f, "iteration limit"),
-            Self::SubproblemFailed { clarabel_status } => {
-                write!(f, "subproblem failed (clarabel: {clarabel_status})")
-            }
-        }
-    }
-}
+/// How the SCP stage ended: the stages' one vocabulary ([`Stop`]); an SCP run ends
+/// [`Stop::Converged`], [`Stop::Infeasible`], [`Stop::TrustRegionCollapsed`],
+/// [`Stop::IterationLimit`] or [`Stop::SubproblemFailed`].
+pub type ScpStatus = Stop;
 
 /// What the SCP stage reports.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -233,7 +197,19 @@ pub struct ScpReport {
     /// l1 dynamics defect of the result.
     pub defect: f64,
     /// `J` after each accepted step.
-    pub history: Vec<f64>,
+    pub history: History,
+}
+
+impl StageSummary for ScpReport {
+    fn stop(&self) -> &Stop {
+        &self.status
+    }
+    fn iterations(&self) -> usize {
+        self.iterations
+    }
+    fn history(&self) -> &[f64] {
+        &self.history
+    }
 }
 
 /// Offsets of each variable group in clarabel's vector.
@@ -332,6 +308,11 @@ pub struct Scp<'a> {
     failures: u32,
     /// The l1 norm of the virtual control in the last subproblem's solution.
     virtual_control: f64,
+    /// The last subproblem's predicted decrease relative to `max(1, J(z_ref))` (infinite before
+    /// the first): sets the next subproblem's clarabel tolerance ([`qp_tolerance`]).
+    last_decrease: f64,
+    /// The clarabel tolerance the solver is set to.
+    qp_tol: f64,
     report: ScpReport,
     /// Second-order cone constraints on node positions (module docs).
     passes: Vec<PassConstraint>,
@@ -398,6 +379,8 @@ impl<'a> Scp<'a> {
             failures: 0,
             passes: Vec::new(),
             virtual_control: 0.0,
+            last_decrease: f64::INFINITY,
+            qp_tol: QP_TOLERANCE_LOOSE,
             report: ScpReport {
                 status: ScpStatus::IterationLimit,
                 iterations: 0,
@@ -546,8 +529,7 @@ impl<'a> Scp<'a> {
     /// the KKT solves: it took a fifth of a case's time on the grid, and without it the
     /// subproblems need the same number of interior-point iterations and the stored energies
     /// do not change (docs/optimal-control.md).
-    fn clarabel_settings(&self) -> DefaultSettings<f64> {
-        let tol = QP_TOLERANCE;
+    fn clarabel_settings(&self, tol: f64) -> DefaultSettings<f64> {
         DefaultSettingsBuilder::default()
             .verbose(false)
             .presolve_enable(false)
@@ -585,13 +567,20 @@ impl<'a> Scp<'a> {
                     &p.matrix,
                     &self.b,
                     &self.cones,
-                    self.clarabel_settings(),
+                    self.clarabel_settings(self.qp_tol),
                 )
                 .map_err(|e| format!("{e:?}"))?;
                 self.pattern = Some(p);
                 self.p_pattern = Some(pp);
                 self.solver = Some(s);
             }
+        }
+        let tol = qp_tolerance(self.last_decrease);
+        if tol != self.qp_tol {
+            let settings = self.clarabel_settings(tol);
+            let s = self.solver.as_mut().expect("set up above");
+            s.update_settings(settings).map_err(|e| format!("{e:?}"))?;
+            self.qp_tol = tol;
         }
         let s = self.solver.as_mut().expect("set up above");
         s.solve();
@@ -636,15 +625,21 @@ impl<'a> Scp<'a> {
         })
     }
 
-    /// The upper triangle of `P = blockdiag(H_k)` (every entry, zero or not).
+    /// The upper triangle of `P = blockdiag(H_k)`: every entry, zero or not, but the rows and
+    /// columns of the positions, which are structurally zero (the rate does not depend on
+    /// them, [`super::sensitivity`]).
     fn assemble_hessian(&mut self) {
         let nd = self.layout.nqa + 2 * self.layout.nt;
+        let act = self.tr.space().active_states();
+        let curved: Vec<usize> = (0..nd)
+            .filter(|&j| j >= act.len() || !is_position(act[j]))
+            .collect();
         self.p_triplets.clear();
         for k in 0..self.layout.n {
             let cols = self.block(k);
             let h = &self.hessians[k];
-            for u in 0..nd {
-                for v in 0..nd {
+            for &u in &curved {
+                for &v in &curved {
                     if cols[u] <= cols[v] {
                         self.p_triplets.push(cols[u], cols[v], h[u][v]);
                     }
@@ -742,6 +737,7 @@ impl<'a> Scp<'a> {
             Err(clarabel_status) => return self.subproblem_failed(clarabel_status),
         };
         let predicted = self.j_ref - self.model_value(&x);
+        self.last_decrease = predicted.abs() / self.j_ref.max(1.0);
         self.virtual_control = x[self.layout.v0..].iter().map(|v| v.abs()).sum();
         let mut trial = self.extract(&x);
         let mut j_new = self.merit(&trial);
@@ -999,6 +995,12 @@ fn pass_rows(rows: &mut Rows, l: &Layout, act: &[usize], passes: &[PassConstrain
     }
 }
 
+/// Whether mechanical state `state` is a position (north, east, down).
+fn is_position(state: usize) -> bool {
+    use super::plant::idx;
+    matches!(state, idx::X | idx::Y | idx::Z)
+}
+
 /// The scale of the trust region on each mechanical state (rad, m/s, rad/s per unit radius);
 /// positions have none (they enter the dynamics only through the velocities and the heading).
 fn region_scale(state: usize) -> Option<f64> {
@@ -1041,5 +1043,39 @@ fn state_boxes(
         if lo.is_finite() && hi.is_finite() {
             rows.boxed(l.x(k, a), lo, hi);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn subproblems_are_solved_as_accurately_as_the_progress_needs() {
+        // Before the first subproblem and far from convergence: the loose tolerance.
+        assert_eq!(qp_tolerance(f64::INFINITY), QP_TOLERANCE_LOOSE);
+        assert_eq!(qp_tolerance(0.3), QP_TOLERANCE_LOOSE);
+        // At the default convergence threshold, a hundred times finer than it.
+        let at_threshold = qp_tolerance(ScpSettings::default().tolerance);
+        assert!((at_threshold - 1e-5).abs() < 1e-18, "{at_threshold}");
+        // Never finer than the tight tolerance, also for a zero or negative prediction.
+        assert_eq!(qp_tolerance(1e-7), QP_TOLERANCE);
+        assert_eq!(qp_tolerance(0.0), QP_TOLERANCE);
+        assert_eq!(qp_tolerance(f64::NAN), QP_TOLERANCE);
+    }
+
+    #[test]
+    fn position_states_are_the_ones_left_out_of_the_hessian() {
+        use super::super::plant::{idx, Space};
+        let curved: Vec<usize> = Space::ThreeD
+            .active_states()
+            .iter()
+            .copied()
+            .filter(|&s| !is_position(s))
+            .collect();
+        let mut rate_inputs = Space::ThreeD.rate_inputs().to_vec();
+        rate_inputs.sort();
+        assert_eq!(curved, rate_inputs);
+        assert!(is_position(idx::Z));
     }
 }

@@ -3,16 +3,16 @@
 //! programming stage on the transcribed problem ([`super::scp`]), then one recorded
 //! simulation of the optimal commands.
 
-use super::ga::{self, GaSettings, GaStop};
+use super::ga::{self, GaSettings};
 use super::plant::{idx, PlantKind, NQ};
 use super::problem::{Endpoint, LoopState, Problem, Space, TrajectorySample};
 use super::scp::{Scp, ScpReport, ScpSettings, ScpStatus};
+use super::stage::{ga_stop_code, timed, StageSummary, Stop};
 use super::transcription::{Iterate, Transcription};
 use super::{Objective, OptError};
 use crate::vehicle::kinematics::wrap_pi;
 use crate::vehicle::thrusters::Thrusts;
 use serde::{Deserialize, Serialize};
-use std::time::Instant;
 
 /// Whether a solution reaches its target within [`super::problem::Tolerance`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -51,8 +51,22 @@ pub struct GaReport {
     pub generations: usize,
     /// Objective evaluations.
     pub evaluations: usize,
-    /// Why it stopped.
-    pub stop: GaStop,
+    /// Why it stopped (stored with the GA's own codes, [`ga_stop_code`]).
+    #[serde(with = "ga_stop_code")]
+    pub stop: Stop,
+}
+
+impl StageSummary for GaReport {
+    fn stop(&self) -> &Stop {
+        &self.stop
+    }
+    fn iterations(&self) -> usize {
+        self.generations
+    }
+    /// A GA report keeps no history (the run's is in [`ga::GaResult`]).
+    fn history(&self) -> &[f64] {
+        &[]
+    }
 }
 
 /// A solved problem.
@@ -91,17 +105,17 @@ pub struct Solution {
     /// The optimal trajectory, every `sample_interval` or finer (states, actual thrusts,
     /// commands).
     pub trajectory: Vec<TrajectorySample>,
-    /// Wall-clock solve time (s); not stored in databases (it is not reproducible).
+    /// Wall-clock solve time (s, [`timed`]); zero in databases (it is not reproducible).
     pub solve_seconds: f64,
-    /// Wall-clock time of the GA stage (s); not stored in databases.
+    /// Wall-clock time of the GA stage (s, [`timed`]); zero in databases.
     pub ga_seconds: f64,
 }
 
-/// The GA settings the OCP uses by default: the thesis' operators (crossover fraction 0.65,
-/// mutation rate 0.7, tournament selection, Sec 5.3.1.2) on a population of 24 with 2 elites
-/// for 6 generations (stall window 3). The thesis' population of 150 and 10 elites would cost
-/// far more than the whole SCP stage; docs/optimal-control.md gives what the final energy loses
-/// with the budget cut (the GA only finds the basin; the SCP stage finds the optimum).
+/// The GA settings the OCP uses by default: the thesis' operators (Sec 5.3.1.2, the
+/// [`GaSettings`] defaults) on the cut budget written below (population, elites, generations,
+/// stall window). The thesis' population and elites would cost far more than the whole SCP
+/// stage; docs/optimal-control.md gives what the final energy loses with the budget cut (the
+/// GA only finds the basin; the SCP stage finds the optimum).
 pub fn default_ga_settings() -> GaSettings {
     GaSettings {
         population_size: 24,
@@ -193,18 +207,27 @@ pub fn solve(
     ga_settings: &GaSettings,
     scp_settings: &ScpSettings,
 ) -> Result<Solution, OptError> {
-    let start = Instant::now();
+    let (solved, seconds) = timed(|| solve_timed(problem, ga_settings, scp_settings));
+    let (mut s, ga_seconds) = solved?;
+    s.solve_seconds = seconds;
+    s.ga_seconds = ga_seconds;
+    Ok(s)
+}
+
+/// [`solve`]'s work, with the GA stage's time.
+fn solve_timed(
+    problem: &Problem,
+    ga_settings: &GaSettings,
+    scp_settings: &ScpSettings,
+) -> Result<(Solution, f64), OptError> {
     let tr = problem.transcription();
     // The straight-line run does not need the GA: both run at once (each is deterministic,
     // so the result does not depend on the threads).
-    let (ga, straight) = rayon::join(
-        || {
-            let ga = run_ga(problem, ga_settings);
-            (ga, start.elapsed().as_secs_f64())
-        },
+    let ((ga, ga_seconds), straight) = rayon::join(
+        || timed(|| run_ga(problem, ga_settings)),
         || Ok::<_, OptError>(Scp::new(&tr, problem.straight_line_seed(&tr), scp_settings)?.run()),
     );
-    let ((ga, ga_seconds), (z, scp)) = ((ga.0?, ga.1), straight?);
+    let (ga, (z, scp)) = (ga?, straight?);
     let mut s = solution_of(problem, &tr, &z.c, ga.clone(), scp);
     if !(s.scp.status.is_converged() && s.energy <= s.ga.energy) {
         let seed = problem.closed_loop_seed(&tr, &ga.schedule);
@@ -214,9 +237,7 @@ pub fn solve(
             s = from_ga;
         }
     }
-    s.solve_seconds = start.elapsed().as_secs_f64();
-    s.ga_seconds = ga_seconds;
-    Ok(s)
+    Ok((s, ga_seconds))
 }
 
 /// Solve the transcribed problem from a given seed (no GA): for start-independence checks.
@@ -299,7 +320,7 @@ pub fn evaluate_schedule(problem: &Problem, schedule: &[f64]) -> GaReport {
         schedule: schedule.to_vec(),
         generations: 0,
         evaluations: 0,
-        stop: GaStop::MaxGenerations,
+        stop: Stop::IterationLimit,
     }
 }
 

@@ -352,7 +352,7 @@ impl From<&Solution> for SolutionReport {
                 energy_j: s.ga.energy,
                 generations: s.ga.generations,
                 evaluations: s.ga.evaluations,
-                stop: snake_name(&s.ga.stop),
+                stop: crate::ocp::stage::ga_stop_code::name(&s.ga.stop),
                 terminal: (&s.ga.terminal).into(),
                 schedule_u_mps: sched(0, 1.0),
                 schedule_psi_deg: sched(1, 180.0 / std::f64::consts::PI),
