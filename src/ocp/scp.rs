@@ -801,16 +801,23 @@ impl<'a> Scp<'a> {
     }
 
     /// The end once the prediction has converged: `Converged` if the defects are below their
-    /// tolerance, `Infeasible` if the subproblem still needed virtual control, else `None` (go
-    /// on; a step that raised the merit shrinks the region, as a rejected one).
+    /// tolerance, `Infeasible` if the subproblem, solved at [`QP_TOLERANCE`], still needed
+    /// virtual control, else `None` (go on, the next subproblem at [`QP_TOLERANCE`]; a step that
+    /// raised the merit shrinks the region, as a rejected one).
     fn converged_or_not(&mut self, actual: f64) -> Option<ScpStatus> {
         let tol = self.settings.defect_tolerance;
         let defect = self.tr.defects(&self.reference);
         if defect <= tol {
             Some(ScpStatus::Converged)
-        } else if self.virtual_control > tol {
+        } else if self.virtual_control > tol && self.qp_tol <= QP_TOLERANCE {
             Some(ScpStatus::Infeasible { defect })
         } else {
+            if self.virtual_control > tol {
+                // A subproblem solved at a looser tolerance leaves virtual control of the order
+                // of that tolerance: solve the next one tight before calling the run
+                // infeasible (D100).
+                self.last_decrease = 0.0;
+            }
             if actual < 0.0 {
                 self.radius *= self.settings.shrink;
             }
