@@ -31,7 +31,7 @@ pub fn start_trajectory(run: &MissionResult) -> Option<StartTrajectory> {
         .clone()
         .map(|s| [s.t, s.eta[0], s.eta[1], s.eta[5], s.nu[0], s.nu[1], s.nu[5]])
         .collect();
-    let thrusts = samples.map(|s| s.thrust.clone()).collect();
+    let thrusts = samples.map(|s| s.thrust).collect();
     Some(StartTrajectory {
         states,
         thrusts,
