@@ -19,8 +19,7 @@
 //! ## A first run
 //!
 //! ```
-//! use rov_oc::report::MissionSummary;
-//! use rov_oc::scenario::{run_scenario, Scenario};
+//! use rov_oc::prelude::*;
 //! # fn main() -> Result<(), Box<dyn std::error::Error>> {
 //! // A scenario: start 2 m deep heading north, two waypoints, stop at 0.2 m/s.
 //! let s = Scenario::from_toml_str(
@@ -30,8 +29,9 @@
 //!     "first.toml",
 //! )?;
 //! // Fly it with line-of-sight guidance on the scenario's vehicle (here the DST-R-100-4).
-//! let run = run_scenario(&s, &s.vehicle_params()?, &mut s.los_guidance())?;
-//! let summary = MissionSummary::new(&s, "los", &run);
+//! let vehicle = s.vehicle_params()?;
+//! let flight = fly(&s, &FlySettings::new(Method::Los, &vehicle))?;
+//! let summary = MissionSummary::of_flight(&s, &flight);
 //! assert_eq!(summary.reached, 2);
 //! assert!((summary.u.reached - 0.2).abs() < 0.05);
 //! println!("{} s, {:.0} J", summary.time, summary.energy);
@@ -41,6 +41,30 @@
 //! # Ok(())
 //! # }
 //! ```
+//!
+//! The same with the optimal-control guidance on the embedded database is
+//! `FlySettings::new(Method::Oc, &vehicle).with_db(default_database()?)`.
+//!
+//! ## The API
+//!
+//! The stable surface is what [`prelude`] brings in and the modules this page lists; every
+//! item of it is documented. Modules and items marked `#[doc(hidden)]` (the transcription's
+//! kernels, the sparse and dual-number helpers, the look-up's walks, the file container's
+//! framing, the command line's plumbing) are public only because the `rov-oc` binary, the
+//! tests and the benches reach into them; they may change in any release.
+//!
+//! | to | call |
+//! |---|---|
+//! | read a mission | [`Scenario::from_file`], or [`import::read_mission`] for QGroundControl and UUV Simulator files |
+//! | pick a vehicle | [`Scenario::vehicle_params`], [`VehicleParams::dst_r100_4`], [`VehicleParams::from_file`] |
+//! | fly it with a method | [`fly`] with [`FlySettings`] and a [`Method`]: the one entry point of every command |
+//! | read the result | [`Flight`], [`MissionSummary::of_flight`], [`report::svg`] for pictures |
+//! | solve one energy-optimal leg | [`ocp::problem::Problem`] and [`ocp::solve::solve`] (GA, then interior point) |
+//! | build or load a database | [`db::build::build`], [`Database`], [`default_database`] |
+//! | look up an entry (Algorithm 2) | [`Lookup`] |
+//! | the least energy of a mission | [`ocp::mission_bound::mission_bound`] |
+//! | hand a mission to ArduSub | [`export::mission`] |
+//! | many seeded random missions | [`batch`] |
 //!
 //! `examples/` holds more: flying a scenario file, a database look-up, one optimal-control
 //! problem and a tiny database build (`cargo run --release --example solve_ocp`). Missions of
@@ -63,6 +87,7 @@
 
 #![warn(missing_docs)]
 
+#[doc(hidden)]
 pub mod atomic;
 pub mod batch;
 pub mod control;
@@ -78,3 +103,22 @@ pub mod scenario;
 pub mod sim;
 pub mod vehicle;
 pub mod world;
+
+pub use db::embedded::default_database;
+pub use db::format::Database;
+pub use db::lookup::Lookup;
+pub use guidance::method::Method;
+pub use report::MissionSummary;
+pub use scenario::{fly, Flight, FlyError, FlySettings, NavMode, Scenario};
+pub use vehicle::VehicleParams;
+
+/// The entry points in one import: `use rov_oc::prelude::*;` (the crate docs' table).
+pub mod prelude {
+    pub use crate::db::embedded::default_database;
+    pub use crate::db::format::Database;
+    pub use crate::db::lookup::Lookup;
+    pub use crate::guidance::method::Method;
+    pub use crate::report::MissionSummary;
+    pub use crate::scenario::{fly, Flight, FlyError, FlySettings, NavMode, Scenario};
+    pub use crate::vehicle::VehicleParams;
+}

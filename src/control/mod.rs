@@ -9,6 +9,7 @@
 pub mod autopilot;
 pub mod distribution;
 pub mod pid;
+#[doc(hidden)]
 pub mod tuning;
 
 pub use autopilot::{

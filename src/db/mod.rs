@@ -32,13 +32,17 @@
 //! The payload schema (header and entries) is defined in `format`.
 
 pub mod build;
+#[doc(hidden)]
 pub mod check;
+#[doc(hidden)]
 pub mod container;
 pub mod embedded;
 pub mod format;
 pub mod grid;
 pub mod lookup;
+#[doc(hidden)]
 pub mod merge;
+#[doc(hidden)]
 pub mod walk;
 
 pub use container::{DbError, Summary, FORMAT_VERSION};

@@ -11,7 +11,9 @@
 //! * [`mission::run_mission`] flies any [`Guidance`] with the autopilots on a simulated plant and
 //!   always ends: all waypoints done, or a stated [`mission::StopReason`].
 
+#[doc(hidden)]
 pub mod aim;
+#[doc(hidden)]
 pub mod approach;
 pub mod avoid;
 pub mod ilos;

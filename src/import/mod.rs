@@ -59,6 +59,7 @@
 
 pub mod geodetic;
 mod items;
+#[doc(hidden)]
 pub mod mavlink;
 mod qgc;
 mod roles;

@@ -16,7 +16,9 @@
 //! ([`shape::check_shapes`]), every table free of unknown fields (`deny_unknown_fields` on the
 //! types), and then every value checked by its type's [`Validate`].
 
+#[doc(hidden)]
 pub mod shape;
+#[doc(hidden)]
 pub mod text;
 
 pub use shape::{check_shapes, locate};

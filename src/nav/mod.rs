@@ -22,12 +22,16 @@
 //! [`Ekf::covariance`] for the consumer. See `docs/navigation.md` for the measured figures.
 
 pub mod config;
+#[doc(hidden)]
 pub mod consistency;
 pub mod ekf;
 pub mod model;
+#[doc(hidden)]
 pub mod onboard;
+#[doc(hidden)]
 pub mod replay;
 pub mod sensors;
+#[doc(hidden)]
 pub mod velocity;
 
 pub use config::NavConfig;

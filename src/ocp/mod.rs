@@ -27,18 +27,26 @@
 //! the energy separately ([`Evaluation`]). Evaluations run in parallel (rayon), hence
 //! `Objective: Sync`.
 
+#[doc(hidden)]
 pub mod describe;
+#[doc(hidden)]
 pub mod dual;
 pub mod ga;
+#[doc(hidden)]
 pub mod level;
 pub mod mission_bound;
+#[doc(hidden)]
 pub mod plant;
 pub mod problem;
 pub mod scp;
+#[doc(hidden)]
 pub mod seed;
+#[doc(hidden)]
 pub mod sensitivity;
 pub mod solve;
+#[doc(hidden)]
 pub mod sparse;
+#[doc(hidden)]
 pub mod transcription;
 
 use thiserror::Error;

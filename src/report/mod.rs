@@ -16,8 +16,10 @@ pub mod arrival;
 pub mod comparison;
 pub mod energy;
 mod figure;
+#[doc(hidden)]
 pub mod ocp;
 pub mod svg;
+#[doc(hidden)]
 pub mod track;
 
 use crate::guidance::approach::ApproachStatus;
