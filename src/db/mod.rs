@@ -42,6 +42,7 @@ pub mod grid;
 pub mod lookup;
 #[doc(hidden)]
 pub mod merge;
+pub mod mesh;
 #[doc(hidden)]
 pub mod walk;
 
