@@ -32,7 +32,7 @@
 //! same sweep, the one before it in the next. The route converges piece by piece, and a
 //! converged stretch costs nothing more, whatever is still moving elsewhere: the work is the
 //! sum of the local work, linear in the number of waypoints, where full sweeps made every
-//! vertex pay for the slowest stretch of the route (up to [`MAX_SWEEPS`] of them). The
+//! vertex pay for the slowest stretch of the route (up to `MAX_SWEEPS` of them). The
 //! boundary search is a safeguarded Newton search, where 72 samples and 40 golden-section steps
 //! were taken before (`benches/waypoints.rs` flies whole routes of up to a million waypoints).
 

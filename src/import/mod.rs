@@ -40,11 +40,11 @@
 //! becomes the route's `acceptance_radius` when every waypoint gives the same positive value.
 //! Every `DO_CHANGE_SPEED` (178) sets the speed (`param2`, m/s) of the legs after it; the
 //! scenario's cruise speed is their common speed, or the one that flies the route in the same
-//! time when they differ ([`items`], docs/decisions.md, D78). A `NAV_WAYPOINT`'s yaw (`param4`)
+//! time when they differ (`items`, docs/decisions.md, D78). A `NAV_WAYPOINT`'s yaw (`param4`)
 //! states a heading there: the last waypoint's is the final heading, and the points that
 //! `rov-oc export` adds to a scenario's waypoints (the start, the turn-in point of the final
 //! approach, where the final values begin) are told apart by theirs and give the start, `u_f`,
-//! `w_f` and `psi_f` back ([`roles`], D77). Every other item (return to launch, loiter, jump,
+//! `w_f` and `psi_f` back (`roles`, D77). Every other item (return to launch, loiter, jump,
 //! spline waypoints, camera and servo commands, QGC's complex survey items, a speed change
 //! after the last waypoint) is listed in [`Mission::unsupported`] with its place in the file
 //! and its command id; the command line refuses such a mission unless told to skip them.

@@ -47,7 +47,7 @@ fn pairs() -> impl Iterator<Item = (usize, usize)> {
 type Gains = [f64; 4];
 
 /// The rates `[u_dot, v_dot, w_dot, r_dot]` of the level vehicle: a constant plus terms, each a
-/// scalar function of the velocities or thrusts times its [`Gains`] (module docs).
+/// scalar function of the velocities or thrusts times its `Gains` (module docs).
 #[derive(Debug, Clone)]
 pub struct LevelKinetics {
     bias: Gains,

@@ -41,7 +41,7 @@
 //! numerically (RK4).
 //!
 //! The kernels ([`ReducedModel::qdot`], the interval map) take the thrusts as `[S; NT]` and are
-//! compiled for each thruster count `NT` ([`for_thruster_count`]): a four-thruster vehicle runs
+//! compiled for each thruster count `NT` (`for_thruster_count`): a four-thruster vehicle runs
 //! the code it ran before the layouts were data, with no loop over a runtime count in the
 //! inner loops (docs/decisions.md, D71).
 

@@ -16,7 +16,7 @@
 //!   small dual number over `p` only (4 or 5 slots instead of 12 or 16), the thrusts held
 //!   constant in it ([`super::dual::Held`]: their products with the model's coefficients are
 //!   plain numbers). The kernels are compiled for each thruster count
-//!   ([`super::plant::for_thruster_count`]).
+//!   (`super::plant::for_thruster_count`).
 //! - **Hessian of `lam' Phi_q`** (the second-order adjoint of a computational graph whose
 //!   nonlinear nodes are the `g` evaluations):
 //!   `H = sum_s D_s[p]' (sum_i kbar_{s,i} d2 g_i / d p2 (q_s)) D_s[p]`, where `kbar_s` is the
