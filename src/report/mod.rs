@@ -17,8 +17,10 @@ pub mod bound;
 pub mod comparison;
 pub mod energy;
 mod figure;
+#[doc(hidden)]
 pub mod ocp;
 pub mod svg;
+#[doc(hidden)]
 pub mod track;
 
 use crate::guidance::approach::ApproachStatus;
