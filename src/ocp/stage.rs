@@ -1,7 +1,7 @@
 //! What the optimizer stages have in common: one vocabulary for why a stage stopped ([`Stop`],
 //! after argmin's `TerminationReason`), one history type ([`History`]), one way to time a stage
 //! ([`timed`]) and one way to write a settings struct whose defaults sit beside their fields
-//! ([`with_defaults`], after clarabel's settings builder).
+//! (`with_defaults!`, after clarabel's settings builder).
 //!
 //! The GA ([`super::ga`]) and the SCP ([`super::scp`]) both end with a [`Stop`], both record a
 //! [`History`] (the GA its best cost per generation, the SCP its merit after each accepted step)

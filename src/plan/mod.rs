@@ -329,7 +329,7 @@ pub struct PassState {
     pub seed: Option<Vec<TrajectorySample>>,
 }
 
-/// The pass states of a route ([`pass_state`]).
+/// The pass states of a route (`pass_state`).
 pub fn route_passes(m: &Mission, route: &Route) -> Vec<PassState> {
     let bearings = continuous_bearings(m.start.position(), m.start.q[idx::PSI], &route.pass);
     (0..route.pass.len())

@@ -8,7 +8,7 @@
 //!
 //! If the SCP does not converge, the legs are kept as they were.
 //!
-//! [`bound_legs`] is the same rung by the mission bound itself ([`mission_bound`], its pass
+//! [`pass_bound`] is the same rung by the mission bound itself ([`mission_bound`], its pass
 //! times moved by Newton steps on the cones' multipliers): the bound of the mission through
 //! the pass circles `rho - margin` in the plan's time, whose pass states (position, heading,
 //! surge speed, time) the legs are then solved between ([`super::solve_legs_between`]; a leg

@@ -280,7 +280,8 @@ mod tests {
         );
     }
 
-    /// Each method flies with its own log: the path-following ones none, OC its entries.
+    /// Each method flies with its own log: the path-following ones none, OC its entries, the
+    /// planned method its plan.
     #[test]
     fn every_method_flies_and_says_what_it_logged() {
         let v = VehicleParams::dst_r100_4();
@@ -299,6 +300,18 @@ mod tests {
             );
             match (&f.log, m.uses_database()) {
                 (MethodLog::Oc(l), true) => assert!(!l.uses.is_empty(), "{m}: no entry flown"),
+                // The yaw-plane scenario is planned: the plan's time and energy are logged and
+                // the flight takes about the planned time.
+                (MethodLog::Plan(l), true) => {
+                    let planned = l.time.expect("a yaw-plane scenario is planned");
+                    assert!(l.energy.is_some_and(|e| e > 0.0), "{m}: {l:?}");
+                    assert!(l.fallback.is_none(), "{m}: {l:?}");
+                    let flown = f.result.final_state.t;
+                    assert!(
+                        (flown - planned).abs() < 0.2 * planned,
+                        "{flown} s, planned {planned} s"
+                    );
+                }
                 (MethodLog::Path, false) => assert!(f.log.entries().is_empty()),
                 (log, _) => panic!("{m}: {log:?}"),
             }
