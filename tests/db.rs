@@ -10,7 +10,7 @@ use rov_oc::db::lookup::{Lookup, Query, Selection};
 use rov_oc::db::merge::{merge, MergeError};
 use rov_oc::db::mesh::halved;
 use rov_oc::ocp::problem::OcpSettings;
-use rov_oc::ocp::solve::{solution_of, Outcome};
+use rov_oc::ocp::solve::{solution_of_stored, Outcome};
 use rov_oc::vehicle::VehicleParams;
 
 const REBUILD: &str = "rebuild it with `cargo run --release -- build-db` (database/default.rovdb) \
@@ -210,7 +210,7 @@ fn reaches_and_reproduces(db: &Database) {
         let problem = cfg.problem(e.index).expect("pose");
         assert_eq!(problem.t_f, s.t_f, "{key}: t_f; {REBUILD}");
         let tr = problem.transcription();
-        let again = solution_of(&problem, &tr, &s.commands, s.ga.clone(), s.scp.clone());
+        let again = solution_of_stored(&problem, &tr, &s.commands, s.ga.clone(), s.scp.clone());
         let rel = (again.energy - s.energy).abs() / s.energy.abs().max(1e-300);
         assert!(
             rel <= 1e-9,
@@ -372,7 +372,7 @@ fn stored_commands_resimulate_to_their_stored_energy() {
     for e in &db.entries {
         let p = cfg.problem(e.index).unwrap();
         let s = &e.solution;
-        let again = solution_of(
+        let again = solution_of_stored(
             &p,
             &p.transcription(),
             &s.commands,

@@ -19,8 +19,8 @@
 //!    [`ShootingSettings::intervals`](crate::ocp::transcription::ShootingSettings::intervals)),
 //!    each within the thrust limits.
 //! 4. **Each entry replayed** (in parallel): its commands flown again on the header's plant from
-//!    the start of its grid cell ([`solution_of`], the function the build stores), which gives
-//!    the full solution (boundary conditions, horizon, terminal state and errors, outcome,
+//!    the start of its grid cell ([`solution_of_stored`]: the function the build stores), which
+//!    gives the full solution (boundary conditions, horizon, terminal state and errors, outcome,
 //!    trajectory); its energy must be the stored one within [`REPLAY`], and a good entry must
 //!    reach its target.
 //!
@@ -54,7 +54,7 @@ use crate::ocp::plant::Space;
 use crate::ocp::problem::horizon;
 use crate::ocp::problem::Problem;
 use crate::ocp::scp::ScpReport;
-use crate::ocp::solve::{solution_of, GaReport, Outcome, Solution};
+use crate::ocp::solve::{solution_of_stored, GaReport, Outcome, Solution};
 use crate::vehicle::thrusters::{ThrusterSet, Thrusts};
 use rayon::prelude::*;
 use std::path::Path;
@@ -509,8 +509,8 @@ fn check_times(s: &Solution) -> Check {
 }
 
 /// The entry's commands flown again on the header's plant from the start of its grid cell
-/// ([`solution_of`]): what they give (trajectory, terminal state and errors, outcome, energy,
-/// boundary conditions, horizon) must be what is stored, every scalar to [`REPLAY`].
+/// ([`solution_of_stored`]): what they give (trajectory, terminal state and errors, outcome,
+/// energy, boundary conditions, horizon) must be what is stored, every scalar to [`REPLAY`].
 fn check_replay(h: &Header, e: &Entry) -> Check {
     let s = &e.solution;
     let problem = match BuildConfig::from_header(h).problem(e.index) {
@@ -518,13 +518,10 @@ fn check_replay(h: &Header, e: &Entry) -> Check {
         Err(err) => return bad("solution", format!("its grid cell cannot be posed: {err}")),
     };
     let tr = problem.transcription();
-    let commands: Vec<Thrusts> = (s.commands.iter())
-        .map(|c| tr.model.thrusters.compact(c))
-        .collect();
-    let flown = walk::scalars(&solution_of(
+    let flown = walk::scalars(&solution_of_stored(
         &problem,
         &tr,
-        &commands,
+        &s.commands,
         s.ga.clone(),
         s.scp.clone(),
     ));
@@ -594,16 +591,13 @@ fn check_reports(h: &Header, status: &EntryStatus, ga: &GaReport, scp: &ScpRepor
     Ok(())
 }
 
-/// A stored entry flown again on the header's plant ([`solution_of`], the function the build
-/// stores): its full solution, refused if the energy is not the stored one within [`REPLAY`]
+/// A stored entry flown again on the header's plant ([`solution_of_stored`], the function the
+/// build stores): its full solution, refused if the energy is not the stored one within [`REPLAY`]
 /// or if a good entry's commands miss the target.
 fn replay_stored(problem: &Problem, e: &StoredEntry) -> Result<Entry, Bad> {
     let s = &e.solution;
     let tr = problem.transcription();
-    let commands: Vec<Thrusts> = (s.commands.iter())
-        .map(|c| tr.model.thrusters.compact(c))
-        .collect();
-    let solution = solution_of(problem, &tr, &commands, s.ga.clone(), s.scp.clone());
+    let solution = solution_of_stored(problem, &tr, &s.commands, s.ga.clone(), s.scp.clone());
     let (x, w) = (s.energy, solution.energy);
     if (x - w).abs() > REPLAY * (1.0 + x.abs().max(w.abs())) {
         return Err(Bad {

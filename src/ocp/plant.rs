@@ -275,7 +275,9 @@ impl ReducedModel {
 
     /// Advance `(q, T)` over `duration` seconds with the commands `cmd` held, in `substeps` RK4
     /// steps of `q` with the thrusts at each stage from the lag's exact solution (module docs).
-    /// Returns the new `(q, T)`.
+    /// Returns the new `(q, T)`. Panics, in every build, if `t0` or `cmd` does not hold one
+    /// value per thruster of the set (values in layout order are narrowed first,
+    /// [`ThrusterSet::compact`]): the kernels would otherwise read a prefix of them.
     pub fn advance(
         &self,
         q: &[f64; NQ],
@@ -284,6 +286,14 @@ impl ReducedModel {
         duration: f64,
         substeps: usize,
     ) -> ([f64; NQ], Thrusts) {
+        let nt = self.thrusters.len();
+        assert!(
+            t0.len() == nt && cmd.len() == nt,
+            "ReducedModel::advance: thrusts of {} and commands of {} values for a plant of {nt} \
+             thrusters",
+            t0.len(),
+            cmd.len()
+        );
         for_thruster_count!(self.thrusters.len(), NT => {
             let (q, t) = self.advance_n::<NT>(q, &t0.array(), &cmd.array(), duration, substeps);
             (q, Thrusts::from(t))
@@ -389,6 +399,18 @@ mod tests {
         for (i, (a, b)) in t.iter().zip(&b.thrust).take(3).enumerate() {
             assert!((a - b).abs() < 1e-3, "thrust {i}");
         }
+    }
+
+    /// Commands in layout order (the DST-R-100-4's four values) on the yaw-plane plant's set
+    /// of three are refused in every build, not read as their first three.
+    #[test]
+    #[should_panic(expected = "commands of 4 values for a plant of 3 thrusters")]
+    fn advance_refuses_commands_of_another_length_than_the_plants_set() {
+        let p = VehicleParams::dst_r100_4();
+        let red = ReducedModel::new(PlantKind::Nonlinear, Space::YawPlane, &p, [0.0; 3]);
+        assert_eq!(red.thrusters.len(), 3);
+        let layout = red.thrusters.expand(&cmd_at(0.0));
+        red.advance(&[0.0; NQ], &Thrusts::zeros(3), &layout, 0.1, 1);
     }
 
     #[test]

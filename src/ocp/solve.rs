@@ -283,6 +283,21 @@ pub fn solution_of(
     }
 }
 
+/// [`solution_of`] for commands as a [`Solution`] stores them (in layout order, thrusters
+/// outside the plant's set at 0, [`Solution::commands`]): each is first narrowed to the plant's
+/// set, the order [`solution_of`] takes. What replaying a stored entry calls.
+pub fn solution_of_stored(
+    problem: &Problem,
+    tr: &Transcription,
+    stored: &[Thrusts],
+    ga: GaReport,
+    scp: ScpReport,
+) -> Solution {
+    let th = &tr.model.thrusters;
+    let c: Vec<Thrusts> = stored.iter().map(|c| th.compact(c)).collect();
+    solution_of(problem, tr, &c, ga, scp)
+}
+
 /// The trajectory of a simulated iterate every `h / ceil(h / dt)` (at most `dt`), from the
 /// nodes with the interval's command.
 pub fn sample(tr: &Transcription, z: &Iterate, dt: f64) -> Vec<TrajectorySample> {
