@@ -1,0 +1,118 @@
+//! Each leg solved as its own OCP between planned pass states, in order, each from where the
+//! last ended ([`super::leg`]), retried with longer times when it misses its pass.
+
+use super::error::PlanError;
+use super::leg::{self, hermite_seed, solve_leg, transcription, LegGoal, LegSettings, LegState};
+use super::mission::{FlownLeg, Mission, PassState, PlanSettings};
+use crate::ocp::plant::{idx, PlantKind, ReducedModel, Space};
+use crate::ocp::problem::TrajectorySample;
+use crate::ocp::transcription::Transcription;
+use crate::vehicle::kinematics::wrap_pi;
+use crate::vehicle::VehicleParams;
+
+/// Longer times a leg is retried with when its OCP does not reach its pass state in the
+/// route's time, as factors of it (docs/decisions.md, D82).
+pub const RETRY_TIMES: [f64; 2] = [1.5, 2.5];
+
+/// Whether a solved leg reached its goal: the SCP converged and [`ends_inside`].
+pub fn reached(tr: &Transcription, goal: &LegGoal, plan: &leg::LegPlan) -> bool {
+    plan.report.status.is_converged() && ends_inside(tr, goal, plan)
+}
+
+/// Whether the re-simulated end of a solved leg is in the goal's circle and end boxes (1 mm
+/// and 1e-3 of slack for the re-simulation).
+pub fn ends_inside(tr: &Transcription, goal: &LegGoal, plan: &leg::LegPlan) -> bool {
+    let end = plan.end();
+    let d = (end.q[idx::X] - goal.center[0]).hypot(end.q[idx::Y] - goal.center[1]);
+    d <= goal.radius + 1e-3 && tr.terminal_violation(&end.q) <= 1e-3
+}
+
+/// Solve one leg from `start` to `goal` in `time` seconds, seeded by `seed` if given, else
+/// (and when that fails) along a Hermite curve, retried with the longer times of
+/// [`RETRY_TIMES`]; `None` if no attempt reaches the goal.
+fn solve_one(
+    model: &ReducedModel,
+    start: &LegState,
+    goal: &LegGoal,
+    (time, seed): (f64, Option<&[TrajectorySample]>),
+    s: &LegSettings,
+) -> Result<Option<leg::LegPlan>, PlanError> {
+    if let Some(samples) = seed {
+        let tr = transcription(model, start, goal, time, s);
+        let plan = solve_leg(&tr, goal, leg::resampled_seed(&tr, samples, 0.0), s)?;
+        if reached(&tr, goal, &plan) {
+            return Ok(Some(plan));
+        }
+    }
+    for f in std::iter::once(1.0).chain(RETRY_TIMES) {
+        let tr = transcription(model, start, goal, f * time, s);
+        let psi = goal
+            .heading
+            .unwrap_or_else(|| leg::end_heading(start, goal.pass, start.q[idx::PSI]));
+        let seed = hermite_seed(&tr, start, goal.pass, psi);
+        let plan = solve_leg(&tr, goal, seed, s)?;
+        if reached(&tr, goal, &plan) {
+            return Ok(Some(plan));
+        }
+    }
+    Ok(None)
+}
+
+/// Each leg solved as its own OCP between the pass states `passes`, in order, each from where
+/// the last ended (module docs of [`super::leg`]); the last leg ends on the mission's final values
+/// (free heading and speed without them). A leg whose OCP reaches its pass state in none of
+/// the times tried is left unplanned (no samples: it is flown by the line of sight, and the
+/// next leg is planned from the steady pass state).
+pub fn solve_legs_between(
+    m: &Mission,
+    params: &VehicleParams,
+    passes: &[PassState],
+    s: &PlanSettings,
+) -> Result<Vec<FlownLeg>, PlanError> {
+    let model = ReducedModel::new(PlantKind::Nonlinear, Space::YawPlane, params, m.current);
+    let mut start = m.start;
+    let mut out = Vec::with_capacity(passes.len());
+    for (j, p) in passes.iter().enumerate() {
+        let last = j + 1 == passes.len();
+        let (tol_psi, tol_u) = if last {
+            s.final_tolerance
+        } else {
+            s.pass_tolerance
+        };
+        let (heading, speed) = if last {
+            let psi_f = m.final_heading.map(|f| p.heading + wrap_pi(f - p.heading));
+            (psi_f, m.final_speed)
+        } else {
+            (Some(p.heading), Some(p.speed))
+        };
+        let goal = LegGoal {
+            center: p.point,
+            radius: s.pass_radius,
+            pass: p.point,
+            heading,
+            speed,
+            heading_tolerance: tol_psi,
+            speed_tolerance: tol_u,
+        };
+        let solved = solve_one(&model, &start, &goal, (p.time, p.seed.as_deref()), &s.leg)?;
+        let (time, energy, samples) = match solved {
+            Some(plan) => {
+                start = plan.end();
+                (plan.time, plan.energy, plan.samples)
+            }
+            None => {
+                start = LegState::steady(&model, p.point, p.heading, p.speed);
+                (p.time, p.energy, Vec::new())
+            }
+        };
+        out.push(FlownLeg {
+            waypoint: j,
+            time,
+            pass: p.point,
+            speed: speed.unwrap_or(p.speed),
+            energy,
+            samples,
+        });
+    }
+    Ok(out)
+}
