@@ -18,6 +18,7 @@
 //! [`FlySettings::lookup`] if it flies the database) and its [`MethodGuidance`] impl, which
 //! says what it logged (a variant of [`MethodLog`] when that is more than the run).
 
+use super::plan::{plan_settings, PlanFlightLog, PlanOptions};
 use super::setup::{fly_guidance, RunError};
 use super::{NavMode, Scenario};
 use crate::db::format::Database;
@@ -31,7 +32,10 @@ use crate::guidance::method::Method;
 use crate::guidance::mission::MissionResult;
 use crate::guidance::oc::{EntryUse, OcGuidance, OcLog, DEFAULT_DISTANCE_KAPPA};
 use crate::guidance::path::LawKind;
+use crate::guidance::plan::{PlanGuidance, PlanLog};
 use crate::guidance::Guidance;
+use crate::plan::turn::TurnModel;
+use crate::plan::{plan_mission, PlanInputs};
 use crate::vehicle::VehicleParams;
 
 /// How a scenario is flown (module docs).
@@ -49,7 +53,7 @@ pub struct FlySettings<'a> {
     /// Algorithm 2's distance constant `kappa > 1` (OC).
     pub kappa: f64,
     /// How the `plan` method plans.
-    pub plan: super::plan::PlanOptions,
+    pub plan: PlanOptions,
 }
 
 impl<'a> FlySettings<'a> {
@@ -62,12 +66,12 @@ impl<'a> FlySettings<'a> {
             db: None,
             nav: NavMode::Truth,
             kappa: DEFAULT_DISTANCE_KAPPA,
-            plan: super::plan::PlanOptions::default(),
+            plan: PlanOptions::default(),
         }
     }
 
     /// The same with the `plan` method's options `plan`.
-    pub fn with_plan(self, plan: super::plan::PlanOptions) -> Self {
+    pub fn with_plan(self, plan: PlanOptions) -> Self {
         Self { plan, ..self }
     }
 
@@ -144,7 +148,7 @@ pub enum MethodLog {
     /// WPG-OC: the database entries flown, the fallbacks to LOS, the final leg's solution.
     Oc(OcLog),
     /// The planned method: its plan and its re-plans.
-    Plan(super::plan::PlanFlightLog),
+    Plan(PlanFlightLog),
 }
 
 impl MethodLog {
@@ -228,7 +232,7 @@ pub fn fly(s: &Scenario, how: &FlySettings) -> Result<Flight, FlyError> {
             }),
         ),
         Method::Oc => flown(s, how, s.oc_guidance(how.lookup()?, how.distance_kappa()?)),
-        Method::Plan => super::plan::fly_plan(s, how),
+        Method::Plan => fly_plan(s, how),
     }
 }
 
@@ -246,6 +250,59 @@ pub(super) fn flown<G: MethodGuidance>(
         approach: f.guidance.approach_status(),
         log: f.guidance.into_log(),
     })
+}
+
+impl MethodGuidance for PlanGuidance {
+    fn approach_status(&self) -> Option<ApproachStatus> {
+        None
+    }
+
+    fn into_log(self) -> MethodLog {
+        MethodLog::Plan(PlanFlightLog {
+            time: None,
+            energy: None,
+            rung: None,
+            fallback: None,
+            guidance: PlanGuidance::into_log(self),
+        })
+    }
+}
+
+/// The `plan` method's flight of `s` (module docs of [`super::plan`]): plan the mission with
+/// the database's turn energies, fly the plan; LOS outside the yaw plane.
+pub fn fly_plan(s: &Scenario, how: &FlySettings) -> Result<Flight, FlyError> {
+    // The vehicle check of the database (the turn energies are its entries').
+    let lookup = how.lookup()?;
+    let db = how.db.ok_or(FlyError::NoDatabase(how.method))?;
+    let Some(mission) = s.plan_mission(how.vehicle) else {
+        let mut f = flown(s, how, s.path_guidance(Steering::Pursuit))?;
+        f.log = MethodLog::Plan(PlanFlightLog {
+            time: None,
+            energy: None,
+            rung: None,
+            fallback: Some(
+                "the mission is not in the yaw plane, where plans are made: flown by LOS".into(),
+            ),
+            guidance: PlanLog::default(),
+        });
+        return Ok(f);
+    };
+    let o = how.plan;
+    let settings = plan_settings(&o, how.nav);
+    let turns = TurnModel::from_database(db);
+    let inputs = PlanInputs {
+        turns: &turns,
+        entries: Some((&lookup, how.distance_kappa()?)),
+    };
+    let plan =
+        plan_mission(&mission, how.vehicle, inputs, o.time, &settings).map_err(FlyError::Plan)?;
+    let replan = o.replan.then(crate::plan::replan::ReplanSettings::default);
+    let g = s.plan_guidance(&plan, how.vehicle, &settings, replan);
+    let mut f = flown(s, how, g)?;
+    if let MethodLog::Plan(l) = &mut f.log {
+        (l.time, l.energy, l.rung) = (Some(plan.time()), Some(plan.energy()), Some(plan.rung));
+    }
+    Ok(f)
 }
 
 #[cfg(test)]

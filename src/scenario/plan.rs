@@ -1,25 +1,22 @@
 //! A scenario's mission for the planner ([`crate::plan`]), the guidance that flies its plan
-//! ([`crate::guidance::plan`]), and the `plan` method's flight through the entry point
-//! ([`super::flight::fly`]).
+//! ([`crate::guidance::plan`]), and what the `plan` method's flight through the entry point
+//! ([`super::flight::fly`], which flies it) is given and logs.
 //!
 //! The plan is made in the yaw plane; a pitch-plane or 3D scenario is flown by LOS (the
 //! planner's log says so). The method keeps its own name, `plan`, beside the thesis' WPG-OC
 //! (docs/decisions.md, D84); it reads the database for its turn energies and, on the entries
 //! rung, its entries (D85).
 
-use super::flight::{FlyError, FlySettings, MethodGuidance, MethodLog};
-use super::Scenario;
-use crate::guidance::approach::ApproachStatus;
-use crate::guidance::ilos::Steering;
+pub use super::flight::fly_plan;
+use super::{NavMode, Scenario};
 use crate::guidance::plan::PlanLog;
 use crate::guidance::plan::{PlanConfig, PlanGuidance, Replanner};
 use crate::guidance::Plane;
 use crate::ocp::plant::{PlantKind, ReducedModel, Space};
 use crate::plan::leg::LegState;
 use crate::plan::replan::ReplanSettings;
-use crate::plan::turn::TurnModel;
-use crate::plan::{plan_mission, MissionTime, Rung};
 use crate::plan::{Mission, MissionPlan, PlanSettings};
+use crate::plan::{MissionTime, Rung};
 use crate::vehicle::thrusters::Thrusts;
 use crate::vehicle::VehicleParams;
 
@@ -100,7 +97,7 @@ impl Scenario {
     }
 }
 
-/// How the `plan` method plans (the entry point's [`FlySettings::plan`]).
+/// How the `plan` method plans (the entry point's [`super::FlySettings::plan`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PlanOptions {
     /// The mission time.
@@ -140,88 +137,33 @@ pub struct PlanFlightLog {
     pub guidance: PlanLog,
 }
 
-impl MethodGuidance for crate::guidance::plan::PlanGuidance {
-    fn approach_status(&self) -> Option<ApproachStatus> {
-        None
-    }
-
-    fn into_log(self) -> MethodLog {
-        MethodLog::Plan(PlanFlightLog {
-            time: None,
-            energy: None,
-            rung: None,
-            fallback: None,
-            guidance: crate::guidance::plan::PlanGuidance::into_log(self),
-        })
-    }
-}
-
 /// How much further inside the circles of acceptance (m) the plan passes when it is flown on
 /// the EKF's estimate (docs/decisions.md, D86): the estimate moves at each position fix, and
 /// the vehicle tracks the plan on it within about 0.4 m.
 pub const EKF_MARGIN: f64 = 0.3;
 
-/// How the `plan` method plans with `how`: its rung, and the pass circles [`EKF_MARGIN`]
-/// deeper on the EKF's estimate.
-pub fn plan_settings(how: &FlySettings) -> PlanSettings {
+/// How the `plan` method plans with the options `o` on the navigation `nav`: its rung, and the
+/// pass circles [`EKF_MARGIN`] deeper on the EKF's estimate.
+pub fn plan_settings(o: &PlanOptions, nav: NavMode) -> PlanSettings {
     let mut settings = PlanSettings {
-        rung: how.plan.rung,
+        rung: o.rung,
         ..Default::default()
     };
-    if how.nav == super::NavMode::Ekf {
+    if nav == NavMode::Ekf {
         settings.route.margin += EKF_MARGIN;
     }
     settings
 }
 
-/// The `plan` method's flight of `s` (module docs): plan the mission with the database's turn
-/// energies, fly the plan; LOS outside the yaw plane.
-pub fn fly_plan(s: &Scenario, how: &FlySettings) -> Result<super::flight::Flight, FlyError> {
-    // The vehicle check of the database (the turn energies are its entries').
-    let lookup = how.lookup()?;
-    let db = how.db.ok_or(FlyError::NoDatabase(how.method))?;
-    let Some(mission) = s.plan_mission(how.vehicle) else {
-        let mut f = super::flight::flown(s, how, s.path_guidance(Steering::Pursuit))?;
-        f.log = MethodLog::Plan(PlanFlightLog {
-            time: None,
-            energy: None,
-            rung: None,
-            fallback: Some(
-                "the mission is not in the yaw plane, where plans are made: flown by LOS".into(),
-            ),
-            guidance: PlanLog::default(),
-        });
-        return Ok(f);
-    };
-    let o = how.plan;
-    let settings = plan_settings(how);
-    let turns = TurnModel::from_database(db);
-    let inputs = crate::plan::PlanInputs {
-        turns: &turns,
-        entries: Some((&lookup, how.distance_kappa()?)),
-    };
-    let plan =
-        plan_mission(&mission, how.vehicle, inputs, o.time, &settings).map_err(FlyError::Plan)?;
-    let replan = o.replan.then(crate::plan::replan::ReplanSettings::default);
-    let g = s.plan_guidance(&plan, how.vehicle, &settings, replan);
-    let mut f = super::flight::flown(s, how, g)?;
-    if let MethodLog::Plan(l) = &mut f.log {
-        (l.time, l.energy, l.rung) = (Some(plan.time()), Some(plan.energy()), Some(plan.rung));
-    }
-    Ok(f)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::guidance::method::Method;
 
     #[test]
     fn the_pass_circle_is_deeper_on_the_ekf() {
-        let v = VehicleParams::default();
-        let truth = plan_settings(&FlySettings::new(Method::Plan, &v));
-        let ekf =
-            plan_settings(&FlySettings::new(Method::Plan, &v).with_nav(super::super::NavMode::Ekf));
+        let o = PlanOptions::default();
+        let truth = plan_settings(&o, NavMode::Truth);
+        let ekf = plan_settings(&o, NavMode::Ekf);
         assert!((truth.route.margin - 0.1).abs() < 1e-12);
         assert!((ekf.route.margin - truth.route.margin - EKF_MARGIN).abs() < 1e-12);
     }
