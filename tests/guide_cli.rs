@@ -180,8 +180,8 @@ fn every_subcommand_help_shows_examples_and_no_repository_paths() {
         }
         seen += 1;
     }
-    // rov-oc, its twelve commands, and db's four.
-    assert_eq!(seen, 17);
+    // rov-oc, its twelve commands, and db's five.
+    assert_eq!(seen, 18);
 }
 
 #[test]
@@ -193,7 +193,7 @@ fn outputs_are_checked_first_and_dash_is_stdout() {
     let o = run(&["--kappa", "3", "--entries-csv", "e.csv"]);
     assert!(!o.status.success());
     assert!(
-        err(&o).contains("--kappa, --entries-csv apply to --method oc only"),
+        err(&o).contains("--kappa, --entries-csv apply to --method oc|plan only"),
         "{}",
         err(&o)
     );

@@ -51,9 +51,13 @@ pub enum DbCommand {
 /// Arguments of `rov-oc db mesh-check`.
 #[derive(Debug, clap::Args)]
 #[command(after_help = "Examples:
-  printf '[ocp.shooting]\nmax_interval = 1.0\nmin_intervals = 80\n' > halved.toml
   rov-oc build-db --grid thesis --settings halved.toml --out halved.rovdb
   rov-oc db mesh-check thesis halved.rovdb
+
+where halved.toml halves the thesis database's mesh:
+  [ocp.shooting]
+  max_interval = 1.0
+  min_intervals = 80
 
 FINE must be the same grid built with every interval halved: max_interval halved and
 min_intervals doubled (on top of COARSE's own settings, `rov-oc db info --json`).")]

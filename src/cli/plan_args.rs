@@ -8,7 +8,7 @@ use rov_oc::scenario::plan::{PlanFlightLog, PlanOptions};
 #[derive(Debug, Clone, clap::Args)]
 pub struct PlanArgs {
     /// Mission time (s) of `--method plan` (default: the time of least energy plus the cruise
-    /// speed's price on time, docs/decisions.md D81).
+    /// speed's price on time).
     #[arg(long, value_name = "T")]
     pub time: Option<f64>,
     /// How far `--method plan` refines its legs: `entries` (the route flown as the database's
