@@ -158,10 +158,18 @@ fn guide_oc_with_a_bad_database_file_names_it() {
 #[cfg(feature = "cli")]
 #[test]
 fn oc_guidance_flies_through_obstacle_avoidance_and_the_ekf() {
-    for (scenario, nav) in [
-        ("scenarios/fig5_36_one_obstacle.toml", "truth"),
-        ("scenarios/fig5_37_two_obstacles.toml", "truth"),
-        ("scenarios/fig5_20_map1.toml", "ekf"),
+    // The fewest entries each run must fly. Measured on the shipped database: 1, 11 and 41.
+    // With one obstacle, Algorithm 3 steers over 7-48 s and 57-65 s, where WPG-OC plays no
+    // entry (docs/decisions.md, D65), and the vehicle holds the line of sight before and
+    // between (start from rest; heading error below half the smallest bin); after the
+    // hand-back at 65 s one 3 m, 1 deg entry leaves the error below 0.5 deg and the line of
+    // sight is held to the waypoint. On the database before the cheaper SCP that entry left
+    // it just above 0.5 deg and was flown 11 times in a row: a threshold, so only "at least
+    // one entry" is pinned there.
+    for (scenario, nav, min_entries) in [
+        ("scenarios/fig5_36_one_obstacle.toml", "truth", 1),
+        ("scenarios/fig5_37_two_obstacles.toml", "truth", 4),
+        ("scenarios/fig5_20_map1.toml", "ekf", 4),
     ] {
         let out = common::bin()
             .args(["guide", scenario, "--method", "oc", "--nav", nav, "--json"])
@@ -180,10 +188,21 @@ fn oc_guidance_flies_through_obstacle_avoidance_and_the_ekf() {
             v["stop"]
         );
         assert_eq!(v["reached"], v["waypoints"], "{scenario}");
-        assert!(
-            v["entries_used"].as_array().unwrap().len() > 3,
-            "{scenario}"
-        );
+        let entries = v["entries_used"].as_array().unwrap();
+        assert!(entries.len() >= min_entries, "{scenario}: {entries:?}");
+        // No entry starts while Algorithm 3 steers (D65); map 1 has no obstacles.
+        let episodes = v["obstacles"]["episodes"].as_array();
+        assert_eq!(episodes.is_some_and(|e| !e.is_empty()), nav == "truth");
+        for ep in episodes.into_iter().flatten() {
+            let (a, b) = (ep["start_time_s"].as_f64(), ep["end_time_s"].as_f64());
+            for e in entries {
+                let t = e["start_time_s"].as_f64().unwrap();
+                assert!(
+                    !(t >= a.unwrap() && b.is_none_or(|b| t < b)),
+                    "{scenario}: entry at {t} s inside {ep}"
+                );
+            }
+        }
         if nav == "truth" {
             assert_eq!(v["obstacles"]["collided"], false, "{scenario}");
             assert!(
