@@ -68,7 +68,7 @@ fn every_method_flies_through_algorithm_3_and_alike_endings_get_percentages() {
 
 #[test]
 fn runs_that_end_differently_are_flagged_and_get_no_percentage() {
-    // LOS arrives at 164.2 s, OC at 176.5 s (measured; OC took about 237 s while it still
+    // LOS arrives at 164.2 s, OC at 176.5 s (measured; OC took 235.6 s while it still
     // played entries under Algorithm 3's heading, docs/decisions.md, D65): a 170 s limit,
     // about 6 s from either arrival, stops OC only.
     let dir = tempfile::tempdir().unwrap();

@@ -190,7 +190,8 @@ fn oc_guidance_flies_through_obstacle_avoidance_and_the_ekf() {
         assert_eq!(v["reached"], v["waypoints"], "{scenario}");
         let entries = v["entries_used"].as_array().unwrap();
         assert!(entries.len() >= min_entries, "{scenario}: {entries:?}");
-        // No entry starts while Algorithm 3 steers (D65); map 1 has no obstacles.
+        // No entry starts while Algorithm 3 steers (D65; before it, 3 of the 9 entries of the
+        // one-obstacle run started inside an episode); map 1 has no obstacles.
         let episodes = v["obstacles"]["episodes"].as_array();
         assert_eq!(episodes.is_some_and(|e| !e.is_empty()), nav == "truth");
         for ep in episodes.into_iter().flatten() {
