@@ -170,9 +170,7 @@ pub fn bound_batch(
     db: Option<&Database>,
     done: &(dyn Fn() + Sync),
 ) -> BoundBatch {
-    let jobs: Vec<(u64, Method)> = (0..missions as u64)
-        .flat_map(|i| methods.iter().map(move |&m| (i, m)))
-        .collect();
+    let jobs = super::missions::mission_method_pairs(missions, methods);
     let runs: Vec<Option<BoundRun>> = jobs
         .par_iter()
         .map(|&(i, m)| {

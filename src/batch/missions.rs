@@ -440,6 +440,14 @@ pub fn run_one(
     outcome(settings, &s, index, method, flown)
 }
 
+/// Every (mission index, method) pair of a batch, missions first: the order its runs are
+/// reported in.
+pub(crate) fn mission_method_pairs(missions: usize, methods: &[Method]) -> Vec<(u64, Method)> {
+    (0..missions as u64)
+        .flat_map(|i| methods.iter().map(move |&m| (i, m)))
+        .collect()
+}
+
 /// Fly missions `0..missions` of `seed` with every method in `methods`, in parallel; `done` is
 /// called after each run (for a progress bar). Deterministic whatever the thread count.
 pub fn run_batch(
@@ -450,9 +458,7 @@ pub fn run_batch(
     db: Option<&Database>,
     done: &(dyn Fn() + Sync),
 ) -> BatchReport {
-    let jobs: Vec<(u64, Method)> = (0..missions as u64)
-        .flat_map(|i| methods.iter().map(move |&m| (i, m)))
-        .collect();
+    let jobs = mission_method_pairs(missions, methods);
     let runs: Vec<RunOutcome> = jobs
         .par_iter()
         .map(|&(i, m)| {

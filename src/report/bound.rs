@@ -39,6 +39,20 @@ pub fn start_trajectory(run: &MissionResult) -> Option<StartTrajectory> {
     })
 }
 
+/// `bound_problem`, or the error that the scenario is not a yaw-plane mission.
+fn yaw_plane_problem(
+    s: &Scenario,
+    time: f64,
+) -> Result<crate::ocp::mission_bound::MissionBoundProblem, BoundError> {
+    bound_problem(s, time).ok_or_else(|| BoundError::Invalid {
+        field: "route.plane",
+        reason: format!(
+            "{}: the mission bound is posed in the yaw plane only",
+            s.name
+        ),
+    })
+}
+
 /// The bound of scenario `s` (yaw plane) in `time` seconds for the vehicle `params`, started
 /// from `run` (a run of `s`) where it reached every waypoint, else from the polyline.
 pub fn bound_from_run(
@@ -48,13 +62,7 @@ pub fn bound_from_run(
     time: f64,
     settings: &BoundSettings,
 ) -> Result<MissionBound, BoundError> {
-    let p = bound_problem(s, time).ok_or_else(|| BoundError::Invalid {
-        field: "route.plane",
-        reason: format!(
-            "{}: the mission bound is posed in the yaw plane only",
-            s.name
-        ),
-    })?;
+    let p = yaw_plane_problem(s, time)?;
     match start_trajectory(run) {
         Some(start) => mission_bound_from(&p, params, settings, &start),
         None => mission_bound(&p, params, settings),
@@ -82,13 +90,7 @@ pub fn scenario_bound(
     time: f64,
     settings: &BoundSettings,
 ) -> Result<MissionBound, BoundError> {
-    let p = bound_problem(s, time).ok_or_else(|| BoundError::Invalid {
-        field: "route.plane",
-        reason: format!(
-            "{}: the mission bound is posed in the yaw plane only",
-            s.name
-        ),
-    })?;
+    let p = yaw_plane_problem(s, time)?;
     let polyline = match mission_bound(&p, params, settings) {
         Ok(b) => return Ok(b),
         Err(e) => e,
