@@ -3,6 +3,7 @@
 
 mod common;
 
+use rov_oc::batch::bound::bound_batch;
 use rov_oc::batch::missions::{fly, MissionSettings};
 use rov_oc::batch::random_mission::{mission, MissionSpec};
 use rov_oc::guidance::method::Method;
@@ -200,4 +201,117 @@ fn bound_refuses_oc_flags_with_time() {
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("--kappa") && err.contains("--time"), "{err}");
+}
+
+/// The missions `batch-missions --bound` draws: the default generator's, yaw plane only.
+fn bound_batch_settings() -> MissionSettings {
+    let mut settings = MissionSettings::default();
+    settings.spec.planes = [1.0, 0.0, 0.0];
+    settings
+}
+
+/// `batch-missions --bound` pairs each run with the bound of its own mission at its own time:
+/// seed 7's yaw-plane missions 0 and 1 flown by LOS (46 m with a 0.28 m/s current, 111.5 s;
+/// 422 m in still water, 558.7 s) have the bounds that `flight_bound` gives each flight alone,
+/// each percentage is `100 (E - E_bound) / E_bound` of the run's own figures, and the median
+/// and p90 of two runs interpolate between them. Measured: 654.8 % (the bound drifts with the
+/// current, LOS holds 0.82 m/s through the water) and 62.5 %.
+#[test]
+fn a_bound_batch_pairs_each_run_with_its_own_missions_bound() {
+    let settings = bound_batch_settings();
+    let b = bound_batch(&settings, 7, 2, &[Method::Los], None, &|| {});
+    assert_eq!((b.missions, b.not_yaw_plane, b.runs.len()), (2, 0, 2));
+    let mut above = Vec::new();
+    for r in &b.runs {
+        let s = mission(&settings.spec, 7, r.mission);
+        let f = fly(&settings, &s, Method::Los, None).unwrap();
+        let alone = flight_bound(&s, &settings.vehicle, &f, &BoundSettings::default()).unwrap();
+        assert!(r.completed, "{r:?}");
+        assert_eq!(r.time, f.result.final_state.t, "mission {}", r.mission);
+        assert_eq!(
+            r.energy, f.result.final_state.energy,
+            "mission {}",
+            r.mission
+        );
+        assert_eq!(r.bound, Some(alone.energy), "mission {}", r.mission);
+        let pct = r.above_bound_percent.unwrap();
+        let expected = 100.0 * (r.energy - alone.energy) / alone.energy;
+        assert!((pct - expected).abs() < 1e-9, "{pct} against {expected}");
+        above.push(pct);
+    }
+    assert!((above[0] - 654.8).abs() < 10.0, "{above:?}");
+    assert!((above[1] - 62.5).abs() < 5.0, "{above:?}");
+    let (m, t) = &b.tallies[0];
+    assert_eq!(*m, Method::Los);
+    assert_eq!((t.runs, t.completed, t.bounds_failed), (2, 2, 0));
+    let (lo, hi) = (above[0].min(above[1]), above[0].max(above[1]));
+    assert!((t.median_above_percent - 0.5 * (lo + hi)).abs() < 1e-9);
+    assert!((t.p90_above_percent - (lo + 0.9 * (hi - lo))).abs() < 1e-9);
+}
+
+/// The command line: `batch-missions --bound --json` prints each run's figures under their
+/// names with the percentage computed from them, and `--scenario N` with `--bound` prints the
+/// yaw-plane mission that the batch flew as mission N (without `--bound`, mission 1 of seed 7
+/// is a 3D one); `compare --bound` on mission 0's file finds the same LOS run and the same
+/// bound.
+#[cfg(feature = "cli")]
+#[test]
+fn batch_and_compare_bounds_agree_on_the_command_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let batch = common::json_of(common::bin().args([
+        "batch-missions",
+        "--missions",
+        "2",
+        "--seed",
+        "7",
+        "--methods",
+        "los",
+        "--bound",
+        "--quiet",
+        "--json",
+    ]));
+    let tally = &batch["tallies"][0];
+    assert_eq!(tally[0], "los");
+    assert_eq!(tally[1]["bounds_failed"], 0);
+    assert_eq!(tally[1]["completed"], 2);
+    let f = |v: &serde_json::Value, k: &str| v[k].as_f64().unwrap_or_else(|| panic!("{k}: {v}"));
+    for (i, run) in batch["runs"].as_array().unwrap().iter().enumerate() {
+        assert_eq!(run["mission"].as_u64(), Some(i as u64));
+        assert_eq!(run["completed"].as_bool(), Some(true));
+        assert!(run["error"].is_null(), "{run}");
+        let (e, eb) = (f(run, "energy_j"), f(run, "bound_j"));
+        assert!((f(run, "above_bound_percent") - 100.0 * (e - eb) / eb).abs() < 1e-9);
+    }
+    let print = |mission: &str, bound: bool| {
+        let mut c = common::bin();
+        c.args(["batch-missions", "--seed", "7", "--scenario", mission]);
+        if bound {
+            c.arg("--bound");
+        }
+        let out = c.output().unwrap();
+        assert!(out.status.success());
+        String::from_utf8(out.stdout).unwrap()
+    };
+    assert!(print("1", false).contains("plane = \"3d\""));
+    let yaw = print("1", true);
+    assert!(yaw.contains("plane = \"yaw\""), "{yaw}");
+    let file = dir.path().join("m0.toml");
+    std::fs::write(&file, print("0", true)).unwrap();
+    let cmp = common::json_of(common::bin().args([
+        "compare",
+        file.to_str().unwrap(),
+        "--methods",
+        "los,ilos",
+        "--bound",
+        "--json",
+    ]));
+    let (run, b) = (&batch["runs"][0], &cmp["bounds"][0]);
+    let eb = f(run, "bound_j");
+    assert_eq!(b["method"], "los");
+    assert!((f(b, "time_s") - f(run, "time_s")).abs() < 1e-9, "{b}");
+    assert!((f(b, "bound_j") - eb).abs() < 1e-6 * eb, "{b} against {eb}");
+    let e_cmp = f(&cmp["runs"][0], "energy_j");
+    assert!((e_cmp - f(run, "energy_j")).abs() < 1e-6 * e_cmp);
+    assert!((f(b, "above_bound_percent") - 100.0 * (e_cmp - eb) / eb).abs() < 1e-6);
+    assert!(cmp["bounds"][1]["bound_j"].as_f64().is_some(), "{cmp}");
 }

@@ -6,6 +6,10 @@
 //! (0 is the mission bound's claim: a mission some method flew in a time is feasible in it), and
 //! the median and 90th percentile of `100 (E - E_bound) / E_bound`.
 //!
+//! The text lists each bounded run's time, energy, bound and percentage, so that a mission
+//! can be checked alone: mission N of a bound batch is drawn from yaw-plane missions only,
+//! and `batch-missions --bound --scenario N` prints it (docs/decisions.md, D106).
+//!
 //! Missions outside the yaw plane have no bound (it is posed in the yaw plane) and are counted
 //! apart; obstacles are ignored by the bound, which stays a lower bound of a run that avoided
 //! them (avoiding only adds constraints).
@@ -232,13 +236,69 @@ impl BoundBatch {
                 r.time
             );
         }
+        self.bounded_rows(&mut o);
         o
+    }
+
+    /// Each run with a bound: its time, energy, bound and the percentage above it, so that one
+    /// mission can be checked alone (`batch-missions --bound --scenario N`, `rov-oc bound`).
+    fn bounded_rows(&self, o: &mut String) {
+        use std::fmt::Write as _;
+        let _ = writeln!(
+            o,
+            "{:>7} {:<6}{:>10}{:>12}{:>11}{:>10}",
+            "mission", "method", "time (s)", "energy (J)", "bound (J)", "above (%)"
+        );
+        for r in &self.runs {
+            if let (Some(b), Some(pct)) = (r.bound, r.above_bound_percent) {
+                let _ = writeln!(
+                    o,
+                    "{:>7} {:<6}{:>10.1}{:>12.1}{:>11.1}{:>10.1}",
+                    r.mission,
+                    r.method.name(),
+                    r.time,
+                    r.energy,
+                    b,
+                    pct
+                );
+            }
+        }
     }
 }
 
 #[cfg(test)]
 mod tests {
-    use super::quantile;
+    use super::*;
+
+    fn run(mission: u64, completed: bool, bound: Option<f64>) -> BoundRun {
+        let energy = 150.0;
+        BoundRun {
+            mission,
+            method: Method::Los,
+            completed,
+            time: 100.0,
+            energy,
+            bound,
+            above_bound_percent: bound.map(|b| 100.0 * (energy - b) / b),
+            error: None,
+        }
+    }
+
+    /// A failed bound counts only on a completed run (an unfinished one has none to fail);
+    /// the percentages are of the bounded runs alone.
+    #[test]
+    fn failed_bounds_are_counted_on_completed_runs_only() {
+        let runs = [
+            run(0, true, Some(100.0)),
+            run(1, true, None),
+            run(2, false, None),
+            run(3, true, Some(120.0)),
+        ];
+        let t = tally(&runs, Method::Los);
+        assert_eq!((t.runs, t.completed, t.bounds_failed), (4, 3, 1));
+        assert!((t.median_above_percent - 37.5).abs() < 1e-12, "{t:?}");
+        assert_eq!(tally(&runs, Method::Oc).runs, 0);
+    }
 
     #[test]
     fn quantiles_interpolate_between_order_statistics() {

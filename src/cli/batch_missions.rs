@@ -1,6 +1,6 @@
 //! `rov-oc batch-missions [--missions N] [--seed S] [--methods los,ilos,alos,oc]
-//! [--nav truth|ekf] [--obstacles-3d] [--params NAME|FILE] [--db FILE] [--jobs N] [--quiet]
-//! [--json]`: fly seeded random missions ([`rov_oc::batch::random_mission`])
+//! [--nav truth|ekf] [--obstacles-3d] [--leg-max M] [--extent M] [--no-obstacles]
+//! [--params NAME|FILE] [--db FILE] [--jobs N] [--quiet] [--bound] [--json]`: fly seeded random missions ([`rov_oc::batch::random_mission`])
 //! with each method in parallel and report the endings, the final values and the diagnostics
 //! of every failure ([`rov_oc::batch::missions`]). Deterministic for a seed, whatever the
 //! thread count. `--bound`: yaw-plane missions only, each completed run against the mission
@@ -26,11 +26,13 @@ use std::path::PathBuf;
   rov-oc batch-missions --seed 1 --scenario 12 > mission12.toml
   rov-oc batch-missions --params bluerov2-heavy --db bluerov2-heavy.rovdb
   rov-oc batch-missions --missions 20 --methods los,oc --bound
+  rov-oc batch-missions --missions 20 --bound --leg-max 300 --extent 1500 --no-obstacles
+  rov-oc batch-missions --seed 7 --bound --scenario 3 > m3.toml && rov-oc bound m3.toml
 
 --bound draws yaw-plane missions only and measures every run that reached each waypoint against
 the mission's minimum energy at that run's own time (`rov-oc bound`): per method, how many bounds
-failed and the median and p90 of the energy above the bound. A bound costs seconds to tens of
-seconds per run.")]
+failed and the median and p90 of the energy above the bound, then each run's time, energy and
+bound. A bound costs seconds to tens of seconds per run.")]
 pub struct Args {
     /// Number of random missions.
     #[arg(long, default_value_t = 200)]
@@ -63,16 +65,40 @@ pub struct Args {
     #[arg(long)]
     pub json: bool,
     /// Print mission N of the seed as a scenario file (TOML) instead, to fly it with
-    /// `rov-oc guide`.
+    /// `rov-oc guide` (with `--bound`, mission N of the yaw-plane missions that `--bound`
+    /// flies, to check it with `rov-oc bound`).
     #[arg(long, value_name = "N")]
     pub scenario: Option<u64>,
     /// Yaw-plane missions only, each completed run against the mission bound at its own time.
     #[arg(long)]
     pub bound: bool,
+    /// Longest leg of the random missions (m, 5-1000; default 120).
+    #[arg(long, value_name = "M")]
+    pub leg_max: Option<f64>,
+    /// Farthest a waypoint may lie from the start (m, 10-5000; default 300).
+    #[arg(long, value_name = "M")]
+    pub extent: Option<f64>,
+    /// No obstacles in any mission.
+    #[arg(long)]
+    pub no_obstacles: bool,
     /// Obstacles in the 3D missions too (by default only yaw-plane missions have any); the 3D
     /// missions of a seed then differ from the default ones.
     #[arg(long)]
     pub obstacles_3d: bool,
+}
+
+/// `value` if given (else `default`), refused outside `[lo, hi]` with the flag's name.
+fn in_range(
+    flag: &str,
+    value: Option<f64>,
+    default: f64,
+    (lo, hi): (f64, f64),
+) -> Result<f64, String> {
+    match value {
+        None => Ok(default),
+        Some(v) if v.is_finite() && (lo..=hi).contains(&v) => Ok(v),
+        Some(v) => Err(format!("{flag} {v}: give {lo} to {hi} m")),
+    }
 }
 
 /// Run `rov-oc batch-missions`.
@@ -80,10 +106,20 @@ pub fn run(a: Args) -> CliResult {
     if a.missions == 0 || a.missions > 100_000 {
         return Err(format!("--missions {}: give 1 to 100000 missions", a.missions).into());
     }
-    let spec = MissionSpec {
+    let mut spec = MissionSpec {
         obstacles_in_3d: a.obstacles_3d,
         ..MissionSpec::default()
     };
+    spec.leg.1 = in_range("--leg-max", a.leg_max, spec.leg.1, (spec.leg.0, 1000.0))?;
+    spec.extent = in_range("--extent", a.extent, spec.extent, (10.0, 5000.0))?;
+    if a.no_obstacles {
+        spec.obstacle_probability = 0.0;
+    }
+    if a.bound {
+        // Before `--scenario`: mission N of a `--bound` batch is drawn from yaw-plane missions
+        // only, another mission than mission N of the default batch.
+        spec.planes = [1.0, 0.0, 0.0];
+    }
     if let Some(i) = a.scenario {
         let s = rov_oc::batch::random_mission::mission(&spec, a.seed, i);
         out!("{}", toml::to_string(&s)?)?;
@@ -100,7 +136,7 @@ pub fn run(a: Args) -> CliResult {
     } else {
         None
     };
-    let mut settings = MissionSettings {
+    let settings = MissionSettings {
         spec,
         nav: a.nav.into(),
         vehicle: vehicle(a.params.as_ref(), None)?,
@@ -110,7 +146,6 @@ pub fn run(a: Args) -> CliResult {
     let (pool, _) = thread_pool(a.workers.jobs, total, "run(s)")?;
     let bar = progress_bar(a.workers.quiet, total, "runs")?;
     if a.bound {
-        settings.spec.planes = [1.0, 0.0, 0.0];
         let report = pool.install(|| {
             let done = || bar.inc(1);
             bound_batch(
