@@ -101,11 +101,8 @@ fn in_range(
     }
 }
 
-/// Run `rov-oc batch-missions`.
-pub fn run(a: Args) -> CliResult {
-    if a.missions == 0 || a.missions > 100_000 {
-        return Err(format!("--missions {}: give 1 to 100000 missions", a.missions).into());
-    }
+/// The random missions the flags ask for.
+fn spec_of(a: &Args) -> Result<MissionSpec, String> {
     let mut spec = MissionSpec {
         obstacles_in_3d: a.obstacles_3d,
         ..MissionSpec::default()
@@ -120,6 +117,15 @@ pub fn run(a: Args) -> CliResult {
         // only, another mission than mission N of the default batch.
         spec.planes = [1.0, 0.0, 0.0];
     }
+    Ok(spec)
+}
+
+/// Run `rov-oc batch-missions`.
+pub fn run(a: Args) -> CliResult {
+    if a.missions == 0 || a.missions > 100_000 {
+        return Err(format!("--missions {}: give 1 to 100000 missions", a.missions).into());
+    }
+    let spec = spec_of(&a)?;
     if let Some(i) = a.scenario {
         let s = rov_oc::batch::random_mission::mission(&spec, a.seed, i);
         out!("{}", toml::to_string(&s)?)?;
