@@ -9,7 +9,7 @@ use rov_oc::db::grid::Grid;
 use rov_oc::db::lookup::{Lookup, Query, Selection};
 use rov_oc::db::merge::{merge, MergeError};
 use rov_oc::db::mesh::halved;
-use rov_oc::ocp::problem::OcpSettings;
+use rov_oc::ocp::problem::{Endpoint, OcpSettings};
 use rov_oc::ocp::solve::{solution_of_stored, Outcome};
 use rov_oc::vehicle::VehicleParams;
 
@@ -175,6 +175,18 @@ fn every_embedded_entry_reaches_its_target_and_reproduces_its_cost() {
     }
 }
 
+/// Whether `end` lies inside the problem's terminal box (position per axis, heading, speeds):
+/// the terminal constraints of the transcribed OCP.
+fn inside_terminal_box(p: &rov_oc::ocp::problem::Problem, end: &Endpoint) -> bool {
+    let (tb, to) = (&p.settings.terminal, &p.to);
+    let dpsi = (end.psi - to.psi + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+        - std::f64::consts::PI;
+    (end.x - to.x).abs() <= tb.position
+        && (end.y - to.y).abs() <= tb.position
+        && dpsi.to_degrees().abs() <= tb.heading_deg
+        && (end.u - to.u).abs() <= tb.speed
+}
+
 fn reaches_and_reproduces(db: &Database) {
     let cfg = BuildConfig::from_header(&db.header);
     let tol = &db.header.ocp.tolerance;
@@ -197,11 +209,12 @@ fn reaches_and_reproduces(db: &Database) {
                 "{key}: failed but reached"
             );
         }
-        // The GA's closed loop is an upper bound wherever it reaches the target itself.
-        let ga_reached =
-            rov_oc::ocp::solve::reaches(&cfg.problem(e.index).unwrap(), &s.ga.terminal);
+        // The GA's closed loop is an upper bound wherever it is a feasible point of the OCP:
+        // where it ends inside the terminal box (tighter than the acceptance tolerance; a closed
+        // loop that stops 0.2 m short is accepted but not feasible, and can cost less).
+        let ga_feasible = inside_terminal_box(&cfg.problem(e.index).unwrap(), &s.ga.terminal);
         assert!(
-            !ga_reached || s.energy <= s.ga.energy,
+            !ga_feasible || s.energy <= s.ga.energy,
             "{key}: energy {} above the GA's closed loop {}",
             s.energy,
             s.ga.energy
@@ -391,10 +404,10 @@ fn stored_commands_resimulate_to_their_stored_energy() {
 #[test]
 fn the_dense_grid_and_its_mesh_settings_are_valid() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let grid = Grid::from_toml_file(&root.join("database/dense-grid.toml")).unwrap();
+    let grid = Grid::from_toml_file(&root.join("database/default-grid.toml")).unwrap();
     assert_eq!(grid.len(), 675);
     assert_eq!(grid.headings_deg[0], 180.0);
-    let path = root.join("database/dense-settings.toml");
+    let path = root.join("database/default-settings.toml");
     let text = std::fs::read_to_string(&path).unwrap();
     let cfg = BuildConfig {
         grid,

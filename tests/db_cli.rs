@@ -406,8 +406,9 @@ fn show_and_info_print_text_and_json() {
 fn the_embedded_database_is_the_default_file() {
     let o = ok(run(&["db", "verify"]));
     let s = String::from_utf8_lossy(&o.stdout);
+    let n = rov_oc::db::build::BuildConfig::default_grid().grid.len();
     assert!(
-        s.contains("embedded") && s.contains("135 entries (135 good, 0 failed"),
+        s.contains("embedded") && s.contains(&format!("{n} entries ({n} good, 0 failed")),
         "{s}"
     );
     let o = ok(run(&[

@@ -9,8 +9,9 @@
 //! heading errors, and a zero error is a straight run (see [`super::lookup`]).
 //!
 //! Cases are numbered with the distance outermost and the final speed innermost, in the order
-//! the lists are given; the default grid (`database/default-grid.toml`) is the thesis' 135 cases
-//! of Eq 5.30.
+//! the lists are given; the thesis' grid (`database/thesis-grid.toml`, [`Grid::thesis`]) is
+//! the 135 cases of Eq 5.30, the default grid (`database/default-grid.toml`) the 675 chosen by
+//! measurement (docs/decisions.md, D96, D125).
 
 use crate::input::{InputError, Validate};
 use serde::{Deserialize, Serialize};
@@ -448,10 +449,17 @@ mod tests {
 
 #[cfg(test)]
 mod shipped {
+    /// The default grid is the dense one (docs/decisions.md, D125) and the thesis' grid file
+    /// is Eq 5.30's.
     #[test]
-    fn shipped_default_grid_is_the_thesis_grid() {
+    fn shipped_grids_are_the_dense_default_and_the_thesis_grid() {
         let text = include_str!("../../database/default-grid.toml");
         let g = super::Grid::from_toml_str(text, "database/default-grid.toml").unwrap();
-        assert_eq!(g, super::Grid::thesis());
+        assert_eq!(g.len(), 675);
+        assert_eq!(g.headings_deg[0], 180.0);
+        assert_eq!(g.initial_speeds, [0.0, 0.3, 0.65, 1.0, 1.3]);
+        let text = include_str!("../../database/thesis-grid.toml");
+        let t = super::Grid::from_toml_str(text, "database/thesis-grid.toml").unwrap();
+        assert_eq!(t, super::Grid::thesis());
     }
 }
