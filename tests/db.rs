@@ -398,7 +398,7 @@ fn stored_commands_resimulate_to_their_stored_energy() {
     }
 }
 
-/// The denser grid chosen to replace the thesis' as the default (docs/decisions.md, D96) and
+/// The default grid, the denser one chosen by measurement (docs/decisions.md, D96, D125), and
 /// its mesh (D98) are valid files, and the mesh gives every case of the grid at least the 160
 /// intervals that the halving check needs.
 #[test]
