@@ -24,7 +24,7 @@ use std::path::PathBuf;
   rov-oc batch-missions --missions 200 --seed 1 --methods los,ilos,alos
   rov-oc batch-missions --missions 50 --methods los,oc --nav ekf --jobs 2 --json
   rov-oc batch-missions --seed 1 --scenario 12 > mission12.toml
-  rov-oc batch-missions --params bluerov2-heavy --db bluerov2-heavy.rovdb
+  rov-oc batch-missions --params bluerov2-heavy --methods los,oc     its own embedded database
   rov-oc batch-missions --missions 20 --methods los,oc --bound
 
 --bound draws yaw-plane missions only and measures every run that reached each waypoint against
@@ -53,8 +53,8 @@ pub struct Args {
     /// as `rov-oc params` prints it); default the DST-R-100-4.
     #[arg(long, value_name = "NAME|FILE")]
     pub params: Option<PathBuf>,
-    /// Database of the OC runs: a file, or `default` (the embedded default, the default) or
-    /// `thesis` (the thesis' 135 cases, embedded).
+    /// Database of the OC runs: a file, or `default`, `thesis` or `bluerov2-heavy` (embedded,
+    /// as for `guide`); default the embedded one built for the vehicle.
     #[arg(long, value_name = "FILE")]
     pub db: Option<std::path::PathBuf>,
     #[command(flatten)]
@@ -95,15 +95,16 @@ pub fn run(a: Args) -> CliResult {
             methods.push(m);
         }
     }
+    let params = vehicle(a.params.as_ref(), None)?;
     let db = if methods.iter().any(|m| m.uses_database()) {
-        Some(load_database(a.db.as_ref())?)
+        Some(load_database(a.db.as_ref(), &params)?)
     } else {
         None
     };
     let mut settings = MissionSettings {
         spec,
         nav: a.nav.into(),
-        vehicle: vehicle(a.params.as_ref(), None)?,
+        vehicle: params,
         ..MissionSettings::default()
     };
     let total = a.missions * methods.len();

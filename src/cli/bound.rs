@@ -46,7 +46,8 @@ pub struct Args {
     /// The vehicle: a preset (bluerov2-heavy, dst-r100-4) or a parameter file (TOML or JSON) instead of the scenario's `[vehicle]`.
     #[arg(long, value_name = "NAME|FILE")]
     pub params: Option<PathBuf>,
-    /// Database for the OC run (default: the embedded one).
+    /// Database for the OC run (default: the embedded one built for the vehicle, as for
+    /// `guide`).
     #[arg(long)]
     pub db: Option<PathBuf>,
     /// Distance constant kappa of Algorithm 2 (> 1; default 2.2).
@@ -175,7 +176,7 @@ fn methods(
     params: &VehicleParams,
     a: &Args,
 ) -> Result<Vec<MethodGap>, Box<dyn std::error::Error>> {
-    let db = load_database(a.db.as_ref())?;
+    let db = load_database(a.db.as_ref(), params)?;
     let kappa = check_kappa(a.kappa.unwrap_or(DEFAULT_DISTANCE_KAPPA))?;
     let setup = Setup {
         methods: &[Method::Los, Method::Oc],

@@ -60,7 +60,8 @@ pub struct Args {
     /// The vehicle: a preset (bluerov2-heavy, dst-r100-4) or a parameter file (TOML or JSON) instead of the scenario's `[vehicle]`.
     #[arg(long, value_name = "NAME|FILE")]
     pub params: Option<PathBuf>,
-    /// Database for the OC run (default: the embedded one); built for the vehicle flown.
+    /// Database for the OC run (default: the embedded one built for the vehicle, as for
+    /// `guide`); built for the vehicle flown.
     #[arg(long, value_name = "FILE")]
     pub db: Option<PathBuf>,
     /// Distance constant kappa of Algorithm 2 (> 1).
@@ -510,7 +511,7 @@ pub fn run(a: Args) -> CliResult {
     let params = vehicle(a.params.as_ref(), Some(&s))?;
     let db = if methods.iter().any(|m| m.uses_database()) {
         check_kappa(a.kappa)?;
-        Some(load_database(a.db.as_ref())?)
+        Some(load_database(a.db.as_ref(), &params)?)
     } else {
         None
     };

@@ -62,7 +62,7 @@ where halved.toml halves the thesis database's mesh:
 FINE must be the same grid built with every interval halved: max_interval halved and
 min_intervals doubled (on top of COARSE's own settings, `rov-oc db info --json`).")]
 pub struct MeshCheckArgs {
-    /// The database (a file, `default` or `thesis`).
+    /// The database (a file, `default`, `thesis` or `bluerov2-heavy`).
     pub coarse: PathBuf,
     /// The same grid built on the halved mesh.
     pub fine: PathBuf,
@@ -77,7 +77,8 @@ pub struct MeshCheckArgs {
   rov-oc db info                       the embedded database
   rov-oc db info my_rov.rovdb --json   settings, grid and vehicle as JSON")]
 pub struct InfoArgs {
-    /// Database file, or `default` / `thesis` for an embedded one (default: the default).
+    /// Database file, or `default` / `thesis` / `bluerov2-heavy` for an embedded one (default:
+    /// the default).
     pub file: Option<PathBuf>,
     /// Print JSON.
     #[arg(long)]
@@ -90,7 +91,8 @@ pub struct InfoArgs {
   rov-oc db show --case d=40,psi=45,ui=0.65,uf=0          by its grid values
   rov-oc db show my_rov.rovdb --case 17 --json            by its flat index, as JSON")]
 pub struct ShowArgs {
-    /// Database file, or `default` / `thesis` for an embedded one (default: the default).
+    /// Database file, or `default` / `thesis` / `bluerov2-heavy` for an embedded one (default:
+    /// the default).
     pub file: Option<PathBuf>,
     /// The case: `d=40,psi=45,ui=0.65,uf=0` or a flat index.
     #[arg(long = "case", value_name = "KEY")]
@@ -106,7 +108,8 @@ pub struct ShowArgs {
   rov-oc db verify                     the embedded database
   rov-oc db verify part-3.rovdb        a shard before merging it")]
 pub struct VerifyArgs {
-    /// Database file, or `default` / `thesis` for an embedded one (default: the default).
+    /// Database file, or `default` / `thesis` / `bluerov2-heavy` for an embedded one (default:
+    /// the default).
     pub file: Option<PathBuf>,
 }
 
@@ -143,7 +146,7 @@ struct Source {
     bytes: Cow<'static, [u8]>,
 }
 
-/// `FILE`, an embedded database by name (`default`, `thesis`), or the embedded default.
+/// `FILE`, an embedded database by name ([`NAMED`]), or the embedded default.
 fn source(file: Option<&Path>) -> Result<Source, DbError> {
     let path = file.unwrap_or(Path::new("default"));
     if let Some((_, bytes, name)) = NAMED.iter().find(|(n, _, _)| path.to_str() == Some(*n)) {

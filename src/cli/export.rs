@@ -66,7 +66,8 @@ pub struct Args {
     /// The vehicle, with --flown: a preset (bluerov2-heavy) or a parameter file instead of the scenario's `[vehicle]`.
     #[arg(long, value_name = "NAME|FILE")]
     pub params: Option<PathBuf>,
-    /// Database for --flown --method oc (default: the embedded one).
+    /// Database for --flown --method oc (default: the embedded one built for the vehicle, as
+    /// for `guide`).
     #[arg(long, value_name = "FILE")]
     pub db: Option<PathBuf>,
     /// Print what was written (points, speeds, notes) as JSON.
@@ -164,7 +165,7 @@ fn leg_speeds(a: &Args, s: &Scenario) -> Result<(LegSpeeds, Option<[f64; 2]>, So
     let method = a.method.unwrap_or(Method::Los);
     let params = vehicle(a.params.as_ref(), Some(s))?;
     let db = match method.uses_database() {
-        true => Some(load_database(a.db.as_ref())?),
+        true => Some(load_database(a.db.as_ref(), &params)?),
         false => None,
     };
     let mut how = FlySettings::new(method, &params);

@@ -60,9 +60,10 @@ pub struct Args {
     /// Print the summary as JSON.
     #[arg(long)]
     pub json: bool,
-    /// Database for `--method oc`: a file, or `default` (the embedded default, the default)
-    /// or `thesis` (the thesis' 135 cases of Eq 5.30, embedded); built for the DST-R-100-4 or
-    /// for the vehicle flown.
+    /// Database for `--method oc`: a file, or `default` (the embedded default), `thesis` (the
+    /// thesis' 135 cases of Eq 5.30, embedded) or `bluerov2-heavy` (the thesis' cases built for
+    /// that preset, embedded); built for the vehicle flown. Default: the embedded one built for
+    /// the vehicle (`bluerov2-heavy` for that preset, else `default`).
     #[arg(long, value_name = "FILE")]
     pub db: Option<PathBuf>,
     /// Distance constant kappa of Algorithm 2 (> 1; default 2.2, Sec 5.3.4), for `--method oc`.
@@ -97,10 +98,12 @@ impl From<Nav> for NavMode {
     }
 }
 
-/// Load `--db FILE`, an embedded database by name (`--db thesis`, `--db default`; a file of
-/// that name is `./thesis`), or the embedded default.
+/// Load `--db FILE`, an embedded database by name (`--db thesis`, `--db default`, `--db
+/// bluerov2-heavy`; a file of that name is `./thesis`), or without `--db` the embedded one built
+/// for `vehicle` ([`rov_oc::db::embedded::database_for`]: a preset's, else the default).
 pub fn load_database(
     path: Option<&PathBuf>,
+    vehicle: &rov_oc::vehicle::VehicleParams,
 ) -> Result<std::borrow::Cow<'static, Database>, Box<dyn std::error::Error>> {
     let named = path
         .and_then(|p| p.to_str())
@@ -108,7 +111,7 @@ pub fn load_database(
     Ok(match (named, path) {
         (Some(db), _) => std::borrow::Cow::Borrowed(db?),
         (None, Some(p)) => std::borrow::Cow::Owned(Database::read(p)?),
-        (None, None) => std::borrow::Cow::Borrowed(rov_oc::db::embedded::default_database()?),
+        (None, None) => std::borrow::Cow::Borrowed(rov_oc::db::embedded::database_for(vehicle)?),
     })
 }
 
@@ -264,7 +267,7 @@ pub fn run(a: Args) -> CliResult {
     let params = vehicle(a.params.as_ref(), Some(&s))?;
     let kappa = check_kappa(a.kappa.unwrap_or(DEFAULT_DISTANCE_KAPPA))?;
     let db = match a.method.uses_database() {
-        true => Some(load_database(a.db.as_ref())?),
+        true => Some(load_database(a.db.as_ref(), &params)?),
         false => None,
     };
     let mut how = FlySettings::new(a.method, &params)

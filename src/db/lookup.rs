@@ -93,7 +93,9 @@ pub enum LookupError {
     #[error(
         "the database was built for vehicle \"{built_for}\" (parameters SHA-256 {built_hash}), \
          not for \"{flown}\" (SHA-256 {flown_hash}), whose coefficients differ; build a \
-         database for this vehicle"
+         database for this vehicle (`rov-oc build-db --params VEHICLE --out FILE`) and fly it \
+         with `--db FILE`; a preset flies its own embedded database when no `--db` is given \
+         (`--db default` is the DST-R-100-4's, `--db bluerov2-heavy` the BlueROV2 Heavy's)"
     )]
     VehicleMismatch {
         /// Name in the database header.

@@ -212,6 +212,9 @@ pub struct OcGuidance<'a> {
     rejoin: bool,
     /// Algorithm 3 steers: no trajectory is played (module docs, obstacles).
     avoiding: bool,
+    /// The surge force (N) fed forward on a final straight entered from the final leg
+    /// ([`OcGuidance::straight_trim`]); `None` on a final straight reached by the line of sight.
+    straight_trim: Option<f64>,
 }
 
 /// Where WPG-OC is on its final approach (module docs).
@@ -257,6 +260,7 @@ impl<'a> OcGuidance<'a> {
             t_last: None,
             rejoin: false,
             avoiding: false,
+            straight_trim: None,
         }
     }
 
@@ -613,6 +617,7 @@ impl OcGuidance<'_> {
         if inside || (at.cross.abs() <= FINAL_LEG_TOLERANCE * rho && !a.past_waypoint(p)) {
             a.skip_to_final();
             self.stage = Stage::OnPlan;
+            self.straight_trim = Some(self.straight_trim());
             return;
         }
         self.fallbacks.push(format!(
@@ -621,6 +626,22 @@ impl OcGuidance<'_> {
             at.along
         ));
         self.replan(m);
+    }
+
+    /// The surge force that holds `u_f` (the cruise speed without one) in a straight line on the
+    /// database's plant, `-(X_u u_f + X_|u|u |u_f| u_f)` ([`crate::ocp::problem::surge_drag`]),
+    /// fed forward on the final straight after the final leg (docs/decisions.md, D116). The
+    /// final leg's feed-forward ends at the turn-in point with about this force (its OCP ends
+    /// at `u_f`), and the surge loop's integral, which the feed-forward spared, holds none of
+    /// it: without it the thrust fell by the whole drag at the hand-over, and a vehicle of high
+    /// drag slowed (the BlueROV2 Heavy from 0.69 to 0.49 m/s in a second, 78 N of drag at
+    /// 0.7 m/s) and met the last waypoint below `u_f`. The OCP's own closed loop starts the same
+    /// way, cruising with the surge drag ([`crate::control::Autopilot::start_cruising`]).
+    fn straight_trim(&self) -> f64 {
+        let r = self.cfg.route;
+        let h = self.lookup.header();
+        let u_f = r.final_values.u.unwrap_or(r.cruise_speed);
+        crate::ocp::problem::surge_drag(&h.vehicle, h.ocp.plant, u_f)
     }
 
     /// While Algorithm 3 steers (module docs, obstacles; docs/decisions.md, D65): the entry
@@ -632,6 +653,7 @@ impl OcGuidance<'_> {
             self.replan(m);
         }
         self.active = None;
+        self.straight_trim = None;
     }
 
     /// D41's rule on the final straight (docs/decisions.md, D67): the last waypoint, released,
@@ -660,6 +682,7 @@ impl OcGuidance<'_> {
         let plan = self.plan_from(m, psi_f);
         self.approach.replan(plan);
         self.stage = Stage::OnPlan;
+        self.straight_trim = None;
         self.active = self.active.take().filter(|a| a.index.is_some());
     }
 
@@ -720,7 +743,13 @@ impl OcGuidance<'_> {
             } else {
                 distance
             },
-            feedforward: Feedforward::default(),
+            feedforward: Feedforward {
+                forces: Forces {
+                    x: self.straight_trim.filter(|_| at.on_final).unwrap_or(0.0),
+                    ..Forces::default()
+                },
+                planned: false,
+            },
         })
     }
 

@@ -40,6 +40,14 @@ impl Preset {
         Self::ALL.into_iter().find(|p| p.name() == name)
     }
 
+    /// The preset `params` is the same model of (every coefficient equal, the name not
+    /// compared: [`VehicleParams::same_model`]), if any.
+    pub fn of(params: &VehicleParams) -> Option<Self> {
+        Self::ALL
+            .into_iter()
+            .find(|p| p.params().same_model(params))
+    }
+
     /// Its parameter set.
     pub fn params(self) -> VehicleParams {
         match self {
