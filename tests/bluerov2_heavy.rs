@@ -1,6 +1,9 @@
 //! The BlueROV2 Heavy preset (`--params bluerov2-heavy`, vehicles/bluerov2-heavy.toml) against
 //! its sources (docs/bluerov2-heavy.md): the T200 power fit from the shipped bench points
-//! (data/t200/), the layout, the forces at full thrust and the top speeds.
+//! (data/t200/), the layout, the forces at full thrust and the top speeds; its shipped database
+//! (database/bluerov2-heavy.rovdb) and the pipeline flown on it.
+
+mod common;
 
 use nalgebra::Vector6;
 use rov_oc::sim::{run, Simulator, State};
@@ -335,4 +338,121 @@ fn the_ocp_solves_a_manoeuvre_with_four_thrusters_and_two_laws_each() {
         "{held} against {}",
         s.energy
     );
+}
+
+/// The shipped database (`rov-oc build-db --params bluerov2-heavy --grid thesis`): the thesis'
+/// 135 cases, every one good within the OCP's tolerance, built for the preset with the default
+/// settings (docs/decisions.md, D115). Decoding it replays every entry on the header's plant.
+#[test]
+fn the_shipped_database_is_the_thesis_grid_built_good_for_the_preset() {
+    use rov_oc::db::build::BuildConfig;
+    use rov_oc::db::format::EntryStatus;
+    use rov_oc::ocp::problem::OcpSettings;
+    let db = rov_oc::db::embedded::bluerov2_heavy_database().unwrap();
+    let h = &db.header;
+    assert!(h.vehicle.same_model(&heavy()), "{}", h.vehicle.name);
+    let thesis = BuildConfig::thesis();
+    assert_eq!(h.grid, thesis.grid);
+    assert_eq!(h.ocp, thesis.ocp);
+    assert_eq!(db.entries.len(), 135);
+    let tol = OcpSettings::default().tolerance;
+    let mut worst = [0.0f64; 3];
+    for e in &db.entries {
+        assert_eq!(e.status, EntryStatus::Good, "case {}", e.index);
+        let err = &e.solution.error;
+        let got = [err.position, err.heading_deg.abs(), err.surge.abs()];
+        for (w, g) in worst.iter_mut().zip(got) {
+            *w = w.max(g);
+        }
+        // Only the horizontal thrusters work in the yaw plane.
+        assert!(e.solution.commands.iter().all(|c| c[4..].iter().all(|t| *t == 0.0)));
+    }
+    println!("worst terminal errors: {worst:?}");
+    assert!(worst[0] <= tol.position, "{worst:?}");
+    assert!(worst[1] <= tol.heading_deg, "{worst:?}");
+    assert!(worst[2] <= tol.speed + 1e-12, "{worst:?}");
+    // `--db bluerov2-heavy` names it.
+    let named = rov_oc::db::embedded::named_database("bluerov2-heavy").unwrap();
+    assert!(std::ptr::eq(named.unwrap(), db));
+}
+
+/// A vehicle flies the database built for it when none is named: the preset's own, the
+/// DST-R-100-4's default; any other vehicle gets the default, which the one check refuses with
+/// how to get the right one (docs/decisions.md, D115, D30).
+#[test]
+fn a_preset_flies_its_own_database_and_another_vehicle_is_told_how_to_get_one() {
+    use rov_oc::db::embedded::{database_for, default_database};
+    use rov_oc::guidance::method::Method;
+    use rov_oc::scenario::{fly, FlySettings};
+    let b2 = database_for(&heavy()).unwrap();
+    assert!(b2.header.vehicle.same_model(&heavy()));
+    let mut renamed = heavy();
+    renamed.name = "my BlueROV2".into();
+    assert!(std::ptr::eq(database_for(&renamed).unwrap(), b2));
+    let dst = VehicleParams::dst_r100_4();
+    assert!(std::ptr::eq(
+        database_for(&dst).unwrap(),
+        default_database().unwrap()
+    ));
+    let mut heavier = heavy();
+    heavier.mass += 1.0;
+    let db = database_for(&heavier).unwrap();
+    assert!(std::ptr::eq(db, default_database().unwrap()));
+    let s = common::scenario("fig5_20_map1.toml");
+    let e = fly(&s, &FlySettings::new(Method::Oc, &heavier).with_db(db))
+        .err()
+        .expect("refused")
+        .to_string();
+    for want in ["built for vehicle", "rov-oc build-db --params", "--db bluerov2-heavy"] {
+        assert!(e.contains(want), "{want}: {e}");
+    }
+}
+
+/// Map 1 on the BlueROV2 Heavy with `rov-oc bound`, which flies LOS and OC (on the preset's
+/// own database, no `--db`): every waypoint reached, OC's final values met (the surge drag fed
+/// forward on its final straight, docs/decisions.md, D116), and every method above the minimum
+/// energy through the circles in its own time, OC much nearer it than LOS (measured 54 % and
+/// 121 % above; the vectored thrusters let the entries crab).
+#[cfg(feature = "cli")]
+#[test]
+fn oc_flies_map_1_with_its_final_values_and_every_method_is_above_the_bound() {
+    let path = common::scenario_path("fig5_20_map1.toml");
+    let v = common::json_of(common::bin().args([
+        "bound",
+        path.to_str().unwrap(),
+        "--params",
+        "bluerov2-heavy",
+        "--json",
+    ]));
+    let methods = v["methods"].as_array().unwrap();
+    let above = |name: &str| {
+        let m = methods.iter().find(|m| m["method"] == name).unwrap();
+        let (e, b) = (
+            m["energy_j"].as_f64().unwrap(),
+            m["bound"]["energy_j"].as_f64().unwrap(),
+        );
+        println!("{name}: {e:.0} J, bound {b:.0} J");
+        assert!(b > 0.0 && e > b, "{name}: {e} J against the bound {b} J");
+        100.0 * (e - b) / b
+    };
+    let (los, oc) = (above("los"), above("oc"));
+    assert!((40.0..70.0).contains(&oc), "OC {oc:.1} % above the bound");
+    assert!((100.0..140.0).contains(&los), "LOS {los:.1} % above the bound");
+    // The same OC run by `guide`: final values met within the tolerance (2 deg, 0.05 m/s).
+    let g = common::json_of(common::bin().args([
+        "guide",
+        path.to_str().unwrap(),
+        "--method",
+        "oc",
+        "--params",
+        "bluerov2-heavy",
+        "--json",
+    ]));
+    assert_eq!(g["reached"], 5, "{}", g["outcomes"]);
+    assert_eq!(g["arrival"]["met"], true, "{}", g["arrival"]);
+    let u = g["final_u_mps"]["reached"].as_f64().unwrap();
+    let psi = g["final_psi_deg"]["reached"].as_f64().unwrap();
+    assert!((u - 0.7).abs() < 0.01, "u_f {u}");
+    assert!((psi + 40.0).abs() < 0.5, "psi_f {psi}");
+    assert!(g["entries_used"].as_array().unwrap().len() > 20);
 }
