@@ -365,7 +365,11 @@ fn the_shipped_database_is_the_thesis_grid_built_good_for_the_preset() {
             *w = w.max(g);
         }
         // Only the horizontal thrusters work in the yaw plane.
-        assert!(e.solution.commands.iter().all(|c| c[4..].iter().all(|t| *t == 0.0)));
+        assert!(e
+            .solution
+            .commands
+            .iter()
+            .all(|c| c[4..].iter().all(|t| *t == 0.0)));
     }
     println!("worst terminal errors: {worst:?}");
     assert!(worst[0] <= tol.position, "{worst:?}");
@@ -400,10 +404,13 @@ fn a_preset_flies_its_own_database_and_another_vehicle_is_told_how_to_get_one() 
     assert!(std::ptr::eq(db, default_database().unwrap()));
     let s = common::scenario("fig5_20_map1.toml");
     let e = fly(&s, &FlySettings::new(Method::Oc, &heavier).with_db(db))
-        .err()
-        .expect("refused")
+        .expect_err("refused")
         .to_string();
-    for want in ["built for vehicle", "rov-oc build-db --params", "--db bluerov2-heavy"] {
+    for want in [
+        "built for vehicle",
+        "rov-oc build-db --params",
+        "--db bluerov2-heavy",
+    ] {
         assert!(e.contains(want), "{want}: {e}");
     }
 }
@@ -437,7 +444,10 @@ fn oc_flies_map_1_with_its_final_values_and_every_method_is_above_the_bound() {
     };
     let (los, oc) = (above("los"), above("oc"));
     assert!((40.0..70.0).contains(&oc), "OC {oc:.1} % above the bound");
-    assert!((100.0..140.0).contains(&los), "LOS {los:.1} % above the bound");
+    assert!(
+        (100.0..140.0).contains(&los),
+        "LOS {los:.1} % above the bound"
+    );
     // The same OC run by `guide`: final values met within the tolerance (2 deg, 0.05 m/s).
     let g = common::json_of(common::bin().args([
         "guide",

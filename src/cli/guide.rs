@@ -100,7 +100,8 @@ impl From<Nav> for NavMode {
 
 /// Load `--db FILE`, an embedded database by name (`--db thesis`, `--db default`, `--db
 /// bluerov2-heavy`; a file of that name is `./thesis`), or without `--db` the embedded one built
-/// for `vehicle` ([`rov_oc::db::embedded::database_for`]: a preset's, else the default).
+/// for `vehicle` ([`rov_oc::db::embedded::database_for`]: a preset's, else the default;
+/// docs/decisions.md, D115).
 pub fn load_database(
     path: Option<&PathBuf>,
     vehicle: &rov_oc::vehicle::VehicleParams,

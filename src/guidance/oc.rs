@@ -31,7 +31,8 @@
 //!    the database's settings) from the present state to `T`, there on `psi_f` at `u_f`, and
 //!    flown like an entry; then the final straight is flown as LOS flies it (heading held at
 //!    `psi_f`, the lateral thruster on the line, surge at `u_f`,
-//!    [`super::approach::Approach::steer`]). The last waypoint is held (neither accepted nor
+//!    [`super::approach::Approach::steer`], with the surge drag at `u_f` fed forward, which the
+//!    final leg's feed-forward held until then: docs/decisions.md, D116). The last waypoint is held (neither accepted nor
 //!    missed) until the vehicle is on the final straight, so that passing through its circle
 //!    on the way round is not an arrival. The final leg is played open loop, with no position
 //!    feedback, for up to a minute and a half: where it ends more than
