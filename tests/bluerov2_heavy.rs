@@ -466,3 +466,32 @@ fn oc_flies_map_1_with_its_final_values_and_every_method_is_above_the_bound() {
     assert!((psi + 40.0).abs() < 0.5, "psi_f {psi}");
     assert!(g["entries_used"].as_array().unwrap().len() > 20);
 }
+
+/// A random mission of the batch harness (`rov-oc batch-missions --params bluerov2-heavy`, seed 1,
+/// mission 8: yaw plane, five waypoints, `u_f` 0.37 m/s, `psi_f` 147.9 deg) by LOS and by OC on
+/// the preset's database: both complete it with the final values met, and OC needs about half
+/// LOS's energy (measured 317.7 kJ against 637.3 kJ).
+#[test]
+fn a_random_mission_is_flown_by_los_and_oc_with_the_final_values_met() {
+    use rov_oc::batch::missions::{run_one, Ending, MissionSettings};
+    use rov_oc::guidance::method::Method;
+    use rov_oc::guidance::Plane;
+    let settings = MissionSettings {
+        vehicle: heavy(),
+        ..MissionSettings::default()
+    };
+    let db = rov_oc::db::embedded::database_for(&settings.vehicle).unwrap();
+    let [los, oc] = [Method::Los, Method::Oc].map(|m| run_one(&settings, 1, 8, m, Some(db)));
+    for r in [&los, &oc] {
+        println!(
+            "{:?}: {:?}, {:.0} J in {:.1} s",
+            r.method, r.ending, r.energy, r.time
+        );
+        assert_eq!(r.plane, Plane::Yaw);
+        assert_eq!(r.ending, Ending::Completed, "{:?}", r.method);
+        let check = r.final_check.expect("u_f and psi_f requested");
+        assert!(check.ok, "{:?}: {check:?}", r.method);
+    }
+    let ratio = oc.energy / los.energy;
+    assert!((0.4..0.6).contains(&ratio), "OC / LOS energy {ratio:.3}");
+}
