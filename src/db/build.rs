@@ -41,6 +41,18 @@ pub struct BuildConfig {
     pub vehicle: VehicleParams,
 }
 
+/// The GA budget of a database build: [`default_ga_settings`] with population 18 and 4
+/// generations (82 evaluations a case instead of 156). Measured on the thesis grid: every
+/// entry the same to the bit, no GA closed loop below its entry; `solve` keeps the larger
+/// budget, whose seed the LTI Table 5.2 case needs (docs/decisions.md, D120).
+pub fn build_ga_settings() -> GaSettings {
+    GaSettings {
+        population_size: 18,
+        max_generations: 4,
+        ..default_ga_settings()
+    }
+}
+
 /// The default database's grid (`database/default-grid.toml`), as compiled in.
 pub const DEFAULT_GRID_TOML: &str = include_str!("../../database/default-grid.toml");
 
@@ -78,7 +90,7 @@ impl BuildConfig {
             grid: Grid::thesis(),
             shard: None,
             ocp: OcpSettings::default(),
-            ga: default_ga_settings(),
+            ga: build_ga_settings(),
             scp: ScpSettings::default(),
             seed: 2013,
             retry: RetryPolicy::default(),
