@@ -41,10 +41,11 @@ pub struct BuildConfig {
     pub vehicle: VehicleParams,
 }
 
-/// The GA budget of a database build: [`default_ga_settings`] with population 18 and 4
-/// generations (82 evaluations a case instead of 156). Measured on the thesis grid: every
-/// entry the same to the bit, no GA closed loop below its entry; `solve` keeps the larger
-/// budget, whose seed the LTI Table 5.2 case needs (docs/decisions.md, D120).
+/// The GA budget of the thesis database's build ([`BuildConfig::thesis`]):
+/// [`default_ga_settings`] with population 18 and 4 generations (82 evaluations a case instead
+/// of 156). Measured on the thesis grid: every entry the same to the bit, no GA closed loop
+/// below its entry; `solve` keeps the larger budget, whose seed the LTI Table 5.2 case needs
+/// (docs/decisions.md, D120).
 pub fn build_ga_settings() -> GaSettings {
     GaSettings {
         population_size: 18,
@@ -75,8 +76,11 @@ impl BuildConfig {
     pub fn default_grid() -> Self {
         let grid = Grid::from_toml_str(DEFAULT_GRID_TOML, "database/default-grid.toml")
             .expect("the committed default grid is valid (tests/db.rs)");
+        // The dense default keeps `solve`'s GA budget: the build's smaller one was measured
+        // on the thesis grid only (docs/decisions.md, D120).
         let cfg = Self {
             grid,
+            ga: default_ga_settings(),
             ..Self::thesis()
         };
         cfg.with_settings_toml(DEFAULT_SETTINGS_TOML, "database/default-settings.toml")
