@@ -157,6 +157,39 @@ fn a_start_off_the_plan_makes_the_flight_replan() {
     assert!(g.guidance.replans().is_empty());
 }
 
+/// Far off the plan (5 m, beyond the fresh re-plan's 3 m), the rest of the leg is planned again
+/// as the plan's legs are (docs/decisions.md, D110), not re-planned on the bounded budget: the
+/// first re-plan is such a solve, flown (no fallback), and the flight reaches every waypoint.
+#[test]
+fn far_off_the_plan_the_rest_of_the_leg_is_planned_again() {
+    let mut s = map();
+    let params = s.vehicle_params().unwrap();
+    let db = rov_oc::db::embedded::default_database().unwrap();
+    let turns = TurnModel::from_database(db);
+    let inputs = PlanInputs {
+        turns: &turns,
+        entries: None,
+    };
+    let settings = PlanSettings {
+        rung: Rung::Legs,
+        ..Default::default()
+    };
+    let m = s.plan_mission(&params).unwrap();
+    let plan = plan_mission(&m, &params, inputs, MissionTime::Cruise, &settings).unwrap();
+    s.initial.position[1] += 5.0;
+    let g = s.plan_guidance(&plan, &params, &settings, Some(ReplanSettings::default()));
+    let f = rov_oc::scenario::fly_guidance(&s, &params, g, NavMode::Truth).unwrap();
+    common::all_reached("5 m off the plan", &f.result);
+    let replans = f.guidance.replans();
+    let first = replans.first().expect("no re-plan");
+    assert_eq!((first.t, first.trigger), (0.0, Trigger::WaypointSwitch));
+    assert!((first.position_error - 5.0).abs() < 1e-6, "{first:?}");
+    assert!(first.rest_of_leg && first.fallback.is_none(), "{first:?}");
+    // It ends where the leg ends: no later re-plan of that leg falls back to the plan it left.
+    let later = replans.iter().filter(|r| r.leg == first.leg).skip(1);
+    assert!(later.clone().all(|r| r.fallback.is_none()), "{replans:?}");
+}
+
 fn guide(args: &[&str]) -> (bool, String) {
     let out = bin()
         .arg("guide")

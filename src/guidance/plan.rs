@@ -23,7 +23,10 @@
 //! than the thresholds solves the rest of the leg again from where the vehicle is; the new
 //! trajectory is played until it rejoins the plan. Every re-plan, used or not, is logged
 //! ([`PlanGuidance::replans`]). While Algorithm 3 steers around an obstacle there are no
-//! re-plans; after the detour the deviation triggers one.
+//! re-plans; after the detour the deviation triggers one. Far off the plan (an obstacle's
+//! detour), the rest of the leg is first planned again as the plan's legs are, and a used
+//! re-plan is followed by the rest of what it rejoined, so that the next one rejoins what is
+//! being flown (docs/decisions.md, D110).
 
 use super::{Guidance, GuidanceStep, Plane, WaypointOutcome, WaypointTracker};
 use crate::control::{Feedforward, Forces, Measurement, References, VerticalRef, YawRef};
@@ -31,10 +34,11 @@ use crate::ocp::plant::{idx, ReducedModel, NQ};
 use crate::ocp::problem::TrajectorySample;
 use crate::ocp::solve::sample_at;
 use crate::plan::leg::LegState;
+use crate::plan::leg::{LegGoal, LegSettings};
 use crate::plan::replan::{
     fresh_time, replan, Deviation, Fallback, Rejoin, ReplanSettings, Seed, Trigger,
 };
-use crate::plan::FlownLeg;
+use crate::plan::{plan_rest_of_leg, FlownLeg};
 use crate::vehicle::thrusters::{ThrusterSet, Thrusts};
 use serde::Serialize;
 
@@ -83,6 +87,9 @@ pub struct ReplanRecord {
     pub subproblems: usize,
     /// Why the plan was kept, if it was.
     pub fallback: Option<Fallback>,
+    /// `true` if the rest of the leg was planned again as the plan's legs are, far off it
+    /// (docs/decisions.md, D110), not re-planned on the bounded budget.
+    pub rest_of_leg: bool,
 }
 
 /// What the plan guidance logged over a run.
@@ -109,7 +116,7 @@ impl PlanLog {
     }
 }
 
-/// A re-planned stretch, played until it rejoins the plan.
+/// A re-planned stretch and the rest of the reference it rejoins, played to the leg's end.
 struct Patch {
     samples: Vec<TrajectorySample>,
     t0: f64,
@@ -130,6 +137,12 @@ pub const FRESH_POSITION: f64 = 3.0;
 
 /// Beyond this heading error (rad) a re-plan starts afresh (as [`FRESH_POSITION`]).
 pub const FRESH_HEADING: f64 = 30.0 * std::f64::consts::PI / 180.0;
+
+/// How far along the reference (s) a fresh re-plan rejoins it when the leg's end is farther
+/// (docs/decisions.md, D110): a fresh re-plan to the end of a leg minutes away, on the
+/// re-plan's few intervals and budget, does not converge, and the vehicle is left to the line
+/// of sight.
+pub const FRESH_REJOIN: f64 = 40.0;
 
 /// The guidance that flies a plan (module docs).
 pub struct PlanGuidance {
@@ -385,18 +398,43 @@ impl PlanGuidance {
         if !fresh && remaining < s.min_horizon {
             return;
         }
-        let rejoin = self.rejoin(&state, remaining, fresh, t);
+        let ahead = self.ahead(t);
+        let again = if fresh {
+            self.plan_again(&state, &ahead, t)
+        } else {
+            None
+        };
+        if let Some((horizon, subproblems)) = again {
+            self.last_replan = t;
+            self.replans.push(ReplanRecord {
+                t,
+                leg: self.legs[self.leg].waypoint,
+                trigger,
+                position_error: dev.position,
+                heading_error_deg: dev.heading.to_degrees(),
+                speed_error: dev.speed,
+                horizon,
+                subproblems,
+                fallback: None,
+                rest_of_leg: true,
+            });
+            return;
+        }
+        let Some(rp) = &self.replanner else {
+            return;
+        };
+        let s = &rp.settings;
+        let (rejoin, at_ref) = self.rejoin(&state, &ahead, remaining, fresh);
         if rejoin.at < s.min_horizon {
             return;
         }
         self.last_replan = t;
-        let l = &self.legs[self.leg];
-        let seed = if fresh || l.samples.is_empty() {
+        let seed = if fresh || ahead.is_empty() {
             Seed::Fresh
         } else {
             Seed::Plan {
-                samples: &l.samples,
-                offset: t - self.t_leg,
+                samples: &ahead,
+                offset: 0.0,
             }
         };
         let solved = replan(&rp.model, &state, &rejoin, seed, s);
@@ -405,13 +443,9 @@ impl PlanGuidance {
             Ok(plan) => {
                 let n = plan.report.iterations;
                 if fresh {
-                    self.slip = (self.slip + rejoin.at - remaining).max(self.slip);
+                    self.slip += (rejoin.at - at_ref).max(0.0);
                 }
-                self.patch = Some(Patch {
-                    samples: plan.samples,
-                    t0: t,
-                    time: rejoin.at,
-                });
+                self.patch = Some(Patch::joined(plan.samples, rejoin.at, &ahead, at_ref, t));
                 self.lost = false;
                 (n, None)
             }
@@ -430,58 +464,191 @@ impl PlanGuidance {
             horizon: rejoin.at,
             subproblems,
             fallback,
+            rest_of_leg: false,
         });
     }
 
-    /// Where a re-plan at `t` from `state` ends (module docs): the leg's end if it is within
-    /// the horizon or the re-plan is fresh (then in at least its shortest time), else the plan's
-    /// state a horizon ahead.
-    fn rejoin(&self, state: &LegState, remaining: f64, fresh: bool, t: f64) -> Rejoin {
+    /// The reference from `t` to the leg's end, timed from 0 at `t`: the patch if one is being
+    /// played (it runs to the leg's end, [`Patch::joined`]), else the leg's plan; empty on an
+    /// unplanned leg.
+    fn ahead(&self, t: f64) -> Vec<TrajectorySample> {
+        let (samples, from) = match &self.patch {
+            Some(p) if t - p.t0 < p.time => (&p.samples[..], t - p.t0),
+            _ => (&self.legs[self.leg].samples[..], t - self.t_leg),
+        };
+        tail(samples, from)
+    }
+
+    /// Where a re-plan from `state` ends (module docs), and how far along the reference `ahead`
+    /// that is (s): the reference's state [`ReplanSettings::horizon`] ahead, or
+    /// [`FRESH_REJOIN`] ahead for a fresh re-plan (which may take longer: the leg's end slips,
+    /// docs/decisions.md, D110); the leg's end if that is nearer or the leg is unplanned.
+    fn rejoin(
+        &self,
+        state: &LegState,
+        ahead: &[TrajectorySample],
+        remaining: f64,
+        fresh: bool,
+    ) -> (Rejoin, f64) {
         let s = &self.replanner.as_ref().expect("re-planning").settings;
-        let l = &self.legs[self.leg];
-        let last = self.leg + 1 == self.legs.len();
-        let end = l.samples.last().copied();
-        if fresh || remaining <= s.horizon || end.is_none() {
-            let state_end = end.unwrap_or_else(|| {
-                let mut e = TrajectorySample {
-                    t: l.time,
-                    pose: [l.pass[0], l.pass[1], 0.0, 0.0],
-                    vel: [l.speed, 0.0, 0.0, 0.0],
-                    thrust: Thrusts::zeros(self.thrusters.len()),
-                    command: Thrusts::zeros(self.thrusters.len()),
-                };
-                e.pose[3] = (l.pass[1] - state.q[idx::Y]).atan2(l.pass[0] - state.q[idx::X]);
-                e
-            });
+        let reach = if fresh { FRESH_REJOIN } else { s.horizon };
+        if remaining > reach && !ahead.is_empty() {
+            let state_end = sample_at(ahead, reach);
             let at = if fresh {
-                remaining.max(fresh_time(state, &state_end))
+                reach.max(fresh_time(state, &state_end))
             } else {
-                remaining
+                reach
             };
-            return Rejoin {
+            let rejoin = Rejoin {
                 at,
                 state: state_end,
-                radius: self.cfg.pass_radius,
-                tolerance: if last {
-                    self.cfg.final_tolerance
-                } else {
-                    self.cfg.pass_tolerance
-                },
-                bound: if last {
-                    self.cfg.final_bound
-                } else {
-                    (end.is_some(), true)
-                },
+                radius: s.rejoin_radius,
+                tolerance: self.cfg.pass_tolerance,
+                bound: (true, true),
             };
+            return (rejoin, reach);
         }
-        let e = t - self.t_leg;
+        (self.end_rejoin(state, ahead, remaining, fresh), remaining)
+    }
+
+    /// The leg's end as a re-plan's rejoin: the end of the reference `ahead`, or on an
+    /// unplanned leg the pass point on the bearing from `state` at the planned speed, in the
+    /// `remaining` seconds (at least [`fresh_time`] for a `fresh` re-plan).
+    fn end_rejoin(
+        &self,
+        state: &LegState,
+        ahead: &[TrajectorySample],
+        remaining: f64,
+        fresh: bool,
+    ) -> Rejoin {
+        let l = &self.legs[self.leg];
+        let last = self.leg + 1 == self.legs.len();
+        let end = ahead.last().copied();
+        let state_end = end.unwrap_or_else(|| {
+            let mut e = TrajectorySample {
+                t: l.time,
+                pose: [l.pass[0], l.pass[1], 0.0, 0.0],
+                vel: [l.speed, 0.0, 0.0, 0.0],
+                thrust: Thrusts::zeros(self.thrusters.len()),
+                command: Thrusts::zeros(self.thrusters.len()),
+            };
+            e.pose[3] = (l.pass[1] - state.q[idx::Y]).atan2(l.pass[0] - state.q[idx::X]);
+            e
+        });
+        let at = if fresh {
+            remaining.max(fresh_time(state, &state_end))
+        } else {
+            remaining
+        };
         Rejoin {
-            at: s.horizon,
-            state: l.at(e + s.horizon),
-            radius: s.rejoin_radius,
-            tolerance: self.cfg.pass_tolerance,
-            bound: (true, true),
+            at,
+            state: state_end,
+            radius: self.cfg.pass_radius,
+            tolerance: if last {
+                self.cfg.final_tolerance
+            } else {
+                self.cfg.pass_tolerance
+            },
+            bound: if last {
+                self.cfg.final_bound
+            } else {
+                (end.is_some(), true)
+            },
         }
+    }
+
+    /// Far off a planned leg, its rest planned again from `state` to its end as the plan's legs
+    /// are ([`plan_rest_of_leg`], docs/decisions.md, D110): if that reaches the end, the new
+    /// rest is played to the leg's end (which slips by what it takes longer), and its time and
+    /// SCP subproblems are returned.
+    fn plan_again(
+        &mut self,
+        state: &LegState,
+        ahead: &[TrajectorySample],
+        t: f64,
+    ) -> Option<(f64, usize)> {
+        let rp = self.replanner.as_ref()?;
+        let remaining = self.leg_time() - (t - self.t_leg);
+        if ahead.is_empty() {
+            return None;
+        }
+        let end = self.end_rejoin(state, ahead, remaining, true);
+        let p = [end.state.pose[0], end.state.pose[1]];
+        let goal = LegGoal {
+            center: p,
+            radius: end.radius,
+            pass: p,
+            heading: end.bound.0.then_some(end.state.pose[3]),
+            speed: end.bound.1.then_some(end.state.vel[0]),
+            heading_tolerance: end.tolerance.0,
+            speed_tolerance: end.tolerance.1,
+        };
+        let solved = plan_rest_of_leg(&rp.model, state, &goal, end.at, &LegSettings::default());
+        let Ok(Some(plan)) = solved else {
+            return None;
+        };
+        self.slip += (plan.time - remaining).max(0.0);
+        let done = (plan.time, plan.report.iterations);
+        self.patch = Some(Patch {
+            time: plan.time,
+            samples: plan.samples,
+            t0: t,
+        });
+        self.lost = false;
+        Some(done)
+    }
+}
+
+/// The samples of `samples` from `from` seconds on, timed from 0 there (the first interpolated
+/// at `from`); empty if there are none.
+fn tail(samples: &[TrajectorySample], from: f64) -> Vec<TrajectorySample> {
+    let Some(last) = samples.last() else {
+        return Vec::new();
+    };
+    if from >= last.t {
+        return Vec::new();
+    }
+    let first = TrajectorySample {
+        t: 0.0,
+        ..sample_at(samples, from)
+    };
+    std::iter::once(first)
+        .chain(
+            samples
+                .iter()
+                .filter(|s| s.t > from)
+                .map(|s| TrajectorySample {
+                    t: s.t - from,
+                    ..*s
+                }),
+        )
+        .collect()
+}
+
+impl Patch {
+    /// A re-plan's `samples` (`at` seconds long) from `t0`, then the reference `ahead` after
+    /// the `at_ref` seconds of it the re-plan rejoins, so that the patch runs to the leg's end
+    /// and a later re-plan rejoins the patch, not the plan it left (docs/decisions.md, D110).
+    fn joined(
+        samples: Vec<TrajectorySample>,
+        at: f64,
+        ahead: &[TrajectorySample],
+        at_ref: f64,
+        t0: f64,
+    ) -> Self {
+        let mut samples: Vec<TrajectorySample> =
+            samples.into_iter().filter(|s| s.t <= at).collect();
+        samples.extend(
+            ahead
+                .iter()
+                .filter(|s| s.t > at_ref + 1e-9)
+                .map(|s| TrajectorySample {
+                    t: s.t - at_ref + at,
+                    ..*s
+                }),
+        );
+        let time = samples.last().map_or(at, |s| s.t.max(at));
+        Self { samples, t0, time }
     }
 }
 

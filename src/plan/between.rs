@@ -58,6 +58,24 @@ fn solve_one(
     Ok(None)
 }
 
+/// The rest of a leg planned again from `start`, far off its plan (docs/decisions.md, D110):
+/// to `goal` (its heading, if fixed, taken on the start's wrap the short way round through the
+/// bearing) in `time` seconds, or the longer times of [`RETRY_TIMES`], seeded along a Hermite
+/// curve and solved as the plan's own legs are; `None` if no attempt reaches the goal.
+pub fn plan_rest_of_leg(
+    model: &ReducedModel,
+    start: &LegState,
+    goal: &LegGoal,
+    time: f64,
+    s: &LegSettings,
+) -> Result<Option<leg::LegPlan>, PlanError> {
+    let mut goal = *goal;
+    if let Some(h) = goal.heading.as_mut() {
+        *h = leg::end_heading(start, goal.pass, *h);
+    }
+    solve_one(model, start, &goal, (time, None), s)
+}
+
 /// Each leg solved as its own OCP between the pass states `passes`, in order, each from where
 /// the last ended (module docs of [`super::leg`]); the last leg ends on the mission's final values
 /// (free heading and speed without them). A leg whose OCP reaches its pass state in none of

@@ -17,7 +17,7 @@ use crate::ocp::plant::{idx, PlantKind, ReducedModel, Space};
 use crate::ocp::problem::TrajectorySample;
 use crate::vehicle::kinematics::wrap_pi;
 use crate::vehicle::VehicleParams;
-pub use between::{ends_inside, reached, solve_legs_between, RETRY_TIMES};
+pub use between::{ends_inside, plan_rest_of_leg, reached, solve_legs_between, RETRY_TIMES};
 use cruise::Cruise;
 pub use error::PlanError;
 pub use mission::{FlownLeg, Mission, MissionPlan, MissionTime, PassState, PlanSettings, Rung};
