@@ -26,11 +26,13 @@ use std::path::PathBuf;
   rov-oc batch-missions --seed 1 --scenario 12 > mission12.toml
   rov-oc batch-missions --params bluerov2-heavy --db bluerov2-heavy.rovdb
   rov-oc batch-missions --missions 20 --methods los,oc --bound
+  rov-oc batch-missions --seed 1 --bound --scenario 3 > yaw3.toml
 
 --bound draws yaw-plane missions only and measures every run that reached each waypoint against
 the mission's minimum energy at that run's own time (`rov-oc bound`): per method, how many bounds
 failed and the median and p90 of the energy above the bound. A bound costs seconds to tens of
-seconds per run.")]
+seconds per run. Its missions are not the default ones of the same seed: `--scenario N --bound`
+prints mission N of them.")]
 pub struct Args {
     /// Number of random missions.
     #[arg(long, default_value_t = 200)]
@@ -63,7 +65,7 @@ pub struct Args {
     #[arg(long)]
     pub json: bool,
     /// Print mission N of the seed as a scenario file (TOML) instead, to fly it with
-    /// `rov-oc guide`.
+    /// `rov-oc guide` (with `--bound`: mission N of the yaw-plane missions `--bound` flies).
     #[arg(long, value_name = "N")]
     pub scenario: Option<u64>,
     /// Yaw-plane missions only, each completed run against the mission bound at its own time.
@@ -80,10 +82,14 @@ pub fn run(a: Args) -> CliResult {
     if a.missions == 0 || a.missions > 100_000 {
         return Err(format!("--missions {}: give 1 to 100000 missions", a.missions).into());
     }
-    let spec = MissionSpec {
+    let mut spec = MissionSpec {
         obstacles_in_3d: a.obstacles_3d,
         ..MissionSpec::default()
     };
+    if a.bound {
+        // The missions `--bound` flies, so that `--scenario N --bound` prints the one it bounds.
+        spec.planes = [1.0, 0.0, 0.0];
+    }
     if let Some(i) = a.scenario {
         let s = rov_oc::batch::random_mission::mission(&spec, a.seed, i);
         out!("{}", toml::to_string(&s)?)?;
@@ -100,7 +106,7 @@ pub fn run(a: Args) -> CliResult {
     } else {
         None
     };
-    let mut settings = MissionSettings {
+    let settings = MissionSettings {
         spec,
         nav: a.nav.into(),
         vehicle: vehicle(a.params.as_ref(), None)?,
@@ -110,7 +116,6 @@ pub fn run(a: Args) -> CliResult {
     let (pool, _) = thread_pool(a.workers.jobs, total, "run(s)")?;
     let bar = progress_bar(a.workers.quiet, total, "runs")?;
     if a.bound {
-        settings.spec.planes = [1.0, 0.0, 0.0];
         let report = pool.install(|| {
             let done = || bar.inc(1);
             bound_batch(
