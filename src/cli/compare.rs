@@ -5,8 +5,9 @@
 //!
 //! Percentages against the first method are printed only when the runs ended alike
 //! ([`rov_oc::report::comparison`]); otherwise the report says how each ended. With LOS and OC
-//! both in the list, LOS is flown again at OC's mission time (its cruise speed scaled), which
-//! separates what OC saves by its path and schedule from what it saves by going slower.
+//! (or the planned method) both in the list, LOS is flown again at OC's (the plan's) mission
+//! time (its cruise speed scaled), which separates what OC saves by its path and schedule from
+//! what it saves by going slower.
 //! `--bound` sets each run's energy against the mission bound at that run's own mission time
 //! ([`rov_oc::report::bound::bound_from_run`], yaw plane).
 
@@ -43,9 +44,9 @@ use std::path::PathBuf;
 
 Every method flies the same plant, energy meter, navigation and current, wrapped in Algorithm 3
 where the scenario has obstacles. Percentages against the first method are printed only when the
-runs ended alike; otherwise the report says how each ended. With LOS and OC, LOS is flown again
-at OC's mission time (its cruise speed scaled), which separates what OC saves by its path and
-schedule from what it saves by going slower. --bound sets each run against the mission's minimum
+runs ended alike; otherwise the report says how each ended. With LOS and OC (or plan), LOS is
+flown again at OC's (the plan's) mission time (its cruise speed scaled), which separates what OC
+saves by its path and schedule from what it saves by going slower. --bound sets each run against the mission's minimum
 energy at that run's own mission time (yaw plane; seconds to tens of seconds per run).")]
 pub struct Args {
     /// The scenario file (TOML), or a QGroundControl / UUV Simulator mission file.
@@ -96,6 +97,17 @@ pub struct OcDetail {
     pub energy_saving_time_matched_percent: Option<f64>,
 }
 
+/// LOS flown again at another run's mission time (its cruise speed scaled, [`time_matched`]).
+#[derive(Debug, Clone, Serialize)]
+pub struct TimeMatched {
+    /// The LOS run.
+    pub los_time_matched: MissionSummary,
+    /// How it and the other run ended.
+    pub time_matched_endings: Endings,
+    /// Energy the other run saves against it (%), `None` when they ended differently.
+    pub energy_saving_time_matched_percent: Option<f64>,
+}
+
 /// The comparison of the runs.
 #[derive(Debug, Clone, Serialize)]
 pub struct Comparison {
@@ -120,6 +132,9 @@ pub struct Comparison {
     pub time_change_percent: BTreeMap<String, Option<f64>>,
     /// The OC run's details, when OC is compared.
     pub oc: Option<OcDetail>,
+    /// LOS flown at the planned method's mission time, when both are compared.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub plan: Option<TimeMatched>,
     /// Each run against the mission bound at its own time, with `--bound`.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub bounds: Vec<RunBound>,
@@ -240,6 +255,17 @@ impl Comparison {
         if let Some(d) = &self.oc {
             oc_lines(&mut o, d);
         }
+        if let Some(m) = &self.plan {
+            matched_line(
+                &mut o,
+                "the plan",
+                &m.los_time_matched,
+                (
+                    m.energy_saving_time_matched_percent,
+                    Some(&m.time_matched_endings),
+                ),
+            );
+        }
         for b in &self.bounds {
             let _ = match (b.bound, b.above_bound_percent) {
                 (Some(e), Some(p)) => writeln!(
@@ -288,26 +314,43 @@ impl Comparison {
 fn oc_lines(o: &mut String, d: &OcDetail) {
     let _ = writeln!(o, "OC: {} database entries flown", d.entries);
     if let Some(m) = &d.los_time_matched {
-        match (
+        let how = (
             d.energy_saving_time_matched_percent,
-            &d.time_matched_endings,
-        ) {
-            (Some(p), _) => {
-                let _ = writeln!(
-                    o,
-                    "LOS at OC's mission time (cruise scaled): {:.1} s, {:.0} J; OC saves {p:.2} % against it",
-                    m.time, m.energy
-                );
-            }
-            (None, Some(e)) => {
-                let why = e.mismatch.as_deref().unwrap_or("");
-                let _ = writeln!(o, "LOS at OC's mission time: not comparable: {why}");
-            }
-            (None, None) => {}
-        }
+            d.time_matched_endings.as_ref(),
+        );
+        matched_line(o, "OC", m, how);
     }
     for f in &d.fallbacks {
         let _ = writeln!(o, "OC fallback: {f}");
+    }
+}
+
+/// The line of LOS flown at `who`'s mission time: its time and energy and what `who` saves
+/// against it, or why they are not comparable.
+fn matched_line(
+    o: &mut String,
+    who: &str,
+    m: &MissionSummary,
+    how: (Option<f64>, Option<&Endings>),
+) {
+    let whose = if who == "OC" {
+        "OC's".to_string()
+    } else {
+        format!("{who}'s")
+    };
+    match how {
+        (Some(p), _) => {
+            let _ = writeln!(
+                o,
+                "LOS at {whose} mission time (cruise scaled): {:.1} s, {:.0} J; {who} saves {p:.2} % against it",
+                m.time, m.energy
+            );
+        }
+        (None, Some(e)) => {
+            let why = e.mismatch.as_deref().unwrap_or("");
+            let _ = writeln!(o, "LOS at {whose} mission time: not comparable: {why}");
+        }
+        (None, None) => {}
     }
 }
 
@@ -365,10 +408,13 @@ pub fn compare(
     setup: &Setup,
 ) -> Result<(Comparison, Vec<MissionResult>), Box<dyn std::error::Error>> {
     let mut runs = Vec::new();
-    let (mut summaries, mut oc) = (Vec::new(), None);
+    let (mut summaries, mut oc, mut plan) = (Vec::new(), None, None);
     for &m in setup.methods {
         let f = fly(s, &setup.fly_settings(m, params))?;
         let summary = MissionSummary::of_flight(s, &f);
+        if m == Method::Plan {
+            plan = Some(summary.clone());
+        }
         if m == Method::Oc {
             oc = Some((
                 summary.clone(),
@@ -401,6 +447,10 @@ pub fn compare(
                 oc_detail(s, params, setup, &cs, los_time, (starts, fallbacks))
             })
             .transpose()?,
+        plan: match (plan, los_time) {
+            (Some(p), Some(t)) => los_at(s, params, setup, &p, t)?,
+            _ => None,
+        },
         runs: summaries,
         endings,
         bounds: Vec::new(),
@@ -433,19 +483,40 @@ fn oc_detail(
         time_matched_endings: None,
         energy_saving_time_matched_percent: None,
     };
-    let Some(los_time) = los_time.filter(|_| oc.time > 0.0) else {
+    let Some(los_time) = los_time else {
         return Ok(d);
     };
-    let slower = time_matched(s, los_time, oc.time);
+    if let Some(m) = los_at(s, params, setup, oc, los_time)? {
+        d.energy_saving_time_matched_percent = m.energy_saving_time_matched_percent;
+        d.los_time_matched = Some(m.los_time_matched);
+        d.time_matched_endings = Some(m.time_matched_endings);
+    }
+    Ok(d)
+}
+
+/// LOS (which took `los_time`) flown again at the mission time of `run`, and what `run` saves
+/// against it; `None` if `run` took no time.
+fn los_at(
+    s: &Scenario,
+    params: &VehicleParams,
+    setup: &Setup,
+    run: &MissionSummary,
+    los_time: f64,
+) -> Result<Option<TimeMatched>, Box<dyn std::error::Error>> {
+    if run.time <= 0.0 {
+        return Ok(None);
+    }
+    let slower = time_matched(s, los_time, run.time);
     let r = fly(&slower, &setup.fly_settings(Method::Los, params))?;
     let matched =
         MissionSummary::new(&slower, "los (time-matched)", &r.result).with_episodes(&r.episodes);
-    let e = Endings::of(&[matched.clone(), oc.clone()]);
-    d.energy_saving_time_matched_percent =
-        relative_change(&e, matched.energy, oc.energy).map(|p| -p);
-    d.los_time_matched = Some(matched);
-    d.time_matched_endings = Some(e);
-    Ok(d)
+    let e = Endings::of(&[matched.clone(), run.clone()]);
+    Ok(Some(TimeMatched {
+        energy_saving_time_matched_percent: relative_change(&e, matched.energy, run.energy)
+            .map(|p| -p),
+        los_time_matched: matched,
+        time_matched_endings: e,
+    }))
 }
 
 /// The comparison figure: every path with the route, waypoints, acceptance circles, obstacles
