@@ -252,20 +252,7 @@ impl Comparison {
             cell(&|r| format!("{:.2}", r.track.cross_track_rms)),
         );
         self.relative_lines(&mut o);
-        if let Some(d) = &self.oc {
-            oc_lines(&mut o, d);
-        }
-        if let Some(m) = &self.plan {
-            matched_line(
-                &mut o,
-                "the plan",
-                &m.los_time_matched,
-                (
-                    m.energy_saving_time_matched_percent,
-                    Some(&m.time_matched_endings),
-                ),
-            );
-        }
+        self.detail_lines(&mut o);
         for b in &self.bounds {
             let _ = match (b.bound, b.above_bound_percent) {
                 (Some(e), Some(p)) => writeln!(
@@ -283,6 +270,20 @@ impl Comparison {
             };
         }
         o
+    }
+
+    /// OC's details and LOS flown at OC's and at the plan's mission time.
+    fn detail_lines(&self, o: &mut String) {
+        if let Some(d) = &self.oc {
+            oc_lines(o, d);
+        }
+        if let Some(m) = &self.plan {
+            let how = (
+                m.energy_saving_time_matched_percent,
+                Some(&m.time_matched_endings),
+            );
+            matched_line(o, "the plan", &m.los_time_matched, how);
+        }
     }
 
     /// The percentages against the reference, or why there are none; why final values were

@@ -406,18 +406,7 @@ impl PlanGuidance {
         };
         if let Some((horizon, subproblems)) = again {
             self.last_replan = t;
-            self.replans.push(ReplanRecord {
-                t,
-                leg: self.legs[self.leg].waypoint,
-                trigger,
-                position_error: dev.position,
-                heading_error_deg: dev.heading.to_degrees(),
-                speed_error: dev.speed,
-                horizon,
-                subproblems,
-                fallback: None,
-                rest_of_leg: true,
-            });
+            self.record(t, (trigger, &dev), (horizon, subproblems, None), true);
             return;
         }
         let Some(rp) = &self.replanner else {
@@ -454,6 +443,23 @@ impl PlanGuidance {
                 (subproblems, Some(f))
             }
         };
+        self.record(
+            t,
+            (trigger, &dev),
+            (rejoin.at, subproblems, fallback),
+            false,
+        );
+    }
+
+    /// Log a re-plan at `t` on the current leg: why and how far off, its horizon, subproblems
+    /// and fallback, and whether it planned the rest of the leg again.
+    fn record(
+        &mut self,
+        t: f64,
+        (trigger, dev): (Trigger, &Deviation),
+        (horizon, subproblems, fallback): (f64, usize, Option<Fallback>),
+        rest_of_leg: bool,
+    ) {
         self.replans.push(ReplanRecord {
             t,
             leg: self.legs[self.leg].waypoint,
@@ -461,10 +467,10 @@ impl PlanGuidance {
             position_error: dev.position,
             heading_error_deg: dev.heading.to_degrees(),
             speed_error: dev.speed,
-            horizon: rejoin.at,
+            horizon,
             subproblems,
             fallback,
-            rest_of_leg: false,
+            rest_of_leg,
         });
     }
 
