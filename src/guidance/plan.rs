@@ -380,20 +380,8 @@ impl PlanGuidance {
         let thrust = r.map_or(Thrusts::zeros(th.len()), |r| th.compact(&r.thrust));
         let state = measured_state(m, thrust);
         let dev = Deviation::of(&state, r.unwrap_or(&end));
-        let (trigger, fresh) = match r {
-            None => (Trigger::OffPlan, true),
-            Some(_) => {
-                let Some(trigger) = dev.trigger(&s.thresholds) else {
-                    return;
-                };
-                let trigger = if switched {
-                    Trigger::WaypointSwitch
-                } else {
-                    trigger
-                };
-                let fresh = dev.position > FRESH_POSITION || dev.heading.abs() > FRESH_HEADING;
-                (trigger, fresh)
-            }
+        let Some((trigger, fresh)) = trigger_of(&dev, &s.thresholds, r.is_some(), switched) else {
+            return;
         };
         if !fresh && remaining < s.min_horizon {
             return;
@@ -603,6 +591,27 @@ impl PlanGuidance {
         self.lost = false;
         Some(done)
     }
+}
+
+/// Why to re-plan with the deviation `dev` from the reference (`planned`: there is one; at a
+/// waypoint `switched` to), and whether afresh; `None` inside the thresholds `th`.
+fn trigger_of(
+    dev: &Deviation,
+    th: &crate::plan::replan::Thresholds,
+    planned: bool,
+    switched: bool,
+) -> Option<(Trigger, bool)> {
+    if !planned {
+        return Some((Trigger::OffPlan, true));
+    }
+    let trigger = dev.trigger(th)?;
+    let trigger = if switched {
+        Trigger::WaypointSwitch
+    } else {
+        trigger
+    };
+    let fresh = dev.position > FRESH_POSITION || dev.heading.abs() > FRESH_HEADING;
+    Some((trigger, fresh))
 }
 
 /// The samples of `samples` from `from` seconds on, timed from 0 there (the first interpolated
