@@ -10,9 +10,10 @@ use rov_oc::plan::leg::LegState;
 use rov_oc::plan::replan::ReplanSettings;
 use rov_oc::plan::replan::{Deviation, Thresholds, Trigger};
 use rov_oc::plan::turn::TurnModel;
-use rov_oc::plan::{plan_mission, MissionTime, PlanInputs, PlanSettings, Rung};
+use rov_oc::plan::{plan_mission, MissionPlan, MissionTime, PlanInputs, PlanSettings, Rung};
 use rov_oc::report::energy::bound_problem;
 use rov_oc::scenario::{FlySettings, MethodLog, NavMode, Scenario};
+use rov_oc::vehicle::VehicleParams;
 
 /// A short yaw-plane map: three waypoints, turns of 40-70 deg, final values.
 const MAP: &str = r#"
@@ -117,12 +118,9 @@ fn replan_triggers_at_its_thresholds() {
     assert_eq!(at(0.6, 6.0, 0.06), Some(Trigger::Position));
 }
 
-/// A vehicle that starts 2 m to starboard of where its plan starts is off the plan at the
-/// first waypoint switch (the start): the flight re-plans from where it is (logged with its
-/// trigger) and still reaches every waypoint; without the re-planner it never re-plans.
-#[test]
-fn a_start_off_the_plan_makes_the_flight_replan() {
-    let mut s = map();
+/// The scenario's vehicle, the `Legs` rung's settings and the plan of `s` at its cruise time
+/// on the default database's turns.
+fn legs_plan(s: &Scenario) -> (VehicleParams, PlanSettings, MissionPlan) {
     let params = s.vehicle_params().unwrap();
     let db = rov_oc::db::embedded::default_database().unwrap();
     let turns = TurnModel::from_database(db);
@@ -136,6 +134,16 @@ fn a_start_off_the_plan_makes_the_flight_replan() {
     };
     let m = s.plan_mission(&params).unwrap();
     let plan = plan_mission(&m, &params, inputs, MissionTime::Cruise, &settings).unwrap();
+    (params, settings, plan)
+}
+
+/// A vehicle that starts 2 m to starboard of where its plan starts is off the plan at the
+/// first waypoint switch (the start): the flight re-plans from where it is (logged with its
+/// trigger) and still reaches every waypoint; without the re-planner it never re-plans.
+#[test]
+fn a_start_off_the_plan_makes_the_flight_replan() {
+    let mut s = map();
+    let (params, settings, plan) = legs_plan(&s);
     s.initial.position[1] += 2.0;
     let fly = |replan: Option<ReplanSettings>| {
         let g = s.plan_guidance(&plan, &params, &settings, replan);
@@ -163,19 +171,7 @@ fn a_start_off_the_plan_makes_the_flight_replan() {
 #[test]
 fn far_off_the_plan_the_rest_of_the_leg_is_planned_again() {
     let mut s = map();
-    let params = s.vehicle_params().unwrap();
-    let db = rov_oc::db::embedded::default_database().unwrap();
-    let turns = TurnModel::from_database(db);
-    let inputs = PlanInputs {
-        turns: &turns,
-        entries: None,
-    };
-    let settings = PlanSettings {
-        rung: Rung::Legs,
-        ..Default::default()
-    };
-    let m = s.plan_mission(&params).unwrap();
-    let plan = plan_mission(&m, &params, inputs, MissionTime::Cruise, &settings).unwrap();
+    let (params, settings, plan) = legs_plan(&s);
     s.initial.position[1] += 5.0;
     let g = s.plan_guidance(&plan, &params, &settings, Some(ReplanSettings::default()));
     let f = rov_oc::scenario::fly_guidance(&s, &params, g, NavMode::Truth).unwrap();
