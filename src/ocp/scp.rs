@@ -290,6 +290,12 @@ impl Layout {
     fn rev(&self, k: usize, i: usize, g: usize, part: usize) -> usize {
         self.r0 + 4 * (k * self.na + self.split[i]) + 2 * g + part
     }
+    /// The l1 norm of the virtual control `nu+, nu-` in the solution `x`: the variables from
+    /// `v0` up to the reverse parts of the thrusters with two laws, which are thrust, not
+    /// defect.
+    fn virtual_control(&self, x: &[f64]) -> f64 {
+        x[self.v0..self.r0].iter().map(|v| v.abs()).sum()
+    }
     /// Whether thruster `i` has two laws.
     fn two_laws(&self, i: usize) -> bool {
         self.split[i] != usize::MAX
@@ -788,7 +794,7 @@ impl<'a> Scp<'a> {
         };
         let predicted = self.j_ref - self.model_value(&x);
         self.last_decrease = predicted.abs() / self.j_ref.max(1.0);
-        self.virtual_control = x[self.layout.v0..].iter().map(|v| v.abs()).sum();
+        self.virtual_control = self.layout.virtual_control(&x);
         let mut trial = self.extract(&x);
         let mut j_new = self.merit(&trial);
         let accepted = self.j_ref - j_new >= self.settings.rho_accept * predicted;
@@ -1250,6 +1256,36 @@ mod tests {
         assert_eq!(qp_tolerance(1e-7), QP_TOLERANCE);
         assert_eq!(qp_tolerance(0.0), QP_TOLERANCE);
         assert_eq!(qp_tolerance(f64::NAN), QP_TOLERANCE);
+    }
+
+    /// The virtual control is `nu` alone: a solution whose only nonzero variables are the
+    /// reverse parts `(s', r)` of the BlueROV2 Heavy's two-law thrusters has none, and one
+    /// with every `nu` at 1e-3 has `2 n nqa 1e-3` of it, whatever its reverse parts.
+    #[test]
+    fn the_virtual_control_leaves_out_the_reverse_parts() {
+        use super::super::plant::{PlantKind, ReducedModel, Space};
+        use crate::vehicle::presets::Preset;
+        let p = Preset::Bluerov2Heavy.params();
+        let model = ReducedModel::new(PlantKind::Nonlinear, Space::YawPlane, &p, [0.0; 3]);
+        let nt = model.thrusters.len();
+        let tr = Transcription {
+            model,
+            n: 5,
+            h: 1.0,
+            substeps: 2,
+            q0: [0.0; NQ],
+            t0: Thrusts::from_fn(nt, |_| 0.0),
+            path_boxes: vec![],
+            terminal_boxes: vec![],
+        };
+        let l = Layout::new(&tr);
+        assert!(l.na > 0 && l.vars > l.r0, "the T200 has two laws");
+        let mut x = vec![0.0; l.vars];
+        x[l.r0..].iter_mut().for_each(|v| *v = 2.0);
+        assert_eq!(l.virtual_control(&x), 0.0);
+        x[l.v0..l.r0].iter_mut().for_each(|v| *v = 1e-3);
+        let want = 2.0 * (l.n * l.nqa) as f64 * 1e-3;
+        assert!((l.virtual_control(&x) - want).abs() < 1e-12);
     }
 
     #[test]
