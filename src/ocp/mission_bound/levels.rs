@@ -5,7 +5,8 @@
 //!
 //! The coarse mesh integrates each interval in as many RK4 substeps as a fine one (substeps
 //! `coarsening` times longer), and the fine solve after it starts with a trust region that
-//! shrinks with the mesh ([`refinement_radius`]): docs/decisions.md, D105.
+//! shrinks with the mesh ([`refinement_radius`]): docs/decisions.md, D105. The coarse commands
+//! reach the fine mesh interpolated linearly, not held (D131).
 
 use super::result::{finish, Solved};
 use super::solve::solve;
@@ -13,6 +14,7 @@ use super::start::{lagged_thrusts, transcription, Start};
 use super::{BoundSettings, MissionBound, MissionBoundProblem};
 use crate::ocp::plant::{idx, NQ};
 use crate::ocp::transcription::Iterate;
+use crate::vehicle::thrusters::{ThrusterSet, Thrusts};
 use crate::vehicle::VehicleParams;
 
 /// Fewest coarse intervals for which the coarse mesh is solved first.
@@ -71,9 +73,10 @@ pub(super) fn solve_levels(
     }
 }
 
-/// The coarse optimum on the fine mesh: fine interval `m i + r` holds coarse interval `i`'s
-/// commands, its node states flown from coarse node `i` (so coarse node `i` is fine node
-/// `m i`, and so are the pass nodes).
+/// The coarse optimum on the fine mesh (docs/decisions.md, D131): the fine commands
+/// interpolated linearly between the coarse intervals' midpoints ([`interpolated`]), each
+/// coarse interval's inner nodes flown on the fine mesh from its first node, and coarse node
+/// `i` kept as fine node `m i` (so are the pass nodes): its defects sit at the coarse nodes.
 fn refined(
     p: &MissionBoundProblem,
     params: &VehicleParams,
@@ -85,22 +88,16 @@ fn refined(
     let m = s.coarsening;
     let tr = transcription(p, params, s, z.q[ct.n][idx::PSI]);
     debug_assert_eq!(tr.n, m * ct.n);
-    let c: Vec<_> = (0..tr.n).map(|k| z.c[k / m]).collect();
-    let q: Vec<[f64; NQ]> = (0..=tr.n)
-        .map(|k| {
-            let (i, r) = (k / m, k % m);
-            if r == 0 {
-                return z.q[i];
-            }
-            let steps = r * tr.substeps;
-            ct.model
-                .advance(&z.q[i], &z.t[i], &z.c[i], r as f64 * tr.h, steps)
-                .0
-        })
-        .collect();
-    let mut q = q;
-    q[0] = tr.q0;
+    let c = interpolated(&z.c, m, &tr.model.thrusters);
     let t = lagged_thrusts(&tr, &c);
+    let mut q: Vec<[f64; NQ]> = vec![tr.q0; tr.n + 1];
+    for k in 0..tr.n {
+        q[k + 1] = if (k + 1) % m == 0 {
+            z.q[(k + 1) / m]
+        } else {
+            tr.model.advance(&q[k], &t[k], &c[k], tr.h, tr.substeps).0
+        };
+    }
     Start {
         name: coarse.name,
         nodes: solved.nodes.iter().map(|k| k * m).collect(),
@@ -111,9 +108,44 @@ fn refined(
     }
 }
 
+/// The commands of a mesh `m` times finer than that of `coarse`: each coarse command taken at
+/// its interval's midpoint, linear between midpoints and held before the first and after the
+/// last, saturated. A coarse optimum's commands held piecewise constant are a staircase that
+/// every fine step must smooth under one trust region over the whole mission (D131).
+fn interpolated(coarse: &[Thrusts], m: usize, th: &ThrusterSet) -> Vec<Thrusts> {
+    let last = coarse.len() - 1;
+    (0..m * coarse.len())
+        .map(|k| {
+            let s = ((k as f64 + 0.5) / m as f64 - 0.5).clamp(0.0, last as f64);
+            let i = (s.floor() as usize).min(last);
+            let (a, b, f) = (&coarse[i], &coarse[(i + 1).min(last)], s - i as f64);
+            let v: Vec<f64> = a.iter().zip(b.iter()).map(|(a, b)| a + f * (b - a)).collect();
+            th.saturate(&v)
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Commands of a linear ramp are the ramp at the fine midpoints, and held at the ends:
+    /// coarse `[0, 1.5, 3]` N on a mesh three times finer are `0, 0, 0.5, 1, ..., 3, 3`.
+    #[test]
+    fn coarse_commands_are_interpolated_between_midpoints() {
+        let p = VehicleParams::dst_r100_4();
+        let th = &p.thrusters.horizontal();
+        let coarse: Vec<Thrusts> = [0.0, 1.5, 3.0]
+            .iter()
+            .map(|&v| Thrusts::from_fn(th.len(), |_| v))
+            .collect();
+        let fine = interpolated(&coarse, 3, th);
+        let want = [0.0, 0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 3.0];
+        assert_eq!(fine.len(), 9);
+        for (k, (f, w)) in fine.iter().zip(want).enumerate() {
+            assert!(f.iter().all(|v| (v - w).abs() < 1e-12), "interval {k}: {f:?}");
+        }
+    }
 
     /// The fine solve's first region: the SCP's own 0.2 on short missions, 0.05 at 500
     /// intervals, half that at 2000, never below 0.01.
