@@ -110,15 +110,34 @@ fn random_missions_flown_by_los_have_a_bound_below_them() {
     }
 }
 
-/// The same missions on a mesh twice as fine (h = 1 s): the bound moves by less than 0.5 %.
+/// Seed 7's missions whose bound the ignored mesh test compares by default: the three above and
+/// two longer ones.
+const MESH_SAMPLE: [u64; 5] = [0, 3, 18, 1, 5];
+
+/// The missions of `ROV_OC_MESH_MISSIONS` (seed 7 mission indices, comma-separated), else
+/// [`MESH_SAMPLE`].
+fn mesh_sample() -> Vec<u64> {
+    match std::env::var("ROV_OC_MESH_MISSIONS") {
+        Ok(v) => v
+            .split(',')
+            .map(|i| i.trim().parse().expect("ROV_OC_MESH_MISSIONS: mission indices"))
+            .collect(),
+        Err(_) => MESH_SAMPLE.to_vec(),
+    }
+}
+
+/// Seed 7's missions flown by LOS, each bound at LOS's time on a mesh twice as fine (h = 1 s,
+/// coarse mesh 3 s): the bound moves by less than 0.5 % (docs/optimal-control.md).
 /// `cargo test --release --test mission_bound -- --ignored --nocapture`
+/// (`ROV_OC_MESH_MISSIONS=0,3` picks the missions).
 #[test]
 #[ignore]
 fn random_mission_bounds_are_mesh_converged() {
     let settings = random_settings();
-    for i in RANDOM_SAMPLE {
+    for i in mesh_sample() {
         let s = mission(&settings.spec, 7, i);
         let f = fly(&settings, &s, Method::Los, None).unwrap();
+        common::all_reached(&format!("mission {i}"), &f.result);
         let e = |h: f64| {
             let bs = BoundSettings {
                 max_interval: h,
@@ -128,11 +147,13 @@ fn random_mission_bounds_are_mesh_converged() {
         };
         let (e2, e1) = (e(2.0), e(1.0));
         println!(
-            "seed 7 mission {i} in {:.1} s: h = 2 s {e2:.1} J, h = 1 s {e1:.1} J ({:+.3} %)",
+            "seed 7 mission {i}: {} waypoints in {:.1} s: h = 2 s {e2:.1} J, h = 1 s {e1:.1} J \
+             ({:+.3} %)",
+            s.route.waypoints.len(),
             f.result.final_state.t,
             100.0 * (e2 - e1) / e1
         );
-        assert!((e2 - e1).abs() < 0.005 * e1);
+        assert!((e2 - e1).abs() < 0.005 * e1, "mission {i}");
     }
 }
 

@@ -1,7 +1,7 @@
 //! Coarse, then fine ([`super`], "Two meshes"): a start is solved first on a mesh
-//! [`BoundSettings::coarsening`] times coarser, whose optimum, each coarse interval's commands
-//! held over its fine intervals, is a trajectory of the fine mesh with the coarse one's
-//! defects only; the fine solve goes on from there.
+//! [`BoundSettings::coarsening`] times coarser, whose optimum, its commands interpolated
+//! between the coarse intervals' midpoints, is a trajectory of the fine mesh with defects at
+//! the coarse nodes only; the fine solve goes on from there.
 //!
 //! The coarse mesh integrates each interval in as many RK4 substeps as a fine one (substeps
 //! `coarsening` times longer), and the fine solve after it starts with a trust region that

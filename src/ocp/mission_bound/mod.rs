@@ -43,9 +43,10 @@
 //!
 //! A start is solved first on a mesh [`BoundSettings::coarsening`] times coarser (where that
 //! still has 40 intervals; its RK4 substeps as many per interval as the fine mesh's), and the
-//! coarse optimum, each coarse interval's commands held over its fine intervals, starts the
-//! fine solve with the coarse penalty weights and a trust region that shrinks as the mesh
-//! grows (docs/decisions.md, D105): the fine mesh then needs few subproblems. If the coarse
+//! coarse optimum, its commands interpolated linearly between the coarse intervals' midpoints
+//! (docs/decisions.md, D131), starts the fine solve with the coarse penalty weights and a
+//! trust region that shrinks as the mesh grows (D105): the fine mesh then needs few
+//! subproblems, none of them rejected on the surveys of `benches/bound.rs`. If the coarse
 //! solve or the fine one after it fails, the fine mesh is solved from the start itself.
 //!
 //! # Pass times
