@@ -120,7 +120,11 @@ fn mesh_sample() -> Vec<u64> {
     match std::env::var("ROV_OC_MESH_MISSIONS") {
         Ok(v) => v
             .split(',')
-            .map(|i| i.trim().parse().expect("ROV_OC_MESH_MISSIONS: mission indices"))
+            .map(|i| {
+                i.trim()
+                    .parse()
+                    .expect("ROV_OC_MESH_MISSIONS: mission indices")
+            })
             .collect(),
         Err(_) => MESH_SAMPLE.to_vec(),
     }

@@ -119,7 +119,11 @@ fn interpolated(coarse: &[Thrusts], m: usize, th: &ThrusterSet) -> Vec<Thrusts> 
             let s = ((k as f64 + 0.5) / m as f64 - 0.5).clamp(0.0, last as f64);
             let i = (s.floor() as usize).min(last);
             let (a, b, f) = (&coarse[i], &coarse[(i + 1).min(last)], s - i as f64);
-            let v: Vec<f64> = a.iter().zip(b.iter()).map(|(a, b)| a + f * (b - a)).collect();
+            let v: Vec<f64> = a
+                .iter()
+                .zip(b.iter())
+                .map(|(a, b)| a + f * (b - a))
+                .collect();
             th.saturate(&v)
         })
         .collect()
@@ -143,7 +147,10 @@ mod tests {
         let want = [0.0, 0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 3.0];
         assert_eq!(fine.len(), 9);
         for (k, (f, w)) in fine.iter().zip(want).enumerate() {
-            assert!(f.iter().all(|v| (v - w).abs() < 1e-12), "interval {k}: {f:?}");
+            assert!(
+                f.iter().all(|v| (v - w).abs() < 1e-12),
+                "interval {k}: {f:?}"
+            );
         }
     }
 
