@@ -63,7 +63,9 @@
 //! clarabel is set up once ([`DefaultSolver::new`], with presolve and zero-dropping off, which
 //! data updates require) and later subproblems only refill `A` and `b`
 //! ([`DefaultSolver::update_A`], [`DefaultSolver::update_b`]): the equilibration and the
-//! symbolic factorization of the KKT matrix are reused.
+//! symbolic factorization of the KKT matrix are reused. clarabel's interior-point steps are
+//! longer than its defaults ([`QP_MAX_STEP_FRACTION`], [`QP_BACKTRACK`]; docs/decisions.md,
+//! D140); its supernodal LDL and its other settings stay as they are (D141).
 
 use super::plant::NQ;
 use super::sensitivity::MAX_VARS;
@@ -86,6 +88,15 @@ pub const QP_TOLERANCE: f64 = 1e-6;
 /// clarabel's loosest tolerance, for the first subproblem and those far from convergence
 /// (docs/decisions.md, D100).
 pub const QP_TOLERANCE_LOOSE: f64 = 1e-4;
+
+/// clarabel's largest step, as a fraction of the step to the cones' boundary: 0.999 (clarabel's
+/// default is 0.99). With [`QP_BACKTRACK`], 12.6 % fewer interior-point iterations over the
+/// thesis grid with the entries' energies within 0.03 % (docs/decisions.md, D140).
+pub const QP_MAX_STEP_FRACTION: f64 = 0.999;
+
+/// The factor by which clarabel shortens a step that leaves the power cones' interior: 0.9
+/// (clarabel's default is 0.8): finer backtracking keeps longer steps (docs/decisions.md, D140).
+pub const QP_BACKTRACK: f64 = 0.9;
 
 /// The clarabel tolerance of a subproblem is this factor times the predicted relative decrease
 /// of the one before, within `[QP_TOLERANCE, QP_TOLERANCE_LOOSE]` ([`qp_tolerance`]).
@@ -367,6 +378,9 @@ pub struct Scp<'a> {
     last_decrease: f64,
     /// The clarabel tolerance the solver is set to.
     qp_tol: f64,
+    /// clarabel's step settings `[max_step_fraction, linesearch_backtrack_step]`
+    /// ([`QP_MAX_STEP_FRACTION`], [`QP_BACKTRACK`]).
+    qp_steps: [f64; 2],
     report: ScpReport,
     /// Second-order cone constraints on node positions (module docs).
     passes: Vec<PassConstraint>,
@@ -427,6 +441,7 @@ impl<'a> Scp<'a> {
             virtual_control: 0.0,
             last_decrease: f64::INFINITY,
             qp_tol: QP_TOLERANCE_LOOSE,
+            qp_steps: [QP_MAX_STEP_FRACTION, QP_BACKTRACK],
             report: ScpReport::empty(),
             settings: settings.clone(),
             layout,
@@ -575,10 +590,11 @@ impl<'a> Scp<'a> {
     }
 
     /// clarabel's settings: presolve and zero-dropping off (data updates need them off), the
-    /// gap and feasibility tolerances at [`QP_TOLERANCE`], and no iterative refinement of
+    /// gap and feasibility tolerances at `tol` ([`qp_tolerance`]), no iterative refinement of
     /// the KKT solves: it took a fifth of a case's time on the grid, and without it the
     /// subproblems need the same number of interior-point iterations and the stored energies
-    /// do not change (docs/optimal-control.md).
+    /// do not change (docs/optimal-control.md); and longer interior-point steps
+    /// ([`QP_MAX_STEP_FRACTION`], [`QP_BACKTRACK`]; docs/decisions.md, D140).
     fn clarabel_settings(&self, tol: f64) -> DefaultSettings<f64> {
         DefaultSettingsBuilder::default()
             .verbose(false)
@@ -589,6 +605,8 @@ impl<'a> Scp<'a> {
             .tol_gap_rel(tol)
             .tol_feas(tol)
             .iterative_refinement_enable(false)
+            .max_step_fraction(self.qp_steps[0])
+            .linesearch_backtrack_step(self.qp_steps[1])
             .build()
             .expect("valid clarabel settings")
     }
@@ -1250,6 +1268,58 @@ mod tests {
         assert_eq!(qp_tolerance(1e-7), QP_TOLERANCE);
         assert_eq!(qp_tolerance(0.0), QP_TOLERANCE);
         assert_eq!(qp_tolerance(f64::NAN), QP_TOLERANCE);
+    }
+
+    /// D140: on a thesis-grid case (20 m at 45 deg, from rest to 0.65 m/s, from the straight
+    /// line) the longer interior-point steps take about a quarter fewer clarabel iterations than
+    /// clarabel's default steps (measured 78 against 102, in 7 subproblems each), to the same
+    /// energy within 0.01 %.
+    #[test]
+    fn longer_interior_point_steps_take_fewer_iterations_to_the_same_energy() {
+        use crate::control::AutopilotGains;
+        use crate::ocp::problem::{Endpoint, OcpSettings, Problem, Space};
+        use crate::vehicle::VehicleParams;
+        let psi = 45f64.to_radians();
+        let to = Endpoint {
+            x: 20.0 * psi.cos(),
+            y: 20.0 * psi.sin(),
+            u: 0.65,
+            psi,
+            ..Endpoint::default()
+        };
+        let (params, gains) = (VehicleParams::dst_r100_4(), AutopilotGains::default());
+        let p = Problem::new(
+            Endpoint::default(),
+            to,
+            Space::YawPlane,
+            OcpSettings::default(),
+            &params,
+            gains,
+        )
+        .unwrap();
+        let tr = p.transcription();
+        let run = |steps: [f64; 2]| {
+            let mut scp =
+                Scp::new(&tr, p.straight_line_seed(&tr), &ScpSettings::default()).unwrap();
+            scp.qp_steps = steps;
+            scp.run().1
+        };
+        let longer = run([QP_MAX_STEP_FRACTION, QP_BACKTRACK]);
+        let clarabel = run([0.99, 0.8]);
+        assert!(longer.status.is_converged() && clarabel.status.is_converged());
+        assert!(
+            (longer.qp_iterations as f64) < 0.85 * clarabel.qp_iterations as f64,
+            "{} against {} interior-point iterations",
+            longer.qp_iterations,
+            clarabel.qp_iterations
+        );
+        let rel = (longer.energy - clarabel.energy).abs() / clarabel.energy;
+        assert!(
+            rel < 1e-4,
+            "{} J against {} J",
+            longer.energy,
+            clarabel.energy
+        );
     }
 
     #[test]
