@@ -229,3 +229,57 @@ fn heading_steps_across_180_take_the_short_way() {
         );
     }
 }
+
+/// Fly the nonlinear model at 0.6 m/s for `t1` s on the heading reference `first`, then for
+/// `t2` s on `second`, each `(planned, psi_ref)`: in planned-heading mode or not. The heading
+/// (rad) at the end.
+fn heading_after_a_change(first: (bool, f64), second: (bool, f64), t1: f64, t2: f64) -> f64 {
+    use rov_oc::control::{Autopilot, Feedforward, Measurement, References, VerticalRef, YawRef};
+    let sim = nonlinear();
+    let mut ap = Autopilot::new(sim.plant.params(), AutopilotGains::default());
+    let mut s = rov_oc::sim::State::at_rest(nalgebra::Vector6::zeros());
+    s.nu[0] = 0.6;
+    let steps = |t: f64| (t / DT).round() as usize;
+    for (k, (planned, psi)) in std::iter::repeat_n(first, steps(t1))
+        .chain(std::iter::repeat_n(second, steps(t2)))
+        .enumerate()
+    {
+        let r = References {
+            surge: 0.6,
+            sway: None,
+            yaw: YawRef::Heading(psi),
+            vertical: VerticalRef::Depth(0.0),
+        };
+        let ff = Feedforward {
+            planned,
+            ..Feedforward::default()
+        };
+        let m = Measurement {
+            eta: s.eta,
+            nu: s.nu,
+        };
+        let cmd = ap.update_with_feedforward(&r, &m, DT, &ff);
+        sim.step(&mut s, &cmd);
+        assert!(s.eta[5].is_finite(), "step {k}");
+    }
+    s.eta[5]
+}
+
+/// docs/decisions.md, D126: a heading reference that jumps where the heading loop changes
+/// between heading and planned-heading mode (Algorithm 3 handing back to a played trajectory,
+/// or a trajectory ending into a line of sight) is followed like any heading step. The loop
+/// used to load the jump's proportional moment into its integrator (`ki` 0.0126): -5.5 N m,
+/// clamped to the loop's -4.2 N m, which holds the heading 15 deg short of a 20 deg jump for
+/// minutes.
+#[test]
+fn a_heading_jump_at_a_change_of_yaw_mode_is_followed_without_an_offset() {
+    let jump = 20f64.to_radians();
+    for (from, to) in [(false, true), (true, false)] {
+        let psi = heading_after_a_change((from, 0.0), (to, jump), 20.0, 30.0);
+        assert!(
+            (psi - jump).abs() < 0.5f64.to_radians(),
+            "planned {from} -> {to}: {:.2} deg for 20",
+            psi.to_degrees()
+        );
+    }
+}

@@ -30,8 +30,19 @@
 //! ## Mode switches
 //!
 //! [`YawRef`] selects heading or yaw-rate control and [`VerticalRef`] depth or heave-speed
-//! control at every sample. Switching is bumpless: the loop taking over is initialized so that its
-//! first output equals the last output of the loop it replaces ([`Pid::initialize`]).
+//! control at every sample. Switching between loops is bumpless: the loop taking over is
+//! initialized so that its first output equals the last output of the loop it replaces
+//! ([`Pid::initialize`]), without the feed-forward of a planned trajectory that starts or ends
+//! (docs/decisions.md, D52).
+//!
+//! A heading and a planned heading ([`Feedforward::planned`]) are one loop, the heading loop,
+//! on two frames of its measurement: a change between them keeps the loop's integral (its
+//! estimate of the steady yaw disturbance) and re-primes only its derivative's filter
+//! ([`Pid::rebase`]; docs/decisions.md, D126). Loading the last output instead would load the
+//! proportional term of the old error into the integrator whenever the heading reference jumps
+//! at the change (Algorithm 3 handing back to a played trajectory, an entry that starts off the
+//! heading flown), and with the heading loop's `ki` of about 0.01 the integrator holds such a
+//! moment as a heading offset for minutes (12-14 deg after a detour in the traced missions).
 //!
 //! ## Cost
 //!
@@ -385,15 +396,14 @@ impl Loops {
             YawRef::Rate(rr) => (YawMode::Rate, &mut self.yaw_rate, rr, nu[5]),
         };
         pid.set_limits(lo - ff.n, hi - ff.n);
-        // A change of yaw mode is bumpless for the loop's own output: the feed-forward of a
-        // planned trajectory that starts or ends is not loaded into the integrator, which
-        // (heading `ki` about 0.01) would hold it as a heading offset for many minutes (an
-        // entry ending with a 2 N m yaw moment left 7 deg on the final heading).
+        // A change of yaw mode (module docs, "Mode switches"): between a heading and a planned
+        // heading the loop stays the same and keeps its integral; from the yaw-rate loop the
+        // heading loop takes over bumplessly, the feed-forward not loaded into it.
         if self.yaw_mode != Some(mode) {
-            if self.yaw_mode.is_some() {
-                pid.initialize(sp, meas, self.forces.n - self.feedforward_n);
-            } else {
-                pid.reset();
+            match self.yaw_mode {
+                Some(old) if (old == YawMode::Rate) == (mode == YawMode::Rate) => pid.rebase(meas),
+                Some(_) => pid.initialize(sp, meas, self.forces.n - self.feedforward_n),
+                None => pid.reset(),
             }
             self.yaw_mode = Some(mode);
         }

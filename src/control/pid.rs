@@ -202,6 +202,17 @@ impl Pid {
         self.last = out;
     }
 
+    /// The same loop on a new frame of its measurement (a heading loop moving between the
+    /// heading and the deviation from a planned heading): prime the derivative's filter with
+    /// `measurement`, so its change of frame is no derivative kick, and keep the integral, the
+    /// loop's estimate of the steady disturbance. A non-finite `measurement` changes nothing.
+    pub fn rebase(&mut self, measurement: f64) {
+        if measurement.is_finite() {
+            self.y_f = measurement;
+            self.primed = true;
+        }
+    }
+
     /// One sample: error `setpoint - measurement` (wrapped for angular loops), sample time `dt`.
     pub fn update(&mut self, setpoint: f64, measurement: f64, dt: f64) -> f64 {
         if !(dt.is_finite() && dt > 0.0 && setpoint.is_finite() && measurement.is_finite()) {
