@@ -245,3 +245,37 @@ fn pitch_plane_and_3d_missions_are_flown_by_los() {
         assert!(log.time.is_none() && log.fallback.as_deref().is_some_and(|f| f.contains("LOS")));
     }
 }
+
+/// docs/decisions.md, D127: while Algorithm 3 steers, the played leg's speed has no
+/// along-track correction. A vehicle 10 m behind its plan is hurried by the correction's limit
+/// (`MAX_SPEED_CORRECTION`, 0.1 m/s) when it is off the plan for no obstacle, not when it is
+/// behind because of a detour (the hand-back re-plans from where it is).
+#[test]
+fn a_detour_behind_the_plan_is_not_hurried_after_its_clock() {
+    use rov_oc::guidance::plan::MAX_SPEED_CORRECTION;
+    use rov_oc::guidance::Guidance;
+    let s = map();
+    let (params, settings, plan) = legs_plan(&s);
+    let t = 20.0;
+    let r = plan.legs[0].at(t);
+    let chi = r.pose[3] + r.vel[1].atan2(r.vel[0]);
+    let mut eta = nalgebra::Vector6::zeros();
+    (eta[0], eta[1], eta[2], eta[5]) = (
+        r.pose[0] - 10.0 * chi.cos(),
+        r.pose[1] - 10.0 * chi.sin(),
+        s.initial.position[2],
+        r.pose[3],
+    );
+    let mut nu = nalgebra::Vector6::zeros();
+    (nu[0], nu[1]) = (r.vel[0], r.vel[1]);
+    let m = rov_oc::control::Measurement { eta, nu };
+    let surge = |avoiding: bool| {
+        let mut g = s.plan_guidance(&plan, &params, &settings, None);
+        g.avoiding(avoiding);
+        g.update(t, &m).refs.surge
+    };
+    let hurried = surge(false) - r.vel[0];
+    assert!((hurried - MAX_SPEED_CORRECTION).abs() < 1e-9, "{hurried}");
+    let detour = surge(true) - r.vel[0];
+    assert!(detour.abs() < 1e-9, "{detour}");
+}

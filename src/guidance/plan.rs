@@ -23,10 +23,13 @@
 //! than the thresholds solves the rest of the leg again from where the vehicle is; the new
 //! trajectory is played until it rejoins the plan. Every re-plan, used or not, is logged
 //! ([`PlanGuidance::replans`]). While Algorithm 3 steers around an obstacle there are no
-//! re-plans; after the detour the deviation triggers one. Far off the plan (an obstacle's
-//! detour), the rest of the leg is first planned again as the plan's legs are, and a used
-//! re-plan is followed by the rest of what it rejoined, so that the next one rejoins what is
-//! being flown (docs/decisions.md, D110).
+//! re-plans, and the speed has no along-track correction: the detour falls behind the plan's
+//! clock by its nature, and hurrying after it (0.1 m/s faster, the correction's limit) spends
+//! energy that the re-plan at the hand-back, from where the vehicle is, does not need
+//! (docs/decisions.md, D127). After the detour the deviation triggers a re-plan. Far off the
+//! plan (an obstacle's detour), the rest of the leg is first planned again as the plan's legs
+//! are, and a used re-plan is followed by the rest of what it rejoined, so that the next one
+//! rejoins what is being flown (docs/decisions.md, D110).
 
 use super::{Guidance, GuidanceStep, Plane, WaypointOutcome, WaypointTracker};
 use crate::control::{Feedforward, Forces, Measurement, References, VerticalRef, YawRef};
@@ -307,7 +310,11 @@ impl PlanGuidance {
     /// The references and feed-forward of the planned sample `s`, with the position feedback
     /// of the measurement `m` (module docs).
     fn planned(&self, s: &TrajectorySample, m: &Measurement) -> (References, Feedforward) {
-        let (dpsi, du) = position_feedback(s, [m.eta[0], m.eta[1]]);
+        let (dpsi, mut du) = position_feedback(s, [m.eta[0], m.eta[1]]);
+        if self.avoiding {
+            // Algorithm 3 steers (module docs): the detour's lag is no reason to hurry.
+            du = 0.0;
+        }
         let refs = References {
             surge: (s.vel[0] + du).max(0.0),
             sway: Some(s.vel[1]),
@@ -322,9 +329,7 @@ impl PlanGuidance {
     }
 
     /// The line of sight to the current leg's waypoint at its planned end speed (the final
-    /// heading on the last leg once its time is over), in planned-heading mode without forces:
-    /// no change of the heading loop's mode, which would load its integrator with the turn it
-    /// is in.
+    /// heading on the last leg once its time is over), in planned-heading mode without forces.
     fn line_of_sight(&self, t: f64, m: &Measurement) -> (References, Feedforward) {
         let l = &self.legs[self.leg];
         let w = self.tracker.waypoints()[l.waypoint];
