@@ -177,3 +177,43 @@ fn obstacles_batch_command_runs_and_is_deterministic() {
         .unwrap();
     assert!(!out.status.success());
 }
+
+/// docs/decisions.md, D128: once Algorithm 3 has turned, a rock that is in the way of the line
+/// of sight only, not of the heading, holds the heading. Around a 4 m rock 35 m ahead, 1 m off
+/// a 70 m leg, LOS under Algorithm 3 kept turning while the line of sight was blocked: 50 deg
+/// off the leg and 10.7 m aside (clearance 5.2 m, path 108.3 m). Holding the clear heading
+/// keeps the detour narrower and still clear of the rock: measured 30.2 deg, 7.6 m aside,
+/// clearance 4.2 m, path 105.6 m.
+#[test]
+fn a_clear_heading_is_held_while_only_the_line_of_sight_is_blocked() {
+    let s = Scenario::from_toml_str(
+        "name = \"rock\"\n[initial]\nposition = [0.0, 0.0, 5.0]\nheading_deg = 0.0\n\
+         [route]\nwaypoints = [[70.0, 0.0], [90.0, 30.0]]\nacceptance_radius = 2.0\n\
+         cruise_speed = 0.65\n[[obstacle]]\ncenter = [35.0, 1.0]\nradius = 4.0\n\
+         [sim]\nt_max = 900.0\n",
+        "rock.toml",
+    )
+    .unwrap();
+    let (r, episodes) = fly(&s);
+    all_reached("rock", &r);
+    assert!(episodes >= 1);
+    let c = r.clearance.min_clearance.unwrap();
+    let first_leg = r.log.iter().filter(|k| k.active == Some(0));
+    let aside = first_leg
+        .clone()
+        .map(|k| k.sample.eta[1].abs())
+        .fold(0.0, f64::max);
+    let off = first_leg.map(|k| k.sample.eta[5].abs()).fold(0.0, f64::max);
+    println!(
+        "clearance {c:.2} m, {aside:.2} m aside, {:.1} deg off, path {:.2} m",
+        off.to_degrees(),
+        r.path_length
+    );
+    assert!(c > 1.0, "clearance {c} m");
+    assert!(aside < 9.0, "{aside} m aside");
+    assert!(
+        off < 40f64.to_radians(),
+        "{} deg off the leg",
+        off.to_degrees()
+    );
+}

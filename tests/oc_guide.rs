@@ -158,7 +158,10 @@ fn guide_oc_with_a_bad_database_file_names_it() {
 #[cfg(feature = "cli")]
 #[test]
 fn oc_guidance_flies_through_obstacle_avoidance_and_the_ekf() {
-    // The fewest entries each run must fly. Measured on the shipped database: 1, 11 and 41.
+    // The fewest entries each run must fly. Measured on the shipped database: 1, 3 and 34
+    // (before the heading loop kept its integral across a change of yaw mode,
+    // docs/decisions.md, D126: 5, 13 and 39; the entries after each hand-back corrected the
+    // heading offset the loaded integrator held, so two obstacles now need 2, not 4).
     // With one obstacle, Algorithm 3 steers over 7-48 s and 57-65 s, where WPG-OC plays no
     // entry (docs/decisions.md, D65), and the vehicle holds the line of sight before and
     // between (start from rest; heading error below half the smallest bin); after the
@@ -168,7 +171,7 @@ fn oc_guidance_flies_through_obstacle_avoidance_and_the_ekf() {
     // one entry" is pinned there.
     for (scenario, nav, min_entries) in [
         ("scenarios/fig5_36_one_obstacle.toml", "truth", 1),
-        ("scenarios/fig5_37_two_obstacles.toml", "truth", 4),
+        ("scenarios/fig5_37_two_obstacles.toml", "truth", 2),
         ("scenarios/fig5_20_map1.toml", "ekf", 4),
     ] {
         let out = common::bin()

@@ -279,3 +279,87 @@ fn a_detour_behind_the_plan_is_not_hurried_after_its_clock() {
     let detour = surge(true) - r.vel[0];
     assert!(detour.abs() < 1e-9, "{detour}");
 }
+
+/// docs/decisions.md, D129: a fresh re-plan's shortest time reckons the distance at the mean of
+/// the present and the rejoin speed: 30 m straight ahead from 0.65 m/s to a slow end at
+/// 0.2 m/s takes 30 / 0.425 = 70.6 s, not 30 / 0.3 = 100 s at the end speed (held at its
+/// 0.3 m/s floor); a turn through the bearing adds its time at the route's turn rate.
+#[test]
+fn a_fresh_replan_reckons_its_time_at_the_mean_speed() {
+    use rov_oc::plan::replan::{fresh_time, FRESH_MIN_SPEED};
+    use rov_oc::plan::route::TURN_RATE;
+    let s = map();
+    let params = s.vehicle_params().unwrap();
+    let model = s.plan_model(&params);
+    let end = |x: f64, y: f64, psi: f64, u: f64| rov_oc::ocp::problem::TrajectorySample {
+        t: 0.0,
+        pose: [x, y, 5.0, psi],
+        vel: [u, 0.0, 0.0, 0.0],
+        thrust: LegState::steady(&model, [x, y], psi, u).thrust,
+        command: LegState::steady(&model, [x, y], psi, u).thrust,
+    };
+    let cruising = LegState::steady(&model, [0.0, 0.0], 0.0, 0.65);
+    let t = fresh_time(&cruising, &end(30.0, 0.0, 0.0, 0.2));
+    assert!((t - 30.0 / 0.425).abs() < 1e-9, "{t}");
+    // From rest to a slow end: the floor.
+    let resting = LegState::steady(&model, [0.0, 0.0], 0.0, 0.0);
+    let t = fresh_time(&resting, &end(30.0, 0.0, 0.0, 0.2));
+    assert!((t - 30.0 / FRESH_MIN_SPEED).abs() < 1e-9, "{t}");
+    // A rejoin abeam, on the heading it is reached on: 90 deg through the bearing.
+    let t = fresh_time(
+        &cruising,
+        &end(0.0, 30.0, std::f64::consts::FRAC_PI_2, 0.65),
+    );
+    let want = 30.0 / 0.65 + std::f64::consts::FRAC_PI_2 / TURN_RATE;
+    assert!((t - want).abs() < 1e-9, "{t} vs {want}");
+}
+
+/// A 4 m rock on a 70 m leg, in a 0.1 m/s cross current: the planned method flies round it
+/// through Algorithm 3 within 20 % of the mission bound at its own time (the bound ignores
+/// the rock). Measured 2424 J in 164.6 s against 2111 J, 14.8 % above; before the heading
+/// loop kept its integral at the hand-back (docs/decisions.md, D126) 48.2 % above (3064 J
+/// against 2068 J in 166.4 s), and before D127-D129 (no hurry while avoiding, a clear heading
+/// held, a fresh re-plan's time at the mean speed) 29.2 % (2693 J against 2084 J in 165.7 s).
+#[test]
+fn a_detour_round_a_rock_stays_near_the_mission_bound() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("rock.toml");
+    std::fs::write(
+        &path,
+        "name = \"rock\"\n[initial]\nposition = [0.0, 0.0, 5.0]\nheading_deg = 0.0\n\
+         [route]\nwaypoints = [[70.0, 0.0], [90.0, 30.0]]\nacceptance_radius = 2.0\n\
+         cruise_speed = 0.65\n[current]\nvelocity = [0.0, 0.1, 0.0]\n[[obstacle]]\n\
+         center = [35.0, 1.0]\nradius = 4.0\n[sim]\nt_max = 900.0\n",
+    )
+    .unwrap();
+    let flown = common::json_of(
+        bin()
+            .arg("guide")
+            .arg(&path)
+            .args(["--method", "plan", "--json"]),
+    );
+    assert_eq!(flown["stop"]["reason"], "completed", "{}", flown["stop"]);
+    assert_eq!(flown["reached"], 2);
+    assert_eq!(flown["obstacles"]["collided"], false);
+    assert!(!flown["obstacles"]["episodes"]
+        .as_array()
+        .unwrap()
+        .is_empty());
+    let (t, e) = (
+        flown["time_s"].as_f64().unwrap(),
+        flown["energy_j"].as_f64().unwrap(),
+    );
+    let b =
+        common::json_of(
+            bin()
+                .arg("bound")
+                .arg(&path)
+                .args(["--time", &t.to_string(), "--json"]),
+        );
+    let eb = b["bound"]["energy_j"].as_f64().unwrap();
+    let above = 100.0 * (e / eb - 1.0);
+    assert!(
+        (0.0..20.0).contains(&above),
+        "{e:.0} J in {t:.1} s against the bound's {eb:.0} J: {above:+.1} %"
+    );
+}

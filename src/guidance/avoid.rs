@@ -53,6 +53,16 @@
 //! the hand-back (WPG-OC selects a fresh entry from where the vehicle is then). A feedback
 //! guidance's sway reference (LOS's lateral hold on a final straight) is kept.
 //!
+//! ## Holding a clear heading (docs/decisions.md, D128)
+//!
+//! A return is in the way when it lies within [`AvoidConfig::near_m`] of the vehicle, or within
+//! [`AvoidConfig::corridor_m`] of the line ahead along the heading or along the line of sight to
+//! the waypoint. Once Algorithm 3 has turned (avoiding or returning), a return that is in the way
+//! of the line of sight only, not of the heading, holds the heading reference: the vehicle goes on
+//! along the clear heading until the line of sight clears too, then returns in steps. Turning on
+//! while the heading is already clear only widens the detour, and at a mission's fixed time a
+//! longer path is flown faster, at a power that grows with the cube of the speed.
+//!
 //! ## What counts as detected (docs/decisions.md, D18)
 //!
 //! Any return in the scan, as in the thesis ("any object inside sonar beam area is detected"),
@@ -206,8 +216,9 @@ impl<G: Guidance> Avoid<G> {
     /// The nearest return (nearer than `limit` with [`AvoidConfig::ignore_beyond_waypoint`]),
     /// when any such return is in the way (module docs, "What counts as detected"): within
     /// [`AvoidConfig::near_m`] of the vehicle, or within [`AvoidConfig::corridor_m`] of the
-    /// line ahead along the heading `psi` or along the line of sight `alpha`.
-    fn threat(&self, limit: f64, psi: f64, alpha: f64) -> Option<Return> {
+    /// line ahead along the heading `psi` or along the line of sight `alpha`; and whether one
+    /// is in the way of the heading (near, or along `psi`), not only of the line of sight.
+    fn threat(&self, limit: f64, psi: f64, alpha: f64) -> Option<(Return, bool)> {
         let limit = if self.cfg.ignore_beyond_waypoint {
             limit
         } else {
@@ -219,19 +230,30 @@ impl<G: Guidance> Avoid<G> {
             let off = psi + r.bearing - dir;
             r.range * off.cos() > 0.0 && (r.range * off.sin()).abs() < w
         };
-        let in_way = |r: &Return| r.range < self.cfg.near_m || ahead(r, psi) || ahead(r, alpha);
+        let on_heading = |r: &Return| r.range < self.cfg.near_m || ahead(r, psi);
         let seen = self.scan.returns.iter().filter(|r| r.range < limit);
-        if !seen.clone().any(in_way) {
+        let heading = seen.clone().any(on_heading);
+        if !heading && !seen.clone().any(|r| ahead(r, alpha)) {
             return None;
         }
-        seen.min_by(|a, b| a.range.total_cmp(&b.range)).copied()
+        let nearest = seen.min_by(|a, b| a.range.total_cmp(&b.range)).copied()?;
+        Some((nearest, heading))
     }
 
     /// One decision of Algorithm 3 at time `t`, measured heading `psi`, LOS angle `alpha` and
     /// distance `dist` to the active waypoint `k`.
     fn decide(&mut self, t: f64, psi: f64, alpha: f64, dist: f64, k: usize) {
         let step = self.cfg.step_deg.to_radians();
-        if let Some(r) = self.threat(dist, psi, alpha) {
+        let threat = self.threat(dist, psi, alpha);
+        if let Some((_, false)) = threat {
+            if self.mode != AvoidMode::Following {
+                // The heading is clear, the line of sight is not: hold the heading (module
+                // docs, "Holding a clear heading").
+                self.mode = AvoidMode::Avoiding;
+                return;
+            }
+        }
+        if let Some((r, _)) = threat {
             if self.mode == AvoidMode::Following {
                 self.psi_ref = psi;
                 self.episodes.push(Episode {

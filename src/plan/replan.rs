@@ -226,15 +226,19 @@ pub enum Seed<'a> {
 }
 
 /// The shortest time (s) to go from `state` to the rejoin point in a fresh re-plan: the
-/// distance at the planned speed (at least [`FRESH_MIN_SPEED`]) plus the turns through its
-/// bearing at the route's turn rate.
+/// distance at the mean of the present and the rejoin speed (at least [`FRESH_MIN_SPEED`])
+/// plus the turns through its bearing at the route's turn rate. The mean, not the rejoin
+/// speed alone (docs/decisions.md, D129): a leg that ends slow (a final `u_f`, a slow pass)
+/// reckoned at its end speed the whole way gave a vehicle cruising at 0.65 m/s after a detour
+/// a rest of the leg at 0.32 m/s.
 pub fn fresh_time(state: &LegState, rejoin: &TrajectorySample) -> f64 {
     let q = &state.q;
     let (dx, dy) = (rejoin.pose[0] - q[idx::X], rejoin.pose[1] - q[idx::Y]);
     let d = dx.hypot(dy);
     let b = dy.atan2(dx);
     let turn = wrap_pi(b - q[idx::PSI]).abs() + wrap_pi(rejoin.pose[3] - b).abs();
-    d / rejoin.vel[0].max(FRESH_MIN_SPEED) + turn / super::route::TURN_RATE
+    let speed = 0.5 * (q[idx::U].max(0.0) + rejoin.vel[0]);
+    d / speed.max(FRESH_MIN_SPEED) + turn / super::route::TURN_RATE
 }
 
 /// The slowest speed (m/s) a fresh re-plan's time is reckoned at.
