@@ -17,7 +17,9 @@
 //! actual ones), to the leg's planned end if it is at most [`ReplanSettings::horizon`] (20 s)
 //! away, else to the plan's state that far ahead (position within 0.2 m, heading and speed
 //! within the pass boxes), on at most [`ReplanSettings::max_intervals`] (8) shooting
-//! intervals, seeded by the plan from now on ([`super::leg::resampled_seed`]).
+//! intervals, seeded by the plan from now on ([`super::leg::resampled_seed`]). A fresh
+//! re-plan far off the plan is given at least [`fresh_time`], the distance at the mean of the
+//! present and the rejoin speed (docs/decisions.md, D129).
 //!
 //! # Budget
 //!
