@@ -363,3 +363,49 @@ fn a_detour_round_a_rock_stays_near_the_mission_bound() {
         "{e:.0} J in {t:.1} s against the bound's {eb:.0} J: {above:+.1} %"
     );
 }
+
+/// D145: the legs are planned whatever wrap the pass headings are written on. The route's
+/// headings are continuous along its bearings while the legs may turn the other way round; on a
+/// 100-waypoint survey 9 of the last 27 legs were left unplanned once the two wraps differed by
+/// a full turn. Here every pass heading after the first is written a full turn up: the legs are
+/// planned as before, to the same energy.
+#[test]
+fn legs_are_planned_whatever_wrap_the_pass_headings_are_on() {
+    let s = map();
+    let params = s.vehicle_params().unwrap();
+    let db = rov_oc::db::embedded::default_database().unwrap();
+    let turns = TurnModel::from_database(db);
+    let m = s.plan_mission(&params).unwrap();
+    let route = rov_oc::plan::plan_route(
+        &m,
+        &params,
+        &turns,
+        MissionTime::Cruise,
+        &rov_oc::plan::route::RouteSettings::default(),
+    )
+    .unwrap();
+    let passes = rov_oc::plan::route_passes(&m, &route);
+    let settings = PlanSettings {
+        rung: Rung::Legs,
+        ..Default::default()
+    };
+    let solve = |passes: &[rov_oc::plan::PassState]| {
+        rov_oc::plan::solve_legs_between(&m, &params, passes, &settings).unwrap()
+    };
+    let before = solve(&passes);
+    let mut turned = passes.clone();
+    for p in turned.iter_mut().skip(1) {
+        p.heading += std::f64::consts::TAU;
+    }
+    let after = solve(&turned);
+    for (a, b) in before.iter().zip(&after) {
+        assert!(!a.samples.is_empty() && !b.samples.is_empty(), "leg {}", a.waypoint);
+        assert!(
+            (a.energy - b.energy).abs() <= 1e-9 * a.energy.max(1.0),
+            "leg {}: {} J against {} J",
+            a.waypoint,
+            a.energy,
+            b.energy
+        );
+    }
+}

@@ -97,11 +97,18 @@ pub fn solve_legs_between(
         } else {
             s.pass_tolerance
         };
+        // Each pass heading on the wrap of where this leg starts, as a re-plan takes it: the
+        // route's headings are continuous along its bearings, but a leg planned before may
+        // have turned the other way round, and a heading a full turn off would ask this leg
+        // for an extra turn of 360 deg (docs/decisions.md, D145).
+        let pass_heading = leg::end_heading(&start, p.point, p.heading);
         let (heading, speed) = if last {
-            let psi_f = m.final_heading.map(|f| p.heading + wrap_pi(f - p.heading));
+            let psi_f = m
+                .final_heading
+                .map(|f| pass_heading + wrap_pi(f - pass_heading));
             (psi_f, m.final_speed)
         } else {
-            (Some(p.heading), Some(p.speed))
+            (Some(pass_heading), Some(p.speed))
         };
         let goal = LegGoal {
             center: p.point,
