@@ -296,9 +296,9 @@ fn batch_and_compare_bounds_agree_on_the_command_line() {
         "--json",
     ]));
     let tally = &batch["tallies"][0];
-    assert_eq!(tally[0], "los");
-    assert_eq!(tally[1]["bounds_failed"], 0);
-    assert_eq!(tally[1]["completed"], 2);
+    assert_eq!(tally["method"], "los");
+    assert_eq!(tally["bounds_failed"], 0);
+    assert_eq!(tally["completed"], 2);
     let f = |v: &serde_json::Value, k: &str| v[k].as_f64().unwrap_or_else(|| panic!("{k}: {v}"));
     for (i, run) in batch["runs"].as_array().unwrap().iter().enumerate() {
         assert_eq!(run["mission"].as_u64(), Some(i as u64));

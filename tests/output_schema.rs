@@ -261,7 +261,10 @@ fn guide_and_compare_print_the_documented_keys() {
     );
     check(
         "rov-oc compare --json",
-        &[args(&["compare", &yaw, "--json"])],
+        &[
+            args(&["compare", &yaw, "--json"]),
+            args(&["compare", &yaw, "--methods", "los,oc", "--bound", "--json"]),
+        ],
     );
 }
 
@@ -305,6 +308,21 @@ fn batch_params_and_import_print_the_documented_keys() {
             "3",
             "--methods",
             "los,ilos",
+            "--quiet",
+            "--json",
+        ])],
+    );
+    check(
+        "rov-oc batch-missions --bound --json",
+        &[args(&[
+            "batch-missions",
+            "--missions",
+            "2",
+            "--seed",
+            "7",
+            "--methods",
+            "los",
+            "--bound",
             "--quiet",
             "--json",
         ])],

@@ -399,7 +399,11 @@ fn legs_are_planned_whatever_wrap_the_pass_headings_are_on() {
     }
     let after = solve(&turned);
     for (a, b) in before.iter().zip(&after) {
-        assert!(!a.samples.is_empty() && !b.samples.is_empty(), "leg {}", a.waypoint);
+        assert!(
+            !a.samples.is_empty() && !b.samples.is_empty(),
+            "leg {}",
+            a.waypoint
+        );
         assert!(
             (a.energy - b.energy).abs() <= 1e-9 * a.energy.max(1.0),
             "leg {}: {} J against {} J",

@@ -74,10 +74,29 @@ pub struct BoundBatch {
     pub missions: usize,
     /// Missions outside the yaw plane (no bound).
     pub not_yaw_plane: usize,
-    /// Per method, in the order asked.
+    /// Per method, in the order asked (in JSON each an object with its `method`).
+    #[serde(serialize_with = "named_tallies")]
     pub tallies: Vec<(Method, BoundTally)>,
     /// Every yaw-plane run, by mission then method.
     pub runs: Vec<BoundRun>,
+}
+
+/// The tallies as JSON objects, each with its method (`tallies[].method`, as the batch's other
+/// tallies print it) rather than as `[method, tally]` pairs.
+fn named_tallies<S: serde::Serializer>(
+    tallies: &[(Method, BoundTally)],
+    s: S,
+) -> Result<S::Ok, S::Error> {
+    #[derive(Serialize)]
+    struct Named<'a> {
+        method: Method,
+        #[serde(flatten)]
+        tally: &'a BoundTally,
+    }
+    s.collect_seq(tallies.iter().map(|(method, tally)| Named {
+        method: *method,
+        tally,
+    }))
 }
 
 /// Whether a flight reached every waypoint.
