@@ -14,7 +14,7 @@
 //! apart; obstacles are ignored by the bound, which stays a lower bound of a run that avoided
 //! them (avoiding only adds constraints).
 
-use super::missions::{fly, MissionSettings};
+use super::missions::{fly, panic_message, MissionSettings};
 use super::random_mission::mission;
 use crate::db::format::Database;
 use crate::guidance::method::Method;
@@ -130,10 +130,19 @@ fn bound_one(
         above_bound_percent: None,
         error: None,
     };
-    let f = match fly(settings, &s, method, db) {
-        Ok(f) => f,
-        Err(e) => {
+    // A panic in one run is that run's error, as in the batch without the bound, not the
+    // end of the batch.
+    let flown = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        fly(settings, &s, method, db)
+    }));
+    let f = match flown {
+        Ok(Ok(f)) => f,
+        Ok(Err(e)) => {
             run.error = Some(format!("not flown: {e}"));
+            return Some(run);
+        }
+        Err(p) => {
+            run.error = Some(format!("panicked: {}", panic_message(p)));
             return Some(run);
         }
     };

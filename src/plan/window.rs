@@ -65,6 +65,23 @@ fn pass_nodes(legs: &[FlownLeg], h: f64, n: usize) -> Vec<usize> {
 /// each but the last to its last leg's planned end state.
 pub const WINDOW_LEGS: usize = 4;
 
+/// A window's legs numbered by the mission's waypoints: a refined window numbers its legs from
+/// 0 and is moved on by `first`, the window's first waypoint; a window kept as it was (`None`,
+/// its SCP did not converge) keeps `chunk`, which is numbered already. Moving those on too
+/// numbered the legs of a later window past the last waypoint, and the guidance indexed the
+/// waypoints with them.
+fn numbered(refined: Option<Vec<FlownLeg>>, chunk: &[FlownLeg], first: usize) -> Vec<FlownLeg> {
+    match refined {
+        Some(mut legs) => {
+            for l in legs.iter_mut() {
+                l.waypoint += first;
+            }
+            legs
+        }
+        None => chunk.to_vec(),
+    }
+}
+
 /// The refined legs (module docs), window by window ([`WINDOW_LEGS`]); a window whose SCP does
 /// not converge keeps its legs as they were.
 pub fn refine(
@@ -89,11 +106,7 @@ pub fn refine(
             waypoints: &m.waypoints[first..first + chunk.len()],
             last: last_window,
         };
-        let refined = refine_window(m, &model, &window, s)?;
-        let mut refined = refined.unwrap_or_else(|| chunk.to_vec());
-        for l in refined.iter_mut() {
-            l.waypoint += first;
-        }
+        let refined = numbered(refine_window(m, &model, &window, s)?, chunk, first);
         if let Some(end) = refined.last().and_then(|l| l.samples.last()) {
             start = super::leg::LegState {
                 q: {
@@ -253,4 +266,32 @@ pub fn pass_bound(
         current: m.current,
     };
     mission_bound(&p, params, &BoundSettings::default()).ok()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn leg(waypoint: usize) -> FlownLeg {
+        FlownLeg {
+            waypoint,
+            time: 10.0,
+            pass: [0.0; 2],
+            speed: 0.5,
+            samples: vec![],
+            energy: 1.0,
+        }
+    }
+
+    /// The second window of eight legs (waypoints 4-7): refined, its legs come numbered 0-3 and
+    /// are moved on to 4-7; kept as it was, they are 4-7 already (they were moved on to 8-11,
+    /// past the last waypoint).
+    #[test]
+    fn a_window_kept_as_it_was_keeps_its_numbers() {
+        let chunk: Vec<FlownLeg> = (4..8).map(leg).collect();
+        let ids = |v: Vec<FlownLeg>| v.iter().map(|l| l.waypoint).collect::<Vec<_>>();
+        assert_eq!(ids(numbered(None, &chunk, 4)), [4, 5, 6, 7]);
+        let local: Vec<FlownLeg> = (0..4).map(leg).collect();
+        assert_eq!(ids(numbered(Some(local), &chunk, 4)), [4, 5, 6, 7]);
+    }
 }
