@@ -14,7 +14,7 @@
 //! apart; obstacles are ignored by the bound, which stays a lower bound of a run that avoided
 //! them (avoiding only adds constraints).
 
-use super::missions::{fly, panic_message, MissionSettings};
+use super::missions::{fly, panic_message, tallies_as_records, MissionSettings};
 use super::random_mission::mission;
 use crate::db::format::Database;
 use crate::guidance::method::Method;
@@ -75,28 +75,10 @@ pub struct BoundBatch {
     /// Missions outside the yaw plane (no bound).
     pub not_yaw_plane: usize,
     /// Per method, in the order asked (in JSON each an object with its `method`).
-    #[serde(serialize_with = "named_tallies")]
+    #[serde(serialize_with = "tallies_as_records")]
     pub tallies: Vec<(Method, BoundTally)>,
     /// Every yaw-plane run, by mission then method.
     pub runs: Vec<BoundRun>,
-}
-
-/// The tallies as JSON objects, each with its method (`tallies[].method`, as the batch's other
-/// tallies print it) rather than as `[method, tally]` pairs.
-fn named_tallies<S: serde::Serializer>(
-    tallies: &[(Method, BoundTally)],
-    s: S,
-) -> Result<S::Ok, S::Error> {
-    #[derive(Serialize)]
-    struct Named<'a> {
-        method: Method,
-        #[serde(flatten)]
-        tally: &'a BoundTally,
-    }
-    s.collect_seq(tallies.iter().map(|(method, tally)| Named {
-        method: *method,
-        tally,
-    }))
 }
 
 /// Whether a flight reached every waypoint.

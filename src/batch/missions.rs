@@ -262,16 +262,17 @@ impl Tally {
     }
 }
 
-/// The tallies as records `{ method, runs, completed, .. }` (one per method, in order).
-fn tallies_as_records<S: serde::Serializer>(
-    t: &[(Method, Tally)],
+/// The tallies as records `{ method, runs, completed, .. }` (one per method, in order); also
+/// the tallies of a batch against the bound ([`super::bound`]).
+pub(super) fn tallies_as_records<T: Serialize, S: serde::Serializer>(
+    t: &[(Method, T)],
     s: S,
 ) -> Result<S::Ok, S::Error> {
     #[derive(Serialize)]
-    struct Record<'a> {
+    struct Record<'a, T> {
         method: Method,
         #[serde(flatten)]
-        tally: &'a Tally,
+        tally: &'a T,
     }
     s.collect_seq(t.iter().map(|(method, tally)| Record {
         method: *method,
