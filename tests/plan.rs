@@ -413,3 +413,72 @@ fn legs_are_planned_whatever_wrap_the_pass_headings_are_on() {
         );
     }
 }
+
+/// Random mission 21 of seed 3 (seven waypoints, one of them 7 m past the one before, final
+/// values): three legs between the mission bound's passes came out of the SCP a few 1e-4 of
+/// defect short of its tolerance with their commands ending on the pass state; they were
+/// retried 1.5 and 2.5 times longer, and the plan took 464 s instead of the route's 335 s, 23 %
+/// above the bound in that time. A leg is taken when its commands end on its pass state, so the
+/// refined plan keeps the route's time and its energy is that of the bound (docs/decisions.md,
+/// D159).
+#[test]
+fn the_refined_plan_keeps_the_routes_time() {
+    let s = Scenario::from_toml_str(
+        r#"
+name = "random-3-21"
+[initial]
+position = [0.0, 0.0, 5.0]
+heading_deg = 109.192
+[route]
+waypoints = [[-31.9005, 11.8389], [-39.0239, -46.9845], [-35.8770, -40.9605],
+             [-72.6485, -6.6510], [-97.7498, 45.0853], [-121.6841, 61.2826],
+             [-14.8484, 62.4565]]
+acceptance_radius = 3.0
+cruise_speed = 0.976
+[final]
+u = 0.31
+psi_deg = -4.017
+[sim]
+t_max = 1000.0
+"#,
+        "random-3-21.toml",
+    )
+    .unwrap();
+    let params = s.vehicle_params().unwrap();
+    let db = rov_oc::db::embedded::default_database().unwrap();
+    let turns = TurnModel::from_database(db);
+    let m = s.plan_mission(&params).unwrap();
+    let inputs = PlanInputs {
+        turns: &turns,
+        entries: None,
+    };
+    let plan = plan_mission(
+        &m,
+        &params,
+        inputs,
+        MissionTime::Cruise,
+        &PlanSettings::default(),
+    )
+    .unwrap();
+    assert!(
+        (plan.time() - plan.route.time()).abs() < 0.1,
+        "plan {:.1} s, route {:.1} s",
+        plan.time(),
+        plan.route.time()
+    );
+    let b = mission_bound(
+        &bound_problem(&s, plan.time()).unwrap(),
+        &params,
+        &BoundSettings::default(),
+    )
+    .unwrap();
+    let gap = plan.energy() / b.energy - 1.0;
+    assert!(
+        (-0.002..0.02).contains(&gap),
+        "plan {:.1} J against the bound's {:.1} J in {:.1} s: {:+.2} %",
+        plan.energy(),
+        b.energy,
+        plan.time(),
+        100.0 * gap
+    );
+}

@@ -152,6 +152,7 @@ pub struct WaypointTracker {
     d_min: f64,
     outcomes: Vec<WaypointOutcome>,
     hold_last: bool,
+    misses_held: bool,
 }
 
 impl WaypointTracker {
@@ -168,7 +169,20 @@ impl WaypointTracker {
             d_min: f64::INFINITY,
             outcomes: vec![WaypointOutcome::Pending; n],
             hold_last: false,
+            misses_held: false,
         }
+    }
+
+    /// Hold (`true`) or release Eq 5.4's miss of the active waypoint: while held it can be
+    /// reached but not missed. A planned trajectory may close on a waypoint and draw away from
+    /// it again before it passes through its circle as planned (a tight turn at the waypoint
+    /// before, 7 m away); the planned guidance holds the miss until the waypoint's leg is over
+    /// (docs/decisions.md, D160). Releasing restarts Eq 5.4's closest approach.
+    pub fn hold_misses(&mut self, hold: bool) {
+        if self.misses_held && !hold {
+            self.d_min = f64::INFINITY;
+        }
+        self.misses_held = hold;
     }
 
     /// Hold (`true`) or release the last waypoint: while held it is neither accepted nor
@@ -270,7 +284,8 @@ impl WaypointTracker {
             if self.held() {
                 return d;
             }
-            let passed = d < self.rho_max
+            let passed = !self.misses_held
+                && d < self.rho_max
                 && d > self.d_min + MISS_HYSTERESIS
                 && vel.is_none_or(|v| self.receding(pos, &wp, &v));
             if d <= self.rho {
@@ -327,6 +342,38 @@ mod tests {
         }
         match t.outcomes()[0] {
             WaypointOutcome::Missed { d_min, .. } => assert!((d_min - 1.5).abs() < 0.02),
+            o => panic!("{o:?}"),
+        }
+    }
+
+    /// While misses are held (D160), the same pass at 1.5 m abeam is not a miss; a turn back
+    /// into the circle is an arrival; released, Eq 5.4 starts its closest approach again.
+    #[test]
+    fn a_held_miss_waits_and_the_waypoint_can_still_be_reached() {
+        let wps = vec![[10.0, 0.0, 0.0], [20.0, 0.0, 0.0]];
+        let mut t = WaypointTracker::new(wps.clone(), Plane::Yaw, 1.0, 3.0);
+        t.hold_misses(true);
+        for k in 0..=150 {
+            t.update(k as f64, &[k as f64 * 0.1, 1.5, 0.0]);
+        }
+        assert_eq!(t.outcomes()[0], WaypointOutcome::Pending);
+        t.update(151.0, &[10.2, 0.5, 0.0]);
+        assert!(matches!(t.outcomes()[0], WaypointOutcome::Reached { .. }));
+
+        let mut t = WaypointTracker::new(wps, Plane::Yaw, 1.0, 3.0);
+        t.hold_misses(true);
+        for k in 0..=110 {
+            t.update(k as f64, &[k as f64 * 0.1, 1.5, 0.0]);
+        }
+        t.hold_misses(false);
+        // Released 1.86 m away and receding: the closest approach restarts there: a miss.
+        for k in 111..=130 {
+            t.update(k as f64, &[k as f64 * 0.1, 1.5, 0.0]);
+        }
+        match t.outcomes()[0] {
+            WaypointOutcome::Missed { d_min, .. } => {
+                assert!((d_min - 1.1f64.hypot(1.5)).abs() < 1e-9, "{d_min}")
+            }
             o => panic!("{o:?}"),
         }
     }

@@ -266,6 +266,25 @@ impl PlanGuidance {
         }
     }
 
+    /// Whether Eq 5.4's miss of the active waypoint waits (docs/decisions.md, D160): while the
+    /// leg to it is planned and its planned time (with its slip) is not over, or not begun (a
+    /// waypoint reached before its leg's time is over leaves the vehicle on that leg, on its
+    /// way through the turn, with the next waypoint active).
+    fn miss_held(&self, t: f64) -> bool {
+        let (Some(k), Some(l)) = (self.tracker.active(), self.legs.get(self.leg)) else {
+            return false;
+        };
+        let planned = |j: usize| self.legs.get(j).is_some_and(|l| !l.samples.is_empty());
+        if self.lost || !planned(k) {
+            return false;
+        }
+        match l.waypoint.cmp(&k) {
+            std::cmp::Ordering::Less => true,
+            std::cmp::Ordering::Equal => t - self.t_leg < self.leg_time(),
+            std::cmp::Ordering::Greater => false,
+        }
+    }
+
     /// The current leg's time with its slip (s).
     fn leg_time(&self) -> f64 {
         self.legs.get(self.leg).map_or(0.0, |l| l.time + self.slip)
@@ -674,6 +693,7 @@ impl Patch {
 
 impl Guidance for PlanGuidance {
     fn update(&mut self, t: f64, m: &Measurement) -> GuidanceStep {
+        self.tracker.hold_misses(self.miss_held(t));
         let distance = self.tracker.advance(t, m);
         self.advance_leg(t);
         if self.leg >= self.legs.len() {

@@ -14,9 +14,13 @@ use crate::vehicle::VehicleParams;
 /// route's time, as factors of it (docs/decisions.md, D82).
 pub const RETRY_TIMES: [f64; 2] = [1.5, 2.5];
 
-/// Whether a solved leg reached its goal: the SCP converged and [`ends_inside`].
+/// Whether a solved leg reached its goal: [`ends_inside`], whatever the SCP's status
+/// (docs/decisions.md, D159). A leg is flown as its commands re-simulated from its start, which
+/// have no defects whether or not the SCP converged; an SCP that stopped a few 1e-4 of defect
+/// short of its tolerance with those commands ending on the pass state has planned the leg,
+/// and retrying it longer would move every later pass off the planned time.
 pub fn reached(tr: &Transcription, goal: &LegGoal, plan: &leg::LegPlan) -> bool {
-    plan.report.status.is_converged() && ends_inside(tr, goal, plan)
+    ends_inside(tr, goal, plan)
 }
 
 /// Whether the re-simulated end of a solved leg is in the goal's circle and end boxes (1 mm
@@ -27,9 +31,10 @@ pub fn ends_inside(tr: &Transcription, goal: &LegGoal, plan: &leg::LegPlan) -> b
     d <= goal.radius + 1e-3 && tr.terminal_violation(&end.q) <= 1e-3
 }
 
-/// Solve one leg from `start` to `goal` in `time` seconds, seeded by `seed` if given, else
-/// (and when that fails) along a Hermite curve, retried with the longer times of
-/// [`RETRY_TIMES`]; `None` if no attempt reaches the goal.
+/// Solve one leg from `start` to `goal` in `time` seconds, seeded by `seed` if given and
+/// along a Hermite curve, retried with the longer times of [`RETRY_TIMES`] only if neither
+/// reaches the goal; `None` if no attempt does. Of the attempts in `time` that reach it, a
+/// converged one is taken first, then the one of least energy (docs/decisions.md, D159).
 fn solve_one(
     model: &ReducedModel,
     start: &LegState,
@@ -37,21 +42,36 @@ fn solve_one(
     (time, seed): (f64, Option<&[TrajectorySample]>),
     s: &LegSettings,
 ) -> Result<Option<leg::LegPlan>, PlanError> {
+    let mut inside = Vec::with_capacity(2);
     if let Some(samples) = seed {
         let tr = transcription(model, start, goal, time, s);
         let plan = solve_leg(&tr, goal, leg::resampled_seed(&tr, samples, 0.0), s)?;
         if reached(&tr, goal, &plan) {
-            return Ok(Some(plan));
+            if plan.report.status.is_converged() {
+                return Ok(Some(plan));
+            }
+            inside.push(plan);
         }
     }
-    for f in std::iter::once(1.0).chain(RETRY_TIMES) {
+    let hermite = |f: f64| -> Result<Option<leg::LegPlan>, PlanError> {
         let tr = transcription(model, start, goal, f * time, s);
         let psi = goal
             .heading
             .unwrap_or_else(|| leg::end_heading(start, goal.pass, start.q[idx::PSI]));
-        let seed = hermite_seed(&tr, start, goal.pass, psi);
-        let plan = solve_leg(&tr, goal, seed, s)?;
-        if reached(&tr, goal, &plan) {
+        let plan = solve_leg(&tr, goal, hermite_seed(&tr, start, goal.pass, psi), s)?;
+        Ok(reached(&tr, goal, &plan).then_some(plan))
+    };
+    inside.extend(hermite(1.0)?);
+    let rank = |p: &leg::LegPlan| (!p.report.status.is_converged(), p.energy);
+    if let Some(best) = inside.into_iter().min_by(|a, b| {
+        rank(a)
+            .partial_cmp(&rank(b))
+            .unwrap_or(std::cmp::Ordering::Equal)
+    }) {
+        return Ok(Some(best));
+    }
+    for f in RETRY_TIMES {
+        if let Some(plan) = hermite(f)? {
             return Ok(Some(plan));
         }
     }

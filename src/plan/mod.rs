@@ -163,8 +163,11 @@ pub fn plan_mission(
 pub const PASS_BOUND_MAX_TIME: f64 = 1500.0;
 
 /// The top rung ([`window`]): the legs between the pass states of the mission bound through
-/// the pass circles in the legs' time if it converges and every leg reaches its pass, else the
-/// legs refined together, else the legs as they are.
+/// the pass circles in the legs' time if it converges and every leg reaches its pass in the
+/// bound's time for it, else the legs refined together, else the legs as they are. A leg
+/// between the bound's passes that needed a longer time ([`RETRY_TIMES`]) would move every
+/// later pass off the bound's schedule and lengthen the mission the route chose, so it sends
+/// the plan down to the next rung (docs/decisions.md, D159).
 fn refined(
     m: &Mission,
     params: &VehicleParams,
@@ -177,8 +180,12 @@ fn refined(
         .flatten();
     if let Some(b) = bound {
         let model = ReducedModel::new(PlantKind::Nonlinear, Space::YawPlane, params, m.current);
-        let between = solve_legs_between(m, params, &bound_passes(&b, &model), s)?;
-        if between.iter().all(|l| !l.samples.is_empty()) {
+        let passes = bound_passes(&b, &model);
+        let between = solve_legs_between(m, params, &passes, s)?;
+        let on_time = |(l, p): (&FlownLeg, &PassState)| {
+            !l.samples.is_empty() && l.time <= p.time * (1.0 + 1e-9) + 1e-9
+        };
+        if between.iter().zip(&passes).all(on_time) {
             return Ok(between);
         }
     }

@@ -25,10 +25,11 @@
 //!
 //! At most [`ReplanSettings::subproblems`] (3) SCP subproblems of at most
 //! [`ReplanSettings::qp_iterations`] (30) interior-point iterations each: a count, not a clock, so
-//! the flown result does not depend on the machine. The solution is used if the SCP converged,
-//! or if it stopped at the cap with its re-simulated end within half of each trigger threshold
-//! of the rejoin state (so it does not trigger the next re-plan by itself); otherwise the plan
-//! is kept (a fallback, logged with its reason).
+//! the flown result does not depend on the machine. The solution is used if its re-simulated
+//! end reaches the rejoin state (whatever the SCP's status: [`super::reached`],
+//! docs/decisions.md, D159), or if it stopped at the cap with that end within half of each
+//! trigger threshold of the rejoin state (so it does not trigger the next re-plan by itself);
+//! otherwise the plan is kept (a fallback, logged with its reason).
 
 use super::leg::{
     hermite_seed, resampled_seed, solve_leg, transcription, LegGoal, LegPlan, LegSettings, LegState,
