@@ -90,6 +90,20 @@ fn completed(f: &Flight) -> bool {
             .all(|o| matches!(o, WaypointOutcome::Reached { .. }))
 }
 
+/// How a flight that did not complete ended: its stop and its waypoints, e.g. `not completed
+/// (completed: every waypoint reached or missed; 6 of 7 waypoints reached, 1 missed)`.
+fn not_completed(f: &Flight) -> String {
+    let r = &f.result;
+    let count = |p: fn(&WaypointOutcome) -> bool| r.outcomes.iter().filter(|o| p(o)).count();
+    let reached = count(|o| matches!(o, WaypointOutcome::Reached { .. }));
+    let missed = count(|o| matches!(o, WaypointOutcome::Missed { .. }));
+    format!(
+        "not completed ({}; {reached} of {} waypoints reached, {missed} missed)",
+        r.stop,
+        r.outcomes.len()
+    )
+}
+
 /// Fly yaw-plane mission `index` of `seed` with `method` and bound it (module docs).
 fn bound_one(
     settings: &MissionSettings,
@@ -131,7 +145,7 @@ fn bound_one(
     (run.time, run.energy) = (f.result.final_state.t, f.result.final_state.energy);
     run.completed = completed(&f);
     if !run.completed {
-        run.error = Some("not completed".into());
+        run.error = Some(not_completed(&f));
         return Some(run);
     }
     match flight_bound(&s, &settings.vehicle, &f, &BoundSettings::default()) {
