@@ -109,7 +109,15 @@ pub fn body_current_trig(trig: &Trig, current_ned: &Vector3<f64>) -> Vector6<f64
 /// Wrap an angle to `(-pi, pi]`.
 pub fn wrap_pi(angle: f64) -> f64 {
     use std::f64::consts::PI;
-    let a = (angle + PI).rem_euclid(2.0 * PI) - PI;
+    let y = angle + PI;
+    // `rem_euclid` is exact and leaves `y` in `[0, 2 pi)` as it is: skip its `fmod` (the
+    // closed loops wrap an angle at every step), with the same bits.
+    let r = if (0.0..2.0 * PI).contains(&y) {
+        y
+    } else {
+        y.rem_euclid(2.0 * PI)
+    };
+    let a = r - PI;
     if a <= -PI {
         a + 2.0 * PI
     } else {
