@@ -250,8 +250,16 @@ pub struct HyperDual<const P: usize> {
     pub v: f64,
     /// The partial derivatives.
     pub d: [f64; P],
-    /// The second partial derivatives (symmetric).
+    /// The second partial derivatives: their upper triangle `h[i][j]`, `i <= j`, each entry
+    /// computed once; the entries below the diagonal stay zero ([`HyperDual::hessian`] gives
+    /// the symmetric matrix; docs/decisions.md, D148).
     pub h: [[f64; P]; P],
+}
+
+/// The `P x P` array of `f(i, j)` on and above the diagonal, zero below it.
+#[inline(always)]
+fn upper<const P: usize>(f: impl Fn(usize, usize) -> f64) -> [[f64; P]; P] {
+    std::array::from_fn(|i| std::array::from_fn(|j| if i <= j { f(i, j) } else { 0.0 }))
 }
 
 impl<const P: usize> HyperDual<P> {
@@ -267,6 +275,11 @@ impl<const P: usize> HyperDual<P> {
         }
     }
 
+    /// The symmetric matrix of the second partial derivatives (the upper triangle mirrored).
+    pub fn hessian(&self) -> [[f64; P]; P] {
+        std::array::from_fn(|i| std::array::from_fn(|j| self.h[i.min(j)][i.max(j)]))
+    }
+
     /// `f(v)` with derivatives `df(v)`, `d2f(v)`.
     #[inline(always)]
     fn chain(self, f: f64, df: f64, d2f: f64) -> Self {
@@ -274,9 +287,7 @@ impl<const P: usize> HyperDual<P> {
         Self {
             v: f,
             d: a.d.map(|x| df * x),
-            h: std::array::from_fn(|i| {
-                std::array::from_fn(|j| df * a.h[i][j] + d2f * a.d[i] * a.d[j])
-            }),
+            h: upper(|i, j| df * a.h[i][j] + d2f * a.d[i] * a.d[j]),
         }
     }
 
@@ -295,7 +306,7 @@ impl<const P: usize> Add for HyperDual<P> {
         Self {
             v: self.v + o.v,
             d: std::array::from_fn(|i| self.d[i] + o.d[i]),
-            h: std::array::from_fn(|i| std::array::from_fn(|j| self.h[i][j] + o.h[i][j])),
+            h: upper(|i, j| self.h[i][j] + o.h[i][j]),
         }
     }
 }
@@ -317,11 +328,7 @@ impl<const P: usize> Mul for HyperDual<P> {
         Self {
             v: a.v * b.v,
             d: std::array::from_fn(|i| a.d[i] * b.v + a.v * b.d[i]),
-            h: std::array::from_fn(|i| {
-                std::array::from_fn(|j| {
-                    a.h[i][j] * b.v + a.v * b.h[i][j] + a.d[i] * b.d[j] + a.d[j] * b.d[i]
-                })
-            }),
+            h: upper(|i, j| a.h[i][j] * b.v + a.v * b.h[i][j] + a.d[i] * b.d[j] + a.d[j] * b.d[i]),
         }
     }
 }
@@ -361,7 +368,7 @@ impl<const P: usize> Mul<f64> for HyperDual<P> {
         Self {
             v: self.v * o,
             d: self.d.map(|x| x * o),
-            h: self.h.map(|r| r.map(|x| x * o)),
+            h: upper(|i, j| self.h[i][j] * o),
         }
     }
 }
@@ -440,6 +447,7 @@ mod tests {
     fn hyper_dual_second_derivatives_match_central_differences() {
         for &(x, y) in &[(0.7, -1.3), (-2.1, 0.4), (1.9, 2.5)] {
             let d = f(HyperDual::<2>::var(x, 0), HyperDual::<2>::var(y, 1));
+            let hess = d.hessian();
             let first = f(Dual::<2>::var(x, 0), Dual::<2>::var(y, 1));
             assert!((d.v - f(x, y)).abs() < 1e-14 * (1.0 + d.v.abs()));
             for i in 0..2 {
@@ -453,11 +461,11 @@ mod tests {
                 let fx = (gxp[j] - gxm[j]) / (2.0 * e);
                 let fy = (gyp[j] - gym[j]) / (2.0 * e);
                 assert!(
-                    (d.h[0][j] - fx).abs() < 1e-6 * (1.0 + fx.abs()),
+                    (hess[0][j] - fx).abs() < 1e-6 * (1.0 + fx.abs()),
                     "{d:?} {fx}"
                 );
                 assert!(
-                    (d.h[1][j] - fy).abs() < 1e-6 * (1.0 + fy.abs()),
+                    (hess[1][j] - fy).abs() < 1e-6 * (1.0 + fy.abs()),
                     "{d:?} {fy}"
                 );
             }

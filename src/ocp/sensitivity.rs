@@ -24,7 +24,9 @@
 //!   `d2 g_i / d p2` comes from a hyper-dual number over `p` ([`HyperDual`]).
 //!
 //! Both are exact up to rounding; tests compare them with the dual-number Jacobian over all
-//! variables and with finite differences of it.
+//! variables and with finite differences of it. The symmetric second derivatives (of the
+//! hyper-dual numbers and of each stage's block update) are computed on their upper triangle
+//! and mirrored (docs/decisions.md, D148).
 
 use super::dual::{Dual, Held, HyperDual, Scalar};
 use super::plant::{for_thruster_count, ReducedModel, Space, NQ};
@@ -75,7 +77,7 @@ impl<const P: usize> Local<P> for HyperDual<P> {
         self.d
     }
     fn hess(&self) -> [[f64; P]; P] {
-        self.h
+        self.hessian()
     }
 }
 
@@ -111,6 +113,8 @@ impl<const N: usize> Sensitive<N> {
 struct Interval<'a, const N: usize, const P: usize, const NT: usize> {
     model: &'a ReducedModel,
     act: &'static [usize],
+    /// Whether each mechanical state moves (is active): the others keep zero sensitivities.
+    moving: [bool; NQ],
     p: [usize; P],
     /// `B = d q_dot / d T` (constant: the rate is linear in the thrusts).
     b: [[f64; NT]; NQ],
@@ -126,6 +130,7 @@ impl<'a, const N: usize, const P: usize, const NT: usize> Interval<'a, N, P, NT>
         Self {
             model,
             act: space.active_states(),
+            moving: std::array::from_fn(|i| space.active_states().contains(&i)),
             p: std::array::from_fn(|a| space.rate_inputs()[a]),
             b: rate.map(|r| r.d),
             t0: *t0,
@@ -160,6 +165,10 @@ impl<'a, const N: usize, const P: usize, const NT: usize> Interval<'a, N, P, NT>
         let dp: [[f64; N]; P] = std::array::from_fn(|a| qs.d[self.p[a]]);
         let nqa = self.act.len();
         let d = std::array::from_fn(|i| {
+            if !self.moving[i] {
+                // A held state (depth and heave in the yaw plane): its rate is the constant zero.
+                return [0.0; N];
+            }
             let mut row: [f64; N] =
                 std::array::from_fn(|j| (0..P).map(|a| grad[i][a] * dp[a][j]).sum::<f64>());
             for m in 0..NT {
@@ -256,6 +265,11 @@ impl<'a, const N: usize, const P: usize, const NT: usize> Interval<'a, N, P, NT>
             }
             qbar = total;
         }
+        for i in 1..N {
+            for j in 0..i {
+                out[i][j] = out[j][i];
+            }
+        }
     }
 }
 
@@ -279,7 +293,7 @@ fn rk4_step<const N: usize>(x: &Sensitive<N>, k: [&Sensitive<N>; 4], h: f64) -> 
     }
 }
 
-/// `H += D[p]' (sum_i kbar_i d2 g_i) D[p]` for one stage.
+/// `H += D[p]' (sum_i kbar_i d2 g_i) D[p]` for one stage, on and above the diagonal of `H`.
 fn accumulate<const N: usize, const P: usize>(out: &mut Block, st: &Stage<N, P>, kbar: &[f64; NQ]) {
     let mut w = [[0.0; P]; P];
     for (i, kb) in kbar.iter().enumerate() {
@@ -295,8 +309,9 @@ fn accumulate<const N: usize, const P: usize>(out: &mut Block, st: &Stage<N, P>,
     let m: [[f64; N]; P] = std::array::from_fn(|a| {
         std::array::from_fn(|j| (0..P).map(|b| w[a][b] * st.dp[b][j]).sum::<f64>())
     });
+    // The upper triangle only: the sweep mirrors it at the end.
     for (i, row) in out.iter_mut().enumerate().take(N) {
-        for (j, v) in row.iter_mut().enumerate().take(N) {
+        for (j, v) in row.iter_mut().enumerate().take(N).skip(i) {
             *v += (0..P).map(|a| st.dp[a][i] * m[a][j]).sum::<f64>();
         }
     }
