@@ -63,7 +63,9 @@
 //! clarabel is set up once ([`DefaultSolver::new`], with presolve and zero-dropping off, which
 //! data updates require) and later subproblems only refill `A` and `b`
 //! ([`DefaultSolver::update_A`], [`DefaultSolver::update_b`]): the equilibration and the
-//! symbolic factorization of the KKT matrix are reused. clarabel's interior-point steps are
+//! symbolic factorization of the KKT matrix are reused. clarabel solves each subproblem for
+//! the step `d = z - z_ref` from the reference (rows `A d + s = b - A z_ref`), the same problem
+//! started at the reference: 6.5 % fewer interior-point iterations (docs/decisions.md, D147). clarabel's interior-point steps are
 //! longer than its defaults ([`QP_MAX_STEP_FRACTION`], [`QP_BACKTRACK`]; docs/decisions.md,
 //! D140); its supernodal LDL and its other settings stay as they are (D141).
 
@@ -387,6 +389,9 @@ pub struct Scp<'a> {
     /// clarabel's step settings `[max_step_fraction, linesearch_backtrack_step]`
     /// ([`QP_MAX_STEP_FRACTION`], [`QP_BACKTRACK`]).
     qp_steps: [f64; 2],
+    /// Whether clarabel solves for the step from the reference (D147) rather than for the
+    /// variables themselves (the form before it, kept for the test that compares the two).
+    step_form: bool,
     report: ScpReport,
     /// Second-order cone constraints on node positions (module docs).
     passes: Vec<PassConstraint>,
@@ -448,6 +453,7 @@ impl<'a> Scp<'a> {
             last_decrease: f64::INFINITY,
             qp_tol: QP_TOLERANCE_LOOSE,
             qp_steps: [QP_MAX_STEP_FRACTION, QP_BACKTRACK],
+            step_form: true,
             report: ScpReport::empty(),
             settings: settings.clone(),
             layout,
@@ -620,7 +626,13 @@ impl<'a> Scp<'a> {
     /// Set clarabel up (first subproblem) or refill its data; then solve.
     fn solve_subproblem(&mut self) -> Result<Vec<f64>, String> {
         let rows = self.b.len();
-        let q = self.shifted_objective();
+        let zr = self.reference_vector();
+        let q = if self.step_form {
+            self.q.clone()
+        } else {
+            self.absolute_objective()
+        };
+        let b = self.step_rhs(&zr);
         self.assemble_hessian();
         match (&self.pattern, &self.p_pattern, &mut self.solver) {
             (Some(p), Some(pp), Some(s)) => {
@@ -629,7 +641,7 @@ impl<'a> Scp<'a> {
                 s.update_q(&q).map_err(|e| e.to_string())?;
                 s.update_A(&p.values(&self.triplets))
                     .map_err(|e| e.to_string())?;
-                s.update_b(&self.b).map_err(|e| e.to_string())?;
+                s.update_b(&b).map_err(|e| e.to_string())?;
             }
             _ => {
                 let vars = self.layout.vars;
@@ -639,7 +651,7 @@ impl<'a> Scp<'a> {
                     &pp.matrix,
                     &q,
                     &p.matrix,
-                    &self.b,
+                    &b,
                     &self.cones,
                     self.clarabel_settings(self.qp_tol),
                 )
@@ -662,10 +674,59 @@ impl<'a> Scp<'a> {
         match s.solution.status {
             SolverStatus::Solved | SolverStatus::AlmostSolved => {
                 self.duals.clone_from(&s.solution.z);
-                Ok(s.solution.x.clone())
+                Ok(zr.iter().zip(&s.solution.x).map(|(r, d)| r + d).collect())
             }
             other => Err(format!("{other:?}")),
         }
+    }
+
+    /// The reference as a point of clarabel's vector: its node states and commands, every other
+    /// variable (energies, virtual control, reverse parts) at zero. The subproblems are posed in
+    /// the step from it (D147; all zero without the step form, which poses them in `z`).
+    fn reference_vector(&self) -> Vec<f64> {
+        let (l, z) = (self.layout, &self.reference);
+        let act = self.tr.space().active_states();
+        let mut zr = vec![0.0; l.vars];
+        if !self.step_form {
+            return zr;
+        }
+        for k in 0..=l.n {
+            for (a, &s) in act.iter().enumerate() {
+                zr[l.x(k, a)] = z.q[k][s];
+            }
+            for i in 0..l.nt {
+                zr[l.x(k, l.nqa + i)] = z.t[k][i];
+            }
+        }
+        for k in 0..l.n {
+            for i in 0..l.nt {
+                zr[l.c(k, i)] = z.c[k][i];
+            }
+        }
+        zr
+    }
+
+    /// The linear objective of the subproblem in `z` itself (without the step form, D147):
+    /// `q - P z_ref` (the quadratic model is in the step `z - z_ref`).
+    fn absolute_objective(&self) -> Vec<f64> {
+        let nd = self.layout.nqa + 2 * self.layout.nt;
+        let mut q = self.q.clone();
+        for k in 0..self.layout.n {
+            let (cols, zr, h) = (self.block(k), self.block_ref(k), &self.hessians[k]);
+            for u in 0..nd {
+                q[cols[u]] -= (0..nd).map(|v| h[u][v] * zr[v]).sum::<f64>();
+            }
+        }
+        q
+    }
+
+    /// The right-hand side of the rows in the step `d = z - zr`: `b - A zr`.
+    fn step_rhs(&self, zr: &[f64]) -> Vec<f64> {
+        let mut b = self.b.clone();
+        for (&(r, c), v) in self.triplets.at.iter().zip(&self.triplets.values) {
+            b[r] -= v * zr[c];
+        }
+        b
     }
 
     /// The columns of interval `k`'s block `[q_active, T, c]` (the Jacobian's order).
@@ -720,20 +781,6 @@ impl<'a> Scp<'a> {
                 }
             }
         }
-    }
-
-    /// The linear objective of the subproblem in `z`: `q - P z_ref` (the quadratic model is
-    /// in the step `z - z_ref`).
-    fn shifted_objective(&self) -> Vec<f64> {
-        let nd = self.layout.nqa + 2 * self.layout.nt;
-        let mut q = self.q.clone();
-        for k in 0..self.layout.n {
-            let (cols, zr, h) = (self.block(k), self.block_ref(k), &self.hessians[k]);
-            for u in 0..nd {
-                q[cols[u]] -= (0..nd).map(|v| h[u][v] * zr[v]).sum::<f64>();
-            }
-        }
-        q
     }
 
     /// The model's value at the subproblem solution `x`: `q x + 0.5 (x - z_ref)' P (x - z_ref)`.
@@ -923,8 +970,10 @@ impl<'a> Scp<'a> {
                 self.b[per + k * per + a] += phi[s] - lin_val;
             }
         }
+        let zr = self.reference_vector();
+        let b = self.step_rhs(&zr);
         let s = self.solver.as_mut().expect("a subproblem was solved");
-        s.update_b(&self.b).map_err(|e| e.to_string())?;
+        s.update_b(&b).map_err(|e| e.to_string())?;
         s.solve();
         self.report.qp_iterations += s.solution.iterations;
         if !matches!(
@@ -933,7 +982,7 @@ impl<'a> Scp<'a> {
         ) {
             return Ok(None);
         }
-        let xs = s.solution.x.clone();
+        let xs: Vec<f64> = zr.iter().zip(&s.solution.x).map(|(r, d)| r + d).collect();
         let corrected = self.extract(&xs);
         let j = self.merit(&corrected);
         Ok(Some((corrected, j)))
@@ -1308,8 +1357,8 @@ mod tests {
 
     /// D140: on a thesis-grid case (20 m at 45 deg, from rest to 0.65 m/s, from the straight
     /// line) the longer interior-point steps take about a quarter fewer clarabel iterations than
-    /// clarabel's default steps (measured 78 against 102, in 7 subproblems each), to the same
-    /// energy within 0.01 %.
+    /// clarabel's default steps (measured 78 against 102 before D147, in 7 subproblems each), to
+    /// the same energy within 0.01 %.
     #[test]
     fn longer_interior_point_steps_take_fewer_iterations_to_the_same_energy() {
         use crate::control::AutopilotGains;
@@ -1349,12 +1398,47 @@ mod tests {
             longer.qp_iterations,
             clarabel.qp_iterations
         );
-        let rel = (longer.energy - clarabel.energy).abs() / clarabel.energy;
+        assert_same_energy(&longer, &clarabel, 1e-4, "longer steps");
+    }
+
+    /// Whether two runs end at the same energy within `rel` (relative to `b`'s).
+    fn assert_same_energy(a: &ScpReport, b: &ScpReport, rel: f64, what: &str) {
+        let change = (a.energy - b.energy).abs() / b.energy;
         assert!(
-            rel < 1e-4,
-            "{} J against {} J",
-            longer.energy,
-            clarabel.energy
+            change < rel,
+            "{what}: {} J against {} J",
+            a.energy,
+            b.energy
+        );
+    }
+
+    /// D147: on every fifteenth case of the thesis grid (9 cases, from the straight line),
+    /// solving each subproblem for the step from the reference takes fewer interior-point
+    /// iterations than solving it for the variables themselves (measured 954 against 1073), to
+    /// the same energies.
+    #[test]
+    fn subproblems_solved_for_the_step_take_fewer_iterations_to_the_same_energy() {
+        let cfg = crate::db::build::BuildConfig::thesis();
+        let (mut step, mut absolute) = (0, 0);
+        for index in (0..cfg.grid.len()).step_by(15) {
+            let p = cfg.problem(index).unwrap();
+            let tr = p.transcription();
+            let run = |step_form: bool| {
+                let mut scp = Scp::new(&tr, p.straight_line_seed(&tr), &cfg.scp).unwrap();
+                scp.step_form = step_form;
+                scp.run().1
+            };
+            let (s, a) = (run(true), run(false));
+            assert!(
+                s.status.is_converged() && a.status.is_converged(),
+                "case {index}"
+            );
+            assert_same_energy(&s, &a, 5e-4, &format!("case {index}"));
+            (step, absolute) = (step + s.qp_iterations, absolute + a.qp_iterations);
+        }
+        assert!(
+            (step as f64) < 0.95 * absolute as f64,
+            "{step} against {absolute} interior-point iterations"
         );
     }
 
