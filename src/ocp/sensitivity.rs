@@ -265,9 +265,11 @@ impl<'a, const N: usize, const P: usize, const NT: usize> Interval<'a, N, P, NT>
             }
             qbar = total;
         }
+        // The lower triangle mirrors the upper one.
         for i in 1..N {
-            for j in 0..i {
-                out[i][j] = out[j][i];
+            let (above, below) = out.split_at_mut(i);
+            for (j, r) in above.iter().enumerate() {
+                below[0][j] = r[i];
             }
         }
     }
