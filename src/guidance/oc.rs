@@ -28,14 +28,18 @@
 //!    on the line through the last waypoint at `psi_f`, [`FINAL_SETTLE_TIME`] at the cruise
 //!    speed outside the circle of acceptance. Entries steer at `T`; once it is within
 //!    [`OcConfig::final_approach`], the final leg is solved online as its own OCP (GA and SCP,
-//!    the database's settings) from the present state to `T`, there on `psi_f` at `u_f`, and
+//!    the database's settings, in the mission's current, [`OcConfig::current`]:
+//!    docs/decisions.md, D154) from the present state to `T`, there on `psi_f` at `u_f`, and
 //!    flown like an entry; then the final straight is flown as LOS flies it (heading held at
 //!    `psi_f`, the lateral thruster on the line, surge at `u_f`,
 //!    [`super::approach::Approach::steer`], with the surge drag at `u_f` fed forward, which the
-//!    final leg's feed-forward held until then: docs/decisions.md, D116). The last waypoint is held (neither accepted nor
+//!    final leg's feed-forward held until then: docs/decisions.md, D116; at the speed through
+//!    the water in a current, D154). The last waypoint is held (neither accepted nor
 //!    missed) until the vehicle is on the final straight, so that passing through its circle
 //!    on the way round is not an arrival. The final leg is played open loop, with no position
-//!    feedback, for up to a minute and a half: where it ends more than
+//!    feedback, for up to a minute and a half; it is flown as planned, in 3D too, as long as
+//!    the heading loop carries no moment of its own into it (its integral kept across the
+//!    change to the planned heading; docs/decisions.md, D126 and D153): where it ends more than
 //!    [`FINAL_LEG_TOLERANCE`] `rho` beside the final straight, or past the waypoint, the
 //!    approach is planned afresh from there (docs/decisions.md, D66); and once past the
 //!    waypoint along the final straight, outside its circle, the waypoint is missed, as in
@@ -104,6 +108,11 @@ pub struct OcConfig {
     /// Start on the line of sight at the cruise speed instead of an entry, while the surge speed
     /// is nearer a lower initial-speed bin of the database than the cruise speed's (module docs).
     pub accelerate_on_los: bool,
+    /// The earth-fixed current (NED, m/s) the final leg's OCP is solved in, and against which
+    /// the final straight's surge trim holds `u_f` (module docs; docs/decisions.md, D154): the
+    /// mission's, as the planned method's legs are solved in it; zero is still water. The
+    /// database's entries stay the still-water ones they were built as.
+    pub current: [f64; 3],
 }
 
 /// Algorithm 2's distance constant `kappa` by default: 2.2, as in Sec 5.3.4 (an entry of
@@ -496,6 +505,7 @@ impl OcGuidance<'_> {
         };
         let space = crate::ocp::problem::Space::YawPlane;
         let solved = Problem::new(from, to, space, h.ocp.clone(), &h.vehicle, h.gains)
+            .and_then(|p| p.with_current(self.cfg.current))
             .map_err(|e| e.to_string())
             .and_then(|p| solve(&p, &default_ga_settings(), &h.scp).map_err(|e| e.to_string()));
         let s = match solved {
@@ -630,8 +640,10 @@ impl OcGuidance<'_> {
     }
 
     /// The surge force that holds `u_f` (the cruise speed without one) in a straight line on the
-    /// database's plant, `-(X_u u_f + X_|u|u |u_f| u_f)` ([`crate::ocp::problem::surge_drag`]),
-    /// fed forward on the final straight after the final leg (docs/decisions.md, D116). The
+    /// database's plant, `-(X_u u_r + X_|u|u |u_r| u_r)` ([`crate::ocp::problem::surge_drag`])
+    /// at the speed through the water `u_r = u_f - u_c`, `u_c` the current's component along
+    /// `psi_f` ([`OcConfig::current`]; docs/decisions.md, D154), fed forward on the final
+    /// straight after the final leg (docs/decisions.md, D116). The
     /// final leg's feed-forward ends at the turn-in point with about this force (its OCP ends
     /// at `u_f`), and the surge loop's integral, which the feed-forward spared, holds none of
     /// it: without it the thrust fell by the whole drag at the hand-over, and a vehicle of high
@@ -642,7 +654,10 @@ impl OcGuidance<'_> {
         let r = self.cfg.route;
         let h = self.lookup.header();
         let u_f = r.final_values.u.unwrap_or(r.cruise_speed);
-        crate::ocp::problem::surge_drag(&h.vehicle, h.ocp.plant, u_f)
+        let psi_f = r.final_values.psi.unwrap_or(0.0);
+        let [c_n, c_e, _] = self.cfg.current;
+        let u_c = c_n * psi_f.cos() + c_e * psi_f.sin();
+        crate::ocp::problem::surge_drag(&h.vehicle, h.ocp.plant, u_f - u_c)
     }
 
     /// While Algorithm 3 steers (module docs, obstacles; docs/decisions.md, D65): the entry
@@ -913,6 +928,7 @@ mod tests {
             final_approach: DEFAULT_FINAL_APPROACH,
             aim_fraction: crate::guidance::aim::DEFAULT_AIM_FRACTION,
             accelerate_on_los: true,
+            current: [0.0; 3],
         };
         let mut g = OcGuidance::new(cfg, Lookup::new(db).unwrap(), vec![[50.0, 0.0, 5.0]], 5.0);
         g.update(0.0, &at(0.0, 0.0));
@@ -954,6 +970,31 @@ mod tests {
                     .unwrap()
                     .contains("planned approach afresh"));
             }
+        }
+    }
+
+    /// D154: the final straight's surge trim holds `u_f` through the water: a current along
+    /// `psi_f` takes its speed off the drag's, one across it changes nothing, one against adds.
+    #[test]
+    fn the_final_straight_trims_the_drag_at_the_speed_through_the_water() {
+        let drag = |u: f64| {
+            let g = guidance();
+            let h = g.lookup.header();
+            crate::ocp::problem::surge_drag(&h.vehicle, h.ocp.plant, u)
+        };
+        for (current, u_r) in [
+            ([0.0, 0.0, 0.0], 0.6),
+            ([0.2, 0.0, 0.0], 0.4),
+            ([-0.2, 0.0, 0.0], 0.8),
+            ([0.0, 0.3, 0.0], 0.6),
+        ] {
+            let mut g = guidance();
+            g.cfg.current = current;
+            let (got, want) = (g.straight_trim(), drag(u_r));
+            assert!(
+                want > 0.0 && (got - want).abs() < 1e-12,
+                "{current:?}: {got} N against {want} N"
+            );
         }
     }
 

@@ -132,6 +132,7 @@ impl Scenario {
             final_approach: DEFAULT_FINAL_APPROACH,
             aim_fraction: DEFAULT_AIM_FRACTION,
             accelerate_on_los: true,
+            current: self.current.velocity,
         }
     }
 
