@@ -15,6 +15,7 @@
 //! the speed through the water (docs/decisions.md, D154): random mission 12 of that batch, in a
 //! 0.29 m/s current, arrived 0.057 m/s above `u_f` with a still-water final leg.
 
+use rov_oc::db::format::Database;
 use rov_oc::db::lookup::Lookup;
 use rov_oc::guidance::method::Method;
 use rov_oc::guidance::oc::{OcGuidance, DEFAULT_DISTANCE_KAPPA};
@@ -23,6 +24,15 @@ use rov_oc::report::arrival::{FinalCheck, FinalTolerance};
 use rov_oc::scenario::{fly, fly_guidance, FlySettings, MethodLog, NavMode, Scenario};
 use rov_oc::vehicle::kinematics::wrap_pi;
 use rov_oc::vehicle::presets::Preset;
+use rov_oc::vehicle::VehicleParams;
+
+/// The scenario `text` (named `file`) for the BlueROV2 Heavy, with the preset's own database.
+fn heavy(text: &str, file: &str) -> (Scenario, VehicleParams, &'static Database) {
+    let s = Scenario::from_toml_str(text, file).unwrap();
+    let params = Preset::Bluerov2Heavy.params();
+    let db = rov_oc::db::embedded::database_for(&params).unwrap();
+    (s, params, db)
+}
 
 /// The mission, every step recorded (to find the step the final leg was solved at).
 const MISSION: &str = r#"
@@ -50,9 +60,7 @@ record_dt = 0.01
 /// first 10 s and last 5 s left out, where the plan turns at up to 80 deg/s).
 #[test]
 fn the_bluerov2_meets_its_final_values_on_a_3d_mission_flying_the_final_leg_as_planned() {
-    let s = Scenario::from_toml_str(MISSION, "bluerov2-3d-final.toml").unwrap();
-    let params = Preset::Bluerov2Heavy.params();
-    let db = rov_oc::db::embedded::database_for(&params).unwrap();
+    let (s, params, db) = heavy(MISSION, "bluerov2-3d-final.toml");
     let f = fly(&s, &FlySettings::new(Method::Oc, &params).with_db(db)).unwrap();
     let r = &f.result;
     assert!(
@@ -126,9 +134,7 @@ t_max = 600.0
 /// along `psi_f`, leaves to hold.
 #[test]
 fn the_final_leg_solved_in_the_current_meets_u_f_where_the_still_water_one_overshoots() {
-    let s = Scenario::from_toml_str(IN_A_CURRENT, "bluerov2-3d-current.toml").unwrap();
-    let params = Preset::Bluerov2Heavy.params();
-    let db = rov_oc::db::embedded::database_for(&params).unwrap();
+    let (s, params, db) = heavy(IN_A_CURRENT, "bluerov2-3d-current.toml");
     let u_error = |current: Option<[f64; 3]>| {
         let mut cfg = s.oc_config(DEFAULT_DISTANCE_KAPPA);
         assert_eq!(cfg.current, [-0.134, 0.260, 0.0]);
