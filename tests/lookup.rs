@@ -181,6 +181,7 @@ fn replay(index: usize) -> Replay {
         let ff = Feedforward {
             forces: ff,
             planned: true,
+            restart: false,
         };
         let cmd = ap.update_with_feedforward(&refs, &m, sim.dt, &ff);
         sim.step(&mut s, &cmd);

@@ -11,6 +11,10 @@
 //! missed `psi_f` by +5.4 deg on this mission (+3.7 / -2.9 / -2.7 deg on missions 1, 2 and 17 of
 //! that batch). docs/decisions.md, D153.
 //!
+//! The final leg starts with the heading loop's integral cleared (docs/decisions.md, D155):
+//! on a yaw-plane mission of the DST-R-100-4 in a current the integral gathered before it held
+//! the leg 3.5 deg off its plan and missed `psi_f` by -3.4 deg.
+//!
 //! In a current the final leg is solved in it, and the final straight trims the surge drag at
 //! the speed through the water (docs/decisions.md, D154): random mission 12 of that batch, in a
 //! 0.29 m/s current, arrived 0.057 m/s above `u_f` with a still-water final leg.
@@ -21,7 +25,7 @@ use rov_oc::guidance::method::Method;
 use rov_oc::guidance::oc::{OcGuidance, DEFAULT_DISTANCE_KAPPA};
 use rov_oc::guidance::WaypointOutcome;
 use rov_oc::report::arrival::{FinalCheck, FinalTolerance};
-use rov_oc::scenario::{fly, fly_guidance, FlySettings, MethodLog, NavMode, Scenario};
+use rov_oc::scenario::{fly, fly_guidance, Flight, FlySettings, MethodLog, NavMode, Scenario};
 use rov_oc::vehicle::kinematics::wrap_pi;
 use rov_oc::vehicle::presets::Preset;
 use rov_oc::vehicle::VehicleParams;
@@ -32,6 +36,36 @@ fn heavy(text: &str, file: &str) -> (Scenario, VehicleParams, &'static Database)
     let params = Preset::Bluerov2Heavy.params();
     let db = rov_oc::db::embedded::database_for(&params).unwrap();
     (s, params, db)
+}
+
+/// The largest heading difference (deg) between the flown and the planned final leg of the OC
+/// run `f`, its first `skip` s and last 5 s left out; the run must record every step.
+fn final_leg_offset(f: &Flight, skip: f64) -> f64 {
+    let MethodLog::Oc(log) = &f.log else {
+        panic!("an OC run logs OC")
+    };
+    let leg = log.final_leg.as_deref().expect("the final leg solved");
+    let r = &f.result;
+    let start = r
+        .log
+        .iter()
+        .position(|x| {
+            (x.sample.eta[0] - leg.from.x).abs() < 1e-9
+                && (x.sample.eta[1] - leg.from.y).abs() < 1e-9
+        })
+        .expect("a recorded step at the final leg's start");
+    let t0 = r.log[start].sample.t;
+    let worst = r.log[start..]
+        .iter()
+        .map(|x| (x.sample.t - t0, x.sample.eta[5]))
+        .filter(|(t, _)| *t > skip && *t < leg.t_f - 5.0)
+        .map(|(t, psi)| wrap_pi(psi - leg.sample_at(t).pose[3]).to_degrees().abs())
+        .fold(0.0, f64::max);
+    println!(
+        "final leg {:.1} s from t = {t0:.2} s: heading off the plan by at most {worst:.3} deg",
+        leg.t_f
+    );
+    worst
 }
 
 /// The mission, every step recorded (to find the step the final leg was solved at).
@@ -75,29 +109,7 @@ fn the_bluerov2_meets_its_final_values_on_a_3d_mission_flying_the_final_leg_as_p
     println!("final errors: psi {psi:+.4} deg, u {u:+.5} m/s");
     assert!(check.ok && psi.abs() < 0.5 && u.abs() < 0.01, "{check:?}");
 
-    let MethodLog::Oc(log) = &f.log else {
-        panic!("an OC run logs OC")
-    };
-    let leg = log.final_leg.as_deref().expect("the final leg solved");
-    let start = r
-        .log
-        .iter()
-        .position(|x| {
-            (x.sample.eta[0] - leg.from.x).abs() < 1e-9
-                && (x.sample.eta[1] - leg.from.y).abs() < 1e-9
-        })
-        .expect("a recorded step at the final leg's start");
-    let t0 = r.log[start].sample.t;
-    let worst = r.log[start..]
-        .iter()
-        .map(|x| (x.sample.t - t0, x.sample.eta[5]))
-        .filter(|(t, _)| *t > 10.0 && *t < leg.t_f - 5.0)
-        .map(|(t, psi)| wrap_pi(psi - leg.sample_at(t).pose[3]).to_degrees().abs())
-        .fold(0.0, f64::max);
-    println!(
-        "final leg {:.1} s from t = {t0:.2} s: heading off the plan by at most {worst:.3} deg",
-        leg.t_f
-    );
+    let worst = final_leg_offset(&f, 10.0);
     assert!(
         worst < 0.5,
         "the final leg flown {worst:.2} deg off its plan"
@@ -155,4 +167,47 @@ fn the_final_leg_solved_in_the_current_meets_u_f_where_the_still_water_one_overs
     assert!(in_current.abs() < 0.01, "{in_current:+.4} m/s");
     let still = u_error(Some([0.0; 3]));
     assert!(still > 0.05, "{still:+.4} m/s");
+}
+
+/// Random mission 15 of seed 1 for the DST-R-100-4 (`rov-oc batch-missions --seed 1
+/// --scenario 15`), waypoints and current to the millimetre: yaw plane, a 0.12 m/s current.
+const DST_IN_A_CURRENT: &str = r#"
+name = "dst-yaw-current"
+[initial]
+position = [0.0, 0.0, 5.0]
+heading_deg = 169.557
+[route]
+waypoints = [[-58.572, 54.264], [-57.920, 19.215], [-57.844, 74.044], [-60.548, 84.528], [-125.957, 166.838]]
+plane = "yaw"
+acceptance_radius = 3.0
+cruise_speed = 0.913
+[final]
+psi_deg = -108.14
+[current]
+velocity = [0.116, 0.028, 0.0]
+[sim]
+t_max = 800.0
+record_dt = 0.01
+"#;
+
+/// D155: the DST-R-100-4's final leg, started with the heading integral cleared, is flown
+/// within 0.5 deg of its plan from 2 s on (3.5 deg off from its start, and `psi_f` missed by
+/// -3.4 deg, with the integral gathered before it), and `psi_f` is met within 0.5 deg.
+#[test]
+fn the_dst_r100_4_flies_its_final_leg_as_planned_in_a_current() {
+    let s = Scenario::from_toml_str(DST_IN_A_CURRENT, "dst-yaw-current.toml").unwrap();
+    let params = VehicleParams::dst_r100_4();
+    let db = rov_oc::db::embedded::database_for(&params).unwrap();
+    let f = fly(&s, &FlySettings::new(Method::Oc, &params).with_db(db)).unwrap();
+    let check = FinalCheck::of(&s, &f.result, f.approach, &FinalTolerance::default()).unwrap();
+    println!("{check:?}");
+    assert!(
+        check.ok && check.psi_error_deg.unwrap().abs() < 0.5,
+        "{check:?}"
+    );
+    let worst = final_leg_offset(&f, 2.0);
+    assert!(
+        worst < 0.5,
+        "the final leg flown {worst:.2} deg off its plan"
+    );
 }

@@ -43,6 +43,10 @@
 //! at the change (Algorithm 3 handing back to a played trajectory, an entry that starts off the
 //! heading flown), and with the heading loop's `ki` of about 0.01 the integrator holds such a
 //! moment as a heading offset for minutes (12-14 deg after a detour in the traced missions).
+//! Where a planned trajectory starts whose feed-forward is the plant's own
+//! ([`Feedforward::restart`], WPG-OC's final leg), the integral is cleared instead: what it
+//! gathered before is the sum of earlier transients, not a disturbance of that plant, and held
+//! the final leg 3.5 deg off its plan (docs/decisions.md, D155).
 //!
 //! ## Cost
 //!
@@ -196,6 +200,10 @@ pub struct Feedforward {
     /// the deviation `psi - psi_ref` (setpoint 0), so its derivative term, which acts on the
     /// measurement, damps `r - r_ref` instead of fighting the planned turn rate with `-Kd r`.
     pub planned: bool,
+    /// A planned trajectory whose feed-forward is the plant's own starts at this sample (WPG-OC's
+    /// final leg): the heading loop's integral, gathered on what was flown before, is cleared
+    /// (module docs, "Mode switches"; docs/decisions.md, D155).
+    pub restart: bool,
 }
 
 /// The autopilots of Sec 4.4 with the force distribution law.
@@ -407,6 +415,9 @@ impl Loops {
             }
             self.yaw_mode = Some(mode);
         }
+        if feedforward.restart && mode == YawMode::Planned {
+            pid.clear_integral();
+        }
         let n = pid.update(sp, meas, dt) + ff.n;
         d.set(&mut a, Dof::Yaw, n);
         // Surge: what the thrusters have left after the yaw moment.
@@ -465,11 +476,57 @@ mod tests {
                 ..Forces::default()
             },
             planned: true,
+            restart: false,
         };
         a.update_with_feedforward(&r, &m, 0.01, &ff);
         assert!((a.forces().n - 2.0).abs() < 1e-9, "{:?}", a.forces());
         a.update(&r, &m, 0.01);
         assert!(a.forces().n.abs() < 1e-9, "{:?}", a.forces());
+    }
+
+    /// D155: a planned trajectory that starts with `restart` clears the heading loop's integral
+    /// (here 0.13 N m gathered over 100 s at 0.1 rad of heading error); without it the
+    /// integral is kept into the planned heading (D126).
+    #[test]
+    fn a_restarted_planned_trajectory_starts_with_no_heading_integral() {
+        let p = VehicleParams::dst_r100_4();
+        let at_rest = Measurement {
+            eta: Vector6::zeros(),
+            nu: Vector6::zeros(),
+        };
+        let heading = |psi| References {
+            surge: 0.0,
+            sway: None,
+            yaw: YawRef::Heading(psi),
+            vertical: VerticalRef::Depth(0.0),
+        };
+        let planned_n = |restart| {
+            let mut a = Autopilot::new(&p, AutopilotGains::default());
+            for _ in 0..10_000 {
+                a.update(&heading(0.1), &at_rest, 0.01);
+            }
+            let ff = Feedforward {
+                planned: true,
+                restart,
+                ..Feedforward::default()
+            };
+            a.update_with_feedforward(&heading(0.0), &at_rest, 0.01, &ff);
+            let first = a.forces().n;
+            let ff = Feedforward {
+                restart: false,
+                ..ff
+            };
+            a.update_with_feedforward(&heading(0.0), &at_rest, 0.01, &ff);
+            (first, a.forces().n)
+        };
+        let ki = AutopilotGains::default().heading.ki;
+        let (kept, _) = planned_n(false);
+        assert!((kept - ki * 0.1 * 100.0).abs() < 0.01, "{kept} N m kept");
+        let (first, next) = planned_n(true);
+        assert!(
+            first.abs() < 1e-9 && next.abs() < 1e-9,
+            "{first}, {next} N m"
+        );
     }
 
     #[test]
@@ -520,6 +577,7 @@ mod tests {
                 &Feedforward {
                     forces,
                     planned: true,
+                    restart: false,
                 },
             )
         };

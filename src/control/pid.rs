@@ -202,6 +202,12 @@ impl Pid {
         self.last = out;
     }
 
+    /// Clear the integral alone (the loop's estimate of a steady disturbance), keeping its
+    /// filter and last output.
+    pub fn clear_integral(&mut self) {
+        self.integral = 0.0;
+    }
+
     /// The same loop on a new frame of its measurement (a heading loop moving between the
     /// heading and the deviation from a planned heading): prime the derivative's filter with
     /// `measurement`, so its change of frame is no derivative kick, and keep the integral, the

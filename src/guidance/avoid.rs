@@ -532,6 +532,7 @@ mod tests {
                     n: 0.5,
                 },
                 planned,
+                restart: false,
             },
         };
         let mut played = step(true);

@@ -38,9 +38,10 @@
 //!    missed) until the vehicle is on the final straight, so that passing through its circle
 //!    on the way round is not an arrival. The final leg is played open loop, with no position
 //!    feedback, for up to a minute and a half; it is flown as planned, in 3D too, as long as
-//!    the heading loop carries no moment of its own into it (its integral kept across the
-//!    change to the planned heading; docs/decisions.md, D126 and D153): where it ends more than
-//!    [`FINAL_LEG_TOLERANCE`] `rho` beside the final straight, or past the waypoint, the
+//!    the heading loop carries no moment of its own into it (docs/decisions.md, D126 and D153):
+//!    the loop starts it with its integral cleared ([`Feedforward::restart`], D155). Where it
+//!    ends more than [`FINAL_LEG_TOLERANCE`] `rho` beside the final straight, or past the
+//!    waypoint, the
 //!    approach is planned afresh from there (docs/decisions.md, D66); and once past the
 //!    waypoint along the final straight, outside its circle, the waypoint is missed, as in
 //!    path following (D41, D67). If the final leg's OCP fails, or an obstacle detour
@@ -225,6 +226,9 @@ pub struct OcGuidance<'a> {
     /// The surge force (N) fed forward on a final straight entered from the final leg
     /// ([`OcGuidance::straight_trim`]); `None` on a final straight reached by the line of sight.
     straight_trim: Option<f64>,
+    /// The final leg's solution starts at the next step played: the heading loop starts it
+    /// with its integral cleared ([`Feedforward::restart`]; docs/decisions.md, D155).
+    restart: bool,
 }
 
 /// Where WPG-OC is on its final approach (module docs).
@@ -271,6 +275,7 @@ impl<'a> OcGuidance<'a> {
             rejoin: false,
             avoiding: false,
             straight_trim: None,
+            restart: false,
         }
     }
 
@@ -534,6 +539,7 @@ impl OcGuidance<'_> {
             t_f: s.t_f,
         });
         self.final_leg = Some(Box::new(s));
+        self.restart = true;
         true
     }
 
@@ -765,6 +771,7 @@ impl OcGuidance<'_> {
                     ..Forces::default()
                 },
                 planned: false,
+                restart: false,
             },
         })
     }
@@ -878,6 +885,7 @@ impl Guidance for OcGuidance<'_> {
             feedforward: Feedforward {
                 forces: played.feedforward,
                 planned: played.sway.is_some(),
+                restart: std::mem::take(&mut self.restart) && played.sway.is_some(),
             },
         }
     }

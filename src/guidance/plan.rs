@@ -324,6 +324,7 @@ impl PlanGuidance {
         let ff = Feedforward {
             forces: command_forces(&self.thrusters, &s.command),
             planned: true,
+            restart: false,
         };
         (refs, ff)
     }
