@@ -404,20 +404,15 @@ impl Loops {
             YawRef::Rate(rr) => (YawMode::Rate, &mut self.yaw_rate, rr, nu[5]),
         };
         pid.set_limits(lo - ff.n, hi - ff.n);
-        // A change of yaw mode (module docs, "Mode switches"): between a heading and a planned
-        // heading the loop stays the same and keeps its integral; from the yaw-rate loop the
-        // heading loop takes over bumplessly, the feed-forward not loaded into it.
-        if self.yaw_mode != Some(mode) {
-            match self.yaw_mode {
-                Some(old) if (old == YawMode::Rate) == (mode == YawMode::Rate) => pid.rebase(meas),
-                Some(_) => pid.initialize(sp, meas, self.forces.n - self.feedforward_n),
-                None => pid.reset(),
-            }
-            self.yaw_mode = Some(mode);
-        }
-        if feedforward.restart && mode == YawMode::Planned {
-            pid.clear_integral();
-        }
+        let last = self.forces.n - self.feedforward_n;
+        enter_yaw_mode(
+            pid,
+            (self.yaw_mode, mode),
+            (sp, meas),
+            last,
+            feedforward.restart,
+        );
+        self.yaw_mode = Some(mode);
         let n = pid.update(sp, meas, dt) + ff.n;
         d.set(&mut a, Dof::Yaw, n);
         // Surge: what the thrusters have left after the yaw moment.
@@ -428,6 +423,31 @@ impl Loops {
         self.forces = Forces { x, y, z, n };
         self.feedforward_n = ff.n;
         d.thrusts(&a, self.gamma)
+    }
+}
+
+/// The yaw loop `pid` entering `mode` from `old` (module docs, "Mode switches"), at its setpoint
+/// and measurement `(sp, meas)`, the loops' last yaw moment without feed-forward `last`: between
+/// a heading and a planned heading the loop stays the same and keeps its integral; from the
+/// yaw-rate loop the heading loop takes over bumplessly, the feed-forward not loaded into it;
+/// and where a `restart`ed planned trajectory starts, the integral is cleared
+/// (docs/decisions.md, D155).
+fn enter_yaw_mode(
+    pid: &mut Pid,
+    (old, mode): (Option<YawMode>, YawMode),
+    (sp, meas): (f64, f64),
+    last: f64,
+    restart: bool,
+) {
+    if old != Some(mode) {
+        match old {
+            Some(old) if (old == YawMode::Rate) == (mode == YawMode::Rate) => pid.rebase(meas),
+            Some(_) => pid.initialize(sp, meas, last),
+            None => pid.reset(),
+        }
+    }
+    if restart && mode == YawMode::Planned {
+        pid.clear_integral();
     }
 }
 
