@@ -343,6 +343,7 @@ impl PlanGuidance {
         let ff = Feedforward {
             forces: command_forces(&self.thrusters, &s.command),
             planned: true,
+            restart: false,
         };
         (refs, ff)
     }
