@@ -482,3 +482,67 @@ t_max = 1000.0
         100.0 * gap
     );
 }
+
+/// Random mission 74 of seed 3 (nine waypoints, 1538 s, refined window by window): the second
+/// window's SCP converged, but its commands re-simulated over its 700 s drifted, and its last
+/// leg ended 88 m short of waypoint 7 (37 J in 210 s); flown, the vehicle stopped after
+/// waypoint 6 and was stuck. A window is taken only if its re-simulated commands pass through
+/// every circle and end on its goal (docs/decisions.md, D161): every leg ends inside its
+/// waypoint's circle.
+#[test]
+fn every_planned_leg_ends_at_its_waypoint() {
+    let s = Scenario::from_toml_str(
+        r#"
+name = "random-3-74"
+[initial]
+position = [0.0, 0.0, 5.0]
+heading_deg = -169.196
+[route]
+waypoints = [[-97.8435, 39.7592], [-174.0901, 75.4402], [-118.4684, 59.7407],
+             [-58.6776, 71.3747], [-147.9655, 40.5471], [-165.4315, 30.3544],
+             [-121.6345, 125.4827], [-70.7118, 196.0804], [-27.4924, 235.4915]]
+acceptance_radius = 3.0
+cruise_speed = 0.418
+[final]
+u = 0.689
+psi_deg = 91.244
+[current]
+velocity = [-0.0639, 0.0205, 0.0]
+[sim]
+t_max = 3000.0
+"#,
+        "random-3-74.toml",
+    )
+    .unwrap();
+    let params = s.vehicle_params().unwrap();
+    let db = rov_oc::db::embedded::default_database().unwrap();
+    let turns = TurnModel::from_database(db);
+    let m = s.plan_mission(&params).unwrap();
+    let inputs = PlanInputs {
+        turns: &turns,
+        entries: None,
+    };
+    let plan = plan_mission(
+        &m,
+        &params,
+        inputs,
+        MissionTime::Cruise,
+        &PlanSettings::default(),
+    )
+    .unwrap();
+    assert!(
+        plan.time() > rov_oc::plan::PASS_BOUND_MAX_TIME,
+        "{} s",
+        plan.time()
+    );
+    assert_eq!(plan.legs.len(), m.waypoints.len());
+    for (l, w) in plan.legs.iter().zip(&m.waypoints) {
+        let end = l.samples.last().expect("every leg planned");
+        let d = (end.pose[0] - w[0]).hypot(end.pose[1] - w[1]);
+        assert!(
+            d <= m.rho,
+            "leg {} ends {d:.2} m from its waypoint",
+            l.waypoint
+        );
+    }
+}

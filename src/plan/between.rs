@@ -4,7 +4,7 @@
 use super::error::PlanError;
 use super::leg::{self, hermite_seed, solve_leg, transcription, LegGoal, LegSettings, LegState};
 use super::mission::{FlownLeg, Mission, PassState, PlanSettings};
-use crate::ocp::plant::{idx, PlantKind, ReducedModel, Space};
+use crate::ocp::plant::{idx, PlantKind, ReducedModel, Space, NQ};
 use crate::ocp::problem::TrajectorySample;
 use crate::ocp::transcription::Transcription;
 use crate::vehicle::kinematics::wrap_pi;
@@ -26,9 +26,14 @@ pub fn reached(tr: &Transcription, goal: &LegGoal, plan: &leg::LegPlan) -> bool 
 /// Whether the re-simulated end of a solved leg is in the goal's circle and end boxes (1 mm
 /// and 1e-3 of slack for the re-simulation).
 pub fn ends_inside(tr: &Transcription, goal: &LegGoal, plan: &leg::LegPlan) -> bool {
-    let end = plan.end();
-    let d = (end.q[idx::X] - goal.center[0]).hypot(end.q[idx::Y] - goal.center[1]);
-    d <= goal.radius + 1e-3 && tr.terminal_violation(&end.q) <= 1e-3
+    state_inside(tr, goal, &plan.end().q)
+}
+
+/// Whether the state `q` is in the goal's circle and `tr`'s end boxes (1 mm and 1e-3 of slack
+/// for the re-simulation).
+pub fn state_inside(tr: &Transcription, goal: &LegGoal, q: &[f64; NQ]) -> bool {
+    let d = (q[idx::X] - goal.center[0]).hypot(q[idx::Y] - goal.center[1]);
+    d <= goal.radius + 1e-3 && tr.terminal_violation(q) <= 1e-3
 }
 
 /// Solve one leg from `start` to `goal` in `time` seconds, seeded by `seed` if given and

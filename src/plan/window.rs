@@ -202,7 +202,16 @@ fn refine_window(
     if !report.status.is_converged() {
         return Ok(None);
     }
+    // The window is flown as its commands re-simulated from its start: taken only if they pass
+    // through every circle and end on the goal, as a leg is (docs/decisions.md, D161).
     let sim = tr.simulate(&z.c);
+    let through = |p: &PassConstraint| {
+        let q = &sim.q[p.node];
+        (q[idx::X] - p.center[0]).hypot(q[idx::Y] - p.center[1]) <= p.radius + 1e-3
+    };
+    if !(passes.iter().all(through) && super::between::state_inside(&tr, &goal, &sim.q[tr.n])) {
+        return Ok(None);
+    }
     Ok(Some(split(&tr, &sim, &nodes, settings.sample_interval)))
 }
 
