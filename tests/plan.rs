@@ -36,12 +36,12 @@ fn map() -> Scenario {
     Scenario::from_toml_str(MAP, "plan_test_map.toml").unwrap()
 }
 
-/// The top rung's plan is within 2 % of the mission bound in the plan's own time (the bound
-/// passes on the circle of acceptance, the plan 0.1 m inside it: it cannot be below the bound
-/// by more than the solver's tolerance), and every leg is planned.
-#[test]
-fn plan_within_two_percent_of_its_bound() {
-    let s = map();
+/// The scenario's vehicle, mission and plan (embedded database's turn energies, the cruise
+/// speed's time).
+fn planned(
+    s: &Scenario,
+    settings: &PlanSettings,
+) -> (VehicleParams, rov_oc::plan::Mission, MissionPlan) {
     let params = s.vehicle_params().unwrap();
     let db = rov_oc::db::embedded::default_database().unwrap();
     let turns = TurnModel::from_database(db);
@@ -50,13 +50,16 @@ fn plan_within_two_percent_of_its_bound() {
         turns: &turns,
         entries: None,
     };
-    let settings = PlanSettings::default();
-    let plan = plan_mission(&m, &params, inputs, MissionTime::Cruise, &settings).unwrap();
-    assert_eq!(plan.rung, Rung::Refined);
-    assert!(plan.legs.iter().all(|l| !l.samples.is_empty()));
+    let plan = plan_mission(&m, &params, inputs, MissionTime::Cruise, settings).unwrap();
+    (params, m, plan)
+}
+
+/// The plan within 2 % of the mission bound in its own time, and not below it by more than the
+/// solver's tolerance (the bound passes on the circle of acceptance, the plan 0.1 m inside it).
+fn assert_near_its_bound(s: &Scenario, params: &VehicleParams, plan: &MissionPlan) {
     let b = mission_bound(
-        &bound_problem(&s, plan.time()).unwrap(),
-        &params,
+        &bound_problem(s, plan.time()).unwrap(),
+        params,
         &BoundSettings::default(),
     )
     .unwrap();
@@ -69,6 +72,18 @@ fn plan_within_two_percent_of_its_bound() {
         plan.time(),
         100.0 * gap
     );
+}
+
+/// The top rung's plan is within 2 % of the mission bound in the plan's own time (the bound
+/// passes on the circle of acceptance, the plan 0.1 m inside it: it cannot be below the bound
+/// by more than the solver's tolerance), and every leg is planned.
+#[test]
+fn plan_within_two_percent_of_its_bound() {
+    let s = map();
+    let (params, _, plan) = planned(&s, &PlanSettings::default());
+    assert_eq!(plan.rung, Rung::Refined);
+    assert!(plan.legs.iter().all(|l| !l.samples.is_empty()));
+    assert_near_its_bound(&s, &params, &plan);
 }
 
 /// A given mission time is the plan's time, to the tenth of a second.
@@ -444,43 +459,14 @@ t_max = 1000.0
         "random-3-21.toml",
     )
     .unwrap();
-    let params = s.vehicle_params().unwrap();
-    let db = rov_oc::db::embedded::default_database().unwrap();
-    let turns = TurnModel::from_database(db);
-    let m = s.plan_mission(&params).unwrap();
-    let inputs = PlanInputs {
-        turns: &turns,
-        entries: None,
-    };
-    let plan = plan_mission(
-        &m,
-        &params,
-        inputs,
-        MissionTime::Cruise,
-        &PlanSettings::default(),
-    )
-    .unwrap();
+    let (params, _, plan) = planned(&s, &PlanSettings::default());
     assert!(
         (plan.time() - plan.route.time()).abs() < 0.1,
         "plan {:.1} s, route {:.1} s",
         plan.time(),
         plan.route.time()
     );
-    let b = mission_bound(
-        &bound_problem(&s, plan.time()).unwrap(),
-        &params,
-        &BoundSettings::default(),
-    )
-    .unwrap();
-    let gap = plan.energy() / b.energy - 1.0;
-    assert!(
-        (-0.002..0.02).contains(&gap),
-        "plan {:.1} J against the bound's {:.1} J in {:.1} s: {:+.2} %",
-        plan.energy(),
-        b.energy,
-        plan.time(),
-        100.0 * gap
-    );
+    assert_near_its_bound(&s, &params, &plan);
 }
 
 /// Random mission 74 of seed 3 (nine waypoints, 1538 s, refined window by window): the second
@@ -514,22 +500,7 @@ t_max = 3000.0
         "random-3-74.toml",
     )
     .unwrap();
-    let params = s.vehicle_params().unwrap();
-    let db = rov_oc::db::embedded::default_database().unwrap();
-    let turns = TurnModel::from_database(db);
-    let m = s.plan_mission(&params).unwrap();
-    let inputs = PlanInputs {
-        turns: &turns,
-        entries: None,
-    };
-    let plan = plan_mission(
-        &m,
-        &params,
-        inputs,
-        MissionTime::Cruise,
-        &PlanSettings::default(),
-    )
-    .unwrap();
+    let (_, m, plan) = planned(&s, &PlanSettings::default());
     assert!(
         plan.time() > rov_oc::plan::PASS_BOUND_MAX_TIME,
         "{} s",
