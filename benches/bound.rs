@@ -33,6 +33,7 @@ fn survey(time: f64) -> MissionBoundProblem {
         tolerance: OcpSettings::default().tolerance,
         time,
         current: [0.0, 0.1, 0.0],
+        obstacles: Vec::new(),
     }
 }
 

@@ -224,6 +224,14 @@ fn bound_text(o: &mut String, b: &MissionBound) {
         .map(|g| format!("{g:+.2}"))
         .collect();
     let _ = writeln!(o, "  dE/dt of the pass times (J/s): [{}]", g.join(", "));
+    if let Some(c) = b.clearance {
+        let _ = writeln!(
+            o,
+            "  keeps out of the obstacles: its nodes {c:.2} m clear at the least (beyond the \
+             vehicle's {:.2} m)",
+            rov_oc::ocp::mission_bound::CLEARANCE
+        );
+    }
     for (p, l) in b.passes.iter().zip(&b.legs) {
         let _ = writeln!(
             o,

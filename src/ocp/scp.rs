@@ -24,6 +24,15 @@
 //! positions and kept exactly; a problem posed through several circles of acceptance (the
 //! mission bound, [`super::mission_bound`]) uses them, a database entry has none.
 //!
+//! Obstacles ([`Scp::with_keep_out`]) are not convex to keep out of. Each subproblem keeps
+//! every node's position in the half-plane clear of each obstacle by the clearance that touches
+//! the clearance's offset of the obstacle where it is nearest to the node's reference position
+//! ([`crate::world::Obstacle::keep_out_half_plane`]; docs/decisions.md, D162): linear rows
+//! `n_k . (x_k, y_k) >= b_k`, taken afresh at each reference, as the dynamics are. For a circle
+//! or a convex polygon the half-plane lies inside the clear region, so every solution of a
+//! subproblem keeps its nodes clear, and the side each node passes an obstacle on is the side
+//! of its reference: the start chooses it.
+//!
 //! The virtual control `nu` (split as `nu+ - nu-`, both `>= 0`) makes every subproblem feasible
 //! whatever the reference: the terminal box can always be met through it. Its l1 penalty
 //! `w_nu` is an exact penalty: large enough, the optimum has `nu = 0`.
@@ -69,13 +78,14 @@
 //! longer than its defaults ([`QP_MAX_STEP_FRACTION`], [`QP_BACKTRACK`]; docs/decisions.md,
 //! D140); its supernodal LDL and its other settings stay as they are (D141).
 
-use super::plant::NQ;
+use super::plant::{idx, NQ};
 use super::sensitivity::MAX_VARS;
 use super::sparse::{Pattern, Triplets};
 use super::stage::{with_defaults, History, StageSummary, Stop};
 use super::transcription::{Iterate, Linearization, StateBox, Transcription};
 use super::{bad_setting, OptError};
 use crate::vehicle::thrusters::{Thrusts, MAX_THRUSTERS};
+use crate::world::Obstacle;
 use clarabel::solver::{
     DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
 };
@@ -395,7 +405,22 @@ pub struct Scp<'a> {
     report: ScpReport,
     /// Second-order cone constraints on node positions (module docs).
     passes: Vec<PassConstraint>,
+    /// Obstacles every node keeps out of, and by how much (module docs).
+    keep_out: KeepOut,
 }
+
+/// Obstacles that the node positions keep clear of (module docs).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct KeepOut {
+    /// The obstacles (circles or polygons; the half-planes are exact for convex shapes).
+    pub obstacles: Vec<Obstacle>,
+    /// How far every node stays from each (m), >= 0.
+    pub clearance: f64,
+}
+
+/// Obstacles farther than this from every node of the seed (m) are left out of the
+/// subproblems: a trajectory does not move that far while it converges.
+pub const KEEP_OUT_REACH: f64 = 50.0;
 
 /// A node's horizontal position inside a circle: `|(x_k, y_k) - center| <= radius`, a
 /// second-order cone (module docs).
@@ -449,6 +474,7 @@ impl<'a> Scp<'a> {
             p_triplets: Triplets::default(),
             failures: 0,
             passes: Vec::new(),
+            keep_out: KeepOut::default(),
             virtual_control: 0.0,
             last_decrease: f64::INFINITY,
             qp_tol: QP_TOLERANCE_LOOSE,
@@ -464,6 +490,33 @@ impl<'a> Scp<'a> {
     /// (module docs); before the first [`Scp::step`].
     pub fn with_passes(mut self, passes: &[PassConstraint]) -> Result<Self, OptError> {
         self.passes = self.with_checked_passes(passes)?;
+        Ok(self)
+    }
+
+    /// The same solver with every node kept clear of the obstacles of `keep_out` that come
+    /// within [`KEEP_OUT_REACH`] of the seed (module docs); before the first [`Scp::step`].
+    pub fn with_keep_out(mut self, keep_out: &KeepOut) -> Result<Self, OptError> {
+        let ok = keep_out.clearance.is_finite() && keep_out.clearance >= 0.0;
+        if !ok {
+            return Err(OptError::InvalidProblem(format!(
+                "keep-out clearance {} m must be finite and >= 0",
+                keep_out.clearance
+            )));
+        }
+        let z = &self.reference;
+        let near = |o: &Obstacle| {
+            z.q.iter()
+                .any(|q| o.signed_distance([q[idx::X], q[idx::Y]]) < KEEP_OUT_REACH)
+        };
+        self.keep_out = KeepOut {
+            obstacles: keep_out
+                .obstacles
+                .iter()
+                .filter(|o| near(o))
+                .cloned()
+                .collect(),
+            clearance: keep_out.clearance,
+        };
         Ok(self)
     }
 
@@ -593,6 +646,7 @@ impl<'a> Scp<'a> {
         }
         let lg: Vec<[f64; 2]> = (0..l.nt).map(|i| tr.lag_gauss(i)).collect();
         reverse_part_rows(&mut rows, &l, &lg);
+        keep_out_rows(&mut rows, &l, act, z, &self.keep_out);
         let n_nonneg = rows.next() - n_zero;
         power_cone_rows(&mut rows, &l, &lg);
         pass_rows(&mut rows, &l, act, &self.passes);
@@ -1244,11 +1298,7 @@ fn reverse_part_rows(rows: &mut Rows, l: &Layout, lg: &[[f64; 2]]) {
 
 /// The second-order cones `(r, x_k - p_x, y_k - p_y)` of the pass constraints (module docs).
 fn pass_rows(rows: &mut Rows, l: &Layout, act: &[usize], passes: &[PassConstraint]) {
-    use super::plant::idx;
-    let col = |k: usize, state: usize| {
-        let a = act.iter().position(|&s| s == state);
-        l.x(k, a.expect("x and y are active in every space"))
-    };
+    let col = |k: usize, state: usize| state_col(l, act, k, state);
     for p in passes {
         rows.row(&[], p.radius);
         rows.row(&[(col(p.node, idx::X), -1.0)], -p.center[0]);
@@ -1256,16 +1306,33 @@ fn pass_rows(rows: &mut Rows, l: &Layout, act: &[usize], passes: &[PassConstrain
     }
 }
 
+/// The column of state `state` (active) at node `k`.
+fn state_col(l: &Layout, act: &[usize], k: usize, state: usize) -> usize {
+    let a = act.iter().position(|&s| s == state);
+    l.x(k, a.expect("x and y are active in every space"))
+}
+
+/// The keep-out rows `n_k . (x_k, y_k) >= b_k` of every node `k >= 1` and obstacle, each
+/// half-plane taken at the reference's node position (module docs).
+fn keep_out_rows(rows: &mut Rows, l: &Layout, act: &[usize], z: &Iterate, keep: &KeepOut) {
+    for o in &keep.obstacles {
+        for k in 1..=l.n {
+            let p = [z.q[k][idx::X], z.q[k][idx::Y]];
+            let (n, b) = o.keep_out_half_plane(p, keep.clearance);
+            let (cx, cy) = (state_col(l, act, k, idx::X), state_col(l, act, k, idx::Y));
+            rows.row(&[(cx, -n[0]), (cy, -n[1])], -b);
+        }
+    }
+}
+
 /// Whether mechanical state `state` is a position (north, east, down).
 fn is_position(state: usize) -> bool {
-    use super::plant::idx;
     matches!(state, idx::X | idx::Y | idx::Z)
 }
 
 /// The scale of the trust region on each mechanical state (rad, m/s, rad/s per unit radius);
 /// positions have none (they enter the dynamics only through the velocities and the heading).
 fn region_scale(state: usize) -> Option<f64> {
-    use super::plant::idx;
     match state {
         idx::PSI | idx::U | idx::R => Some(1.0),
         idx::V | idx::W => Some(0.5),

@@ -273,6 +273,8 @@ pub fn pass_bound(
         },
         time,
         current: m.current,
+        // The plan does not know the obstacles: the sonar finds them in flight (Algorithm 3).
+        obstacles: Vec::new(),
     };
     mission_bound(&p, params, &BoundSettings::default()).ok()
 }

@@ -139,8 +139,8 @@ fn leg(run: &MissionResult, params: &VehicleParams, a: usize, b: usize) -> LegEn
 }
 
 /// The mission bound's problem for a yaw-plane scenario flown in `time` seconds, with the final
-/// values judged within the database's tolerance (0.05 m/s, 1 deg); `None` outside the yaw
-/// plane.
+/// values judged within the database's tolerance (0.05 m/s, 1 deg) and the obstacles that
+/// exist at the start's depth kept out of; `None` outside the yaw plane.
 pub fn bound_problem(s: &Scenario, time: f64) -> Option<MissionBoundProblem> {
     if s.plane() != Plane::Yaw {
         return None;
@@ -157,5 +157,10 @@ pub fn bound_problem(s: &Scenario, time: f64) -> Option<MissionBoundProblem> {
         tolerance: OcpSettings::default().tolerance,
         time,
         current: s.current.velocity,
+        obstacles: s
+            .obstacles()
+            .into_iter()
+            .filter(|o| o.at_depth(i.position[2]))
+            .collect(),
     })
 }

@@ -98,6 +98,57 @@ impl Obstacle {
         }
     }
 
+    /// The point of the shape's boundary nearest to `p`.
+    pub fn nearest_boundary_point(&self, p: [f64; 2]) -> [f64; 2] {
+        match &self.shape {
+            Shape::Circle { center, radius } => {
+                let (dx, dy) = (p[0] - center[0], p[1] - center[1]);
+                let d = dx.hypot(dy);
+                let (ux, uy) = if d > 1e-12 {
+                    (dx / d, dy / d)
+                } else {
+                    (1.0, 0.0)
+                };
+                [center[0] + radius * ux, center[1] + radius * uy]
+            }
+            Shape::Polygon { vertices } => {
+                let n = vertices.len();
+                (0..n)
+                    .map(|i| closest_point_on_segment(p, vertices[i], vertices[(i + 1) % n]))
+                    .min_by(|a, b| {
+                        let da = (a[0] - p[0]).hypot(a[1] - p[1]);
+                        da.total_cmp(&(b[0] - p[0]).hypot(b[1] - p[1]))
+                    })
+                    .unwrap_or(p)
+            }
+        }
+    }
+
+    /// A half-plane `n . x >= b` (`n` a unit vector) of points at least `clearance` from the
+    /// shape, touching that offset boundary at the point nearest to `p`: the convex
+    /// restriction of "stay `clearance` clear of the obstacle" about `p` that a convex
+    /// optimizer keeps (the mission bound, [`crate::ocp::mission_bound`]). For a circle, or a
+    /// convex polygon, every point of the half-plane is clear of the shape by `clearance` or
+    /// more; for a non-convex polygon only near `p`. `n` points from the nearest boundary
+    /// point towards `p` if `p` is outside, away from `p` if it is inside.
+    pub fn keep_out_half_plane(&self, p: [f64; 2], clearance: f64) -> ([f64; 2], f64) {
+        let q = self.nearest_boundary_point(p);
+        let (dx, dy) = (p[0] - q[0], p[1] - q[1]);
+        let d = dx.hypot(dy);
+        let inside = self.contains(p);
+        let n = if d > 1e-12 {
+            let s = if inside { -1.0 } else { 1.0 };
+            [s * dx / d, s * dy / d]
+        } else {
+            // On the boundary: the outward normal, from the bounding circle's centre.
+            let (c, _) = self.bounding_circle();
+            let (ex, ey) = (q[0] - c[0], q[1] - c[1]);
+            let e = ex.hypot(ey).max(1e-12);
+            [ex / e, ey / e]
+        };
+        (n, n[0] * q[0] + n[1] * q[1] + clearance)
+    }
+
     /// Distance along the ray from `origin` in the unit direction `dir` to the first point of
     /// the shape, if it is hit within `max_range`; 0 if `origin` is inside.
     pub fn ray_cast(&self, origin: [f64; 2], dir: [f64; 2], max_range: f64) -> Option<f64> {
@@ -181,8 +232,8 @@ pub fn ray_segment(origin: [f64; 2], dir: [f64; 2], a: [f64; 2], b: [f64; 2]) ->
     (t >= 0.0 && (-1e-12..=1.0 + 1e-12).contains(&s)).then_some(t)
 }
 
-/// Distance from `p` to the segment `a-b`.
-pub fn point_segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+/// The point of the segment `a-b` nearest to `p`.
+pub fn closest_point_on_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
     let e = [b[0] - a[0], b[1] - a[1]];
     let l2 = e[0] * e[0] + e[1] * e[1];
     let s = if l2 > 0.0 {
@@ -190,7 +241,13 @@ pub fn point_segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
     } else {
         0.0
     };
-    (p[0] - a[0] - s * e[0]).hypot(p[1] - a[1] - s * e[1])
+    [a[0] + s * e[0], a[1] + s * e[1]]
+}
+
+/// Distance from `p` to the segment `a-b`.
+pub fn point_segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    let q = closest_point_on_segment(p, a, b);
+    (p[0] - q[0]).hypot(p[1] - q[1])
 }
 
 /// Even-odd point-in-polygon test (points on the boundary may go either way; the signed
@@ -320,6 +377,52 @@ mod tests {
     use super::*;
 
     const SQ: [[f64; 2]; 4] = [[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]];
+
+    /// The keep-out half-plane holds no point nearer than the clearance to a circle or a
+    /// convex polygon, and touches that offset boundary where it is nearest to the point it
+    /// was taken at, outside the shape or inside it.
+    #[test]
+    fn keep_out_half_planes_clear_convex_shapes() {
+        let shapes = [
+            Obstacle::circle([5.0, -2.0], 3.0),
+            Obstacle::polygon(SQ.to_vec()),
+        ];
+        let clearance = 0.3;
+        for o in &shapes {
+            for p in [
+                [12.0, 1.0],
+                [-4.0, -7.0],
+                [1.5, 1.2],
+                [5.2, -2.4],
+                [1.0, 3.1],
+            ] {
+                let (n, b) = o.keep_out_half_plane(p, clearance);
+                assert!((n[0].hypot(n[1]) - 1.0).abs() < 1e-12);
+                // The half-plane's nearest point to the shape is at `clearance` from it.
+                let q = o.nearest_boundary_point(p);
+                let touch = [q[0] + clearance * n[0], q[1] + clearance * n[1]];
+                assert!((n[0] * touch[0] + n[1] * touch[1] - b).abs() < 1e-9);
+                assert!(
+                    (o.signed_distance(touch) - clearance).abs() < 1e-9,
+                    "{o:?} {p:?}"
+                );
+                // Sample the half-plane's edge and beyond: all clear of the shape.
+                for s in -40..=40 {
+                    for out in [0.0, 0.5, 3.0] {
+                        let t = 0.5 * s as f64;
+                        let x = [
+                            touch[0] - t * n[1] + out * n[0],
+                            touch[1] + t * n[0] + out * n[1],
+                        ];
+                        assert!(
+                            o.signed_distance(x) >= clearance - 1e-9,
+                            "{o:?} {p:?} {x:?}"
+                        );
+                    }
+                }
+            }
+        }
+    }
 
     #[test]
     fn ray_circle_hits_misses_and_starts_inside() {

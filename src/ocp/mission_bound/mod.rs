@@ -39,6 +39,20 @@
 //!   times as the first pass nodes. A run that reached every waypoint in `T` is feasible by
 //!   construction: it is the start for a mission that the polyline's does not solve.
 //!
+//! # Obstacles
+//!
+//! Obstacles at the mission's depth ([`MissionBoundProblem::obstacles`]) are kept out of: every
+//! node stays [`CLEARANCE`] (the vehicle's collision radius) clear of each, through half-planes
+//! taken afresh at each subproblem's reference ([`super::scp::Scp::with_keep_out`];
+//! docs/decisions.md, D162). The polyline start goes round each obstacle in its way on the side
+//! away from its centre ([`detour`]); a trajectory start (a flown run) passes them as it flew.
+//! With obstacles the problem is not convex: each start finds the optimum of the way round
+//! that it starts on, so every start is solved and the least energy is the bound. Between two
+//! nodes the trajectory is a chord, which may cut into the clearance by up to `s^2 / (8 R)` for
+//! a chord of `s` past a circle of radius `R` (0.06 m for 1.2 m of chord past a 3 m rock): the
+//! bound keeps its nodes clear, as a lower bound should, and reports the least clearance of its
+//! nodes ([`MissionBound::clearance`]).
+//!
 //! # Two meshes
 //!
 //! A start is solved first on a mesh [`BoundSettings::coarsening`] times coarser (where that
@@ -80,6 +94,7 @@
 //! the commands flown without defects miss: each circle, the final speed and the final heading,
 //! by how much.
 
+mod detour;
 mod levels;
 mod passes;
 mod result;
@@ -94,6 +109,7 @@ use super::scp::{ScpReport, ScpSettings};
 use crate::control::distribution::surge_power;
 use crate::vehicle::limits::U_MAX;
 use crate::vehicle::VehicleParams;
+use crate::world::{Obstacle, VEHICLE_RADIUS};
 use serde::Serialize;
 
 /// Errors of the mission bound.
@@ -141,7 +157,15 @@ pub struct MissionBoundProblem {
     pub time: f64,
     /// Constant current `[north, east, down]` (m/s).
     pub current: [f64; 3],
+    /// Obstacles at the mission's depth, each kept [`CLEARANCE`] clear of (module docs,
+    /// "Obstacles"); empty for the bound in open water.
+    pub obstacles: Vec<Obstacle>,
 }
+
+/// How far the bound's nodes stay from every obstacle (m): the radius of the circle that
+/// stands for the vehicle in collision detection ([`VEHICLE_RADIUS`]), so that the bound's
+/// trajectory is one that a run without collisions could fly.
+pub const CLEARANCE: f64 = VEHICLE_RADIUS;
 
 /// How the bound is computed.
 #[derive(Debug, Clone, PartialEq)]
@@ -246,6 +270,10 @@ pub struct MissionBound {
     pub path_length: f64,
     /// Pass of each waypoint.
     pub passes: Vec<Pass>,
+    /// The least distance of a node of the optimal trajectory to an obstacle, less the
+    /// vehicle's radius (m): `>= 0` up to the solver's tolerance; `None` without obstacles.
+    #[serde(rename = "obstacle_clearance_m")]
+    pub clearance: Option<f64>,
     /// Each leg.
     pub legs: Vec<BoundLeg>,
     /// Final surge speed (m/s) and heading (rad, wrapped).
@@ -309,6 +337,47 @@ impl MissionBoundProblem {
         if self.final_heading.is_some_and(|p| !p.is_finite()) || !finite(&self.current) {
             return Err(bad("final_heading", "and the current must be finite"));
         }
+        self.check_obstacles()
+    }
+
+    /// Each obstacle well formed, clear of the start, and leaving part of every circle clear.
+    fn check_obstacles(&self) -> Result<(), BoundError> {
+        let bad = |reason: String| BoundError::Invalid {
+            field: "obstacles",
+            reason,
+        };
+        for (i, o) in self.obstacles.iter().enumerate() {
+            let ok = match &o.shape {
+                crate::world::Shape::Circle { center, radius } => {
+                    center.iter().all(|c| c.is_finite()) && radius.is_finite() && *radius > 0.0
+                }
+                crate::world::Shape::Polygon { vertices } => {
+                    vertices.len() >= 3 && vertices.iter().flatten().all(|v| v.is_finite())
+                }
+            };
+            if !ok {
+                return Err(bad(format!(
+                    "{i} must be a finite circle of radius > 0 or a polygon of three or more \
+                     finite vertices"
+                )));
+            }
+            let d = o.signed_distance(self.start);
+            if d < CLEARANCE {
+                return Err(bad(format!(
+                    "{i}: the start is {d:.2} m from it, inside the vehicle's {CLEARANCE:.2} m"
+                )));
+            }
+            for (j, w) in self.waypoints.iter().enumerate() {
+                let d = o.signed_distance(*w);
+                if d + self.rho < CLEARANCE {
+                    return Err(bad(format!(
+                        "{i} covers the whole circle of waypoint {j} ({:.2} m of it inside, \
+                         with the vehicle's {CLEARANCE:.2} m)",
+                        CLEARANCE - d
+                    )));
+                }
+            }
+        }
         Ok(())
     }
 
@@ -371,7 +440,8 @@ fn check(p: &MissionBoundProblem, s: &BoundSettings) -> Result<(), BoundError> {
 /// A start for given settings (the mesh).
 type MakeStart<'a> = &'a dyn Fn(&BoundSettings) -> start::Start;
 
-/// Solve from each start in turn until one converges.
+/// Solve from each start in turn until one converges; with obstacles, from every start, the
+/// least energy taken (module docs, "Obstacles").
 fn attempt(
     p: &MissionBoundProblem,
     params: &VehicleParams,
@@ -379,13 +449,19 @@ fn attempt(
     settings: &BoundSettings,
 ) -> Result<MissionBound, BoundError> {
     let mut attempts = Vec::new();
+    let mut best: Option<MissionBound> = None;
     for make in starts {
         match levels::solve_levels(p, params, settings, make) {
-            Ok(b) => return Ok(b),
+            Ok(b) if p.obstacles.is_empty() => return Ok(b),
+            Ok(b) => {
+                if best.as_ref().is_none_or(|x| b.energy < x.energy) {
+                    best = Some(b);
+                }
+            }
             Err(why) => attempts.push(why),
         }
     }
-    Err(BoundError::NotConverged {
+    best.ok_or(BoundError::NotConverged {
         time: p.time,
         attempts,
     })
@@ -421,6 +497,7 @@ mod tests {
             },
             time,
             current: [0.0; 3],
+            obstacles: Vec::new(),
         }
     }
 
@@ -481,6 +558,70 @@ mod tests {
             (predicted - fd).abs() < 0.02 * fd.abs(),
             "multipliers {predicted:.2} J/m, finite differences {fd:.2} J/m"
         );
+    }
+
+    /// A rock on the way: the bound goes round it with its nodes clear by the vehicle's radius,
+    /// costs more than in open water, and its commands flown without defects stay clear too;
+    /// a rock 19 m off the way is not touched. Measured: open water 1235.9 J, path 60.00 m;
+    /// round the rock 1308.9 J, 61.42 m, its nodes 0.0000 m clear. With the far rock 1219.5 J:
+    /// its keep-out rows, inactive, change clarabel's path and the SCP ends in another local
+    /// optimum, the same path flown crabbing up to 4 deg (the forward pair's thrust shared with
+    /// the lateral thruster), 1.3 % below the straight one (docs/decisions.md, D162).
+    #[test]
+    fn a_rock_on_the_way_is_gone_round() {
+        let params = VehicleParams::dst_r100_4();
+        let s = BoundSettings::default();
+        let open = mission_bound(&straight(100.0), &params, &s).unwrap();
+        assert_eq!(open.clearance, None);
+        let mut m = straight(100.0);
+        m.obstacles = vec![Obstacle::circle([46.0, 0.5], 6.0)];
+        let b = mission_bound(&m, &params, &s).unwrap();
+        let clear = b.clearance.unwrap();
+        assert!(clear > -1e-3, "nodes {clear:.4} m clear");
+        assert!(
+            b.energy > 1.01 * open.energy && b.path_length > open.path_length + 0.5,
+            "round the rock {:.1} J {:.1} m, open water {:.1} J {:.1} m",
+            b.energy,
+            b.path_length,
+            open.energy,
+            open.path_length
+        );
+        // Flown without defects, at the nodes and between them: clear but for the chord.
+        let rock = &m.obstacles[0];
+        let least = b
+            .nodes
+            .iter()
+            .map(|q| rock.signed_distance([q[1], q[2]]) - CLEARANCE)
+            .fold(f64::INFINITY, f64::min);
+        assert!(least > -1e-3, "{least}");
+        m.obstacles = vec![Obstacle::circle([46.0, 25.0], 6.0)];
+        let off = mission_bound(&m, &params, &s).unwrap();
+        assert!(off.clearance.unwrap() > 10.0, "{:?}", off.clearance);
+        assert!(
+            off.energy <= open.energy * (1.0 + 1e-4) && off.energy > 0.98 * open.energy,
+            "{} against {}",
+            off.energy,
+            open.energy
+        );
+    }
+
+    /// An obstacle over a whole circle of acceptance, or over the start, is refused by name.
+    #[test]
+    fn obstacles_that_leave_no_way_are_refused() {
+        let params = VehicleParams::dst_r100_4();
+        let mut m = straight(100.0);
+        m.obstacles = vec![Obstacle::circle([30.0, 0.0], 4.0)];
+        let e = mission_bound(&m, &params, &BoundSettings::default()).unwrap_err();
+        assert!(
+            e.to_string().contains("`obstacles`") && e.to_string().contains("waypoint 0"),
+            "{e}"
+        );
+        m.obstacles = vec![Obstacle::circle([1.0, 0.0], 1.0)];
+        let e = mission_bound(&m, &params, &BoundSettings::default()).unwrap_err();
+        assert!(e.to_string().contains("the start is"), "{e}");
+        m.obstacles = vec![Obstacle::circle([1.0, f64::NAN], 1.0)];
+        let e = mission_bound(&m, &params, &BoundSettings::default()).unwrap_err();
+        assert!(e.to_string().contains("`obstacles`"), "{e}");
     }
 
     #[test]

@@ -81,6 +81,7 @@ pub(super) fn finish(
     }
     let end = &sim.q[tr.n];
     MissionBound {
+        clearance: least_clearance(p, sim).map(|(d, _, _)| d),
         energy: tr.energy(sim),
         time: tr.n as f64 * tr.h,
         intervals: tr.n,
@@ -103,6 +104,21 @@ pub(super) fn finish(
             .collect(),
         scp: solved.report,
     }
+}
+
+/// The least clearance of a node of `z` to an obstacle of `p` (m, its distance less
+/// [`super::CLEARANCE`]), the obstacle and the node; `None` without obstacles.
+fn least_clearance(p: &MissionBoundProblem, z: &Iterate) -> Option<(f64, usize, usize)> {
+    let mut least: Option<(f64, usize, usize)> = None;
+    for (i, o) in p.obstacles.iter().enumerate() {
+        for (k, q) in z.q.iter().enumerate() {
+            let d = o.signed_distance([q[idx::X], q[idx::Y]]) - super::CLEARANCE;
+            if least.is_none_or(|l| d < l.0) {
+                least = Some((d, i, k));
+            }
+        }
+    }
+    least
 }
 
 fn node(t: f64, q: &[f64; NQ]) -> [f64; 7] {
@@ -185,6 +201,13 @@ fn misses(
                 k as f64 * tr.h
             ));
         }
+    }
+    if let Some((d, i, k)) = least_clearance(p, sim).filter(|l| l.0 < -super::PASS_SLACK) {
+        out.push(format!(
+            "come {:.2} m inside the vehicle's clearance of obstacle {i} (at {:.1} s)",
+            -d,
+            k as f64 * tr.h
+        ));
     }
     let end = &sim.q[tr.n];
     if let Some(u) = p.final_speed {

@@ -7,7 +7,7 @@ use super::passes::{constraints, moved, retimed, time_gradient};
 use super::result::{diagnosis, Solved};
 use super::start::Start;
 use super::{BoundSettings, MissionBoundProblem};
-use crate::ocp::scp::{Scp, ScpReport, ScpSettings, ScpStatus};
+use crate::ocp::scp::{KeepOut, Scp, ScpReport, ScpSettings, ScpStatus};
 use crate::ocp::transcription::{Iterate, Transcription};
 
 /// The SCP settings of a mission: the defect tolerance is an l1 sum over the intervals, so it
@@ -26,8 +26,13 @@ fn new_scp<'a>(
     nodes: &[usize],
     settings: &ScpSettings,
 ) -> Result<Scp<'a>, String> {
+    let keep_out = KeepOut {
+        obstacles: p.obstacles.clone(),
+        clearance: super::CLEARANCE,
+    };
     let mut scp = Scp::new(tr, z, settings)
         .and_then(|scp| scp.with_passes(&constraints(p, nodes)))
+        .and_then(|scp| scp.with_keep_out(&keep_out))
         .map_err(|e| e.to_string())?;
     if let Some(w) = weights {
         scp = scp.with_weights(w);

@@ -1,6 +1,7 @@
 //! The SCP's first iterate and first pass nodes ([`super`], "Start"): the polyline of the
-//! waypoints flown at the speeds of least cruise energy through the current, or a trajectory of
-//! the same mission (a flown run, a plan) resampled on the mesh.
+//! waypoints (routed round the obstacles, [`super::detour`]) flown at the speeds of least
+//! cruise energy through the current, or a trajectory of the same mission (a flown run, a
+//! plan) resampled on the mesh.
 
 use super::{BoundError, BoundSettings, MissionBoundProblem};
 use crate::ocp::mission_bound::cruise_power;
@@ -199,7 +200,7 @@ pub(super) fn polyline(
     params: &VehicleParams,
     s: &BoundSettings,
 ) -> Start {
-    let pts = p.polyline();
+    let (pts, vertex) = super::detour::around(&p.polyline(), &p.obstacles, super::CLEARANCE);
     let legs = Legs::of(p, params, &pts);
     let psi_end = legs.heading.last().copied().unwrap_or(p.heading);
     let tr = transcription(p, params, s, psi_end);
@@ -231,7 +232,8 @@ pub(super) fn polyline(
     let c: Vec<Thrusts> = (0..tr.n)
         .map(|k| tr.model.surge_trim(0.5 * (q[k][idx::U] + q[k + 1][idx::U])))
         .collect();
-    let nodes = nodes_at(&legs.times[1..], tr.h, tr.n);
+    let pass_times: Vec<f64> = vertex[1..].iter().map(|&i| legs.times[i]).collect();
+    let nodes = nodes_at(&pass_times, tr.h, tr.n);
     let t = lagged_thrusts(&tr, &c);
     Start {
         name: "the polyline",
