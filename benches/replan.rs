@@ -65,7 +65,7 @@ fn cases(model: &ReducedModel, leg: &FlownLeg, s: &PlanSettings, r: &ReplanSetti
     let mid = 20.0;
     let near = leg.time - 12.0;
     let far = off(mid, 4.0, 40f64.to_radians(), 0.0);
-    let fresh_at = (leg.time - mid).max(fresh_time(&far, &leg.at(leg.time)));
+    let fresh_at = (leg.time - mid).max(fresh_time(&far, &leg.at(leg.time), leg.pace()));
     vec![
         Case {
             name: "position_0.6m",

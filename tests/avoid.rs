@@ -53,7 +53,9 @@ fn fig5_37_two_obstacles_are_avoided_in_sequence() {
 #[test]
 fn random_field_batch_meets_its_floors() {
     // Measured (seed 1, 40 fields): 40/40 successes, 0 collisions, mean lengthening 21.0%,
-    // smallest minimum clearance 3.12 m. Floors below with margin.
+    // smallest minimum clearance 3.12 m (an older build); before D163 12.0 %, 3.12 m; with D163
+    // (the held heading steps back towards the line of sight where clear) 40/40, 0
+    // collisions, 10.6 %, 3.12 m. Floors below with margin.
     let vehicle = VehicleParams::dst_r100_4();
     let (sum, fields) = run_batch(&vehicle, &BatchConfig::default(), 1, 40);
     println!("{sum:#?}");
@@ -183,7 +185,8 @@ fn obstacles_batch_command_runs_and_is_deterministic() {
 /// a 70 m leg, LOS under Algorithm 3 kept turning while the line of sight was blocked: 50 deg
 /// off the leg and 10.7 m aside (clearance 5.2 m, path 108.3 m). Holding the clear heading
 /// keeps the detour narrower and still clear of the rock: measured 30.2 deg, 7.6 m aside,
-/// clearance 4.2 m, path 105.6 m.
+/// clearance 4.2 m, path 105.6 m; with the held heading stepping back towards the line of
+/// sight where that is clear (D163) 30.2 deg, 7.28 m aside, clearance 3.95 m, path 105.52 m.
 #[test]
 fn a_clear_heading_is_held_while_only_the_line_of_sight_is_blocked() {
     let s = Scenario::from_toml_str(

@@ -295,13 +295,15 @@ fn a_detour_behind_the_plan_is_not_hurried_after_its_clock() {
     assert!(detour.abs() < 1e-9, "{detour}");
 }
 
-/// docs/decisions.md, D129: a fresh re-plan's shortest time reckons the distance at the mean of
-/// the present and the rejoin speed: 30 m straight ahead from 0.65 m/s to a slow end at
-/// 0.2 m/s takes 30 / 0.425 = 70.6 s, not 30 / 0.3 = 100 s at the end speed (held at its
-/// 0.3 m/s floor); a turn through the bearing adds its time at the route's turn rate.
+/// docs/decisions.md, D164: a fresh re-plan's shortest time reckons the distance at the leg's
+/// planned pace, with the time lost changing speed to it and from it at 0.05 m/s^2: 30 m
+/// straight ahead at a pace of 0.65 m/s, from 0.65 m/s to a slow end at 0.2 m/s, takes
+/// 30 / 0.65 + 0.45^2 / (2 0.05 0.65) = 49.27 s (the mean of the two speeds, D129 before it,
+/// gave 70.6 s); from rest 6.5 s more; a pace below 0.3 m/s is reckoned at 0.3 m/s; a turn
+/// through the bearing adds its time at the route's turn rate.
 #[test]
-fn a_fresh_replan_reckons_its_time_at_the_mean_speed() {
-    use rov_oc::plan::replan::{fresh_time, FRESH_MIN_SPEED};
+fn a_fresh_replan_reckons_its_time_at_the_legs_pace() {
+    use rov_oc::plan::replan::{fresh_time, FRESH_ACCELERATION, FRESH_MIN_SPEED};
     use rov_oc::plan::route::TURN_RATE;
     let s = map();
     let params = s.vehicle_params().unwrap();
@@ -313,28 +315,37 @@ fn a_fresh_replan_reckons_its_time_at_the_mean_speed() {
         thrust: LegState::steady(&model, [x, y], psi, u).thrust,
         command: LegState::steady(&model, [x, y], psi, u).thrust,
     };
+    let lost = |from: f64, pace: f64| (pace - from).powi(2) / (2.0 * FRESH_ACCELERATION * pace);
     let cruising = LegState::steady(&model, [0.0, 0.0], 0.0, 0.65);
-    let t = fresh_time(&cruising, &end(30.0, 0.0, 0.0, 0.2));
-    assert!((t - 30.0 / 0.425).abs() < 1e-9, "{t}");
-    // From rest to a slow end: the floor.
+    let t = fresh_time(&cruising, &end(30.0, 0.0, 0.0, 0.2), 0.65);
+    assert!((t - 49.2692).abs() < 1e-3, "{t}");
+    assert!((t - (30.0 / 0.65 + lost(0.2, 0.65))).abs() < 1e-9, "{t}");
+    // From rest: the acceleration to the pace as well.
     let resting = LegState::steady(&model, [0.0, 0.0], 0.0, 0.0);
-    let t = fresh_time(&resting, &end(30.0, 0.0, 0.0, 0.2));
+    let t = fresh_time(&resting, &end(30.0, 0.0, 0.0, 0.2), 0.65);
+    assert!((t - (49.2692 + 6.5)).abs() < 1e-3, "{t}");
+    // A pace below the floor is reckoned at it.
+    let slow = LegState::steady(&model, [0.0, 0.0], 0.0, FRESH_MIN_SPEED);
+    let t = fresh_time(&slow, &end(30.0, 0.0, 0.0, FRESH_MIN_SPEED), 0.1);
     assert!((t - 30.0 / FRESH_MIN_SPEED).abs() < 1e-9, "{t}");
     // A rejoin abeam, on the heading it is reached on: 90 deg through the bearing.
     let t = fresh_time(
         &cruising,
         &end(0.0, 30.0, std::f64::consts::FRAC_PI_2, 0.65),
+        0.65,
     );
     let want = 30.0 / 0.65 + std::f64::consts::FRAC_PI_2 / TURN_RATE;
     assert!((t - want).abs() < 1e-9, "{t} vs {want}");
 }
 
 /// A 4 m rock on a 70 m leg, in a 0.1 m/s cross current: the planned method flies round it
-/// through Algorithm 3 within 20 % of the mission bound at its own time (the bound ignores
-/// the rock). Measured 2424 J in 164.6 s against 2111 J, 14.8 % above; before the heading
-/// loop kept its integral at the hand-back (docs/decisions.md, D126) 48.2 % above (3064 J
-/// against 2068 J in 166.4 s), and before D127-D129 (no hurry while avoiding, a clear heading
-/// held, a fresh re-plan's time at the mean speed) 29.2 % (2693 J against 2084 J in 165.7 s).
+/// through Algorithm 3 within 15 % of the mission bound at its own time, the bound round the
+/// rock too (docs/decisions.md, D162). Measured 2411 J in 163.9 s against 2156 J, 11.8 %
+/// above (the bound through the rock would be about 2110 J). Before D162-D164 (the bound
+/// ignored the rock; the held heading did not step back towards the line of sight; a fresh
+/// re-plan's time at the mean speed) 2424 J in 164.6 s against 2111 J, 14.8 %; before the
+/// heading loop kept its integral at the hand-back (D126) 48.2 % above (3064 J against 2068 J
+/// in 166.4 s), and before D127-D129 29.2 % (2693 J against 2084 J in 165.7 s).
 #[test]
 fn a_detour_round_a_rock_stays_near_the_mission_bound() {
     let dir = tempfile::tempdir().unwrap();
@@ -374,7 +385,7 @@ fn a_detour_round_a_rock_stays_near_the_mission_bound() {
     let eb = b["bound"]["energy_j"].as_f64().unwrap();
     let above = 100.0 * (e / eb - 1.0);
     assert!(
-        (0.0..20.0).contains(&above),
+        (0.0..15.0).contains(&above),
         "{e:.0} J in {t:.1} s against the bound's {eb:.0} J: {above:+.1} %"
     );
 }

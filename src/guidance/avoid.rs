@@ -61,7 +61,12 @@
 //! of the line of sight only, not of the heading, holds the heading reference: the vehicle goes on
 //! along the clear heading until the line of sight clears too, then returns in steps. Turning on
 //! while the heading is already clear only widens the detour, and at a mission's fixed time a
-//! longer path is flown faster, at a power that grows with the cube of the speed.
+//! longer path is flown faster, at a power that grows with the cube of the speed. For the same
+//! reason the held heading steps towards the line of sight whenever the corridor along the
+//! stepped heading is clear too (docs/decisions.md, D163): a heading that Algorithm 3 took up
+//! in a turn (the vehicle still turning onto the next leg when the sonar first sees the rock)
+//! is not held far off the leg, and the vehicle passes the rock along the clear heading nearest
+//! the line of sight.
 //!
 //! ## What counts as detected (docs/decisions.md, D18)
 //!
@@ -219,25 +224,46 @@ impl<G: Guidance> Avoid<G> {
     /// line ahead along the heading `psi` or along the line of sight `alpha`; and whether one
     /// is in the way of the heading (near, or along `psi`), not only of the line of sight.
     fn threat(&self, limit: f64, psi: f64, alpha: f64) -> Option<(Return, bool)> {
-        let limit = if self.cfg.ignore_beyond_waypoint {
-            limit
-        } else {
-            f64::INFINITY
-        };
-        let w = self.cfg.corridor_m;
-        // In the corridor of half-width w along the direction `dir`, ahead of the vehicle.
-        let ahead = |r: &Return, dir: f64| {
-            let off = psi + r.bearing - dir;
-            r.range * off.cos() > 0.0 && (r.range * off.sin()).abs() < w
-        };
+        let ahead = |r: &Return, dir: f64| self.in_corridor(r, psi, dir);
         let on_heading = |r: &Return| r.range < self.cfg.near_m || ahead(r, psi);
-        let seen = self.scan.returns.iter().filter(|r| r.range < limit);
+        let seen = self.seen(limit);
         let heading = seen.clone().any(on_heading);
         if !heading && !seen.clone().any(|r| ahead(r, alpha)) {
             return None;
         }
         let nearest = seen.min_by(|a, b| a.range.total_cmp(&b.range)).copied()?;
         Some((nearest, heading))
+    }
+
+    /// The returns of the last scan nearer than `limit` (m; every return without
+    /// [`AvoidConfig::ignore_beyond_waypoint`]).
+    fn seen(&self, limit: f64) -> impl Iterator<Item = &Return> + Clone {
+        let limit = if self.cfg.ignore_beyond_waypoint {
+            limit
+        } else {
+            f64::INFINITY
+        };
+        self.scan.returns.iter().filter(move |r| r.range < limit)
+    }
+
+    /// Whether return `r` (its bearing from the bow at the measured heading `psi`) lies ahead
+    /// of the vehicle within [`AvoidConfig::corridor_m`] of the line along the direction `dir`.
+    fn in_corridor(&self, r: &Return, psi: f64, dir: f64) -> bool {
+        let off = psi + r.bearing - dir;
+        r.range * off.cos() > 0.0 && (r.range * off.sin()).abs() < self.cfg.corridor_m
+    }
+
+    /// The held heading one step nearer the line of sight `alpha`, if the corridor along it
+    /// is clear of every return nearer than `limit` (module docs, "Holding a clear heading").
+    fn clear_step_towards(&self, limit: f64, psi: f64, alpha: f64) -> Option<f64> {
+        let step = self.cfg.step_deg.to_radians();
+        let phi = wrap_pi(self.psi_ref - alpha);
+        if phi.abs() <= step {
+            return None;
+        }
+        let next = wrap_pi(self.psi_ref - step * phi.signum());
+        let clear = !self.seen(limit).any(|r| self.in_corridor(r, psi, next));
+        clear.then_some(next)
     }
 
     /// One decision of Algorithm 3 at time `t`, measured heading `psi`, LOS angle `alpha` and
@@ -247,8 +273,13 @@ impl<G: Guidance> Avoid<G> {
         let threat = self.threat(dist, psi, alpha);
         if let Some((_, false)) = threat {
             if self.mode != AvoidMode::Following {
-                // The heading is clear, the line of sight is not: hold the heading (module
-                // docs, "Holding a clear heading").
+                // The heading is clear, the line of sight is not: hold the heading, or step it
+                // towards the line of sight where that heading is clear too (module docs,
+                // "Holding a clear heading").
+                if let Some(next) = self.clear_step_towards(dist, psi, alpha) {
+                    self.psi_ref = next;
+                    self.decisions += 1;
+                }
                 self.mode = AvoidMode::Avoiding;
                 return;
             }
@@ -487,6 +518,29 @@ mod tests {
         b.sense(&scan(-40.0, 20.0));
         b.update(0.0, &at(40.0));
         assert_eq!(b.mode(), AvoidMode::Avoiding);
+    }
+
+    /// D163: while only the line of sight is blocked, the held heading steps back towards it
+    /// as long as the corridor along the stepped heading stays clear. A return 20 m due north
+    /// (on the line of sight to the waypoint) seen at a heading of 40 deg: the first decision
+    /// turns to 45 deg; then the heading steps back to 10 deg, the nearest to the line of
+    /// sight whose 3 m corridor misses the return (5 deg passes it at 1.7 m), and holds there.
+    /// Before D163 it held 45 deg.
+    #[test]
+    fn the_held_heading_steps_back_towards_the_line_of_sight_where_clear() {
+        let mut a = wrapper();
+        let mut psi: f64 = 40.0;
+        for k in 0..12 {
+            // The return stays due north: its bearing from the bow is -psi.
+            a.sense(&scan(-psi, 20.0));
+            psi = heading(&a.update(k as f64, &at(psi)));
+            if k == 0 {
+                assert!((psi - 45.0).abs() < 1e-9, "first turn: {psi}");
+            }
+        }
+        assert!((psi - 10.0).abs() < 1e-9, "held at {psi} deg");
+        assert_eq!(a.mode(), AvoidMode::Avoiding);
+        assert_eq!(a.episodes().len(), 1);
     }
 
     #[test]

@@ -514,7 +514,7 @@ impl PlanGuidance {
         if remaining > reach && !ahead.is_empty() {
             let state_end = sample_at(ahead, reach);
             let at = if fresh {
-                reach.max(fresh_time(state, &state_end))
+                reach.max(fresh_time(state, &state_end, self.legs[self.leg].pace()))
             } else {
                 reach
             };
@@ -555,7 +555,7 @@ impl PlanGuidance {
             e
         });
         let at = if fresh {
-            remaining.max(fresh_time(state, &state_end))
+            remaining.max(fresh_time(state, &state_end, l.pace()))
         } else {
             remaining
         };

@@ -30,6 +30,24 @@ impl FlownLeg {
     pub fn at(&self, t: f64) -> TrajectorySample {
         crate::ocp::solve::sample_at(&self.samples, t)
     }
+
+    /// The leg's planned pace: its planned path over its planned time (m/s); for a leg
+    /// without samples (an unplanned leg), its planned end speed.
+    pub fn pace(&self) -> f64 {
+        if self.samples.len() < 2 {
+            return self.speed;
+        }
+        let path: f64 = self
+            .samples
+            .windows(2)
+            .map(|w| (w[1].pose[0] - w[0].pose[0]).hypot(w[1].pose[1] - w[0].pose[1]))
+            .sum();
+        if self.time > 0.0 {
+            path / self.time
+        } else {
+            0.0
+        }
+    }
 }
 
 /// A yaw-plane mission as the planner sees it.

@@ -18,8 +18,8 @@
 //! away, else to the plan's state that far ahead (position within 0.2 m, heading and speed
 //! within the pass boxes), on at most [`ReplanSettings::max_intervals`] (8) shooting
 //! intervals, seeded by the plan from now on ([`super::leg::resampled_seed`]). A fresh
-//! re-plan far off the plan is given at least [`fresh_time`], the distance at the mean of the
-//! present and the rejoin speed (docs/decisions.md, D129).
+//! re-plan far off the plan is given at least [`fresh_time`], the distance at the leg's planned
+//! pace (docs/decisions.md, D164).
 //!
 //! # Budget
 //!
@@ -229,23 +229,34 @@ pub enum Seed<'a> {
 }
 
 /// The shortest time (s) to go from `state` to the rejoin point in a fresh re-plan: the
-/// distance at the mean of the present and the rejoin speed (at least [`FRESH_MIN_SPEED`])
-/// plus the turns through its bearing at the route's turn rate. The mean, not the rejoin
-/// speed alone (docs/decisions.md, D129): a leg that ends slow (a final `u_f`, a slow pass)
-/// reckoned at its end speed the whole way gave a vehicle cruising at 0.65 m/s after a detour
-/// a rest of the leg at 0.32 m/s.
-pub fn fresh_time(state: &LegState, rejoin: &TrajectorySample) -> f64 {
+/// distance at the leg's planned pace `pace` (its planned path over its planned time, at least
+/// [`FRESH_MIN_SPEED`]), the time lost changing speed from the present surge speed to that pace
+/// and from it to the rejoin speed at [`FRESH_ACCELERATION`], and the turns through its bearing
+/// at the route's turn rate (docs/decisions.md, D164). The plan chose each leg's pace at the
+/// route's price on time, so the rest of a leg after a detour is flown at the pace of the
+/// rest of the mission: at a given mission time an even speed costs least (the cruise power
+/// grows with the cube of the speed). Before, the distance was reckoned at the mean of the
+/// present and the rejoin speed (D129), and a leg ending slow was flown slower after a detour
+/// than before it.
+pub fn fresh_time(state: &LegState, rejoin: &TrajectorySample, pace: f64) -> f64 {
     let q = &state.q;
     let (dx, dy) = (rejoin.pose[0] - q[idx::X], rejoin.pose[1] - q[idx::Y]);
     let d = dx.hypot(dy);
     let b = dy.atan2(dx);
     let turn = wrap_pi(b - q[idx::PSI]).abs() + wrap_pi(rejoin.pose[3] - b).abs();
-    let speed = 0.5 * (q[idx::U].max(0.0) + rejoin.vel[0]);
-    d / speed.max(FRESH_MIN_SPEED) + turn / super::route::TURN_RATE
+    let pace = pace.max(FRESH_MIN_SPEED);
+    // Changing speed from `u` to `pace` at `a` takes (pace - u) / a and covers the mean of the
+    // two over it: it loses (pace - u)^2 / (2 a pace) against the pace.
+    let lost = |u: f64| (pace - u.max(0.0)).powi(2) / (2.0 * FRESH_ACCELERATION * pace);
+    d / pace + lost(q[idx::U]) + lost(rejoin.vel[0]) + turn / super::route::TURN_RATE
 }
 
-/// The slowest speed (m/s) a fresh re-plan's time is reckoned at.
+/// The slowest pace (m/s) a fresh re-plan's time is reckoned at.
 pub const FRESH_MIN_SPEED: f64 = 0.3;
+
+/// The surge acceleration (m/s^2) a fresh re-plan's time reckons its speed changes at: about a
+/// third of what the DST-R-100-4's forward pair gives at cruise.
+pub const FRESH_ACCELERATION: f64 = 0.05;
 
 /// Solve the re-plan from `state` to `rejoin`, seeded by `seed` (module docs).
 pub fn replan(
