@@ -261,6 +261,18 @@ fn compare_and_solve_figures_too() {
     for label in ["obstacle rock", "obstacle reef, z 2-30 m", "WPG-OC"] {
         assert!(has_layer(&ps, "Top view", label), "{label}");
     }
+    // With --bound the top view draws each run's bound, round the rock as it goes.
+    let s = plot(&[
+        "compare",
+        &scenario("fig5_36_one_obstacle.toml"),
+        "--methods",
+        "los,oc",
+        "--bound",
+    ]);
+    let ps = check("compare bound", &s);
+    for label in ["bound in LOS's", "bound in OC's", "obstacle"] {
+        assert!(has_layer(&ps, "Top view", label), "{label}");
+    }
     let s = plot(&["solve", "--from", "0,0,0,0.3,0,0", "--to", "8,2,1,0.3,10,0"]);
     let ps = check("solve 3d", &s);
     assert!(has_layer(&ps, "Path", "target") && has_layer(&ps, "Path", "tolerance"));

@@ -9,7 +9,8 @@
 //! time (its cruise speed scaled), which separates what OC saves by its path and schedule from
 //! what it saves by going slower.
 //! `--bound` sets each run's energy against the mission bound at that run's own mission time
-//! ([`rov_oc::report::bound::bound_from_run`], yaw plane).
+//! ([`rov_oc::report::bound::bound_from_run`], yaw plane); with `--plot` the top view draws each
+//! bound's path (dashed), round the obstacles as the bound goes.
 
 use super::common::{load_scenario, method_parser, print_json, vehicle};
 use super::guide::{check_kappa, load_database, Nav};
@@ -159,20 +160,29 @@ pub struct RunBound {
 }
 
 /// Each run of `c` against the bound at its own time (module docs).
+/// Each run against the mission bound at its own time, and the bound's path `(label, north,
+/// east)` where it converged (drawn in the top view of `--plot`).
 fn bounds(
     s: &Scenario,
     params: &VehicleParams,
     c: &Comparison,
     runs: &[MissionResult],
-) -> Vec<RunBound> {
-    c.runs
+) -> (Vec<RunBound>, Vec<BoundPath>) {
+    let mut paths = Vec::new();
+    let rows = c
+        .runs
         .iter()
         .zip(runs)
         .map(|(summary, run)| {
             let t = run.final_state.t;
             let b = bound_from_run(s, params, run, t, &BoundSettings::default());
             let (bound, error) = match b {
-                Ok(b) => (Some(b.energy), None),
+                Ok(b) => {
+                    let label = format!("bound in {}'s {t:.1} s", summary.method.to_uppercase());
+                    let (x, y) = b.nodes.iter().map(|q| (q[1], q[2])).unzip();
+                    paths.push((label, x, y));
+                    (Some(b.energy), None)
+                }
                 Err(e) => (None, Some(e.to_string())),
             };
             RunBound {
@@ -183,8 +193,12 @@ fn bounds(
                 error,
             }
         })
-        .collect()
+        .collect();
+    (rows, paths)
 }
+
+/// A bound's path for the figure: its label, north and east positions (m).
+type BoundPath = (String, Vec<f64>, Vec<f64>);
 
 fn err(v: &FinalValue) -> String {
     v.requested
@@ -523,7 +537,7 @@ fn los_at(
 
 /// The comparison figure: every path with the route, waypoints, acceptance circles, obstacles
 /// and where OC entries started; every energy and surge speed over time.
-fn figure(s: &Scenario, c: &Comparison, runs: &[MissionResult]) -> String {
+fn figure(s: &Scenario, c: &Comparison, runs: &[MissionResult], bounds: &[BoundPath]) -> String {
     let mut top = Panel::new("Top view", "y east (m)", "x north (m)").equal_aspect();
     let mut energy = Panel::new("Energy", "t (s)", "energy (J)");
     let mut speed = Panel::new("Surge speed", "t (s)", "u (m/s)");
@@ -536,6 +550,9 @@ fn figure(s: &Scenario, c: &Comparison, runs: &[MissionResult]) -> String {
         top.add(Series::line(&name, col(&|x| x.eta[1]), col(&|x| x.eta[0])));
         energy.add(Series::line(&name, t.clone(), col(&|x| x.energy)));
         speed.add(Series::line(&name, t, col(&|x| x.nu[0])));
+    }
+    for (label, north, east) in bounds {
+        top.add(Series::line(label, east.clone(), north.clone()).dashed());
     }
     let start = s.initial.position;
     top.marker(start[1], start[0], "start", Mark::Dot);
@@ -594,11 +611,12 @@ pub fn run(a: Args) -> CliResult {
         kappa: a.kappa,
     };
     let (mut c, runs) = compare(&s, &params, &setup)?;
+    let mut paths = Vec::new();
     if a.bound {
-        c.bounds = bounds(&s, &params, &c, &runs);
+        (c.bounds, paths) = bounds(&s, &params, &c, &runs);
     }
     if let Some(o) = &plot {
-        o.write(figure(&s, &c, &runs).as_bytes(), "SVG")?;
+        o.write(figure(&s, &c, &runs, &paths).as_bytes(), "SVG")?;
     }
     if a.json {
         return print_json(&c);
