@@ -45,7 +45,7 @@
 //! node stays [`CLEARANCE`] (the vehicle's collision radius) clear of each, through half-planes
 //! taken afresh at each subproblem's reference ([`super::scp::Scp::with_keep_out`];
 //! docs/decisions.md, D162). The polyline start goes round each obstacle in its way on the side
-//! away from its centre ([`detour`]); a trajectory start (a flown run) passes them as it flew.
+//! away from its centre (`detour.rs`); a trajectory start (a flown run) passes them as it flew.
 //! With obstacles the problem is not convex: each start finds the optimum of the way round
 //! that it starts on, so every start is solved and the least energy is the bound. Between two
 //! nodes the trajectory is a chord, which may cut into the clearance by up to `s^2 / (8 R)` for
