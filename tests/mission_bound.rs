@@ -206,6 +206,38 @@ fn map_1_bound_is_mesh_converged() {
     assert!((e2 - e1).abs() < 0.005 * e1);
 }
 
+/// Round a rock the bound keeps its nodes clear, and its chords may cut the clearance by up to
+/// `s^2 / (8 R)` (docs/decisions.md, D162): on a mesh twice as fine the chords halve, and the
+/// bound round the 6 m rock of the scenario after Fig 5.36 (in LOS's time there, 117.5 s)
+/// moves by less than 0.5 %, its nodes still clear.
+/// `cargo test --release --test mission_bound -- --ignored --nocapture`
+#[test]
+#[ignore]
+fn a_bound_round_a_rock_is_mesh_converged() {
+    let s = common::scenario("fig5_36_one_obstacle.toml");
+    let p = bound_problem(&s, 117.5).unwrap();
+    assert_eq!(p.obstacles.len(), 1);
+    let params = VehicleParams::dst_r100_4();
+    let b = |h: f64| {
+        let settings = BoundSettings {
+            max_interval: h,
+            ..BoundSettings::default()
+        };
+        mission_bound(&p, &params, &settings).unwrap()
+    };
+    let (b2, b1) = (b(2.0), b(1.0));
+    println!(
+        "fig 5.36 bound in 117.5 s: h = 2 s {:.1} J (clear {:.3} m), h = 1 s {:.1} J (clear \
+         {:.3} m)",
+        b2.energy,
+        b2.clearance.unwrap(),
+        b1.energy,
+        b1.clearance.unwrap()
+    );
+    assert!((b2.energy - b1.energy).abs() < 0.005 * b1.energy);
+    assert!(b2.clearance.unwrap() > -1e-3 && b1.clearance.unwrap() > -1e-3);
+}
+
 /// `--db` and `--kappa` set up the flown OC run that `--time` skips: refused with it, naming
 /// both flags, before any work.
 #[cfg(feature = "cli")]
