@@ -5,6 +5,7 @@
 //! edges cuts it (docs/decisions.md, D162). The SCP then keeps each node on the side its start
 //! passes on, so the side is chosen here: the shorter way round each obstacle, as met.
 
+use crate::vehicle::kinematics::wrap_pi as wrap;
 use crate::world::{point_segment_distance, Obstacle};
 use std::f64::consts::{PI, TAU};
 
@@ -104,11 +105,6 @@ fn arc_round(a: [f64; 2], b: [f64; 2], c: [f64; 2], r: f64) -> Vec<[f64; 2]> {
             [c[0] + radius * t.cos(), c[1] + radius * t.sin()]
         })
         .collect()
-}
-
-/// An angle wrapped to `(-pi, pi]`.
-fn wrap(a: f64) -> f64 {
-    crate::vehicle::kinematics::wrap_pi(a)
 }
 
 #[cfg(test)]
