@@ -220,3 +220,41 @@ fn a_clear_heading_is_held_while_only_the_line_of_sight_is_blocked() {
         off.to_degrees()
     );
 }
+
+/// D165: Algorithm 3 remembers the returns it has seen. A 5 m rock 4 m to port of the line to a
+/// point 80 m north, passed at 0.4 m/s in a current of 0.35 m/s setting west (onto the rock):
+/// the vehicle turns to starboard, the rock leaves the 90 deg fan while it is still abeam, and
+/// deciding on the last scan alone (`memory_m = 0`) steps the heading back towards the point
+/// while the current carries the vehicle sideways into the rock (measured: a collision at
+/// 100.3 s). With the returns remembered within 15 m (the default) the heading is held until the
+/// way along it and along the track is clear (measured: clearance 0.72 m, the point reached).
+#[test]
+fn a_rock_out_of_the_fan_is_remembered_in_a_cross_current() {
+    let toml = |memory: f64| {
+        format!(
+            "name = \"cross-current\"\n[initial]\nposition = [0.0, 0.0, 5.0]\nheading_deg = 0.0\n\
+             [route]\nwaypoints = [[80.0, 0.0]]\nacceptance_radius = 3.0\ncruise_speed = 0.4\n\
+             [current]\nvelocity = [0.0, -0.35, 0.0]\n\
+             [[obstacle]]\ncenter = [40.0, -4.0]\nradius = 5.0\n\
+             [avoidance]\nmemory_m = {memory}\n[sim]\nt_max = 600.0\n"
+        )
+    };
+    let fly_with = |memory: f64| {
+        let s = Scenario::from_toml_str(&toml(memory), "cross-current.toml").unwrap();
+        fly(&s).0
+    };
+    let forgetful = fly_with(0.0);
+    assert!(
+        forgetful.clearance.collided,
+        "without memory: {:?}, clearance {:?}",
+        forgetful.stop, forgetful.clearance.min_clearance
+    );
+    let r = fly_with(15.0);
+    all_reached("cross-current", &r);
+    let c = r.clearance.min_clearance.unwrap();
+    println!(
+        "with memory: clearance {c:.2} m, t = {:.1} s",
+        r.final_state.t
+    );
+    assert!(!r.clearance.collided && c > 0.5, "clearance {c} m");
+}

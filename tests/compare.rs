@@ -68,19 +68,19 @@ fn every_method_flies_through_algorithm_3_and_alike_endings_get_percentages() {
 
 #[test]
 fn runs_that_end_differently_are_flagged_and_get_no_percentage() {
-    // LOS arrives at 161.2 s, OC at 157.0 s (measured with D163, Algorithm 3's held heading
-    // stepping back towards the line of sight; before it LOS 158.0 s and OC 168.9 s, and
-    // OC 235.6 s while it still played entries under Algorithm 3's heading, docs/decisions.md,
-    // D65): a 159.0 s limit, about 2 s from either arrival, stops LOS only.
+    // LOS arrives at 153.95 s, OC at 157.0 s (measured with D165, Algorithm 3 remembering the
+    // returns it has seen; with D163 alone LOS 161.2 s; before it LOS 158.0 s and OC 168.9 s,
+    // and OC 235.6 s while it still played entries under Algorithm 3's heading,
+    // docs/decisions.md, D65): a 155.5 s limit, between the two arrivals, stops OC only.
     let dir = tempfile::tempdir().unwrap();
-    let short = two_obstacles_with_t_max(dir.path(), 159.0);
+    let short = two_obstacles_with_t_max(dir.path(), 155.5);
     let (v, text) = compare(&short, &["--methods", "los,oc"]);
-    assert_eq!(v["runs"][0]["stop"]["reason"], "time_limit");
-    assert_eq!(v["runs"][1]["stop"]["reason"], "completed");
+    assert_eq!(v["runs"][0]["stop"]["reason"], "completed");
+    assert_eq!(v["runs"][1]["stop"]["reason"], "time_limit");
     let why = v["endings"]["mismatch"].as_str().unwrap();
     assert!(
-        why.contains("los time limit at 159.0 s, 0 of 1 waypoints reached")
-            && why.contains("oc completed, 1 of 1 waypoints reached"),
+        why.contains("oc time limit at 155.5 s, 0 of 1 waypoints reached")
+            && why.contains("los completed, 1 of 1 waypoints reached"),
         "{why}"
     );
     assert!(v["energy_change_percent"]["oc"].is_null());

@@ -68,6 +68,19 @@
 //! is not held far off the leg, and the vehicle passes the rock along the clear heading nearest
 //! the line of sight.
 //!
+//! ## What it remembers (docs/decisions.md, D165)
+//!
+//! The fan sees 45 deg either side of the bow, so a rock that is being passed leaves it while
+//! it is still a few metres abeam; a current that sets the vehicle sideways then carries it
+//! onto a rock the last scan no longer shows. So the wrapper remembers the returns of earlier
+//! scans ([`ReturnMemory`]: points fixed in the north-east plane, one per 0.25 m cell,
+//! forgotten beyond [`AvoidConfig::memory_m`]). Remembered returns count in the corridors, not
+//! in [`AvoidConfig::near_m`] (the fan's: a rock abeam within it is no reason to turn further).
+//! A step back towards the line of sight is taken only where the corridor along the stepped
+//! heading is clear of what is remembered too, and the hand-back only where the wrapped
+//! guidance's own heading is clear: otherwise the heading is held. `memory_m = 0` decides on
+//! the last scan alone.
+//!
 //! ## What counts as detected (docs/decisions.md, D18)
 //!
 //! Any return in the scan, as in the thesis ("any object inside sonar beam area is detected"),
@@ -75,6 +88,10 @@
 //! farther than the active waypoint are ignored, since an obstacle behind the waypoint is not in
 //! the way to it (without this a final point 5 m in front of a wall could never be
 //! approached).
+
+mod memory;
+
+pub use memory::ReturnMemory;
 
 use super::{Guidance, GuidanceStep, WaypointOutcome};
 use crate::control::{Feedforward, Measurement, YawRef};
@@ -98,11 +115,14 @@ pub struct AvoidConfig {
     pub ahead_deg: f64,
     /// Ignore returns farther than the active waypoint (see the module docs).
     pub ignore_beyond_waypoint: bool,
-    /// Half-width of the corridor along the line of sight to the active waypoint in which a
-    /// return is in the way (m; module docs).
+    /// Half-width of the corridors along the heading and the line of sight to the active
+    /// waypoint in which a return is in the way (m; module docs).
     pub corridor_m: f64,
     /// Range within which any return in the beam is in the way (m; module docs).
     pub near_m: f64,
+    /// Returns of earlier scans are remembered while they are within this distance of the
+    /// vehicle (m; module docs, "What it remembers"); 0 decides on the last scan alone.
+    pub memory_m: f64,
 }
 
 impl Default for AvoidConfig {
@@ -117,20 +137,22 @@ impl Default for AvoidConfig {
             ignore_beyond_waypoint: true,
             corridor_m: 3.0,
             near_m: 8.0,
+            memory_m: 15.0,
         }
     }
 }
 
 impl Validate for AvoidConfig {
     /// Check the fields: `0.001 <= step_deg <= 90`, `0.01 <= period_s <= 60`,
-    /// `0 <= ahead_deg <= 90`, `0 <= corridor_m, near_m <= 1000`; the field is relative to the
-    /// table.
+    /// `0 <= ahead_deg <= 90`, `0 <= corridor_m, near_m, memory_m <= 1000`; the field is
+    /// relative to the table.
     fn validate(&self) -> Result<(), InputError> {
         check_interval("step_deg", self.step_deg, 1e-3, 90.0, false)?;
         check_interval("period_s", self.period_s, 0.01, 60.0, false)?;
         check_interval("ahead_deg", self.ahead_deg, 0.0, 90.0, false)?;
         check_interval("corridor_m", self.corridor_m, 0.0, 1000.0, false)?;
-        check_interval("near_m", self.near_m, 0.0, 1000.0, false)
+        check_interval("near_m", self.near_m, 0.0, 1000.0, false)?;
+        check_interval("memory_m", self.memory_m, 0.0, 1000.0, false)
     }
 }
 
@@ -166,9 +188,18 @@ pub struct Avoid<G> {
     mode: AvoidMode,
     psi_ref: f64,
     scan: Scan,
+    memory: ReturnMemory,
     fresh: bool,
     episodes: Vec<Episode>,
     decisions: usize,
+}
+
+/// Where the vehicle is at a decision: north, east (m) and the measured heading `psi` (rad).
+#[derive(Debug, Clone, Copy)]
+struct Pose {
+    n: f64,
+    e: f64,
+    psi: f64,
 }
 
 impl<G: Guidance> Avoid<G> {
@@ -182,6 +213,7 @@ impl<G: Guidance> Avoid<G> {
             mode: AvoidMode::Following,
             psi_ref: 0.0,
             scan: Scan::default(),
+            memory: ReturnMemory::default(),
             fresh: false,
             episodes: Vec::new(),
             decisions: 0,
@@ -218,32 +250,58 @@ impl<G: Guidance> Avoid<G> {
         self.decisions
     }
 
-    /// The nearest return (nearer than `limit` with [`AvoidConfig::ignore_beyond_waypoint`]),
-    /// when any such return is in the way (module docs, "What counts as detected"): within
-    /// [`AvoidConfig::near_m`] of the vehicle, or within [`AvoidConfig::corridor_m`] of the
-    /// line ahead along the heading `psi` or along the line of sight `alpha`; and whether one
-    /// is in the way of the heading (near, or along `psi`), not only of the line of sight.
-    fn threat(&self, limit: f64, psi: f64, alpha: f64) -> Option<(Return, bool)> {
-        let ahead = |r: &Return, dir: f64| self.in_corridor(r, psi, dir);
-        let on_heading = |r: &Return| r.range < self.cfg.near_m || ahead(r, psi);
-        let seen = self.seen(limit);
-        let heading = seen.clone().any(on_heading);
-        if !heading && !seen.clone().any(|r| ahead(r, alpha)) {
+    /// The nearest known return (nearer than `limit` with
+    /// [`AvoidConfig::ignore_beyond_waypoint`]), when any is in the way (module docs, "What
+    /// counts as detected", "What it remembers"): a return of the last scan within
+    /// [`AvoidConfig::near_m`] of the vehicle, or a return of the last scan or of the memory
+    /// within [`AvoidConfig::corridor_m`] of the line ahead along the heading or along the line
+    /// of sight `alpha`; and whether one is in the way of the heading, not only of the line of
+    /// sight.
+    fn threat(&self, limit: f64, at: Pose, alpha: f64) -> Option<(Return, bool)> {
+        let near = self.seen(limit).any(|r| r.range < self.cfg.near_m);
+        let heading = near || self.in_way(limit, at, at.psi);
+        if !heading && !self.in_way(limit, at, alpha) {
             return None;
         }
-        let nearest = seen.min_by(|a, b| a.range.total_cmp(&b.range)).copied()?;
+        let nearest = self
+            .known(limit, at)
+            .min_by(|a, b| a.range.total_cmp(&b.range))?;
         Some((nearest, heading))
+    }
+
+    /// `limit` where [`AvoidConfig::ignore_beyond_waypoint`] holds, else no limit.
+    fn reach(&self, limit: f64) -> f64 {
+        if self.cfg.ignore_beyond_waypoint {
+            limit
+        } else {
+            f64::INFINITY
+        }
     }
 
     /// The returns of the last scan nearer than `limit` (m; every return without
     /// [`AvoidConfig::ignore_beyond_waypoint`]).
     fn seen(&self, limit: f64) -> impl Iterator<Item = &Return> + Clone {
-        let limit = if self.cfg.ignore_beyond_waypoint {
-            limit
-        } else {
-            f64::INFINITY
-        };
+        let limit = self.reach(limit);
         self.scan.returns.iter().filter(move |r| r.range < limit)
+    }
+
+    /// The returns of the last scan and of the memory, as seen from `at`, nearer than `limit`
+    /// (as [`Self::seen`]).
+    fn known(&self, limit: f64, at: Pose) -> impl Iterator<Item = Return> + '_ {
+        let limit = self.reach(limit);
+        let remembered = self.memory.seen_from(at.n, at.e, at.psi);
+        self.scan
+            .returns
+            .iter()
+            .copied()
+            .chain(remembered)
+            .filter(move |r| r.range < limit)
+    }
+
+    /// Whether a known return nearer than `limit` lies in the corridor along `dir` from `at`.
+    fn in_way(&self, limit: f64, at: Pose, dir: f64) -> bool {
+        self.known(limit, at)
+            .any(|r| self.in_corridor(&r, at.psi, dir))
     }
 
     /// Whether return `r` (its bearing from the bow at the measured heading `psi`) lies ahead
@@ -253,30 +311,46 @@ impl<G: Guidance> Avoid<G> {
         r.range * off.cos() > 0.0 && (r.range * off.sin()).abs() < self.cfg.corridor_m
     }
 
-    /// The held heading one step nearer the line of sight `alpha`, if the corridor along it
-    /// is clear of every return nearer than `limit` (module docs, "Holding a clear heading").
-    fn clear_step_towards(&self, limit: f64, psi: f64, alpha: f64) -> Option<f64> {
+    /// The held heading one step nearer the line of sight `alpha`, if the corridor along it is
+    /// clear of every known return nearer than `limit` (module docs, "Holding a clear heading",
+    /// "What it remembers").
+    fn clear_step_towards(&self, limit: f64, at: Pose, alpha: f64) -> Option<f64> {
         let step = self.cfg.step_deg.to_radians();
         let phi = wrap_pi(self.psi_ref - alpha);
         if phi.abs() <= step {
             return None;
         }
         let next = wrap_pi(self.psi_ref - step * phi.signum());
-        let clear = !self.seen(limit).any(|r| self.in_corridor(r, psi, next));
+        let clear = !self.in_way(limit, at, next);
         clear.then_some(next)
     }
 
-    /// One decision of Algorithm 3 at time `t`, measured heading `psi`, LOS angle `alpha` and
-    /// distance `dist` to the active waypoint `k`.
-    fn decide(&mut self, t: f64, psi: f64, alpha: f64, dist: f64, k: usize) {
+    /// Take in the last scan at the decision from `at`: its returns added to the memory, those
+    /// beyond [`AvoidConfig::memory_m`] forgotten.
+    fn observe(&mut self, at: Pose) {
+        self.memory.add(&self.scan, at.n, at.e, at.psi);
+        self.memory.forget_beyond(at.n, at.e, self.cfg.memory_m);
+    }
+
+    /// One decision of Algorithm 3 at time `t` from `at`, with the LOS angle `alpha` and
+    /// distance `dist` to the active waypoint `k`, and the wrapped guidance's heading reference
+    /// `inner` (if it steers by heading).
+    fn decide(
+        &mut self,
+        t: f64,
+        at: Pose,
+        (alpha, dist, k): (f64, f64, usize),
+        inner: Option<f64>,
+    ) {
+        self.observe(at);
         let step = self.cfg.step_deg.to_radians();
-        let threat = self.threat(dist, psi, alpha);
+        let threat = self.threat(dist, at, alpha);
         if let Some((_, false)) = threat {
             if self.mode != AvoidMode::Following {
                 // The heading is clear, the line of sight is not: hold the heading, or step it
                 // towards the line of sight where that heading is clear too (module docs,
                 // "Holding a clear heading").
-                if let Some(next) = self.clear_step_towards(dist, psi, alpha) {
+                if let Some(next) = self.clear_step_towards(dist, at, alpha) {
                     self.psi_ref = next;
                     self.decisions += 1;
                 }
@@ -286,7 +360,7 @@ impl<G: Guidance> Avoid<G> {
         }
         if let Some((r, _)) = threat {
             if self.mode == AvoidMode::Following {
-                self.psi_ref = psi;
+                self.psi_ref = at.psi;
                 self.episodes.push(Episode {
                     start: t,
                     end: None,
@@ -300,18 +374,22 @@ impl<G: Guidance> Avoid<G> {
             self.mode = AvoidMode::Avoiding;
             self.decisions += 1;
         } else if self.mode != AvoidMode::Following {
-            let phi = wrap_pi(self.psi_ref - alpha);
-            if phi > step {
-                self.psi_ref = wrap_pi(self.psi_ref - step);
+            // The way is clear: step back towards the line of sight where the stepped
+            // heading's corridors are clear of what is remembered too, else hold; within a
+            // step of it, hand back once the wrapped guidance's own heading is clear too.
+            if wrap_pi(self.psi_ref - alpha).abs() > step {
+                if let Some(next) = self.clear_step_towards(dist, at, alpha) {
+                    self.psi_ref = next;
+                    self.decisions += 1;
+                }
                 self.mode = AvoidMode::Returning;
-                self.decisions += 1;
-            } else if phi < -step {
-                self.psi_ref = wrap_pi(self.psi_ref + step);
-                self.mode = AvoidMode::Returning;
-                self.decisions += 1;
             } else {
                 self.psi_ref = alpha;
-                self.hand_back(t);
+                if inner.is_some_and(|h| self.in_way(dist, at, h)) {
+                    self.mode = AvoidMode::Returning;
+                } else {
+                    self.hand_back(t);
+                }
             }
         }
     }
@@ -355,7 +433,16 @@ impl<G: Guidance> Guidance for Avoid<G> {
             if let Some(wp) = self.waypoints.get(k) {
                 let (dx, dy) = (wp[0] - m.eta[0], wp[1] - m.eta[1]);
                 if dx.is_finite() && dy.is_finite() && m.eta[5].is_finite() {
-                    self.decide(t, m.eta[5], dy.atan2(dx), dx.hypot(dy), k);
+                    let at = Pose {
+                        n: m.eta[0],
+                        e: m.eta[1],
+                        psi: m.eta[5],
+                    };
+                    let inner = match g.refs.yaw {
+                        YawRef::Heading(h) => Some(h),
+                        YawRef::Rate(_) => None,
+                    };
+                    self.decide(t, at, (dy.atan2(dx), dx.hypot(dy), k), inner);
                 }
             }
         }
@@ -414,13 +501,49 @@ mod tests {
         }
     }
 
+    /// A wrapped guidance that steers a fixed heading (a planned leg's), 0.7 m/s.
+    struct Steer(WaypointTracker, f64);
+
+    impl Guidance for Steer {
+        fn update(&mut self, t: f64, m: &Measurement) -> GuidanceStep {
+            let d = self.0.update(t, &[m.eta[0], m.eta[1], m.eta[2]]);
+            GuidanceStep {
+                refs: References {
+                    surge: 0.7,
+                    sway: None,
+                    yaw: YawRef::Heading(self.1),
+                    vertical: VerticalRef::Depth(m.eta[2]),
+                },
+                active: self.0.active(),
+                distance: d,
+                feedforward: crate::control::Feedforward::default(),
+            }
+        }
+        fn outcomes(&self) -> &[WaypointOutcome] {
+            self.0.outcomes()
+        }
+    }
+
     fn wrapper() -> Avoid<Los> {
+        with_config(AvoidConfig::default())
+    }
+
+    fn with_config(cfg: AvoidConfig) -> Avoid<Los> {
         let wps = vec![[100.0, 0.0, 0.0]];
         Avoid::new(
             Los(WaypointTracker::new(wps.clone(), Plane::Yaw, 1.0, 2.0)),
             wps,
-            AvoidConfig::default(),
+            cfg,
         )
+    }
+
+    /// Algorithm 3 as printed, on the last scan alone (`memory_m = 0`): these tests keep the
+    /// vehicle at the origin, where a remembered return would stay ahead.
+    fn forgetful() -> Avoid<Los> {
+        with_config(AvoidConfig {
+            memory_m: 0.0,
+            ..AvoidConfig::default()
+        })
     }
 
     fn at(psi_deg: f64) -> Measurement {
@@ -471,7 +594,7 @@ mod tests {
 
     #[test]
     fn returns_in_steps_with_a_signed_error_then_hands_back() {
-        let mut a = wrapper();
+        let mut a = forgetful();
         // Turn to starboard three times (obstacle to port): +15 deg.
         for _ in 0..3 {
             a.sense(&scan(-10.0, 10.0));
@@ -492,7 +615,7 @@ mod tests {
         assert_eq!(a.episodes()[0].end, Some(3.0));
 
         // Negative error (the branch |psi - alpha| never reaches): steps up.
-        let mut b = wrapper();
+        let mut b = forgetful();
         for _ in 0..4 {
             b.sense(&scan(10.0, 10.0));
             b.update(0.0, &at(0.0));
@@ -549,16 +672,10 @@ mod tests {
         a.sense(&scan(0.0, 150.0));
         a.update(0.0, &at(0.0));
         assert_eq!(a.mode(), AvoidMode::Following);
-        let cfg = AvoidConfig {
+        let mut b = with_config(AvoidConfig {
             ignore_beyond_waypoint: false,
             ..AvoidConfig::default()
-        };
-        let wps = vec![[100.0, 0.0, 0.0]];
-        let mut b = Avoid::new(
-            Los(WaypointTracker::new(wps.clone(), Plane::Yaw, 1.0, 2.0)),
-            wps,
-            cfg,
-        );
+        });
         b.sense(&scan(0.0, 150.0));
         b.update(0.0, &at(0.0));
         assert_eq!(b.mode(), AvoidMode::Avoiding);
@@ -599,6 +716,57 @@ mod tests {
         steer_by_heading(&mut held, -0.5);
         assert_eq!(held.refs.sway, Some(0.25), "a lateral hold is kept");
         assert_eq!(held.feedforward, step(false).feedforward);
+    }
+
+    fn at_pose(n: f64, e: f64, psi_deg: f64) -> Measurement {
+        let mut m = at(psi_deg);
+        (m.eta[0], m.eta[1]) = (n, e);
+        m
+    }
+
+    /// D165: the hand-back waits until the wrapped guidance's own heading is clear of what is
+    /// remembered. The wrapped guidance steers 30 deg (a planned leg) while the waypoint lies
+    /// north. A return dead ahead 7 m starts an avoidance; a second one, seen 14.4 m out at the
+    /// same time, lies 8 m along the 30 deg line from where the vehicle is when the line of
+    /// sight is clear again. With the memory the wrapper holds the line of sight (returning);
+    /// on the last scan alone it hands back, and the wrapped guidance turns towards the rock.
+    #[test]
+    fn the_hand_back_waits_until_the_wrapped_heading_is_clear() {
+        for (memory_m, handed_back) in [(15.0, false), (0.0, true)] {
+            let wps = vec![[100.0, 0.0, 0.0]];
+            let tracker = WaypointTracker::new(wps.clone(), Plane::Yaw, 1.0, 2.0);
+            let cfg = AvoidConfig {
+                memory_m,
+                ..AvoidConfig::default()
+            };
+            let mut a = Avoid::new(Steer(tracker, 30f64.to_radians()), wps, cfg);
+            let two = Scan {
+                t: 0.0,
+                returns: vec![
+                    Return {
+                        bearing: 0.0,
+                        range: 7.0,
+                        obstacle: 0,
+                    },
+                    Return {
+                        bearing: 1f64.to_radians(),
+                        range: 14.43,
+                        obstacle: 1,
+                    },
+                ],
+            };
+            a.sense(&two);
+            a.update(0.0, &at(0.0));
+            assert_eq!(a.mode(), AvoidMode::Avoiding);
+            // Past the first return: clear, one step back to the line of sight, then within a
+            // step of it.
+            for t in [1.0, 2.0] {
+                a.sense(&Scan::default());
+                a.update(t, &at_pose(7.5, -4.0, -5.0));
+            }
+            let following = a.mode() == AvoidMode::Following;
+            assert_eq!(following, handed_back, "memory {memory_m}: {:?}", a.mode());
+        }
     }
 
     #[test]
