@@ -528,3 +528,45 @@ t_max = 3000.0
         );
     }
 }
+
+/// D166: a leg flown by the line of sight (its time over before its waypoint) goes at its
+/// planned pace, not at its planned end speed. A last leg with a free final speed ends at
+/// 0.01 m/s; a detour that outlasted its time left the vehicle 20 m short, where it stopped and
+/// a 0.26 m/s current carried it into the rock it had gone round (mission 185 of
+/// `batch-missions --seed 5`). Now: the pace (0.534 m/s) far off, braking at 0.05 m/s^2 to the
+/// end speed at the circle, never below 0.1 m/s.
+#[test]
+fn a_late_leg_goes_at_its_pace_and_brakes_to_its_circle() {
+    use rov_oc::guidance::plan::{late_surge, LATE_MIN_SPEED};
+    assert_eq!(late_surge(0.01, 0.534, 18.0), 0.534);
+    // sqrt(0.01^2 + 2 * 0.05 * 1.0) = 0.3164
+    assert!((late_surge(0.01, 0.534, 1.0) - 0.3164).abs() < 1e-4);
+    assert_eq!(late_surge(0.01, 0.534, 0.0), LATE_MIN_SPEED);
+    assert_eq!(late_surge(0.01, 0.534, -0.5), LATE_MIN_SPEED);
+    // A leg planned to end fast keeps its end speed; an unplanned leg (pace = speed) too.
+    assert_eq!(late_surge(0.8, 0.6, 10.0), 0.8);
+    assert_eq!(late_surge(0.45, 0.45, 10.0), 0.45);
+}
+
+/// D166: late on the last leg, the planned final heading is flown only where its line leads
+/// into the circle; else the vehicle heads for the waypoint first.
+#[test]
+fn a_late_last_leg_heads_for_its_waypoint_unless_the_final_heading_leads_there() {
+    use rov_oc::guidance::plan::late_heading;
+    let psi_f = 127f64.to_radians();
+    // 20 m short, the waypoint 10 deg east of north: the bearing, not psi_f.
+    let to = [
+        20.0 * 10f64.to_radians().cos(),
+        20.0 * 10f64.to_radians().sin(),
+    ];
+    assert!((late_heading(to, Some(psi_f), 2.0) - 10f64.to_radians()).abs() < 1e-12);
+    // On the line along psi_f, 5 m before the waypoint (0.5 m aside): psi_f.
+    let (s, c) = psi_f.sin_cos();
+    let to = [5.0 * c - 0.5 * s, 5.0 * s + 0.5 * c];
+    assert_eq!(late_heading(to, Some(psi_f), 2.0), psi_f);
+    // Past it (the waypoint behind along psi_f): the bearing.
+    let back = [-to[0], -to[1]];
+    assert!((late_heading(back, Some(psi_f), 2.0) - back[1].atan2(back[0])).abs() < 1e-12);
+    // Not the last leg (no psi_f): the bearing.
+    assert_eq!(late_heading([3.0, 4.0], None, 2.0), 4f64.atan2(3.0));
+}

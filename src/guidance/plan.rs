@@ -6,10 +6,14 @@
 //! A leg ends when its planned time is over *and* its waypoint has been reached; then the next
 //! leg starts. A waypoint reached early does not cut its leg short (the next leg starts from
 //! the planned state, at the planned time). A leg whose time is over before its waypoint is
-//! reached is followed by the line of sight to the waypoint at its end speed until it is (to
-//! the waypoint, not to the pass point: just outside the circle the pass point may lie behind).
-//! With final values the last waypoint is held until the last leg's time is over, so that the
-//! vehicle arrives on `psi_f` at `u_f` as planned.
+//! reached is followed by the line of sight to the waypoint until it is (to the waypoint, not
+//! to the pass point: just outside the circle the pass point may lie behind), at the leg's
+//! planned pace, braking to its planned end speed at the circle ([`late_surge`],
+//! docs/decisions.md, D166: at the end speed alone a last leg planned to end nearly at rest
+//! stopped short of its waypoint). With final values the last waypoint is held until the last
+//! leg's time is over, so that the vehicle arrives on `psi_f` at `u_f` as planned; after it,
+//! the planned final heading is flown only where its line leads into the circle
+//! ([`late_heading`]).
 //!
 //! The references carry a position feedback ([`position_feedback`]): the planned trajectory
 //! is time-indexed, and the autopilots track speeds and heading, not position, so without it
@@ -40,6 +44,7 @@ use crate::plan::leg::LegState;
 use crate::plan::leg::{LegGoal, LegSettings};
 use crate::plan::replan::{
     fresh_time, replan, Deviation, Fallback, Rejoin, ReplanSettings, Seed, Trigger,
+    FRESH_ACCELERATION,
 };
 use crate::plan::{plan_rest_of_leg, FlownLeg};
 use crate::vehicle::thrusters::{ThrusterSet, Thrusts};
@@ -348,18 +353,21 @@ impl PlanGuidance {
         (refs, ff)
     }
 
-    /// The line of sight to the current leg's waypoint at its planned end speed (the final
-    /// heading on the last leg once its time is over), in planned-heading mode without forces.
+    /// The line of sight to the current leg's waypoint at [`late_surge`], in planned-heading
+    /// mode without forces; on the last leg once its time is over, the planned final heading
+    /// instead where the line along it passes within half the circle's radius of the waypoint
+    /// ahead (docs/decisions.md, D166).
     fn line_of_sight(&self, t: f64, m: &Measurement) -> (References, Feedforward) {
         let l = &self.legs[self.leg];
         let w = self.tracker.waypoints()[l.waypoint];
-        let mut heading = (w[1] - m.eta[1]).atan2(w[0] - m.eta[0]);
+        let (dn, de) = (w[0] - m.eta[0], w[1] - m.eta[1]);
         let last = self.leg + 1 == self.legs.len();
-        if last && !l.samples.is_empty() && t - self.t_leg >= self.leg_time() {
-            heading = l.at(l.time).pose[3];
-        }
+        let psi_f = (last && !l.samples.is_empty() && t - self.t_leg >= self.leg_time())
+            .then(|| l.at(l.time).pose[3]);
+        let heading = late_heading([dn, de], psi_f, self.cfg.rho);
+        let to_circle = (w[0] - m.eta[0]).hypot(w[1] - m.eta[1]) - self.cfg.rho;
         let refs = References {
-            surge: l.speed,
+            surge: late_surge(l.speed, l.pace(), to_circle),
             sway: None,
             yaw: YawRef::Heading(heading),
             vertical: VerticalRef::Depth(self.hold_depth),
@@ -664,6 +672,42 @@ fn tail(samples: &[TrajectorySample], from: f64) -> Vec<TrajectorySample> {
         )
         .collect()
 }
+
+/// The surge speed of a leg flown by the line of sight (late, unplanned or given up;
+/// docs/decisions.md, D166): the leg's planned `pace` far from the waypoint, slowing at
+/// [`FRESH_ACCELERATION`] to its planned end `speed` at the circle of acceptance, `to_circle`
+/// metres ahead: `u = sqrt(speed^2 + 2 a to_circle)` within `[lo, max(pace, lo)]`, where
+/// `lo = max(speed, LATE_MIN_SPEED)`, so that a leg planned to end at rest (or nearly: a free
+/// final speed) still gets there.
+pub fn late_surge(speed: f64, pace: f64, to_circle: f64) -> f64 {
+    let lo = speed.max(LATE_MIN_SPEED);
+    let braking = (speed * speed + 2.0 * FRESH_ACCELERATION * to_circle.max(0.0)).sqrt();
+    braking.clamp(lo, pace.max(lo))
+}
+
+/// The heading of a leg flown by the line of sight (docs/decisions.md, D166): the bearing of
+/// the waypoint `to` (north, east from the vehicle; m), or the planned final heading `psi_f`
+/// (the last leg once its time is over) where the line along it passes within half the
+/// acceptance radius `rho` of the waypoint ahead: a vehicle that a detour left far off the
+/// leg's end first goes to the waypoint.
+pub fn late_heading(to: [f64; 2], psi_f: Option<f64>, rho: f64) -> f64 {
+    let [dn, de] = to;
+    match psi_f {
+        Some(psi_f) => {
+            let (sf, cf) = psi_f.sin_cos();
+            let ahead = dn * cf + de * sf > 0.0;
+            if ahead && (de * cf - dn * sf).abs() < 0.5 * rho {
+                psi_f
+            } else {
+                de.atan2(dn)
+            }
+        }
+        None => de.atan2(dn),
+    }
+}
+
+/// The least surge speed of a leg flown by the line of sight (m/s; [`late_surge`]).
+pub const LATE_MIN_SPEED: f64 = 0.1;
 
 impl Patch {
     /// A re-plan's `samples` (`at` seconds long) from `t0`, then the reference `ahead` after
