@@ -4,15 +4,23 @@
 mod common;
 
 use common::bin;
+use nalgebra::Vector6;
+use rov_oc::control::{Measurement, YawRef};
 use rov_oc::guidance::method::Method;
+use rov_oc::guidance::plan::{PlanConfig, PlanGuidance};
+use rov_oc::guidance::{Guidance, WaypointOutcome};
 use rov_oc::ocp::mission_bound::{mission_bound, BoundSettings};
+use rov_oc::ocp::problem::TrajectorySample;
 use rov_oc::plan::leg::LegState;
 use rov_oc::plan::replan::ReplanSettings;
 use rov_oc::plan::replan::{Deviation, Thresholds, Trigger};
 use rov_oc::plan::turn::TurnModel;
-use rov_oc::plan::{plan_mission, MissionPlan, MissionTime, PlanInputs, PlanSettings, Rung};
+use rov_oc::plan::{
+    plan_mission, FlownLeg, MissionPlan, MissionTime, PlanInputs, PlanSettings, Rung,
+};
 use rov_oc::report::energy::bound_problem;
 use rov_oc::scenario::{FlySettings, MethodLog, NavMode, Scenario};
+use rov_oc::vehicle::thrusters::Thrusts;
 use rov_oc::vehicle::VehicleParams;
 
 /// A short yaw-plane map: three waypoints, turns of 40-70 deg, final values.
@@ -527,4 +535,147 @@ t_max = 3000.0
             l.waypoint
         );
     }
+}
+
+/// The measurement of a vehicle on the planned sample `r` (depth 5 m, level), moved `side`
+/// metres to starboard of its heading.
+fn measured_on(r: &TrajectorySample, side: f64) -> Measurement {
+    let (sn, cs) = r.pose[3].sin_cos();
+    let (x, y) = (r.pose[0] - side * sn, r.pose[1] + side * cs);
+    Measurement {
+        eta: Vector6::new(x, y, 5.0, 0.0, 0.0, r.pose[3]),
+        nu: Vector6::new(r.vel[0], r.vel[1], 0.0, 0.0, 0.0, r.vel[3]),
+    }
+}
+
+/// A re-plan in the last seconds of a leg, 0.6 m off its reference, ends inside the pass
+/// circle less nothing more than the pass radius, where the plan's legs end, though the
+/// reference it rejoins ends outside the circle of acceptance (docs/decisions.md, D175): a
+/// re-plan to the leg's end is drawn into the pass circle. Here the plan's end is moved 0.1 m
+/// beyond the circle, as a patch ended before D175 when re-plans in a row each rejoined the
+/// last one's end and walked it out a pass radius each (2.04 m from a waypoint of 2 m). The
+/// vehicle is fed the played reference, so the re-plan alone moves the end.
+#[test]
+fn a_replan_to_a_legs_end_ends_inside_its_pass_circle() {
+    let s = map();
+    let (params, settings, mut plan) = legs_plan(&s);
+    let w = s.waypoints_ned()[0];
+    let rho = s.route.acceptance_radius;
+    let last = plan.legs[0].samples.last_mut().unwrap();
+    let d0 = (last.pose[0] - w[0]).hypot(last.pose[1] - w[1]);
+    let f = (rho + 0.1) / d0;
+    last.pose[0] = w[0] + f * (last.pose[0] - w[0]);
+    last.pose[1] = w[1] + f * (last.pose[1] - w[1]);
+    let mut g = s.plan_guidance(&plan, &params, &settings, Some(ReplanSettings::default()));
+    let end = plan.legs[0].time;
+    let bound = rho - settings.route.margin + settings.pass_radius;
+    let mut t = 0.0;
+    let mut off = true;
+    while t < end - 0.05 {
+        let r = g.reference_at(t).expect("the leg is planned");
+        let side = if off && t >= end - 12.0 { 0.6 } else { 0.0 };
+        off &= side == 0.0;
+        g.update(t, &measured_on(&r, side));
+        t = ((t + 0.1) * 10.0).round() / 10.0;
+    }
+    let rp = g.replans();
+    assert_eq!(rp.len(), 1, "{rp:?}");
+    assert_eq!((rp[0].trigger, &rp[0].fallback), (Trigger::Position, &None));
+    let r = g
+        .reference_at(end - 1e-3)
+        .expect("the patch runs to the leg's end");
+    let d = (r.pose[0] - w[0]).hypot(r.pose[1] - w[1]);
+    assert!(
+        d <= bound + 1e-3,
+        "the re-planned leg ends {d:.4} m from waypoint 0 (> {bound:.3} m)"
+    );
+}
+
+/// A planned leg at heading `psi` from `p0`, `time` s long, surge `u0 + a t`, sampled every
+/// 0.1 s (no thrust: the test reads the references, it flies nothing).
+fn straight_leg(
+    waypoint: usize,
+    p0: [f64; 2],
+    psi: f64,
+    (u0, a): (f64, f64),
+    time: f64,
+) -> FlownLeg {
+    let n = VehicleParams::dst_r100_4().thrusters.all().len();
+    let samples = (0..=(time * 10.0).round() as usize)
+        .map(|k| {
+            let t = k as f64 * 0.1;
+            let s = u0 * t + 0.5 * a * t * t;
+            TrajectorySample {
+                t,
+                pose: [p0[0] + s * psi.cos(), p0[1] + s * psi.sin(), 5.0, psi],
+                vel: [u0 + a * t, 0.0, 0.0, 0.0],
+                thrust: Thrusts::zeros(n),
+                command: Thrusts::zeros(n),
+            }
+        })
+        .collect::<Vec<_>>();
+    let last = samples.last().unwrap().pose;
+    FlownLeg {
+        waypoint,
+        time,
+        pass: [last[0], last[1]],
+        speed: u0 + a * time,
+        samples,
+        energy: 0.0,
+    }
+}
+
+/// A vehicle 0.4 m behind its reference at the planned end of a leg, 1.218 m from a waypoint
+/// of 1.2 m that the plan passes at 1.15 m, goes on along the next leg's plan (not the line of
+/// sight to the waypoint, 70 deg to starboard), reaches the circle a moment later, and flies
+/// the next leg on the plan's clock (docs/decisions.md, D176).
+#[test]
+fn a_late_leg_goes_on_along_the_next_legs_plan() {
+    let legs = vec![
+        straight_leg(0, [0.0, 0.0], 0.0, (0.5, 0.0), 20.0),
+        straight_leg(1, [10.0, 0.0], -0.5, (0.5, 0.02), 20.0),
+    ];
+    let waypoints = vec![[10.0, 1.15, 5.0], [30.0, -12.0, 5.0]];
+    let cfg = PlanConfig {
+        rho: 1.2,
+        rho_max: 2.4,
+        hold_last: false,
+        final_bound: (false, false),
+        pass_radius: 0.05,
+        pass_margin: 0.1,
+        pass_tolerance: (0.2f64.to_radians(), 0.005),
+        final_tolerance: (0.5f64.to_radians(), 0.02),
+    };
+    let th = *VehicleParams::dst_r100_4().thrusters.all();
+    let mut g = PlanGuidance::new(cfg, legs.clone(), waypoints, th, 5.0, None);
+    let behind = |t: f64, lag: f64| {
+        let mut r = legs[0].at(t);
+        r.pose[0] -= lag;
+        measured_on(&r, 0.0)
+    };
+    for k in 0..200 {
+        g.update(k as f64 * 0.1, &behind(k as f64 * 0.1, 0.4));
+    }
+    // 0.05 s past the leg's end, 1.2 m + 1.7 cm from the waypoint: the next leg's heading.
+    let step = g.update(20.05, &behind(20.0, 0.375));
+    assert_eq!(step.active, Some(0));
+    let YawRef::Heading(psi) = step.refs.yaw else {
+        panic!("{:?}", step.refs.yaw)
+    };
+    assert!(
+        (psi - (-0.5)).abs() < 2f64.to_radians(),
+        "heading ref {:.1} deg",
+        psi.to_degrees()
+    );
+    // Inside the circle 0.35 s later; then the next leg is flown on the plan's clock: 1 s in,
+    // the surge reference is its planned 0.52 m/s (on the planned position: no correction).
+    let step = g.update(20.4, &behind(20.0, 0.15));
+    assert_eq!(step.active, Some(1));
+    let step = g.update(21.0, &measured_on(&legs[1].at(1.0), 0.0));
+    assert!(
+        (step.refs.surge - 0.52).abs() < 1e-9,
+        "surge ref {}",
+        step.refs.surge
+    );
+    assert!(matches!(g.outcomes()[0], WaypointOutcome::Reached { .. }));
 }

@@ -6,7 +6,11 @@
 //! A leg ends when its planned time is over *and* its waypoint has been reached; then the next
 //! leg starts. A waypoint reached early does not cut its leg short (the next leg starts from
 //! the planned state, at the planned time). A leg whose time is over before its waypoint is
-//! reached is followed by the line of sight to the waypoint at its end speed until it is (to
+//! reached, with the vehicle within `rho_max` of it, goes on along the next leg's plan on the
+//! plan's clock for at most [`LATE_GRACE`] seconds: a vehicle a few centimetres behind its
+//! reference crosses the circle a moment after the leg's planned end, on the path the plan
+//! continues on (docs/decisions.md, D176). Otherwise (farther off, no next leg, or longer) it
+//! is followed by the line of sight to the waypoint at its end speed until it is reached (to
 //! the waypoint, not to the pass point: just outside the circle the pass point may lie behind).
 //! With final values the last waypoint is held until the last leg's time is over, so that the
 //! vehicle arrives on `psi_f` at `u_f` as planned.
@@ -58,6 +62,10 @@ pub struct PlanConfig {
     pub final_bound: (bool, bool),
     /// Radius (m) of the circle around a leg's planned end a re-plan must end in.
     pub pass_radius: f64,
+    /// How far inside the circle of acceptance (m) the plan's pass circle lies: a re-plan to a
+    /// leg's end ends within `pass_radius` of a point of that circle or inside it, as the
+    /// plan's legs do (docs/decisions.md, D175).
+    pub pass_margin: f64,
     /// End heading (rad) and speed (m/s) boxes of a re-plan to an intermediate pass ...
     pub pass_tolerance: (f64, f64),
     /// ... and to the last.
@@ -166,7 +174,16 @@ pub struct PlanGuidance {
     last_replan: f64,
     replans: Vec<ReplanRecord>,
     avoiding: bool,
+    /// Seconds past the current leg's end while it goes on along the next leg's plan
+    /// ([`PlanGuidance::overrun`]), and whether it did at the last step.
+    late: Option<f64>,
+    going_on: bool,
 }
+
+/// Longest time (s) a late leg goes on along the next leg's plan (module docs,
+/// docs/decisions.md, D176): a lag of a few centimetres behind the reference is a fraction of a
+/// second; a leg later than this is far off its plan and flown by the line of sight.
+pub const LATE_GRACE: f64 = 5.0;
 
 /// Lookahead (m) of the position feedback's cross-track correction.
 pub const LOOKAHEAD: f64 = 15.0;
@@ -240,6 +257,8 @@ impl PlanGuidance {
             last_replan: f64::NEG_INFINITY,
             replans: Vec::new(),
             avoiding: false,
+            late: None,
+            going_on: false,
         }
     }
 
@@ -306,24 +325,55 @@ impl PlanGuidance {
                 }
                 WaypointOutcome::Pending => t,
             };
-            self.t_leg = (self.t_leg + self.leg_time()).max(done);
+            // Gone on along the next leg's plan, that leg is on the plan's clock (D176).
+            let end = self.t_leg + self.leg_time();
+            self.t_leg = if self.going_on { end } else { end.max(done) };
             self.leg += 1;
             (self.slip, self.patch, self.lost, self.switched) = (0.0, None, false, true);
+            (self.late, self.going_on) = (None, false);
         }
     }
 
-    /// The reference at time `t`: the patch while it lasts, else the leg's plan; `None` once
-    /// the leg's time is over, on an unplanned leg and once the plan is given up.
+    /// The reference at time `t`: the patch while it lasts (then dropped), else as
+    /// [`PlanGuidance::reference_at`].
     fn reference(&mut self, t: f64) -> Option<TrajectorySample> {
-        if let Some(p) = &self.patch {
-            if t - p.t0 < p.time {
-                return Some(sample_at(&p.samples, t - p.t0));
-            }
+        if self.patch.as_ref().is_some_and(|p| t - p.t0 >= p.time) {
             self.patch = None;
+        }
+        self.reference_at(t)
+    }
+
+    /// The reference played at time `t` (as of the last update): the patch of a re-plan while
+    /// it lasts, else the leg's plan, else while a late leg goes on
+    /// ([`PlanGuidance::overrun`]) the next leg's plan; `None` where the line of sight flies:
+    /// once the leg's time is over, on an unplanned leg and once the plan is given up.
+    pub fn reference_at(&self, t: f64) -> Option<TrajectorySample> {
+        if let Some(p) = self.patch.as_ref().filter(|p| t - p.t0 < p.time) {
+            return Some(sample_at(&p.samples, t - p.t0));
         }
         let l = self.legs.get(self.leg)?;
         let e = t - self.t_leg;
-        (!self.lost && !l.samples.is_empty() && e < l.time).then(|| l.at(e))
+        if !self.lost && !l.samples.is_empty() && e < l.time {
+            return Some(l.at(e));
+        }
+        let late = self.late?;
+        Some(self.legs[self.leg + 1].at(late))
+    }
+
+    /// How long (s) past its planned end (with its slip) the current leg has gone on along
+    /// the next leg's plan (module docs, docs/decisions.md, D176), `None` unless: it is over,
+    /// by less than [`LATE_GRACE`], its waypoint is still to be reached with the vehicle at
+    /// `distance < rho_max` of it, it and the next leg are planned, and the plan is not given
+    /// up on it.
+    fn overrun(&self, t: f64, distance: f64) -> Option<f64> {
+        let l = self.legs.get(self.leg)?;
+        let next = self.legs.get(self.leg + 1)?;
+        let late = t - self.t_leg - self.leg_time();
+        let pending = self.tracker.active() == Some(l.waypoint);
+        let planned = !l.samples.is_empty() && !next.samples.is_empty();
+        let near = distance < self.cfg.rho_max;
+        ((0.0..LATE_GRACE).contains(&late) && pending && near && planned && !self.lost)
+            .then_some(late)
     }
 
     /// The references and feed-forward of the planned sample `s`, with the position feedback
@@ -532,7 +582,8 @@ impl PlanGuidance {
 
     /// The leg's end as a re-plan's rejoin: the end of the reference `ahead`, or on an
     /// unplanned leg the pass point on the bearing from `state` at the planned speed, in the
-    /// `remaining` seconds (at least [`fresh_time`] for a `fresh` re-plan).
+    /// `remaining` seconds (at least [`fresh_time`] for a `fresh` re-plan); its position drawn
+    /// into the pass circle `rho - margin` if it lies outside (docs/decisions.md, D175).
     fn end_rejoin(
         &self,
         state: &LegState,
@@ -543,7 +594,7 @@ impl PlanGuidance {
         let l = &self.legs[self.leg];
         let last = self.leg + 1 == self.legs.len();
         let end = ahead.last().copied();
-        let state_end = end.unwrap_or_else(|| {
+        let mut state_end = end.unwrap_or_else(|| {
             let mut e = TrajectorySample {
                 t: l.time,
                 pose: [l.pass[0], l.pass[1], 0.0, 0.0],
@@ -554,6 +605,12 @@ impl PlanGuidance {
             e.pose[3] = (l.pass[1] - state.q[idx::Y]).atan2(l.pass[0] - state.q[idx::X]);
             e
         });
+        // Within the pass circle, as the plan's legs end: a re-plan's end is not a next one's
+        // centre a pass radius further out (docs/decisions.md, D175).
+        let w = self.tracker.waypoints()[l.waypoint];
+        let inner = (self.cfg.rho - self.cfg.pass_margin).max(0.0);
+        let p = within([state_end.pose[0], state_end.pose[1]], [w[0], w[1]], inner);
+        (state_end.pose[0], state_end.pose[1]) = (p[0], p[1]);
         let at = if fresh {
             remaining.max(fresh_time(state, &state_end, l.pace()))
         } else {
@@ -639,6 +696,16 @@ fn trigger_of(
     Some((trigger, fresh))
 }
 
+/// The point `p` drawn straight towards `w` until it is at most `r` from it (itself if it is).
+fn within(p: [f64; 2], w: [f64; 2], r: f64) -> [f64; 2] {
+    let d = (p[0] - w[0]).hypot(p[1] - w[1]);
+    if d <= r {
+        return p;
+    }
+    let f = r / d;
+    [w[0] + f * (p[0] - w[0]), w[1] + f * (p[1] - w[1])]
+}
+
 /// The samples of `samples` from `from` seconds on, timed from 0 there (the first interpolated
 /// at `from`); empty if there are none.
 fn tail(samples: &[TrajectorySample], from: f64) -> Vec<TrajectorySample> {
@@ -707,9 +774,12 @@ impl Guidance for PlanGuidance {
         let Some(k) = self.tracker.active() else {
             return GuidanceStep::finished(m);
         };
+        self.late = self.overrun(t, distance);
+        self.going_on = self.late.is_some();
         let reference = self.reference(t);
         let late = t - self.t_leg >= self.leg_time();
-        if reference.is_some() || !late {
+        // Going on along the next leg's plan is a second or two: no re-plan of a leg that is over.
+        if self.late.is_none() && (reference.is_some() || !late) {
             self.check_replan(t, m, reference.as_ref());
         }
         let (refs, feedforward) = match self.reference(t) {

@@ -79,6 +79,7 @@ impl Scenario {
             hold_last: fv.psi_deg.is_some() || fv.u.is_some(),
             final_bound: (fv.psi_deg.is_some(), fv.u.is_some()),
             pass_radius: settings.pass_radius,
+            pass_margin: settings.route.margin,
             pass_tolerance: settings.pass_tolerance,
             final_tolerance: settings.final_tolerance,
         };
