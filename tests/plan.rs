@@ -626,16 +626,17 @@ fn straight_leg(
 }
 
 /// A vehicle 0.4 m behind its reference at the planned end of a leg, 1.218 m from a waypoint
-/// of 1.2 m that the plan passes at 1.15 m, goes on along the next leg's plan (not the line of
-/// sight to the waypoint, 70 deg to starboard), reaches the circle a moment later, and flies
-/// the next leg on the plan's clock (docs/decisions.md, D176).
+/// of 1.2 m that the plan passes at 1.15 m, goes on along the next leg's plan (heading 0, not
+/// the line of sight to the waypoint, 70 deg to starboard), reaches the circle a moment later,
+/// and flies the next leg on the plan's clock; 0.1 m beside the plan's path instead (which,
+/// carried on from there, passes 1.25 m from the waypoint) it is left to the line of sight
+/// (docs/decisions.md, D176).
 #[test]
 fn a_late_leg_goes_on_along_the_next_legs_plan() {
     let legs = vec![
         straight_leg(0, [0.0, 0.0], 0.0, (0.5, 0.0), 20.0),
-        straight_leg(1, [10.0, 0.0], -0.5, (0.5, 0.02), 20.0),
+        straight_leg(1, [10.0, 0.0], 0.0, (0.5, 0.02), 20.0),
     ];
-    let waypoints = vec![[10.0, 1.15, 5.0], [30.0, -12.0, 5.0]];
     let cfg = PlanConfig {
         rho: 1.2,
         rho_max: 2.4,
@@ -647,35 +648,48 @@ fn a_late_leg_goes_on_along_the_next_legs_plan() {
         final_tolerance: (0.5f64.to_radians(), 0.02),
     };
     let th = *VehicleParams::dst_r100_4().thrusters.all();
-    let mut g = PlanGuidance::new(cfg, legs.clone(), waypoints, th, 5.0, None);
-    let behind = |t: f64, lag: f64| {
+    let guidance = || {
+        let waypoints = vec![[10.0, 1.15, 5.0], [30.0, -12.0, 5.0]];
+        PlanGuidance::new(cfg, legs.clone(), waypoints, th, 5.0, None)
+    };
+    let off = |t: f64, (lag, side): (f64, f64)| {
         let mut r = legs[0].at(t);
         r.pose[0] -= lag;
-        measured_on(&r, 0.0)
+        measured_on(&r, -side)
     };
-    for k in 0..200 {
-        g.update(k as f64 * 0.1, &behind(k as f64 * 0.1, 0.4));
+    let heading = |step: &rov_oc::guidance::GuidanceStep| match step.refs.yaw {
+        YawRef::Heading(psi) => psi.to_degrees(),
+        other => panic!("{other:?}"),
+    };
+    for side in [0.0, 0.1] {
+        let mut g = guidance();
+        for k in 0..200 {
+            g.update(k as f64 * 0.1, &off(k as f64 * 0.1, (0.4, side)));
+        }
+        // 0.05 s past the leg's end, outside the circle.
+        let step = g.update(20.05, &off(20.0, (0.375, side)));
+        assert_eq!(step.active, Some(0));
+        if side > 0.0 {
+            let los = 1.25f64.atan2(0.375).to_degrees();
+            assert!(
+                (heading(&step) - los).abs() < 0.5,
+                "{:.1} deg",
+                heading(&step)
+            );
+            continue;
+        }
+        assert!(heading(&step).abs() < 0.5, "{:.1} deg", heading(&step));
+        // Inside the circle 0.35 s later; then the next leg is flown on the plan's clock: 1 s
+        // in, the surge reference is its planned 0.52 m/s (on the planned position: no
+        // correction).
+        let step = g.update(20.4, &off(20.0, (0.15, 0.0)));
+        assert_eq!(step.active, Some(1));
+        let step = g.update(21.0, &measured_on(&legs[1].at(1.0), 0.0));
+        assert!(
+            (step.refs.surge - 0.52).abs() < 1e-9,
+            "surge ref {}",
+            step.refs.surge
+        );
+        assert!(matches!(g.outcomes()[0], WaypointOutcome::Reached { .. }));
     }
-    // 0.05 s past the leg's end, 1.2 m + 1.7 cm from the waypoint: the next leg's heading.
-    let step = g.update(20.05, &behind(20.0, 0.375));
-    assert_eq!(step.active, Some(0));
-    let YawRef::Heading(psi) = step.refs.yaw else {
-        panic!("{:?}", step.refs.yaw)
-    };
-    assert!(
-        (psi - (-0.5)).abs() < 2f64.to_radians(),
-        "heading ref {:.1} deg",
-        psi.to_degrees()
-    );
-    // Inside the circle 0.35 s later; then the next leg is flown on the plan's clock: 1 s in,
-    // the surge reference is its planned 0.52 m/s (on the planned position: no correction).
-    let step = g.update(20.4, &behind(20.0, 0.15));
-    assert_eq!(step.active, Some(1));
-    let step = g.update(21.0, &measured_on(&legs[1].at(1.0), 0.0));
-    assert!(
-        (step.refs.surge - 0.52).abs() < 1e-9,
-        "surge ref {}",
-        step.refs.surge
-    );
-    assert!(matches!(g.outcomes()[0], WaypointOutcome::Reached { .. }));
 }

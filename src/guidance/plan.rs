@@ -7,10 +7,11 @@
 //! leg starts. A waypoint reached early does not cut its leg short (the next leg starts from
 //! the planned state, at the planned time). A leg whose time is over before its waypoint is
 //! reached, with the vehicle within `rho_max` of it, goes on along the next leg's plan on the
-//! plan's clock for at most [`LATE_GRACE`] seconds: a vehicle a few centimetres behind its
-//! reference crosses the circle a moment after the leg's planned end, on the path the plan
-//! continues on (docs/decisions.md, D176). Otherwise (farther off, no next leg, or longer) it
-//! is followed by the line of sight to the waypoint at its end speed until it is reached (to
+//! plan's clock for at most [`LATE_GRACE`] seconds if that path, carried on from where the
+//! vehicle is, passes inside the circle: a vehicle a few centimetres behind its reference
+//! crosses the circle a moment after the leg's planned end, on the path the plan continues on
+//! (docs/decisions.md, D176). Otherwise (beside the path, farther off, no next leg, or longer)
+//! it is followed by the line of sight to the waypoint at its end speed until it is reached (to
 //! the waypoint, not to the pass point: just outside the circle the pass point may lie behind).
 //! With final values the last waypoint is held until the last leg's time is over, so that the
 //! vehicle arrives on `psi_f` at `u_f` as planned.
@@ -178,6 +179,8 @@ pub struct PlanGuidance {
     /// ([`PlanGuidance::overrun`]), and whether it did at the last step.
     late: Option<f64>,
     going_on: bool,
+    /// The current leg is late and flown by the line of sight (D176).
+    by_sight: bool,
 }
 
 /// Longest time (s) a late leg goes on along the next leg's plan (module docs,
@@ -259,6 +262,7 @@ impl PlanGuidance {
             avoiding: false,
             late: None,
             going_on: false,
+            by_sight: false,
         }
     }
 
@@ -330,7 +334,7 @@ impl PlanGuidance {
             self.t_leg = if self.going_on { end } else { end.max(done) };
             self.leg += 1;
             (self.slip, self.patch, self.lost, self.switched) = (0.0, None, false, true);
-            (self.late, self.going_on) = (None, false);
+            (self.late, self.going_on, self.by_sight) = (None, false, false);
         }
     }
 
@@ -363,17 +367,34 @@ impl PlanGuidance {
     /// How long (s) past its planned end (with its slip) the current leg has gone on along
     /// the next leg's plan (module docs, docs/decisions.md, D176), `None` unless: it is over,
     /// by less than [`LATE_GRACE`], its waypoint is still to be reached with the vehicle at
-    /// `distance < rho_max` of it, it and the next leg are planned, and the plan is not given
-    /// up on it.
-    fn overrun(&self, t: f64, distance: f64) -> Option<f64> {
+    /// `distance < rho_max` of it, it and the next leg are planned, the plan is not given up
+    /// on it, the line of sight has not taken over, and the next leg's plan carried on from
+    /// the vehicle at `p` passes inside the circle ([`PlanGuidance::passes_inside`]).
+    fn overrun(&self, t: f64, p: [f64; 2], distance: f64) -> Option<f64> {
         let l = self.legs.get(self.leg)?;
         let next = self.legs.get(self.leg + 1)?;
         let late = t - self.t_leg - self.leg_time();
         let pending = self.tracker.active() == Some(l.waypoint);
         let planned = !l.samples.is_empty() && !next.samples.is_empty();
         let near = distance < self.cfg.rho_max;
-        ((0.0..LATE_GRACE).contains(&late) && pending && near && planned && !self.lost)
+        let going = (0.0..LATE_GRACE).contains(&late) && pending && near && planned;
+        (going && !self.lost && !self.by_sight && self.passes_inside(next, late, p, l.waypoint))
             .then_some(late)
+    }
+
+    /// Whether the path of `next` from `late` seconds into it to [`LATE_GRACE`], moved by the
+    /// vehicle's offset at `p` from its sample at `late`, comes inside the circle of waypoint
+    /// `k` (D176): a vehicle beside the plan's path, not behind it on it, is left to the line
+    /// of sight, which turns it in.
+    fn passes_inside(&self, next: &FlownLeg, late: f64, p: [f64; 2], k: usize) -> bool {
+        let w = self.tracker.waypoints()[k];
+        let r0 = next.at(late);
+        let e = [p[0] - r0.pose[0], p[1] - r0.pose[1]];
+        let steps = ((LATE_GRACE - late) / 0.1).ceil() as usize;
+        (0..=steps).any(|i| {
+            let r = next.at(late + 0.1 * i as f64);
+            (r.pose[0] + e[0] - w[0]).hypot(r.pose[1] + e[1] - w[1]) <= self.cfg.rho
+        })
     }
 
     /// The references and feed-forward of the planned sample `s`, with the position feedback
@@ -774,8 +795,10 @@ impl Guidance for PlanGuidance {
         let Some(k) = self.tracker.active() else {
             return GuidanceStep::finished(m);
         };
-        self.late = self.overrun(t, distance);
+        self.late = self.overrun(t, [m.eta[0], m.eta[1]], distance);
         self.going_on = self.late.is_some();
+        // Once a late leg is left to the line of sight it stays there (no switching back).
+        self.by_sight |= t - self.t_leg >= self.leg_time() && !self.going_on;
         let reference = self.reference(t);
         let late = t - self.t_leg >= self.leg_time();
         // Going on along the next leg's plan is a second or two: no re-plan of a leg that is over.
