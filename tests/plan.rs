@@ -402,9 +402,7 @@ fn a_detour_round_a_rock_stays_near_the_mission_bound() {
 /// headings are continuous along its bearings while the legs may turn the other way round; on a
 /// 100-waypoint survey 9 of the last 27 legs were left unplanned once the two wraps differed by
 /// a full turn. Here every pass heading after the first is written a full turn up: the legs are
-/// planned as before, to the same energy within 1e-4 of it: the headings a full turn up round
-/// differently, and the SCP stops at a predicted relative decrease of 1e-3 (measured with the
-/// one-sided virtual control, D167: 7e-8 in the release profile, 1.3e-6 in the test profile).
+/// planned as before, to the same energy.
 #[test]
 fn legs_are_planned_whatever_wrap_the_pass_headings_are_on() {
     let s = map();
@@ -441,7 +439,7 @@ fn legs_are_planned_whatever_wrap_the_pass_headings_are_on() {
             a.waypoint
         );
         assert!(
-            (a.energy - b.energy).abs() <= 1e-4 * a.energy.max(1.0),
+            (a.energy - b.energy).abs() <= 1e-9 * a.energy.max(1.0),
             "leg {}: {} J against {} J",
             a.waypoint,
             a.energy,

@@ -37,17 +37,6 @@
 //! whatever the reference: the terminal box can always be met through it. Its l1 penalty
 //! `w_nu` is an exact penalty: large enough, the optimum has `nu = 0`.
 //!
-//! # One-sided virtual control (docs/decisions.md, D167)
-//!
-//! Only `nu-` is a variable. `nu+ = (q_{k+1} - J_k d_k) - (Phi_q(ref_k) - J_k z_ref) + nu-` is
-//! the slack of the dynamics row, which is therefore a nonnegative row
-//! (`-(q_{k+1} - J_k d_k) - nu- + nu+ = -(Phi_q(ref_k) - J_k z_ref)`), and its cost
-//! `w_nu nu+` is linear in the variables: `-w_nu` times the row of `A` (and a constant). The
-//! subproblem is the same one, with a variable and a row fewer per state and interval (240 of
-//! 1209 variables and 240 of about 2100 rows in the yaw plane at 40 intervals). The row's dual
-//! `z` gives the multiplier of the dynamics equality as `w_nu - z` (what the Lagrangian Hessian
-//! and the weights' update read).
-//!
 //! # Two laws: forward and reverse (docs/decisions.md, D90)
 //!
 //! A thruster whose reverse law `c' |T|^p'` differs from its forward one `c |T|^p` (bench data:
@@ -298,7 +287,7 @@ impl Layout {
         let c0 = (n + 1) * (nqa + nt);
         let s0 = c0 + n * nt;
         let v0 = s0 + 2 * n * nt;
-        let r0 = v0 + n * nqa;
+        let r0 = v0 + 2 * n * nqa;
         let mut split = [usize::MAX; MAX_THRUSTERS];
         let mut na = 0;
         for (i, j) in split.iter_mut().enumerate().take(nt) {
@@ -324,12 +313,11 @@ impl Layout {
     fn rev(&self, k: usize, i: usize, g: usize, part: usize) -> usize {
         self.r0 + 4 * (k * self.na + self.split[i]) + 2 * g + part
     }
-    /// The l1 norm of the virtual control `nu+, nu-` of the solution `x` and the slacks
-    /// `nu_plus` of its dynamics rows: `nu-` is the variables from `v0` up to the reverse parts
-    /// of the thrusters with two laws, which are thrust, not defect.
-    fn virtual_control(&self, x: &[f64], nu_plus: &[f64]) -> f64 {
-        let minus: f64 = x[self.v0..self.r0].iter().map(|v| v.abs()).sum();
-        minus + nu_plus.iter().map(|v| v.abs()).sum::<f64>()
+    /// The l1 norm of the virtual control `nu+, nu-` in the solution `x`: the variables from
+    /// `v0` up to the reverse parts of the thrusters with two laws, which are thrust, not
+    /// defect.
+    fn virtual_control(&self, x: &[f64]) -> f64 {
+        x[self.v0..self.r0].iter().map(|v| v.abs()).sum()
     }
     /// Whether thruster `i` has two laws.
     fn two_laws(&self, i: usize) -> bool {
@@ -345,16 +333,8 @@ impl Layout {
     fn s(&self, k: usize, i: usize, g: usize) -> usize {
         self.s0 + 2 * (k * self.nt + i) + g
     }
-    /// The variable `nu-` of active state `a` in interval `k` (its `nu+` is the slack of the
-    /// dynamics row, module docs).
-    fn nu(&self, k: usize, a: usize) -> usize {
-        self.v0 + k * self.nqa + a
-    }
-    /// Row of the dynamics of active state `a` over interval `k`: after the start rows, each
-    /// interval has its `nqa` mechanical rows, then its `nt` thrust rows.
-    fn dynamics_row(&self, k: usize, a: usize) -> usize {
-        let per = self.nqa + self.nt;
-        per + k * per + a
+    fn nu(&self, k: usize, a: usize, sign: usize) -> usize {
+        self.v0 + 2 * (k * self.nqa + a) + sign
     }
 }
 
@@ -401,12 +381,8 @@ pub struct Scp<'a> {
     seeded: bool,
     /// Penalty weight of each active state's virtual control.
     weights: Vec<f64>,
-    /// The dual variables of the last solved subproblem, those of the dynamics rows as the
-    /// multipliers of the equality they stand for (module docs, "One-sided virtual control").
+    /// The dual variables of the last solved subproblem.
     duals: Vec<f64>,
-    /// `nu+` of the last solved subproblem: the slacks of its dynamics rows, interval by
-    /// interval.
-    nu_plus: Vec<f64>,
     /// The Lagrangian Hessian blocks of the intervals at the reference (PSD).
     hessians: Vec<[[f64; MAX_VARS]; MAX_VARS]>,
     p_pattern: Option<Pattern>,
@@ -493,7 +469,6 @@ impl<'a> Scp<'a> {
             seeded: true,
             weights,
             duals: Vec::new(),
-            nu_plus: Vec::new(),
             hessians: vec![[[0.0; MAX_VARS]; MAX_VARS]; tr.n],
             p_pattern: None,
             p_triplets: Triplets::default(),
@@ -602,10 +577,11 @@ impl<'a> Scp<'a> {
     /// objective and the reference's merit follow.
     fn update_weights(&mut self) -> Result<(), String> {
         let l = self.layout;
+        let per = l.nqa + l.nt;
         let mut lambda = vec![0.0f64; l.nqa];
         for k in 0..l.n {
             for (a, m) in lambda.iter_mut().enumerate() {
-                *m = m.max(self.duals[l.dynamics_row(k, a)].abs());
+                *m = m.max(self.duals[per + k * per + a].abs());
             }
         }
         let mut changed = false;
@@ -643,8 +619,8 @@ impl<'a> Scp<'a> {
         for (k, lk) in lin.iter().enumerate() {
             dynamics_rows(&mut rows, &l, tr, z, k, lk);
         }
-        let n_dynamics = rows.next();
-        // Nonnegative cone: Eq 5.13 boxes, terminal box, commands with the trust region, nu- >= 0.
+        let n_zero = rows.next();
+        // Nonnegative cone: Eq 5.13 boxes, terminal box, commands with the trust region, nu >= 0.
         for k in 1..=l.n {
             let boxes = if k == l.n {
                 &tr.terminal_boxes
@@ -663,17 +639,19 @@ impl<'a> Scp<'a> {
                 rows.boxed(l.c(k, i), lo, hi);
             }
             for a in 0..l.nqa {
-                rows.row(&[(l.nu(k, a), -1.0)], 0.0);
+                for sign in 0..2 {
+                    rows.row(&[(l.nu(k, a, sign), -1.0)], 0.0);
+                }
             }
         }
         let lg: Vec<[f64; 2]> = (0..l.nt).map(|i| tr.lag_gauss(i)).collect();
         reverse_part_rows(&mut rows, &l, &lg);
         keep_out_rows(&mut rows, &l, act, z, &self.keep_out);
-        let n_nonneg = rows.next() - n_dynamics;
+        let n_nonneg = rows.next() - n_zero;
         power_cone_rows(&mut rows, &l, &lg);
         pass_rows(&mut rows, &l, act, &self.passes);
         if self.cones.is_empty() {
-            self.cones = cones(tr, &l, n_nonneg, self.passes.len());
+            self.cones = cones(tr, &l, [n_zero, n_nonneg], self.passes.len());
         }
     }
 
@@ -703,12 +681,11 @@ impl<'a> Scp<'a> {
     fn solve_subproblem(&mut self) -> Result<Vec<f64>, String> {
         let rows = self.b.len();
         let zr = self.reference_vector();
-        let mut q = if self.step_form {
+        let q = if self.step_form {
             self.q.clone()
         } else {
             self.absolute_objective()
         };
-        self.add_nu_plus_cost(&mut q);
         let b = self.step_rhs(&zr);
         self.assemble_hessian();
         match (&self.pattern, &self.p_pattern, &mut self.solver) {
@@ -750,35 +727,10 @@ impl<'a> Scp<'a> {
         self.report.qp_iterations += s.solution.iterations;
         match s.solution.status {
             SolverStatus::Solved | SolverStatus::AlmostSolved => {
-                let (l, w) = (self.layout, &self.weights);
                 self.duals.clone_from(&s.solution.z);
-                self.nu_plus.clear();
-                for k in 0..l.n {
-                    for (a, w) in w.iter().enumerate() {
-                        let r = l.dynamics_row(k, a);
-                        self.nu_plus.push(s.solution.s[r]);
-                        // The multiplier of the equality `q_k+1 - J d - nu = ...` that the
-                        // row and the cost `w nu+` stand for (module docs).
-                        self.duals[r] = w - s.solution.z[r];
-                    }
-                }
                 Ok(zr.iter().zip(&s.solution.x).map(|(r, d)| r + d).collect())
             }
             other => Err(format!("{other:?}")),
-        }
-    }
-
-    /// The cost `w nu+` of the virtual control's positive part on clarabel's variables: `nu+`
-    /// is the slack `b - A z` of its dynamics row, so the cost is `w b` (a constant, left out)
-    /// minus `w` times the row of `A` (module docs, "One-sided virtual control").
-    fn add_nu_plus_cost(&self, q: &mut [f64]) {
-        let l = self.layout;
-        let per = l.nqa + l.nt;
-        let end = l.dynamics_row(l.n, 0);
-        for (&(r, c), v) in self.triplets.at.iter().zip(&self.triplets.values) {
-            if (per..end).contains(&r) && (r - per) % per < l.nqa {
-                q[c] -= self.weights[(r - per) % per] * v;
-            }
         }
     }
 
@@ -885,13 +837,10 @@ impl<'a> Scp<'a> {
         }
     }
 
-    /// The model's value at the subproblem solution `x` (and its `nu+`, [`Scp::nu_plus`]):
-    /// `q x + w nu+ + 0.5 (x - z_ref)' P (x - z_ref)`.
+    /// The model's value at the subproblem solution `x`: `q x + 0.5 (x - z_ref)' P (x - z_ref)`.
     fn model_value(&self, x: &[f64]) -> f64 {
         let nd = self.layout.nqa + 2 * self.layout.nt;
         let mut m: f64 = self.q.iter().zip(x).map(|(a, b)| a * b).sum();
-        let w = self.weights.iter().cycle();
-        m += self.nu_plus.iter().zip(w).map(|(v, w)| w * v).sum::<f64>();
         for k in 0..self.layout.n {
             let (cols, zr, h) = (self.block(k), self.block_ref(k), &self.hessians[k]);
             let d: Vec<f64> = (0..nd).map(|u| x[cols[u]] - zr[u]).collect();
@@ -909,6 +858,7 @@ impl<'a> Scp<'a> {
     /// the dynamics rows carry `-Phi`, so `lam = -z`).
     fn linearize(&mut self) -> Vec<Linearization> {
         let (l, z) = (self.layout, &self.reference);
+        let per = l.nqa + l.nt;
         if self.duals.is_empty() {
             return (0..l.n)
                 .map(|k| self.tr.linearize(&z.q[k], &z.t[k], &z.c[k]))
@@ -916,9 +866,7 @@ impl<'a> Scp<'a> {
         }
         let mut lin = Vec::with_capacity(l.n);
         for k in 0..l.n {
-            let lam: Vec<f64> = (0..l.nqa)
-                .map(|a| -self.duals[l.dynamics_row(k, a)])
-                .collect();
+            let lam: Vec<f64> = (0..l.nqa).map(|a| -self.duals[per + k * per + a]).collect();
             let lk = self.tr.linearize_with_hessian(
                 (&z.q[k], &z.t[k], &z.c[k]),
                 &lam,
@@ -965,7 +913,7 @@ impl<'a> Scp<'a> {
         };
         let predicted = self.j_ref - self.model_value(&x);
         self.last_decrease = predicted.abs() / self.j_ref.max(1.0);
-        self.virtual_control = self.layout.virtual_control(&x, &self.nu_plus);
+        self.virtual_control = self.layout.virtual_control(&x);
         let mut trial = self.extract(&x);
         let mut j_new = self.merit(&trial);
         let accepted = self.j_ref - j_new >= self.settings.rho_accept * predicted;
@@ -1062,7 +1010,7 @@ impl<'a> Scp<'a> {
         x: &[f64],
     ) -> Result<Option<(Iterate, f64)>, String> {
         let l = self.layout;
-        let nd = l.nqa + 2 * l.nt;
+        let (per, nd) = (l.nqa + l.nt, l.nqa + 2 * l.nt);
         let trial = self.extract(x);
         let act = self.tr.space().active_states();
         for (k, lk) in lin.iter().enumerate() {
@@ -1073,8 +1021,7 @@ impl<'a> Scp<'a> {
                     + (0..nd)
                         .map(|j| lk.jac[a][j] * (x[cols[j]] - zr[j]))
                         .sum::<f64>();
-                // The row is `-(q_k+1 - J d) - nu- + nu+ = -(Phi_ref - J z_ref)` (module docs).
-                self.b[l.dynamics_row(k, a)] -= phi[s] - lin_val;
+                self.b[per + k * per + a] += phi[s] - lin_val;
             }
         }
         let zr = self.reference_vector();
@@ -1218,7 +1165,9 @@ fn objective(tr: &Transcription, l: &Layout, weights: &[f64]) -> Vec<f64> {
             }
         }
         for (a, w) in weights.iter().enumerate() {
-            q[l.nu(k, a)] = *w;
+            for sign in 0..2 {
+                q[l.nu(k, a, sign)] = *w;
+            }
         }
     }
     q
@@ -1244,21 +1193,21 @@ fn dynamics_rows(
         zref[l.nqa + i] = z.t[k][i];
         zref[l.nqa + l.nt + i] = z.c[k][i];
     }
-    let mut e: Vec<(usize, f64)> = Vec::with_capacity(nd + 2);
+    let mut e: Vec<(usize, f64)> = Vec::with_capacity(nd + 3);
     for (a, &s) in act.iter().enumerate() {
-        // `nu+ = (q_k+1 - J d) - (Phi_ref - J z_ref) + nu- >= 0`, the row's slack (module docs).
         e.clear();
-        e.push((l.x(k + 1, a), -1.0));
+        e.push((l.x(k + 1, a), 1.0));
         let jr = &lk.jac[a];
         for (j, v) in jr.iter().enumerate().take(l.nqa + l.nt) {
-            e.push((l.x(k, j), *v));
+            e.push((l.x(k, j), -v));
         }
         for i in 0..l.nt {
-            e.push((l.c(k, i), jr[l.nqa + l.nt + i]));
+            e.push((l.c(k, i), -jr[l.nqa + l.nt + i]));
         }
-        e.push((l.nu(k, a), -1.0));
+        e.push((l.nu(k, a, 0), -1.0));
+        e.push((l.nu(k, a, 1), 1.0));
         let lin_ref: f64 = (0..nd).map(|j| jr[j] * zref[j]).sum();
-        rows.row(&e, -(lk.phi[s] - lin_ref));
+        rows.row(&e, lk.phi[s] - lin_ref);
     }
     for i in 0..l.nt {
         let (ti, ah) = (l.nqa + i, tr.lag_h(i));
@@ -1301,18 +1250,19 @@ fn power_cone_rows(rows: &mut Rows, l: &Layout, lg: &[[f64; 2]]) {
     }
 }
 
-/// The cones of the subproblem's rows: the start state (zero), then for each interval its
-/// mechanical dynamics rows (nonnegative: their slacks are `nu+`, module docs) and its thrust
-/// rows (zero), the `nonneg` other nonnegative rows, the power cones of [`power_cone_rows`]
-/// and one second-order cone per pass constraint.
-fn cones(tr: &Transcription, l: &Layout, nonneg: usize, passes: usize) -> Vec<SupportedConeT<f64>> {
+/// The cones of the subproblem's rows: `[zero, nonnegative]` rows, the power cones of
+/// [`power_cone_rows`] and one second-order cone per pass constraint.
+fn cones(
+    tr: &Transcription,
+    l: &Layout,
+    linear: [usize; 2],
+    passes: usize,
+) -> Vec<SupportedConeT<f64>> {
     let th = &tr.model.thrusters;
-    let mut out = vec![SupportedConeT::ZeroConeT(l.nqa + l.nt)];
-    for _ in 0..l.n {
-        out.push(SupportedConeT::NonnegativeConeT(l.nqa));
-        out.push(SupportedConeT::ZeroConeT(l.nt));
-    }
-    out.push(SupportedConeT::NonnegativeConeT(nonneg));
+    let mut out = vec![
+        SupportedConeT::ZeroConeT(linear[0]),
+        SupportedConeT::NonnegativeConeT(linear[1]),
+    ];
     for _ in 0..l.n {
         for i in 0..l.nt {
             let alpha = 1.0 / th.effort_map(i).forward.exponent;
@@ -1466,12 +1416,10 @@ mod tests {
         assert!(l.na > 0 && l.vars > l.r0, "the T200 has two laws");
         let mut x = vec![0.0; l.vars];
         x[l.r0..].iter_mut().for_each(|v| *v = 2.0);
-        let mut nu_plus = vec![0.0; l.n * l.nqa];
-        assert_eq!(l.virtual_control(&x, &nu_plus), 0.0);
+        assert_eq!(l.virtual_control(&x), 0.0);
         x[l.v0..l.r0].iter_mut().for_each(|v| *v = 1e-3);
-        nu_plus.iter_mut().for_each(|v| *v = -1e-3);
         let want = 2.0 * (l.n * l.nqa) as f64 * 1e-3;
-        assert!((l.virtual_control(&x, &nu_plus) - want).abs() < 1e-12);
+        assert!((l.virtual_control(&x) - want).abs() < 1e-12);
     }
 
     /// D140: on a thesis-grid case (20 m at 45 deg, from rest to 0.65 m/s, from the straight
@@ -1532,11 +1480,9 @@ mod tests {
     }
 
     /// D147: on every fifteenth case of the thesis grid (9 cases, from the straight line),
-    /// solving each subproblem for the step from the reference reaches the same energies as
-    /// solving it for the variables themselves. It took fewer interior-point iterations (954
-    /// against 1073) until the one-sided virtual control (D167), with which the two forms take
-    /// about as many (measured 963 against 907 here; 13 832 against 13 807 over the grid, in
-    /// 1020 subproblems against 1057).
+    /// solving each subproblem for the step from the reference takes fewer interior-point
+    /// iterations than solving it for the variables themselves (measured 954 against 1073), to
+    /// the same energies.
     #[test]
     fn subproblems_solved_for_the_step_take_fewer_iterations_to_the_same_energy() {
         let cfg = crate::db::build::BuildConfig::thesis();
@@ -1558,58 +1504,8 @@ mod tests {
             (step, absolute) = (step + s.qp_iterations, absolute + a.qp_iterations);
         }
         assert!(
-            (step as f64) < 1.1 * absolute as f64,
+            (step as f64) < 0.95 * absolute as f64,
             "{step} against {absolute} interior-point iterations"
-        );
-    }
-
-    /// D167: the one-sided virtual control is the split one. On the first subproblem of a
-    /// thesis-grid case from the straight line (whose defects need virtual control), every
-    /// dynamics row's `nu+ - nu-` is the residual of the linearized dynamics at the solution,
-    /// at most one of the two is nonzero (both cost `w`), and the multipliers read from the
-    /// rows' duals lie within the weights (the l1 penalty's bound), reaching them where the
-    /// virtual control is used.
-    #[test]
-    fn the_one_sided_virtual_control_is_the_residual_of_the_dynamics() {
-        let cfg = crate::db::build::BuildConfig::thesis();
-        let p = cfg.problem(30).unwrap();
-        let tr = p.transcription();
-        let mut scp = Scp::new(&tr, p.straight_line_seed(&tr), &cfg.scp).unwrap();
-        // Solved at the tightest tolerance, so that the rows hold to 1e-6.
-        scp.last_decrease = 0.0;
-        let lin = scp.linearize();
-        scp.assemble(&lin);
-        let x = scp.solve_subproblem().unwrap();
-        let (l, act) = (scp.layout, tr.space().active_states());
-        let nd = l.nqa + 2 * l.nt;
-        let mut used = 0.0;
-        for (k, lk) in lin.iter().enumerate() {
-            let (cols, zr) = (scp.block(k), scp.block_ref(k));
-            for (a, &s) in act.iter().enumerate() {
-                let step: f64 = (0..nd).map(|j| lk.jac[a][j] * (x[cols[j]] - zr[j])).sum();
-                let residual = x[l.x(k + 1, a)] - lk.phi[s] - step;
-                let (plus, minus) = (scp.nu_plus[k * l.nqa + a], x[l.nu(k, a)]);
-                assert!(
-                    (plus - minus - residual).abs() < 1e-5,
-                    "interval {k}, state {a}: nu+ {plus} - nu- {minus} against {residual}"
-                );
-                assert!(plus.min(minus) < 1e-5, "interval {k}, state {a}: both used");
-                let (lam, w) = (scp.duals[l.dynamics_row(k, a)], scp.weights[a]);
-                assert!(lam.abs() <= w * (1.0 + 1e-3), "multiplier {lam} beyond {w}");
-                if residual.abs() > 1e-3 {
-                    assert!((lam.abs() - w).abs() < 1e-3 * w, "multiplier {lam} of {w}");
-                    used += residual.abs();
-                }
-            }
-        }
-        assert!(
-            used > 0.01,
-            "the seed's defects need virtual control: {used}"
-        );
-        let vc = l.virtual_control(&x, &scp.nu_plus);
-        assert!(
-            vc >= used,
-            "virtual control {vc} below the residuals' {used}"
         );
     }
 

@@ -562,14 +562,11 @@ mod tests {
 
     /// A rock on the way: the bound goes round it with its nodes clear by the vehicle's radius,
     /// costs more than in open water, and its commands flown without defects stay clear too;
-    /// a rock 19 m off the way is not touched. Measured before the one-sided virtual control
-    /// (docs/decisions.md, D167): open water 1235.9 J, path 60.00 m; round the rock 1308.9 J,
-    /// 61.42 m, its nodes 0.0000 m clear; with the far rock 1219.5 J: its keep-out rows,
-    /// inactive, change clarabel's path and the SCP ends in another local optimum, the same
-    /// path flown crabbing up to 4 deg (the forward pair's thrust shared with the lateral
-    /// thruster), 1.3 % below the straight one (D162). With D167 open water ends in that lower
-    /// optimum too (1219.5 J) and the far rock 0.17 % above it (1221.6 J): the two may end a
-    /// little apart, so the far rock is held within 0.5 % above and 2 % below.
+    /// a rock 19 m off the way is not touched. Measured: open water 1235.9 J, path 60.00 m;
+    /// round the rock 1308.9 J, 61.42 m, its nodes 0.0000 m clear. With the far rock 1219.5 J:
+    /// its keep-out rows, inactive, change clarabel's path and the SCP ends in another local
+    /// optimum, the same path flown crabbing up to 4 deg (the forward pair's thrust shared with
+    /// the lateral thruster), 1.3 % below the straight one (docs/decisions.md, D162).
     #[test]
     fn a_rock_on_the_way_is_gone_round() {
         let params = VehicleParams::dst_r100_4();
@@ -601,7 +598,7 @@ mod tests {
         let off = mission_bound(&m, &params, &s).unwrap();
         assert!(off.clearance.unwrap() > 10.0, "{:?}", off.clearance);
         assert!(
-            off.energy <= open.energy * 1.005 && off.energy > 0.98 * open.energy,
+            off.energy <= open.energy * (1.0 + 1e-4) && off.energy > 0.98 * open.energy,
             "{} against {}",
             off.energy,
             open.energy
