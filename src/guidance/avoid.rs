@@ -91,7 +91,7 @@
 
 mod memory;
 
-pub use memory::ReturnMemory;
+pub use memory::{ReturnMemory, CELL_M};
 
 use super::{Guidance, GuidanceStep, WaypointOutcome};
 use crate::control::{Feedforward, Measurement, YawRef};

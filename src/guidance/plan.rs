@@ -353,8 +353,8 @@ impl PlanGuidance {
     }
 
     /// The reference played at time `t` (as of the last update): the patch of a re-plan while
-    /// it lasts, else the leg's plan, else while a late leg goes on
-    /// ([`PlanGuidance::overrun`]) the next leg's plan; `None` where the line of sight flies:
+    /// it lasts, else the leg's plan, else while a late leg goes on (module docs,
+    /// docs/decisions.md, D170) the next leg's plan; `None` where the line of sight flies:
     /// once the leg's time is over, on an unplanned leg and once the plan is given up.
     pub fn reference_at(&self, t: f64) -> Option<TrajectorySample> {
         if let Some(p) = self.patch.as_ref().filter(|p| t - p.t0 < p.time) {
