@@ -8,6 +8,7 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use rov_oc::ocp::plant::{idx, ReducedModel};
+use rov_oc::ocp::scp::KeepOut;
 use rov_oc::plan::leg::LegState;
 use rov_oc::plan::replan::{fresh_time, replan, Rejoin, ReplanSettings, Seed};
 use rov_oc::plan::turn::TurnModel;
@@ -139,14 +140,16 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("replan");
     g.sample_size(20);
     for case in cases(&model, leg, &settings, &r) {
-        let seed = match case.offset {
+        let seed = || match case.offset {
             Some(offset) => Seed::Plan {
                 samples: &leg.samples,
                 offset,
             },
             None => Seed::Fresh,
         };
-        match replan(&model, &case.state, &case.rejoin, seed, &r) {
+        let keep_out = KeepOut::default();
+        let solve = || replan(&model, &case.state, &case.rejoin, seed(), &r, &keep_out);
+        match solve() {
             Ok(p) => eprintln!(
                 "{}: used, {} subproblems, {:?}, horizon {:.1} s",
                 case.name, p.report.iterations, p.report.status, case.rejoin.at
@@ -157,15 +160,8 @@ fn bench(c: &mut Criterion) {
         // and the slowest, in wall and in CPU time (which the machine's load does not inflate).
         let mut times: Vec<(f64, f64)> = (0..30)
             .map(|_| {
-                let seed = match case.offset {
-                    Some(offset) => Seed::Plan {
-                        samples: &leg.samples,
-                        offset,
-                    },
-                    None => Seed::Fresh,
-                };
                 let (t0, c0) = (Instant::now(), thread_cpu());
-                black_box(replan(&model, &case.state, &case.rejoin, seed, &r).is_ok());
+                black_box(solve().is_ok());
                 (t0.elapsed().as_secs_f64(), thread_cpu() - c0)
             })
             .collect();
@@ -189,7 +185,14 @@ fn bench(c: &mut Criterion) {
                     },
                     None => Seed::Fresh,
                 };
-                let out = replan(&model, &case.state, &case.rejoin, seed, &r);
+                let out = replan(
+                    &model,
+                    &case.state,
+                    &case.rejoin,
+                    seed,
+                    &r,
+                    &KeepOut::default(),
+                );
                 black_box(out.is_ok())
             })
         });

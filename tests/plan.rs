@@ -346,56 +346,86 @@ fn a_fresh_replan_reckons_its_time_at_the_legs_pace() {
     assert!((t - want).abs() < 1e-9, "{t} vs {want}");
 }
 
-/// A 4 m rock on a 70 m leg, in a 0.1 m/s cross current: the planned method flies round it
-/// through Algorithm 3 within 15 % of the mission bound at its own time, the bound round the
-/// rock too (docs/decisions.md, D162). Measured 2411 J in 163.9 s against 2156 J, 11.8 %
-/// above (the bound through the rock would be about 2110 J). Before D162-D164 (the bound
-/// ignored the rock; the held heading did not step back towards the line of sight; a fresh
-/// re-plan's time at the mean speed) 2424 J in 164.6 s against 2111 J, 14.8 %; before the
-/// heading loop kept its integral at the hand-back (D126) 48.2 % above (3064 J against 2068 J
-/// in 166.4 s), and before D127-D129 29.2 % (2693 J against 2084 J in 165.7 s).
+/// A 4 m rock on a 70 m leg, in a 0.1 m/s cross current: the planned method plans its detour
+/// round the circle it fits to the sonar's returns and flies it without Algorithm 3 steering,
+/// within 3 % of the mission bound at its own time, the bound round the rock too
+/// (docs/decisions.md, D162, D171), at least 0.5 m clear of the rock. Measured: 2399 J in
+/// 155.9 s against 2373 J, 1.1 % above, clearance 0.98 m, two detours planned (the first round
+/// the tip of the rock at the sonar's range, the second round all of it a second later). With
+/// `plan_detours = false` Algorithm 3 steers round it as before D171, more than 5 % above the
+/// bound: measured 2412 J in 163.9 s against 2156 J, 11.9 % (before D162-D164 14.8 %; before
+/// D126 48.2 %, before D127-D129 29.2 %).
 #[test]
-fn a_detour_round_a_rock_stays_near_the_mission_bound() {
+fn a_detour_round_a_rock_is_planned_near_the_mission_bound() {
     let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("rock.toml");
-    std::fs::write(
-        &path,
-        "name = \"rock\"\n[initial]\nposition = [0.0, 0.0, 5.0]\nheading_deg = 0.0\n\
-         [route]\nwaypoints = [[70.0, 0.0], [90.0, 30.0]]\nacceptance_radius = 2.0\n\
-         cruise_speed = 0.65\n[current]\nvelocity = [0.0, 0.1, 0.0]\n[[obstacle]]\n\
-         center = [35.0, 1.0]\nradius = 4.0\n[sim]\nt_max = 900.0\n",
-    )
-    .unwrap();
-    let flown = common::json_of(
-        bin()
-            .arg("guide")
-            .arg(&path)
-            .args(["--method", "plan", "--json"]),
+    let scenario = |plan_detours: bool| {
+        let path = dir.path().join(format!("rock-{plan_detours}.toml"));
+        std::fs::write(
+            &path,
+            format!(
+                "name = \"rock\"\n[initial]\nposition = [0.0, 0.0, 5.0]\nheading_deg = 0.0\n\
+                 [route]\nwaypoints = [[70.0, 0.0], [90.0, 30.0]]\nacceptance_radius = 2.0\n\
+                 cruise_speed = 0.65\n[current]\nvelocity = [0.0, 0.1, 0.0]\n[[obstacle]]\n\
+                 center = [35.0, 1.0]\nradius = 4.0\n[avoidance]\nplan_detours = {plan_detours}\n\
+                 [sim]\nt_max = 900.0\n"
+            ),
+        )
+        .unwrap();
+        path
+    };
+    let fly = |path: &std::path::Path| {
+        let flown = common::json_of(
+            bin()
+                .arg("guide")
+                .arg(path)
+                .args(["--method", "plan", "--json"]),
+        );
+        assert_eq!(flown["stop"]["reason"], "completed", "{}", flown["stop"]);
+        assert_eq!(flown["reached"], 2);
+        assert_eq!(flown["obstacles"]["collided"], false);
+        flown
+    };
+    let planned = scenario(true);
+    let flown = fly(&planned);
+    let episodes = flown["obstacles"]["episodes"].as_array().unwrap();
+    assert!(episodes.is_empty(), "Algorithm 3 steered: {episodes:?}");
+    let detours: Vec<&serde_json::Value> = flown["plan"]["replans"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|r| r["trigger"] == "obstacle" && r["fallback"].is_null())
+        .collect();
+    assert!(!detours.is_empty(), "{}", flown["plan"]["replans"]);
+    let clearance = flown["obstacles"]["min_clearance_m"].as_f64().unwrap();
+    assert!(clearance >= 0.5, "{clearance}");
+    // The flight's energy against the bound's at the flight's own time (%).
+    let above = |flown: &serde_json::Value| {
+        let (t, e) = (
+            flown["time_s"].as_f64().unwrap(),
+            flown["energy_j"].as_f64().unwrap(),
+        );
+        let b = common::json_of(bin().arg("bound").arg(&planned).args([
+            "--time",
+            &t.to_string(),
+            "--json",
+        ]));
+        let eb = b["bound"]["energy_j"].as_f64().unwrap();
+        let text = format!("{e:.0} J in {t:.1} s against {eb:.0} J");
+        (100.0 * (e / eb - 1.0), text)
+    };
+    let (planned_above, text) = above(&flown);
+    assert!(
+        (0.0..3.0).contains(&planned_above),
+        "{text}: {planned_above:+.1} %"
     );
-    assert_eq!(flown["stop"]["reason"], "completed", "{}", flown["stop"]);
-    assert_eq!(flown["reached"], 2);
-    assert_eq!(flown["obstacles"]["collided"], false);
-    assert!(!flown["obstacles"]["episodes"]
+    // Left to Algorithm 3: it steers, and the flight is farther above the bound.
+    let steered = fly(&scenario(false));
+    assert!(!steered["obstacles"]["episodes"]
         .as_array()
         .unwrap()
         .is_empty());
-    let (t, e) = (
-        flown["time_s"].as_f64().unwrap(),
-        flown["energy_j"].as_f64().unwrap(),
-    );
-    let b =
-        common::json_of(
-            bin()
-                .arg("bound")
-                .arg(&path)
-                .args(["--time", &t.to_string(), "--json"]),
-        );
-    let eb = b["bound"]["energy_j"].as_f64().unwrap();
-    let above = 100.0 * (e / eb - 1.0);
-    assert!(
-        (0.0..15.0).contains(&above),
-        "{e:.0} J in {t:.1} s against the bound's {eb:.0} J: {above:+.1} %"
-    );
+    let (steered_above, text) = above(&steered);
+    assert!(steered_above > 5.0, "{text}: {steered_above:+.1} %");
 }
 
 /// D145: the legs are planned whatever wrap the pass headings are written on. The route's

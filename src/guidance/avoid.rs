@@ -81,6 +81,19 @@
 //! guidance's own heading is clear: otherwise the heading is held. `memory_m = 0` decides on
 //! the last scan alone.
 //!
+//! ## Planned detours (docs/decisions.md, D171)
+//!
+//! Algorithm 3's detour is a heading stepped 5 deg a second: it goes round a rock, but not for
+//! energy, and a guidance that flies a plan then re-plans the rest of its leg from wherever the
+//! detour left it. So the wrapper also keeps a chart: the returns of earlier scans kept while
+//! they are within [`CHART_REACH_M`] of the vehicle, and one circle fitted to each group of them
+//! ([`fit_circles`]). At a decision at which a return is in the way, the wrapped guidance is
+//! offered the chart ([`Guidance::keeps_clear`]); if its own path ahead keeps clear of it
+//! (planned round it if need be: the plan guidance plans the rest of its leg round the circles,
+//! [`super::plan`]), Algorithm 3 does not steer, and an avoidance under way hands back. Otherwise,
+//! and always for a guidance that does not plan its detours (LOS, WPG-OC), Algorithm 3 decides
+//! as below. [`AvoidConfig::plan_detours`] `= false` leaves every detour to Algorithm 3.
+//!
 //! ## What counts as detected (docs/decisions.md, D18)
 //!
 //! Any return in the scan, as in the thesis ("any object inside sonar beam area is detected"),
@@ -89,8 +102,10 @@
 //! the way to it (without this a final point 5 m in front of a wall could never be
 //! approached).
 
+mod chart;
 mod memory;
 
+pub use chart::{fit_circles, LINK_M, MAX_FIT_RADIUS_M};
 pub use memory::{ReturnMemory, CELL_M};
 
 use super::{Guidance, GuidanceStep, WaypointOutcome};
@@ -123,7 +138,16 @@ pub struct AvoidConfig {
     /// Returns of earlier scans are remembered while they are within this distance of the
     /// vehicle (m; module docs, "What it remembers"); 0 decides on the last scan alone.
     pub memory_m: f64,
+    /// Offer the wrapped guidance the chart of what the sonar has seen, so that a guidance
+    /// that plans its detours goes round on its own path (default true; module docs,
+    /// "Planned detours"); `false` leaves every detour to Algorithm 3.
+    pub plan_detours: bool,
 }
+
+/// Returns are kept in the chart of planned detours while they are within this distance of
+/// the vehicle (m; module docs, "Planned detours"): twice the sonar's default 30 m range, so
+/// that a rock seen at the edge of the fan is still charted when it is passed.
+pub const CHART_REACH_M: f64 = 60.0;
 
 impl Default for AvoidConfig {
     /// Algorithm 3's 5 deg steps, one decision per second, dead ahead within 0.5 deg (half the
@@ -138,6 +162,7 @@ impl Default for AvoidConfig {
             corridor_m: 3.0,
             near_m: 8.0,
             memory_m: 15.0,
+            plan_detours: true,
         }
     }
 }
@@ -189,9 +214,11 @@ pub struct Avoid<G> {
     psi_ref: f64,
     scan: Scan,
     memory: ReturnMemory,
+    chart: ReturnMemory,
     fresh: bool,
     episodes: Vec<Episode>,
     decisions: usize,
+    cleared: usize,
 }
 
 /// Where the vehicle is at a decision: north, east (m) and the measured heading `psi` (rad).
@@ -214,9 +241,11 @@ impl<G: Guidance> Avoid<G> {
             psi_ref: 0.0,
             scan: Scan::default(),
             memory: ReturnMemory::default(),
+            chart: ReturnMemory::default(),
             fresh: false,
             episodes: Vec::new(),
             decisions: 0,
+            cleared: 0,
         }
     }
 
@@ -248,6 +277,31 @@ impl<G: Guidance> Avoid<G> {
     /// Number of heading steps taken (avoiding or returning).
     pub fn decisions(&self) -> usize {
         self.decisions
+    }
+
+    /// Number of decisions at which a return was in the way and the wrapped guidance's own
+    /// path kept clear of the chart (module docs, "Planned detours").
+    pub fn cleared(&self) -> usize {
+        self.cleared
+    }
+
+    /// The obstacles charted so far: one circle per group of the returns kept within
+    /// [`CHART_REACH_M`] (module docs, "Planned detours").
+    pub fn charted(&self) -> Vec<crate::world::Obstacle> {
+        fit_circles(&self.chart.points().collect::<Vec<_>>())
+    }
+
+    /// Whether the wrapped guidance's path ahead keeps clear of the chart at `t` with the
+    /// measurement `m`, where [`AvoidConfig::plan_detours`] holds (module docs, "Planned
+    /// detours").
+    fn inner_keeps_clear(&mut self, t: f64, m: &Measurement) -> bool {
+        if !self.cfg.plan_detours {
+            return false;
+        }
+        let chart = self.charted();
+        let clear = self.inner.keeps_clear(t, m, &chart);
+        self.cleared += usize::from(clear);
+        clear
     }
 
     /// The nearest known return (nearer than `limit` with
@@ -330,14 +384,18 @@ impl<G: Guidance> Avoid<G> {
     fn observe(&mut self, at: Pose) {
         self.memory.add(&self.scan, at.n, at.e, at.psi);
         self.memory.forget_beyond(at.n, at.e, self.cfg.memory_m);
+        if self.cfg.plan_detours {
+            self.chart.add(&self.scan, at.n, at.e, at.psi);
+            self.chart.forget_beyond(at.n, at.e, CHART_REACH_M);
+        }
     }
 
-    /// One decision of Algorithm 3 at time `t` from `at`, with the LOS angle `alpha` and
-    /// distance `dist` to the active waypoint `k`, and the wrapped guidance's heading reference
-    /// `inner` (if it steers by heading).
+    /// One decision of Algorithm 3 at time `t` from `at` (measured as `m`), with the LOS angle
+    /// `alpha` and distance `dist` to the active waypoint `k`, and the wrapped guidance's
+    /// heading reference `inner` (if it steers by heading).
     fn decide(
         &mut self,
-        t: f64,
+        (t, m): (f64, &Measurement),
         at: Pose,
         (alpha, dist, k): (f64, f64, usize),
         inner: Option<f64>,
@@ -345,6 +403,13 @@ impl<G: Guidance> Avoid<G> {
         self.observe(at);
         let step = self.cfg.step_deg.to_radians();
         let threat = self.threat(dist, at, alpha);
+        if threat.is_some() && self.inner_keeps_clear(t, m) {
+            // The wrapped guidance goes round on its own path (module docs, "Planned detours").
+            if self.mode != AvoidMode::Following {
+                self.hand_back(t);
+            }
+            return;
+        }
         if let Some((_, false)) = threat {
             if self.mode != AvoidMode::Following {
                 // The heading is clear, the line of sight is not: hold the heading, or step it
@@ -442,7 +507,7 @@ impl<G: Guidance> Guidance for Avoid<G> {
                         YawRef::Heading(h) => Some(h),
                         YawRef::Rate(_) => None,
                     };
-                    self.decide(t, at, (dy.atan2(dx), dx.hypot(dy), k), inner);
+                    self.decide((t, m), at, (dy.atan2(dx), dx.hypot(dy), k), inner);
                 }
             }
         }
@@ -522,6 +587,85 @@ mod tests {
         fn outcomes(&self) -> &[WaypointOutcome] {
             self.0.outcomes()
         }
+    }
+
+    /// A wrapped guidance that goes round on its own path if `clears` (a plan guidance with
+    /// a planned detour), and notes the charts it is offered.
+    struct Planner(Los, bool, Vec<Vec<crate::world::Obstacle>>);
+
+    impl Guidance for Planner {
+        fn update(&mut self, t: f64, m: &Measurement) -> GuidanceStep {
+            self.0.update(t, m)
+        }
+        fn outcomes(&self) -> &[WaypointOutcome] {
+            self.0.outcomes()
+        }
+        fn keeps_clear(&mut self, _t: f64, _m: &Measurement, o: &[crate::world::Obstacle]) -> bool {
+            self.2.push(o.to_vec());
+            self.1
+        }
+    }
+
+    fn planner(clears: bool, plan_detours: bool) -> Avoid<Planner> {
+        let wps = vec![[100.0, 0.0, 0.0]];
+        let los = Los(WaypointTracker::new(wps.clone(), Plane::Yaw, 1.0, 2.0));
+        let cfg = AvoidConfig {
+            plan_detours,
+            ..AvoidConfig::default()
+        };
+        Avoid::new(Planner(los, clears, Vec::new()), wps, cfg)
+    }
+
+    /// D171: a rock dead ahead, seen as an arc of 21 returns of a 3 m circle 20 m out. A
+    /// guidance whose own path keeps clear of the chart is not steered (its heading passes
+    /// through, no episode), and is offered the rock as charted (centre and radius within a
+    /// millimetre); one whose path does not, or with `plan_detours = false`, is steered by
+    /// Algorithm 3 as before. An avoidance under way hands back once the path keeps clear.
+    #[test]
+    fn a_guidance_that_keeps_clear_of_the_chart_is_not_steered() {
+        let arc = Scan {
+            t: 0.0,
+            returns: (-10..=10)
+                .map(|i| {
+                    let b = (i as f64 * 0.5f64).to_radians();
+                    // The ray at bearing b from the origin meets the circle about (20, 0).
+                    let range = 20.0 * b.cos() - (9.0 - (20.0 * b.sin()).powi(2)).sqrt();
+                    Return {
+                        bearing: b,
+                        range,
+                        obstacle: 0,
+                    }
+                })
+                .collect(),
+        };
+        let mut a = planner(true, true);
+        a.sense(&arc);
+        let g = a.update(0.0, &at(0.0));
+        assert_eq!(a.mode(), AvoidMode::Following);
+        assert!(heading(&g).abs() < 1e-9, "{}", heading(&g));
+        assert!(a.episodes().is_empty());
+        assert_eq!(a.cleared(), 1);
+        let offered = &a.inner().2[0];
+        assert_eq!(offered.len(), 1);
+        let (c, r) = offered[0].bounding_circle();
+        assert!((c[0] - 20.0).abs() < 1e-3 && c[1].abs() < 1e-3 && (r - 3.0).abs() < 1e-3);
+        for (clears, plan_detours) in [(false, true), (true, false)] {
+            let mut b = planner(clears, plan_detours);
+            b.sense(&arc);
+            let g = b.update(0.0, &at(0.0));
+            assert_eq!(b.mode(), AvoidMode::Avoiding, "{clears} {plan_detours}");
+            assert!((heading(&g) + 5.0).abs() < 1e-9, "{}", heading(&g));
+            assert_eq!(b.cleared(), 0);
+        }
+        // Steered first, then the path keeps clear: handed back at the next decision.
+        let mut c = planner(false, true);
+        c.sense(&arc);
+        c.update(0.0, &at(0.0));
+        c.inner.1 = true;
+        c.sense(&arc);
+        c.update(1.0, &at(-5.0));
+        assert_eq!(c.mode(), AvoidMode::Following);
+        assert_eq!(c.episodes()[0].end, Some(1.0));
     }
 
     fn wrapper() -> Avoid<Los> {

@@ -110,6 +110,21 @@ pub trait Guidance {
     fn detouring(&self) -> bool {
         false
     }
+
+    /// Called by [`avoid::Avoid`] at a decision at which a return is in the way, with the
+    /// obstacles charted from what the sonar has seen (circles fitted to the returns,
+    /// [`avoid::fit_circles`]) and the measurement `m` at time `t`: `true` if this guidance's own
+    /// path ahead keeps clear of them (planned round them if need be), so that Algorithm 3 need
+    /// not steer (docs/decisions.md, D171). The default, `false`, leaves the way to Algorithm 3;
+    /// the plan guidance ([`plan::PlanGuidance`]) plans its detours.
+    fn keeps_clear(
+        &mut self,
+        _t: f64,
+        _m: &Measurement,
+        _obstacles: &[crate::world::Obstacle],
+    ) -> bool {
+        false
+    }
 }
 
 /// What happened to a waypoint.

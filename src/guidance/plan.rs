@@ -39,14 +39,20 @@
 //! plan (an obstacle's detour), the rest of the leg is first planned again as the plan's legs
 //! are, and a used re-plan is followed by the rest of what it rejoined, so that the next one
 //! rejoins what is being flown (docs/decisions.md, D110).
+//!
+//! Round an obstacle the sonar has seen, the rest of the leg is planned again round the circles
+//! that Algorithm 3's wrapper has fitted to the returns, and Algorithm 3 does not steer while
+//! the path ahead keeps clear of them ([`detour`], docs/decisions.md, D171).
+
+pub mod detour;
 
 use super::{Guidance, GuidanceStep, Plane, WaypointOutcome, WaypointTracker};
 use crate::control::{Feedforward, Forces, Measurement, References, VerticalRef, YawRef};
 use crate::ocp::plant::{idx, ReducedModel, NQ};
 use crate::ocp::problem::TrajectorySample;
 use crate::ocp::solve::sample_at;
+use crate::plan::leg::LegSettings;
 use crate::plan::leg::LegState;
-use crate::plan::leg::{LegGoal, LegSettings};
 use crate::plan::replan::{
     fresh_time, replan, Deviation, Fallback, Rejoin, ReplanSettings, Seed, Trigger,
     FRESH_ACCELERATION,
@@ -186,6 +192,10 @@ pub struct PlanGuidance {
     going_on: bool,
     /// The current leg is late and flown by the line of sight (D170).
     by_sight: bool,
+    /// The obstacles charted from the sonar's returns, last offered ([`detour`]).
+    charted: Vec<crate::world::Obstacle>,
+    /// When a detour last could not be planned (s).
+    last_failed_detour: f64,
 }
 
 /// Longest time (s) a late leg goes on along the next leg's plan (module docs,
@@ -268,6 +278,8 @@ impl PlanGuidance {
             late: None,
             going_on: false,
             by_sight: false,
+            charted: Vec::new(),
+            last_failed_detour: f64::NEG_INFINITY,
         }
     }
 
@@ -518,7 +530,12 @@ impl PlanGuidance {
                 offset: 0.0,
             }
         };
-        let solved = replan(&rp.model, &state, &rejoin, seed, s);
+        // From the reference, the correction keeps out of what the sonar has seen ([`detour`]).
+        let keep_out = match seed {
+            Seed::Plan { .. } => self.chart_keep_out(),
+            Seed::Fresh => Default::default(),
+        };
+        let solved = replan(&rp.model, &state, &rejoin, seed, s, &keep_out);
         let subproblems = s.subproblems;
         let (subproblems, fallback) = match solved {
             Ok(plan) => {
@@ -678,16 +695,7 @@ impl PlanGuidance {
             return None;
         }
         let end = self.end_rejoin(state, ahead, remaining, true);
-        let p = [end.state.pose[0], end.state.pose[1]];
-        let goal = LegGoal {
-            center: p,
-            radius: end.radius,
-            pass: p,
-            heading: end.bound.0.then_some(end.state.pose[3]),
-            speed: end.bound.1.then_some(end.state.vel[0]),
-            heading_tolerance: end.tolerance.0,
-            speed_tolerance: end.tolerance.1,
-        };
+        let goal = end.goal();
         let solved = plan_rest_of_leg(&rp.model, state, &goal, end.at, &LegSettings::default());
         let Ok(Some(plan)) = solved else {
             return None;
@@ -867,5 +875,14 @@ impl Guidance for PlanGuidance {
 
     fn avoiding(&mut self, active: bool) {
         self.avoiding = active;
+    }
+
+    fn keeps_clear(
+        &mut self,
+        t: f64,
+        m: &Measurement,
+        obstacles: &[crate::world::Obstacle],
+    ) -> bool {
+        self.keeps_clear_of(t, m, obstacles)
     }
 }

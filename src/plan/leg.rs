@@ -15,13 +15,16 @@
 //!
 //! It is solved by the SCP stage alone ([`crate::ocp::scp`]), from a seed: a smooth path from
 //! the start pose to the planned pass pose ([`hermite_seed`]), or a trajectory already planned
-//! ([`resampled_seed`]: a re-plan from where the vehicle is, warm-started from the plan). No
-//! GA and no straight line: the boundary states are the plan's, not a grid's.
+//! ([`resampled_seed`]: a re-plan from where the vehicle is, warm-started from the plan), or a
+//! polyline round obstacles ([`path_seed`]). No GA and no straight line: the boundary states are
+//! the plan's, not a grid's. With obstacles to keep out of ([`LegSettings::keep_out`]: a
+//! planned detour round what the sonar has seen, docs/decisions.md, D171) every node also keeps
+//! their clearance ([`crate::ocp::scp::KeepOut`]).
 
 use super::PlanError;
 use crate::ocp::plant::{idx, ReducedModel, NQ};
 use crate::ocp::problem::TrajectorySample;
-use crate::ocp::scp::{PassConstraint, Scp, ScpReport, ScpSettings};
+use crate::ocp::scp::{KeepOut, PassConstraint, Scp, ScpReport, ScpSettings};
 use crate::ocp::solve::{sample, sample_at};
 use crate::ocp::transcription::{Iterate, StateBox, Transcription};
 use crate::vehicle::kinematics::wrap_pi;
@@ -90,6 +93,8 @@ pub struct LegSettings {
     pub sample_interval: f64,
     /// The SCP settings; the defect tolerance is per 40 intervals (scaled with `n`).
     pub scp: ScpSettings,
+    /// Obstacles every node keeps clear of (none by default).
+    pub keep_out: KeepOut,
 }
 
 impl Default for LegSettings {
@@ -108,6 +113,7 @@ impl Default for LegSettings {
                 defect_tolerance: 1e-4,
                 ..ScpSettings::default()
             },
+            keep_out: KeepOut::default(),
         }
     }
 }
@@ -223,12 +229,23 @@ pub fn hermite_seed(tr: &Transcription, start: &LegState, pass: [f64; 2], psi1: 
     // Arc length along a fine parameter grid, to space the nodes evenly in length.
     const FINE: usize = 400;
     let pts: Vec<[f64; 2]> = (0..=FINE).map(|i| curve(i as f64 / FINE as f64)).collect();
+    path_seed(tr, &pts)
+}
+
+/// A seed along the polyline `pts` (from the start's position; at least two points), its
+/// nodes evenly spaced in length, flown at the constant speed its length takes in the leg's
+/// time, each node's heading along its segment (continuous from the start's), commands at the
+/// steady surge thrust of that speed: a leg seeded round an obstacle (docs/decisions.md, D171),
+/// or along the dense polyline of a curve ([`hermite_seed`]).
+pub fn path_seed(tr: &Transcription, pts: &[[f64; 2]]) -> Iterate {
+    let psi0 = tr.q0[idx::PSI];
+    let last = pts.len().saturating_sub(1);
     let mut arc = vec![0.0];
     for w in pts.windows(2) {
         let l = (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]);
         arc.push(arc[arc.len() - 1] + l);
     }
-    let length = arc[FINE];
+    let length = arc[last];
     let speed = (length / (tr.n as f64 * tr.h)).min(U_MAX);
     let mut prev = psi0;
     let q: Vec<[f64; NQ]> = (0..=tr.n)
@@ -237,7 +254,7 @@ pub fn hermite_seed(tr: &Transcription, start: &LegState, pass: [f64; 2], psi1: 
                 return tr.q0;
             }
             let at = length * k as f64 / tr.n as f64;
-            let i = arc.partition_point(|&a| a < at).clamp(1, FINE);
+            let i = arc.partition_point(|&a| a < at).clamp(1, last);
             let (a, b) = (pts[i - 1], pts[i]);
             let f = ((at - arc[i - 1]) / (arc[i] - arc[i - 1]).max(1e-12)).clamp(0.0, 1.0);
             let mut q = tr.q0;
@@ -303,6 +320,7 @@ pub fn solve_leg(
     };
     let (z, report) = Scp::new(tr, seed, &scp)
         .and_then(|s| s.with_passes(&[pass]))
+        .and_then(|s| s.with_keep_out(&settings.keep_out))
         .map_err(|e| PlanError::Solver(e.to_string()))?
         .run();
     let sim = tr.simulate(&z.c);

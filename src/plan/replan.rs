@@ -36,7 +36,7 @@ use super::leg::{
 };
 use crate::ocp::plant::{idx, ReducedModel};
 use crate::ocp::problem::TrajectorySample;
-use crate::ocp::scp::{ScpSettings, ScpStatus};
+use crate::ocp::scp::{KeepOut, ScpSettings, ScpStatus};
 use crate::vehicle::kinematics::wrap_pi;
 use serde::Serialize;
 
@@ -115,16 +115,20 @@ pub enum Trigger {
     /// No plan to follow: an unplanned leg, or one given up after a failed re-plan far off
     /// it; a fresh re-plan to the leg's end.
     OffPlan,
+    /// An obstacle the sonar has seen is in the way of the reference: the rest of the leg
+    /// planned round it (docs/decisions.md, D171).
+    Obstacle,
 }
 
 impl Trigger {
     /// Every trigger, in report order.
-    pub const ALL: [Trigger; 5] = [
+    pub const ALL: [Trigger; 6] = [
         Trigger::WaypointSwitch,
         Trigger::Position,
         Trigger::Heading,
         Trigger::Speed,
         Trigger::OffPlan,
+        Trigger::Obstacle,
     ];
 
     /// The name as reported.
@@ -135,6 +139,7 @@ impl Trigger {
             Trigger::Heading => "heading",
             Trigger::Speed => "speed",
             Trigger::OffPlan => "off_plan",
+            Trigger::Obstacle => "obstacle",
         }
     }
 }
@@ -190,6 +195,24 @@ pub struct Rejoin {
     pub bound: (bool, bool),
 }
 
+impl Rejoin {
+    /// The rejoin as a leg's goal: its circle about the rejoin position, its heading and speed
+    /// boxes where they are bound.
+    pub fn goal(&self) -> LegGoal {
+        let p = self.state;
+        let pass = [p.pose[0], p.pose[1]];
+        LegGoal {
+            center: pass,
+            radius: self.radius,
+            pass,
+            heading: self.bound.0.then_some(p.pose[3]),
+            speed: self.bound.1.then_some(p.vel[0]),
+            heading_tolerance: self.tolerance.0,
+            speed_tolerance: self.tolerance.1,
+        }
+    }
+}
+
 /// Why a re-plan was not used.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -200,6 +223,9 @@ pub enum Fallback {
     Budget,
     /// The SCP ended otherwise without a usable solution.
     NotConverged(String),
+    /// No detour round the charted obstacles reached the leg's end clear of them
+    /// (docs/decisions.md, D171).
+    Blocked,
 }
 
 /// Whether a re-plan stopped at its budget ends close enough to its rejoin state to be used:
@@ -258,25 +284,18 @@ pub const FRESH_MIN_SPEED: f64 = 0.3;
 /// third of what the DST-R-100-4's forward pair gives at cruise.
 pub const FRESH_ACCELERATION: f64 = 0.05;
 
-/// Solve the re-plan from `state` to `rejoin`, seeded by `seed` (module docs).
+/// Solve the re-plan from `state` to `rejoin`, seeded by `seed` (module docs), every node kept
+/// out of `keep_out` (empty: open water; a detour's obstacles, docs/decisions.md, D171).
 pub fn replan(
     model: &ReducedModel,
     state: &LegState,
     rejoin: &Rejoin,
     seed: Seed,
     s: &ReplanSettings,
+    keep_out: &KeepOut,
 ) -> Result<LegPlan, Fallback> {
-    let p = rejoin.state;
-    let pass = [p.pose[0], p.pose[1]];
-    let mut goal = LegGoal {
-        center: pass,
-        radius: rejoin.radius,
-        pass,
-        heading: rejoin.bound.0.then_some(p.pose[3]),
-        speed: rejoin.bound.1.then_some(p.vel[0]),
-        heading_tolerance: rejoin.tolerance.0,
-        speed_tolerance: rejoin.tolerance.1,
-    };
+    let mut goal = rejoin.goal();
+    let pass = goal.pass;
     let settings = LegSettings {
         max_interval: (rejoin.at / s.max_intervals as f64).max(2.0),
         min_intervals: 4,
@@ -285,6 +304,7 @@ pub fn replan(
             qp_max_iterations: s.qp_iterations,
             ..LegSettings::default().scp
         },
+        keep_out: keep_out.clone(),
         ..LegSettings::default()
     };
     let mut start = *state;

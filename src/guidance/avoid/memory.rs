@@ -67,6 +67,11 @@ impl ReturnMemory {
         self.cells.is_empty()
     }
 
+    /// Where the remembered returns were seen: `[north, east]` (m), in the cells' order.
+    pub fn points(&self) -> impl Iterator<Item = [f64; 2]> + '_ {
+        self.cells.values().map(|p| [p.n, p.e])
+    }
+
     /// The remembered returns as seen from position `(n, e)` at heading `psi`: bearing from the
     /// bow (rad, positive to starboard, within `[-pi, pi]`) and range (m).
     pub fn seen_from(&self, n: f64, e: f64, psi: f64) -> impl Iterator<Item = Return> + '_ {

@@ -21,7 +21,7 @@ const DEPTH: usize = 6;
 
 /// The polyline `pts` routed round `obstacles` (module docs), and the index in it of each
 /// vertex of `pts`.
-pub(super) fn around(
+pub(crate) fn around(
     pts: &[[f64; 2]],
     obstacles: &[Obstacle],
     clearance: f64,

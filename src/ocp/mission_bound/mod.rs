@@ -94,7 +94,7 @@
 //! the commands flown without defects miss: each circle, the final speed and the final heading,
 //! by how much.
 
-mod detour;
+pub(crate) mod detour;
 mod levels;
 mod passes;
 mod result;
