@@ -4,7 +4,9 @@
 //! bench per kind of deviation the guidance re-plans on: position, heading and speed errors
 //! mid-leg (rejoining the plan 20 s ahead, warm-started from it), a position error near the
 //! leg's end (to the leg's end), a new leg started off its planned start, and a fresh re-plan
-//! far off the plan (4 m and 40 deg off, seeded by a Hermite path).
+//! far off the plan (4 m and 40 deg off, seeded by a Hermite path). And a planned detour
+//! (`rov_oc::guidance::plan::detour`, docs/decisions.md, D171): the rest of a 63 m leg planned
+//! round a 4 m rock 30 m ahead, as when the sonar has charted it, on the full leg settings.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use rov_oc::ocp::plant::{idx, ReducedModel};
@@ -200,5 +202,61 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+/// A planned detour (module docs): from 0.65 m/s at (5, 0) heading north to a pass circle at
+/// (68, 0) at the same speed and heading, round a rock of 4 m at (35, 1), on map 1's plant.
+fn detour(c: &mut Criterion) {
+    use rov_oc::guidance::plan::detour::{plan_detour, route_round};
+    use rov_oc::plan::leg::LegGoal;
+    use rov_oc::world::Obstacle;
+    let s = Scenario::from_file(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/fig5_20_map1.toml"),
+    )
+    .unwrap();
+    let params = s.vehicle_params().unwrap();
+    let model = s.plan_model(&params);
+    let tol = PlanSettings::default().pass_tolerance;
+    let state = LegState::steady(&model, [5.0, 0.0], 0.0, 0.65);
+    let goal = LegGoal {
+        center: [68.0, 0.0],
+        radius: 0.05,
+        pass: [68.0, 0.0],
+        heading: Some(0.0),
+        speed: Some(0.65),
+        heading_tolerance: tol.0,
+        speed_tolerance: tol.1,
+    };
+    let rock = [Obstacle::circle([35.0, 1.0], 4.0)];
+    let (route, length) = route_round([5.0, 0.0], goal.pass, &rock);
+    let time = length / 0.65;
+    let solve = || plan_detour(&model, &state, &goal, (time, &route), &rock);
+    let (plan, subproblems) = solve();
+    match &plan {
+        Some(p) => eprintln!(
+            "detour: planned, {subproblems} subproblems, {:.1} s, {:.0} J, route {length:.1} m",
+            p.time, p.energy
+        ),
+        None => eprintln!("detour: none clear of the rock ({subproblems} subproblems)"),
+    }
+    let mut cpu: Vec<f64> = (0..10)
+        .map(|_| {
+            let c0 = thread_cpu();
+            black_box(solve().0.is_some());
+            thread_cpu() - c0
+        })
+        .collect();
+    cpu.sort_by(f64::total_cmp);
+    eprintln!(
+        "detour: 10 solves, CPU median {:.0} ms max {:.0} ms",
+        1e3 * cpu[5],
+        1e3 * cpu[9]
+    );
+    let mut g = c.benchmark_group("detour");
+    g.sample_size(10);
+    g.bench_function("rock 30 m ahead", |b| {
+        b.iter(|| black_box(solve().0.is_some()))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench, detour);
 criterion_main!(benches);

@@ -24,8 +24,11 @@
 use super::{measured_state, Patch, PlanGuidance};
 use crate::control::Measurement;
 use crate::ocp::mission_bound::detour::around;
+use crate::ocp::plant::ReducedModel;
 use crate::ocp::scp::KeepOut;
-use crate::plan::leg::{path_seed, transcription, LegSettings};
+use crate::plan::leg::{
+    path_seed, solve_leg, transcription, LegGoal, LegPlan, LegSettings, LegState,
+};
 use crate::plan::reached;
 use crate::plan::replan::{Deviation, Fallback, Trigger, FRESH_MIN_SPEED};
 use crate::world::{Obstacle, VEHICLE_RADIUS};
@@ -53,7 +56,7 @@ pub const DETOUR_TRACKING: f64 = 1.0;
 pub const DETOUR_COOLDOWN: f64 = 2.0;
 
 /// Longer times a detour is tried with when it does not reach the leg's end, as factors.
-const DETOUR_TIMES: [f64; 2] = [1.0, 1.5];
+pub const DETOUR_TIMES: [f64; 2] = [1.0, 1.5];
 
 /// Whether every sample of `samples` keeps `clearance` (m) from each of `obstacles`.
 fn keeps(
@@ -138,11 +141,7 @@ impl PlanGuidance {
         let end = self.end_rejoin(&state, ahead, remaining, true);
         let p0 = state.position();
         let p1 = [end.state.pose[0], end.state.pose[1]];
-        let (route, _) = around(&[p0, p1], obstacles, DETOUR_KEEP);
-        let length: f64 = route
-            .windows(2)
-            .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
-            .sum();
+        let (route, length) = route_round(p0, p1, obstacles);
         let straight = (p1[0] - p0[0]).hypot(p1[1] - p0[1]);
         let pace = self.legs[self.leg].pace().max(FRESH_MIN_SPEED);
         // On the reference, its own time for the rest, longer by the detour's share of the
@@ -156,39 +155,20 @@ impl PlanGuidance {
         if let Some(h) = goal.heading.as_mut() {
             *h = crate::plan::leg::end_heading(&state, p1, *h);
         }
-        let settings = LegSettings {
-            keep_out: KeepOut {
-                obstacles: obstacles.to_vec(),
-                clearance: DETOUR_KEEP,
-            },
-            ..LegSettings::default()
-        };
-        let mut subproblems = 0;
-        for f in DETOUR_TIMES {
-            let tr = transcription(&model, &state, &goal, f * time, &settings);
-            let seed = path_seed(&tr, &route);
-            let Ok(plan) = crate::plan::leg::solve_leg(&tr, &goal, seed, &settings) else {
-                continue;
-            };
-            subproblems += plan.report.iterations;
-            if reached(&tr, &goal, &plan) && keeps(&plan.samples, obstacles, DETOUR_CHECK) {
-                self.slip += (plan.time - remaining).max(0.0);
-                let horizon = plan.time;
-                self.patch = Some(Patch {
-                    time: plan.time,
-                    samples: plan.samples,
-                    t0: t,
-                });
-                self.lost = false;
-                self.last_replan = t;
-                self.record(
-                    t,
-                    (Trigger::Obstacle, &dev),
-                    (horizon, subproblems, None),
-                    true,
-                );
-                return true;
-            }
+        let (plan, subproblems) = plan_detour(&model, &state, &goal, (time, &route), obstacles);
+        if let Some(plan) = plan {
+            self.slip += (plan.time - remaining).max(0.0);
+            let horizon = plan.time;
+            self.patch = Some(Patch {
+                time: plan.time,
+                samples: plan.samples,
+                t0: t,
+            });
+            self.lost = false;
+            self.last_replan = t;
+            let used = (horizon, subproblems, None);
+            self.record(t, (Trigger::Obstacle, &dev), used, true);
+            return true;
         }
         let fallback = Some(Fallback::Blocked);
         self.record(
@@ -199,4 +179,47 @@ impl PlanGuidance {
         );
         false
     }
+}
+
+/// The polyline from `p0` to `p1` round `obstacles` on the shorter side of each, [`DETOUR_KEEP`]
+/// and the mission bound's margin clear of them (docs/decisions.md, D162), and its length (m).
+pub fn route_round(p0: [f64; 2], p1: [f64; 2], obstacles: &[Obstacle]) -> (Vec<[f64; 2]>, f64) {
+    let (route, _) = around(&[p0, p1], obstacles, DETOUR_KEEP);
+    let length = route
+        .windows(2)
+        .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
+        .sum();
+    (route, length)
+}
+
+/// A leg from `state` to `goal` round `obstacles` (module docs), seeded along `route`
+/// ([`route_round`]) in `time` seconds, then in each longer time of the detour's: the first
+/// plan whose re-simulated end reaches the goal with every sample [`DETOUR_CHECK`] clear of
+/// the obstacles, and the SCP subproblems spent.
+pub fn plan_detour(
+    model: &ReducedModel,
+    state: &LegState,
+    goal: &LegGoal,
+    (time, route): (f64, &[[f64; 2]]),
+    obstacles: &[Obstacle],
+) -> (Option<LegPlan>, usize) {
+    let settings = LegSettings {
+        keep_out: KeepOut {
+            obstacles: obstacles.to_vec(),
+            clearance: DETOUR_KEEP,
+        },
+        ..LegSettings::default()
+    };
+    let mut subproblems = 0;
+    for f in DETOUR_TIMES {
+        let tr = transcription(model, state, goal, f * time, &settings);
+        let Ok(plan) = solve_leg(&tr, goal, path_seed(&tr, route), &settings) else {
+            continue;
+        };
+        subproblems += plan.report.iterations;
+        if reached(&tr, goal, &plan) && keeps(&plan.samples, obstacles, DETOUR_CHECK) {
+            return (Some(plan), subproblems);
+        }
+    }
+    (None, subproblems)
 }
