@@ -349,8 +349,8 @@ fn a_fresh_replan_reckons_its_time_at_the_legs_pace() {
 /// A 4 m rock on a 70 m leg, in a 0.1 m/s cross current: the planned method plans its detour
 /// round the circle it fits to the sonar's returns and flies it without Algorithm 3 steering,
 /// within 3 % of the mission bound at its own time, the bound round the rock too
-/// (docs/decisions.md, D162, D171), at least 0.5 m clear of the rock. Measured: 2399 J in
-/// 155.9 s against 2373 J, 1.1 % above, clearance 0.98 m, two detours planned (the first round
+/// (docs/decisions.md, D162, D171), at least 0.5 m clear of the rock. Measured: 2409 J in
+/// 155.5 s against 2385 J, 1.0 % above, clearance 0.98 m, two detours planned (the first round
 /// the tip of the rock at the sonar's range, the second round all of it a second later). With
 /// `plan_detours = false` Algorithm 3 steers round it as before D171, more than 5 % above the
 /// bound: measured 2412 J in 163.9 s against 2156 J, 11.9 % (before D162-D164 14.8 %; before

@@ -12,8 +12,8 @@
 //! kept [`DETOUR_KEEP`] from each circle ([`crate::ocp::scp::KeepOut`]), seeded along the
 //! polyline that goes round them on the shorter side (the mission bound's, D162), in the
 //! reference's own time for the rest of the leg, longer in the ratio of the polyline's length
-//! to the straight line's (the vehicle within [`DETOUR_TRACKING`] of its reference: a rock seen
-//! ahead), or else in the time [`crate::plan::replan::fresh_time`] gives plus the polyline's
+//! to the reference's path (the vehicle within [`DETOUR_TRACKING`] of its reference: a rock seen
+//! ahead; never shorter), or else in the time [`crate::plan::replan::fresh_time`] gives plus the polyline's
 //! extra length at the leg's pace; then half as long again if that does not reach the end. The new rest is taken if it reaches
 //! the end and its samples keep [`DETOUR_CHECK`]; the leg's end slips by what it takes longer.
 //! The vehicle already within [`DETOUR_CHECK`] of a circle is left to Algorithm 3.
@@ -144,10 +144,15 @@ impl PlanGuidance {
         let (route, length) = route_round(p0, p1, obstacles);
         let straight = (p1[0] - p0[0]).hypot(p1[1] - p0[1]);
         let pace = self.legs[self.leg].pace().max(FRESH_MIN_SPEED);
-        // On the reference, its own time for the rest, longer by the detour's share of the
-        // way; off it, the fresh time plus the detour's extra length at the leg's pace.
-        let time = if dev.position <= DETOUR_TRACKING && straight > 1.0 {
-            remaining * (length / straight).max(1.0)
+        // On the reference, its own time for the rest, longer in the ratio of the way round to
+        // the reference's own way (which may already go round: a chart that has grown); off
+        // it, the fresh time plus the detour's extra length at the leg's pace.
+        let way: f64 = ahead
+            .windows(2)
+            .map(|w| (w[1].pose[0] - w[0].pose[0]).hypot(w[1].pose[1] - w[0].pose[1]))
+            .sum();
+        let time = if dev.position <= DETOUR_TRACKING && way > 1.0 {
+            remaining * (length / way).max(1.0)
         } else {
             end.at + (length - straight).max(0.0) / pace
         };
