@@ -15,6 +15,7 @@
 use super::LegSpeeds;
 use crate::guidance::mission::{MissionResult, Record, StopReason};
 use crate::scenario::Scenario;
+use crate::world::polyline_length;
 
 /// The speeds the LOS-family methods plan: the cruise speed on every leg, `u_f` on the final
 /// segment.
@@ -28,13 +29,11 @@ pub fn planned(s: &Scenario) -> LegSpeeds {
 /// The mean horizontal speed (m/s, to the mm/s) over the records `log[a..=b]`, `None` if they
 /// span no time.
 fn mean_speed(log: &[Record], a: usize, b: usize) -> Option<f64> {
-    let path: f64 = log[a..=b]
-        .windows(2)
-        .map(|w| {
-            let (p, q) = (&w[0].sample.eta, &w[1].sample.eta);
-            (q[0] - p[0]).hypot(q[1] - p[1])
-        })
-        .sum();
+    let path = polyline_length(
+        log[a..=b]
+            .iter()
+            .map(|r| [r.sample.eta[0], r.sample.eta[1]]),
+    );
     let time = log[b].sample.t - log[a].sample.t;
     (time > 0.0 && path > 0.0).then(|| (path / time * 1e3).round() / 1e3)
 }

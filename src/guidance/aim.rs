@@ -36,6 +36,7 @@
 //! boundary search is a safeguarded Newton search, where 72 samples and 40 golden-section steps
 //! were taken before (`benches/waypoints.rs` flies whole routes of up to a million waypoints).
 
+use crate::world::polyline_length;
 use std::f64::consts::FRAC_PI_2;
 
 /// `r_aim / rho` by default: the aim points lie on circles of half the radius of acceptance,
@@ -180,15 +181,7 @@ pub fn aim_points(start: [f64; 2], waypoints: &[[f64; 2]], r_aim: f64) -> Vec<[f
 
 /// The length of the path from `start` through `points` (m).
 pub fn path_length(start: [f64; 2], points: &[[f64; 2]]) -> f64 {
-    let mut prev = start;
-    points
-        .iter()
-        .map(|&q| {
-            let l = dist(prev, q);
-            prev = q;
-            l
-        })
-        .sum()
+    polyline_length(std::iter::once(start).chain(points.iter().copied()))
 }
 
 #[cfg(test)]

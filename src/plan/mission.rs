@@ -6,6 +6,7 @@ use super::leg::{LegSettings, LegState};
 use super::route::{Route, RouteProblem, RouteSettings};
 use crate::ocp::plant::idx;
 use crate::ocp::problem::TrajectorySample;
+use crate::world::polyline_length;
 
 /// One leg of a plan as flown: a trajectory in the world frame from `t = 0` at its start, and
 /// the waypoint it ends at.
@@ -37,11 +38,7 @@ impl FlownLeg {
         if self.samples.len() < 2 {
             return self.speed;
         }
-        let path: f64 = self
-            .samples
-            .windows(2)
-            .map(|w| (w[1].pose[0] - w[0].pose[0]).hypot(w[1].pose[1] - w[0].pose[1]))
-            .sum();
+        let path = polyline_length(self.samples.iter().map(|s| [s.pose[0], s.pose[1]]));
         if self.time > 0.0 {
             path / self.time
         } else {

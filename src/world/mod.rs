@@ -244,6 +244,27 @@ pub fn closest_point_on_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> [f64; 
     [a[0] + s * e[0], a[1] + s * e[1]]
 }
 
+/// Length (m) of the polyline through `points`, in the horizontal plane: the sum of its edges.
+///
+/// ```
+/// use rov_oc::world::polyline_length;
+/// assert_eq!(polyline_length([[0.0, 0.0], [3.0, 4.0], [3.0, 0.0]]), 9.0);
+/// assert_eq!(polyline_length([[1.0, 2.0]]), 0.0);
+/// ```
+pub fn polyline_length(points: impl IntoIterator<Item = [f64; 2]>) -> f64 {
+    let mut points = points.into_iter();
+    let Some(mut prev) = points.next() else {
+        return 0.0;
+    };
+    points
+        .map(|q| {
+            let l = (q[0] - prev[0]).hypot(q[1] - prev[1]);
+            prev = q;
+            l
+        })
+        .sum()
+}
+
 /// Distance from `p` to the segment `a-b`.
 pub fn point_segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
     let q = closest_point_on_segment(p, a, b);

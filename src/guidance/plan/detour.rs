@@ -31,7 +31,7 @@ use crate::plan::leg::{
 };
 use crate::plan::reached;
 use crate::plan::replan::{Deviation, Fallback, Trigger, FRESH_MIN_SPEED};
-use crate::world::{Obstacle, VEHICLE_RADIUS};
+use crate::world::{polyline_length, Obstacle, VEHICLE_RADIUS};
 
 /// How far (m) beyond the vehicle's collision radius a planned detour keeps each node from a
 /// charted circle: room for the tracking error and a current the plan models only as measured.
@@ -133,7 +133,7 @@ impl PlanGuidance {
         let Some(rp) = self.replanner.as_ref() else {
             return false;
         };
-        let model = rp.model.clone();
+        let model = &rp.model;
         let thrust = model.thrusters.compact(&ahead[0].thrust);
         let state = measured_state(m, thrust);
         let dev = Deviation::of(&state, &ahead[0]);
@@ -147,10 +147,7 @@ impl PlanGuidance {
         // On the reference, its own time for the rest, longer in the ratio of the way round to
         // the reference's own way (which may already go round: a chart that has grown); off
         // it, the fresh time plus the detour's extra length at the leg's pace.
-        let way: f64 = ahead
-            .windows(2)
-            .map(|w| (w[1].pose[0] - w[0].pose[0]).hypot(w[1].pose[1] - w[0].pose[1]))
-            .sum();
+        let way = polyline_length(ahead.iter().map(|s| [s.pose[0], s.pose[1]]));
         let time = if dev.position <= DETOUR_TRACKING && way > 1.0 {
             remaining * (length / way).max(1.0)
         } else {
@@ -160,7 +157,7 @@ impl PlanGuidance {
         if let Some(h) = goal.heading.as_mut() {
             *h = crate::plan::leg::end_heading(&state, p1, *h);
         }
-        let (plan, subproblems) = plan_detour(&model, &state, &goal, (time, &route), obstacles);
+        let (plan, subproblems) = plan_detour(model, &state, &goal, (time, &route), obstacles);
         if let Some(plan) = plan {
             self.slip += (plan.time - remaining).max(0.0);
             let horizon = plan.time;
@@ -190,10 +187,7 @@ impl PlanGuidance {
 /// and the mission bound's margin clear of them (docs/decisions.md, D162), and its length (m).
 pub fn route_round(p0: [f64; 2], p1: [f64; 2], obstacles: &[Obstacle]) -> (Vec<[f64; 2]>, f64) {
     let (route, _) = around(&[p0, p1], obstacles, DETOUR_KEEP);
-    let length = route
-        .windows(2)
-        .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
-        .sum();
+    let length = polyline_length(route.iter().copied());
     (route, length)
 }
 

@@ -136,10 +136,7 @@ mod tests {
         assert!(route[1..index[1]].iter().all(|p| p[1] < 0.0), "{route:?}");
         // The second leg is clear: no vertex added to it.
         assert_eq!(index[2], index[1] + 1);
-        let length: f64 = route
-            .windows(2)
-            .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
-            .sum();
+        let length = crate::world::polyline_length(route.iter().copied());
         assert!(length < 70.0 + 2.0, "{length}");
     }
 
