@@ -36,7 +36,7 @@
 //! boundary search is a safeguarded Newton search, where 72 samples and 40 golden-section steps
 //! were taken before (`benches/waypoints.rs` flies whole routes of up to a million waypoints).
 
-use crate::world::polyline_length;
+use crate::world::{closest_point_on_segment, polyline_length};
 use std::f64::consts::FRAC_PI_2;
 
 /// `r_aim / rho` by default: the aim points lie on circles of half the radius of acceptance,
@@ -64,18 +64,6 @@ fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
     (a[0] - b[0]).hypot(a[1] - b[1])
 }
 
-/// The point of the segment `a b` closest to `c`.
-fn closest_on_segment(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> [f64; 2] {
-    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-    let len2 = dx * dx + dy * dy;
-    let s = if len2 > 0.0 {
-        (((c[0] - a[0]) * dx + (c[1] - a[1]) * dy) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    [a[0] + s * dx, a[1] + s * dy]
-}
-
 /// The point of the disc `|p - c| <= r` that minimizes `|a - p| + |p - b|` (`b = a` for the
 /// path's end: the point nearest `a`).
 ///
@@ -87,7 +75,7 @@ fn closest_on_segment(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> [f64; 2] {
 /// kept inside the shrinking bracket (bisection where Newton would leave it or `f'' <= 0`)
 /// finds the minimum.
 pub fn best_in_disc(a: [f64; 2], b: [f64; 2], c: [f64; 2], r: f64) -> [f64; 2] {
-    let q = closest_on_segment(a, b, c);
+    let q = closest_point_on_segment(c, a, b);
     if dist(q, c) <= r {
         return q;
     }
@@ -267,7 +255,7 @@ mod tests {
                 [rng.random_range(-10.0..10.0), rng.random_range(-10.0..10.0)]
             };
             let c = [0.0, 0.0];
-            if dist(closest_on_segment(a, b, c), c) <= r {
+            if dist(closest_point_on_segment(c, a, b), c) <= r {
                 continue;
             }
             checked += 1;
