@@ -17,10 +17,10 @@ innermost, as `rov-oc db show --case I`); `--solver fatrop|ipopt`; `--jit interv
 solver's tolerance, default 1e-6; 0 for the solver's own 1e-8); `--json` (one JSON document on
 stdout, the progress on stderr); `--rov-oc BINARY` and `--db FILE` (the entries compared with:
 by default `$ROV_OC`, else this repository's `target/release/rov-oc`, else `rov-oc` on the
-PATH, and `database/thesis.rovdb`; `--rov-oc none` skips the comparison); `--guess entry` (start from the entry's commands, to check that the entry is a
-local optimum of this NLP; not for timing); `--check-plant` (only replay the entries'
-commands through the interval map, below); `--eps`, `--expand`, `--verbose`. The exit code is
-0 when every case converged.
+PATH, and `database/thesis.rovdb`; `--rov-oc none` skips the comparison); `--guess entry`
+(start from the entry's commands, to check that the entry is a local optimum of this NLP; not
+for timing); `--check-plant` (only replay the entries' commands through the interval map,
+below); `--eps`, `--expand`, `--verbose`. The exit code is 0 when every case converged.
 
 # What it solves
 
@@ -95,11 +95,12 @@ The generated derivative code grows with `M` (the Hessian's function is about 12
 instructions per substep), and gcc's time grows faster: for `M = 10` one compile took 27 s at
 `-O1`, 179 s at `-O2`, 254 s at `-O3 -fno-tree-vectorize`, and the whole `M = 10` structure
 52 s at `-O1` against 282 s at `-O3`, whose solve was about 12 % faster (0.276 s against
-0.312 s of processor time). `-O1` is the default so that the family compiles in well under an
-hour (about 40 min estimated for the 20 interval maps, from 10 min for 7 of them at a load of
-4 on 2 cores); `--jit-flags=-O3` for the last percent of solve time. `--expand` expands the whole NLP
-to SX instead (the code then grows with `n M`: 3.4 MB of C for `n = 40, M = 1`, 56 MB for
-`M = 10`), impractical to compile here.
+0.312 s of processor time, one run each at a load of 3-4). `-O1` is the default so that the
+family compiles in well under an hour (about 40 min estimated for the 20 interval maps, from
+10 min for 7 of them at a load of 4 on 2 cores); `--jit-flags=-O3` trades about five times the
+compile time for those 12 %. `--expand` expands the whole NLP to SX instead (the code then
+grows with `n M`: 3.4 MB of C for `n = 40, M = 1`, 56 MB for `M = 10`), impractical to
+compile here.
 
 # What it reports
 
@@ -331,7 +332,8 @@ DT = 0.05
 TOLERANCE = {"position": 0.5, "heading_deg": 1.0, "speed": 0.05}
 MAX_INTERVAL, MIN_INTERVALS, MAX_SUBSTEP = 2.0, 40, 0.1
 TERMINAL_BOX = {"position": 0.03, "heading_deg": 0.2, "speed": 0.01, "yaw_rate_deg": 0.5}
-RELAXED_BOX = {"position": 0.6 * TOLERANCE["position"], "heading_deg": 0.8 * TOLERANCE["heading_deg"],
+RELAXED_BOX = {"position": 0.6 * TOLERANCE["position"],
+               "heading_deg": 0.8 * TOLERANCE["heading_deg"],
                "speed": 0.8 * TOLERANCE["speed"], "yaw_rate_deg": 0.5}
 
 
@@ -408,7 +410,8 @@ def horizon(start, target):
     turn = abs(wrap_pi(bearing - start["psi"])) + abs(wrap_pi(target["psi"] - bearing))
     cruise = min(max((start["u"] + target["u"]) / 2.0, r["cruise_min"]), r["cruise_max"])
     path_time = d * (1.0 + r["turn_allowance"] * turn / math.pi) / cruise
-    t = max(path_time, turn / r["turn_rate"]) + r["accel_time"] * abs(target["u"] - start["u"]) / U_MAX
+    t = (max(path_time, turn / r["turn_rate"])
+         + r["accel_time"] * abs(target["u"] - start["u"]) / U_MAX)
     return max(math.floor(t / DT + 0.5), 1.0) * DT  # Rust's f64::round: half away from 0
 
 
